@@ -1,0 +1,19 @@
+# Graph parameters for the simulated rig (CI, make demo): simulated sensors and actuators.
+sensor_node:
+  ros__parameters:
+    backend: sim
+    sample_rate: 10000.0
+    block_size: 200
+    sim.speed_rpm: 4000.0
+    sim.impact_period: 2.0
+injection_node:
+  ros__parameters:
+    driver: sim
+    autostart: true
+    strategy: b               # the paper's b): all four orifices at 400 kPa absolute
+model_node:
+  ros__parameters:
+    injection_model: paper
+identification_node:
+  ros__parameters:
+    window: 4.0

@@ -1,0 +1,1 @@
+"""Piezo-controlled air injection of the hybrid gas bearing: pressurisation strategies, per-orifice setpoints, actuator safety."""

@@ -1,0 +1,121 @@
+"""Pressurisation strategies of the hybrid gas bearing (seed, section 4.4).
+
+Orifice numbering (docs/interfaces.md): orifice k sits at angle (k - 1) * 90 deg,
+measured in the bearing frame from +x (horizontal) towards +y (vertical, up),
+which is also the spin direction.  Orifices 2 and 4 are the vertical pair,
+1 and 3 the horizontal pair.
+
+A strategy resolves to per-orifice feed pressures in Pa, absolute; an orifice at
+(or below) ambient pressure is not fed (valve closed, no flow).
+
+The paper writes its levels as "4, 6, 8 bar"; its CFD inlets are 400, 600 and
+800.5 kPa against a 100 kPa outlet, so they are read as absolute pressures:
+``PAPER_LEVELS``.
+
+Command grammar (``/hgb/injection/command``, ``--strategy``)::
+
+    NAME                       a preset: none, a, b, c, d, e
+    NAME@PRESSURE              all, vertical, horizontal at PRESSURE (Pa, absolute)
+    custom@P1,P2,P3,P4         per orifice (Pa, absolute)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+N_ORIFICES = 4
+ORIFICE_ANGLES_DEG = (0.0, 90.0, 180.0, 270.0)
+AMBIENT_PA = 101325.0
+#: The paper's injection levels read as absolute pressures (its CFD inlets), Pa.
+PAPER_LEVELS = {4: 400e3, 6: 600e3, 8: 800.5e3}
+#: Which orifices each pattern feeds.
+PATTERNS = {
+    'none': (False, False, False, False),
+    'all': (True, True, True, True),
+    'vertical': (False, True, False, True),
+    'horizontal': (True, False, True, False),
+}
+#: The paper's strategies a-e (Fig. 16-19, Table 5).
+PAPER_STRATEGIES = {
+    'a': ('none', None),
+    'b': ('all', PAPER_LEVELS[4]),
+    'c': ('vertical', PAPER_LEVELS[4]),
+    'd': ('all', PAPER_LEVELS[8]),
+    'e': ('vertical', PAPER_LEVELS[8]),
+}
+
+
+class StrategyError(ValueError):
+    """A strategy that cannot be resolved; the message names the problem."""
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A resolved strategy: its name and per-orifice feed pressures (Pa, absolute)."""
+
+    name: str
+    pressures: tuple[float, ...]
+
+    def fed(self, ambient: float = AMBIENT_PA) -> tuple[bool, ...]:
+        return tuple(p > ambient for p in self.pressures)
+
+    def spec(self) -> str:
+        """The command string that gives this strategy back."""
+        return self.name
+
+
+def _pressure(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise StrategyError(f'malformed pressure {text!r} (Pa, absolute, e.g. 400000)') from None
+    if not np.isfinite(value):
+        raise StrategyError(f'pressure {text!r} is not a finite number')
+    return value
+
+
+def check_pressures(pressures, ambient: float = AMBIENT_PA, supply: float | None = None) -> tuple[float, ...]:
+    """Validate per-orifice pressures: N_ORIFICES finite values in [ambient, supply]."""
+    p = tuple(float(v) for v in pressures)
+    if len(p) != N_ORIFICES:
+        raise StrategyError(f'{len(p)} pressures given, the bearing has {N_ORIFICES} orifices')
+    for k, v in enumerate(p, start=1):
+        if not np.isfinite(v):
+            raise StrategyError(f'orifice {k} pressure is not a finite number')
+        if v < ambient - 1e-6:
+            raise StrategyError(f'orifice {k} pressure {v:.0f} Pa is below ambient {ambient:.0f} Pa '
+                                '(pressures are absolute; ambient means not fed)')
+        if supply is not None and v > supply + 1e-6:
+            raise StrategyError(f'orifice {k} pressure {v:.0f} Pa is above the supply {supply:.0f} Pa')
+    return p
+
+
+def resolve(spec: str, ambient: float = AMBIENT_PA, supply: float | None = None) -> Strategy:
+    """Parse a strategy command (grammar in the module docstring) into pressures."""
+    text = spec.strip()
+    name, sep, arg = text.partition('@')
+    name = name.strip().lower()
+    if name in PAPER_STRATEGIES and not sep:
+        pattern, level = PAPER_STRATEGIES[name]
+        return _apply(text, pattern, level, ambient, supply)
+    if name == 'custom':
+        if not sep:
+            raise StrategyError('custom needs per-orifice pressures: custom@P1,P2,P3,P4 (Pa, absolute)')
+        return Strategy(text, check_pressures([_pressure(a) for a in arg.split(',')], ambient, supply))
+    if name in PATTERNS:
+        if name == 'none':
+            if sep:
+                raise StrategyError('strategy none takes no pressure')
+            return _apply(text, name, None, ambient, supply)
+        if not sep:
+            raise StrategyError(f'strategy {name} needs a pressure: {name}@PRESSURE (Pa, absolute)')
+        return _apply(text, name, _pressure(arg), ambient, supply)
+    known = ', '.join(list(PAPER_STRATEGIES) + list(PATTERNS) + ['custom'])
+    raise StrategyError(f'unknown strategy {name!r} (known: {known})')
+
+
+def _apply(name, pattern, level, ambient, supply) -> Strategy:
+    fed = PATTERNS[pattern]
+    p = [level if f else ambient for f in fed]
+    return Strategy(name, check_pressures(p, ambient, supply))

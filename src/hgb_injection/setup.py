@@ -1,0 +1,27 @@
+"""ament_python package hgb_injection (built by colcon, or pip-installed into .venv by make setup)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'hgb_injection'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={PACKAGE: ['data/*']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    description='Piezo-controlled air injection of the hybrid gas bearing: pressurisation strategies, per-orifice setpoints, actuator safety.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'injection_node = hgb_injection.injection_node:main',
+        ],
+    },
+)

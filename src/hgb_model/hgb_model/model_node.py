@@ -1,0 +1,109 @@
+"""model_node: the MRE model's predictions at the rig's current operating point.
+
+Follows the rotor speed (/hgb/rotor/joint_state) and the injection setpoints
+(/hgb/injection/setpoint); publishes the gas bearing's K and D on
+/hgb/model/bearing_coefficients when the operating point moves by more than the
+set tolerances.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState, PointCloud2
+from std_msgs.msg import Float64MultiArray
+
+from hgb_sensors import interfaces as itf
+from hgb_sensors.probe_codec import make_cloud, rclpy_types
+from hgb_sensors.ros_common import ERROR, OK, WARN, Param, Status, declare, qos, run
+
+PARAMS = (
+    Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
+    Param('grid', '48x12', 'finite-difference grid NTHETAxNZ of the Reynolds solver'),
+    Param('injection_model', 'paper', 'orifice feed model: paper, compressible or orifice'),
+    Param('whirl_frequencies', [0.0, 100.0], 'whirl frequencies of the published K, D (Hz)'),
+    Param('speed_tolerance', 100.0, 'speed change that triggers a new prediction (rpm)', 0.0, 1e4),
+    Param('pressure_tolerance', 5000.0, 'setpoint change that triggers a new prediction (Pa)', 0.0, 1e6),
+    Param('update_rate', 2.0, 'largest prediction rate (Hz)', 0.1, 20.0),
+)
+
+
+class ModelNode(Node):
+    def __init__(self):
+        super().__init__('model_node')
+        self.p = declare(self, PARAMS)
+        self.status = Status(self, 'hgb_model: model_node')
+        self.types = rclpy_types()
+        self.speed_rpm = None
+        self.pressures = None
+        self.last_point = None
+        self.pub_coef = self.create_publisher(PointCloud2, itf.BEARING_COEFFICIENTS.name,
+                                              qos(itf.BEARING_COEFFICIENTS))
+        self.create_subscription(JointState, itf.JOINT_STATE.name, self.on_joint,
+                                 qos(itf.JOINT_STATE, subscriber=True))
+        self.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint,
+                                 qos(itf.INJECTION_SETPOINT, subscriber=True))
+        self.model = None
+        try:
+            from .bearing import BearingModel
+            self.model = BearingModel.from_file(self.p['bearing_file'] or None, grid=self.p['grid'],
+                                                injection_model=self.p['injection_model'])
+        except Exception as exc:  # noqa: BLE001 - a bad file must not crash the node
+            self.status.update(ERROR, f'bearing model not loaded: {exc}')
+        else:
+            self.status.update(OK, 'waiting for speed and setpoints')
+        self.create_timer(1.0 / self.p['update_rate'], self.on_timer)
+
+    def on_joint(self, msg: JointState) -> None:
+        if itf.ROTOR_JOINT in msg.name:
+            i = list(msg.name).index(itf.ROTOR_JOINT)
+            if i < len(msg.velocity) and np.isfinite(msg.velocity[i]):
+                self.speed_rpm = abs(float(msg.velocity[i])) * 60 / (2 * np.pi)
+
+    def on_setpoint(self, msg: Float64MultiArray) -> None:
+        data = np.asarray(msg.data, float)
+        if data.size == itf.N_ORIFICES and np.all(np.isfinite(data)):
+            self.pressures = data
+
+    def on_timer(self) -> None:
+        if self.model is None or self.speed_rpm is None:
+            return
+        pressures = self.pressures if self.pressures is not None else np.full(itf.N_ORIFICES, 0.0)
+        point = np.r_[self.speed_rpm, pressures]
+        if self.last_point is not None:
+            d = np.abs(point - self.last_point)
+            if d[0] < self.p['speed_tolerance'] and np.all(d[1:] < self.p['pressure_tolerance']):
+                return
+        t = time.perf_counter()
+        try:
+            result = self.model.operating_point(self.speed_rpm, pressures if self.pressures is not None else None,
+                                                self.p['whirl_frequencies'])
+        except Exception as exc:  # noqa: BLE001 - keep running, report
+            self.status.update(WARN, f'prediction failed at {self.speed_rpm:.0f} rpm: {exc}')
+            self.last_point = point
+            return
+        self.last_point = point
+        cols = {'whirl_frequency_hz': [], 'kxx': [], 'kxy': [], 'kyx': [], 'kyy': [],
+                'dxx': [], 'dxy': [], 'dyx': [], 'dyy': [], 'ex': [], 'ey': []}
+        for c in result.coefficients:
+            cols['whirl_frequency_hz'].append(c.whirl_frequency_hz)
+            for name, m in (('k', c.K), ('d', c.D)):
+                cols[name + 'xx'].append(m[0, 0]); cols[name + 'xy'].append(m[0, 1])
+                cols[name + 'yx'].append(m[1, 0]); cols[name + 'yy'].append(m[1, 1])
+            cols['ex'].append(result.eccentricity[0]); cols['ey'].append(result.eccentricity[1])
+        self.pub_coef.publish(make_cloud(self.types, cols, self.get_clock().now().nanoseconds,
+                                         itf.FRAME_BEARING))
+        self.status.update(OK if result.converged else WARN,
+                           'prediction published' if result.converged else 'Reynolds solve did not converge',
+                           speed_rpm=self.speed_rpm, eccentricity_ratio=result.eccentricity_ratio,
+                           kxx=result.coefficients[0].K[0, 0], kyy=result.coefficients[0].K[1, 1],
+                           seconds_per_prediction=time.perf_counter() - t)
+
+
+def main(args=None):
+    raise SystemExit(run(ModelNode, args))
+
+
+if __name__ == '__main__':
+    main()

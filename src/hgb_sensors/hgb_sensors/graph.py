@@ -1,0 +1,293 @@
+"""hgb-graph: run the whole node graph from the colcon install tree for a bounded
+time, watch it, stop it, and report (``make demo``; the graph tests).
+
+The PyPI ROS has no ``ros2 launch``, so this runner starts the executables that
+``ros2 run`` would start (``install/<pkg>/lib/<pkg>/<exe>``), with the parameter
+files the launch file gives them.  The node list is read from
+``ros2_ws/launch/rig.launch.py`` (its ``NODES``), so the two cannot drift apart.
+DDS traffic stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) in
+its own domain.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import interfaces as itf
+
+
+def repo_root() -> Path:
+    """The checkout this package was installed from (or the current directory)."""
+    here = Path(__file__).resolve()
+    for p in [Path.cwd(), *here.parents]:
+        if (p / 'ros2_ws' / 'launch' / 'rig.launch.py').exists():
+            return p
+    return Path.cwd()
+
+
+def read_nodes(launch_file: Path) -> list[tuple[str, str, bool]]:
+    """The ``NODES`` tuple of a launch file, read without executing it."""
+    tree = ast.parse(Path(launch_file).read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, 'id', None) == 'NODES' for t in node.targets):
+            return [tuple(x) for x in ast.literal_eval(node.value)]
+    raise ValueError(f'{launch_file}: no NODES tuple')
+
+
+def ros_env(install: Path, domain_id: int, base: dict | None = None) -> dict:
+    """The environment ``source install/setup.bash`` gives, plus DDS isolation."""
+    env = dict(os.environ if base is None else base)
+    install = Path(install).resolve()
+    pkgs = sorted(p for p in install.iterdir() if (p / 'share' / 'ament_index').exists() or
+                  (p / 'share' / p.name / 'package.xml').exists())
+    py = f'python{sys.version_info.major}.{sys.version_info.minor}'
+    sites = [str(p / 'lib' / py / 'site-packages') for p in pkgs]
+    env['PYTHONPATH'] = os.pathsep.join(sites + [env['PYTHONPATH']] if env.get('PYTHONPATH') else sites)
+    prefixes = [str(p) for p in pkgs]
+    if env.get('AMENT_PREFIX_PATH'):
+        prefixes.append(env['AMENT_PREFIX_PATH'])
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join(prefixes)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def executable(install: Path, package: str, exe: str) -> Path:
+    """Where ``ros2 run <package> <exe>`` finds the executable."""
+    return Path(install) / package / 'lib' / package / exe
+
+
+def start_node(install: Path, package: str, exe: str, env: dict, params_files=(), log=None,
+               extra_args=()) -> subprocess.Popen:
+    """Start one installed executable with its package defaults and the given parameter files."""
+    files = [Path(install) / package / 'share' / package / 'config' / f'{exe}.yaml', *map(Path, params_files)]
+    args = [str(executable(install, package, exe)), '--ros-args']
+    for f in files:
+        if f.exists():
+            args += ['--params-file', str(f)]
+    args += list(extra_args)
+    return subprocess.Popen(args, env=env, stdout=log or subprocess.DEVNULL, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
+def stop_node(proc: subprocess.Popen, timeout: float = 5.0) -> tuple[int | None, float]:
+    """SIGINT, then wait; returns (exit code or None if it had to be killed, seconds taken)."""
+    t = time.monotonic()
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(timeout)
+        return proc.returncode, time.monotonic() - t
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+        return None, time.monotonic() - t
+
+
+class Monitor:
+    """In-process observer of the graph (its own rclpy context)."""
+
+    def __init__(self, domain_id: int):
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from sensor_msgs.msg import PointCloud2
+        from std_msgs.msg import Float64MultiArray, String
+
+        from .probe_codec import Continuity, decode_probe, table_columns
+        from .ros_common import qos
+        self.rclpy = rclpy
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain_id)
+        self.node = rclpy.create_node('hgb_graph_monitor', context=self.ctx)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+        self.status: dict[str, tuple[int, str, dict]] = {}
+        self.continuity = Continuity()
+        self.probe_blocks = 0
+        self.fs = None
+        self.samples = []
+        self.keep_samples = False
+        self.tables: dict[str, dict] = {}
+        self.setpoint = None
+        self._decode, self._table = decode_probe, table_columns
+
+        def on_diag(msg):
+            for s in msg.status:
+                self.status[s.name] = (int.from_bytes(s.level, 'little') if isinstance(s.level, bytes)
+                                       else int(s.level), s.message, {k.key: k.value for k in s.values})
+
+        def on_probe(msg):
+            b = self._decode(msg)
+            self.continuity.feed(b)
+            self.probe_blocks += 1
+            self.fs = b.fs
+            if self.keep_samples:
+                self.samples.append(b)
+
+        def table(name):
+            return lambda msg: self.tables.__setitem__(name, {k: np.array(v) for k, v in self._table(msg).items()})
+
+        n = self.node
+        n.create_subscription(DiagnosticArray, itf.DIAGNOSTICS.name, on_diag, qos(itf.DIAGNOSTICS, True))
+        n.create_subscription(PointCloud2, itf.PROBE.name, on_probe, qos(itf.PROBE, True))
+        for s in (itf.MODEL_PREDICTION, itf.BEARING_COEFFICIENTS, itf.IDENTIFIED_MODES, itf.COMPARISON):
+            n.create_subscription(PointCloud2, s.name, table(s.name), qos(s, True))
+        n.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name,
+                              lambda m: setattr(self, 'setpoint', list(m.data)), qos(itf.INJECTION_SETPOINT, True))
+        self.command_pub = n.create_publisher(String, itf.INJECTION_COMMAND.name, qos(itf.INJECTION_COMMAND))
+        self._String = String
+
+    def send_command(self, spec: str) -> None:
+        self.command_pub.publish(self._String(data=spec))
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.ctx)
+
+
+def parse_command(text: str) -> tuple[float, str]:
+    t, sep, spec = text.partition(':')
+    try:
+        return float(t), spec
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'--command wants SECONDS:STRATEGY, got {text!r}') from None
+
+
+def main(argv=None) -> int:
+    root = repo_root()
+    ap = argparse.ArgumentParser(prog='hgb-graph', description=__doc__.split('\n\n')[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--params', default=str(root / 'ros2_ws' / 'config' / 'sim.yaml'),
+                    help='graph parameter file (default: ros2_ws/config/sim.yaml)')
+    ap.add_argument('--duration', type=float, default=12.0, help='seconds to run the graph (default 12)')
+    ap.add_argument('--install', default=str(root / 'ros2_ws' / 'install'), help='colcon install tree')
+    ap.add_argument('--launch', default=str(root / 'ros2_ws' / 'launch' / 'rig.launch.py'),
+                    help='launch file whose NODES are started')
+    ap.add_argument('--domain-id', type=int, default=None, help='ROS domain (default: from the process id)')
+    ap.add_argument('--command', type=parse_command, action='append', default=[],
+                    metavar='SECONDS:STRATEGY', help='send an injection command at a time, e.g. 6:e')
+    ap.add_argument('--log-dir', default=None, help='write each node\'s output to DIR/<node>.log')
+    ap.add_argument('--json', action='store_true', help='print the report as JSON')
+    a = ap.parse_args(argv)
+    for path, what in ((a.params, '--params'), (a.install, '--install'), (a.launch, '--launch')):
+        if not Path(path).exists():
+            print(f'hgb-graph: {what} {path} does not exist (run make setup first)', file=sys.stderr)
+            return 2
+    if not a.duration > 0:
+        print('hgb-graph: --duration must be positive', file=sys.stderr)
+        return 2
+    domain = a.domain_id if a.domain_id is not None else 100 + os.getpid() % 100
+    report = run_graph(Path(a.install), read_nodes(Path(a.launch)), [a.params], a.duration, domain,
+                       sorted(a.command), a.log_dir, progress=not a.json)
+    if a.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(format_report(report))
+    return 0 if report['ok'] else 1
+
+
+def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),
+              log_dir=None, progress=False) -> dict:
+    """Start the nodes, watch for ``duration`` s (sending the timed commands), stop them."""
+    env = ros_env(install, domain)
+    procs, logs = {}, []
+    if log_dir:
+        Path(log_dir).mkdir(parents=True, exist_ok=True)
+    mon = Monitor(domain)
+    t0 = time.monotonic()
+    try:
+        for package, exe, _ in nodes:
+            log = open(Path(log_dir) / f'{exe}.log', 'wb') if log_dir else None
+            logs.append(log)
+            procs[exe] = start_node(install, package, exe, env, params_files, log)
+        pending = list(commands)
+        last_print = 0.0
+        while (now := time.monotonic() - t0) < duration:
+            while pending and pending[0][0] <= now:
+                mon.send_command(pending.pop(0)[1])
+            mon.spin(0.1)
+            if progress and now - last_print >= 2.0:
+                last_print = now
+                print(f'[{now:5.1f} s] ' + progress_line(mon), flush=True)
+    finally:
+        exits = {exe: stop_node(p) for exe, p in procs.items()}
+        mon.spin(0.2)
+        mon.close()
+        for log in logs:
+            if log:
+                log.close()
+    names = {exe: next((k for k in mon.status if k.endswith(exe)), None) for exe in procs}
+    report = {
+        'duration_s': duration, 'domain_id': domain,
+        'nodes': {exe: {'exit_code': exits[exe][0], 'stop_seconds': round(exits[exe][1], 3),
+                        'diagnostics': None if names[exe] is None else
+                        {'level': mon.status[names[exe]][0], 'message': mon.status[names[exe]][1],
+                         'values': mon.status[names[exe]][2]}}
+                  for exe in procs},
+        'probe': {'blocks': mon.probe_blocks, 'sample_rate_hz': mon.fs,
+                  'lost_samples': mon.continuity.lost_samples,
+                  'repeated_samples': mon.continuity.repeated_samples},
+        'setpoint_pa': mon.setpoint,
+        'tables': {k: {c: v.tolist() for c, v in t.items()} for k, t in mon.tables.items()},
+    }
+    report['ok'] = all(n['exit_code'] == 0 and n['diagnostics'] is not None for n in report['nodes'].values())
+    return report
+
+
+def progress_line(mon: Monitor) -> str:
+    parts = [f'probe blocks {mon.probe_blocks}']
+    if mon.continuity.lost_samples:
+        parts.append(f'lost {mon.continuity.lost_samples}')
+    for name, (level, msg, _) in sorted(mon.status.items()):
+        parts.append(f'{name.split(": ")[-1]}: {msg}')
+    return ' | '.join(parts)
+
+
+def format_report(r: dict) -> str:
+    lines = [f'hgb graph ran {r["duration_s"]:.1f} s (ROS domain {r["domain_id"]})']
+    for exe, n in r['nodes'].items():
+        d = n['diagnostics']
+        state = 'no diagnostics' if d is None else f'{["OK", "WARN", "ERROR", "STALE"][d["level"]]}: {d["message"]}'
+        lines.append(f'  {exe:20s} exit {n["exit_code"]} after {n["stop_seconds"]:.2f} s  [{state}]')
+    p = r['probe']
+    fs = f'{p["sample_rate_hz"]:.0f} Hz' if p['sample_rate_hz'] else 'n/a'
+    lines.append(f'  probe: {p["blocks"]} blocks at {fs}, {p["lost_samples"]} lost, '
+                 f'{p["repeated_samples"]} repeated samples')
+    if r['setpoint_pa']:
+        lines.append('  injection setpoints (kPa abs): ' + ', '.join(f'{v / 1e3:.1f}' for v in r['setpoint_pa']))
+    sens = r['nodes'].get('sensor_node', {}).get('diagnostics') or {}
+    if sens.get('values', {}).get('mode_frequencies_hz'):
+        lines.append(f'  simulated rig modes (Hz): {sens["values"]["mode_frequencies_hz"]}, '
+                     f'damping factor {sens["values"].get("damping_factor")}')
+    coef = r['tables'].get(itf.BEARING_COEFFICIENTS.name)
+    if coef:
+        for i, f in enumerate(coef['whirl_frequency_hz']):
+            lines.append(f'  model K at {f:g} Hz (MN/m): kxx {coef["kxx"][i] / 1e6:.3f} kxy {coef["kxy"][i] / 1e6:.3f} '
+                         f'kyx {coef["kyx"][i] / 1e6:.3f} kyy {coef["kyy"][i] / 1e6:.3f}; '
+                         f'D (N s/m): dxx {coef["dxx"][i]:.1f} dyy {coef["dyy"][i]:.1f}')
+    modes = r['tables'].get(itf.IDENTIFIED_MODES.name)
+    if modes:
+        for i, f in enumerate(modes['frequency_hz']):
+            lines.append(f'  identified mode: {f:.2f} Hz, damping factor {modes["damping_factor"][i]:.3f}')
+    lines.append('result: ' + ('OK' if r['ok'] else 'FAILED'))
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,229 @@
+"""The probe-block codec: numpy arrays to and from ``sensor_msgs/PointCloud2``.
+
+Every producer and consumer of ``/hgb/probe`` (and of the table topics: model
+predictions, identified modes, comparison) goes through this module; the layout
+lives here and in docs/interfaces.md only.
+
+Probe block layout (one point per sampling instant, ``height = 1``, ``width = n``,
+little-endian, ``is_dense = True``, ``point_step = 40``)::
+
+    field   offset  type     unit  meaning
+    t        0      FLOAT64  s     time of the sample after header.stamp (k / fs)
+    x        8      FLOAT64  m     horizontal displacement of the disc (REP-103 x)
+    y       16      FLOAT64  m     vertical displacement of the disc (REP-103 y, up)
+    angle   24      FLOAT64  rad   encoder angle of the shaft, NaN where not sampled
+    index   32      FLOAT64  -     running sample number since the source started
+
+``header.stamp`` is the time of the first sample, ``header.frame_id`` the probe frame.
+A consumer checks continuity with ``index`` (the next block starts at the last
+index + 1) and gets the sample rate from ``t`` alone.
+
+Table layout (predictions, modes): one point per row, a FLOAT64 field per column,
+columns packed in the given order.
+
+The codec is ROS-free: :func:`make_cloud` builds the message with the message
+classes it is handed (rclpy's via :func:`rclpy_types`, rosbags' via
+:func:`rosbags_types`), using the fast paths (bytes into rclpy, a uint8 numpy
+view into rosbags, ``np.frombuffer`` out).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+
+import numpy as np
+
+#: sensor_msgs/PointField datatype constants used here.
+FLOAT64 = 8
+_NUMPY_OF_DATATYPE = {1: 'i1', 2: 'u1', 3: 'i2', 4: 'u2', 5: 'i4', 6: 'u4', 7: 'f4', 8: 'f8'}
+PROBE_FIELDS = ('t', 'x', 'y', 'angle', 'index')
+#: Smallest block a producer may publish (docs/interfaces.md).
+MIN_BLOCK = 100
+
+
+class CodecError(ValueError):
+    """A message that does not follow the documented layout."""
+
+
+def table_bytes(columns: dict[str, np.ndarray]) -> tuple[list[tuple[str, int, int, int]], int, bytes, int]:
+    """Pack equal-length columns as float64 points.
+
+    Returns ``(fields, point_step, data, width)`` with fields as
+    ``(name, offset, datatype, count)``.
+    """
+    names = list(columns)
+    if not names:
+        raise CodecError('a table needs at least one column')
+    arrays = [np.asarray(columns[k], dtype='<f8').ravel() for k in names]
+    n = arrays[0].size
+    if any(a.size != n for a in arrays):
+        raise CodecError('table columns differ in length: '
+                         + ', '.join(f'{k}={a.size}' for k, a in zip(names, arrays)))
+    packed = np.empty((n, len(names)), dtype='<f8')
+    for j, a in enumerate(arrays):
+        packed[:, j] = a
+    fields = [(k, 8 * j, FLOAT64, 1) for j, k in enumerate(names)]
+    return fields, 8 * len(names), packed.tobytes(), n
+
+
+def table_columns(msg) -> dict[str, np.ndarray]:
+    """Unpack any PointCloud2 (rclpy or rosbags) into a dict of read-only numpy columns.
+
+    Honours the message's own field list (offsets, datatypes, endianness,
+    point_step), so it reads any producer that documents its fields.
+    """
+    n = int(msg.width) * int(msg.height)
+    step = int(msg.point_step)
+    order = '>' if msg.is_bigendian else '<'
+    names, formats, offsets = [], [], []
+    for f in msg.fields:
+        if f.datatype not in _NUMPY_OF_DATATYPE:
+            raise CodecError(f'field {f.name!r} has unknown datatype {f.datatype}')
+        if int(f.count) != 1:
+            raise CodecError(f'field {f.name!r} has count {f.count}; only scalar fields are supported')
+        names.append(f.name)
+        formats.append(order + _NUMPY_OF_DATATYPE[f.datatype])
+        offsets.append(int(f.offset))
+    data = msg.data
+    buf = data if isinstance(data, np.ndarray) else memoryview(data)
+    nbytes = buf.nbytes if isinstance(buf, (np.ndarray, memoryview)) else len(buf)
+    if nbytes != n * step:
+        raise CodecError(f'data holds {nbytes} bytes, expected width*height*point_step = {n * step}')
+    dtype = np.dtype({'names': names, 'formats': formats, 'offsets': offsets, 'itemsize': step})
+    rec = np.frombuffer(buf, dtype=dtype, count=n)
+    return {k: rec[k] for k in names}
+
+
+def rclpy_types() -> SimpleNamespace:
+    """Message classes of rclpy (imported here so the rest of the module stays ROS-free)."""
+    from builtin_interfaces.msg import Time
+    from sensor_msgs.msg import PointCloud2, PointField
+    from std_msgs.msg import Header
+    return SimpleNamespace(PointCloud2=PointCloud2, PointField=PointField, Header=Header,
+                           Time=Time, data=lambda b: b)
+
+
+def rosbags_types(typestore) -> SimpleNamespace:
+    """Message classes of a rosbags typestore (e.g. ``get_typestore(Stores.ROS2_JAZZY)``)."""
+    t = typestore.types
+    return SimpleNamespace(
+        PointCloud2=t['sensor_msgs/msg/PointCloud2'], PointField=t['sensor_msgs/msg/PointField'],
+        Header=t['std_msgs/msg/Header'], Time=t['builtin_interfaces/msg/Time'],
+        data=lambda b: np.frombuffer(b, dtype=np.uint8))
+
+
+def make_cloud(types: SimpleNamespace, columns: dict[str, np.ndarray], stamp_ns: int, frame_id: str):
+    """Build a PointCloud2 of the given message classes from float64 columns."""
+    fields, step, data, n = table_bytes(columns)
+    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+    return types.PointCloud2(
+        header=types.Header(stamp=types.Time(sec=sec, nanosec=nsec), frame_id=frame_id),
+        height=1, width=n,
+        fields=[types.PointField(name=k, offset=o, datatype=d, count=c) for k, o, d, c in fields],
+        is_bigendian=False, point_step=step, row_step=step * n, data=types.data(data),
+        is_dense=True)
+
+
+def stamp_ns_of(msg) -> int:
+    """Header stamp of a message in integer nanoseconds."""
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+@dataclass
+class ProbeBlock:
+    """A block of synchronous probe samples.
+
+    Attributes: ``stamp_ns`` time of the first sample (ns since the epoch), ``fs``
+    sample rate (Hz), ``first_index`` running number of the first sample, ``x``,
+    ``y`` displacements (m), ``angle`` encoder angle (rad) or None.
+    """
+
+    stamp_ns: int
+    fs: float
+    first_index: int
+    x: np.ndarray
+    y: np.ndarray
+    angle: np.ndarray | None = None
+    frame_id: str = field(default='disc_probes')
+
+    @property
+    def n(self) -> int:
+        return int(np.size(self.x))
+
+    @property
+    def next_index(self) -> int:
+        return self.first_index + self.n
+
+    def times(self) -> np.ndarray:
+        """Sample times after the stamp (s)."""
+        return np.arange(self.n) / self.fs
+
+    def columns(self) -> dict[str, np.ndarray]:
+        n = self.n
+        angle = np.full(n, np.nan) if self.angle is None else self.angle
+        return {'t': self.times(), 'x': self.x, 'y': self.y, 'angle': angle,
+                'index': self.first_index + np.arange(n, dtype=np.float64)}
+
+
+def encode_probe(block: ProbeBlock, types: SimpleNamespace):
+    """ProbeBlock -> PointCloud2 of the given message classes."""
+    if block.n < 2:
+        raise CodecError('a probe block needs at least 2 samples to carry its sample rate')
+    if np.size(block.y) != block.n or (block.angle is not None and np.size(block.angle) != block.n):
+        raise CodecError('x, y and angle of a probe block differ in length')
+    return make_cloud(types, block.columns(), block.stamp_ns, block.frame_id)
+
+
+def decode_probe(msg) -> ProbeBlock:
+    """PointCloud2 (rclpy or rosbags) -> ProbeBlock; raises CodecError on a foreign layout."""
+    cols = table_columns(msg)
+    missing = [k for k in PROBE_FIELDS if k not in cols]
+    if missing:
+        raise CodecError('probe block lacks fields ' + ', '.join(missing))
+    t = cols['t']
+    n = t.size
+    if n < 2:
+        raise CodecError('probe block holds fewer than 2 samples')
+    span = float(t[-1] - t[0])
+    if not span > 0:
+        raise CodecError('probe block times do not increase')
+    fs = (n - 1) / span
+    angle = cols['angle']
+    angle = None if np.all(np.isnan(angle)) else angle
+    return ProbeBlock(stamp_ns=stamp_ns_of(msg), fs=fs, first_index=int(cols['index'][0]),
+                      x=cols['x'], y=cols['y'], angle=angle, frame_id=msg.header.frame_id)
+
+
+def split_blocks(x, y, fs: float, block_size: int, stamp_ns: int = 0, first_index: int = 0,
+                 angle=None, frame_id: str = 'disc_probes'):
+    """Cut a record into ProbeBlocks of ``block_size`` samples (the last may be shorter)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    for s in range(0, x.size, block_size):
+        e = min(s + block_size, x.size)
+        yield ProbeBlock(stamp_ns=stamp_ns + round(s * 1e9 / fs), fs=fs, first_index=first_index + s,
+                         x=x[s:e], y=y[s:e], angle=None if angle is None else np.asarray(angle)[s:e],
+                         frame_id=frame_id)
+
+
+@dataclass
+class Continuity:
+    """Checks that consecutive probe blocks neither lose nor repeat samples."""
+
+    expected_index: int | None = None
+    blocks: int = 0
+    lost_samples: int = 0
+    repeated_samples: int = 0
+    gaps: list[tuple[int, int]] = field(default_factory=list)
+
+    def feed(self, block: ProbeBlock) -> int:
+        """Account one block; returns samples lost before it (>0), repeated (<0) or 0."""
+        gap = 0 if self.expected_index is None else block.first_index - self.expected_index
+        if gap > 0:
+            self.lost_samples += gap
+            self.gaps.append((self.expected_index, gap))
+        elif gap < 0:
+            self.repeated_samples += -gap
+        self.expected_index = max(block.next_index, self.expected_index or 0)
+        self.blocks += 1
+        return gap

@@ -1,0 +1,185 @@
+"""rclpy glue shared by the four nodes: QoS of each stream, declared parameters,
+``/diagnostics`` status and a main() that shuts down cleanly on SIGINT.
+
+Only this module and the ``*_node`` modules import rclpy.
+"""
+from __future__ import annotations
+
+import array
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from . import interfaces
+from .interfaces import Stream
+
+OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
+                          DiagnosticStatus.STALE)
+
+
+def qos(stream: Stream, subscriber: bool = False) -> QoSProfile:
+    """The QoS profile of a stream (see :mod:`hgb_sensors.interfaces`).
+
+    Subscribers of best-effort streams are best-effort, so they match reliable
+    and best-effort publishers alike; subscribers of latched streams ask for
+    TRANSIENT_LOCAL, which a TRANSIENT_LOCAL publisher serves (and only such
+    publishers exist for those topics).
+    """
+    rel = ReliabilityPolicy.BEST_EFFORT if stream.qos == 'best_effort' else ReliabilityPolicy.RELIABLE
+    dur = DurabilityPolicy.TRANSIENT_LOCAL if stream.qos == 'latched' else DurabilityPolicy.VOLATILE
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=stream.depth, reliability=rel,
+                      durability=dur)
+
+
+@dataclass(frozen=True)
+class Param:
+    """A declared parameter: name, default (its type is the parameter's), unit and
+    description, and an optional closed range [lo, hi]."""
+
+    name: str
+    default: Any
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    read_only: bool = False
+
+    def descriptor(self) -> ParameterDescriptor:
+        d = ParameterDescriptor(name=self.name, description=self.description,
+                                read_only=self.read_only)
+        if self.lo is not None:
+            if isinstance(self.default, bool):
+                pass
+            elif isinstance(self.default, int):
+                d.integer_range = [IntegerRange(from_value=int(self.lo), to_value=int(self.hi), step=0)]
+                d.type = ParameterType.PARAMETER_INTEGER
+            elif isinstance(self.default, float):
+                d.floating_point_range = [FloatingPointRange(from_value=float(self.lo),
+                                                             to_value=float(self.hi), step=0.0)]
+                d.type = ParameterType.PARAMETER_DOUBLE
+        return d
+
+
+def declare(node, params: tuple[Param, ...]) -> dict[str, Any]:
+    """Declare the parameters (values from YAML/overrides win) and return their values."""
+    for p in params:
+        node.declare_parameter(p.name, p.default, p.descriptor())
+    return {p.name: node.get_parameter(p.name).value for p in params}
+
+
+def accept_all(_params) -> SetParametersResult:
+    return SetParametersResult(successful=True)
+
+
+def float_array(values) -> array.array:
+    """float64[] field value with rclpy's fast path (a memcpy, not a per-element copy)."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def setpoint_message(pressures_pa) -> Float64MultiArray:
+    """The /hgb/injection/setpoint message: per-orifice absolute pressures (Pa)."""
+    m = Float64MultiArray()
+    m.layout.dim = [MultiArrayDimension(label='orifice', size=interfaces.N_ORIFICES,
+                                        stride=interfaces.N_ORIFICES)]
+    m.data = float_array(pressures_pa)
+    return m
+
+
+class Status:
+    """Publishes one node's status on /diagnostics.
+
+    ``update(level, message, **values)`` records the latest state; ``publish()``
+    (driven by a 1 Hz timer of the node) sends it, with the key/values as strings.
+    """
+
+    def __init__(self, node, name: str, hardware_id: str = 'hgb_rig'):
+        self.node = node
+        self.name = name
+        self.hardware_id = hardware_id
+        self.pub = node.create_publisher(DiagnosticArray, interfaces.DIAGNOSTICS.name,
+                                         qos(interfaces.DIAGNOSTICS))
+        self.level, self.message, self.values = OK, 'starting', {}
+        self._timer = node.create_timer(1.0, self.publish)
+
+    def update(self, level: int, message: str, **values) -> None:
+        self.level, self.message = level, message
+        self.values.update(values)
+
+    def publish(self) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = self.node.get_clock().now().to_msg()
+        st = DiagnosticStatus(level=self.level, name=self.name, message=self.message,
+                              hardware_id=self.hardware_id)
+        st.values = [KeyValue(key=k, value=_fmt(v)) for k, v in self.values.items()]
+        arr.status = [st]
+        self.pub.publish(arr)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f'{v:.6g}'
+    return str(v)
+
+
+def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] | None = None) -> int:
+    """Spin a node until SIGINT/SIGTERM or shutdown, then leave it in its safe state.
+
+    An exception in a callback is logged and reported on /diagnostics (ERROR)
+    and the node keeps spinning: bad input must not take the graph down.
+    ``on_exit(node)`` runs before the node is destroyed (e.g. actuators to their
+    safe state).  Returns the process exit code (0 on a clean shutdown).
+    """
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            try:
+                executor.spin_once(timeout_sec=0.25)
+            except (KeyboardInterrupt, ExternalShutdownException):
+                raise
+            except Exception as exc:  # noqa: BLE001 - report and keep running
+                node.get_logger().error(f'callback failed: {type(exc).__name__}: {exc}')
+                status = getattr(node, 'status', None)
+                if isinstance(status, Status):
+                    status.update(ERROR, f'callback failed: {type(exc).__name__}: {exc}')
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as exc:  # noqa: BLE001 - a node that cannot start
+        print(f'fatal: {type(exc).__name__}: {exc}', flush=True)
+        code = 1
+    finally:
+        if node is not None:
+            if on_exit is not None:
+                on_exit(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+class RateMeter:
+    """Counts events and reports their rate over the last report period (1/s)."""
+
+    def __init__(self):
+        self.count = 0
+        self._t = time.monotonic()
+
+    def tick(self, n: int = 1) -> None:
+        self.count += n
+
+    def rate(self) -> float:
+        now = time.monotonic()
+        r = self.count / max(now - self._t, 1e-9)
+        self.count, self._t = 0, now
+        return r

@@ -1,0 +1,28 @@
+"""ament_python package hgb_sensors (built by colcon, or pip-installed into .venv by make setup)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'hgb_sensors'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={PACKAGE: ['data/*']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    description="Probe, encoder and pressure acquisition for the hybrid gas bearing rig, with a simulated backend; home of the graph's interface constants and the probe-block codec.",
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'sensor_node = hgb_sensors.sensor_node:main',
+            'hgb-graph = hgb_sensors.graph:main',
+        ],
+    },
+)
