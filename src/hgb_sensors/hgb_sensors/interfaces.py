@@ -54,14 +54,13 @@ PROBE = Stream(
 JOINT_STATE = Stream(
     '/hgb/rotor/joint_state', 'sensor_msgs/msg/JointState', 'best_effort', 10,
     'position: rad (encoder angle), velocity: rad/s (spin speed, + about z)',
-    FRAME_BEARING, '50 Hz', ('sensor_node',),
-    ('model_node', 'identification_node', 'injection_node'))
+    FRAME_BEARING, '50 Hz', ('sensor_node',), ('model_node', 'identification_node', 'recorder'))
 SUPPLY_PRESSURE = Stream(
     '/hgb/pressure/supply', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
-    'Pa, absolute', 'supply_line', '10 Hz', ('sensor_node',), ('injection_node',))
+    'Pa, absolute', 'supply_line', '10 Hz', ('sensor_node',), ('recorder',))
 ORIFICE_PRESSURE = tuple(
     Stream(f'/hgb/pressure/orifice_{k}', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
-           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('model_node',))
+           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder',))
     for k in range(1, N_ORIFICES + 1))
 INJECTION_COMMAND = Stream(
     '/hgb/injection/command', 'std_msgs/msg/String', 'reliable', 10,

@@ -115,7 +115,9 @@ class ModeTable:
         f = np.asarray(frequency_hz, float)
         z = np.asarray(damping_factor, float)
         pu, su = np.unique(p), np.unique(s)
-        if not (p.size == s.size == f.size == z.size == pu.size * su.size):
+        pairs = {(a, b) for a, b in zip(p, s)}
+        if not (p.size == s.size == f.size == z.size == pu.size * su.size == len(pairs)) \
+                or pu.size < 2 or su.size < 2:
             raise ValueError('mode table must be a full grid of pressure x speed, '
                              f'got {p.size} rows for {pu.size} pressures x {su.size} speeds')
         grid_f = np.empty((pu.size, su.size))

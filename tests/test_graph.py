@@ -1,0 +1,71 @@
+"""The whole graph on the simulated rig, from the install tree: probe stream
+continuity, injection commands reaching the simulated rig, bad commands refused
+without harm, and a live recording to a rosbag2 MCAP bag read back intact."""
+import json
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from hgb_sensors import interfaces as itf
+from hgb_sensors.graph import Monitor, main as graph_main, read_nodes, ros_env, start_node, stop_node
+from hgb_sensors.probe_codec import Continuity, decode_probe, encode_probe, rosbags_types
+
+from paths import INSTALL, LAUNCH, SIM_PARAMS
+
+
+def test_graph_runs_and_follows_commands(domain_id, capsys):
+    code = graph_main(['--duration', '11', '--domain-id', str(domain_id), '--command', '5:e',
+                       '--command', '6:spiral', '--json'])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0, report
+    for exe, node in report['nodes'].items():
+        assert node['exit_code'] == 0 and node['stop_seconds'] < 2.0, (exe, node)
+    probe = report['probe']
+    assert probe['sample_rate_hz'] == pytest.approx(10000.0, rel=1e-9)
+    assert probe['lost_samples'] == 0 and probe['repeated_samples'] == 0
+    assert probe['blocks'] > 100
+    # strategy e (vertical pair at 800.5 kPa absolute) reached the actuators and the rig
+    assert report['setpoint_pa'] == pytest.approx([101325.0, 800.5e3, 101325.0, 800.5e3])
+    sensor = report['nodes']['sensor_node']['diagnostics']['values']
+    forward = json.loads(sensor['mode_frequencies_hz'])[-1]
+    assert forward == pytest.approx(137.5, abs=0.05)       # table: 800.5 kPa, 4000 rpm
+    inj = report['nodes']['injection_node']['diagnostics']
+    assert inj['values']['refused_commands'] == '1'
+    assert inj['values']['strategy'] == 'e'
+
+
+def test_live_recording_to_mcap_bag(domain_id, tmp_path):
+    nodes = {exe: pkg for pkg, exe, _ in read_nodes(LAUNCH)}
+    env = ros_env(INSTALL, domain_id)
+    mon = Monitor(domain_id)
+    mon.keep_samples = True
+    proc = start_node(INSTALL, nodes['sensor_node'], 'sensor_node', env, [SIM_PARAMS])
+    try:
+        mon.spin(6.0)
+    finally:
+        code, _ = stop_node(proc)
+        mon.close()
+    assert code == 0
+    blocks = mon.samples
+    assert len(blocks) > 50
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = rosbags_types(store)
+    with Writer(tmp_path / 'rec', version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection(itf.PROBE.name, 'sensor_msgs/msg/PointCloud2', typestore=store)
+        for b in blocks:
+            w.write(conn, b.stamp_ns, store.serialize_cdr(encode_probe(b, types), conn.msgtype))
+    cont = Continuity()
+    xs = []
+    with AnyReader([tmp_path / 'rec']) as reader:
+        for c, _, raw in reader.messages():
+            b = decode_probe(reader.deserialize(raw, c.msgtype))
+            cont.feed(b)
+            xs.append(b.x.copy())
+    assert cont.lost_samples == 0 and cont.repeated_samples == 0
+    assert np.concatenate(xs).tobytes() == np.concatenate([b.x for b in blocks]).tobytes()
+    # stamps are the first sample's time: consecutive blocks are block_size / fs apart
+    stamps = np.array([b.stamp_ns for b in blocks])
+    assert np.allclose(np.diff(stamps), 200 / 10000.0 * 1e9, atol=1)
