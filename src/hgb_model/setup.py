@@ -22,6 +22,7 @@ setup(
     entry_points={
         'console_scripts': [
             'model_node = hgb_model.model_node:main',
+            'hgb-model = hgb_model.cli:main',
         ],
     },
 )

@@ -240,21 +240,24 @@ class Grid:
     weights: list                # per orifice: (cell indices, weights summing to 1)
 
     @classmethod
-    def build(cls, bearing: Bearing, n_theta: int, n_z: int, refine: float = 6.0) -> 'Grid':
+    def build(cls, bearing: Bearing, n_theta: int, n_z: int, fed=None, refine: float = 6.0) -> 'Grid':
+        """The mesh, refined around the fed orifices (``fed``: a flag per orifice,
+        default all); uniform when none is fed, which suits the pure aerodynamic film."""
         if n_theta < 8 or n_z < 2:
             raise BearingError(f'grid {n_theta}x{n_z} too coarse (at least 8x2)')
         R = bearing.radius
-        angles = [np.deg2rad(o.angle_deg) % (2 * np.pi) for o in bearing.orifices]
+        fed = [True] * len(bearing.orifices) if fed is None else list(fed)
+        active = [o for o, f in zip(bearing.orifices, fed) if f]
+        angles = [np.deg2rad(o.angle_deg) % (2 * np.pi) for o in active]
         if angles:
             a = np.sort(angles)
             gaps = np.diff(np.r_[a, a[0] + 2 * np.pi])
             j = int(np.argmax(gaps))
             offset = (a[j] + gaps[j] / 2) % (2 * np.pi)        # a face between orifices
-            wt = 1.5 * max(o.diameter for o in bearing.orifices) / R
-            theta_f = _stretched(n_theta, 2 * np.pi, angles, wt, refine, True, offset)
-            zc = sorted({o.axial_position / R for o in bearing.orifices})
-            wz = 1.5 * max(o.diameter for o in bearing.orifices) / R
-            z_f = _stretched(n_z, bearing.length / R, zc, wz, refine, False)
+            w = 1.5 * max(o.diameter for o in active) / R
+            theta_f = _stretched(n_theta, 2 * np.pi, angles, w, refine, True, offset)
+            zc = sorted({o.axial_position / R for o in active})
+            z_f = _stretched(n_z, bearing.length / R, zc, w, refine, False)
         else:
             theta_f = np.linspace(0, 2 * np.pi, n_theta + 1)
             z_f = np.linspace(0, bearing.length / R, n_z + 1)
@@ -290,7 +293,7 @@ class Grid:
         """Weights of the parabolic Hagen-Poiseuille profile (r0^2 - r^2) over the cells
         the orifice covers (sampled on a fine grid of the orifice disc, so cells larger
         or smaller than the orifice both work); they sum to 1."""
-        m = 96
+        m = 400
         r0 = o.diameter / 2 / R
         u = (np.arange(m) + 0.5) / m * 2 - 1
         U, V = np.meshgrid(u * r0, u * r0)
@@ -409,6 +412,16 @@ class Reynolds:
         self.cell_theta = np.tile(th, nz)
         self.area = g.area()
         self.cos, self.sin = np.cos(self.cell_theta), np.sin(self.cell_theta)
+        # the Jacobian's sparsity pattern is fixed: map each entry to its CSC slot once
+        n = g.n
+        rows = np.concatenate([self.ta, self.ta, self.tb, self.tb, self.za, self.za, self.zb, self.zb,
+                               self.ba, np.arange(n)])
+        cols = np.concatenate([self.ta, self.tb, self.ta, self.tb, self.za, self.zb, self.za, self.zb,
+                               self.ba, np.arange(n)])
+        key, self._slot = np.unique(cols.astype(np.int64) * n + rows, return_inverse=True)
+        self._nnz = key.size
+        self._indices = (key % n).astype(np.int32)
+        self._indptr = np.searchsorted(key // n, np.arange(n + 1)).astype(np.int32)
         self._trig = [tuple(f(a) for a in (self.t_theta, self.z_theta, self.b_theta, self.cell_theta))
                       for f in (np.cos, np.sin)]
         # injection: per orifice, cells and weights, beta
@@ -508,10 +521,9 @@ class Reynolds:
         """Residual R (outflow - source per cell) and its derivatives:
         J = dR/dP (sparse), dR/deps (n x 2), with the per-orifice mass flows (kg/s)."""
         Lam = self.Lam
-        Ht = self.film(eps, self.t_theta)
-        Hz = self.film(eps, self.z_theta)
-        Hb = self.film(eps, self.b_theta)
-        Hc = self.film(eps, self.cell_theta)
+        (ct, cz, cb, cc), (st, sz, sb, sc) = self._trig
+        ex, ey = eps
+        Ht, Hz, Hb, Hc = 1 - ex * ct - ey * st, 1 - ex * cz - ey * sz, 1 - ex * cb - ey * sb, 1 - ex * cc - ey * sc
         Pa_, Pb_ = P[self.ta], P[self.tb]
         # theta faces: q = -H^3 (Pb^2 - Pa^2) / (2 dist) + Lam H (wa Pa + wb Pb), times face length
         Pf = self.t_wa * Pa_ + self.t_wb * Pb_
@@ -533,12 +545,8 @@ class Reynolds:
         dFz_a = self.z_len * (Hz ** 3 * Za / self.z_dist)
         dFz_b = self.z_len * (-Hz ** 3 * Zb / self.z_dist)
         dFb = self.b_len * (Hb ** 3 * Pbnd / self.b_dist)
-        rows = np.concatenate([self.ta, self.ta, self.tb, self.tb, self.za, self.za, self.zb, self.zb,
-                               self.ba, np.arange(n)])
-        cols = np.concatenate([self.ta, self.tb, self.ta, self.tb, self.za, self.zb, self.za, self.zb,
-                               self.ba, np.arange(n)])
         vals = np.concatenate([dFt_a, dFt_b, -dFt_a, -dFt_b, dFz_a, dFz_b, -dFz_a, -dFz_b, dFb, -dS_dP])
-        J = sp.csc_matrix((vals, (rows, cols)), shape=(n, n))
+        J = sp.csc_matrix((np.bincount(self._slot, vals, self._nnz), self._indices, self._indptr), shape=(n, n))
         # dF/dH times dH/deps (dH/deps_x = -cos, dH/deps_y = -sin)
         dFt_H = self.t_len * (-3 * Ht ** 2 * (Pb_ ** 2 - Pa_ ** 2) / (2 * self.t_dist) + Lam * Pf)
         dFz_H = self.z_len * (-3 * Hz ** 2 * (Zb ** 2 - Za ** 2) / (2 * self.z_dist))
@@ -589,7 +597,7 @@ class Reynolds:
         converged, it = res < tol, 0
         while not converged and it < max_iter:
             it += 1
-            dP = spla.splu(J).solve(-R)
+            dP = spla.splu(J, permc_spec='MMD_AT_PLUS_A').solve(-R)
             res0 = np.max(np.abs(R))
             step = 1.0
             for _ in range(12):
@@ -619,30 +627,80 @@ class Reynolds:
                               force=self.force_nd(P) * self.force_scale, mass_flow_injected=flows,
                               mass_flow_out=self._last_outflow)
 
-    def equilibrium(self, load=RIG_LOAD, eps0=None, tol: float = 1e-8, max_iter: int = 40) -> StaticSolution:
+    def equilibrium(self, load=RIG_LOAD, eps0=None, P0=None, tol: float = 1e-8) -> StaticSolution:
         """Journal position where the film force balances the static load (N) on the journal.
 
-        Newton's method on the journal position with the exact Jacobian dF/de
-        (from the first-order problem at omega = 0, the same sparse factorisation
-        as the pressure's Newton step), backtracking on |F + load|; each step
-        re-solves the pressure, warm-started.
+        Newton's method on pressure and position together (the bordered system
+        ``[[dR/dP, dR/deps], [dF/dP, 0]]``, one sparse LU an iteration), globalised
+        by backtracking on the scaled residual; should it stall, a nested Newton
+        on the position alone (each step a converged pressure solve) takes over.
         """
         load_nd = np.asarray(load, float) / self.force_scale
         wmag = np.hypot(*load_nd)
         if eps0 is None:
             eps0 = np.zeros(2) if wmag == 0 else 0.1 * load_nd / wmag
         eps = np.array(eps0, float)
-        sol = self.solve(eps)
+        if P0 is None and self.src and self.model == 'paper':
+            self.model = 'compressible'          # the same start solve() makes, at eps0
+            try:
+                P0 = self.solve(eps).P
+            finally:
+                self.model = 'paper'
+            start = self._static(P0, eps, True, 0, np.nan)
+        else:
+            start = self.solve(eps, P0)
         fscale = max(wmag, 1e-6 * np.sum(self.area))
+        sol = self._coupled(start, load_nd, fscale, tol)
+        if sol is None:
+            sol = self._nested(start, load_nd, fscale, tol)
+        return sol
+
+    def _coupled(self, start: StaticSolution, load_nd, fscale, tol, max_iter: int = 30):
+        n = self.g.n
+        Fm = sp.csc_matrix(self.force_matrix())
+        rscale = self._residual_scale()
+        P, eps = start.P.copy(), start.eps.copy()
+        total = start.iterations
+
+        def scaled(P, eps, jac=True):
+            R, J, dRe, _ = self.assemble(P, eps, jacobian=jac)
+            f = self.force_nd(P) + load_nd
+            return np.r_[R / rscale, f / fscale], J, dRe
+
+        r, J, dRe = scaled(P, eps)
+        for _ in range(max_iter):
+            if np.max(np.abs(r)) < tol:
+                sol = self._static(P, eps, True, total, float(np.max(np.abs(r[:n]))))
+                return sol
+            A = sp.bmat([[J, sp.csc_matrix(dRe)], [Fm, None]], format='csc')
+            d = spla.splu(A, permc_spec='MMD_AT_PLUS_A').solve(-np.r_[r[:n] * rscale, r[n:] * fscale])
+            total += 1
+            dP, de = d[:n], d[n:]
+            step = min(1.0, 0.25 / max(np.hypot(*de), 1e-300))
+            m0 = np.linalg.norm(r)
+            for _ in range(20):
+                Pn, en = P + step * dP, eps + step * de
+                if np.hypot(*en) < 0.97 and np.all(Pn > 0):
+                    rn, Jn, dRn = scaled(Pn, en)
+                    if np.linalg.norm(rn) < m0:
+                        break
+                step *= 0.5
+            else:
+                return None
+            P, eps, r, J, dRe = Pn, en, rn, Jn, dRn
+        return None
+
+    def _nested(self, sol: StaticSolution, load_nd, fscale, tol, max_iter: int = 40) -> StaticSolution:
         Fm = self.force_matrix()
+        eps = sol.eps.copy()
         total = sol.iterations
-        for it in range(1, max_iter + 1):
+        for _ in range(max_iter):
             fres = sol.force / self.force_scale + load_nd
             if np.max(np.abs(fres)) < tol * fscale and sol.converged:
                 sol.iterations = total
                 return sol
             _, J, dRe, _ = self.assemble(sol.P, sol.eps)
-            dFde = Fm @ spla.splu(J).solve(-dRe)
+            dFde = Fm @ spla.splu(J, permc_spec='MMD_AT_PLUS_A').solve(-dRe)
             try:
                 de = np.linalg.solve(dFde, -fres)
             except np.linalg.LinAlgError:
@@ -685,11 +743,11 @@ class Reynolds:
         for f in np.atleast_1d(whirl_hz):
             w = 2 * np.pi * float(f)
             if w == 0:
-                Pj = spla.splu(J).solve(-dRe)
+                Pj = spla.splu(J, permc_spec='MMD_AT_PLUS_A').solve(-dRe)
             else:
                 A = (J + sp.diags(1j * w * self.sigma * self.area * H0)).tocsc()
                 rhs = -(dRe + 1j * w * self.sigma * (self.area * P0)[:, None] * dH)
-                Pj = spla.splu(A).solve(rhs.astype(complex))
+                Pj = spla.splu(A, permc_spec='MMD_AT_PLUS_A').solve(rhs.astype(complex))
             Z = -(Fm @ Pj) * self.force_scale / self.b.clearance
             K = Z.real.copy()
             D = Z.imag / w if w != 0 else self._damping_limit(P0, eps, J, dRe, H0, dH, Fm)
@@ -699,7 +757,7 @@ class Reynolds:
     def _damping_limit(self, P0, eps, J, dRe, H0, dH, Fm) -> np.ndarray:
         """D at w -> 0: the derivative of Im Z at w = 0 (first order in i w of the
         perturbation equations): J P1 = -(sigma A H0 P0' + sigma A P0 dH), P0' = J^-1(-dRe)."""
-        lu = spla.splu(J)
+        lu = spla.splu(J, permc_spec='MMD_AT_PLUS_A')
         Pq = lu.solve(-dRe)
         P1 = lu.solve(-(self.sigma * (self.area * H0)[:, None] * Pq
                         + self.sigma * (self.area * P0)[:, None] * dH))
@@ -707,28 +765,34 @@ class Reynolds:
 
     # --- unsteady (an independent check of D) ---------------------------------------
     def transient(self, eps_of_t, t_end: float, dt: float, sol0: StaticSolution | None = None):
-        """Implicit-Euler time integration of the nonlinear MRE for a prescribed journal
-        motion eps(t); returns times (s) and film forces (N)."""
-        t = 0.0
+        """Time integration of the nonlinear MRE (second-order backward differences,
+        the first step backward Euler) for a prescribed journal motion eps(t) (e / C);
+        returns the times (s) and film forces (N).  An independent check of D."""
         eps = np.asarray(eps_of_t(0.0), float)
         P = (sol0.P if sol0 is not None else self.solve(eps).P).copy()
+        m_prev = None                                   # P H one step back
+        m_now = P * self.film(eps, self.cell_theta)
         times, forces = [0.0], [self.force_nd(P) * self.force_scale]
-        while t < t_end - 1e-15:
-            t += dt
+        steps = int(round(t_end / dt))
+        for k in range(1, steps + 1):
+            t = k * dt
             eps_n = np.asarray(eps_of_t(t), float)
-            H_old = self.film(eps, self.cell_theta)
-            H_new = self.film(eps_n, self.cell_theta)
-            m_old = self.sigma * self.area * P * H_old / dt
+            H = self.film(eps_n, self.cell_theta)
+            if m_prev is None:
+                a0, hist = 1.0 / dt, m_now / dt
+            else:
+                a0, hist = 1.5 / dt, (2.0 * m_now - 0.5 * m_prev) / dt
             Pn = P.copy()
             for _ in range(30):
                 R, J, _, _ = self.assemble(Pn, eps_n)
-                R = R + self.sigma * self.area * Pn * H_new / dt - m_old
-                J = (J + sp.diags(self.sigma * self.area * H_new / dt)).tocsc()
-                d = spla.splu(J).solve(-R)
+                R = R + self.sigma * self.area * (a0 * Pn * H - hist)
+                J = (J + sp.diags(self.sigma * self.area * a0 * H)).tocsc()
+                d = spla.splu(J, permc_spec='MMD_AT_PLUS_A').solve(-R)
                 Pn += d
-                if np.max(np.abs(d)) < 1e-12:
+                if np.max(np.abs(d)) < 1e-13:
                     break
-            P, eps = Pn, eps_n
+            m_prev, m_now = m_now, Pn * H
+            P = Pn
             times.append(t)
             forces.append(self.force_nd(P) * self.force_scale)
         return np.array(times), np.array(forces)
@@ -801,7 +865,8 @@ class BearingModel:
             raise BearingError(f'unknown injection model {injection_model!r} (known: {", ".join(INJECTION_MODELS)})')
         self.bearing = bearing
         self.grid_shape = tuple(grid)
-        self.grid = Grid.build(bearing, *grid)
+        self._grids: dict = {}
+        self.grid = self.grid_for(None)
         self.injection_model = injection_model
         self._cache: dict = {}
         self._warm: dict = {}
@@ -810,8 +875,17 @@ class BearingModel:
     def from_file(cls, path=None, grid=DEFAULT_GRID, injection_model='paper') -> 'BearingModel':
         return cls(Bearing.from_file(path), grid, injection_model)
 
+    def grid_for(self, feed) -> Grid:
+        """The mesh for a set of feed pressures: refined around the fed orifices."""
+        pa = self.bearing.ambient_pressure
+        fed = tuple(True for _ in self.bearing.orifices) if feed is None else \
+            tuple(bool(p > pa * (1 + 1e-12)) for p in feed)
+        if fed not in self._grids:
+            self._grids[fed] = Grid.build(self.bearing, *self.grid_shape, fed=fed)
+        return self._grids[fed]
+
     def reynolds(self, speed_rpm: float, feed=None) -> Reynolds:
-        return Reynolds(self.bearing, self.grid, speed_rpm, feed, self.injection_model)
+        return Reynolds(self.bearing, self.grid_for(feed), speed_rpm, feed, self.injection_model)
 
     def operating_point(self, speed_rpm: float, feed=None, whirl_hz=(0.0,), load=RIG_LOAD,
                         eccentricity=None, strategy: str | None = None) -> OperatingPoint:
@@ -840,9 +914,9 @@ class BearingModel:
                 sol = rey.solve(e / b.clearance)
             else:
                 warm = self._warm.get(tuple(np.round(feed, 3)))
-                sol = rey.equilibrium(load, eps0=None if warm is None else warm)
+                sol = rey.equilibrium(load, *(warm or (None, None)))
                 if sol.converged:
-                    self._warm[tuple(np.round(feed, 3))] = sol.eps
+                    self._warm[tuple(np.round(feed, 3))] = (sol.eps, sol.P)
             self._cache[key] = sol
         coefs = []
         todo = [f for f in whirl_hz if (key, float(f)) not in self._cache]

@@ -1,0 +1,95 @@
+"""PNG figures of the bearing model (matplotlib, Agg backend)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+COLOURS = {'a': 'k', 'b': 'tab:green', 'c': 'tab:orange', 'd': 'tab:red', 'e': 'tab:blue'}
+LABELS = {'a': 'a) no injection', 'b': 'b) 4 orifices, 400 kPa', 'c': 'c) vertical pair, 400 kPa',
+          'd': 'd) 4 orifices, 800.5 kPa', 'e': 'e) vertical pair, 800.5 kPa'}
+
+
+def _out(folder, name) -> Path:
+    d = Path(folder)
+    d.mkdir(parents=True, exist_ok=True)
+    return d / name
+
+
+def pressure_field(model, op, folder) -> str:
+    """Film pressure above ambient (kPa) over the unwrapped bearing."""
+    g = model.grid_for(op.feed)
+    b = model.bearing
+    P = op.solution.P.reshape(g.n_z, g.n_theta)
+    th = np.rad2deg(g.theta)
+    order = np.argsort(th % 360)
+    z = g.z * b.radius * 1e3
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    cs = ax.pcolormesh((th % 360)[order], z, (P[:, order] - 1) * b.ambient_pressure / 1e3, shading='nearest',
+                       cmap='viridis')
+    fig.colorbar(cs, ax=ax, label='p - p_a (kPa)')
+    for o in b.orifices:
+        ax.plot(o.angle_deg % 360, o.axial_position * 1e3, 'w+', ms=10)
+    ax.set_xlabel('theta (deg, from +x towards +y)')
+    ax.set_ylabel('z (mm)')
+    ax.set_title(f'film pressure at {op.speed_rpm:.0f} rpm, eccentricity ratio {op.eccentricity_ratio:.3f}, '
+                 f'feed ' + ', '.join(f'{p / 1e3:.0f}' for p in op.feed) + ' kPa')
+    fig.tight_layout()
+    path = _out(folder, 'pressure_field.png')
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def equilibrium_locus(model, sweep: dict, folder) -> str:
+    """Journal centre over speed for each strategy, in the clearance circle (paper Fig. 16)."""
+    C = model.bearing.clearance
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    t = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(np.cos(t), np.sin(t), color='0.7', lw=1)
+    for s, ops in sweep.items():
+        e = np.array([op.eccentricity for op in ops]) / C
+        ax.plot(e[:, 0], e[:, 1], '-o', ms=3, color=COLOURS.get(s), label=LABELS.get(s, s))
+        ax.annotate(f'{ops[0].speed_rpm:.0f}', e[0], fontsize=7)
+        ax.annotate(f'{ops[-1].speed_rpm:.0f} rpm', e[-1], fontsize=7)
+    ax.set_aspect('equal')
+    ax.set_xlabel('e_x / C')
+    ax.set_ylabel('e_y / C')
+    ax.set_title('equilibrium locus (load 4 kg downwards)')
+    ax.legend(fontsize=7, loc='upper right')
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = _out(folder, 'equilibrium_locus.png')
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def coefficients_over_speed(sweep: dict, whirl_hz: float, folder) -> str:
+    """K (MN/m) and D (N s/m) over speed for each strategy (paper Fig. 17)."""
+    fig, axes = plt.subplots(2, 4, figsize=(13, 6), sharex=True)
+    names = ('xx', 'xy', 'yx', 'yy')
+    for s, ops in sweep.items():
+        v = [op.speed_rpm for op in ops]
+        K = np.array([op.coefficients[0].K for op in ops])
+        D = np.array([op.coefficients[0].D for op in ops])
+        for j, (i, k) in enumerate(((0, 0), (0, 1), (1, 0), (1, 1))):
+            axes[0, j].plot(v, K[:, i, k] / 1e6, color=COLOURS.get(s), label=LABELS.get(s, s))
+            axes[1, j].plot(v, D[:, i, k], color=COLOURS.get(s))
+    for j, n in enumerate(names):
+        axes[0, j].set_title(f'K{n} (MN/m)')
+        axes[1, j].set_title(f'D{n} (N s/m)')
+        axes[1, j].set_xlabel('speed (rpm)')
+        for r in (0, 1):
+            axes[r, j].grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f'gas bearing coefficients at {whirl_hz:g} Hz whirl, load 4 kg')
+    fig.tight_layout()
+    path = _out(folder, 'bearing_coefficients.png')
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
