@@ -32,6 +32,16 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     sensor = report['nodes']['sensor_node']['diagnostics']['values']
     forward = json.loads(sensor['mode_frequencies_hz'])[-1]
     assert forward == pytest.approx(137.5, abs=0.05)       # table: 800.5 kPa, 4000 rpm
+    # the model node's K, D are the library's at the operating point it reports
+    from hgb_model.bearing import BearingModel
+    coef = report['tables'][itf.BEARING_COEFFICIENTS.name]
+    feed = [coef[f'feed_{k}'][0] for k in range(1, 5)]
+    assert feed == pytest.approx([101325.0, 800.5e3, 101325.0, 800.5e3])
+    assert coef['speed_rpm'][0] == pytest.approx(4000.0)
+    op = BearingModel.from_file().operating_point(coef['speed_rpm'][0], feed, coef['whirl_frequency_hz'])
+    for i, c in enumerate(op.coefficients):
+        assert [coef[k][i] for k in ('kxx', 'kxy', 'kyx', 'kyy')] == pytest.approx(c.K.ravel(), rel=1e-6)
+        assert [coef[k][i] for k in ('dxx', 'dxy', 'dyx', 'dyy')] == pytest.approx(c.D.ravel(), rel=1e-6)
     inj = report['nodes']['injection_node']['diagnostics']
     assert inj['values']['refused_commands'] == '1'
     assert inj['values']['strategy'] == 'e'

@@ -2,9 +2,9 @@
 model_node:
   ros__parameters:
     bearing_file: ''
-    grid: 48x12
+    grid: 72x24
     injection_model: paper
     whirl_frequencies: [0.0, 100.0]
     speed_tolerance: 100.0
-    pressure_tolerance: 5000.0
+    pressure_tolerance: 1000.0
     update_rate: 2.0

@@ -291,21 +291,21 @@ class Grid:
 
     def _orifice_weights(self, o: Orifice, R: float):
         """Weights of the parabolic Hagen-Poiseuille profile (r0^2 - r^2) over the cells
-        the orifice covers (sampled on a fine grid of the orifice disc, so cells larger
-        or smaller than the orifice both work); they sum to 1."""
-        m = 400
+        the orifice covers; they sum to 1.  Integrated exactly along z and by the
+        midpoint rule on 1000 strips along theta, so cells larger or smaller than the
+        orifice both work."""
+        m = 1000
         r0 = o.diameter / 2 / R
-        u = (np.arange(m) + 0.5) / m * 2 - 1
-        U, V = np.meshgrid(u * r0, u * r0)
-        w = np.clip(r0 ** 2 - U ** 2 - V ** 2, 0, None).ravel()
-        keep = w > 0
-        th = (np.deg2rad(o.angle_deg) + U.ravel()[keep] - self.theta_faces[0]) % (2 * np.pi) + self.theta_faces[0]
-        zz = np.clip(o.axial_position / R + V.ravel()[keep], self.z_faces[0], self.z_faces[-1] * (1 - 1e-15))
+        u = ((np.arange(m) + 0.5) / m * 2 - 1) * r0             # strips across the orifice (theta)
+        s = np.sqrt(r0 ** 2 - u ** 2)
+        th = (np.deg2rad(o.angle_deg) + u - self.theta_faces[0]) % (2 * np.pi) + self.theta_faces[0]
         it = np.clip(np.searchsorted(self.theta_faces, th, side='right') - 1, 0, self.n_theta - 1)
-        iz = np.clip(np.searchsorted(self.z_faces, zz, side='right') - 1, 0, self.n_z - 1)
-        cells = iz * self.n_theta + it
-        acc = np.bincount(cells, weights=w[keep], minlength=self.n)
-        idx = np.nonzero(acc)[0]
+        V = np.clip(self.z_faces[None, :] - o.axial_position / R, -s[:, None], s[:, None])
+        G = s[:, None] ** 2 * V - V ** 3 / 3                   # antiderivative of s^2 - v^2
+        per_cell = np.diff(G, axis=1)                          # (strip, z cell)
+        cells = np.arange(self.n_z)[None, :] * self.n_theta + it[:, None]
+        acc = np.bincount(cells.ravel(), per_cell.ravel(), self.n)
+        idx = np.nonzero(acc > 0)[0]
         return idx, acc[idx] / acc[idx].sum()
 
 
@@ -847,7 +847,7 @@ class OperatingPoint:
             'feed_pressures': [float(v) for v in self.feed],
             'coefficients': [{'whirl_frequency_hz': c.whirl_frequency_hz, 'K': c.K.tolist(), 'D': c.D.tolist()}
                              for c in self.coefficients],
-            'grid': f'{self.grid[0]}x{self.grid[1]}', 'converged': self.converged,
+            'grid': f'{self.grid[0]}x{self.grid[1]}', 'converged': bool(self.converged),
         }
 
 

@@ -121,7 +121,7 @@ def cmd_bearing(a) -> int:
     out = op.to_dict()
     out['strategy'] = label
     out['injection_model'] = a.injection_model
-    out['iterations'] = op.iterations
+    out['iterations'] = int(op.iterations)
     out['seconds'] = seconds
     if a.plot:
         from .plots import pressure_field

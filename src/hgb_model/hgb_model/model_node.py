@@ -20,11 +20,11 @@ from hgb_sensors.ros_common import ERROR, OK, WARN, Param, Status, declare, qos,
 
 PARAMS = (
     Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
-    Param('grid', '48x12', 'finite-difference grid NTHETAxNZ of the Reynolds solver'),
+    Param('grid', '72x24', 'finite-difference grid NTHETAxNZ of the Reynolds solver'),
     Param('injection_model', 'paper', 'orifice feed model: paper, compressible or orifice'),
     Param('whirl_frequencies', [0.0, 100.0], 'whirl frequencies of the published K, D (Hz)'),
     Param('speed_tolerance', 100.0, 'speed change that triggers a new prediction (rpm)', 0.0, 1e4),
-    Param('pressure_tolerance', 5000.0, 'setpoint change that triggers a new prediction (Pa)', 0.0, 1e6),
+    Param('pressure_tolerance', 1000.0, 'setpoint change that triggers a new prediction (Pa)', 0.0, 1e6),
     Param('update_rate', 2.0, 'largest prediction rate (Hz)', 0.1, 20.0),
 )
 
@@ -84,21 +84,30 @@ class ModelNode(Node):
             self.last_point = point
             return
         self.last_point = point
-        cols = {'whirl_frequency_hz': [], 'kxx': [], 'kxy': [], 'kyx': [], 'kyy': [],
-                'dxx': [], 'dxy': [], 'dyx': [], 'dyy': [], 'ex': [], 'ey': []}
-        for c in result.coefficients:
-            cols['whirl_frequency_hz'].append(c.whirl_frequency_hz)
-            for name, m in (('k', c.K), ('d', c.D)):
-                cols[name + 'xx'].append(m[0, 0]); cols[name + 'xy'].append(m[0, 1])
-                cols[name + 'yx'].append(m[1, 0]); cols[name + 'yy'].append(m[1, 1])
-            cols['ex'].append(result.eccentricity[0]); cols['ey'].append(result.eccentricity[1])
-        self.pub_coef.publish(make_cloud(self.types, cols, self.get_clock().now().nanoseconds,
+        self.pub_coef.publish(make_cloud(self.types, coefficient_table(result), self.get_clock().now().nanoseconds,
                                          itf.FRAME_BEARING))
         self.status.update(OK if result.converged else WARN,
                            'prediction published' if result.converged else 'Reynolds solve did not converge',
                            speed_rpm=self.speed_rpm, eccentricity_ratio=result.eccentricity_ratio,
                            kxx=result.coefficients[0].K[0, 0], kyy=result.coefficients[0].K[1, 1],
                            seconds_per_prediction=time.perf_counter() - t)
+
+
+def coefficient_table(result) -> dict[str, list[float]]:
+    """Columns of /hgb/model/bearing_coefficients: a row per whirl frequency."""
+    cols = {k: [] for k in ('whirl_frequency_hz', 'kxx', 'kxy', 'kyx', 'kyy', 'dxx', 'dxy', 'dyx', 'dyy',
+                            'ex', 'ey', 'speed_rpm', 'feed_1', 'feed_2', 'feed_3', 'feed_4')}
+    for c in result.coefficients:
+        cols['whirl_frequency_hz'].append(c.whirl_frequency_hz)
+        for name, m in (('k', c.K), ('d', c.D)):
+            for (i, j), suffix in zip(((0, 0), (0, 1), (1, 0), (1, 1)), ('xx', 'xy', 'yx', 'yy')):
+                cols[name + suffix].append(float(m[i, j]))
+        cols['ex'].append(float(result.eccentricity[0]))
+        cols['ey'].append(float(result.eccentricity[1]))
+        cols['speed_rpm'].append(result.speed_rpm)
+        for k in range(4):
+            cols[f'feed_{k + 1}'].append(float(result.feed[k]) if k < len(result.feed) else float('nan'))
+    return cols
 
 
 def main(args=None):

@@ -54,12 +54,12 @@ def equilibrium_locus(model, sweep: dict, folder) -> str:
     for s, ops in sweep.items():
         e = np.array([op.eccentricity for op in ops]) / C
         ax.plot(e[:, 0], e[:, 1], '-o', ms=3, color=COLOURS.get(s), label=LABELS.get(s, s))
-        ax.annotate(f'{ops[0].speed_rpm:.0f}', e[0], fontsize=7)
-        ax.annotate(f'{ops[-1].speed_rpm:.0f} rpm', e[-1], fontsize=7)
+        ax.plot(*e[0], 's', ms=5, color=COLOURS.get(s), mfc='none')       # lowest speed
     ax.set_aspect('equal')
     ax.set_xlabel('e_x / C')
     ax.set_ylabel('e_y / C')
-    ax.set_title('equilibrium locus (load 4 kg downwards)')
+    v = [op.speed_rpm for op in next(iter(sweep.values()))]
+    ax.set_title(f'equilibrium locus {v[0]:.0f}-{v[-1]:.0f} rpm (square: {v[0]:.0f} rpm), load 4 kg')
     ax.legend(fontsize=7, loc='upper right')
     ax.grid(alpha=0.3)
     fig.tight_layout()

@@ -79,7 +79,7 @@ MODEL_PREDICTION = Stream(
 BEARING_COEFFICIENTS = Stream(
     '/hgb/model/bearing_coefficients', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per whirl frequency: whirl_frequency_hz (Hz), kxx..kyy (N/m), '
-    'dxx..dyy (N s/m), ex, ey (m)',
+    'dxx..dyy (N s/m), ex, ey (m, journal centre), speed_rpm (rpm), feed_1..feed_4 (Pa, absolute)',
     FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator',))
 IDENTIFIED_MODES = Stream(
     '/hgb/identification/modes', 'sensor_msgs/msg/PointCloud2', 'latched', 1,

@@ -1,0 +1,103 @@
+"""hgb-model bearing / bearing-plot / table2: the JSON contract, readable text,
+PNG output, the paper's Table 2 beside this model, and exit code 2 on bad input."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from hgb_model.cli import PAPER_TABLE2_MRE, main
+
+KEYS = {'speed_rpm', 'bearing_number', 'eccentricity', 'eccentricity_ratio', 'attitude_angle_deg', 'force',
+        'mass_flow', 'coefficients', 'grid', 'converged', 'seconds'}
+
+
+def run_json(capsys, *args):
+    code = main(['bearing', *args, '--json'])
+    out = capsys.readouterr().out
+    return code, json.loads(out)
+
+
+def test_json_contract(capsys):
+    code, o = run_json(capsys, '--speed', '8000', '--strategy', 'b', '--whirl-frequency', '0',
+                       '--whirl-frequency', '50', '100')
+    assert code == 0 and KEYS <= set(o)
+    assert o['converged'] and o['grid'] == '72x24' and o['seconds'] > 0
+    assert [c['whirl_frequency_hz'] for c in o['coefficients']] == [0.0, 50.0, 100.0]
+    assert np.array(o['coefficients'][0]['K']).shape == (2, 2)
+    assert o['force'] == pytest.approx([0.0, 4 * 9.80665], abs=1e-6)      # balances 4 kg
+    assert set(o['mass_flow']) == {'injected', 'outflow'}
+    assert o['eccentricity_ratio'] == pytest.approx(np.hypot(*o['eccentricity']) / 25e-6)
+
+
+def test_fixed_eccentricity_and_load(capsys):
+    code, o = run_json(capsys, '--eccentricity', '0,-5e-6', '--pressures', '400000,101325,400000,101325',
+                       '--grid', '48x16')
+    assert code == 0 and o['eccentricity'] == [0.0, -5e-6] and o['grid'] == '48x16'
+    code, o = run_json(capsys, '--load', '10,-20', '--strategy', 'd', '--injection-model', 'orifice')
+    assert code == 0 and o['force'] == pytest.approx([-10.0, 20.0], abs=1e-6)
+
+
+def test_readable_text(capsys):
+    assert main(['bearing', '--strategy', 'e', '--speed', '6000']) == 0
+    out = capsys.readouterr().out
+    assert 'eccentricity ratio' in out and 'K (MN/m)' in out and 'converged' in out
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--strategy', 'spiral'], 'unknown strategy'),
+    (['--pressures', '4e5,4e5'], '4 comma-separated'),
+    (['--pressures', '4e5,4e5,x,4e5'], 'malformed'),
+    (['--pressures', '5e4,4e5,4e5,4e5'], 'below ambient'),
+    (['--strategy', 'all@2000000'], 'above the supply'),
+    (['--eccentricity', '3e-5,0'], 'not inside the clearance'),
+    (['--grid', '72by24'], 'malformed grid'),
+    (['--speed', 'fast'], 'invalid float'),
+    (['--injection-model', 'magic'], 'invalid choice'),
+    (['--bearing', '/nonexistent.yaml'], 'cannot read'),
+])
+def test_bad_input_exit_2_one_line(args, message, capsys):
+    assert main(['bearing', *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err and 'Traceback' not in err
+
+
+def test_bad_bearing_file(tmp_path, capsys):
+    f = tmp_path / 'b.yaml'
+    f.write_text('radius: 0.02\nlength: 0.04\nclearance: -2.0e-5\nviscosity: 1.8e-5\n'
+                 'ambient_pressure: 101325.0\nsupply_pressure: 851325.0\n')
+    assert main(['bearing', '--bearing', str(f)]) == 2
+    assert 'clearance must be a positive' in capsys.readouterr().err
+    f.write_text('radius: 0.02\n')
+    assert main(['bearing', '--bearing', str(f)]) == 2
+    assert 'missing field' in capsys.readouterr().err
+
+
+def test_table2_beside_the_paper(capsys):
+    assert main(['table2', '--json']) == 0
+    rows = json.loads(capsys.readouterr().out)['rows']
+    assert len(rows) == 6
+    by = {(r['speed_rpm'], r['pressure_bar']): r for r in rows}
+    for rpm in PAPER_TABLE2_MRE:
+        f = [by[(rpm, bar)]['force_n'] for bar in (4, 6, 8)]
+        assert f[0] < f[1] < f[2]                        # force grows with the feed pressure
+        for bar in (4, 6, 8):                            # like the paper's MRE, speed barely matters
+            assert by[(5000, bar)]['force_n'] == pytest.approx(by[(10000, bar)]['force_n'], rel=0.01)
+    # the feed length was chosen for the 4 bar point; 6 and 8 bar stay within 1.6x of the paper
+    assert by[(5000, 4)]['ratio'] == pytest.approx(1.0, abs=0.1)
+    assert all(0.6 < r['ratio'] < 1.6 for r in rows)
+    main(['table2'])
+    print(capsys.readouterr().out)
+
+
+def test_bearing_plot_writes_pngs(tmp_path, capsys):
+    assert main(['bearing-plot', '--out', str(tmp_path), '--speeds', '4000:12000:4000', '--grid', '36x12']) == 0
+    for name in ('pressure_field.png', 'equilibrium_locus.png', 'bearing_coefficients.png'):
+        data = (tmp_path / name).read_bytes()
+        assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 10000
+
+
+def test_installed_tool_help():
+    out = subprocess.run([sys.executable, '-m', 'hgb_model.cli', '--help'], capture_output=True, text=True)
+    assert out.returncode == 0 and 'bearing' in out.stdout
