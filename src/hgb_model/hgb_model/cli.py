@@ -3,6 +3,11 @@
   hgb-model bearing       equilibrium, film force, mass flows, K and D at one speed
   hgb-model bearing-plot  PNG figures: pressure field, equilibrium locus (Fig. 16), K and D (Fig. 17)
   hgb-model table2        the paper's Table 2 analogue (quarter-bearing force) beside its MRE column
+  hgb-model modes         natural frequencies, damping factors, whirl of a rotor at a speed
+  hgb-model campbell      the modes over speed (JSON or a PNG Campbell diagram)
+  hgb-model stability     the stability threshold speed of the rig for a strategy
+  hgb-model report        the paper's dynamic results (Figs. 16-19, Tables 3-5), default and calibrated
+  hgb-model calibrate     fit uncertain parameters to measured frequencies and damping factors
 
 SI units; pressures absolute (Pa); speeds in rpm; whirl frequencies in Hz.
 Bad input: a one-line error and exit code 2.
@@ -17,6 +22,7 @@ import time
 import numpy as np
 from hgb_injection.strategy import StrategyError
 
+from .rotor import RotorError
 from .bearing import (DEFAULT_GRID, INJECTION_MODELS, RIG_LOAD, Bearing, BearingError, BearingModel,
                       feed_pressures, parse_grid)
 
@@ -88,6 +94,7 @@ def build_parser() -> Parser:
     bp.add_argument('--strategy', default='b', help='strategy of the pressure-field figure (default b)')
     bp.add_argument('--whirl-frequency', type=float, default=100.0, metavar='HZ',
                     help='whirl frequency of the K, D figure (default 100 Hz)')
+    _add_rotor_commands(sub)
     t2 = sub.add_parser('table2', help='quarter-bearing force around one orifice vs the paper\'s Table 2')
     add_bearing_args(t2)
     t2.add_argument('--json', action='store_true')
@@ -226,6 +233,12 @@ def cmd_table2(a) -> int:
     return 0
 
 
+def _add_rotor_commands(sub) -> None:
+    from . import rotor_cli
+    rotor_cli.add_commands(sub, add_bearing_args)
+    COMMANDS.update(rotor_cli.COMMANDS)
+
+
 COMMANDS = {'bearing': cmd_bearing, 'bearing-plot': cmd_bearing_plot, 'table2': cmd_table2}
 
 
@@ -237,7 +250,7 @@ def main(argv=None) -> int:
             ap.print_help()
             return 2
         return COMMANDS[a.command](a)
-    except (UsageError, BearingError, StrategyError) as exc:
+    except (UsageError, BearingError, StrategyError, RotorError) as exc:
         print(f'hgb-model: error: {exc}', file=sys.stderr)
         return 2
 

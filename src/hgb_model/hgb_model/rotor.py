@@ -171,8 +171,9 @@ class Rotor:
         return K, MT, MR
 
     # --- global matrices ---------------------------------------------------------------
-    def matrices(self, timoshenko: bool = True):
-        """Global M, K (shaft only) and G (gyroscopic, per unit spin speed rad/s)."""
+    def matrices(self, timoshenko: bool = True, rotary_inertia: bool = True):
+        """Global M, K (shaft only) and G (gyroscopic, per unit spin speed rad/s).
+        ``timoshenko=False, rotary_inertia=False``: the Euler-Bernoulli beam."""
         n = self.n_dof
         M, K, G = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
         for j, e in enumerate(self.elements):
@@ -182,7 +183,7 @@ class Rotor:
             ys = [base + 1, base + 3, base + 5, base + 7]      # v1, phi_y1, v2, phi_y2
             for idx in (xs, ys):
                 K[np.ix_(idx, idx)] += Ke
-                M[np.ix_(idx, idx)] += MT + MR
+                M[np.ix_(idx, idx)] += MT + (MR if rotary_inertia else 0.0)
             # rotary polar inertia 2 rho I couples the planes: G[x, y] = +2 MR, G[y, x] = -2 MR
             G[np.ix_(xs, ys)] += 2 * MR
             G[np.ix_(ys, xs)] -= 2 * MR
@@ -356,9 +357,9 @@ def _pick(lam, vec, count=None):
 class RotorModel:
     """The rotor with its bearings at a speed: modes, Campbell diagram, stability."""
 
-    def __init__(self, rotor: Rotor, timoshenko: bool = True):
+    def __init__(self, rotor: Rotor, timoshenko: bool = True, rotary_inertia: bool = True):
         self.rotor = rotor
-        self.M, self.Ks, self.G = rotor.matrices(timoshenko)
+        self.M, self.Ks, self.G = rotor.matrices(timoshenko, rotary_inertia)
         self.Minv = sla.cho_solve(sla.cho_factor(self.M), np.eye(self.M.shape[0]))
 
     def system(self, speed_rpm: float, whirl_hz=0.0, approx: bool = False):

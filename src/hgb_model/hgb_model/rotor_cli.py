@@ -1,0 +1,177 @@
+"""The rotor commands of hgb-model: modes, campbell, stability, report, calibrate."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import numpy as np
+
+from .bearing import BearingModel, feed_pressures, parse_grid
+from .system import rig_system
+
+
+def _progress(label):
+    def show(i, n):
+        print(f'\r  {label} {i}/{n}', end='' if i < n else '\n', file=sys.stderr, flush=True)
+    return show
+
+
+def add_system_args(p, add_bearing_args, rotor_positional: bool):
+    if rotor_positional:
+        p.add_argument('rotor', metavar='ROTOR.yaml', help='rotor file (contract in docs/rotor.md)')
+    else:
+        p.add_argument('--rotor', metavar='FILE', help='rotor file (default: the rig)')
+    add_bearing_args(p)
+    g = p.add_mutually_exclusive_group()
+    g.add_argument('--strategy', metavar='NAME', help='injection strategy of a gas bearing (default none)')
+    g.add_argument('--pressures', metavar='P1,P2,P3,P4', help='per-orifice feed pressures (Pa, absolute)')
+    p.add_argument('--count', type=int, default=6, help='modes to report (default %(default)s)')
+
+
+def add_commands(sub, add_bearing_args) -> None:
+    m = sub.add_parser('modes', help='modes of a rotor at a speed')
+    add_system_args(m, add_bearing_args, True)
+    m.add_argument('--speed', type=float, required=True, metavar='RPM')
+    m.add_argument('--json', action='store_true')
+    c = sub.add_parser('campbell', help='modes over speed')
+    add_system_args(c, add_bearing_args, True)
+    c.add_argument('--speeds', required=True, metavar='START:STOP:STEP', help='rpm')
+    c.add_argument('--json', action='store_true')
+    c.add_argument('--plot', metavar='FILE.png')
+    s = sub.add_parser('stability', help='stability threshold speed for a strategy')
+    add_system_args(s, add_bearing_args, False)
+    s.add_argument('--speeds', default='2000:30000:1000', metavar='START:STOP:STEP',
+                   help='rpm grid that brackets the threshold (default %(default)s)')
+    s.add_argument('--json', action='store_true')
+    r = sub.add_parser('report', help="the paper's dynamic results on the rig model, default and calibrated")
+    r.add_argument('--out', required=True, metavar='DIR')
+    r.add_argument('--rotor', metavar='FILE')
+    add_bearing_args(r)
+    r.add_argument('--speeds', default='4000:20000:1000', help='speed grid of Figs. 16-19 (rpm)')
+    r.add_argument('--threshold-speeds', default='2000:30000:1000', help='bracketing grid of Table 5 (rpm)')
+    r.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
+                   help='orifices fed in the Tables 3-4 experiments (default: the two mounted actuators, '
+                        'vertical)')
+    r.add_argument('--no-calibration', action='store_true', help='skip the calibrated run')
+    k = sub.add_parser('calibrate', help='least-squares fit of uncertain parameters to measured modes')
+    k.add_argument('--rotor', metavar='FILE')
+    add_bearing_args(k)
+    k.add_argument('--table', metavar='FILE.csv',
+                   help='measured points: columns pressure_pa,speed_rpm,frequency_hz[,damping_factor] '
+                        "(default: the paper's Tables 3-4, experimental columns)")
+    k.add_argument('--params', default='clearance,feed_length,ball_stiffness',
+                   help='parameters to fit, from: ' + ', '.join(sorted(_calibration().PARAMETERS)))
+    k.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
+                   help='orifices fed at each measured pressure (default vertical)')
+    k.add_argument('--damping-weight', type=float, default=1.0,
+                   help='weight of the damping-factor residuals against the relative frequency ones')
+    k.add_argument('--json', action='store_true')
+
+
+def _calibration():
+    from . import calibration
+    return calibration
+
+
+def _system(a):
+    from .cli import UsageError, numbers
+    if a.count < 1:
+        raise UsageError('--count must be >= 1')
+    bm = BearingModel.from_file(a.bearing, parse_grid(a.grid), a.injection_model)
+    pressures = None if a.pressures is None else numbers(a.pressures, len(bm.bearing.orifices), '--pressures')
+    feed_pressures(bm.bearing, a.strategy, pressures)        # validate early, with a clear message
+    model, gas = rig_system(getattr(a, 'rotor', None), strategy=a.strategy, pressures=pressures, bearing_model=bm)
+    return model
+
+
+def cmd_modes(a) -> int:
+    model = _system(a)
+    t = time.perf_counter()
+    ms = model.modes(a.speed, a.count)
+    out = {'speed_rpm': a.speed, 'modes': [m.to_dict() for m in ms], 'seconds': time.perf_counter() - t}
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f'modes at {a.speed:.0f} rpm')
+        print(f'{"":3s}{"f_n (Hz)":>10s}{"f_d (Hz)":>10s}{"damping":>9s}  whirl')
+        for k, m in enumerate(out['modes'], 1):
+            print(f'{k:3d}{m["frequency_hz"]:10.2f}{m["damped_frequency_hz"]:10.2f}{m["damping_factor"]:9.4f}  '
+                  f'{m["whirl"]}')
+        print(f'{out["seconds"]:.3f} s')
+    return 0
+
+
+def cmd_campbell(a) -> int:
+    from .cli import speed_range
+    model = _system(a)
+    speeds = speed_range(a.speeds)
+    t = time.perf_counter()
+    res = model.campbell(speeds, a.count, progress=None if a.json else _progress('speeds'))
+    seconds = time.perf_counter() - t
+    out = {'speeds_rpm': speeds.tolist(), 'modes': [[m.to_dict() for m in ms] for ms in res], 'seconds': seconds}
+    if a.plot:
+        from .plots import campbell_plot
+        out['plot'] = campbell_plot({'': res}, speeds, a.plot)
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f'{len(speeds)} speeds x {a.count} modes in {seconds:.2f} s' + (f'; plot {out["plot"]}' if a.plot
+                                                                                 else ''))
+        for v, ms in zip(speeds, res):
+            print(f'{v:8.0f} rpm  ' + '  '.join(f'{m.frequency_hz:7.2f} Hz {m.whirl[0]}' for m in ms))
+    return 0
+
+
+def cmd_stability(a) -> int:
+    from .cli import speed_range
+    model = _system(a)
+    speeds = speed_range(a.speeds)
+    t = time.perf_counter()
+    thr, mode, reals = model.threshold(speeds, a.count, progress=None if a.json else _progress('speeds'))
+    out = {'threshold_speed_rpm': thr, 'unstable_mode': None if mode is None else mode.to_dict(),
+           'speeds': speeds.tolist(), 'max_real_part': reals.tolist(), 'strategy': a.strategy or a.pressures or 'none',
+           'seconds': time.perf_counter() - t}
+    if a.json:
+        print(json.dumps(out, indent=2))
+    elif thr is None:
+        print(f'stable from {speeds[0]:.0f} to {speeds[-1]:.0f} rpm (largest real part '
+              f'{reals.max():.3f} 1/s)')
+    else:
+        print(f'threshold speed {thr:.0f} rpm: the {mode.whirl} mode at {mode.frequency_hz:.1f} Hz goes unstable')
+    return 0
+
+
+def cmd_report(a) -> int:
+    from .report import write_report
+    files = write_report(a)
+    print('wrote ' + ', '.join(files))
+    return 0
+
+
+def cmd_calibrate(a) -> int:
+    cal = _calibration()
+    from .cli import UsageError
+    names = [n.strip() for n in a.params.split(',') if n.strip()]
+    unknown = [n for n in names if n not in cal.PARAMETERS]
+    if unknown or not names:
+        raise UsageError(f'unknown parameter(s) {", ".join(unknown) or "(none given)"} '
+                         f'(known: {", ".join(sorted(cal.PARAMETERS))})')
+    points = cal.read_points(a.table)
+    t = time.perf_counter()
+    fit = cal.calibrate(points, names, rotor_file=a.rotor, bearing_file=a.bearing, grid=parse_grid(a.grid),
+                        injection_model=a.injection_model, pattern=a.pattern, damping_weight=a.damping_weight,
+                        progress=None if a.json else lambda k: print(f'\r  model evaluations {k}', end='',
+                                                                   file=sys.stderr, flush=True))
+    if not a.json:
+        print(file=sys.stderr)
+    fit['seconds'] = time.perf_counter() - t
+    if a.json:
+        print(json.dumps(fit, indent=2))
+    else:
+        print(cal.format_fit(fit))
+    return 0
+
+
+COMMANDS = {'modes': cmd_modes, 'campbell': cmd_campbell, 'stability': cmd_stability, 'report': cmd_report,
+            'calibrate': cmd_calibrate}
