@@ -67,7 +67,7 @@ def _base(rotor_file, bearing_file):
 
 
 def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, injection_model: str, feed_spec,
-          f_max: float = 600.0, n_freq: int = 13):
+          f_max: float = 600.0, n_freq: int = 13, reduction: int | None = 12):
     """The rotor-bearing model with parameter values applied; returns (RotorModel, BearingModel)."""
     b = bearing
     if 'clearance' in values:
@@ -87,7 +87,7 @@ def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, i
             k = values['ball_stiffness']
             rotor.bearings[i] = BearingSupport(s.node, constant_bearing(k, 0.0, 0.0, k, D[0, 0], D[0, 1],
                                                                         D[1, 0], D[1, 1]))
-    return RotorModel(rotor), bm
+    return RotorModel(rotor, reduction=reduction), bm
 
 
 def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:

@@ -355,17 +355,56 @@ def _pick(lam, vec, count=None):
 
 
 class RotorModel:
-    """The rotor with its bearings at a speed: modes, Campbell diagram, stability."""
+    """The rotor with its bearings at a speed: modes, Campbell diagram, stability.
 
-    def __init__(self, rotor: Rotor, timoshenko: bool = True, rotary_inertia: bool = True):
+    ``reduction=N`` projects the equations on N undamped modes of the non-rotating
+    rotor (shaft and constant bearings), enriched with the static shapes of unit
+    forces at the bearings and unit moments at the discs and with the
+    gyroscopic response K^-1 G of the N modes: about 30 coordinates instead of
+    4 x nodes for the 18-node rig, eigenvalues within ~1e-8 of the full model
+    (benchmarks/bench_campbell_ross.py).  None: the full model.
+    """
+
+    def __init__(self, rotor: Rotor, timoshenko: bool = True, rotary_inertia: bool = True,
+                 reduction: int | None = None):
         self.rotor = rotor
-        self.M, self.Ks, self.G = rotor.matrices(timoshenko, rotary_inertia)
+        M, Ks, G = rotor.matrices(timoshenko, rotary_inertia)
+        self.basis = None
+        if reduction is not None and 4 * reduction < M.shape[0]:
+            self.basis = self._basis(M, Ks, G, int(reduction))
+            Q = self.basis
+            M, Ks, G = Q.T @ M @ Q, Q.T @ Ks @ Q, Q.T @ G @ Q
+        self.M, self.Ks, self.G = M, Ks, G
         self.Minv = sla.cho_solve(sla.cho_factor(self.M), np.eye(self.M.shape[0]))
+
+    def _basis(self, M, Ks, G, n_modes: int) -> np.ndarray:
+        r = self.rotor
+        Kref = Ks.copy()
+        for b in r.bearings:
+            if not b.frequency_dependent:
+                Kc, _ = b.coefficients(0.0, 0.0)
+                s = slice(4 * (b.node - 1), 4 * (b.node - 1) + 2)
+                Kref[s, s] += (Kc + Kc.T) / 2
+        Kref += (TWO_PI * 1.0) ** 2 * M                 # shift: free-free rotors stay invertible
+        _, Phi = sla.eigh(Kref, M, subset_by_index=[0, n_modes - 1])
+        dofs = [4 * (b.node - 1) + k for b in r.bearings for k in (0, 1)]
+        dofs += [4 * (d.node - 1) + k for d in r.discs for k in (2, 3)]
+        F = np.zeros((M.shape[0], len(dofs)))
+        F[dofs, np.arange(len(dofs))] = 1.0
+        static = np.linalg.solve(Kref, np.hstack([F, G @ Phi]))
+        Q, _ = np.linalg.qr(np.hstack([Phi, static]))
+        return Q
 
     def system(self, speed_rpm: float, whirl_hz=0.0, approx: bool = False):
         Kb, Cb = self.rotor.bearing_matrices(speed_rpm, whirl_hz, approx)
+        if self.basis is not None:
+            Q = self.basis
+            Kb, Cb = Q.T @ Kb @ Q, Q.T @ Cb @ Q
         omega = speed_rpm * TWO_PI / 60
         return self.M, Cb + omega * self.G, self.Ks + Kb
+
+    def full_shape(self, shape: np.ndarray) -> np.ndarray:
+        return shape if self.basis is None else self.basis @ shape
 
     @property
     def frequency_dependent(self) -> bool:
@@ -386,7 +425,11 @@ class RotorModel:
         extra = None if count is None else count + 4          # spare starts, should two merge
         lam, vec = _pick(*eigen(*self.system(speed_rpm, 0.0, approx), self.Minv), extra)
         if not self.frequency_dependent:
-            return [Mode(l, vec[:, j], whirl_direction(vec[:, j])) for j, l in enumerate(lam[:count])]
+            out = []
+            for j, l in enumerate(lam[:count]):
+                shape = self.full_shape(vec[:, j])
+                out.append(Mode(l, shape, whirl_direction(shape)))
+            return out
         out: list[Mode] = []
         for j in range(lam.size):
             target, shape = lam[j], vec[:, j]
@@ -395,6 +438,7 @@ class RotorModel:
                 target, shape, it = self._fixed_point(speed_rpm, target, shape, stage, tol_hz, max_iter)
             if any(abs(m.eigenvalue - target) < 1e-7 * abs(target) for m in out):
                 continue                                      # converged onto a mode already found
+            shape = self.full_shape(shape)
             out.append(Mode(target, shape, whirl_direction(shape), it))
         out.sort(key=lambda m: abs(m.eigenvalue))
         return out[:count]

@@ -27,6 +27,9 @@ def add_system_args(p, add_bearing_args, rotor_positional: bool):
     g.add_argument('--strategy', metavar='NAME', help='injection strategy of a gas bearing (default none)')
     g.add_argument('--pressures', metavar='P1,P2,P3,P4', help='per-orifice feed pressures (Pa, absolute)')
     p.add_argument('--count', type=int, default=6, help='modes to report (default %(default)s)')
+    p.add_argument('--reduction', type=int, default=None if rotor_positional else 12, metavar='N',
+                   help='solve on N undamped modes plus static and gyroscopic shapes (eigenvalues within '
+                        '~1e-8 of the full model); 0: the full model (default: %(default)s)')
 
 
 def add_commands(sub, add_bearing_args) -> None:
@@ -37,6 +40,7 @@ def add_commands(sub, add_bearing_args) -> None:
     c = sub.add_parser('campbell', help='modes over speed')
     add_system_args(c, add_bearing_args, True)
     c.add_argument('--speeds', required=True, metavar='START:STOP:STEP', help='rpm')
+    c.set_defaults(reduction=12)
     c.add_argument('--json', action='store_true')
     c.add_argument('--plot', metavar='FILE.png')
     s = sub.add_parser('stability', help='stability threshold speed for a strategy')
@@ -81,7 +85,9 @@ def _system(a):
     bm = BearingModel.from_file(a.bearing, parse_grid(a.grid), a.injection_model)
     pressures = None if a.pressures is None else numbers(a.pressures, len(bm.bearing.orifices), '--pressures')
     feed_pressures(bm.bearing, a.strategy, pressures)        # validate early, with a clear message
-    model, gas = rig_system(getattr(a, 'rotor', None), strategy=a.strategy, pressures=pressures, bearing_model=bm)
+    reduction = a.reduction or None
+    model, gas = rig_system(getattr(a, 'rotor', None), strategy=a.strategy, pressures=pressures, bearing_model=bm,
+                            reduction=reduction)
     return model
 
 

@@ -46,7 +46,8 @@ class GasBearing:
 
 def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, pressures=None,
                grid=None, injection_model: str = 'paper', load=RIG_LOAD,
-               bearing_model: BearingModel | None = None) -> tuple[RotorModel, GasBearing | None]:
+               bearing_model: BearingModel | None = None, reduction: int | None = None
+               ) -> tuple[RotorModel, GasBearing | None]:
     """The rotor of ``rotor_file`` (default: the rig) with its ``type: gas`` bearing
     modelled by the MRE bearing of ``bearing_file`` at the strategy or pressures."""
     from .bearing import DEFAULT_GRID
@@ -59,4 +60,4 @@ def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, 
         if b.kind == 'gas':
             b.approx = gas.approx
     used = any(b.kind == 'gas' for b in rotor.bearings)
-    return RotorModel(rotor), gas if used else None
+    return RotorModel(rotor, reduction=reduction), gas if used else None

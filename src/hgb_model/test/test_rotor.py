@@ -176,3 +176,14 @@ def test_bad_rotor_files_are_named(patch, message):
     patch(data)
     with pytest.raises(RotorError, match=message):
         Rotor.from_dict(data, 'test', gas_bearing=lambda s, f: (np.eye(2), np.eye(2)))
+
+
+def test_reduced_friswell_rotor_matches_full():
+    r = friswell_rotor()
+    for speed in (0.0, 4000.0):
+        a = frequencies(RotorModel(r), 6, speed)
+        reduced = RotorModel(r, reduction=6)   # 6 modes + 8 static + 6 gyroscopic shapes: 20 < 28 DOF
+        assert reduced.M.shape[0] < 4 * r.n_nodes
+        b = frequencies(reduced, 6, speed)
+        assert np.max(np.abs(a[:4] / b[:4] - 1)) < 1e-6     # modes well inside the basis
+        assert np.max(np.abs(a / b - 1)) < 1e-4

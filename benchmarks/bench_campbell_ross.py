@@ -1,0 +1,147 @@
+"""Campbell diagram: hgb_model.rotor against ROSS (ross-rotordynamics), same rotor,
+same 50 speeds, in one run.
+
+The rotor is the rig's (18 nodes, Timoshenko elements, the disc, the ball
+bearing) with the gas bearing replaced by its K, D at 10000 rpm, strategy b,
+100 Hz whirl (constant coefficients, so both tools solve the same linear
+problem).  ROSS runs in its own virtual environment (benchmarks/.venv-ross,
+made on first use: ``pip install ross-rotordynamics 'plotly<6'``), never in the
+project's.  Prints both times (best of 3), the ratio and the largest relative
+difference of the damped natural frequencies.
+
+    python benchmarks/bench_campbell_ross.py [--json]
+"""
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault('OMP_NUM_THREADS', '1')
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+import numpy as np  # noqa: E402
+
+from hgb_model.bearing import BearingModel  # noqa: E402
+from hgb_model.rotor import BearingSupport, Rotor, RotorModel, constant_bearing  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+ROSS_VENV = HERE / '.venv-ross'
+SPEEDS_RPM = np.linspace(0.0, 20000.0, 50)
+N_FREQ = 6
+
+ROSS_SCRIPT = r'''
+import json, sys, time, warnings, io, contextlib
+warnings.filterwarnings('ignore')
+with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+    import numpy as np
+    import ross as rs
+spec = json.load(sys.stdin)
+m = spec['material']
+disks = [rs.DiskElement(n=d['node'] - 1, m=d['m'], Id=d['Id'], Ip=d['Ip']) for d in spec['discs']]
+bearings = [rs.BearingElement(n=b['node'] - 1, kxx=b['k'][0][0], kxy=b['k'][0][1], kyx=b['k'][1][0],
+                              kyy=b['k'][1][1], cxx=b['c'][0][0], cxy=b['c'][0][1], cyx=b['c'][1][0],
+                              cyy=b['c'][1][1]) for b in spec['bearings']]
+speeds = np.array(spec['speeds_rad_s'])
+times = []
+for k in range(spec['repeat']):
+    # a new rotor each time (its material differs in the last digit): ROSS caches modal
+    # results of a rotor it has seen, and a repeat would time the cache
+    steel = rs.Material(name=f'rig_steel_{k}', rho=m['rho'] * (1 + 1e-15 * k), E=m['E'], G_s=m['G'])
+    shaft = [rs.ShaftElement(L=e['L'], idl=e['id'], odl=e['od'], material=steel, shear_effects=True,
+                             rotary_inertia=True, gyroscopic=True) for e in spec['shaft']]
+    rotor = rs.Rotor(shaft, disks, bearings)
+    t = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):
+        camp = rotor.run_campbell(speeds, frequencies=spec['n_freq'])
+    times.append(time.perf_counter() - t)
+wd = np.asarray(camp.wd)
+print(json.dumps({'seconds': min(times), 'all_seconds': times, 'wd': wd.tolist(), 'version': rs.__version__}))
+'''
+
+
+def ensure_ross() -> Path:
+    py = ROSS_VENV / 'bin' / 'python'
+    if not py.exists():
+        print('making the ROSS venv (benchmarks/.venv-ross) ...', file=sys.stderr, flush=True)
+        subprocess.run([sys.executable, '-m', 'venv', str(ROSS_VENV)], check=True)
+        subprocess.run([str(py), '-m', 'pip', 'install', '--quiet', 'ross-rotordynamics', 'plotly<6'], check=True)
+    return py
+
+
+def rig_rotor_fixed_bearings() -> Rotor:
+    op = BearingModel.from_file().operating_point(10000.0, strategy='b', whirl_hz=(100.0,))
+    K, D = op.coefficients[0].K, op.coefficients[0].D
+    rotor = Rotor.from_file(gas_bearing=lambda s, f: (K, D))
+    rotor.bearings = [BearingSupport(b.node, constant_bearing(*b.coefficients(0, 0)[0].ravel(),
+                                                              *b.coefficients(0, 0)[1].ravel()))
+                      for b in rotor.bearings]
+    return rotor
+
+
+def spec_of(rotor: Rotor, repeat: int) -> dict:
+    return {
+        'material': {'E': rotor.E, 'G': rotor.G, 'rho': rotor.rho},
+        'shaft': [{'L': e.length, 'id': e.inner_diameter, 'od': e.outer_diameter} for e in rotor.elements],
+        'discs': [{'node': d.node, 'm': d.mass, 'Id': d.Id, 'Ip': d.Ip} for d in rotor.discs],
+        'bearings': [{'node': b.node, 'k': b.coefficients(0, 0)[0].tolist(), 'c': b.coefficients(0, 0)[1].tolist()}
+                     for b in rotor.bearings],
+        'speeds_rad_s': (SPEEDS_RPM * np.pi / 30).tolist(), 'n_freq': N_FREQ, 'repeat': repeat,
+    }
+
+
+def ours_full(rotor: Rotor):
+    t = time.perf_counter()
+    res = RotorModel(rotor).campbell(SPEEDS_RPM, N_FREQ)
+    return time.perf_counter() - t, np.array([[m.eigenvalue.imag for m in ms] for ms in res])
+
+
+def ours(rotor: Rotor, repeat: int):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        model = RotorModel(rotor, reduction=12)
+        res = model.campbell(SPEEDS_RPM, N_FREQ)
+        times.append(time.perf_counter() - t)
+    wd = np.array([[m.eigenvalue.imag for m in ms] for ms in res])
+    return min(times), wd
+
+
+def main():
+    repeat = 3
+    rotor = rig_rotor_fixed_bearings()
+    py = ensure_ross()
+    proc = subprocess.run([str(py), '-c', ROSS_SCRIPT], input=json.dumps(spec_of(rotor, repeat)),
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(proc.stderr[-2000:], file=sys.stderr)
+        raise SystemExit('ROSS run failed')
+    ross = json.loads(proc.stdout.strip().splitlines()[-1])
+    t_ours, wd_ours = ours(rotor, repeat)
+    t_full, wd_full = ours_full(rotor)
+    rel_full = np.abs(np.sort(wd_full, axis=1) - np.sort(np.array(ross['wd']), axis=1)) / np.abs(np.array(ross['wd']))
+    wd_ross = np.sort(np.array(ross['wd']), axis=1)
+    wd_ours = np.sort(wd_ours, axis=1)
+    rel = np.abs(wd_ours - wd_ross) / np.abs(wd_ross)
+    result = {'speeds': len(SPEEDS_RPM), 'modes_per_speed': N_FREQ, 'ross_version': ross['version'],
+              'ross_seconds': ross['seconds'], 'hgb_seconds': t_ours, 'time_ratio_hgb_over_ross': t_ours / ross['seconds'],
+              'max_relative_difference_wd': float(rel.max()), 'hgb_full_model_seconds': t_full,
+              'full_model_max_relative_difference_wd': float(rel_full.max()),
+              'ross_all_repeats_seconds': ross['all_seconds'], 'note': 'best of 3, one core, rig rotor with fixed bearings'}
+    if '--json' in sys.argv:
+        print(json.dumps(result, indent=2))
+        return
+    print(f'Campbell diagram, rig rotor (fixed bearing coefficients), {len(SPEEDS_RPM)} speeds 0-20000 rpm, '
+          f'{N_FREQ} modes; best of {repeat}, one core')
+    print(f'  ROSS {ross["version"]:8s} {ross["seconds"] * 1e3:9.1f} ms')
+    print(f'  hgb_model      {t_ours * 1e3:9.1f} ms  (reduced: 12 modes + static and gyroscopic shapes)')
+    print(f'  hgb_model full {t_full * 1e3:9.1f} ms  (all {4 * rotor.n_nodes} DOF, one run; '
+          f'largest difference to ROSS {rel_full.max():.2e})')
+    print(f'  ROSS repeats (new rotor each): ' + ', '.join(f'{v:.2f} s' for v in ross['all_seconds']))
+    print(f'  ratio hgb / ROSS {t_ours / ross["seconds"]:.3f} (target <= 0.1)')
+    print(f'  largest relative difference of the damped frequencies: {rel.max():.2e}')
+
+
+if __name__ == '__main__':
+    main()
