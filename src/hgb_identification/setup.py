@@ -22,6 +22,7 @@ setup(
     entry_points={
         'console_scripts': [
             'identification_node = hgb_identification.identification_node:main',
+            'hgb-identify = hgb_identification.cli:main',
         ],
     },
 )

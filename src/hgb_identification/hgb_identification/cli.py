@@ -1,0 +1,107 @@
+"""hgb-identify: natural frequencies, damping factors and whirl of the rotor's modes
+from a probe record.
+
+INPUT is a CSV with header t,x,y (s, m), an .npz with arrays t, x, y, or a
+rosbag2 bag (directory or .mcap) holding the probe topic of docs/interfaces.md.
+A record with gaps is split at them (never bridged); the longest part is
+identified and the gaps are reported.  Bad input: one-line error, exit code 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from hgb_sensors import interfaces as itf
+
+from .identify import METHODS, IdentificationError, identify
+from .records import load
+
+
+class UsageError(Exception):
+    pass
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(message)
+
+
+def band(text: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in text.split(':'))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'malformed band {text!r} (LO:HI in Hz)') from None
+    return lo, hi
+
+
+def build_parser() -> Parser:
+    ap = Parser(prog='hgb-identify', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('input', metavar='INPUT')
+    ap.add_argument('--fs', type=float, help='sample rate (Hz); default: from the data')
+    ap.add_argument('--speed', type=float, metavar='RPM', help='running speed, when the record has no encoder angle')
+    ap.add_argument('--method', default='auto', choices=METHODS,
+                    help='ssi (ambient), decay (impacts) or auto: decay when impacts are found (default)')
+    ap.add_argument('--band', type=band, default=(20.0, 400.0), metavar='LO:HI', help='Hz (default 20:400)')
+    ap.add_argument('--topic', default=itf.PROBE.name, help='probe topic in a bag (default %(default)s)')
+    ap.add_argument('--json', action='store_true', help='print one JSON object')
+    ap.add_argument('--plot', metavar='DIR', help='stabilisation diagram over the spectrum, fitted decays (PNG)')
+    return ap
+
+
+def main(argv=None) -> int:
+    try:
+        a = build_parser().parse_args(argv)
+        if a.fs is not None and not a.fs > 0:
+            raise UsageError('--fs must be positive')
+        t0 = time.perf_counter()
+        records, gaps = load(a.input, a.fs, a.topic)
+        rec = max(records, key=lambda r: r.x.size)
+        load_s = time.perf_counter() - t0
+        res = identify(rec.x, rec.y, rec.fs, a.speed, rec.angle, a.method, a.band)
+    except (UsageError, IdentificationError) as exc:
+        print(f'hgb-identify: error: {exc}', file=sys.stderr)
+        return 2
+    out = res.to_dict()
+    out['record'] = {'samples': int(rec.x.size), 'sample_rate_hz': rec.fs, 'start_s': rec.t0,
+                     'duration_s': rec.x.size / rec.fs, 'parts': len(records), 'load_seconds': load_s}
+    out['gaps'] = [{'after_s': g.after_s, 'missing_samples': g.missing_samples} for g in gaps]
+    if a.plot:
+        from .plots import decay_plot, stabilisation_diagram
+        out['plots'] = [stabilisation_diagram(res, a.plot, a.band)]
+        if res.method == 'decay':
+            out['plots'].append(decay_plot(res, a.plot))
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(format_result(out))
+    return 0
+
+
+def format_result(o: dict) -> str:
+    r = o['record']
+    lines = [f'{o["method"]} identification of {r["duration_s"]:.2f} s at {r["sample_rate_hz"]:.0f} Hz '
+             f'(decimated to {o["sample_rate_used_hz"]:.0f} Hz)']
+    if o['gaps']:
+        lines.append(f'  {len(o["gaps"])} gap(s) in the record: ' + ', '.join(
+            f'{g["missing_samples"]} samples after {g["after_s"]:.4f} s' for g in o['gaps'])
+            + f'; identified the longest of {r["parts"]} parts')
+    if o['running_speed_hz']:
+        lines.append(f'  running speed {o["running_speed_hz"] * 60:.1f} rpm; harmonics removed and excluded at '
+                     + ', '.join(f'{f:.2f}' for f in o['excluded_harmonics_hz']) + ' Hz')
+    lines.append(f'  {"f_n (Hz)":>10s} {"+-":>6s} {"f_d (Hz)":>9s} {"damping":>8s} {"+-":>7s}  whirl')
+    for m in o['modes']:
+        lines.append(f'  {m["frequency_hz"]:10.3f} {m["frequency_std_hz"]:6.3f} {m["damped_frequency_hz"]:9.3f} '
+                     f'{m["damping_factor"]:8.4f} {m["damping_std"]:7.4f}  {m["whirl"]}')
+    if not o['modes']:
+        lines.append('  no mode found in the band')
+    if o.get('log_decrement_damping'):
+        import numpy as np
+        lines.append(f'  log-decrement cross-check (dominant mode): damping {np.nanmean(o["log_decrement_damping"]):.4f}')
+    lines.append(f'  {o["seconds"]:.3f} s' + (f'; plots: {", ".join(o["plots"])}' if o.get('plots') else ''))
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,259 @@
+"""Covariance-driven stochastic subspace identification (SSI-cov) of the probe
+signals, with a stabilisation diagram, automatic selection of physical poles and
+block-jackknife uncertainties (ROS-free).
+
+For outputs y_t = [x_t, y_t] of a linear system driven by white noise, the
+output covariances R_k = E[y_{t+k} y_t^T] factor as R_k = C A^{k-1} G.  The block
+Toeplitz matrix of R_1 .. R_{2i-1} has rank n (the model order); its SVD gives
+the observability matrix O = U_n S_n^{1/2}, from which A (shift invariance) and C
+(first block row).  The discrete poles mu = eig(A) map to lambda = fs ln(mu);
+natural frequency |lambda| / 2 pi, damping factor -Re(lambda) / |lambda|, mode
+shape phi = C psi (complex x, y amplitudes) and whirl from phi (forward: the
+x + i y response turns from +x towards +y).
+
+Physical poles are those stable across model orders (frequency within 1%,
+damping within 10% + 0.005, MAC above 0.95 against a pole of the next lower order) with
+damping inside [zeta_min, zeta_max]; stable poles are clustered by frequency and
+a cluster that holds at least ``min_fraction`` of the orders is a mode.  Its
+estimate is the cluster's median order's pole; its uncertainty is the block
+jackknife: the record is cut into ``n_blocks`` blocks, and the identification at
+that order is repeated with each block's covariance left out.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+
+TWO_PI = 2 * np.pi
+
+
+@dataclass
+class Pole:
+    order: int
+    eigenvalue: complex          # continuous time, 1/s (Im > 0)
+    shape: np.ndarray            # complex amplitudes at the outputs (x, y)
+    stable: bool = False
+
+    @property
+    def frequency_hz(self) -> float:
+        return abs(self.eigenvalue) / TWO_PI
+
+    @property
+    def damped_frequency_hz(self) -> float:
+        return self.eigenvalue.imag / TWO_PI
+
+    @property
+    def damping_factor(self) -> float:
+        return -self.eigenvalue.real / abs(self.eigenvalue)
+
+
+@dataclass
+class IdentifiedMode:
+    frequency_hz: float
+    damped_frequency_hz: float
+    damping_factor: float
+    whirl: str
+    frequency_std_hz: float
+    damping_std: float
+    shape: np.ndarray = field(repr=False, default=None)
+    order: int = 0
+    support: int = 0             # model orders at which the pole was stable
+
+    def to_dict(self) -> dict:
+        return {'frequency_hz': self.frequency_hz, 'damped_frequency_hz': self.damped_frequency_hz,
+                'damping_factor': self.damping_factor, 'whirl': self.whirl,
+                'frequency_std_hz': self.frequency_std_hz, 'damping_std': self.damping_std}
+
+
+def whirl_of(shape: np.ndarray) -> str:
+    """Forward when the x + i y response of the pole with Im(lambda) > 0 turns from
+    +x towards +y: its forward amplitude |phi_x + i phi_y| dominates."""
+    fx, fy = shape[0], shape[1]
+    return 'forward' if abs(fx + 1j * fy) >= abs(fx - 1j * fy) else 'backward'
+
+
+def mac(a: np.ndarray, b: np.ndarray) -> float:
+    return float(abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real))
+
+
+def covariances(y: np.ndarray, lags: int, n_blocks: int = 1) -> np.ndarray:
+    """Output covariances R_k, k = 0..lags, per block: array (n_blocks, lags + 1, l, l).
+
+    Computed by FFT (unbiased within each block): y is (N, l).
+    """
+    N, l = y.shape
+    size = N // n_blocks
+    out = np.empty((n_blocks, lags + 1, l, l))
+    nfft = 1 << int(np.ceil(np.log2(2 * size)))
+    for b in range(n_blocks):
+        seg = y[b * size:(b + 1) * size]
+        F = np.fft.rfft(seg, nfft, axis=0)
+        for i in range(l):
+            for j in range(l):
+                r = np.fft.irfft(F[:, i] * np.conj(F[:, j]), nfft)[:lags + 1]
+                out[b, :, i, j] = r / (size - np.arange(lags + 1))
+    return out
+
+
+def toeplitz(R: np.ndarray, i: int) -> np.ndarray:
+    """Block Toeplitz matrix T with block (r, c) = R_{i + r - c}, r, c = 0..i-1 (lags 1..2i-1)."""
+    l = R.shape[1]
+    T = np.empty((l * i, l * i))
+    for r in range(i):
+        for c in range(i):
+            T[r * l:(r + 1) * l, c * l:(c + 1) * l] = R[i + r - c]
+    return T
+
+
+def poles_at_order(U, S, n: int, l: int, fs: float) -> list[Pole]:
+    O = U[:, :n] * np.sqrt(S[:n])
+    A = np.linalg.lstsq(O[:-l], O[l:], rcond=None)[0]
+    Cm = O[:l]
+    mu, psi = np.linalg.eig(A)
+    out = []
+    for k in range(mu.size):
+        if mu[k].imag <= 0 or abs(mu[k]) == 0:
+            continue
+        lam = np.log(mu[k]) * fs
+        out.append(Pole(n, complex(lam), Cm @ psi[:, k]))
+    return out
+
+
+@dataclass
+class SSIResult:
+    modes: list[IdentifiedMode]
+    poles: list[Pole]            # the stabilisation diagram
+    orders: list[int]
+    fs: float
+
+
+def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: int = 30,
+            band: tuple[float, float] | None = None, zeta_bounds=(0.002, 0.4), min_fraction: float = 0.4,
+            n_blocks: int = 10, excluded=None) -> SSIResult:
+    """Identify modes from outputs y (N x l, zero-mean) sampled at fs.
+
+    ``block_rows`` (i) sets the lags used (2i - 1); default: a quarter period of
+    the lowest band frequency, at least max_order / l + 2 (few lags keep the
+    variance of the damping estimates low: late lags are mostly noise).  ``excluded(f_hz, zeta)``
+    may veto poles (synchronous harmonics).
+    """
+    y = np.asarray(y, float)
+    N, l = y.shape
+    lo = band[0] if band else fs / 200
+    i = block_rows or int(max(max_order // l + 2, np.ceil(fs / (4 * max(lo, 1e-9)))))
+    i = min(i, N // (4 * n_blocks))
+    if i * l < max_order + l:
+        max_order = i * l - l
+    Rb = covariances(y, 2 * i, n_blocks)
+    R = Rb.mean(axis=0)
+    U, S, _ = np.linalg.svd(toeplitz(R, i))
+    orders = list(range(2, max_order + 1, 2))
+    diagram: list[Pole] = []
+    prev: list[Pole] = []
+    for n in orders:
+        cur = poles_at_order(U, S, n, l, fs)
+        for p in cur:
+            ok = zeta_bounds[0] <= p.damping_factor <= zeta_bounds[1]
+            if band:
+                ok &= band[0] <= p.frequency_hz <= band[1]
+            if not ok:
+                continue
+            for q in prev:
+                if (abs(q.frequency_hz - p.frequency_hz) < 0.01 * p.frequency_hz
+                        and abs(q.damping_factor - p.damping_factor) < 0.1 * p.damping_factor + 0.005
+                        and mac(q.shape, p.shape) > 0.95):
+                    p.stable = True
+                    break
+        diagram += cur
+        prev = cur
+    stable = [p for p in diagram if p.stable and (excluded is None or not excluded(p.frequency_hz, p.damping_factor))]
+    modes = []
+    for cluster in _clusters(stable):
+        support = len({p.order for p in cluster})
+        if support < min_fraction * len(orders):
+            continue
+        cluster.sort(key=lambda p: p.order)
+        rep = cluster[len(cluster) // 2]
+        # the estimate: medians over the cluster's model orders (robust to the order chosen)
+        f_med = float(np.median([p.frequency_hz for p in cluster]))
+        fd_med = float(np.median([p.damped_frequency_hz for p in cluster]))
+        z_med = float(np.median([p.damping_factor for p in cluster]))
+        f_std, z_std = _jackknife(Rb, i, rep, fs, l)
+        modes.append(IdentifiedMode(f_med, fd_med, z_med, whirl_of(rep.shape), f_std, z_std, rep.shape, rep.order,
+                                    support))
+    modes.sort(key=lambda m: m.frequency_hz)
+    return SSIResult(modes, diagram, orders, fs)
+
+
+def _clusters(poles: list[Pole], rel: float = 0.01) -> list[list[Pole]]:
+    """Group poles whose frequencies lie within rel of their neighbours (and whose
+    shapes agree): single-linkage on the sorted frequencies, split by whirl."""
+    out = []
+    for whirl in ('forward', 'backward'):
+        ps = sorted((p for p in poles if whirl_of(p.shape) == whirl), key=lambda p: p.frequency_hz)
+        group: list[Pole] = []
+        for p in ps:
+            if group and p.frequency_hz - group[-1].frequency_hz > rel * p.frequency_hz:
+                out.append(group)
+                group = []
+            group.append(p)
+        if group:
+            out.append(group)
+    return out
+
+
+def _jackknife(Rb: np.ndarray, i: int, rep: Pole, fs: float, l: int) -> tuple[float, float]:
+    """Block-jackknife standard deviations of a pole's frequency and damping factor."""
+    nb = Rb.shape[0]
+    if nb < 3:
+        return float('nan'), float('nan')
+    total = Rb.sum(axis=0)
+    f, z = [], []
+    for b in range(nb):
+        R = (total - Rb[b]) / (nb - 1)
+        U, S, _ = np.linalg.svd(toeplitz(R, i))
+        cand = poles_at_order(U, S, rep.order, l, fs)
+        if not cand:
+            continue
+        q = min(cand, key=lambda q: abs(q.eigenvalue - rep.eigenvalue))
+        f.append(q.frequency_hz)
+        z.append(q.damping_factor)
+    if len(f) < 3:
+        return float('nan'), float('nan')
+    f, z = np.array(f), np.array(z)
+    k = len(f)
+    return float(np.sqrt((k - 1) / k * np.sum((f - f.mean()) ** 2))), \
+        float(np.sqrt((k - 1) / k * np.sum((z - z.mean()) ** 2)))
+
+
+def dominant_lines(y: np.ndarray, fs: float, n_lines: int = 4, min_ratio: float = 30.0) -> list[float]:
+    """Frequencies (Hz) of narrow spectral lines: peaks of the averaged periodogram that
+    stand ``min_ratio`` above the local median and are no wider than the resolution;
+    refined by parabolic interpolation of the log spectrum."""
+    from scipy.signal import find_peaks, welch
+    nper = min(len(y), 1 << int(np.log2(max(len(y) // 8, 256))))
+    f, P = welch(y, fs, nperseg=nper, axis=0, window='hann')
+    P = P.sum(axis=1) if P.ndim > 1 else P
+    med = _running_median(P, 31)
+    peaks, _ = find_peaks(P, height=min_ratio * med)
+    lines = []
+    for k in peaks:
+        if k <= 0 or k >= len(P) - 1:
+            continue
+        # a line is at most about 3 bins wide at half height (Hann window)
+        half = P[k] / 2
+        width = np.sum(P[max(k - 6, 0):k + 7] > half)
+        if width > 4:
+            continue
+        a, b, c = np.log(P[k - 1]), np.log(P[k]), np.log(P[k + 1])
+        delta = 0.5 * (a - c) / (a - 2 * b + c)
+        lines.append((P[k], f[k] + delta * (f[1] - f[0])))
+    lines.sort(reverse=True)
+    return [fr for _, fr in lines[:n_lines]]
+
+
+def _running_median(x, w):
+    from scipy.ndimage import median_filter
+    return median_filter(x, size=w, mode='nearest')
