@@ -17,7 +17,7 @@ from paths import INSTALL, LAUNCH, SIM_PARAMS
 
 
 def test_graph_runs_and_follows_commands(domain_id, capsys):
-    code = graph_main(['--duration', '11', '--domain-id', str(domain_id), '--command', '5:e',
+    code = graph_main(['--duration', '19', '--domain-id', str(domain_id), '--command', '5:e',
                        '--command', '6:spiral', '--json'])
     report = json.loads(capsys.readouterr().out)
     assert code == 0, report
@@ -42,6 +42,18 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     for i, c in enumerate(op.coefficients):
         assert [coef[k][i] for k in ('kxx', 'kxy', 'kyx', 'kyy')] == pytest.approx(c.K.ravel(), rel=1e-6)
         assert [coef[k][i] for k in ('dxx', 'dxy', 'dyx', 'dyy')] == pytest.approx(c.D.ravel(), rel=1e-6)
+    # the identification node finds the simulated rig's modes (table: 131.3 Hz backward
+    # = 137.5 Hz x (1 - 0.04), 137.5 Hz forward, damping 0.02) on the live stream
+    modes = report['tables'][itf.IDENTIFIED_MODES.name]
+    got = sorted(zip(modes['frequency_hz'], modes['whirl'], modes['damping_factor']))
+    assert len(got) == 2
+    for (f, w, z), (f_true, w_true) in zip(got, [(137.5 * 0.96, -1.0), (137.5, 1.0)]):
+        assert abs(f / f_true - 1) < 0.01 and w == w_true and 0.01 < z < 0.04
+    assert modes['window_s'][0] == pytest.approx(8.0, rel=0.01)
+    # and the model node compares them with its prediction
+    cmp = report['tables'][itf.COMPARISON.name]
+    assert sorted(cmp['frequency_measured_hz']) == pytest.approx([f for f, _, _ in got])
+    assert len(report['tables'][itf.MODEL_PREDICTION.name]['frequency_hz']) == 4
     inj = report['nodes']['injection_node']['diagnostics']
     assert inj['values']['refused_commands'] == '1'
     assert inj['values']['strategy'] == 'e'

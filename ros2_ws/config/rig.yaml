@@ -15,4 +15,4 @@ model_node:
     injection_model: paper
 identification_node:
   ros__parameters:
-    window: 4.0
+    window: 8.0

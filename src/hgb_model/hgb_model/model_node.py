@@ -1,9 +1,12 @@
-"""model_node: the MRE model's predictions at the rig's current operating point.
+"""model_node: the MRE model's predictions at the rig's current operating point,
+and their comparison with the identified modes.
 
 Follows the rotor speed (/hgb/rotor/joint_state) and the injection setpoints
-(/hgb/injection/setpoint); publishes the gas bearing's K and D on
-/hgb/model/bearing_coefficients when the operating point moves by more than the
-set tolerances.
+(/hgb/injection/setpoint); when the operating point moves by more than the set
+tolerances it publishes the gas bearing's K and D (/hgb/model/bearing_coefficients)
+and the rotor-bearing modes (/hgb/model/prediction).  Each identified-modes
+message (/hgb/identification/modes) is paired with the predicted mode of the
+same whirl nearest in frequency and published on /hgb/comparison.
 """
 from __future__ import annotations
 
@@ -15,7 +18,7 @@ from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
 from hgb_sensors import interfaces as itf
-from hgb_sensors.probe_codec import make_cloud, rclpy_types
+from hgb_sensors.probe_codec import CodecError, make_cloud, rclpy_types, stamp_ns_of, table_columns
 from hgb_sensors.ros_common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
 PARAMS = (
@@ -26,6 +29,8 @@ PARAMS = (
     Param('speed_tolerance', 100.0, 'speed change that triggers a new prediction (rpm)', 0.0, 1e4),
     Param('pressure_tolerance', 1000.0, 'setpoint change that triggers a new prediction (Pa)', 0.0, 1e6),
     Param('update_rate', 2.0, 'largest prediction rate (Hz)', 0.1, 20.0),
+    Param('rotor_file', '', 'rotor YAML (empty: the rig rotor shipped with hgb_model)'),
+    Param('mode_count', 4, 'rotor-bearing modes predicted', 1, 20),
 )
 
 
@@ -40,6 +45,12 @@ class ModelNode(Node):
         self.last_point = None
         self.pub_coef = self.create_publisher(PointCloud2, itf.BEARING_COEFFICIENTS.name,
                                               qos(itf.BEARING_COEFFICIENTS))
+        self.pub_pred = self.create_publisher(PointCloud2, itf.MODEL_PREDICTION.name, qos(itf.MODEL_PREDICTION))
+        self.pub_cmp = self.create_publisher(PointCloud2, itf.COMPARISON.name, qos(itf.COMPARISON))
+        self.create_subscription(PointCloud2, itf.IDENTIFIED_MODES.name, self.on_identified,
+                                 qos(itf.IDENTIFIED_MODES, subscriber=True))
+        self.predicted = None
+        self._rotors = {}
         self.create_subscription(JointState, itf.JOINT_STATE.name, self.on_joint,
                                  qos(itf.JOINT_STATE, subscriber=True))
         self.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint,
@@ -86,11 +97,67 @@ class ModelNode(Node):
         self.last_point = point
         self.pub_coef.publish(make_cloud(self.types, coefficient_table(result), self.get_clock().now().nanoseconds,
                                          itf.FRAME_BEARING))
+        try:
+            modes = self._rotor(result.feed).modes(self.speed_rpm, self.p['mode_count'])
+        except Exception as exc:  # noqa: BLE001 - keep running, report
+            self.status.update(WARN, f'rotor modes failed at {self.speed_rpm:.0f} rpm: {exc}')
+            return
+        self.predicted = modes
+        self.pub_pred.publish(make_cloud(self.types, prediction_table(modes), self.get_clock().now().nanoseconds,
+                                         itf.FRAME_BEARING))
         self.status.update(OK if result.converged else WARN,
                            'prediction published' if result.converged else 'Reynolds solve did not converge',
                            speed_rpm=self.speed_rpm, eccentricity_ratio=result.eccentricity_ratio,
                            kxx=result.coefficients[0].K[0, 0], kyy=result.coefficients[0].K[1, 1],
+                           predicted_hz=[round(m.frequency_hz, 2) for m in modes],
                            seconds_per_prediction=time.perf_counter() - t)
+
+    def _rotor(self, feed):
+        from .system import rig_system
+        key = tuple(np.round(feed, 1))
+        if key not in self._rotors:
+            self._rotors[key] = rig_system(self.p['rotor_file'] or None, pressures=list(feed),
+                                           bearing_model=self.model, reduction=12)[0]
+        return self._rotors[key]
+
+    def on_identified(self, msg: PointCloud2) -> None:
+        if not self.predicted:
+            return
+        try:
+            ident = table_columns(msg)
+            rows = compare(ident, self.predicted)
+        except (CodecError, KeyError) as exc:
+            self.status.update(WARN, f'identified modes ignored: {exc}')
+            return
+        self.pub_cmp.publish(make_cloud(self.types, rows, stamp_ns_of(msg), msg.header.frame_id))
+        if rows['frequency_error']:
+            self.status.values.update(frequency_error=[round(v, 4) for v in rows['frequency_error']])
+
+
+def prediction_table(modes) -> dict[str, list[float]]:
+    """Columns of /hgb/model/prediction: a row per mode."""
+    return {'frequency_hz': [m.frequency_hz for m in modes],
+            'damped_frequency_hz': [m.damped_frequency_hz for m in modes],
+            'damping_factor': [m.damping_factor for m in modes],
+            'whirl': [1.0 if m.whirl == 'forward' else -1.0 for m in modes]}
+
+
+def compare(ident: dict, predicted) -> dict[str, list[float]]:
+    """Each identified mode beside the predicted mode of the same whirl nearest in
+    frequency (any whirl when none matches); errors relative to the measurement."""
+    rows = {k: [] for k in ('frequency_model_hz', 'frequency_measured_hz', 'frequency_error', 'damping_model',
+                            'damping_measured', 'damping_error', 'whirl')}
+    for f, z, w in zip(ident['frequency_hz'], ident['damping_factor'], ident['whirl']):
+        same = [m for m in predicted if (m.whirl == 'forward') == (w > 0)] or list(predicted)
+        m = min(same, key=lambda m: abs(m.frequency_hz - f))
+        rows['frequency_model_hz'].append(m.frequency_hz)
+        rows['frequency_measured_hz'].append(float(f))
+        rows['frequency_error'].append((m.frequency_hz - f) / f)
+        rows['damping_model'].append(m.damping_factor)
+        rows['damping_measured'].append(float(z))
+        rows['damping_error'].append((m.damping_factor - z) / z if z else float('nan'))
+        rows['whirl'].append(float(w))
+    return rows
 
 
 def coefficient_table(result) -> dict[str, list[float]]:

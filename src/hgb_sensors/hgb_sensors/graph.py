@@ -281,10 +281,23 @@ def format_report(r: dict) -> str:
             lines.append(f'  model K at {f:g} Hz (MN/m): kxx {coef["kxx"][i] / 1e6:.3f} kxy {coef["kxy"][i] / 1e6:.3f} '
                          f'kyx {coef["kyx"][i] / 1e6:.3f} kyy {coef["kyy"][i] / 1e6:.3f}; '
                          f'D (N s/m): dxx {coef["dxx"][i]:.1f} dyy {coef["dyy"][i]:.1f}')
+    pred = r['tables'].get(itf.MODEL_PREDICTION.name)
+    if pred:
+        lines.append('  model modes: ' + ', '.join(
+            f'{f:.1f} Hz {"fw" if w > 0 else "bw"} (zeta {z:.3f})'
+            for f, z, w in zip(pred['frequency_hz'], pred['damping_factor'], pred['whirl'])))
     modes = r['tables'].get(itf.IDENTIFIED_MODES.name)
     if modes:
         for i, f in enumerate(modes['frequency_hz']):
-            lines.append(f'  identified mode: {f:.2f} Hz, damping factor {modes["damping_factor"][i]:.3f}')
+            lines.append(f'  identified mode: {f:.2f} +- {modes["frequency_std_hz"][i]:.2f} Hz, damping factor '
+                         f'{modes["damping_factor"][i]:.3f} +- {modes["damping_std"][i]:.3f}, '
+                         f'{"forward" if modes["whirl"][i] > 0 else "backward"} ({modes["window_s"][i]:.1f} s window)')
+    cmp = r['tables'].get(itf.COMPARISON.name)
+    if cmp:
+        for i in range(len(cmp['frequency_measured_hz'])):
+            lines.append(f'  model vs identified: {cmp["frequency_model_hz"][i]:.1f} vs '
+                         f'{cmp["frequency_measured_hz"][i]:.1f} Hz ({cmp["frequency_error"][i]:+.1%}), damping '
+                         f'{cmp["damping_model"][i]:.3f} vs {cmp["damping_measured"][i]:.3f}')
     lines.append('result: ' + ('OK' if r['ok'] else 'FAILED'))
     return '\n'.join(lines)
 

@@ -75,7 +75,7 @@ MODEL_PREDICTION = Stream(
     '/hgb/model/prediction', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per mode: frequency_hz, damped_frequency_hz (Hz), damping_factor (-), '
     'whirl (+1 forward, -1 backward)',
-    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator',))
+    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator', 'recorder'))
 BEARING_COEFFICIENTS = Stream(
     '/hgb/model/bearing_coefficients', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per whirl frequency: whirl_frequency_hz (Hz), kxx..kyy (N/m), '
@@ -89,7 +89,8 @@ IDENTIFIED_MODES = Stream(
 COMPARISON = Stream(
     '/hgb/comparison', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per identified mode: frequency_model_hz, frequency_measured_hz (Hz), '
-    'frequency_error, damping_model, damping_measured, damping_error (-, relative)',
+    'frequency_error, damping_model, damping_measured, damping_error (-, relative to the measurement), '
+    'whirl (+1/-1)',
     FRAME_DISC, 'with each identified update', ('model_node',), ('operator',))
 DIAGNOSTICS = Stream(
     '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 'diagnostics', 10,
