@@ -15,7 +15,6 @@ import time
 os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-import numpy as np  # noqa: E402
 
 from hgb_model.bearing import DEFAULT_GRID, RIG_LOAD, BearingModel, feed_pressures  # noqa: E402
 

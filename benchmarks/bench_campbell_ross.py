@@ -138,7 +138,7 @@ def main():
     print(f'  hgb_model      {t_ours * 1e3:9.1f} ms  (reduced: 12 modes + static and gyroscopic shapes)')
     print(f'  hgb_model full {t_full * 1e3:9.1f} ms  (all {4 * rotor.n_nodes} DOF, one run; '
           f'largest difference to ROSS {rel_full.max():.2e})')
-    print(f'  ROSS repeats (new rotor each): ' + ', '.join(f'{v:.2f} s' for v in ross['all_seconds']))
+    print('  ROSS repeats (new rotor each): ' + ', '.join(f'{v:.2f} s' for v in ross['all_seconds']))
     print(f'  ratio hgb / ROSS {t_ours / ross["seconds"]:.3f} (target <= 0.1)')
     print(f'  largest relative difference of the damped frequencies: {rel.max():.2e}')
 

@@ -51,8 +51,11 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
         assert abs(f / f_true - 1) < 0.01 and w == w_true and 0.01 < z < 0.04
     assert modes['window_s'][0] == pytest.approx(8.0, rel=0.01)
     # and the model node compares them with its prediction
+    # (the last comparison may answer the identification update before the last one)
     cmp = report['tables'][itf.COMPARISON.name]
-    assert sorted(cmp['frequency_measured_hz']) == pytest.approx([f for f, _, _ in got])
+    assert sorted(cmp['frequency_measured_hz']) == pytest.approx([f for f, _, _ in got], rel=0.01)
+    for fm, fi, err in zip(cmp['frequency_model_hz'], cmp['frequency_measured_hz'], cmp['frequency_error']):
+        assert err == pytest.approx((fm - fi) / fi)
     assert len(report['tables'][itf.MODEL_PREDICTION.name]['frequency_hz']) == 4
     inj = report['nodes']['injection_node']['diagnostics']
     assert inj['values']['refused_commands'] == '1'

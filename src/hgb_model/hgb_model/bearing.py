@@ -50,17 +50,15 @@ Feed models (mass flow mdot of one orifice into film pressure p, feed p_s)
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field, replace
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-import yaml
-
 from hgb_injection.strategy import N_ORIFICES, StrategyError, resolve
+
+from .files import read_yaml
 
 G = 9.80665
 #: The rig's static load on the gas bearing: 4 kg of shaft and disc (seed, section 4.4), N.
@@ -161,19 +159,7 @@ class Bearing:
     @classmethod
     def from_file(cls, path: str | Path | None = None) -> 'Bearing':
         """Read a bearing YAML file; None: the rig's bearing shipped with hgb_model."""
-        if path is None:
-            text = resources.files('hgb_model').joinpath('data/rig_bearing.yaml').read_text()
-            source = 'rig_bearing.yaml'
-        else:
-            try:
-                text = Path(path).read_text()
-            except OSError as exc:
-                raise BearingError(f'cannot read bearing file {path}: {exc.strerror}') from None
-            source = str(path)
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise BearingError(f'{source}: not valid YAML ({exc})') from None
+        data, source = read_yaml(path, 'rig_bearing.yaml', BearingError)
         return cls.from_dict(data, source)
 
     def with_(self, **changes) -> 'Bearing':
@@ -384,7 +370,7 @@ class Reynolds:
         g = self.g
         nt, nz = g.n_theta, g.n_z
         th, dth = g.theta, g.dtheta
-        zc, dz = g.z, g.dz
+        dz = g.dz
         c = np.arange(g.n).reshape(nz, nt)
         # theta faces: between cell (iz, i) and (iz, i+1), periodic; face angle theta_faces[i+1]
         self.ta = c.ravel()
@@ -936,8 +922,3 @@ class BearingModel:
         c = self.operating_point(speed_rpm, feed, (whirl_hz,), load).coefficients[0]
         return c.impedance
 
-
-def timed(fn, *args, **kw):
-    t = time.perf_counter()
-    out = fn(*args, **kw)
-    return out, time.perf_counter() - t

@@ -14,13 +14,12 @@ from __future__ import annotations
 import csv
 import io
 from dataclasses import replace
-from importlib import resources
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from .bearing import Bearing, BearingError, BearingModel, feed_pressures
+from .files import read_text
 from .rotor import BearingSupport, Rotor, RotorModel, constant_bearing
 from .system import GasBearing
 
@@ -35,15 +34,7 @@ PARAMETERS = {
 
 def read_points(path=None) -> list[dict]:
     """Measured points: pressure_pa, speed_rpm, frequency_hz and optionally damping_factor."""
-    if path is None:
-        text = resources.files('hgb_model').joinpath('data/paper_tables34.csv').read_text()
-        source = 'paper_tables34.csv'
-    else:
-        try:
-            text = Path(path).read_text()
-        except OSError as exc:
-            raise BearingError(f'cannot read {path}: {exc.strerror}') from None
-        source = str(path)
+    text, source = read_text(path, 'paper_tables34.csv', BearingError)
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith('#')]
     rows = list(csv.DictReader(io.StringIO('\n'.join(lines))))
     need = {'pressure_pa', 'speed_rpm', 'frequency_hz'}

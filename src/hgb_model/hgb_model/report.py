@@ -117,7 +117,7 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[
                        + [('' if t is None else round(_rel(t, PAPER_TABLE5[s]), 4)) for t in thr]
                        + [('' if m is None else f'{m.whirl} {m.frequency_hz:.1f} Hz') for m in modes])
     files.append(str(path))
-    md = [f'# The paper\'s dynamic results on the rig model\n',
+    md = ['# The paper\'s dynamic results on the rig model\n',
           f'Made by `hgb-model report` in {seconds:.0f} s.  Pressures absolute (the paper\'s 4, 6, 8 bar are '
           f'its CFD inlets 400, 600, 800.5 kPa); the Tables 3-4 points feed the orifices of pattern `{pattern}` '
           f'(default vertical: the two piezo actuators mounted on the rig).  The model mode reported is the one nearest the '

@@ -18,15 +18,13 @@ damped frequency |Im lambda| / 2 pi, iterated to a fixed point (``modes``).
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
-from importlib import resources
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
 import scipy.linalg as sla
-import yaml
+
+from .files import read_yaml
 
 TWO_PI = 2 * np.pi
 
@@ -270,19 +268,8 @@ class Rotor:
 
 
 def load_yaml(path, default_name: str):
-    if path is None:
-        text = resources.files('hgb_model').joinpath('data/' + default_name).read_text()
-        source = default_name
-    else:
-        try:
-            text = Path(path).read_text()
-        except OSError as exc:
-            raise RotorError(f'cannot read {path}: {exc.strerror}') from None
-        source = str(path)
-    try:
-        return yaml.safe_load(text), source
-    except yaml.YAMLError as exc:
-        raise RotorError(f'{source}: not valid YAML ({exc})') from None
+    """(parsed rotor file, source name); errors as RotorError."""
+    return read_yaml(path, default_name, RotorError)
 
 
 # --- modal analysis --------------------------------------------------------------------
@@ -506,7 +493,3 @@ class RotorModel:
         s = brentq(lambda v: self.max_real_part(v, count)[0], speeds[k - 1], speeds[k], xtol=xtol_rpm)
         return float(s), self.max_real_part(s + xtol_rpm, count)[1], reals
 
-
-def timed(fn, *args, **kw):
-    t = time.perf_counter()
-    return fn(*args, **kw), time.perf_counter() - t

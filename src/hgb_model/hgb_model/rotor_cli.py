@@ -5,7 +5,6 @@ import json
 import sys
 import time
 
-import numpy as np
 
 from .bearing import BearingModel, feed_pressures, parse_grid
 from .system import rig_system
