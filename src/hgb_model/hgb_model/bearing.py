@@ -829,7 +829,8 @@ class OperatingPoint:
             'eccentricity_ratio': self.eccentricity_ratio,
             'attitude_angle_deg': self.attitude_angle_deg,
             'force': [float(v) for v in self.force],
-            'mass_flow': {'injected': [float(v) for v in self.mass_flow_injected], 'outflow': self.mass_flow_out},
+            'mass_flow': {'injected': float(np.sum(self.mass_flow_injected)), 'outflow': self.mass_flow_out,
+                          'injected_per_orifice': [float(v) for v in self.mass_flow_injected]},
             'feed_pressures': [float(v) for v in self.feed],
             'coefficients': [{'whirl_frequency_hz': c.whirl_frequency_hz, 'K': c.K.tolist(), 'D': c.D.tolist()}
                              for c in self.coefficients],

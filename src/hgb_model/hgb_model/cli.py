@@ -150,7 +150,7 @@ def format_bearing(o: dict, b: Bearing) -> str:
         f'  journal centre      ({e[0] * 1e6:+.3f}, {e[1] * 1e6:+.3f}) um   eccentricity ratio '
         f'{o["eccentricity_ratio"]:.4f}   attitude angle {o["attitude_angle_deg"]:.2f} deg',
         f'  film force          ({o["force"][0]:+.4f}, {o["force"][1]:+.4f}) N on the journal',
-        f'  mass flow           injected {sum(o["mass_flow"]["injected"]):.4e} kg/s, out of the ends '
+        f'  mass flow           injected {o["mass_flow"]["injected"]:.4e} kg/s, out of the ends '
         f'{o["mass_flow"]["outflow"]:.4e} kg/s',
     ]
     for c in o['coefficients']:

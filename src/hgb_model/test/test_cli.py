@@ -27,7 +27,9 @@ def test_json_contract(capsys):
     assert [c['whirl_frequency_hz'] for c in o['coefficients']] == [0.0, 50.0, 100.0]
     assert np.array(o['coefficients'][0]['K']).shape == (2, 2)
     assert o['force'] == pytest.approx([0.0, 4 * 9.80665], abs=1e-6)      # balances 4 kg
-    assert set(o['mass_flow']) == {'injected', 'outflow'}
+    assert {'injected', 'outflow'} <= set(o['mass_flow'])
+    assert o['mass_flow']['injected'] == pytest.approx(sum(o['mass_flow']['injected_per_orifice']))
+    assert o['mass_flow']['outflow'] == pytest.approx(o['mass_flow']['injected'], rel=1e-6)
     assert o['eccentricity_ratio'] == pytest.approx(np.hypot(*o['eccentricity']) / 25e-6)
 
 
