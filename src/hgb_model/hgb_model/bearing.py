@@ -375,8 +375,7 @@ class Reynolds:
         # theta faces: between cell (iz, i) and (iz, i+1), periodic; face angle theta_faces[i+1]
         self.ta = c.ravel()
         self.tb = np.roll(c, -1, axis=1).ravel()
-        tf = np.roll(g.theta_faces[1:], 0)
-        self.t_theta = np.tile(tf, nz)
+        self.t_theta = np.tile(g.theta_faces[1:], nz)
         dist = np.tile(0.5 * (dth + np.roll(dth, -1)), nz)
         self.t_dist = dist
         self.t_len = np.repeat(dz, nt)
@@ -566,15 +565,21 @@ class Reynolds:
         if np.hypot(*eps) >= 1.0:
             raise BearingError(f'eccentricity ratio {np.hypot(*eps):.3f} >= 1: the journal touches the bearing')
         if P0 is None:
-            P0 = np.ones(self.g.n)
-            if self.src and self.model == 'paper':
-                self.model = 'compressible'
-                try:
-                    P0 = self._newton(eps, P0, tol, max_iter)[0]
-                finally:
-                    self.model = 'paper'
+            P0 = self._start(eps, tol, max_iter)
         P, converged, it, res = self._newton(eps, np.array(P0, float), tol, max_iter)
         return self._static(P, eps, converged, it, res)
+
+    def _start(self, eps, tol: float = 1e-10, max_iter: int = 60) -> np.ndarray:
+        """Newton's starting pressure: ambient, or for the paper's feed model the
+        compressible model's solution (see :meth:`solve`)."""
+        P0 = np.ones(self.g.n)
+        if self.src and self.model == 'paper':
+            self.model = 'compressible'
+            try:
+                P0 = self._newton(eps, P0, tol, max_iter)[0]
+            finally:
+                self.model = 'paper'
+        return P0
 
     def _newton(self, eps, P, tol, max_iter):
         R, J, _, _ = self.assemble(P, eps)
@@ -627,12 +632,8 @@ class Reynolds:
             eps0 = np.zeros(2) if wmag == 0 else 0.1 * load_nd / wmag
         eps = np.array(eps0, float)
         if P0 is None and self.src and self.model == 'paper':
-            self.model = 'compressible'          # the same start solve() makes, at eps0
-            try:
-                P0 = self.solve(eps).P
-            finally:
-                self.model = 'paper'
-            start = self._static(P0, eps, True, 0, np.nan)
+            # the coupled Newton starts from the compressible model's field directly
+            start = self._static(self._start(eps), eps, True, 0, np.nan)
         else:
             start = self.solve(eps, P0)
         fscale = max(wmag, 1e-6 * np.sum(self.area))
