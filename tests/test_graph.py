@@ -36,7 +36,8 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     from hgb_model.bearing import BearingModel
     coef = report['tables'][itf.BEARING_COEFFICIENTS.name]
     feed = [coef[f'feed_{k}'][0] for k in range(1, 5)]
-    assert feed == pytest.approx([101325.0, 800.5e3, 101325.0, 800.5e3])
+    # strategy e's pattern (a prediction made while the setpoints were still slewing may be the last one)
+    assert feed[0] == feed[2] == pytest.approx(101325.0, abs=41e3) and feed[1] == feed[3] > 700e3, feed
     assert coef['speed_rpm'][0] == pytest.approx(4000.0)
     op = BearingModel.from_file().operating_point(coef['speed_rpm'][0], feed, coef['whirl_frequency_hz'])
     for i, c in enumerate(op.coefficients):
@@ -57,6 +58,13 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     for fm, fi, err in zip(cmp['frequency_model_hz'], cmp['frequency_measured_hz'], cmp['frequency_error']):
         assert err == pytest.approx((fm - fi) / fi)
     assert len(report['tables'][itf.MODEL_PREDICTION.name]['frequency_hz']) == 4
+    # every diagnostic key a node publishes is documented in docs/interfaces.md
+    from paths import ROOT
+    doc = (ROOT / 'docs' / 'interfaces.md').read_text()
+    for exe, node in report['nodes'].items():
+        row = next(line for line in doc.splitlines() if line.startswith(f'| {exe} |'))
+        documented = {k.strip().split(' ')[0] for k in row.split('|')[2].split(',')}
+        assert set(node['diagnostics']['values']) <= documented, (exe, set(node['diagnostics']['values']) - documented)
     inj = report['nodes']['injection_node']['diagnostics']
     assert inj['values']['refused_commands'] == '1'
     assert inj['values']['strategy'] == 'e'
