@@ -180,3 +180,39 @@ def format_fit(fit: dict) -> str:
                      f'{(z if z is not None else float("nan")):7.3f} {r["model_damping_factor"]:7.3f} '
                      f'{r["default_damping_factor"]:7.3f}')
     return '\n'.join(lines)
+
+
+def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None) -> list[str]:
+    """The bearing and rotor files with the fitted values, for model_node's
+    ``bearing_file`` and ``rotor_file`` parameters (and every hgb-model command)."""
+    import yaml
+    from pathlib import Path
+
+    from .files import read_yaml
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    values = {k: v['fitted'] for k, v in fit['parameters'].items()}
+    bearing, bsrc = read_yaml(bearing_file, 'rig_bearing.yaml', BearingError)
+    rotor, rsrc = read_yaml(rotor_file, 'rig_rotor.yaml', BearingError)
+    if 'clearance' in values:
+        bearing['clearance'] = values['clearance']
+    if 'discharge_coefficient' in values:
+        bearing['discharge_coefficient'] = values['discharge_coefficient']
+    if 'feed_length' in values:
+        for o in bearing.get('orifices') or []:
+            o['feed_length'] = values['feed_length']
+    if 'ball_stiffness' in values:
+        for b in rotor.get('bearings') or []:
+            if b.get('type') != 'gas':
+                b['kxx'] = b['kyy'] = values['ball_stiffness']
+    head = ['# Calibrated by hgb-model calibrate: ' + ', '.join(
+        f'{k} = {v["fitted"]:.6g} +- {v["std"]:.2g} {v["unit"]}' for k, v in fit['parameters'].items()),
+        f'# rms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f}; '
+        f'from {{src}} (see its comments for where the other numbers come from)']
+    files = []
+    for name, data, src in (('bearing.yaml', bearing, bsrc), ('rotor.yaml', rotor, rsrc)):
+        path = out / name
+        path.write_text('\n'.join(h.format(src=src) for h in head) + '\n'
+                        + yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+        files.append(str(path))
+    return files

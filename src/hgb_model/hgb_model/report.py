@@ -78,6 +78,8 @@ def write_report(a) -> list[str]:
         configs['calibrated'] = {k: v['fitted'] for k, v in fit['parameters'].items()}
     results = {label: run_configuration(label, values, a, out, points) for label, values in configs.items()}
     files = [f for r in results.values() for f in r['files']]
+    if fit:
+        files += cal.write_calibrated(fit, out / 'calibrated', a.bearing, a.rotor)
     files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern)
     return files
 

@@ -69,6 +69,7 @@ def add_commands(sub, add_bearing_args) -> None:
                    help='orifices fed at each measured pressure (default vertical)')
     k.add_argument('--damping-weight', type=float, default=1.0,
                    help='weight of the damping-factor residuals against the relative frequency ones')
+    k.add_argument('--write', metavar='DIR', help='write the calibrated bearing.yaml and rotor.yaml into DIR')
     k.add_argument('--json', action='store_true')
 
 
@@ -171,10 +172,14 @@ def cmd_calibrate(a) -> int:
     if not a.json:
         print(file=sys.stderr)
     fit['seconds'] = time.perf_counter() - t
+    if a.write:
+        fit['files'] = cal.write_calibrated(fit, a.write, a.bearing, a.rotor)
     if a.json:
         print(json.dumps(fit, indent=2))
     else:
         print(cal.format_fit(fit))
+        if a.write:
+            print('  wrote ' + ', '.join(fit['files']))
     return 0
 
 

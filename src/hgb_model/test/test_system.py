@@ -43,7 +43,7 @@ def test_threshold_is_a_root_of_the_largest_real_part():
     assert mode.whirl == 'forward'              # oil/gas whip: forward whirl goes unstable
 
 
-def test_calibration_recovers_a_known_ball_bearing_stiffness():
+def test_calibration_recovers_a_known_ball_bearing_stiffness(tmp_path):
     """Ground truth: points made by the model with the ball bearing at 3.0e7 N/m."""
     bearing, rotor_data, source = cal._base(None, None)
     truth = {'ball_stiffness': 3.0e7}
@@ -56,6 +56,14 @@ def test_calibration_recovers_a_known_ball_bearing_stiffness():
     got = fit['parameters']['ball_stiffness']
     assert got['fitted'] == pytest.approx(3.0e7, rel=0.02)
     assert fit['rms_residual_fitted'] < 1e-3 < fit['rms_residual_initial']
+    # the calibrated files carry the fitted value and load as the model's input
+    from hgb_model.bearing import Bearing
+    from hgb_model.rotor import Rotor
+    files = cal.write_calibrated(fit, tmp_path)
+    rotor = Rotor.from_file(files[1], gas_bearing=lambda s, f: (np.eye(2), np.eye(2)))
+    ball = [b for b in rotor.bearings if b.kind == 'linear'][0]
+    assert ball.coefficients(0, 0)[0][0, 0] == pytest.approx(got['fitted'])
+    assert Bearing.from_file(files[0]).clearance == bearing.clearance
 
 
 def test_shipped_measurements_are_the_papers_tables():
