@@ -36,8 +36,7 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     from hgb_model.bearing import BearingModel
     coef = report['tables'][itf.BEARING_COEFFICIENTS.name]
     feed = [coef[f'feed_{k}'][0] for k in range(1, 5)]
-    # strategy e's pattern (a prediction made while the setpoints were still slewing may be the last one)
-    assert feed[0] == feed[2] == pytest.approx(101325.0, abs=41e3) and feed[1] == feed[3] > 700e3, feed
+    assert feed == pytest.approx([101325.0, 800.5e3, 101325.0, 800.5e3])     # the settled setpoints
     assert coef['speed_rpm'][0] == pytest.approx(4000.0)
     op = BearingModel.from_file().operating_point(coef['speed_rpm'][0], feed, coef['whirl_frequency_hz'])
     for i, c in enumerate(op.coefficients):

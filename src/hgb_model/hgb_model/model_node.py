@@ -3,8 +3,9 @@ and their comparison with the identified modes.
 
 Follows the rotor speed (/hgb/rotor/joint_state) and the injection setpoints
 (/hgb/injection/setpoint); when the operating point moves by more than the set
-tolerances it publishes the gas bearing's K and D (/hgb/model/bearing_coefficients)
-and the rotor-bearing modes (/hgb/model/prediction).  Each identified-modes
+tolerances (or has settled for 1 s anywhere off the last prediction) it publishes
+the gas bearing's K and D (/hgb/model/bearing_coefficients) and the rotor-bearing
+modes (/hgb/model/prediction).  Each identified-modes
 message (/hgb/identification/modes) is paired with the predicted mode of the
 same whirl nearest in frequency and published on /hgb/comparison.
 """
@@ -51,6 +52,7 @@ class ModelNode(Node):
                                  qos(itf.IDENTIFIED_MODES, subscriber=True))
         self.predicted = None
         self._rotors = {}
+        self._seen, self._seen_since = None, 0.0
         self.create_subscription(JointState, itf.JOINT_STATE.name, self.on_joint,
                                  qos(itf.JOINT_STATE, subscriber=True))
         self.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint,
@@ -82,9 +84,15 @@ class ModelNode(Node):
             return
         pressures = self.pressures if self.pressures is not None else np.full(itf.N_ORIFICES, 0.0)
         point = np.r_[self.speed_rpm, pressures]
+        now = time.monotonic()
+        if self._seen is None or np.any(point != self._seen):
+            self._seen, self._seen_since = point, now         # the operating point moved
         if self.last_point is not None:
             d = np.abs(point - self.last_point)
-            if d[0] < self.p['speed_tolerance'] and np.all(d[1:] < self.p['pressure_tolerance']):
+            small = d[0] < self.p['speed_tolerance'] and np.all(d[1:] < self.p['pressure_tolerance'])
+            # within tolerance: wait, unless the point has settled (1 s unchanged) somewhere
+            # other than where the last prediction was made
+            if small and (not np.any(d) or now - self._seen_since < 1.0):
                 return
         t = time.perf_counter()
         try:
