@@ -24,28 +24,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-
-TWO_PI = 2 * np.pi
+from hgb_sensors.modal import EigenvalueMode, whirl
 
 
 @dataclass
-class Pole:
+class Pole(EigenvalueMode):
     order: int
     eigenvalue: complex          # continuous time, 1/s (Im > 0)
     shape: np.ndarray            # complex amplitudes at the outputs (x, y)
     stable: bool = False
-
-    @property
-    def frequency_hz(self) -> float:
-        return abs(self.eigenvalue) / TWO_PI
-
-    @property
-    def damped_frequency_hz(self) -> float:
-        return self.eigenvalue.imag / TWO_PI
-
-    @property
-    def damping_factor(self) -> float:
-        return -self.eigenvalue.real / abs(self.eigenvalue)
 
 
 @dataclass
@@ -67,10 +54,8 @@ class IdentifiedMode:
 
 
 def whirl_of(shape: np.ndarray) -> str:
-    """Forward when the x + i y response of the pole with Im(lambda) > 0 turns from
-    +x towards +y: its forward amplitude |phi_x + i phi_y| dominates."""
-    fx, fy = shape[0], shape[1]
-    return 'forward' if abs(fx + 1j * fy) >= abs(fx - 1j * fy) else 'backward'
+    """Whirl of a pole with Im(lambda) > 0 from its shape (phi_x, phi_y): hgb_sensors.modal.whirl."""
+    return whirl(shape[0], shape[1])
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> float:
@@ -190,8 +175,8 @@ def _clusters(poles: list[Pole], rel: float = 0.01) -> list[list[Pole]]:
     """Group poles whose frequencies lie within rel of their neighbours (and whose
     shapes agree): single-linkage on the sorted frequencies, split by whirl."""
     out = []
-    for whirl in ('forward', 'backward'):
-        ps = sorted((p for p in poles if whirl_of(p.shape) == whirl), key=lambda p: p.frequency_hz)
+    for direction in ('forward', 'backward'):
+        ps = sorted((p for p in poles if whirl_of(p.shape) == direction), key=lambda p: p.frequency_hz)
         group: list[Pole] = []
         for p in ps:
             if group and p.frequency_hz - group[-1].frequency_hz > rel * p.frequency_hz:

@@ -23,6 +23,7 @@ from typing import Callable
 
 import numpy as np
 import scipy.linalg as sla
+from hgb_sensors.modal import EigenvalueMode, whirl
 
 from .files import read_yaml
 
@@ -275,26 +276,14 @@ def load_yaml(path, default_name: str):
 # --- modal analysis --------------------------------------------------------------------
 
 @dataclass
-class Mode:
-    """One mode (one of a conjugate pair): eigenvalue (1/s), natural frequency |lambda|/2pi
-    and damped frequency Im(lambda)/2pi (Hz), damping factor -Re(lambda)/|lambda|, whirl."""
+class Mode(EigenvalueMode):
+    """One mode (one of a conjugate pair): eigenvalue (1/s), its displacement shape,
+    whirl; frequencies and damping factor as defined in hgb_sensors.modal."""
 
     eigenvalue: complex
     shape: np.ndarray
     whirl: str
     iterations: int = 0
-
-    @property
-    def frequency_hz(self) -> float:
-        return abs(self.eigenvalue) / TWO_PI
-
-    @property
-    def damped_frequency_hz(self) -> float:
-        return self.eigenvalue.imag / TWO_PI
-
-    @property
-    def damping_factor(self) -> float:
-        return -self.eigenvalue.real / abs(self.eigenvalue)
 
     def to_dict(self) -> dict:
         return {'frequency_hz': self.frequency_hz, 'damped_frequency_hz': self.damped_frequency_hz,
@@ -303,13 +292,9 @@ class Mode:
 
 
 def whirl_direction(shape: np.ndarray) -> str:
-    """Forward (with the spin, +x towards +y) or backward, from the translational
-    amplitudes u, v of all nodes: z = x + i y has forward amplitude |u + i v| / 2
-    and backward |u - i v| / 2 for q = shape e^{lambda t}."""
-    u, v = shape[0::4], shape[1::4]
-    fwd = np.sum(np.abs(u + 1j * v) ** 2)
-    bwd = np.sum(np.abs(u - 1j * v) ** 2)
-    return 'forward' if fwd >= bwd else 'backward'
+    """Forward or backward (hgb_sensors.modal.whirl) from the translational amplitudes
+    u, v of all nodes."""
+    return whirl(shape[0::4], shape[1::4])
 
 
 def state_matrix(M, C, K, Minv=None) -> np.ndarray:
