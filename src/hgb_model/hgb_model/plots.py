@@ -95,53 +95,51 @@ def coefficients_over_speed(sweep: dict, whirl_hz: float, folder) -> str:
     return str(path)
 
 
-def campbell_plot(results: dict, speeds, path, title='Campbell diagram') -> str:
-    """Damped natural frequencies over speed, forward solid, backward dashed, with the 1x line.
-    ``results``: {strategy: [[Mode, ...] per speed]}."""
-    fig, ax = plt.subplots(figsize=(7, 5))
-    speeds = np.asarray(speeds, float)
+def _mode_scatter(ax, results: dict, speeds, value) -> None:
+    """value(mode) over speed for each strategy's modes: filled forward, open backward."""
     for s, res in results.items():
         n = max(len(ms) for ms in res)
         for j in range(n):
-            f = np.array([ms[j].damped_frequency_hz if j < len(ms) else np.nan for ms in res])
+            y = np.array([value(ms[j]) if j < len(ms) else np.nan for ms in res])
             fw = np.array([j < len(ms) and ms[j].whirl == 'forward' for ms in res])
-            col = COLOURS.get(s, None)
-            ax.plot(speeds, np.where(fw, f, np.nan), 'o', color=col, ms=3.5,
+            col = COLOURS.get(s)
+            ax.plot(speeds, np.where(fw, y, np.nan), 'o', color=col, ms=3.5,
                     label=LABELS.get(s, s or None) if j == 0 else None)
-            ax.plot(speeds, np.where(~fw, f, np.nan), 'o', color=col, ms=3.5, mfc='none')
-    ax.plot(speeds, speeds / 60, ':', color='0.4', label='1x running speed')
-    ax.set_xlabel('speed (rpm)')
-    ax.set_ylabel('damped natural frequency (Hz)')
-    ax.set_title(title + ' (filled: forward, open: backward whirl)', fontsize=10)
+            ax.plot(speeds, np.where(~fw, y, np.nan), 'o', color=col, ms=3.5, mfc='none')
+
+
+def _save(fig, ax, path) -> str:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return str(path)
+
+
+def campbell_plot(results: dict, speeds, path, title='Campbell diagram') -> str:
+    """Damped natural frequencies over speed (paper Fig. 18), with the 1x line.
+    ``results``: {strategy: [[Mode, ...] per speed]}."""
+    fig, ax = plt.subplots(figsize=(7, 5))
+    speeds = np.asarray(speeds, float)
+    _mode_scatter(ax, results, speeds, lambda m: m.damped_frequency_hz)
+    ax.plot(speeds, speeds / 60, ':', color='0.4', label='1x running speed')
+    ax.set_xlabel('speed (rpm)')
+    ax.set_ylabel('damped natural frequency (Hz)')
+    ax.set_title(title + ' (filled: forward, open: backward whirl)', fontsize=10)
+    return _save(fig, ax, path)
 
 
 def stability_map(results: dict, speeds, path, thresholds: dict | None = None) -> str:
     """Real parts of the eigenvalues over speed (paper Fig. 19), thresholds marked."""
     fig, ax = plt.subplots(figsize=(7, 5))
     speeds = np.asarray(speeds, float)
-    for s, res in results.items():
-        n = max(len(ms) for ms in res)
-        for j in range(n):
-            r = np.array([ms[j].eigenvalue.real if j < len(ms) else np.nan for ms in res])
-            fw = np.array([j < len(ms) and ms[j].whirl == 'forward' for ms in res])
-            ax.plot(speeds, np.where(fw, r, np.nan), 'o', color=COLOURS.get(s), ms=3.5,
-                    label=LABELS.get(s, s) if j == 0 else None)
-            ax.plot(speeds, np.where(~fw, r, np.nan), 'o', color=COLOURS.get(s), ms=3.5, mfc='none')
-        if thresholds and thresholds.get(s):
-            ax.axvline(thresholds[s], color=COLOURS.get(s), ls=':', lw=1)
+    _mode_scatter(ax, results, speeds, lambda m: m.eigenvalue.real)
+    for s, t in (thresholds or {}).items():
+        if t:
+            ax.axvline(t, color=COLOURS.get(s), ls=':', lw=1)
     ax.axhline(0, color='k', lw=0.8)
     ax.set_xlabel('speed (rpm)')
     ax.set_ylabel('real part of eigenvalue (1/s)')
     ax.set_title('stability map (filled: forward, open: backward; dotted: thresholds)', fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return _save(fig, ax, path)
