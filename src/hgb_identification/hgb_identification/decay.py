@@ -10,22 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-TWO_PI = 2 * np.pi
+from hgb_sensors.modal import TWO_PI, EigenvalueMode
 
 
 @dataclass
-class DecayPole:
+class DecayPole(EigenvalueMode):
     eigenvalue: complex          # continuous, 1/s; Im > 0 forward, < 0 backward
     amplitude: float             # |a| at the start of the segment (m)
-
-    @property
-    def frequency_hz(self) -> float:
-        return abs(self.eigenvalue) / TWO_PI
-
-    @property
-    def damping_factor(self) -> float:
-        return -self.eigenvalue.real / abs(self.eigenvalue)
 
     @property
     def whirl(self) -> str:

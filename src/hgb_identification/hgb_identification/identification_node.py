@@ -78,8 +78,8 @@ class IdentificationNode(Node):
         if c.lost_samples:
             msg += f'; {c.lost_samples} samples lost in {len(c.gaps)} gaps'
         excluded, n_modes = [], 0
+        speed_rpm = None if self.speed_rad_s is None else abs(self.speed_rad_s) * 60 / (2 * np.pi)
         if fs and x.size >= self.p['min_window'] * fs:
-            speed_rpm = None if self.speed_rad_s is None else abs(self.speed_rad_s) * 60 / (2 * 3.141592653589793)
             use_angle = angle if angle.size and not np.isnan(angle).any() else None
             try:
                 res = identify(x, y, fs, speed_rpm, use_angle, 'ssi', (self.p['band_low'], self.p['band_high']),
@@ -96,7 +96,7 @@ class IdentificationNode(Node):
                            sample_rate_hz=fs, blocks_per_s=self.blocks.rate(),
                            lost_samples=c.lost_samples, repeated_samples=c.repeated_samples,
                            record_restarts=self.window.resets,
-                           speed_rpm=(self.speed_rad_s or 0.0) * 60 / (2 * 3.141592653589793),
+                           speed_rpm=speed_rpm or 0.0,
                            harmonics_excluded_hz=[round(h, 2) for h in excluded], modes=n_modes,
                            update_seconds=time.perf_counter() - t)
 

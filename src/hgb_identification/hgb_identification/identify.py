@@ -18,7 +18,7 @@ import numpy as np
 
 from . import decay as dk
 from .preprocess import decimate, detrend, estimate_line, remove_harmonics, running_speed_hz, shaft_phase
-from .ssi import IdentifiedMode, SSIResult, dominant_lines, ssi_cov
+from .ssi import IdentifiedMode, SSIResult, clusters, dominant_lines, ssi_cov
 
 METHODS = ('auto', 'ssi', 'decay')
 
@@ -123,30 +123,19 @@ def _decays(z, fs, impacts, band, veto):
     for s in impacts:
         poles = [p for p in dk.fit_decay(z, fs, s, band=band) if not veto(p.frequency_hz, p.damping_factor)]
         per.append(poles)
-    flat = [(p, i) for i, ps in enumerate(per) for p in ps]
     modes = []
-    for whirl in ('forward', 'backward'):
-        ps = sorted((p for p, _ in flat if p.whirl == whirl), key=lambda p: p.frequency_hz)
-        groups, g = [], []
-        for p in ps:
-            if g and p.frequency_hz - g[-1].frequency_hz > 0.02 * p.frequency_hz:
-                groups.append(g)
-                g = []
-            g.append(p)
-        if g:
-            groups.append(g)
-        for g in groups:
-            if len(g) < max(2, len(impacts) // 2):
-                continue
-            f = np.array([p.frequency_hz for p in g])
-            zt = np.array([p.damping_factor for p in g])
-            fd = np.array([abs(p.eigenvalue.imag) / (2 * np.pi) for p in g])
-            n = len(g)
-            shape = np.array([1.0, -1j if whirl == 'forward' else 1j])
-            modes.append(IdentifiedMode(float(np.median(f)), float(np.median(fd)), float(np.median(zt)), whirl,
-                                        float(f.std(ddof=1) / np.sqrt(n)) if n > 1 else float('nan'),
-                                        float(zt.std(ddof=1) / np.sqrt(n)) if n > 1 else float('nan'),
-                                        shape, 0, n))
+    for g in clusters([p for ps in per for p in ps], 0.02, lambda p: p.whirl):
+        if len(g) < max(2, len(impacts) // 2):
+            continue
+        f = np.array([p.frequency_hz for p in g])
+        zt = np.array([p.damping_factor for p in g])
+        fd = np.array([abs(p.damped_frequency_hz) for p in g])
+        n, whirl = len(g), g[0].whirl
+        shape = np.array([1.0, -1j if whirl == 'forward' else 1j])
+        modes.append(IdentifiedMode(float(np.median(f)), float(np.median(fd)), float(np.median(zt)), whirl,
+                                    float(f.std(ddof=1) / np.sqrt(n)) if n > 1 else float('nan'),
+                                    float(zt.std(ddof=1) / np.sqrt(n)) if n > 1 else float('nan'),
+                                    shape, 0, n))
     modes.sort(key=lambda m: m.frequency_hz)
     logdec = []
     if modes:

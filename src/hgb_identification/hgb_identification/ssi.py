@@ -154,7 +154,7 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         prev = cur
     stable = [p for p in diagram if p.stable and (excluded is None or not excluded(p.frequency_hz, p.damping_factor))]
     modes = []
-    for cluster in _clusters(stable):
+    for cluster in clusters(stable):
         support = len({p.order for p in cluster})
         if support < min_fraction * len(orders):
             continue
@@ -171,13 +171,14 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
     return SSIResult(modes, diagram, orders, fs)
 
 
-def _clusters(poles: list[Pole], rel: float = 0.01) -> list[list[Pole]]:
-    """Group poles whose frequencies lie within rel of their neighbours (and whose
-    shapes agree): single-linkage on the sorted frequencies, split by whirl."""
+def clusters(poles, rel: float = 0.01, direction=lambda p: whirl_of(p.shape)) -> list[list]:
+    """Group poles whose frequencies lie within ``rel`` of their neighbours:
+    single-linkage on the sorted frequencies, separately for each whirl direction
+    (``direction(pole)`` gives it)."""
     out = []
-    for direction in ('forward', 'backward'):
-        ps = sorted((p for p in poles if whirl_of(p.shape) == direction), key=lambda p: p.frequency_hz)
-        group: list[Pole] = []
+    for d in ('forward', 'backward'):
+        ps = sorted((p for p in poles if direction(p) == d), key=lambda p: p.frequency_hz)
+        group: list = []
         for p in ps:
             if group and p.frequency_hz - group[-1].frequency_hz > rel * p.frequency_hz:
                 out.append(group)
