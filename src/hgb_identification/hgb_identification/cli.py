@@ -14,18 +14,12 @@ import sys
 import time
 
 from hgb_sensors import interfaces as itf
+from hgb_sensors.cli_common import Parser, UsageError
 
 from .identify import METHODS, IdentificationError, identify
 from .records import load
 
 
-class UsageError(Exception):
-    pass
-
-
-class Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise UsageError(message)
 
 
 def band(text: str) -> tuple[float, float]:

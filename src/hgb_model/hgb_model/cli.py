@@ -21,19 +21,13 @@ import time
 
 import numpy as np
 from hgb_injection.strategy import StrategyError
+from hgb_sensors.cli_common import Parser, UsageError
 
 from .rotor import RotorError
 from .bearing import (DEFAULT_GRID, INJECTION_MODELS, RIG_LOAD, Bearing, BearingError, BearingModel,
                       feed_pressures, parse_grid)
 
 
-class UsageError(Exception):
-    """Bad command-line input (exit code 2)."""
-
-
-class Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise UsageError(message)
 
 
 def numbers(text: str, n: int | None = None, what: str = 'value') -> list[float]:
