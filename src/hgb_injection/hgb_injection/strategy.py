@@ -75,11 +75,12 @@ def _pressure(text: str) -> float:
     return value
 
 
-def check_pressures(pressures, ambient: float = AMBIENT_PA, supply: float | None = None) -> tuple[float, ...]:
-    """Validate per-orifice pressures: N_ORIFICES finite values in [ambient, supply]."""
+def check_pressures(pressures, ambient: float = AMBIENT_PA, supply: float | None = None,
+                    n: int = N_ORIFICES) -> tuple[float, ...]:
+    """Validate per-orifice pressures: n finite values in [ambient, supply]."""
     p = tuple(float(v) for v in pressures)
-    if len(p) != N_ORIFICES:
-        raise StrategyError(f'{len(p)} pressures given, the bearing has {N_ORIFICES} orifices')
+    if len(p) != n:
+        raise StrategyError(f'{len(p)} pressures given, the bearing has {n} orifices')
     for k, v in enumerate(p, start=1):
         if not np.isfinite(v):
             raise StrategyError(f'orifice {k} pressure is not a finite number')

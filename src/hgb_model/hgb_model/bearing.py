@@ -56,7 +56,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from hgb_injection.strategy import N_ORIFICES, StrategyError, resolve
+from hgb_injection.strategy import N_ORIFICES, StrategyError, check_pressures, resolve
 
 from .files import read_yaml
 
@@ -171,16 +171,10 @@ def feed_pressures(bearing: Bearing, strategy: str | None = None, pressures=None
     against ambient and supply; ambient means not fed."""
     n = len(bearing.orifices)
     if pressures is not None:
-        p = [float(v) for v in pressures]
-        if len(p) != n:
-            raise BearingError(f'{len(p)} pressures given, the bearing has {n} orifices')
-        spec = 'custom@' + ','.join(repr(v) for v in p) if n == N_ORIFICES else None
-        if spec is None:
-            for k, v in enumerate(p, 1):
-                if not (bearing.ambient_pressure - 1e-6 <= v <= bearing.supply_pressure + 1e-6):
-                    raise BearingError(f'orifice {k} pressure {v:.0f} Pa outside ambient..supply')
-            return np.array(p)
-        strategy = spec
+        try:
+            return np.array(check_pressures(pressures, bearing.ambient_pressure, bearing.supply_pressure, n))
+        except StrategyError as exc:
+            raise BearingError(str(exc)) from None
     if strategy is None:
         strategy = 'none'
     if n != N_ORIFICES:
