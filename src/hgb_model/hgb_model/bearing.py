@@ -803,11 +803,12 @@ class OperatingPoint:
     iterations: int
     grid: tuple[int, int]
     feed: np.ndarray
+    clearance: float
     solution: StaticSolution | None = None
 
     @property
     def eccentricity_ratio(self) -> float:
-        return float(np.hypot(*self.eccentricity) / self._clearance)
+        return float(np.hypot(*self.eccentricity) / self.clearance)
 
     @property
     def attitude_angle_deg(self) -> float:
@@ -852,6 +853,7 @@ class BearingModel:
         self.injection_model = injection_model
         self._cache: dict = {}
         self._warm: dict = {}
+        self._reynolds: dict = {}                # (speed, feed) -> Reynolds: its set-up is reused
 
     @classmethod
     def from_file(cls, path=None, grid=DEFAULT_GRID, injection_model='paper') -> 'BearingModel':
@@ -882,7 +884,10 @@ class BearingModel:
         key = (round(float(speed_rpm), 6), tuple(np.round(feed, 3)),
                None if eccentricity is None else tuple(np.round(np.asarray(eccentricity) / b.clearance, 12)),
                tuple(np.round(load, 9)))
-        rey = self.reynolds(speed_rpm, feed)
+        rkey = key[:2]
+        if rkey not in self._reynolds:
+            self._reynolds[rkey] = self.reynolds(speed_rpm, feed)
+        rey = self._reynolds[rkey]
         if key in self._cache:
             sol = self._cache[key]
         else:
@@ -900,7 +905,6 @@ class BearingModel:
                 if sol.converged:
                     self._warm[tuple(np.round(feed, 3))] = (sol.eps, sol.P)
             self._cache[key] = sol
-        coefs = []
         todo = [f for f in whirl_hz if (key, float(f)) not in self._cache]
         if todo:
             for c in rey.coefficients(sol, todo):
@@ -909,12 +913,5 @@ class BearingModel:
         op = OperatingPoint(speed_rpm=float(speed_rpm), bearing_number=rey.Lam, eccentricity=sol.eps * b.clearance,
                             force=sol.force, coefficients=coefs, mass_flow_injected=sol.mass_flow_injected,
                             mass_flow_out=sol.mass_flow_out, converged=sol.converged, iterations=sol.iterations,
-                            grid=self.grid_shape, feed=feed, solution=sol)
-        op._clearance = b.clearance
+                            grid=self.grid_shape, feed=feed, clearance=b.clearance, solution=sol)
         return op
-
-    def impedance(self, speed_rpm: float, feed, whirl_hz: float, load=RIG_LOAD) -> np.ndarray:
-        """K + i w D (N/m) at a whirl frequency (Hz): for the rotor's eigenvalue iteration."""
-        c = self.operating_point(speed_rpm, feed, (whirl_hz,), load).coefficients[0]
-        return c.impedance
-

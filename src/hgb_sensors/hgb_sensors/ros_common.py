@@ -14,7 +14,7 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType, SetParametersResult)
+                                ParameterType)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -73,10 +73,6 @@ def declare(node, params: tuple[Param, ...]) -> dict[str, Any]:
     for p in params:
         node.declare_parameter(p.name, p.default, p.descriptor())
     return {p.name: node.get_parameter(p.name).value for p in params}
-
-
-def accept_all(_params) -> SetParametersResult:
-    return SetParametersResult(successful=True)
 
 
 def float_array(values) -> array.array:
