@@ -11,6 +11,7 @@ Jacobian at the optimum, cov = s^2 (J^T J)^-1 with s^2 the residual variance.
 """
 from __future__ import annotations
 
+import copy
 import csv
 import io
 from dataclasses import replace
@@ -20,7 +21,7 @@ from scipy.optimize import least_squares
 
 from .bearing import Bearing, BearingError, BearingModel, feed_pressures
 from .files import read_text
-from .rotor import BearingSupport, Rotor, RotorModel, constant_bearing
+from .rotor import Rotor, RotorModel
 from .system import GasBearing
 
 #: name -> (description, unit)
@@ -69,16 +70,19 @@ def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, i
         b = b.with_(discharge_coefficient=values['discharge_coefficient'])
     bm = BearingModel(b, grid, injection_model)
     gas = GasBearing(bm, feed_pressures(b, feed_spec), f_max=f_max, n_freq=n_freq)
-    rotor = Rotor.from_dict(rotor_data, source, gas_bearing=gas)
-    for i, s in enumerate(rotor.bearings):
-        if s.kind == 'gas':
-            s.approx = gas.approx
-        elif 'ball_stiffness' in values:
-            K, D = s.coefficients(0.0, 0.0)
-            k = values['ball_stiffness']
-            rotor.bearings[i] = BearingSupport(s.node, constant_bearing(k, 0.0, 0.0, k, D[0, 0], D[0, 1],
-                                                                        D[1, 0], D[1, 1]))
+    rotor = Rotor.from_dict(rotor_data_with(values, rotor_data), source, gas_bearing=gas)
     return RotorModel(rotor, reduction=reduction), bm
+
+
+def rotor_data_with(values: dict, rotor_data: dict) -> dict:
+    """A copy of a rotor-file mapping with the fitted ball-bearing stiffness (kxx = kyy)
+    in its linear bearings."""
+    data = copy.deepcopy(rotor_data)
+    if 'ball_stiffness' in values:
+        for b in data.get('bearings') or []:
+            if b.get('type') != 'gas':
+                b['kxx'] = b['kyy'] = values['ball_stiffness']
+    return data
 
 
 def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:
@@ -201,10 +205,7 @@ def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None) -> l
     if 'feed_length' in values:
         for o in bearing.get('orifices') or []:
             o['feed_length'] = values['feed_length']
-    if 'ball_stiffness' in values:
-        for b in rotor.get('bearings') or []:
-            if b.get('type') != 'gas':
-                b['kxx'] = b['kyy'] = values['ball_stiffness']
+    rotor = rotor_data_with(values, rotor)
     head = ['# Calibrated by hgb-model calibrate: ' + ', '.join(
         f'{k} = {v["fitted"]:.6g} +- {v["std"]:.2g} {v["unit"]}' for k, v in fit['parameters'].items()),
         f'# rms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f}; '

@@ -213,7 +213,9 @@ class Rotor:
     @classmethod
     def from_dict(cls, d: dict, source: str = '', gas_bearing=None) -> 'Rotor':
         """From the rotor-file mapping (contract in docs/rotor.md).  ``gas_bearing``:
-        a callable (speed_rpm, whirl_hz) -> (K, D) for bearings of ``type: gas``."""
+        a callable (speed_rpm, whirl_hz) -> (K, D) for bearings of ``type: gas``; its
+        ``approx`` method, if it has one, is the cheap first stage of the eigenvalue
+        iteration."""
         where = source or 'rotor'
         if not isinstance(d, dict):
             raise RotorError(f'{where}: expected a mapping with material, shaft, discs, bearings')
@@ -249,7 +251,8 @@ class Rotor:
             if x.get('type') == 'gas':
                 if gas_bearing is None:
                     raise RotorError(f'{where}: bearing {k} is a gas bearing; no gas bearing model given')
-                bearings.append(BearingSupport(node, gas_bearing, True, 'gas'))
+                bearings.append(BearingSupport(node, gas_bearing, True, 'gas',
+                                               approx=getattr(gas_bearing, 'approx', None)))
                 continue
             try:
                 vals = [float(x[n]) for n in ('kxx', 'kxy', 'kyx', 'kyy')]

@@ -52,12 +52,7 @@ def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, 
     modelled by the MRE bearing of ``bearing_file`` at the strategy or pressures."""
     from .bearing import DEFAULT_GRID
     bm = bearing_model or BearingModel.from_file(bearing_file, grid or DEFAULT_GRID, injection_model)
-    feed = feed_pressures(bm.bearing, strategy, pressures) if pressures is not None or strategy else \
-        feed_pressures(bm.bearing, 'none')
-    gas = GasBearing(bm, feed, load)
+    gas = GasBearing(bm, feed_pressures(bm.bearing, strategy, pressures), load)
     rotor = Rotor.from_file(rotor_file, gas_bearing=gas)
-    for b in rotor.bearings:
-        if b.kind == 'gas':
-            b.approx = gas.approx
     used = any(b.kind == 'gas' for b in rotor.bearings)
     return RotorModel(rotor, reduction=reduction), gas if used else None
