@@ -76,10 +76,10 @@ class SensorNode(Node):
             self.status.update(ERROR, f'sim mode table: {exc}')
             return
         self.fs = self.p['sample_rate']
+        self.lag = PressureLag(self.setpoint, self.p['sim.pressure_tau'])
         self.sim = RigSimulator(self.fs, self._modes(), self.p['sim.unbalance_1x'], self.p['sim.unbalance_2x'],
                                 self.p['sim.noise_std'], self.p['sim.speed_rpm'], self.p['sim.encoder_counts'],
                                 self.p['sim.seed'])
-        self.lag = PressureLag(self.setpoint, self.p['sim.pressure_tau'])
         self.t0 = self.get_clock().now().nanoseconds
         self.next_impact = self.p['sim.impact_period']
         period = self.p['block_size'] / self.fs
@@ -92,8 +92,7 @@ class SensorNode(Node):
 
     # --- simulated rig ---------------------------------------------------------
     def _fed_pressure(self) -> float:
-        value = getattr(self, 'lag', None)
-        p = self.setpoint if value is None else value.value
+        p = self.lag.value
         fed = p[p > self.p['ambient_pressure'] + 1e3]
         return float(fed.mean()) if fed.size else self.p['ambient_pressure']
 
