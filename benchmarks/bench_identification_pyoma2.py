@@ -126,8 +126,6 @@ def main():
         print(proc.stderr[-3000:], file=sys.stderr)
         raise SystemExit('pyOMA2 run failed')
     theirs = json.loads(proc.stdout.strip().splitlines()[-1])
-    if os.environ.get('BENCH_DEBUG'):
-        print(theirs, ours, file=sys.stderr)
 
     def errors(runs):
         ef, ez, missed = [], [], 0

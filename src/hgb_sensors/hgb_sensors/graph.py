@@ -119,7 +119,6 @@ class Monitor:
         self.keep_samples = False
         self.tables: dict[str, dict] = {}
         self.setpoint = None
-        self._decode, self._table = decode_probe, table_columns
 
         def on_diag(msg):
             for s in msg.status:
@@ -127,7 +126,7 @@ class Monitor:
                                        else int(s.level), s.message, {k.key: k.value for k in s.values})
 
         def on_probe(msg):
-            b = self._decode(msg)
+            b = decode_probe(msg)
             self.continuity.feed(b)
             self.probe_blocks += 1
             self.fs = b.fs
@@ -135,7 +134,7 @@ class Monitor:
                 self.samples.append(b)
 
         def table(name):
-            return lambda msg: self.tables.__setitem__(name, {k: np.array(v) for k, v in self._table(msg).items()})
+            return lambda msg: self.tables.__setitem__(name, {k: np.array(v) for k, v in table_columns(msg).items()})
 
         n = self.node
         n.create_subscription(DiagnosticArray, itf.DIAGNOSTICS.name, on_diag, qos(itf.DIAGNOSTICS, True))
