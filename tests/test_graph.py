@@ -29,6 +29,8 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     assert probe['blocks'] > 100
     # strategy e (vertical pair at 800.5 kPa absolute) reached the actuators and the rig
     assert report['setpoint_pa'] == pytest.approx([101325.0, 800.5e3, 101325.0, 800.5e3])
+    # and when the graph stops, the injection node's last word is its safe state
+    assert report['setpoint_after_stop_pa'] == pytest.approx([101325.0] * 4)
     sensor = report['nodes']['sensor_node']['diagnostics']['values']
     forward = json.loads(sensor['mode_frequencies_hz'])[-1]
     assert forward == pytest.approx(137.5, abs=0.05)       # table: 800.5 kPa, 4000 rpm

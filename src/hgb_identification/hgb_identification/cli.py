@@ -13,13 +13,13 @@ import json
 import sys
 import time
 
+import numpy as np
+
 from hgb_sensors import interfaces as itf
-from hgb_sensors.cli_common import Parser, UsageError
+from hgb_sensors.cli_common import Parser, UsageError, finite_type, guarded
 
 from .identify import METHODS, IdentificationError, identify
 from .records import load
-
-
 
 
 def band(text: str) -> tuple[float, float]:
@@ -27,14 +27,17 @@ def band(text: str) -> tuple[float, float]:
         lo, hi = (float(v) for v in text.split(':'))
     except ValueError:
         raise argparse.ArgumentTypeError(f'malformed band {text!r} (LO:HI in Hz)') from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise argparse.ArgumentTypeError(f'band {text!r}: need finite 0 < LO < HI (Hz)')
     return lo, hi
 
 
 def build_parser() -> Parser:
     ap = Parser(prog='hgb-identify', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('input', metavar='INPUT')
-    ap.add_argument('--fs', type=float, help='sample rate (Hz); default: from the data')
-    ap.add_argument('--speed', type=float, metavar='RPM', help='running speed, when the record has no encoder angle')
+    ap.add_argument('--fs', type=finite_type('--fs', 1e-300), help='sample rate (Hz); default: from the data')
+    ap.add_argument('--speed', type=finite_type('--speed', 0.0), metavar='RPM',
+                    help='running speed, when the record has no encoder angle')
     ap.add_argument('--method', default='auto', choices=METHODS,
                     help='ssi (ambient), decay (impacts) or auto: decay when impacts are found (default)')
     ap.add_argument('--band', type=band, default=(20.0, 400.0), metavar='LO:HI', help='Hz (default 20:400)')
@@ -45,27 +48,30 @@ def build_parser() -> Parser:
 
 
 def main(argv=None) -> int:
-    try:
-        a = build_parser().parse_args(argv)
-        if a.fs is not None and not a.fs > 0:
-            raise UsageError('--fs must be positive')
-        t0 = time.perf_counter()
-        records, gaps = load(a.input, a.fs, a.topic)
-        rec = max(records, key=lambda r: r.x.size)
-        load_s = time.perf_counter() - t0
-        res = identify(rec.x, rec.y, rec.fs, a.speed, rec.angle, a.method, a.band)
-    except (UsageError, IdentificationError) as exc:
-        print(f'hgb-identify: error: {exc}', file=sys.stderr)
-        return 2
+    return guarded('hgb-identify', lambda: _main(argv), (IdentificationError,))
+
+
+def _main(argv) -> int:
+    a = build_parser().parse_args(argv)
+    t0 = time.perf_counter()
+    records, gaps, damage = load(a.input, a.fs, a.topic)
+    rec = max(records, key=lambda r: r.x.size)
+    load_s = time.perf_counter() - t0
+    res = identify(rec.x, rec.y, rec.fs, a.speed, rec.angle, a.method, a.band)
     out = res.to_dict()
     out['record'] = {'samples': int(rec.x.size), 'sample_rate_hz': rec.fs, 'start_s': rec.t0,
                      'duration_s': rec.x.size / rec.fs, 'parts': len(records), 'load_seconds': load_s}
     out['gaps'] = [{'after_s': g.after_s, 'missing_samples': g.missing_samples} for g in gaps]
+    if damage is not None:
+        out['bag'] = damage
     if a.plot:
         from .plots import decay_plot, stabilisation_diagram
-        out['plots'] = [stabilisation_diagram(res, a.plot, a.band)]
-        if res.method == 'decay':
-            out['plots'].append(decay_plot(res, a.plot))
+        try:
+            out['plots'] = [stabilisation_diagram(res, a.plot, a.band)]
+            if res.method == 'decay':
+                out['plots'].append(decay_plot(res, a.plot))
+        except OSError as exc:
+            raise UsageError(f'cannot write plots to {a.plot}: {exc.strerror or exc}') from None
     if a.json:
         print(json.dumps(out, indent=2))
     else:
@@ -91,7 +97,6 @@ def format_result(o: dict) -> str:
     if not o['modes']:
         lines.append('  no mode found in the band')
     if o.get('log_decrement_damping'):
-        import numpy as np
         lines.append(f'  log-decrement cross-check (dominant mode): damping {np.nanmean(o["log_decrement_damping"]):.4f}')
     lines.append(f'  {o["seconds"]:.3f} s' + (f'; plots: {", ".join(o["plots"])}' if o.get('plots') else ''))
     return '\n'.join(lines)

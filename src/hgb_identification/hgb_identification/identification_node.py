@@ -1,12 +1,22 @@
 """identification_node: identifies the rotor's modes on a sliding window of the
 probe stream and publishes them (/hgb/identification/modes, with uncertainty and
 the window they come from) at ``update_rate``; reports window fill, lost and
-repeated samples, harmonics excluded and time per update on /diagnostics.
+repeated samples, restarts of the source, harmonics excluded and time per update
+on /diagnostics.
 
 The identification is :func:`hgb_identification.identify.identify` (SSI-cov);
 the shaft phase for the harmonic removal comes from the encoder angle in the
-probe blocks, else from the speed on /hgb/rotor/joint_state, else from the data.
-A gap in the stream restarts the window: samples are never bridged.
+probe blocks, else from the speed on /hgb/rotor/joint_state (a non-finite speed
+counts as unknown), else from the data.  A gap or a restart of the source starts
+a new record: samples are never bridged.
+
+Never stale or false modes as good: when no probe block came for ``stale_after``
+seconds, when the window is clipped, out of range or flat-lined
+(:mod:`hgb_identification.quality`), or when an update cannot identify, the
+node publishes an empty modes table (the latched topic then says "no current
+estimate") and WARNs naming the reason.  Malformed blocks are dropped with a
+WARN naming the problem; every WARN stays on /diagnostics for 10 s after it
+was last seen.
 """
 from __future__ import annotations
 
@@ -21,6 +31,7 @@ from hgb_sensors.probe_codec import CodecError, decode_probe, make_cloud, rclpy_
 from hgb_sensors.ros_common import OK, WARN, Param, RateMeter, Status, declare, qos, run
 
 from .identify import IdentificationError, identify
+from .quality import QualityLimits, check
 from .window import SampleWindow
 
 PARAMS = (
@@ -31,6 +42,12 @@ PARAMS = (
     Param('band_low', 20.0, 'lowest frequency of interest (Hz)', 1.0, 5000.0),
     Param('band_high', 400.0, 'highest frequency of interest (Hz)', 2.0, 10000.0),
     Param('max_order', 30, 'highest SSI model order', 4, 120),
+    Param('min_sample_rate', 1000.0, 'smallest probe sample rate accepted (Hz)', 1.0, 100000.0),
+    Param('stale_after', 1.0, 'no probe block for this long: modes withdrawn (s)', 0.05, 60.0),
+    Param('probe_min', -1e-3, 'lower end of the probe range, after offset removal (m)', -1.0, 1.0),
+    Param('probe_max', 1e-3, 'upper end of the probe range, after offset removal (m)', -1.0, 1.0),
+    Param('max_clipped_fraction', 0.001, 'largest share of samples at the range ends or rails', 0.0, 1.0),
+    Param('max_stuck_fraction', 0.05, 'largest share of successive samples that repeat exactly', 0.0, 1.0),
 )
 
 
@@ -40,8 +57,12 @@ class IdentificationNode(Node):
         self.p = declare(self, PARAMS)
         self.status = Status(self, 'hgb_identification: identification_node')
         self.window = SampleWindow(self.p['window'], self.p['max_sample_rate'])
+        self.limits = QualityLimits(self.p['probe_min'], self.p['probe_max'], self.p['max_clipped_fraction'],
+                                    self.p['max_stuck_fraction'])
         self.speed_rad_s = None
         self.bad_messages = 0
+        self.last_block = None            # monotonic time of the last good block
+        self.published = False            # modes of the current record are on the topic
         self.blocks = RateMeter()
         self.create_subscription(PointCloud2, itf.PROBE.name, self.on_probe, qos(itf.PROBE, subscriber=True))
         self.create_subscription(JointState, itf.JOINT_STATE.name, self.on_joint,
@@ -52,51 +73,102 @@ class IdentificationNode(Node):
         self.last = None
         self.status.update(OK, 'waiting for probe blocks', window_fill=0.0)
 
+    def _bad_block(self, why: str) -> None:
+        self.bad_messages += 1
+        self.status.problem('bad_block', WARN, f'probe block dropped: {why}')
+        self.status.values['bad_messages'] = self.bad_messages
+
     def on_probe(self, msg: PointCloud2) -> None:
         try:
             block = decode_probe(msg)
         except CodecError as exc:
-            self.bad_messages += 1
-            self.status.update(WARN, f'probe message ignored: {exc}', bad_messages=self.bad_messages)
+            self._bad_block(str(exc))
             return
-        self.window.append(block)
+        if not self.p['min_sample_rate'] <= block.fs <= self.p['max_sample_rate']:
+            self._bad_block(f'sample rate {block.fs:.6g} Hz outside [{self.p["min_sample_rate"]:g}, '
+                            f'{self.p["max_sample_rate"]:g}] Hz')
+            return
+        if not (np.all(np.isfinite(block.x)) and np.all(np.isfinite(block.y))):
+            self._bad_block(f'non-finite x or y samples at index {block.first_index}; record restarted')
+            self.window.continuity.expected_index = block.next_index
+            self.window.clear()
+            self.window.resets += 1
+            return
+        verdict = self.window.append(block)
+        if verdict == 'restart':
+            self.status.problem('restart', WARN, f'probe source restarted (index jumped to {block.first_index}); '
+                                                 'new record')
+        elif verdict == 'gap':
+            self.status.problem('gap', WARN, f'{self.window.continuity.gaps[-1][1]} samples lost before index '
+                                             f'{block.first_index}; new record')
+        elif verdict in ('repeat', 'overlap'):
+            self.status.problem('repeat', WARN, f'repeated samples dropped at index {block.first_index}')
+        self.last_block = time.monotonic()
         self.blocks.tick()
 
     def on_joint(self, msg: JointState) -> None:
         if itf.ROTOR_JOINT in msg.name:
             i = list(msg.name).index(itf.ROTOR_JOINT)
             if i < len(msg.velocity):
-                self.speed_rad_s = float(msg.velocity[i])
+                v = float(msg.velocity[i])
+                if np.isfinite(v):
+                    self.speed_rad_s = v
+                else:
+                    self.speed_rad_s = None
+                    self.status.problem('speed', WARN, f'speed on {itf.JOINT_STATE.name} is {v}: treated as unknown')
+
+    def withdraw(self) -> None:
+        """Publish an empty modes table: no current estimate (a latched topic must not
+        keep offering modes that no longer describe the rotor)."""
+        if self.published:
+            self.pub_modes.publish(make_cloud(self.types, modes_table([], 0.0), self.get_clock().now().nanoseconds,
+                                              itf.FRAME_DISC))
+            self.published = False
 
     def on_update(self) -> None:
         t = time.perf_counter()
-        x, y, angle = self.window.samples()
         c = self.window.continuity
-        fs = self.window.fs or 0.0
-        level = WARN if c.lost_samples or c.repeated_samples or self.bad_messages else OK
-        msg = 'window filling' if self.window.fill < 1.0 else 'window full'
-        if c.lost_samples:
-            msg += f'; {c.lost_samples} samples lost in {len(c.gaps)} gaps'
         excluded, n_modes = [], 0
         speed_rpm = None if self.speed_rad_s is None else abs(self.speed_rad_s) * 60 / (2 * np.pi)
-        if fs and x.size >= self.p['min_window'] * fs:
-            use_angle = angle if angle.size and not np.isnan(angle).any() else None
-            try:
-                res = identify(x, y, fs, speed_rpm, use_angle, 'ssi', (self.p['band_low'], self.p['band_high']),
-                               max_order=self.p['max_order'])
-            except IdentificationError as exc:
-                level, msg = WARN, f'identification skipped: {exc}'
+        silent = None if self.last_block is None else time.monotonic() - self.last_block
+        level, msg = OK, ''
+        if silent is None:
+            msg = 'waiting for probe blocks'
+        elif silent > self.p['stale_after']:
+            level, msg = WARN, f'no probe data for {silent:.1f} s: modes withdrawn'
+            self.window.clear()
+            self.withdraw()
+        x, y, angle = self.window.samples()
+        fs = self.window.fs or 0.0
+        if level == OK and silent is not None:
+            msg = 'window filling' if self.window.fill < 1.0 else 'window full'
+            problems = check(x, y, self.limits) if fs and x.size >= self.p['min_window'] * fs else []
+            if problems:
+                level, msg = WARN, 'identification skipped: ' + '; '.join(problems)
+                self.withdraw()
+            elif fs and x.size >= self.p['min_window'] * fs:
+                use_angle = angle if angle.size and not np.isnan(angle).any() else None
+                try:
+                    res = identify(x, y, fs, speed_rpm, use_angle, 'ssi', (self.p['band_low'], self.p['band_high']),
+                                   max_order=self.p['max_order'])
+                except IdentificationError as exc:
+                    level, msg = WARN, f'identification skipped: {exc}'
+                    self.withdraw()
+                else:
+                    self.last = res
+                    excluded, n_modes = res.excluded_harmonics_hz, len(res.modes)
+                    self.pub_modes.publish(make_cloud(self.types, modes_table(res.modes, x.size / fs),
+                                                      self.window.end_stamp_ns, itf.FRAME_DISC))
+                    self.published = True
+                    msg += f'; {n_modes} modes identified'
             else:
-                self.last = res
-                excluded, n_modes = res.excluded_harmonics_hz, len(res.modes)
-                self.pub_modes.publish(make_cloud(self.types, modes_table(res.modes, x.size / fs),
-                                                  self.window.end_stamp_ns, itf.FRAME_DISC))
-                msg += f'; {n_modes} modes identified'
+                self.withdraw()         # a new record is filling: the old one's modes are not current
         self.status.update(level, msg, window_fill=self.window.fill, window_samples=x.size,
                            sample_rate_hz=fs, blocks_per_s=self.blocks.rate(),
                            lost_samples=c.lost_samples, repeated_samples=c.repeated_samples,
-                           record_restarts=self.window.resets,
-                           speed_rpm=speed_rpm or 0.0,
+                           source_restarts=c.restarts, record_restarts=self.window.resets,
+                           bad_messages=self.bad_messages, speed_rpm=speed_rpm or 0.0,
+                           speed_known=speed_rpm is not None,
                            harmonics_excluded_hz=[round(h, 2) for h in excluded], modes=n_modes,
                            update_seconds=time.perf_counter() - t)
 

@@ -1,13 +1,17 @@
 """Probe records from files: CSV (t,x,y), NPZ (t, x, y) and rosbag2 bags (directory or
-.mcap) of the probe topic, split at gaps (ROS-free; bags read with rosbags)."""
+.mcap) of the probe topic, split at gaps (ROS-free; bags read with
+:class:`hgb_sensors.bags.BagReader`, which reads a damaged or cut bag up to the
+damage and says what was lost)."""
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from hgb_sensors import interfaces as itf
+from hgb_sensors.bags import BagError, BagReader
 from hgb_sensors.probe_codec import CodecError, decode_probe
 
 from .identify import IdentificationError
@@ -30,12 +34,14 @@ class Gap:
     missing_samples: int
 
 
-def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name) -> tuple[list[Record], list[Gap]]:
-    """Records of a file, split at gaps (never bridged), and the gaps found."""
+def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name
+         ) -> tuple[list[Record], list[Gap], dict | None]:
+    """Records of a file, split at gaps (never bridged), the gaps found, and for a bag
+    what the reader found (:class:`hgb_sensors.bags.BagDamage` as a dict; None otherwise)."""
     p = Path(path)
     if not p.exists():
         raise IdentificationError(f'{path}: no such file or directory')
-    if p.is_dir() or p.suffix == '.mcap' or p.suffix == '.db3':
+    if p.is_dir() or p.suffix in ('.mcap', '.db3'):
         return _from_bag(p, topic)
     if p.suffix == '.csv':
         t, x, y = _from_csv(p)
@@ -43,30 +49,43 @@ def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name) -> tup
         t, x, y = _from_npz(p)
     else:
         raise IdentificationError(f'{path}: unknown file type (CSV with t,x,y; .npz; rosbag2 directory or .mcap)')
-    return _split_times(t, x, y, fs, str(path))
+    return (*_split_times(t, x, y, fs, str(path)), None)
 
 
 def _from_csv(p: Path):
-    with open(p) as f:
-        header = f.readline().strip().replace(' ', '').split(',')
     need = ['t', 'x', 'y']
-    missing = [c for c in need if c not in header]
-    if missing:
-        raise IdentificationError(f'{p}: missing column(s) {", ".join(missing)} (header must name t,x,y)')
     try:
-        data = np.loadtxt(p, delimiter=',', skiprows=1, ndmin=2)
+        with open(p, encoding='utf-8') as f:
+            header = [c.strip() for c in f.readline().strip().split(',')]
+            missing = [c for c in need if c not in header]
+            if missing:
+                raise IdentificationError(f'{p}: missing column(s) {", ".join(missing)} (header must name t,x,y)')
+            cols = [header.index(c) for c in need]
+            with warnings.catch_warnings():
+                warnings.simplefilter('ignore')           # numpy warns on an empty file; we say it below
+                data = np.loadtxt(f, delimiter=',', ndmin=2, usecols=cols)
+    except UnicodeDecodeError:
+        raise IdentificationError(f'{p}: not a UTF-8 text CSV') from None
     except ValueError as exc:
-        raise IdentificationError(f'{p}: malformed numbers ({exc})') from None
-    cols = [header.index(c) for c in need]
-    return data[:, cols[0]], data[:, cols[1]], data[:, cols[2]]
+        raise IdentificationError(f'{p}: malformed rows (every row needs the {len(header)} numeric columns '
+                                  f'of the header: {" ".join(str(exc).split())[:120]})') from None
+    if data.shape[0] == 0:
+        raise IdentificationError(f'{p}: no data rows under the header')
+    return data[:, 0], data[:, 1], data[:, 2]
 
 
 def _from_npz(p: Path):
-    with np.load(p) as d:
-        missing = [c for c in ('t', 'x', 'y') if c not in d]
-        if missing:
-            raise IdentificationError(f'{p}: missing array(s) {", ".join(missing)}')
-        return np.asarray(d['t'], float), np.asarray(d['x'], float), np.asarray(d['y'], float)
+    try:
+        with np.load(p, allow_pickle=False) as d:
+            missing = [c for c in ('t', 'x', 'y') if c not in d]
+            if missing:
+                raise IdentificationError(f'{p}: missing array(s) {", ".join(missing)}')
+            return tuple(np.asarray(d[k], float).ravel() for k in ('t', 'x', 'y'))
+    except IdentificationError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - zipfile, pickle and format errors of a corrupt file
+        raise IdentificationError(f'{p}: not a readable .npz of numeric arrays t, x, y '
+                                  f'({type(exc).__name__})') from None
 
 
 def _split_times(t, x, y, fs, name):
@@ -94,27 +113,26 @@ def _split_times(t, x, y, fs, name):
 
 
 def _from_bag(p: Path, topic: str):
-    from rosbags.highlevel import AnyReader
     try:
-        reader = AnyReader([p])
-        reader.open()
-    except Exception as exc:  # noqa: BLE001 - rosbags raises several types for unreadable bags
-        raise IdentificationError(f'{p}: not a readable rosbag2 bag ({exc})') from None
-    try:
-        conns = [c for c in reader.connections if c.topic == topic]
-        if not conns:
-            topics = ', '.join(sorted({c.topic for c in reader.connections})) or 'none'
-            raise IdentificationError(f'{p}: no topic {topic} in the bag (topics: {topics})')
-        blocks = []
-        for conn, _, raw in reader.messages(connections=conns):
+        reader = BagReader(p)
+        blocks, bad = [], []
+        for m in reader.messages([topic]):
             try:
-                blocks.append(decode_probe(reader.deserialize(raw, conn.msgtype)))
+                blocks.append(decode_probe(m.msg))
             except CodecError as exc:
-                raise IdentificationError(f'{p}: {topic} message is not a probe block ({exc})') from None
-    finally:
-        reader.close()
+                bad.append(str(exc))
+    except BagError as exc:
+        raise IdentificationError(str(exc)) from None
+    damage = reader.damage.to_dict()
+    damage['corrupt_blocks'] = len(bad)
+    if bad:
+        damage['corrupt_block_reasons'] = sorted(set(bad))[:5]
+    if topic not in reader.topics:
+        topics = ', '.join(sorted(reader.topics)) or 'none'
+        raise IdentificationError(f'{p}: no topic {topic} in the bag (topics: {topics}; {reader.damage.summary()})')
     if not blocks:
-        raise IdentificationError(f'{p}: topic {topic} holds no messages')
+        raise IdentificationError(f'{p}: topic {topic} holds no readable probe blocks ({reader.damage.summary()}'
+                                  + (f'; {len(bad)} corrupt: {bad[0]}' if bad else '') + ')')
     blocks.sort(key=lambda b: b.first_index)
     records, gaps, cur = [], [], [blocks[0]]
     for b in blocks[1:]:
@@ -128,7 +146,7 @@ def _from_bag(p: Path, topic: str):
             gaps.append(Gap(cur[-1].stamp_ns * 1e-9 + (cur[-1].n - 1) / cur[-1].fs, b.first_index - last.next_index))
             cur = [b]
     records.append(_join(cur))
-    return records, gaps
+    return records, gaps, damage
 
 
 def _join(blocks) -> Record:

@@ -1,8 +1,9 @@
 """Sliding window of probe samples for online identification (ROS-free).
 
 Blocks are appended as they arrive; the window keeps the newest ``capacity``
-samples of one contiguous record.  A gap (lost samples) or a change of sample
-rate starts a new record: samples are never bridged across a gap.
+samples of one contiguous record.  A gap (lost samples), a restart of the source
+or a change of sample rate starts a new record: samples are never bridged across
+a gap; repeated samples are dropped.
 """
 from __future__ import annotations
 
@@ -25,26 +26,31 @@ class SampleWindow:
         self.resets = 0
         self.end_stamp_ns = None
 
-    def append(self, block: ProbeBlock) -> int:
-        """Add a block; returns the continuity gap (see Continuity.feed)."""
-        gap = self.continuity.feed(block)
-        if gap < 0:
-            return gap                      # repeated samples: drop the block
-        if gap > 0 or (self.fs is not None and abs(block.fs - self.fs) > 1e-6 * self.fs):
+    def append(self, block: ProbeBlock) -> str:
+        """Add a block; returns its continuity verdict (see Continuity.classify).
+
+        A repeated block is dropped, an overlapping one trimmed to its new samples;
+        a gap, a restart of the source or a change of sample rate starts a new record.
+        """
+        verdict, k = self.continuity.feed(block)
+        if verdict == 'repeat':
+            return verdict
+        first = k if verdict == 'overlap' else 0
+        if verdict in ('gap', 'restart') or (self.fs is not None and abs(block.fs - self.fs) > 1e-6 * self.fs):
             self.clear()
             self.resets += 1
         if self.fs is None:
             self.fs = block.fs
-            self.capacity_samples = min(self.capacity, int(round(self.seconds * self.fs)))
+            self.capacity_samples = max(1, min(self.capacity, int(round(self.seconds * self.fs))))
         angle = np.full(block.n, np.nan) if block.angle is None else block.angle
-        data = np.vstack([block.x, block.y, angle])[:, -self.capacity_samples:]
+        data = np.vstack([block.x, block.y, angle])[:, first:][:, -self.capacity_samples:]
         n = data.shape[1]
         idx = (self._head + np.arange(n)) % self.capacity_samples
         self._buf[:, idx] = data
         self._head = (self._head + n) % self.capacity_samples
         self.count = min(self.count + n, self.capacity_samples)
         self.end_stamp_ns = block.stamp_ns + round((block.n - 1) * 1e9 / block.fs)
-        return gap
+        return verdict
 
     def clear(self) -> None:
         self.count = 0

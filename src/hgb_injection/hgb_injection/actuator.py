@@ -45,9 +45,13 @@ class Injection:
         self.setpoint = self.target.copy()
         self.is_safe = True
 
+    def preview(self, spec: str) -> Strategy:
+        """The strategy a command would resolve to within the limits (StrategyError if none)."""
+        return resolve(spec, self.ambient, self.supply)
+
     def request(self, spec: str) -> Strategy:
         """Take a strategy command; raises StrategyError (and keeps the old one) on bad input."""
-        strategy = resolve(spec, self.ambient, self.supply)
+        strategy = self.preview(spec)
         self.strategy = strategy
         self.target = np.array(strategy.pressures)
         self.is_safe = False

@@ -3,38 +3,61 @@
 unconfigured --configure--> inactive (driver open, actuators safe)
              --activate-->  active   (control loop: slew the setpoints to the requested
                                       strategy, write piezo voltages, publish setpoints)
-deactivate / cleanup / shutdown / error, and SIGINT: actuators to their safe state.
+deactivate / cleanup / shutdown / error, SIGINT and SIGTERM: actuators to their safe
+state, and the safe setpoints published (and acknowledged) before anything else.
+
+``/hgb/injection/setpoint`` always says what the actuators are driven to: the
+slewed setpoints while active, ambient (not fed) in every other state; it is
+republished at 1 Hz in every state, so a late joiner never gets an old value.
+The diagnostics show the voltages actually written.
+
+A strategy is latched: it stays in force until another is commanded, or the
+node leaves the active state.  Bad commands are refused with a WARN (held on
+/diagnostics for 10 s) and the previous strategy stays in force.
+
+Parameters: ``strategy``, ``supply_pressure``, ``slew_rate``, ``control_rate``
+and ``safe_voltage`` apply live, with validation (a supply limit below the
+strategy in force is refused: command a lower strategy first).  The others
+(driver, autostart, ambient pressure, piezo calibration) are read-only: they
+take effect only at start, and a change is refused saying so.
 
 With ``autostart`` true (the default) the node configures and activates itself,
 since the PyPI ROS has no ``ros2 lifecycle`` tool; on the rig a lifecycle manager
-may do it instead.  Bad commands are refused with a WARN on /diagnostics and the
-previous strategy stays in force.
+may do it instead.
 """
 from __future__ import annotations
 
+import numpy as np
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rcl_interfaces.msg import SetParametersResult
 from std_msgs.msg import Float64MultiArray, String
 
 from hgb_sensors import interfaces as itf
-from hgb_sensors.ros_common import ERROR, OK, WARN, Param, Status, declare, qos, run, setpoint_message
+from hgb_sensors.ros_common import (ERROR, OK, WARN, Param, Status, clip, declare, qos, run,
+                                    setpoint_message)
 
 from .actuator import Injection, PiezoMap, SimDriver
-from .strategy import AMBIENT_PA, StrategyError
+from .strategy import AMBIENT_PA, N_ORIFICES, StrategyError, check_pressures, resolve
 
 PARAMS = (
-    Param('driver', 'sim', 'actuator driver: "sim" (simulated rig) or "hardware" (rig DAQ outputs)'),
-    Param('autostart', True, 'configure and activate on start'),
+    Param('driver', 'sim', 'actuator driver: "sim" (simulated rig) or "hardware" (rig DAQ outputs)',
+          read_only=True),
+    Param('autostart', True, 'configure and activate on start', read_only=True),
     Param('strategy', 'none', 'strategy in force after activation (grammar: hgb_injection.strategy)'),
-    Param('ambient_pressure', AMBIENT_PA, 'ambient pressure (Pa, absolute)', 50e3, 120e3),
+    Param('ambient_pressure', AMBIENT_PA, 'ambient pressure (Pa, absolute)', 50e3, 120e3, read_only=True),
     Param('supply_pressure', 851325.0, 'supply pressure, the highest setpoint (Pa, absolute)',
           101325.0, 1.2e6),
     Param('slew_rate', 2.0e6, 'largest setpoint change rate (Pa/s)', 1e3, 1e8),
     Param('control_rate', 50.0, 'control loop rate (Hz)', 1.0, 1000.0),
     Param('safe_voltage', 0.0, 'piezo voltage of the safe state (V)', -30.0, 150.0),
-    Param('piezo.table_pressure', [101325.0, 851325.0], 'piezo calibration: feed pressure (Pa, absolute)'),
-    Param('piezo.table_voltage', [0.0, 120.0], 'piezo calibration: drive voltage (V)'),
+    Param('piezo.table_pressure', [101325.0, 851325.0], 'piezo calibration: feed pressure (Pa, absolute)',
+          read_only=True),
+    Param('piezo.table_voltage', [0.0, 120.0], 'piezo calibration: drive voltage (V)', read_only=True),
 )
+#: Longest echo of a command in a message (characters).
+ECHO = 60
+#: How long the safe setpoint may take to be acknowledged by the subscribers (s).
+ACK_TIMEOUT = 0.5
 
 
 class InjectionNode(LifecycleNode):
@@ -44,13 +67,18 @@ class InjectionNode(LifecycleNode):
         self.status = Status(self, 'hgb_injection: injection_node')
         self.injection = None
         self.driver = None
-        self.pub_setpoint = None
         self.timer = None
         self.refused = 0
+        self.state_label = 'unconfigured'
+        # a plain publisher: the safe setpoint must go out in the inactive states too
+        self.pub_setpoint = self.create_publisher(Float64MultiArray, itf.INJECTION_SETPOINT.name,
+                                                  qos(itf.INJECTION_SETPOINT))
         self.create_subscription(String, itf.INJECTION_COMMAND.name, self.on_command,
                                  qos(itf.INJECTION_COMMAND, subscriber=True))
         self.add_on_set_parameters_callback(self.on_parameters)
-        self.status.update(OK, 'unconfigured')
+        self._heartbeat = self.create_timer(1.0, self.publish_setpoint)
+        self.status.update(OK, 'unconfigured: actuators not driven', driver=self.p['driver'])
+        self.publish_setpoint()
         if self.p['autostart']:
             self._auto = self.create_timer(0.0, self._autostart)
 
@@ -58,6 +86,27 @@ class InjectionNode(LifecycleNode):
         self.destroy_timer(self._auto)
         if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
             self.trigger_activate()
+
+    @property
+    def active(self) -> bool:
+        return self.injection is not None and self.timer is not None
+
+    # --- what the actuators get -------------------------------------------------
+    def setpoints(self) -> np.ndarray:
+        """The setpoints the actuators are driven to (Pa, absolute): ambient unless active."""
+        if self.injection is None:
+            return np.full(N_ORIFICES, self.p['ambient_pressure'])
+        return np.array(self.injection.setpoint, float)
+
+    def publish_setpoint(self) -> None:
+        sp = self.setpoints()
+        self.pub_setpoint.publish(setpoint_message(sp))
+        self._last_published = tuple(round(v, 1) for v in sp)
+        self._since_publish = 0.0
+        volts = self.driver.voltages if self.driver is not None else np.full(N_ORIFICES, self.p['safe_voltage'])
+        self.status.values.update(setpoints_pa=[round(float(v)) for v in sp], voltages_v=[round(float(v), 2) for v in volts],
+                                  strategy=self.injection.strategy.name if self.active else 'none',
+                                  state=self.state_label)
 
     # --- lifecycle ------------------------------------------------------------
     def on_configure(self, state):
@@ -69,99 +118,141 @@ class InjectionNode(LifecycleNode):
         except ValueError as exc:
             self.status.update(ERROR, f'piezo calibration: {exc}')
             return TransitionCallbackReturn.FAILURE
-        self.injection = Injection(piezo, self.p['supply_pressure'], self.p['ambient_pressure'],
-                                   self.p['slew_rate'], self.p['safe_voltage'])
+        self.injection = Injection(piezo, self.get_parameter('supply_pressure').value, self.p['ambient_pressure'],
+                                   self.get_parameter('slew_rate').value, self.get_parameter('safe_voltage').value)
         self.driver = SimDriver()
         self.driver.write(self.injection.voltages())
-        self.pub_setpoint = self.create_lifecycle_publisher(Float64MultiArray, itf.INJECTION_SETPOINT.name,
-                                                            qos(itf.INJECTION_SETPOINT))
+        self.state_label = 'inactive'
         self.status.update(OK, 'inactive: actuators safe', driver=self.p['driver'])
+        self.publish_setpoint()
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state):
         try:
             self.injection.request(self.get_parameter('strategy').value)
         except StrategyError as exc:
-            self.status.update(WARN, f'initial strategy refused: {exc}; staying safe')
-        self.timer = self.create_timer(1.0 / self.p['control_rate'], self.on_control)
-        self._last_published = None
-        self._since_publish = 0.0
+            self.status.problem('command', WARN, f'initial strategy refused: {exc}; staying safe')
+        self._start_timer()
+        self.state_label = 'active'
+        self.status.update(OK, f'active: strategy {self.injection.strategy.name}')
         return super().on_activate(state)
 
+    def _start_timer(self):
+        if self.timer is not None:
+            self.destroy_timer(self.timer)
+        self._dt = 1.0 / self.get_parameter('control_rate').value
+        self.timer = self.create_timer(self._dt, self.on_control)
+
     def on_deactivate(self, state):
-        self._stop_and_safe('inactive: actuators safe')
+        self._stop_and_safe('inactive', 'inactive: actuators safe')
         return super().on_deactivate(state)
 
     def on_cleanup(self, state):
-        self._stop_and_safe('unconfigured')
-        if self.pub_setpoint is not None:
-            self.destroy_lifecycle_publisher(self.pub_setpoint)
-            self.pub_setpoint = None
+        self._stop_and_safe('unconfigured', 'unconfigured: actuators safe')
+        self.injection = None
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state):
-        self._stop_and_safe('shut down: actuators safe')
+        self._stop_and_safe('finalized', 'shut down: actuators safe')
         return TransitionCallbackReturn.SUCCESS
 
     def on_error(self, state):
-        self._stop_and_safe('error: actuators safe')
+        self._stop_and_safe('error', 'error: actuators safe')
         return TransitionCallbackReturn.SUCCESS
 
     def safe_state(self) -> None:
-        """Actuators to their safe state (also called on SIGINT by main())."""
-        self._stop_and_safe('stopped: actuators safe')
+        """Actuators to their safe state (called by main() on SIGINT and SIGTERM)."""
+        self._stop_and_safe('stopped', 'stopped: actuators safe')
 
-    def _stop_and_safe(self, message: str) -> None:
+    def _stop_and_safe(self, label: str, message: str) -> None:
         if self.timer is not None:
             self.destroy_timer(self.timer)
             self.timer = None
         if self.injection is not None:
             self.injection.safe()
             self.driver.write(self.injection.voltages())
-        self.status.update(OK, message, strategy='none')
+        self.state_label = label
+        self.status.update(OK, message)
+        self.publish_setpoint()
+        self.pub_setpoint.wait_for_all_acked(_duration(ACK_TIMEOUT))
+        self.status.publish()
 
-    # --- commands -------------------------------------------------------------
+    # --- commands and parameters ----------------------------------------------
     def on_command(self, msg: String) -> None:
         self._request(msg.data)
 
     def on_parameters(self, params) -> SetParametersResult:
         for p in params:
-            if p.name == 'strategy' and self.injection is not None and self.timer is not None:
-                ok, why = self._request(p.value)
-                if not ok:
-                    return SetParametersResult(successful=False, reason=why)
+            ok, why = self._check_parameter(p.name, p.value)
+            if not ok:
+                self.status.problem('parameter', WARN, f'parameter {p.name} not changed: {why}')
+                return SetParametersResult(successful=False, reason=why)
+        for p in params:
+            self._apply_parameter(p.name, p.value)
         return SetParametersResult(successful=True)
 
-    def _request(self, spec: str) -> tuple[bool, str]:
-        if self.injection is None or self.timer is None:
+    def _check_parameter(self, name, value) -> tuple[bool, str]:
+        if name == 'strategy':
+            try:
+                resolve(value, self.p['ambient_pressure'], self.get_parameter('supply_pressure').value)
+            except StrategyError as exc:
+                return False, f'strategy {clip(value, ECHO)!r} refused: {exc}'
+        if name == 'supply_pressure' and self.active:
+            try:
+                check_pressures(self.injection.strategy.pressures, self.injection.ambient, float(value))
+            except StrategyError as exc:
+                return False, (f'the strategy in force ({self.injection.strategy.name}) exceeds a supply of '
+                               f'{float(value):.0f} Pa ({exc}); command a lower strategy first')
+        return True, ''
+
+    def _apply_parameter(self, name, value) -> None:
+        inj = self.injection
+        if name == 'strategy' and self.active:
+            self._request(value)
+        elif name == 'supply_pressure' and inj is not None:
+            inj.supply = float(value)
+        elif name == 'slew_rate' and inj is not None:
+            inj.slew = float(value)
+        elif name == 'safe_voltage' and inj is not None:
+            inj.safe_voltage = float(value)
+            self.driver.write(inj.voltages())
+        elif name == 'control_rate' and self.timer is not None:
+            self._start_timer()
+
+    def _request(self, spec) -> tuple[bool, str]:
+        shown = clip(spec, ECHO)
+        if not self.active:
             self.refused += 1
-            why = f'command {spec!r} refused: node is not active'
-            self.status.update(WARN, why, refused_commands=self.refused)
+            why = f'command {shown!r} refused: node is {self.state_label}, not active'
+            self.status.problem('command', WARN, why)
+            self.status.values['refused_commands'] = self.refused
             return False, why
         try:
             s = self.injection.request(spec)
         except StrategyError as exc:
             self.refused += 1
-            why = f'command {spec!r} refused: {exc}'
-            self.status.update(WARN, why, refused_commands=self.refused)
+            why = f'command {shown!r} refused: {exc}'
+            self.status.problem('command', WARN, why)
+            self.status.values['refused_commands'] = self.refused
             return False, why
-        self.status.update(OK, f'strategy {s.name}', strategy=s.name)
+        self.status.clear_problem('command')
+        self.status.update(OK, f'active: strategy {clip(s.name, ECHO)}')
         return True, ''
 
     def on_control(self) -> None:
-        dt = 1.0 / self.p['control_rate']
-        sp = self.injection.step(dt)
+        sp = self.injection.step(self._dt)
         self.driver.write(self.injection.voltages())
-        self._since_publish += dt
+        self._since_publish += self._dt
         key = tuple(round(v, 1) for v in sp)
         if key != self._last_published or self._since_publish >= 1.0:
-            self.pub_setpoint.publish(setpoint_message(sp))
-            self._last_published, self._since_publish = key, 0.0
-        self.status.values.update(setpoints_pa=[round(v) for v in sp],
-                                  voltages_v=[round(v, 2) for v in self.driver.voltages],
-                                  strategy=self.injection.strategy.name)
+            self.publish_setpoint()
         if self.status.level == OK:
-            self.status.message = f'active: strategy {self.injection.strategy.name}'
+            self.status.message = f'active: strategy {clip(self.injection.strategy.name, ECHO)}'
+
+
+def _duration(seconds: float):
+    from rclpy.duration import Duration
+    return Duration(nanoseconds=int(seconds * 1e9))
 
 
 def main(args=None):

@@ -17,12 +17,17 @@ Command grammar (``/hgb/injection/command``, ``--strategy``)::
     NAME                       a preset: none, a, b, c, d, e
     NAME@PRESSURE              all, vertical, horizontal at PRESSURE (Pa, absolute)
     custom@P1,P2,P3,P4         per orifice (Pa, absolute)
+
+A preset (a-e) is the paper's fixed definition and takes no pressure.  A
+strategy is latched: it stays in force until another is commanded or the
+actuators go to their safe state.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from hgb_sensors import setpoints
 
 N_ORIFICES = 4
 ORIFICE_ANGLES_DEG = (0.0, 90.0, 180.0, 270.0)
@@ -44,6 +49,10 @@ PAPER_STRATEGIES = {
     'd': ('all', PAPER_LEVELS[8]),
     'e': ('vertical', PAPER_LEVELS[8]),
 }
+
+
+#: Longest command accepted (characters): custom@ with four pressures fits with room.
+MAX_SPEC = 200
 
 
 class StrategyError(ValueError):
@@ -69,36 +78,33 @@ def _pressure(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise StrategyError(f'malformed pressure {text!r} (Pa, absolute, e.g. 400000)') from None
+        raise StrategyError(f'malformed pressure {text[:24]!r} (Pa, absolute, e.g. 400000)') from None
     if not np.isfinite(value):
-        raise StrategyError(f'pressure {text!r} is not a finite number')
+        raise StrategyError(f'pressure {text[:24]!r} is not a finite number')
     return value
 
 
 def check_pressures(pressures, ambient: float = AMBIENT_PA, supply: float | None = None,
                     n: int = N_ORIFICES) -> tuple[float, ...]:
-    """Validate per-orifice pressures: n finite values in [ambient, supply]."""
-    p = tuple(float(v) for v in pressures)
-    if len(p) != n:
-        raise StrategyError(f'{len(p)} pressures given, the bearing has {n} orifices')
-    for k, v in enumerate(p, start=1):
-        if not np.isfinite(v):
-            raise StrategyError(f'orifice {k} pressure is not a finite number')
-        if v < ambient - 1e-6:
-            raise StrategyError(f'orifice {k} pressure {v:.0f} Pa is below ambient {ambient:.0f} Pa '
-                                '(pressures are absolute; ambient means not fed)')
-        if supply is not None and v > supply + 1e-6:
-            raise StrategyError(f'orifice {k} pressure {v:.0f} Pa is above the supply {supply:.0f} Pa')
-    return p
+    """Validate per-orifice pressures: n finite values in [ambient, supply] (StrategyError)."""
+    return setpoints.check_pressures(pressures, ambient, supply, n, StrategyError)
 
 
 def resolve(spec: str, ambient: float = AMBIENT_PA, supply: float | None = None) -> Strategy:
     """Parse a strategy command (grammar in the module docstring) into pressures."""
+    if not isinstance(spec, str):
+        raise StrategyError(f'a strategy is a string, got {type(spec).__name__}')
+    if len(spec) > MAX_SPEC:
+        raise StrategyError(f'command of {len(spec)} characters is longer than any strategy ({MAX_SPEC})')
     text = spec.strip()
     name, sep, arg = text.partition('@')
     name = name.strip().lower()
-    if name in PAPER_STRATEGIES and not sep:
+    if name in PAPER_STRATEGIES:
         pattern, level = PAPER_STRATEGIES[name]
+        if sep:
+            what = 'no orifice fed' if level is None else f'{pattern} orifices at {level:.0f} Pa'
+            raise StrategyError(f'strategy {name} is the paper\'s preset ({what}) and takes no pressure; '
+                                f'for another pressure use {"none" if level is None else pattern}@PRESSURE')
         return _apply(text, pattern, level, ambient, supply)
     if name == 'custom':
         if not sep:
@@ -113,7 +119,8 @@ def resolve(spec: str, ambient: float = AMBIENT_PA, supply: float | None = None)
             raise StrategyError(f'strategy {name} needs a pressure: {name}@PRESSURE (Pa, absolute)')
         return _apply(text, name, _pressure(arg), ambient, supply)
     known = ', '.join(list(PAPER_STRATEGIES) + list(PATTERNS) + ['custom'])
-    raise StrategyError(f'unknown strategy {name!r} (known: {known})')
+    shown = name if len(name) <= 20 else name[:17] + '...'
+    raise StrategyError(f'unknown strategy {shown!r} (known: {known})')
 
 
 def _apply(name, pattern, level, ambient, supply) -> Strategy:

@@ -140,7 +140,11 @@ class Bearing:
         if unknown:
             raise BearingError(f'{source or "bearing"}: unknown field(s) ' + ', '.join(unknown))
         orifices = []
-        for k, o in enumerate(d.get('orifices') or [], start=1):
+        listed = d.get('orifices') or []
+        if not isinstance(listed, list):
+            raise BearingError(f'{source or "bearing"}: orifices must be a list of mappings '
+                               f'(angle_deg, axial_position, diameter, feed_length), got {type(listed).__name__}')
+        for k, o in enumerate(listed, start=1):
             try:
                 orifices.append(Orifice(float(o['angle_deg']), float(o['axial_position']),
                                         float(o['diameter']), float(o['feed_length'])))
@@ -289,6 +293,11 @@ class Grid:
         return idx, acc[idx] / acc[idx].sum()
 
 
+#: Largest Reynolds grid accepted (cells): 4x the unknowns of a 288x96 study grid,
+#: a few seconds and ~1 GB per solve; beyond it a solve exhausts memory.
+MAX_GRID_CELLS = 120_000
+
+
 def parse_grid(text: str) -> tuple[int, int]:
     try:
         a, b = text.lower().split('x')
@@ -297,6 +306,9 @@ def parse_grid(text: str) -> tuple[int, int]:
         raise BearingError(f'malformed grid {text!r} (expected NTHETAxNZ, e.g. 72x24)') from None
     if nt < 8 or nz < 2:
         raise BearingError(f'grid {text} too coarse (at least 8x2)')
+    if nt * nz > MAX_GRID_CELLS:
+        raise BearingError(f'grid {text} has {nt * nz} cells, more than the limit of {MAX_GRID_CELLS} '
+                           f'(e.g. {int(np.sqrt(MAX_GRID_CELLS * 3))}x{int(np.sqrt(MAX_GRID_CELLS / 3))})')
     return nt, nz
 
 
@@ -344,6 +356,8 @@ class Reynolds:
             raise BearingError(f'unknown injection model {injection_model!r} (known: {", ".join(INJECTION_MODELS)})')
         if not np.isfinite(speed_rpm):
             raise BearingError('speed is not a finite number')
+        if speed_rpm < 0:
+            raise BearingError(f'speed {speed_rpm:g} rpm is negative (speeds are >= 0; the spin direction is +z)')
         self.b, self.g = bearing, grid
         self.speed_rpm = float(speed_rpm)
         self.model = injection_model
@@ -351,6 +365,9 @@ class Reynolds:
         self.feed = np.full(len(bearing.orifices), pa) if feed is None else np.asarray(feed, float)
         if self.feed.size != len(bearing.orifices):
             raise BearingError(f'{self.feed.size} feed pressures for {len(bearing.orifices)} orifices')
+        if self.speed_rpm == 0 and not np.any(self.feed > pa):
+            raise BearingError('no load capacity at 0 rpm with no orifice fed: the film is neither '
+                               'aerodynamic (no speed) nor aerostatic (no feed); give a speed > 0 or a strategy')
         self.Lam = bearing.bearing_number(self.speed_rpm)
         self.sigma = 12 * bearing.viscosity * bearing.radius ** 2 / (pa * bearing.clearance ** 2)
         # scales: force = p_a R^2 * (nondimensional), mass flow = p_a^2 C^3 / (12 mu R_g T) * S

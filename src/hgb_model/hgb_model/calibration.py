@@ -44,9 +44,16 @@ def read_points(path=None) -> list[dict]:
     out = []
     for k, r in enumerate(rows, start=2):
         try:
-            p = {key: float(r[key]) for key in r if r[key] not in (None, '')}
-        except ValueError:
+            p = {key: float(r[key]) for key in r if key is not None and r[key] not in (None, '')}
+        except (TypeError, ValueError):
             raise BearingError(f'{source}: line {k} holds a non-number') from None
+        bad = [key for key, v in p.items() if not np.isfinite(v)]
+        if bad:
+            raise BearingError(f'{source}: line {k}: {", ".join(bad)} not finite')
+        if not need <= set(p):
+            raise BearingError(f'{source}: line {k} lacks {", ".join(sorted(need - set(p)))}')
+        if p['frequency_hz'] <= 0 or p['speed_rpm'] < 0 or p['pressure_pa'] <= 0:
+            raise BearingError(f'{source}: line {k}: need frequency_hz > 0, speed_rpm >= 0, pressure_pa > 0')
         out.append(p)
     return out
 

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 from hgb_injection.strategy import StrategyError
-from hgb_sensors.cli_common import Parser, UsageError
+from hgb_sensors.cli_common import Parser, UsageError, finite_type, guarded
 
 from .rotor import RotorError
 from .bearing import (DEFAULT_GRID, INJECTION_MODELS, RIG_LOAD, Bearing, BearingError, BearingModel,
@@ -42,14 +42,27 @@ def numbers(text: str, n: int | None = None, what: str = 'value') -> list[float]
     return vals
 
 
+#: Most speeds a sweep may have (each is a bearing solve or a rotor eigen-problem).
+MAX_SPEEDS = 2000
+#: Highest speed the tools accept (rpm): twice the rig's 40000 rpm design range.
+MAX_RPM = 80000.0
+
+
 def speed_range(text: str) -> np.ndarray:
     try:
         a, b, c = (float(v) for v in text.split(':'))
     except ValueError:
         raise UsageError(f'malformed speeds {text!r} (START:STOP:STEP in rpm)') from None
+    if not all(np.isfinite((a, b, c))):
+        raise UsageError(f'speeds {text!r} are not finite')
     if not (c > 0 and b >= a >= 0):
         raise UsageError(f'speeds {text!r}: need 0 <= START <= STOP and STEP > 0')
-    return np.arange(a, b + c * 1e-9, c)
+    if b > MAX_RPM:
+        raise UsageError(f'speeds {text!r}: STOP above the limit of {MAX_RPM:.0f} rpm')
+    n = int(np.floor((b - a) / c + 1e-9)) + 1
+    if n > MAX_SPEEDS:
+        raise UsageError(f'speeds {text!r} give {n} speeds, more than the limit of {MAX_SPEEDS} (use a larger STEP)')
+    return a + c * np.arange(n)
 
 
 def add_bearing_args(p: argparse.ArgumentParser) -> None:
@@ -67,7 +80,7 @@ def build_parser() -> Parser:
                        description='Equilibrium (or a fixed journal position), film force, mass flows and '
                                    'the bearing coefficients K (N/m), D (N s/m) at whirl frequencies.')
     add_bearing_args(b)
-    b.add_argument('--speed', type=float, default=10000.0, metavar='RPM', help='rotor speed (default 10000)')
+    b.add_argument('--speed', type=finite_type('--speed', 0.0, MAX_RPM), default=10000.0, metavar='RPM', help='rotor speed (default 10000)')
     g = b.add_mutually_exclusive_group()
     g.add_argument('--strategy', metavar='NAME',
                    help='none, all@P, vertical@P, horizontal@P, custom@P1,..,P4 or the paper\'s a-e')
@@ -76,7 +89,7 @@ def build_parser() -> Parser:
     g2.add_argument('--load', metavar='FX,FY',
                     help='static load on the journal (N; default 0,-39.23: 4 kg under gravity)')
     g2.add_argument('--eccentricity', metavar='EX,EY', help='fixed journal centre (m, bearing frame)')
-    b.add_argument('--whirl-frequency', type=float, action='extend', nargs='+', metavar='HZ',
+    b.add_argument('--whirl-frequency', type=finite_type('--whirl-frequency', 0.0, 1e6), action='extend', nargs='+', metavar='HZ',
                    help='whirl frequencies of K, D (Hz; may repeat; default 0)')
     b.add_argument('--json', action='store_true', help='print one JSON object')
     b.add_argument('--plot', metavar='DIR', help='also write the pressure field as DIR/pressure_field.png')
@@ -84,9 +97,9 @@ def build_parser() -> Parser:
     add_bearing_args(bp)
     bp.add_argument('--out', default='bearing-plots', metavar='DIR', help='output folder (default %(default)s)')
     bp.add_argument('--speeds', default='4000:20000:2000', help='START:STOP:STEP rpm (default %(default)s)')
-    bp.add_argument('--speed', type=float, default=10000.0, help='speed of the pressure-field figure (rpm)')
+    bp.add_argument('--speed', type=finite_type('--speed', 0.0, MAX_RPM), default=10000.0, help='speed of the pressure-field figure (rpm)')
     bp.add_argument('--strategy', default='b', help='strategy of the pressure-field figure (default b)')
-    bp.add_argument('--whirl-frequency', type=float, default=100.0, metavar='HZ',
+    bp.add_argument('--whirl-frequency', type=finite_type('--whirl-frequency', 0.0, 1e6), default=100.0, metavar='HZ',
                     help='whirl frequency of the K, D figure (default 100 Hz)')
     _add_rotor_commands(sub)
     t2 = sub.add_parser('table2', help='quarter-bearing force around one orifice vs the paper\'s Table 2')
@@ -238,15 +251,14 @@ COMMANDS = {'bearing': cmd_bearing, 'bearing-plot': cmd_bearing_plot, 'table2': 
 
 def main(argv=None) -> int:
     ap = build_parser()
-    try:
+
+    def run() -> int:
         a = ap.parse_args(argv)
         if a.command is None:
             ap.print_help()
             return 2
         return COMMANDS[a.command](a)
-    except (UsageError, BearingError, StrategyError, RotorError) as exc:
-        print(f'hgb-model: error: {exc}', file=sys.stderr)
-        return 2
+    return guarded('hgb-model', run, (BearingError, StrategyError, RotorError))
 
 
 if __name__ == '__main__':

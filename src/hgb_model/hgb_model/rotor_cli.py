@@ -34,7 +34,11 @@ def add_system_args(p, add_bearing_args, rotor_positional: bool):
 def add_commands(sub, add_bearing_args) -> None:
     m = sub.add_parser('modes', help='modes of a rotor at a speed')
     add_system_args(m, add_bearing_args, True)
-    m.add_argument('--speed', type=float, required=True, metavar='RPM')
+    from hgb_sensors.cli_common import finite_type
+
+    from .cli import MAX_RPM
+    m.add_argument('--speed', type=finite_type('--speed', 0.0, MAX_RPM), required=True, metavar='RPM',
+                   help='rotor speed (rpm, >= 0)')
     m.add_argument('--json', action='store_true')
     c = sub.add_parser('campbell', help='modes over speed')
     add_system_args(c, add_bearing_args, True)
@@ -67,7 +71,7 @@ def add_commands(sub, add_bearing_args) -> None:
                    help='parameters to fit, from: ' + ', '.join(sorted(_calibration().PARAMETERS)))
     k.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
                    help='orifices fed at each measured pressure (default vertical)')
-    k.add_argument('--damping-weight', type=float, default=1.0,
+    k.add_argument('--damping-weight', type=finite_type('--damping-weight', 0.0), default=1.0,
                    help='weight of the damping-factor residuals against the relative frequency ones')
     k.add_argument('--write', metavar='DIR', help='write the calibrated bearing.yaml and rotor.yaml into DIR')
     k.add_argument('--json', action='store_true')
@@ -131,8 +135,11 @@ def cmd_campbell(a) -> int:
 
 def cmd_stability(a) -> int:
     from .cli import speed_range
-    model = _system(a)
+    from .cli import UsageError
     speeds = speed_range(a.speeds)
+    if speeds.size < 2:
+        raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speed; a threshold needs at least 2 to bracket it')
+    model = _system(a)
     t = time.perf_counter()
     thr, mode, reals = model.threshold(speeds, a.count, progress=None if a.json else _progress('speeds'))
     out = {'threshold_speed_rpm': thr, 'unstable_mode': None if mode is None else mode.to_dict(),

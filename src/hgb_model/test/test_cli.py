@@ -55,7 +55,7 @@ def test_readable_text(capsys):
     (['--strategy', 'all@2000000'], 'above the supply'),
     (['--eccentricity', '3e-5,0'], 'not inside the clearance'),
     (['--grid', '72by24'], 'malformed grid'),
-    (['--speed', 'fast'], 'invalid float'),
+    (['--speed', 'fast'], 'malformed --speed'),
     (['--injection-model', 'magic'], 'invalid choice'),
     (['--bearing', '/nonexistent.yaml'], 'cannot read'),
 ])

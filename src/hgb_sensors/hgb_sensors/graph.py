@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from . import interfaces as itf
+from .cli_common import Parser, UsageError, finite_type, guarded
 
 
 def repo_root() -> Path:
@@ -103,7 +104,7 @@ class Monitor:
         from sensor_msgs.msg import PointCloud2
         from std_msgs.msg import Float64MultiArray, String
 
-        from .probe_codec import Continuity, decode_probe, table_columns
+        from .probe_codec import CodecError, Continuity, decode_probe, table_columns
         from .ros_common import qos
         self.rclpy = rclpy
         self.ctx = rclpy.Context()
@@ -114,6 +115,7 @@ class Monitor:
         self.status: dict[str, tuple[int, str, dict]] = {}
         self.continuity = Continuity()
         self.probe_blocks = 0
+        self.bad_blocks = 0
         self.fs = None
         self.samples = []
         self.keep_samples = False
@@ -126,7 +128,11 @@ class Monitor:
                                        else int(s.level), s.message, {k.key: k.value for k in s.values})
 
         def on_probe(msg):
-            b = decode_probe(msg)
+            try:
+                b = decode_probe(msg)
+            except CodecError:
+                self.bad_blocks += 1
+                return
             self.continuity.feed(b)
             self.probe_blocks += 1
             self.fs = b.fs
@@ -160,25 +166,43 @@ class Monitor:
         self.rclpy.try_shutdown(context=self.ctx)
 
 
+def domain_id(text: str) -> int:
+    try:
+        d = int(text)
+    except ValueError:
+        d = -1
+    if not 0 <= d <= 232:
+        raise argparse.ArgumentTypeError(f'--domain-id wants an integer 0..232, got {text!r}')
+    return d
+
+
 def parse_command(text: str) -> tuple[float, str]:
     t, sep, spec = text.partition(':')
     try:
+        if not (sep and np.isfinite(float(t)) and float(t) >= 0):
+            raise ValueError
         return float(t), spec
     except ValueError:
         raise argparse.ArgumentTypeError(f'--command wants SECONDS:STRATEGY, got {text!r}') from None
 
 
 def main(argv=None) -> int:
+    return guarded('hgb-graph', lambda: _main(argv))
+
+
+def _main(argv) -> int:
     root = repo_root()
-    ap = argparse.ArgumentParser(prog='hgb-graph', description=__doc__.split('\n\n')[0],
+    ap = Parser(prog='hgb-graph', description=__doc__.split('\n\n')[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--params', default=str(root / 'ros2_ws' / 'config' / 'sim.yaml'),
                     help='graph parameter file (default: ros2_ws/config/sim.yaml)')
-    ap.add_argument('--duration', type=float, default=12.0, help='seconds to run the graph (default 12)')
+    ap.add_argument('--duration', type=finite_type('--duration', 0.0, 86400.0), default=12.0,
+                    help='seconds to run the graph (default 12)')
     ap.add_argument('--install', default=str(root / 'ros2_ws' / 'install'), help='colcon install tree')
     ap.add_argument('--launch', default=str(root / 'ros2_ws' / 'launch' / 'rig.launch.py'),
                     help='launch file whose NODES are started')
-    ap.add_argument('--domain-id', type=int, default=None, help='ROS domain (default: from the process id)')
+    ap.add_argument('--domain-id', type=domain_id, default=None, metavar='0..232',
+                    help='ROS domain (default: from the process id)')
     ap.add_argument('--command', type=parse_command, action='append', default=[],
                     metavar='SECONDS:STRATEGY', help='send an injection command at a time, e.g. 6:e')
     ap.add_argument('--log-dir', default=None, help='write each node\'s output to DIR/<node>.log')
@@ -186,11 +210,9 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     for path, what in ((a.params, '--params'), (a.install, '--install'), (a.launch, '--launch')):
         if not Path(path).exists():
-            print(f'hgb-graph: {what} {path} does not exist (run make setup first)', file=sys.stderr)
-            return 2
+            raise UsageError(f'{what} {path} does not exist (run make setup first)')
     if not a.duration > 0:
-        print('hgb-graph: --duration must be positive', file=sys.stderr)
-        return 2
+        raise UsageError('--duration must be positive')
     domain = a.domain_id if a.domain_id is not None else 100 + os.getpid() % 100
     report = run_graph(Path(a.install), read_nodes(Path(a.launch)), [a.params], a.duration, domain,
                        sorted(a.command), a.log_dir, progress=not a.json)
@@ -210,6 +232,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         Path(log_dir).mkdir(parents=True, exist_ok=True)
     mon = Monitor(domain)
     t0 = time.monotonic()
+    running_setpoint = None
     try:
         for package, exe, _ in nodes:
             log = open(Path(log_dir) / f'{exe}.log', 'wb') if log_dir else None
@@ -224,6 +247,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
             if progress and now - last_print >= 2.0:
                 last_print = now
                 print(f'[{now:5.1f} s] ' + progress_line(mon), flush=True)
+        running_setpoint = mon.setpoint
     finally:
         exits = {exe: stop_node(p) for exe, p in procs.items()}
         mon.spin(0.2)
@@ -242,7 +266,8 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         'probe': {'blocks': mon.probe_blocks, 'sample_rate_hz': mon.fs,
                   'lost_samples': mon.continuity.lost_samples,
                   'repeated_samples': mon.continuity.repeated_samples},
-        'setpoint_pa': mon.setpoint,
+        'setpoint_pa': running_setpoint,
+        'setpoint_after_stop_pa': mon.setpoint,
         'tables': {k: {c: v.tolist() for c, v in t.items()} for k, t in mon.tables.items()},
     }
     report['ok'] = all(n['exit_code'] == 0 and n['diagnostics'] is not None for n in report['nodes'].values())

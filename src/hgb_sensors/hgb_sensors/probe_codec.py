@@ -76,11 +76,19 @@ def table_columns(msg) -> dict[str, np.ndarray]:
     step = int(msg.point_step)
     order = '>' if msg.is_bigendian else '<'
     names, formats, offsets = [], [], []
+    if n < 0 or step <= 0:
+        raise CodecError(f'point_step {step} must be positive')
     for f in msg.fields:
         if f.datatype not in _NUMPY_OF_DATATYPE:
             raise CodecError(f'field {f.name!r} has unknown datatype {f.datatype}')
         if int(f.count) != 1:
             raise CodecError(f'field {f.name!r} has count {f.count}; only scalar fields are supported')
+        size = np.dtype(_NUMPY_OF_DATATYPE[f.datatype]).itemsize
+        if int(f.offset) < 0 or int(f.offset) + size > step:
+            raise CodecError(f'field {f.name!r} at offset {f.offset} ({size} bytes) lies past '
+                             f'point_step {step}')
+        if f.name in names:
+            raise CodecError(f'field {f.name!r} appears twice')
         names.append(f.name)
         formats.append(order + _NUMPY_OF_DATATYPE[f.datatype])
         offsets.append(int(f.offset))
@@ -174,8 +182,15 @@ def encode_probe(block: ProbeBlock, types: SimpleNamespace):
     return make_cloud(types, block.columns(), block.stamp_ns, block.frame_id)
 
 
+#: Relative tolerance on the sample times of a block (t[k] = k / fs).
+TIME_TOLERANCE = 1e-6
+
+
 def decode_probe(msg) -> ProbeBlock:
-    """PointCloud2 (rclpy or rosbags) -> ProbeBlock; raises CodecError on a foreign layout."""
+    """PointCloud2 (rclpy or rosbags) -> ProbeBlock; raises CodecError on a foreign layout
+    or a block that contradicts it: fewer than 2 samples, times that are not k / fs
+    after the stamp, or an ``index`` that is not finite and consecutive (a block
+    corrupted in transit or in a damaged bag fails here, whatever else it holds)."""
     cols = table_columns(msg)
     missing = [k for k in PROBE_FIELDS if k not in cols]
     if missing:
@@ -184,13 +199,25 @@ def decode_probe(msg) -> ProbeBlock:
     n = t.size
     if n < 2:
         raise CodecError('probe block holds fewer than 2 samples')
+    if not np.all(np.isfinite(t)):
+        raise CodecError('probe block times are not finite')
     span = float(t[-1] - t[0])
     if not span > 0:
         raise CodecError('probe block times do not increase')
     fs = (n - 1) / span
+    if abs(float(t[0])) > TIME_TOLERANCE / fs or \
+            np.max(np.abs(t - np.arange(n) / fs)) > TIME_TOLERANCE * n / fs:
+        raise CodecError('probe block times are not evenly spaced from 0 (t = k / fs)')
+    index = cols['index']
+    first = float(index[0])
+    if not (np.isfinite(first) and first >= 0 and first == np.floor(first) and first < 2.0 ** 53):
+        raise CodecError(f'probe block index {first!r} is not a sample count (a finite integer >= 0)')
+    if np.any(index != first + np.arange(n)):
+        k = int(np.argmax(index != first + np.arange(n)))
+        raise CodecError(f'probe block index is not consecutive (sample {k} of {n})')
     angle = cols['angle']
     angle = None if np.all(np.isnan(angle)) else angle
-    return ProbeBlock(stamp_ns=stamp_ns_of(msg), fs=fs, first_index=int(cols['index'][0]),
+    return ProbeBlock(stamp_ns=stamp_ns_of(msg), fs=fs, first_index=int(first),
                       x=cols['x'], y=cols['y'], angle=angle, frame_id=msg.header.frame_id)
 
 
@@ -208,22 +235,54 @@ def split_blocks(x, y, fs: float, block_size: int, stamp_ns: int = 0, first_inde
 
 @dataclass
 class Continuity:
-    """Checks that consecutive probe blocks neither lose nor repeat samples."""
+    """Checks that consecutive probe blocks neither lose nor repeat samples, and
+    resynchronises on a source restart.
 
+    Each block is classified against the index the stream should continue at:
+    ``ok`` (continues it), ``gap`` (samples lost before it: counted), ``repeat``
+    (all its samples were seen already: counted and dropped), ``overlap`` (its
+    first samples were seen: those are counted as repeated and dropped, the rest
+    continue the stream) or ``restart``: the index jumped by more than
+    ``resync_samples`` either way, or back to 0 (the source restarted).  A
+    restart is not a loss: the stream simply continues from the new index.
+    Counts are in samples.
+    """
+
+    resync_samples: int = 100_000
     expected_index: int | None = None
     blocks: int = 0
     lost_samples: int = 0
     repeated_samples: int = 0
+    restarts: int = 0
     gaps: list[tuple[int, int]] = field(default_factory=list)
 
-    def feed(self, block: ProbeBlock) -> int:
-        """Account one block; returns samples lost before it (>0), repeated (<0) or 0."""
-        gap = 0 if self.expected_index is None else block.first_index - self.expected_index
+    def classify(self, block: ProbeBlock) -> tuple[str, int]:
+        """(verdict, samples): see the class docstring; samples are those lost (gap),
+        repeated (repeat, overlap) or 0."""
+        if self.expected_index is None:
+            return 'ok', 0
+        gap = block.first_index - self.expected_index
+        if gap == 0:
+            return 'ok', 0
+        if abs(gap) > self.resync_samples or (block.first_index == 0 and gap < 0):
+            return 'restart', 0
         if gap > 0:
-            self.lost_samples += gap
-            self.gaps.append((self.expected_index, gap))
-        elif gap < 0:
-            self.repeated_samples += -gap
-        self.expected_index = max(block.next_index, self.expected_index or 0)
+            return 'gap', gap
+        if block.next_index <= self.expected_index:
+            return 'repeat', block.n
+        return 'overlap', -gap
+
+    def feed(self, block: ProbeBlock) -> tuple[str, int]:
+        """Account one block; returns its classification (see :meth:`classify`)."""
+        verdict, k = self.classify(block)
+        if verdict == 'gap':
+            self.lost_samples += k
+            self.gaps.append((self.expected_index, k))
+        elif verdict in ('repeat', 'overlap'):
+            self.repeated_samples += k
+        elif verdict == 'restart':
+            self.restarts += 1
+        if verdict != 'repeat':
+            self.expected_index = block.next_index
         self.blocks += 1
-        return gap
+        return verdict, k

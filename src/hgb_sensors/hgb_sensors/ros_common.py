@@ -6,6 +6,7 @@ Only this module and the ``*_node`` modules import rclpy.
 from __future__ import annotations
 
 import array
+import signal
 import time
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -92,31 +93,65 @@ def setpoint_message(pressures_pa) -> Float64MultiArray:
 class Status:
     """Publishes one node's status on /diagnostics.
 
-    ``update(level, message, **values)`` records the latest state; ``publish()``
-    (driven by a 1 Hz timer of the node) sends it, with the key/values as strings.
+    ``update(level, message, **values)`` records the node's current state;
+    ``problem(key, level, message)`` records a fault that stays on the status for
+    ``hold`` seconds after it was last seen (a bad message, a refused command), so
+    that a fault seen once is not overwritten by the next routine update; the
+    published level is the worst of the state and the held problems.
+    ``publish()`` (driven by a 1 Hz timer of the node) sends it, with the
+    key/values as strings.
     """
 
-    def __init__(self, node, name: str, hardware_id: str = 'hgb_rig'):
+    #: Longest message published (characters): echoes of bad input stay bounded.
+    MAX_MESSAGE = 400
+
+    def __init__(self, node, name: str, hardware_id: str = 'hgb_rig', hold: float = 10.0):
         self.node = node
         self.name = name
         self.hardware_id = hardware_id
+        self.hold = float(hold)
         self.pub = node.create_publisher(DiagnosticArray, interfaces.DIAGNOSTICS.name,
                                          qos(interfaces.DIAGNOSTICS))
         self.level, self.message, self.values = OK, 'starting', {}
+        self.problems: dict[str, tuple[int, str, float]] = {}
         self._timer = node.create_timer(1.0, self.publish)
 
     def update(self, level: int, message: str, **values) -> None:
         self.level, self.message = level, message
         self.values.update(values)
 
+    def problem(self, key: str, level: int, message: str) -> None:
+        """A fault (``key`` names its kind): held on the status for ``hold`` s."""
+        self.problems[key] = (level, message, time.monotonic())
+
+    def clear_problem(self, key: str) -> None:
+        self.problems.pop(key, None)
+
+    def current(self) -> tuple[int, str]:
+        """(level, message) as published: the state and the problems still held."""
+        now = time.monotonic()
+        self.problems = {k: v for k, v in self.problems.items() if now - v[2] <= self.hold}
+        level = max([self.level] + [v[0] for v in self.problems.values()])
+        parts = [self.message] + [v[1] for v in self.problems.values()]
+        return level, clip('; '.join(parts), self.MAX_MESSAGE)
+
     def publish(self) -> None:
         arr = DiagnosticArray()
         arr.header.stamp = self.node.get_clock().now().to_msg()
-        st = DiagnosticStatus(level=self.level, name=self.name, message=self.message,
-                              hardware_id=self.hardware_id)
-        st.values = [KeyValue(key=k, value=_fmt(v)) for k, v in self.values.items()]
+        level, message = self.current()
+        st = DiagnosticStatus(level=level, name=self.name, message=message, hardware_id=self.hardware_id)
+        st.values = [KeyValue(key=k, value=clip(_fmt(v), self.MAX_MESSAGE)) for k, v in self.values.items()]
         arr.status = [st]
         self.pub.publish(arr)
+
+
+def clip(text: str, n: int = 60) -> str:
+    """``text`` cut to at most n characters, saying how long it was."""
+    text = str(text)
+    if len(text) <= n:
+        return text
+    tail = f'... ({len(text)} chars)'
+    return text[:max(n - len(tail), 0)] + tail
 
 
 def _fmt(v) -> str:
@@ -130,26 +165,35 @@ def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] 
 
     An exception in a callback is logged and reported on /diagnostics (ERROR)
     and the node keeps spinning: bad input must not take the graph down.
-    ``on_exit(node)`` runs before the node is destroyed (e.g. actuators to their
-    safe state).  Returns the process exit code (0 on a clean shutdown).
+    SIGINT and SIGTERM are handled here, not by rclpy, so that ``on_exit(node)``
+    runs while the context is still up: it can still publish (e.g. the
+    injection's safe setpoint) before the node is destroyed.
+    Returns the process exit code (0 on a clean shutdown).
     """
-    rclpy.init(args=args)
+    from rclpy.signals import SignalHandlerOptions
+    stop = []
+
+    def on_signal(signum, frame):
+        stop.append(signum)
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     node = None
     code = 0
     try:
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not stop:
             try:
-                executor.spin_once(timeout_sec=0.25)
+                executor.spin_once(timeout_sec=0.1)
             except (KeyboardInterrupt, ExternalShutdownException):
                 raise
             except Exception as exc:  # noqa: BLE001 - report and keep running
                 node.get_logger().error(f'callback failed: {type(exc).__name__}: {exc}')
                 status = getattr(node, 'status', None)
                 if isinstance(status, Status):
-                    status.update(ERROR, f'callback failed: {type(exc).__name__}: {exc}')
+                    status.problem('callback', ERROR, f'callback failed: {type(exc).__name__}: {clip(exc, 200)}')
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as exc:  # noqa: BLE001 - a node that cannot start
@@ -158,9 +202,15 @@ def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] 
     finally:
         if node is not None:
             if on_exit is not None:
-                on_exit(node)
+                try:
+                    on_exit(node)
+                except Exception as exc:  # noqa: BLE001 - still destroy the node
+                    print(f'exit handler failed: {type(exc).__name__}: {exc}', flush=True)
+                    code = 1
             node.destroy_node()
         rclpy.try_shutdown()
+        for s, h in previous.items():
+            signal.signal(s, h)
     return code
 
 

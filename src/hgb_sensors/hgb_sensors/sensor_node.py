@@ -18,6 +18,7 @@ from std_msgs.msg import Float64MultiArray, Header
 from . import interfaces as itf
 from .probe_codec import ProbeBlock, encode_probe, rclpy_types
 from .ros_common import ERROR, OK, WARN, Param, RateMeter, Status, declare, qos, run
+from .setpoints import PressureError, check_pressures
 from .simulator import Mode, ModeTable, PressureLag, RigSimulator
 
 AMBIENT = 101325.0
@@ -64,6 +65,7 @@ class SensorNode(Node):
                                  qos(itf.INJECTION_SETPOINT, subscriber=True))
         self.blocks = RateMeter()
         self.skipped = 0
+        self.bad_setpoints = 0
         self.setpoint = np.full(itf.N_ORIFICES, self.p['ambient_pressure'])
         if self.p['backend'] != 'sim':
             self.status.update(ERROR, f'backend {self.p["backend"]!r}: no acquisition driver installed; '
@@ -103,11 +105,15 @@ class SensorNode(Node):
         return [Mode(f * (1 - split), zeta, -1, amp), Mode(f, zeta, +1, amp)]
 
     def on_setpoint(self, msg: Float64MultiArray) -> None:
-        data = np.asarray(msg.data, float)
-        if data.size != itf.N_ORIFICES or not np.all(np.isfinite(data)):
-            self.status.update(WARN, f'ignored setpoint with {data.size} values (expected {itf.N_ORIFICES})')
+        """A setpoint outside [ambient, supply] or of the wrong length is ignored (the last
+        valid one stays) with a WARN held on /diagnostics."""
+        try:
+            data = check_pressures(msg.data, self.p['ambient_pressure'], self.p['sim.supply_pressure'])
+        except PressureError as exc:
+            self.bad_setpoints += 1
+            self.status.problem('setpoint', WARN, f'setpoint ignored, the last valid one stays: {exc}')
             return
-        self.setpoint = data
+        self.setpoint = np.array(data)
 
     def on_probe_timer(self) -> None:
         bs = self.p['block_size']
@@ -156,6 +162,7 @@ class SensorNode(Node):
         self.status.update(OK, 'simulated rig running', blocks_per_s=self.blocks.rate(),
                            samples=self.sim.index, skipped_samples=self.skipped, speed_rpm=self.sim.speed_rpm,
                            fed_pressure_pa=self._fed_pressure(), mode_frequencies_hz=f,
+                           setpoint_pa=[round(float(v)) for v in self.setpoint], bad_setpoints=self.bad_setpoints,
                            damping_factor=self.sim.modes[0].damping_factor)
 
 
