@@ -293,3 +293,12 @@ def test_sensor_node_refuses_setpoints_out_of_range(graph):
     level, msg, _ = status_of(mon, exe)
     assert level == WARN and 'not a finite number' in msg
     assert int(status_of(mon, exe)[2]['bad_setpoints']) == 3
+
+
+def test_model_node_refuses_an_unbounded_grid_and_stays_up(graph):
+    start, mon = graph
+    proc = start('model_node', 'grid:=3000x1000')
+    assert until(mon, lambda: 'limit of' in status_of(mon, 'model_node')[1], 5), status_of(mon, 'model_node')
+    assert status_of(mon, 'model_node')[0] == ERROR
+    mon.spin(1.0)
+    assert proc.poll() is None, 'model_node exited on a bad grid'

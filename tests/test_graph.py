@@ -68,7 +68,9 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
         assert set(node['diagnostics']['values']) <= documented, (exe, set(node['diagnostics']['values']) - documented)
     inj = report['nodes']['injection_node']['diagnostics']
     assert inj['values']['refused_commands'] == '1'
-    assert inj['values']['strategy'] == 'e'
+    # its last status is the safe state it left the actuators in
+    assert inj['values']['strategy'] == 'none' and inj['values']['state'] == 'stopped'
+    assert inj['values']['voltages_v'] == '[0.0, 0.0, 0.0, 0.0]'
 
 
 def test_live_recording_to_mcap_bag(domain_id, tmp_path):

@@ -49,7 +49,8 @@ class Result:
 
 
 def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method: str = 'auto',
-             band: tuple[float, float] = (20.0, 400.0), harmonics=(1, 2), max_order: int = 30) -> Result:
+             band: tuple[float, float] = (20.0, 400.0), harmonics=(1, 2), max_order: int = 30,
+             block_rows: int | None = None) -> Result:
     t0 = time.perf_counter()
     x, y = np.asarray(x, float), np.asarray(y, float)
     if method not in METHODS:
@@ -91,7 +92,7 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
     use = method if method != 'auto' else ('decay' if len(impacts) >= 2 else 'ssi')
     res = Result([], use, excluded, f_run, fsd, z=z, impacts=impacts)
     if use == 'ssi':
-        res.ssi = ssi_cov(Xd, fsd, max_order=max_order, band=band, excluded=veto)
+        res.ssi = ssi_cov(Xd, fsd, block_rows=block_rows, max_order=max_order, band=band, excluded=veto)
         res.modes = res.ssi.modes
     else:
         if not impacts:

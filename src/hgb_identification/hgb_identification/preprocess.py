@@ -9,10 +9,16 @@ TWO_PI = 2 * np.pi
 
 
 def detrend(x: np.ndarray) -> np.ndarray:
-    """Remove the mean and the linear trend (the probe's gap offset and its drift)."""
-    t = np.arange(x.size)
-    a, b = np.polyfit(t, x, 1)
-    return x - (a * t + b)
+    """Remove the mean and the linear trend (the probe's gap offset and its drift):
+    the least-squares line in closed form, about the record's centre (well conditioned)."""
+    x = np.asarray(x, float)
+    n = x.size
+    if n < 2:
+        return x - x.mean() if n else x
+    t = np.arange(n, dtype=float) - (n - 1) / 2.0
+    mean = x.mean()
+    slope = np.dot(t, x) / np.dot(t, t)
+    return x - mean - slope * t
 
 
 def decimate(x: np.ndarray, fs: float, f_max: float) -> tuple[np.ndarray, float, int]:

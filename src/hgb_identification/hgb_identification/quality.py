@@ -12,8 +12,9 @@ Three tests per channel:
 - **rails**: samples exactly at the record's own maximum or minimum: a
   continuous-valued signal (noise included) takes its extreme value once, a
   clipped one many times, whatever the unknown rail is;
-- **stuck**: successive samples that are exactly equal (a sampled analogue
-  signal with noise never repeats to the last bit), or zero variance.
+- **stuck**: successive samples that are exactly equal away from the extremes
+  (a sampled analogue signal with noise never repeats to the last bit), or zero
+  variance.
 """
 from __future__ import annotations
 
@@ -62,8 +63,11 @@ def channel_quality(name: str, v: np.ndarray, limits: QualityLimits) -> ChannelQ
     if v.size < 2:
         return ChannelQuality(name, 0.0, 0.0, 0.0, 0.0)
     out = np.count_nonzero((v <= limits.lo) | (v >= limits.hi)) / n
+    if v.max() == v.min():
+        return ChannelQuality(name, out, 0.0, 1.0, 0.0)                 # flat: neither clipped nor "stuck"
     rails = (max(np.count_nonzero(v == v.max()) - 1, 0) + max(np.count_nonzero(v == v.min()) - 1, 0)) / n
-    stuck = np.count_nonzero(np.diff(v) == 0) / (n - 1)
+    at_extreme = (v[1:] == v.max()) | (v[1:] == v.min())          # repeats at a rail are clipping
+    stuck = np.count_nonzero((np.diff(v) == 0) & ~at_extreme) / (n - 1)
     return ChannelQuality(name, out, rails, stuck, float(np.std(v)))
 
 

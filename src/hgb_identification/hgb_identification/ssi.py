@@ -219,7 +219,8 @@ def dominant_lines(y: np.ndarray, fs: float, n_lines: int = 4, min_ratio: float 
     refined by parabolic interpolation of the log spectrum."""
     from scipy.signal import find_peaks, welch
     nper = min(len(y), 1 << int(np.log2(max(len(y) // 8, 256))))
-    f, P = welch(y, fs, nperseg=nper, axis=0, window='hann')
+    # the records reaching here are detrended already: no per-segment detrend (a third of the cost)
+    f, P = welch(y, fs, nperseg=nper, axis=0, window='hann', detrend=False)
     P = P.sum(axis=1) if P.ndim > 1 else P
     med = _running_median(P, 31)
     peaks, _ = find_peaks(P, height=min_ratio * med)

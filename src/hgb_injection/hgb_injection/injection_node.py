@@ -176,6 +176,7 @@ class InjectionNode(LifecycleNode):
         self.publish_setpoint()
         self.pub_setpoint.wait_for_all_acked(_duration(ACK_TIMEOUT))
         self.status.publish()
+        self.status.pub.wait_for_all_acked(_duration(ACK_TIMEOUT))
 
     # --- commands and parameters ----------------------------------------------
     def on_command(self, msg: String) -> None:

@@ -232,7 +232,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         Path(log_dir).mkdir(parents=True, exist_ok=True)
     mon = Monitor(domain)
     t0 = time.monotonic()
-    running_setpoint = None
+    running_setpoint, running_tables = None, {}
     try:
         for package, exe, _ in nodes:
             log = open(Path(log_dir) / f'{exe}.log', 'wb') if log_dir else None
@@ -247,7 +247,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
             if progress and now - last_print >= 2.0:
                 last_print = now
                 print(f'[{now:5.1f} s] ' + progress_line(mon), flush=True)
-        running_setpoint = mon.setpoint
+        running_setpoint, running_tables = mon.setpoint, dict(mon.tables)
     finally:
         exits = {exe: stop_node(p) for exe, p in procs.items()}
         mon.spin(0.2)
@@ -268,7 +268,9 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
                   'repeated_samples': mon.continuity.repeated_samples},
         'setpoint_pa': running_setpoint,
         'setpoint_after_stop_pa': mon.setpoint,
-        'tables': {k: {c: v.tolist() for c, v in t.items()} for k, t in mon.tables.items()},
+        # the tables as they were while the graph ran (stopping it changes them: the
+        # injection's safe state reaches the model node)
+        'tables': {k: {c: v.tolist() for c, v in t.items()} for k, t in running_tables.items()},
     }
     report['ok'] = all(n['exit_code'] == 0 and n['diagnostics'] is not None for n in report['nodes'].values())
     return report

@@ -255,6 +255,7 @@ class Continuity:
     repeated_samples: int = 0
     restarts: int = 0
     gaps: list[tuple[int, int]] = field(default_factory=list)
+    last_first: int | None = None
 
     def classify(self, block: ProbeBlock) -> tuple[str, int]:
         """(verdict, samples): see the class docstring; samples are those lost (gap),
@@ -264,7 +265,8 @@ class Continuity:
         gap = block.first_index - self.expected_index
         if gap == 0:
             return 'ok', 0
-        if abs(gap) > self.resync_samples or (block.first_index == 0 and gap < 0):
+        back_to_zero = block.first_index == 0 and gap < 0 and self.last_first != 0
+        if abs(gap) > self.resync_samples or back_to_zero:
             return 'restart', 0
         if gap > 0:
             return 'gap', gap
@@ -284,5 +286,6 @@ class Continuity:
             self.restarts += 1
         if verdict != 'repeat':
             self.expected_index = block.next_index
+        self.last_first = block.first_index
         self.blocks += 1
         return verdict, k
