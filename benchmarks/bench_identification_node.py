@@ -31,7 +31,7 @@ def main():
     root = repo_root()
     install = root / 'ros2_ws' / 'install'
     params = Path(tempfile.mkdtemp()) / 'bench.yaml'
-    params.write_text('sensor_node:\n  ros__parameters:\n    backend: sim\n    sample_rate: 20000.0\n'
+    params.write_text('sensor_node:\n  ros__parameters:\n    backend: table\n    sample_rate: 20000.0\n'
                       '    block_size: 200\n    sim.impact_period: 0.0\n'
                       'identification_node:\n  ros__parameters:\n    window: 8.0\n    update_rate: 1.0\n')
     domain = 150 + os.getpid() % 50

@@ -105,3 +105,23 @@ def test_live_recording_to_mcap_bag(domain_id, tmp_path):
     # stamps are the first sample's time: consecutive blocks are block_size / fs apart
     stamps = np.array([b.stamp_ns for b in blocks])
     assert np.allclose(np.diff(stamps), 200 / 10000.0 * 1e9, atol=1)
+
+
+def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
+    """make demo's graph: the twin (the model drives the probes), strategy b then e at
+    4000 rpm; the modes identified online are the model_node's predicted ones."""
+    from paths import ROOT
+    code = graph_main(['--params', str(ROOT / 'ros2_ws' / 'config' / 'twin.yaml'), '--duration', '24',
+                       '--domain-id', str(domain_id), '--command', '10:e', '--json'])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0, report
+    assert report['probe']['lost_samples'] == 0 and report['probe']['repeated_samples'] == 0
+    sensor = report['nodes']['sensor_node']['diagnostics']
+    assert sensor['level'] == 0 and sensor['values']['backend'] == 'twin'
+    cmp = report['tables'][itf.COMPARISON.name]
+    assert len(cmp['frequency_measured_hz']) >= 2
+    for err, fm in zip(cmp['frequency_error'], cmp['frequency_model_hz']):
+        assert abs(err) < 0.01, cmp
+    # the prediction is for strategy e: 148 Hz forward, damping factor 0.005
+    pred = report['tables'][itf.MODEL_PREDICTION.name]
+    assert min(abs(f - 148.05) for f in pred['frequency_hz']) < 0.5

@@ -1,7 +1,7 @@
 # Graph parameters for the simulated rig (CI, make demo): simulated sensors and actuators.
 sensor_node:
   ros__parameters:
-    backend: sim
+    backend: table             # the measured table; "twin" in twin.yaml
     sample_rate: 10000.0
     block_size: 200
     sim.speed_rpm: 4000.0

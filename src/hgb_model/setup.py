@@ -23,6 +23,7 @@ setup(
         'console_scripts': [
             'model_node = hgb_model.model_node:main',
             'hgb-model = hgb_model.cli:main',
+            'hgb-twin = hgb_model.twin_cli:main',
         ],
     },
 )

@@ -151,8 +151,9 @@ class IdentificationNode(Node):
                 try:
                     res = identify(x, y, fs, speed_rpm, use_angle, 'ssi', (self.p['band_low'], self.p['band_high']),
                                    max_order=self.p['max_order'])
-                except IdentificationError as exc:
-                    level, msg = WARN, f'identification skipped: {exc}'
+                except (IdentificationError, np.linalg.LinAlgError, ValueError) as exc:
+                    level, msg = WARN, f'identification skipped: {type(exc).__name__}: {exc}' \
+                        if not isinstance(exc, IdentificationError) else f'identification skipped: {exc}'
                     self.withdraw()
                 else:
                     self.last = res

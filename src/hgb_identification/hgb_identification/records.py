@@ -44,12 +44,13 @@ def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name
     if p.is_dir() or p.suffix in ('.mcap', '.db3'):
         return _from_bag(p, topic)
     if p.suffix == '.csv':
-        t, x, y = _from_csv(p)
+        t, x, y, angle = _from_csv(p)
     elif p.suffix == '.npz':
-        t, x, y = _from_npz(p)
+        t, x, y, angle = _from_npz(p)
     else:
         raise IdentificationError(f'{path}: unknown file type (CSV with t,x,y; .npz; rosbag2 directory or .mcap)')
-    return (*_split_times(t, x, y, fs, str(path)), None)
+    records, gaps = _split_times(t, x, y, fs, str(path), angle)
+    return records, gaps, None
 
 
 def _from_csv(p: Path):
@@ -60,7 +61,7 @@ def _from_csv(p: Path):
             missing = [c for c in need if c not in header]
             if missing:
                 raise IdentificationError(f'{p}: missing column(s) {", ".join(missing)} (header must name t,x,y)')
-            cols = [header.index(c) for c in need]
+            cols = [header.index(c) for c in need] + ([header.index('angle')] if 'angle' in header else [])
             with warnings.catch_warnings():
                 warnings.simplefilter('ignore')           # numpy warns on an empty file; we say it below
                 data = np.loadtxt(f, delimiter=',', ndmin=2, usecols=cols)
@@ -71,7 +72,12 @@ def _from_csv(p: Path):
                                   f'of the header: {" ".join(str(exc).split())[:120]})') from None
     if data.shape[0] == 0:
         raise IdentificationError(f'{p}: no data rows under the header')
-    return data[:, 0], data[:, 1], data[:, 2]
+    return data[:, 0], data[:, 1], data[:, 2], _angle(data[:, 3] if data.shape[1] > 3 else None)
+
+
+def _angle(a):
+    """An optional encoder-angle column: used where every sample has one."""
+    return None if a is None or not np.all(np.isfinite(a)) else np.asarray(a, float)
 
 
 def _from_npz(p: Path):
@@ -80,7 +86,9 @@ def _from_npz(p: Path):
             missing = [c for c in ('t', 'x', 'y') if c not in d]
             if missing:
                 raise IdentificationError(f'{p}: missing array(s) {", ".join(missing)}')
-            return tuple(np.asarray(d[k], float).ravel() for k in ('t', 'x', 'y'))
+            t, x, y = (np.asarray(d[k], float).ravel() for k in ('t', 'x', 'y'))
+            angle = _angle(np.asarray(d['angle'], float).ravel()) if 'angle' in d else None
+            return t, x, y, angle
     except IdentificationError:
         raise
     except Exception as exc:  # noqa: BLE001 - zipfile, pickle and format errors of a corrupt file
@@ -88,7 +96,7 @@ def _from_npz(p: Path):
                                   f'({type(exc).__name__})') from None
 
 
-def _split_times(t, x, y, fs, name):
+def _split_times(t, x, y, fs, name, angle=None):
     if not (t.size == x.size == y.size) or t.size < 2:
         raise IdentificationError(f'{name}: t, x, y must have the same length (>= 2 samples)')
     for label, v in (('t', t), ('x', x), ('y', y)):
@@ -105,7 +113,8 @@ def _split_times(t, x, y, fs, name):
     start = 0
     for b in list(breaks) + [t.size - 1]:
         end = b + 1
-        records.append(Record(x[start:end], y[start:end], fs, float(t[start])))
+        records.append(Record(x[start:end], y[start:end], fs, float(t[start]),
+                              None if angle is None or angle.size != t.size else angle[start:end]))
         if end < t.size:
             gaps.append(Gap(float(t[b]), int(round(dt[b] / step)) - 1))
         start = end

@@ -446,6 +446,25 @@ class RotorModel:
         k = int(np.argmin(np.abs(lam - target)))
         return lam[k], vec[:self.M.shape[0], k], it
 
+    def unbalance_response(self, speed_rpm: float, node: int, unbalance_kgm: float, phase_rad: float = 0.0
+                           ) -> np.ndarray:
+        """Steady synchronous response to a rotating unbalance ``U = m e`` (kg m) at
+        ``node``: the force ``U Omega^2 (cos(Omega t + phase), sin(Omega t + phase))``
+        (forward, with the spin), the bearings at whirl frequency = spin frequency.
+        Returns the complex amplitudes X of every DOF of the full rotor
+        (``q(t) = Re(X e^{i Omega t})``; m, rad).  Solves
+        ``(K - Omega^2 M + i Omega (C + Omega G)) X = F``."""
+        omega = speed_rpm * TWO_PI / 60
+        M, C, K = self.system(speed_rpm, omega / TWO_PI)
+        F = np.zeros(self.rotor.n_dof, complex)
+        i = 4 * (node - 1)
+        F[i] = unbalance_kgm * omega ** 2 * np.exp(1j * phase_rad)
+        F[i + 1] = -1j * F[i]
+        Z = K - omega ** 2 * M + 1j * omega * C
+        if self.basis is None:
+            return np.linalg.solve(Z, F)
+        return self.basis @ np.linalg.solve(Z, self.basis.T @ F)
+
     def campbell(self, speeds_rpm, count: int = 8, progress=None) -> list[list[Mode]]:
         res = []
         for i, s in enumerate(speeds_rpm):

@@ -187,3 +187,37 @@ def test_reduced_friswell_rotor_matches_full():
         b = frequencies(reduced, 6, speed)
         assert np.max(np.abs(a[:4] / b[:4] - 1)) < 1e-6     # modes well inside the basis
         assert np.max(np.abs(a / b - 1)) < 1e-4
+
+
+def test_unbalance_response_is_the_steady_state_of_a_time_integration():
+    """Friswell's rotor with damped bearings at 3000 rpm: the forced response of
+    (K - W^2 M + i W C) X = F against an exact-exponential time integration of
+    M q'' + (C + W G) q' + K q = U W^2 (cos W t, sin W t) at the disc, after the
+    transient has died; the reduced model against the full one."""
+    from scipy.signal import StateSpace, lsim
+    rotor = friswell_rotor()
+    rotor.bearings = [BearingSupport(1, constant_bearing(1e6, 0, 0, 1e6, 2000.0, 0, 0, 2000.0)),
+                      BearingSupport(rotor.n_nodes, constant_bearing(1e6, 0, 0, 1e6, 2000.0, 0, 0, 2000.0))]
+    node, U, speed = 3, 1e-4, 3000.0
+    full = RotorModel(rotor)
+    X = full.unbalance_response(speed, node, U)
+    red = RotorModel(rotor, reduction=4)
+    Xr = red.unbalance_response(speed, node, U)
+    i = 4 * (node - 1)
+    assert np.allclose(Xr[i:i + 2], X[i:i + 2], rtol=1e-3)
+    M, C, K = red.system(speed)
+    n = M.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-red.Minv @ K, -red.Minv @ C]])
+    Q = red.basis
+    B = np.vstack([np.zeros((n, 2)), red.Minv @ Q.T[:, i:i + 2]])
+    Cout = np.hstack([Q[i:i + 2, :], np.zeros((2, n))])
+    W = speed * 2 * np.pi / 60
+    t = np.arange(0, 1.5, 2e-5)
+    F = U * W ** 2 * np.column_stack([np.cos(W * t), np.sin(W * t)])
+    _, y, _ = lsim(StateSpace(A, B, Cout, np.zeros((2, 2))), F, t, interp=True)
+    tail = t > 1.2                                         # transients decayed (bearing damping)
+    for k in range(2):
+        basis = np.column_stack([np.cos(W * t[tail]), -np.sin(W * t[tail])])
+        c, *_ = np.linalg.lstsq(basis, y[tail, k], rcond=None)
+        got = c[0] + 1j * c[1]
+        assert abs(got / Xr[i + k] - 1) < 2e-3           # the same (reduced) equations, integrated

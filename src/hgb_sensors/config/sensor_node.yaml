@@ -3,7 +3,7 @@
 # pressure (Pa, absolute: 4, 6, 8 bar read as 400, 600, 800.5 kPa) and speed (rpm).
 sensor_node:
   ros__parameters:
-    backend: sim
+    backend: table
     sample_rate: 10000.0
     block_size: 200
     frame_id: disc_probes

@@ -299,8 +299,9 @@ def format_report(r: dict) -> str:
         lines.append('  injection setpoints (kPa abs): ' + ', '.join(f'{v / 1e3:.1f}' for v in r['setpoint_pa']))
     sens = r['nodes'].get('sensor_node', {}).get('diagnostics') or {}
     if sens.get('values', {}).get('mode_frequencies_hz'):
-        lines.append(f'  simulated rig modes (Hz): {sens["values"]["mode_frequencies_hz"]}, '
-                     f'damping factor {sens["values"].get("damping_factor")}')
+        v = sens['values']
+        lines.append(f'  simulated rig ({v.get("backend", "")}) modes (Hz): {v["mode_frequencies_hz"]}, damping '
+                     f'factor(s) {v.get("damping_factors", v.get("damping_factor"))}')
     coef = r['tables'].get(itf.BEARING_COEFFICIENTS.name)
     if coef:
         for i, f in enumerate(coef['whirl_frequency_hz']):

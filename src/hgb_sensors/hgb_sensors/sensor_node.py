@@ -2,11 +2,20 @@
 supply and orifice pressures (docs/interfaces.md).
 
 Backends (parameter ``backend``):
-``sim``       the simulated rig of :mod:`hgb_sensors.simulator`: modes whose frequency and
-              damping follow the injection setpoints through a measured table, unbalance,
-              noise, optional impacts.  Used in CI and ``make demo``.
+``table``     (``sim`` is its old name) the simulated rig of :mod:`hgb_sensors.simulator`:
+              two modes whose frequency and damping follow the mean fed pressure through
+              the paper's measured table, unbalance, noise, optional impacts.  Fast; the
+              graph tests use it.
+``twin``      the digital twin (:mod:`hgb_model.twin`): the rotor-bearing model of
+              ``twin.rotor_file`` and ``twin.bearing_file`` at the current speed and
+              per-orifice pressures, any strategy, up to and past the stability threshold,
+              with touchdown on the bearing.  Modal points are computed by a worker thread;
+              the probe timer never waits for them.  ``make demo`` uses it.
 ``hardware``  the rig's DAQ.  No driver ships (the seed does not name the acquisition
               hardware); the node then reports ERROR on /diagnostics and publishes nothing.
+
+Orifice pressures follow the setpoints with a first-order lag (``sim.pressure_tau``);
+the speed is ``sim.speed_rpm``, reached at ``twin.ramp_rpm_per_s`` by the twin (0: at once).
 """
 from __future__ import annotations
 
@@ -23,12 +32,13 @@ from .simulator import Mode, ModeTable, PressureLag, RigSimulator
 
 AMBIENT = 101325.0
 PARAMS = (
-    Param('backend', 'sim', 'signal source: "sim" (simulated rig) or "hardware" (rig DAQ)'),
+    Param('backend', 'table', 'signal source: "table" (simulated rig from the measured table; "sim" is its old '
+                              'name), "twin" (the rotor-bearing model) or "hardware" (rig DAQ)', read_only=True),
     Param('sample_rate', 10000.0, 'probe sample rate (Hz)', 5000.0, 20000.0),
     Param('block_size', 200, 'samples per probe message', 100, 5000),
     Param('frame_id', itf.FRAME_DISC, 'frame of the probe blocks'),
     Param('ambient_pressure', AMBIENT, 'ambient pressure (Pa, absolute)', 50e3, 120e3),
-    Param('sim.speed_rpm', 4000.0, 'simulated rotor speed (rpm)', 0.0, 30000.0),
+    Param('sim.speed_rpm', 4000.0, 'simulated rotor speed (rpm); the twin ramps towards it', 0.0, 40000.0),
     Param('sim.supply_pressure', 851325.0, 'simulated supply pressure (Pa, absolute)', 101325.0, 1.2e6),
     Param('sim.noise_std', 0.2e-6, 'probe noise, each channel (m rms)', 0.0, 1e-4),
     Param('sim.mode_amplitude', 2.0e-6, 'ambient modal response, each mode (m rms)', 0.0, 1e-3),
@@ -47,6 +57,15 @@ PARAMS = (
           'mode table: natural frequency (Hz)'),
     Param('sim.table_damping', [0.12, 0.11, 0.11, 0.03, 0.03, 0.03, 0.02, 0.02, 0.02],
           'mode table: damping factor (-)'),
+    Param('twin.rotor_file', '', 'twin: rotor YAML of its truth (empty: the rig rotor of hgb_model)', read_only=True),
+    Param('twin.bearing_file', '', 'twin: bearing YAML of its truth (empty: the rig bearing)', read_only=True),
+    Param('twin.ramp_rpm_per_s', 0.0, 'twin: speed change rate towards sim.speed_rpm (rpm/s; 0: at once)',
+          0.0, 1e4),
+    Param('twin.unbalance_gmm', 2.0, 'twin: unbalance at the disc (g mm)', 0.0, 1e4),
+    Param('twin.harmonic_2x', 0.2e-6, 'twin: 2x response at the probes (m)', 0.0, 1e-3),
+    Param('twin.forcing', 0.05, 'twin: ambient force at the disc, each axis (N/sqrt(Hz))', 0.0, 1e3),
+    Param('twin.impulse', 0.01, 'twin: impact impulse on the disc (N s)', 0.0, 10.0),
+    Param('twin.probe_range', 1.0e-3, 'twin: probes clip at +- this (m)', 1e-6, 1.0),
 )
 
 
@@ -67,42 +86,31 @@ class SensorNode(Node):
         self.skipped = 0
         self.bad_setpoints = 0
         self.setpoint = np.full(itf.N_ORIFICES, self.p['ambient_pressure'])
-        if self.p['backend'] != 'sim':
-            self.status.update(ERROR, f'backend {self.p["backend"]!r}: no acquisition driver installed; '
-                                      'publishing nothing', backend=self.p['backend'])
-            return
-        try:
-            self.table = ModeTable(self.p['sim.table_pressure'], self.p['sim.table_speed'],
-                                   self.p['sim.table_frequency'], self.p['sim.table_damping'])
-        except ValueError as exc:
-            self.status.update(ERROR, f'sim mode table: {exc}')
-            return
         self.fs = self.p['sample_rate']
         self.lag = PressureLag(self.setpoint, self.p['sim.pressure_tau'])
-        self.sim = RigSimulator(self.fs, self._modes(), self.p['sim.unbalance_1x'], self.p['sim.unbalance_2x'],
-                                self.p['sim.noise_std'], self.p['sim.speed_rpm'], self.p['sim.encoder_counts'],
-                                self.p['sim.seed'])
+        backend = {'sim': 'table'}.get(self.p['backend'], self.p['backend'])
+        try:
+            if backend == 'table':
+                self.source = TableSource(self)
+            elif backend == 'twin':
+                from hgb_model.twin_backend import TwinSource     # hgb_model: installed beside hgb_sensors
+                self.source = TwinSource(self.p, self.fs, self.p['ambient_pressure'])
+            else:
+                self.status.update(ERROR, f'backend {self.p["backend"]!r}: no acquisition driver installed; '
+                                          'publishing nothing', backend=self.p['backend'])
+                return
+        except Exception as exc:  # noqa: BLE001 - bad tables or truth files: the node stays up, says why
+            self.status.update(ERROR, f'{backend} backend not started: {type(exc).__name__}: {exc}', backend=backend)
+            return
+        self.backend = backend
         self.t0 = self.get_clock().now().nanoseconds
-        self.next_impact = self.p['sim.impact_period']
         period = self.p['block_size'] / self.fs
         self.create_timer(period / 2, self.on_probe_timer)
         self.create_timer(0.02, self.on_joint_timer)
         self.create_timer(0.1, self.on_pressure_timer)
         self.create_timer(1.0, self.on_status_timer)
-        self.status.update(OK, 'simulated rig running', backend='sim', sample_rate_hz=self.fs,
+        self.status.update(OK, f'simulated rig running ({backend})', backend=backend, sample_rate_hz=self.fs,
                            block_size=self.p['block_size'])
-
-    # --- simulated rig ---------------------------------------------------------
-    def _fed_pressure(self) -> float:
-        p = self.lag.value
-        fed = p[p > self.p['ambient_pressure'] + 1e3]
-        return float(fed.mean()) if fed.size else self.p['ambient_pressure']
-
-    def _modes(self) -> list[Mode]:
-        f, zeta = self.table(self._fed_pressure(), self.get_parameter('sim.speed_rpm').value)
-        amp = self.p['sim.mode_amplitude']
-        split = self.p['sim.backward_split']
-        return [Mode(f * (1 - split), zeta, -1, amp), Mode(f, zeta, +1, amp)]
 
     def on_setpoint(self, msg: Float64MultiArray) -> None:
         """A setpoint outside [ambient, supply] or of the wrong length is ignored (the last
@@ -117,23 +125,18 @@ class SensorNode(Node):
 
     def on_probe_timer(self) -> None:
         bs = self.p['block_size']
-        due = (self.get_clock().now().nanoseconds - self.t0) * self.fs / 1e9 - self.sim.index
+        src = self.source
+        due = (self.get_clock().now().nanoseconds - self.t0) * self.fs / 1e9 - src.index
         if due > self.fs:
             # more than a second behind (a stalled process): skip the samples, which
             # consumers then see as a gap in ``index``, rather than flood the graph
             skipped = int(due) - bs
-            self.sim.index += skipped
+            src.skip(skipped)
             self.skipped += skipped
             due -= skipped
         while due >= bs:
-            self.sim.speed_rpm = self.get_parameter('sim.speed_rpm').value
-            self.sim.set_modes(self._modes())
-            t_block = self.sim.index / self.fs
-            if self.next_impact > 0 and t_block >= self.next_impact:
-                self.sim.impact(self.p['sim.impact_amplitude'], float(self.sim.rng.uniform(0, 2 * np.pi)))
-                self.next_impact += self.p['sim.impact_period']
-            first = self.sim.index
-            x, y, angle = self.sim.step(bs)
+            first = src.index
+            x, y, angle = src.block(bs, self.lag.value, self.get_parameter('sim.speed_rpm').value, self.setpoint)
             block = ProbeBlock(stamp_ns=self.t0 + round(first * 1e9 / self.fs), fs=self.fs, first_index=first,
                                x=x, y=y, angle=angle, frame_id=self.p['frame_id'])
             self.pub_probe.publish(encode_probe(block, self.types))
@@ -145,8 +148,8 @@ class SensorNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = itf.FRAME_BEARING
         msg.name = [itf.ROTOR_JOINT]
-        msg.position = [float(self.sim.phase)]
-        msg.velocity = [2 * np.pi * self.sim.speed_rpm / 60.0]
+        msg.position = [float(self.source.phase)]
+        msg.velocity = [2 * np.pi * self.source.speed_rpm / 60.0]
         self.pub_joint.publish(msg)
 
     def on_pressure_timer(self) -> None:
@@ -158,20 +161,73 @@ class SensorNode(Node):
             pub.publish(FluidPressure(header=_hdr(stamp, f'orifice_{k}'), fluid_pressure=float(v), variance=0.0))
 
     def on_status_timer(self) -> None:
-        f = [m.frequency_hz for m in self.sim.modes]
-        self.status.update(OK, 'simulated rig running', blocks_per_s=self.blocks.rate(),
-                           samples=self.sim.index, skipped_samples=self.skipped, speed_rpm=self.sim.speed_rpm,
-                           fed_pressure_pa=self._fed_pressure(), mode_frequencies_hz=f,
+        for key, level, message in self.source.problems():
+            self.status.problem(key, {'warn': WARN, 'error': ERROR}[level], message)
+        self.status.update(OK, f'simulated rig running ({self.backend})', blocks_per_s=self.blocks.rate(),
+                           samples=self.source.index, skipped_samples=self.skipped, speed_rpm=self.source.speed_rpm,
                            setpoint_pa=[round(float(v)) for v in self.setpoint], bad_setpoints=self.bad_setpoints,
-                           damping_factor=self.sim.modes[0].damping_factor)
+                           **self.source.values())
+
+
+class TableSource:
+    """The ``table`` backend: :class:`RigSimulator` with modes from the measured table at
+    the mean fed pressure."""
+
+    def __init__(self, node):
+        p = self.p = node.p
+        self.table = ModeTable(p['sim.table_pressure'], p['sim.table_speed'], p['sim.table_frequency'],
+                               p['sim.table_damping'])
+        self.ambient = p['ambient_pressure']
+        self.fed = self.ambient
+        self.sim = RigSimulator(node.fs, self._modes(self.ambient, p['sim.speed_rpm']), p['sim.unbalance_1x'],
+                                p['sim.unbalance_2x'], p['sim.noise_std'], p['sim.speed_rpm'], p['sim.encoder_counts'],
+                                p['sim.seed'])
+        self.next_impact = p['sim.impact_period']
+
+    def _modes(self, fed, speed) -> list[Mode]:
+        f, zeta = self.table(fed, speed)
+        amp, split = self.p['sim.mode_amplitude'], self.p['sim.backward_split']
+        return [Mode(f * (1 - split), zeta, -1, amp), Mode(f, zeta, +1, amp)]
+
+    index = property(lambda self: self.sim.index)
+    phase = property(lambda self: self.sim.phase)
+    speed_rpm = property(lambda self: self.sim.speed_rpm)
+
+    def skip(self, n: int) -> None:
+        self.sim.index += n
+
+    def block(self, n, pressures, speed_rpm, setpoint=None):
+        sim = self.sim
+        fed = pressures[pressures > self.ambient + 1e3]
+        self.fed = float(fed.mean()) if fed.size else self.ambient
+        sim.speed_rpm = speed_rpm
+        sim.set_modes(self._modes(self.fed, speed_rpm))
+        period = self.p['sim.impact_period']
+        if self.next_impact > 0 and sim.index / sim.fs >= self.next_impact:
+            sim.impact(self.p['sim.impact_amplitude'], float(sim.rng.uniform(0, 2 * np.pi)))
+            self.next_impact += period
+        return sim.step(n)
+
+    def values(self) -> dict:
+        return {'fed_pressure_pa': self.fed, 'mode_frequencies_hz': [m.frequency_hz for m in self.sim.modes],
+                'damping_factor': self.sim.modes[0].damping_factor}
+
+    def problems(self):
+        return []
 
 
 def _hdr(stamp, frame):
     return Header(stamp=stamp, frame_id=frame)
 
 
+def _close(node) -> None:
+    close = getattr(getattr(node, 'source', None), 'close', None)
+    if close is not None:
+        close()
+
+
 def main(args=None):
-    raise SystemExit(run(SensorNode, args))
+    raise SystemExit(run(SensorNode, args, on_exit=_close))
 
 
 if __name__ == '__main__':

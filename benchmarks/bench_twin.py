@@ -1,0 +1,85 @@
+"""Speed of the digital twin: hgb-twin offline against real time at 10 kHz, and the
+CPU share of sensor_node with the twin backend streaming 10 kHz.
+
+Offline: a 60 s record at 4000 rpm, strategy b (one modal point), and a 35 s
+run-up 10000 -> 13500 rpm through the strategy-a threshold (15 modal points, the
+last 15 s in touchdown), timed from the command's start (model set-up included).
+Node: sensor_node from the colcon install tree, backend twin, 10 kHz in blocks of
+200, its CPU time read from /proc over ``--seconds`` after the start-up.
+
+    python benchmarks/bench_twin.py [--seconds 20] [--json]
+"""
+import argparse
+import contextlib
+import io
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from hgb_model.twin_cli import main as twin_main
+from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
+
+
+def cpu_seconds(pid: int) -> float:
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def offline(argv):
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = twin_main(argv + ['--json'])
+    assert code == 0
+    r = json.loads(buf.getvalue())
+    return {'record_s': r['duration_s'], 'wall_s': r['seconds'], 'times_real_time': r['duration_s'] / r['seconds'],
+            'contact_s': r['contact_samples'] / r['fs']}
+
+
+def node_cpu(seconds: float) -> dict:
+    root = repo_root()
+    install = root / 'ros2_ws' / 'install'
+    params = Path(tempfile.mkdtemp()) / 'bench.yaml'
+    params.write_text('sensor_node:\n  ros__parameters:\n    backend: twin\n    sample_rate: 10000.0\n'
+                      '    block_size: 200\n    sim.speed_rpm: 4000.0\n')
+    domain = 150 + os.getpid() % 50
+    mon = Monitor(domain)
+    proc = start_node(install, 'hgb_sensors', 'sensor_node', ros_env(install, domain), [params])
+    try:
+        mon.spin(6.0)                                   # start-up and the first modal point
+        c0, b0, t0 = cpu_seconds(proc.pid), mon.probe_blocks, time.monotonic()
+        mon.spin(seconds)
+        c1, b1, t1 = cpu_seconds(proc.pid), mon.probe_blocks, time.monotonic()
+    finally:
+        stop_node(proc)
+        mon.close()
+    wall = t1 - t0
+    return {'seconds': wall, 'cpu_share': (c1 - c0) / wall, 'probe_messages_per_s': (b1 - b0) / wall,
+            'sample_rate_hz': mon.fs, 'lost_samples': mon.continuity.lost_samples}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--seconds', type=float, default=20.0)
+    ap.add_argument('--json', action='store_true')
+    a = ap.parse_args()
+    tmp = Path(tempfile.mkdtemp())
+    out = {'steady': offline(['--speed', '4000', '--strategy', 'b', '--duration', '60', '--out', str(tmp / 's.npz')]),
+           'run_up': offline(['--ramp', '10000:13500:100', '--forcing', '0.005', '--out', str(tmp / 'r.npz')]),
+           'node': node_cpu(a.seconds)}
+    if a.json:
+        print(json.dumps(out, indent=2))
+        return
+    for k in ('steady', 'run_up'):
+        r = out[k]
+        print(f'hgb-twin {k:7s}: {r["record_s"]:.0f} s of 10 kHz record in {r["wall_s"]:.2f} s = '
+              f'{r["times_real_time"]:.1f}x real time (target >= 20x; {r["contact_s"]:.1f} s in touchdown)')
+    n = out['node']
+    print(f'sensor_node (twin, 10 kHz): CPU share {n["cpu_share"]:.3f} of one core (target <= 0.30), '
+          f'{n["probe_messages_per_s"]:.0f} blocks/s, {n["lost_samples"]} samples lost, {n["seconds"]:.0f} s')
+
+
+if __name__ == '__main__':
+    sys.exit(main())

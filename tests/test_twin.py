@@ -1,0 +1,130 @@
+"""The digital twin against the model it stands for: hgb-identify on twin records
+recovers the truth modes (hgb-model modes with the same files) at three operating
+points, a custom pattern among them; the 1x response is the model's forced
+response; a slow run-up goes unstable where hgb-model stability says, and the
+touchdown keeps the orbit bounded; the hgb-twin contract (CSV, NPZ, bag, JSON)."""
+import json
+
+import numpy as np
+import pytest
+
+from hgb_identification.cli import main as identify_main
+from hgb_identification.onset import instability_onset
+from hgb_model.cli import main as model_main
+from hgb_model.twin_cli import main as twin_main
+
+ROTOR = 'src/hgb_model/hgb_model/data/rig_rotor.yaml'
+
+
+@pytest.fixture(autouse=True)
+def _root(monkeypatch):
+    from paths import ROOT
+    monkeypatch.chdir(ROOT)
+
+
+def run_json(capsys, main, argv):
+    code = main(argv)
+    out = capsys.readouterr().out
+    assert code == 0, out
+    return json.loads(out)
+
+
+@pytest.mark.parametrize('speed, feed', [
+    (4000, ['--strategy', 'b']),
+    (4000, ['--strategy', 'e']),
+    (5000, ['--pressures', '101325,500000,101325,300000']),
+], ids=['b@4000', 'e@4000', 'custom@5000'])
+def test_identification_recovers_the_twins_truth(speed, feed, tmp_path, capsys):
+    rec = tmp_path / 'rec.npz'
+    twin = run_json(capsys, twin_main, ['--speed', str(speed), *feed, '--duration', '90', '--out', str(rec),
+                                        '--seed', '4', '--json'])
+    truth = run_json(capsys, model_main, ['modes', ROTOR, '--speed', str(speed), *feed, '--count', '6',
+                                          '--reduction', '12', '--json'])['modes']
+    # the twin's truth is hgb-model's modes, exactly
+    for a, b in zip(twin['modes'], truth):
+        assert a['frequency_hz'] == pytest.approx(b['frequency_hz'], rel=1e-9) and a['whirl'] == b['whirl']
+    ident = run_json(capsys, identify_main, [str(rec), '--json'])
+    assert ident['excluded_harmonics_hz'], 'the encoder angle was not used'
+    in_band = [m for m in truth if m['frequency_hz'] < 380]
+    assert ident['modes'], 'no mode identified'
+    for m in ident['modes']:
+        t = min(in_band, key=lambda t: abs(t['frequency_hz'] - m['frequency_hz']))
+        assert abs(m['frequency_hz'] / t['frequency_hz'] - 1) < 0.01, (m, t)
+        assert abs(m['damping_factor'] / t['damping_factor'] - 1) < 0.15, (m, t)
+        assert m['whirl'] == t['whirl']
+    # every truth mode in the band with a damping factor the record can resolve is found
+    found = {min(in_band, key=lambda t: abs(t['frequency_hz'] - m['frequency_hz']))['frequency_hz']
+             for m in ident['modes']}
+    for t in in_band:
+        if 0.003 < t['damping_factor'] < 0.12:
+            assert t['frequency_hz'] in found, (t, ident['modes'])
+
+
+def test_synchronous_response_is_the_models_forced_response(tmp_path, capsys):
+    from hgb_model.system import rig_system
+    speed, U_gmm = 6000.0, 20.0
+    rec = tmp_path / 'u.npz'
+    run_json(capsys, twin_main, ['--speed', str(speed), '--strategy', 'b', '--duration', '2', '--unbalance',
+                                 str(U_gmm), '--forcing', '0', '--noise', '0', '--out', str(rec), '--json'])
+    d = np.load(rec)
+    # least-squares 1x fit against the encoder angle (quantised: 1024 counts)
+    phase = np.unwrap(d['angle']) + np.pi / 1024
+    basis = np.column_stack([np.cos(phase), -np.sin(phase), np.cos(2 * phase), np.sin(2 * phase),
+                             np.ones_like(phase)])
+    got = []
+    for ch in ('x', 'y'):
+        c, *_ = np.linalg.lstsq(basis, d[ch], rcond=None)
+        got.append(c[0] + 1j * c[1])                  # ch = Re(X e^{i phase})
+    model, _ = rig_system(ROTOR, strategy='b', reduction=12)
+    X = model.unbalance_response(speed, 2, U_gmm * 1e-6)[4:6]      # disc: node 2, u and v
+    for g, x in zip(got, X):
+        assert abs(abs(g) / abs(x) - 1) < 0.02
+        assert abs(np.degrees(np.angle(g / x))) < 2.0
+
+
+def test_run_up_goes_unstable_at_the_threshold_and_touchdown_bounds_it(tmp_path, capsys):
+    stab = run_json(capsys, model_main, ['stability', '--speeds', '10000:13500:500', '--json'])
+    threshold = stab['threshold_speed_rpm']
+    rec = tmp_path / 'ramp.npz'
+    twin = run_json(capsys, twin_main, ['--ramp', '10000:13500:100', '--forcing', '0.005', '--out', str(rec),
+                                        '--json'])
+    assert twin['threshold_speed_rpm'] == pytest.approx(threshold, rel=1e-3)
+    d = np.load(rec)
+    onset = instability_onset(d['x'], d['y'], float(d['fs']), d['speed_rpm'], d['angle'])
+    assert onset.speed_rpm is not None, 'no growth found'
+    assert abs(onset.speed_rpm / threshold - 1) < 0.05, (onset.speed_rpm, threshold)
+    # it grew: the sub-synchronous level past the threshold is > 10x its level well below it
+    below = onset.level[onset.speeds_rpm < 0.9 * threshold].mean()
+    assert onset.level[onset.speeds_rpm > 1.05 * threshold].mean() > 10 * below
+    # touchdown bounds it: finite probes, the orbit within a few um of the clearance
+    assert twin['contact_time_s'] is not None and twin['contact_samples'] > 0
+    assert np.all(np.isfinite(d['x'])) and np.all(np.isfinite(d['y']))
+    assert twin['max_orbit_m'] < 1.2 * twin['clearance_m']
+    assert d['speed_rpm'][0] == pytest.approx(10000.0) and d['speed_rpm'][-1] == pytest.approx(13500.0, abs=1.0)
+
+
+def test_twin_outputs_csv_and_bag_readable_by_hgb_identify(tmp_path, capsys):
+    csv, bag = tmp_path / 'r.csv', tmp_path / 'bag'
+    for out in (csv, bag):
+        o = run_json(capsys, twin_main, ['--speed', '4000', '--strategy', 'b', '--duration', '12',
+                                         '--out', str(out), '--json'])
+        assert set(o) >= {'fs', 'samples', 'duration_s', 'seconds', 'modes', 'threshold_speed_rpm',
+                          'contact_time_s'}
+        assert o['samples'] == 120000 and o['threshold_speed_rpm'] is None and o['contact_time_s'] is None
+    header = csv.read_text().splitlines()[0]
+    assert header == 't,x,y,angle,speed_rpm'
+    a = run_json(capsys, identify_main, [str(csv), '--json'])
+    b = run_json(capsys, identify_main, [str(bag), '--json'])
+    assert b['bag']['intact'] and b['record']['samples'] == 120000
+    fa = sorted(m['frequency_hz'] for m in a['modes'])
+    fb = sorted(m['frequency_hz'] for m in b['modes'])
+    assert fa == pytest.approx(fb, rel=1e-3)
+
+
+def test_twin_bad_input(capsys):
+    for argv, msg in ((['--speed', '4000'], 'required'), (['--ramp', '1:1:5', '--out', 'x.npz'], 'FROM != TO'),
+                      (['--speed', '4000', '--out', '/no/such/dir/x.npz'], 'does not exist'),
+                      (['--speed', '0', '--out', 'x.npz'], 'no load capacity')):
+        assert twin_main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and msg in err, err
