@@ -302,3 +302,21 @@ def test_model_node_refuses_an_unbounded_grid_and_stays_up(graph):
     assert status_of(mon, 'model_node')[0] == ERROR
     mon.spin(1.0)
     assert proc.poll() is None, 'model_node exited on a bad grid'
+
+
+def test_twin_past_its_threshold_touches_down_and_says_so(graph):
+    """The twin at 13000 rpm without injection (above the strategy-a threshold): the
+    forward mode grows until the journal touches down; ERROR on /diagnostics, the
+    probe stream goes on, finite."""
+    start, mon = graph
+    mon.keep_samples = True
+    start('sensor_node', 'backend:=twin', 'sim.speed_rpm:=13000.0', 'twin.forcing:=0.05')
+    exe = 'sensor_node'
+    assert until(mon, lambda: 'touchdown' in status_of(mon, exe)[1], 30), status_of(mon, exe)
+    level, msg, vals = status_of(mon, exe)
+    assert level == ERROR and int(vals['contact_samples']) > 0
+    assert float(vals['max_orbit_um']) < 1.2 * float(vals['clearance_um'])
+    n = mon.probe_blocks
+    mon.spin(1.0)
+    assert mon.probe_blocks > n + 20 and mon.continuity.lost_samples == 0
+    assert all(np.all(np.isfinite(b.x)) for b in mon.samples[-50:])
