@@ -23,6 +23,7 @@ setup(
         'console_scripts': [
             'identification_node = hgb_identification.identification_node:main',
             'hgb-identify = hgb_identification.cli:main',
+            'hgb-campaign = hgb_identification.campaign:main',
         ],
     },
 )

@@ -23,6 +23,8 @@ setup(
         'console_scripts': [
             'sensor_node = hgb_sensors.sensor_node:main',
             'hgb-graph = hgb_sensors.graph:main',
+            'recorder_node = hgb_sensors.recorder_node:main',
+            'hgb-record = hgb_sensors.recorder_node:cli',
         ],
     },
 )

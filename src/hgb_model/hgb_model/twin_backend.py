@@ -34,6 +34,7 @@ class TwinSource:
         self._saturated = 0
 
     index = property(lambda self: self.session.rig.index)
+    served = property(lambda self: self.session.rig.index)
     phase = property(lambda self: self.session.rig.phase)
     speed_rpm = property(lambda self: self.session.rig.speed_rpm)
 
@@ -54,9 +55,19 @@ class TwinSource:
         s.target = float(speed_rpm)
         if s.ramp == 0:
             s.rig.speed_rpm = float(speed_rpm)
+        first = s.rig.index
         x, y, angle, _, touched = s.step(n)
         self.touched = touched
-        return x, y, angle
+        return first, x, y, angle
+
+    def apply(self, name, value) -> None:
+        """Parameters that apply live: the ramp rate, the impact period."""
+        s = self.session
+        if name == 'twin.ramp_rpm_per_s':
+            s.ramp = abs(float(value))
+        elif name == 'sim.impact_period':
+            s.impact_period = float(value)
+            s.next_impact = s.rig.index / self.config.fs + value if value > 0 else np.inf
 
     def values(self) -> dict:
         cur = self.session.current

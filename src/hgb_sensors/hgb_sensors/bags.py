@@ -20,11 +20,13 @@ whose ``index`` is not consecutive or whose times are not k / fs, which is what
 a zeroed or overwritten region inside a chunk produces.
 
 SQLite (``.db3``) bags are read with rosbags' ``AnyReader``, without damage
-recovery.
+recovery.  :class:`BagFiles` writes bags (rosbags' writer), split in several files.
 """
 from __future__ import annotations
 
 import os
+import shutil
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
@@ -83,6 +85,8 @@ def mcap_files(path: Path) -> list[Path]:
     if path.is_file():
         return [path]
     files = sorted(path.glob('*.mcap'), key=lambda p: (len(p.name), p.name))
+    # a split still being written when the recorder died (BagFiles)
+    files += sorted(path.glob('.split_*/*.mcap'), key=lambda p: (len(p.parent.name), p.parent.name))
     return files
 
 
@@ -211,3 +215,95 @@ class BagReader:
 def _reason(exc: BaseException) -> str:
     text = ' '.join(str(exc).split())
     return f'{type(exc).__name__}: {text[:120]}' if text else type(exc).__name__
+
+
+class BagFiles:
+    """A rosbag2 MCAP bag written by rosbags, in one or more files (splits).
+
+    Split k is written as DIR/.split_k/ by rosbags' Writer; on closing it its
+    ``.mcap`` moves to DIR/<name>_k.mcap and the metadata of all splits is merged
+    into DIR/metadata.yaml.  (A split still open when the process dies stays in
+    its .split_k folder, where :class:`BagReader` finds it.)
+    """
+
+    def __init__(self, path, split_bytes: int = 0, split_seconds: float = 0.0):
+        from rosbags.typesys import Stores, get_typestore
+        self.path = Path(path)
+        if self.path.exists() and any(self.path.iterdir()):
+            raise FileExistsError(f'{self.path} exists and is not empty')
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.store = get_typestore(Stores.ROS2_JAZZY)
+        self.split_bytes, self.split_seconds = int(split_bytes), float(split_seconds)
+        self.k = -1
+        self.files: list[str] = []
+        self.metadata: list[dict] = []
+        self.topics: dict[str, tuple[str, tuple]] = {}      # topic -> (msgtype, offered QoS)
+        self.counts: dict[str, int] = {}
+        self.writer = None
+        self._open()
+
+    def _open(self):
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        self.k += 1
+        self.split_dir = self.path / f'.split_{self.k}'
+        self.writer = Writer(self.split_dir, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        self.conns = {}
+        self.bytes, self.t_open = 0, time.monotonic()
+
+    def add_topic(self, topic: str, msgtype: str, qos=()) -> None:
+        self.topics[topic] = (msgtype, tuple(qos))
+        self.counts.setdefault(topic, 0)
+
+    def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
+        if topic not in self.conns:
+            msgtype, qos = self.topics[topic]
+            self.conns[topic] = self.writer.add_connection(topic, msgtype, typestore=self.store,
+                                                           offered_qos_profiles=qos)
+        self.writer.write(self.conns[topic], stamp_ns, data)
+        self.counts[topic] += 1
+        self.bytes += len(data)
+        if (self.split_bytes and self.bytes >= self.split_bytes) or \
+                (self.split_seconds and time.monotonic() - self.t_open >= self.split_seconds):
+            self._close_split()
+            self._open()
+
+    def _close_split(self):
+        self.writer.close()
+        name = f'{self.path.name}_{self.k}.mcap'
+        (self.split_dir / f'{self.split_dir.name}.mcap').rename(self.path / name)
+        import yaml
+        meta = yaml.safe_load((self.split_dir / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        shutil.rmtree(self.split_dir)
+        self.files.append(name)
+        self.metadata.append(meta)
+        self.writer = None
+
+    def close(self) -> None:
+        if self.writer is None:
+            return
+        self._close_split()
+        info = dict(self.metadata[0])
+        starts = [m['starting_time']['nanoseconds_since_epoch'] for m in self.metadata]
+        ends = [s + m['duration']['nanoseconds'] for s, m in zip(starts, self.metadata)]
+        info['relative_file_paths'] = list(self.files)
+        info['starting_time'] = {'nanoseconds_since_epoch': min(starts)}
+        info['duration'] = {'nanoseconds': max(ends) - min(starts)}
+        info['message_count'] = sum(m['message_count'] for m in self.metadata)
+        topics: dict[str, dict] = {}
+        for m in self.metadata:
+            for t in m['topics_with_message_count']:
+                name = t['topic_metadata']['name']
+                if name in topics:
+                    topics[name]['message_count'] += t['message_count']
+                else:
+                    topics[name] = dict(t)
+        info['topics_with_message_count'] = list(topics.values())
+        files = []
+        for name, m, s, e in zip(self.files, self.metadata, starts, ends):
+            files.append({'path': name, 'starting_time': {'nanoseconds_since_epoch': s},
+                          'duration': {'nanoseconds': e - s}, 'message_count': m['message_count']})
+        info['files'] = files
+        import yaml
+        (self.path / 'metadata.yaml').write_text(yaml.safe_dump({'rosbag2_bagfile_information': info},
+                                                               sort_keys=False))

@@ -50,17 +50,17 @@ PROBE = Stream(
     '/hgb/probe', 'sensor_msgs/msg/PointCloud2', 'reliable', 200,
     'x, y: m; angle: rad; t: s after header.stamp; index: sample count',
     FRAME_DISC, '5-20 kHz in blocks of >= 100 samples (default 10 kHz, 200/block)',
-    ('sensor_node',), ('identification_node', 'recorder'))
+    ('sensor_node',), ('identification_node', 'recorder_node'))
 JOINT_STATE = Stream(
     '/hgb/rotor/joint_state', 'sensor_msgs/msg/JointState', 'best_effort', 10,
     'position: rad (encoder angle), velocity: rad/s (spin speed, + about z)',
-    FRAME_BEARING, '50 Hz', ('sensor_node',), ('model_node', 'identification_node', 'recorder'))
+    FRAME_BEARING, '50 Hz', ('sensor_node',), ('model_node', 'identification_node', 'recorder_node'))
 SUPPLY_PRESSURE = Stream(
     '/hgb/pressure/supply', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
-    'Pa, absolute', 'supply_line', '10 Hz', ('sensor_node',), ('recorder',))
+    'Pa, absolute', 'supply_line', '10 Hz', ('sensor_node',), ('recorder_node',))
 ORIFICE_PRESSURE = tuple(
     Stream(f'/hgb/pressure/orifice_{k}', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
-           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder',))
+           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder_node',))
     for k in range(1, N_ORIFICES + 1))
 INJECTION_COMMAND = Stream(
     '/hgb/injection/command', 'std_msgs/msg/String', 'reliable', 10,
@@ -75,7 +75,7 @@ MODEL_PREDICTION = Stream(
     '/hgb/model/prediction', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per mode: frequency_hz, damped_frequency_hz (Hz), damping_factor (-), '
     'whirl (+1 forward, -1 backward)',
-    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator', 'recorder'))
+    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator', 'recorder_node'))
 BEARING_COEFFICIENTS = Stream(
     '/hgb/model/bearing_coefficients', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per whirl frequency: whirl_frequency_hz (Hz), kxx..kyy (N/m), '
@@ -97,7 +97,15 @@ DIAGNOSTICS = Stream(
     'status per node: level, message, key/values', '', '1 Hz',
     ('sensor_node', 'injection_node', 'model_node', 'identification_node'), ('operator',))
 
+CAMPAIGN_STEP = Stream(
+    '/hgb/campaign/step', 'std_msgs/msg/String', 'latched', 1,
+    'JSON object: step (1..), label, event ("settling", "dwell", "done", "failed", "aborted"), speed_rpm or '
+    'ramp {from, to, rpm_per_s} (rpm), pressures_pa (Pa, absolute), strategy, dwell_s (s)',
+    '', 'at each step event', ('campaign',), ('recorder_node', 'operator'))
+
 STREAMS: tuple[Stream, ...] = (
     PROBE, JOINT_STATE, SUPPLY_PRESSURE, *ORIFICE_PRESSURE, INJECTION_COMMAND,
     INJECTION_SETPOINT, MODEL_PREDICTION, BEARING_COEFFICIENTS, IDENTIFIED_MODES,
-    COMPARISON, DIAGNOSTICS)
+    COMPARISON, CAMPAIGN_STEP, DIAGNOSTICS)
+#: What the recorder records by default: every stream of the graph.
+RECORDED = tuple(s.name for s in STREAMS)

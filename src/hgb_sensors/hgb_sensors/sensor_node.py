@@ -11,6 +11,9 @@ Backends (parameter ``backend``):
               per-orifice pressures, any strategy, up to and past the stability threshold,
               with touchdown on the bearing.  Modal points are computed by a worker thread;
               the probe timer never waits for them.  ``make demo`` uses it.
+``replay``    a recorded bag (``replay.bag``) played back at ``replay.rate`` x real time,
+              ``replay.loop`` to start again at its end (:mod:`hgb_sensors.replay`):
+              probe blocks, speed and orifice pressures as recorded.
 ``hardware``  the rig's DAQ.  No driver ships (the seed does not name the acquisition
               hardware); the node then reports ERROR on /diagnostics and publishes nothing.
 
@@ -20,6 +23,7 @@ the speed is ``sim.speed_rpm``, reached at ``twin.ramp_rpm_per_s`` by the twin (
 from __future__ import annotations
 
 import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray, Header
@@ -66,6 +70,9 @@ PARAMS = (
     Param('twin.forcing', 0.05, 'twin: ambient force at the disc, each axis (N/sqrt(Hz))', 0.0, 1e3),
     Param('twin.impulse', 0.01, 'twin: impact impulse on the disc (N s)', 0.0, 10.0),
     Param('twin.probe_range', 1.0e-3, 'twin: probes clip at +- this (m)', 1e-6, 1.0),
+    Param('replay.bag', '', 'replay: the bag to play back (directory or .mcap)', read_only=True),
+    Param('replay.rate', 1.0, 'replay: playback speed (x real time)', 0.01, 100.0, read_only=True),
+    Param('replay.loop', False, 'replay: start again at the end of the bag', read_only=True),
 )
 
 
@@ -92,6 +99,10 @@ class SensorNode(Node):
         try:
             if backend == 'table':
                 self.source = TableSource(self)
+            elif backend == 'replay':
+                from .replay import ReplaySource
+                self.source = ReplaySource(self.p['replay.bag'], self.p['replay.rate'], self.p['replay.loop'])
+                self.fs = self.source.fs
             elif backend == 'twin':
                 from hgb_model.twin_backend import TwinSource     # hgb_model: installed beside hgb_sensors
                 self.source = TwinSource(self.p, self.fs, self.p['ambient_pressure'])
@@ -103,14 +114,25 @@ class SensorNode(Node):
             self.status.update(ERROR, f'{backend} backend not started: {type(exc).__name__}: {exc}', backend=backend)
             return
         self.backend = backend
+        self.rate = self.p['replay.rate'] if backend == 'replay' else 1.0
         self.t0 = self.get_clock().now().nanoseconds
         period = self.p['block_size'] / self.fs
         self.create_timer(period / 2, self.on_probe_timer)
         self.create_timer(0.02, self.on_joint_timer)
         self.create_timer(0.1, self.on_pressure_timer)
         self.create_timer(1.0, self.on_status_timer)
+        self.add_on_set_parameters_callback(self.on_parameters)
         self.status.update(OK, f'simulated rig running ({backend})', backend=backend, sample_rate_hz=self.fs,
                            block_size=self.p['block_size'])
+
+    def on_parameters(self, params) -> SetParametersResult:
+        """sim.speed_rpm is read at every block; the twin's ramp rate and the impact
+        period apply live too (the campaign runner sets them); ranges: rclpy."""
+        for p in params:
+            apply = getattr(self.source, 'apply', None)
+            if apply is not None:
+                apply(p.name, p.value)
+        return SetParametersResult(successful=True)
 
     def on_setpoint(self, msg: Float64MultiArray) -> None:
         """A setpoint outside [ambient, supply] or of the wrong length is ignored (the last
@@ -126,8 +148,8 @@ class SensorNode(Node):
     def on_probe_timer(self) -> None:
         bs = self.p['block_size']
         src = self.source
-        due = (self.get_clock().now().nanoseconds - self.t0) * self.fs / 1e9 - src.index
-        if due > self.fs:
+        due = (self.get_clock().now().nanoseconds - self.t0) * self.fs * self.rate / 1e9 - src.served
+        if due > self.fs * self.rate:
             # more than a second behind (a stalled process): skip the samples, which
             # consumers then see as a gap in ``index``, rather than flood the graph
             skipped = int(due) - bs
@@ -135,13 +157,16 @@ class SensorNode(Node):
             self.skipped += skipped
             due -= skipped
         while due >= bs:
-            first = src.index
-            x, y, angle = src.block(bs, self.lag.value, self.get_parameter('sim.speed_rpm').value, self.setpoint)
-            block = ProbeBlock(stamp_ns=self.t0 + round(first * 1e9 / self.fs), fs=self.fs, first_index=first,
-                               x=x, y=y, angle=angle, frame_id=self.p['frame_id'])
+            served = src.served
+            out = src.block(bs, self.lag.value, self.get_parameter('sim.speed_rpm').value, self.setpoint)
+            if out is None:
+                return                                  # a replay that has finished
+            first, x, y, angle = out
+            block = ProbeBlock(stamp_ns=self.t0 + round(served * 1e9 / (self.fs * self.rate)), fs=self.fs,
+                               first_index=first, x=x, y=y, angle=angle, frame_id=self.p['frame_id'])
             self.pub_probe.publish(encode_probe(block, self.types))
             self.blocks.tick()
-            due -= bs
+            due -= x.size
 
     def on_joint_timer(self) -> None:
         msg = JointState()
@@ -155,6 +180,8 @@ class SensorNode(Node):
     def on_pressure_timer(self) -> None:
         stamp = self.get_clock().now().to_msg()
         values = self.lag.update(self.setpoint, 0.1)
+        if hasattr(self.source, 'pressures'):
+            values = self.source.pressures(values)          # replay: the recorded pressures
         self.pub_supply.publish(FluidPressure(header=_hdr(stamp, 'supply_line'),
                                               fluid_pressure=float(self.p['sim.supply_pressure']), variance=0.0))
         for k, (pub, v) in enumerate(zip(self.pub_orifice, values), start=1):
@@ -190,6 +217,7 @@ class TableSource:
         return [Mode(f * (1 - split), zeta, -1, amp), Mode(f, zeta, +1, amp)]
 
     index = property(lambda self: self.sim.index)
+    served = property(lambda self: self.sim.index)
     phase = property(lambda self: self.sim.phase)
     speed_rpm = property(lambda self: self.sim.speed_rpm)
 
@@ -206,7 +234,13 @@ class TableSource:
         if self.next_impact > 0 and sim.index / sim.fs >= self.next_impact:
             sim.impact(self.p['sim.impact_amplitude'], float(sim.rng.uniform(0, 2 * np.pi)))
             self.next_impact += period
-        return sim.step(n)
+        first = sim.index
+        return (first, *sim.step(n))
+
+    def apply(self, name, value) -> None:
+        if name == 'sim.impact_period':
+            self.p['sim.impact_period'] = float(value)
+            self.next_impact = self.sim.index / self.sim.fs + value if value > 0 else 0.0
 
     def values(self) -> dict:
         return {'fed_pressure_pa': self.fed, 'mode_frequencies_hz': [m.frequency_hz for m in self.sim.modes],

@@ -1,0 +1,331 @@
+"""hgb-campaign: a test campaign on the graph, from plan to report.
+
+    hgb-campaign run PLAN.yaml --out DIR [--attach] [--params FILE] [--json]
+    hgb-campaign analyse DIR [--json]
+
+``run`` starts the graph (as hgb-graph does; default parameters: the digital
+twin, ``ros2_ws/config/twin.yaml``) or, with ``--attach``, drives a running one
+(the rig, in the current ROS domain), and records everything into one bag
+(DIR/bag, ``recorder_node``).  For each step of the plan it commands the
+injection, sets the speed (the simulated rig's ``sim.speed_rpm``; on the rig it
+tells the operator what to set and waits for the measured speed), waits until
+the setpoints and the speed have settled, then ``settle_s`` more, and dwells
+``dwell_s`` (a ramp: for as long as it takes), marking each event on
+``/hgb/campaign/step``.  Ctrl-C commands ``none`` (actuators safe), closes the bag
+and reports the steps completed.  ``analyse`` redoes the analysis from the bag
+alone; both write DIR/report/ (steps.csv, thresholds.csv, report.md, PNGs).
+
+A plan (YAML)::
+
+    steps:
+      - {label: b@4000, speed_rpm: 4000, strategy: b, settle_s: 2, dwell_s: 20}
+      - {label: runup a, ramp: {from: 10000, to: 13500, rpm_per_s: 100}, strategy: a, settle_s: 2}
+      - {label: custom, speed_rpm: 5000, pressures: [101325, 500000, 101325, 300000], dwell_s: 30,
+         impacts: 2.0}
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+from hgb_sensors.cli_common import Parser, UsageError, guarded
+
+MAX_STEPS = 500
+
+
+class CampaignError(ValueError):
+    """A plan or a bag that cannot be run or analysed; the message names the problem."""
+
+
+@dataclass
+class Step:
+    label: str
+    speed_rpm: float | None = None
+    ramp: dict | None = None
+    strategy: str | None = None
+    pressures: list | None = None
+    settle_s: float = 2.0
+    dwell_s: float = 20.0
+    impacts: float = 0.0
+
+    @property
+    def start_rpm(self) -> float:
+        return float(self.ramp['from']) if self.ramp else float(self.speed_rpm)
+
+    @property
+    def spec(self) -> str:
+        if self.pressures is not None:
+            return 'custom@' + ','.join(f'{float(p):.1f}' for p in self.pressures)
+        return self.strategy or 'none'
+
+    def to_dict(self) -> dict:
+        d = {'label': self.label, 'strategy': self.spec, 'settle_s': self.settle_s, 'dwell_s': self.dwell_s,
+             'impacts': self.impacts}
+        if self.ramp:
+            d['ramp'] = {k: float(self.ramp[k]) for k in ('from', 'to', 'rpm_per_s')}
+        else:
+            d['speed_rpm'] = float(self.speed_rpm)
+        return d
+
+
+def load_plan(path) -> list[Step]:
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise CampaignError(f'cannot read {path}: {exc.strerror}') from None
+    except yaml.YAMLError as exc:
+        raise CampaignError(f'{path}: not valid YAML ({" ".join(str(exc).split())[:120]})') from None
+    steps = data.get('steps') if isinstance(data, dict) else None
+    if not isinstance(steps, list) or not steps:
+        raise CampaignError(f'{path}: needs a non-empty list "steps"')
+    if len(steps) > MAX_STEPS:
+        raise CampaignError(f'{path}: {len(steps)} steps, more than the limit of {MAX_STEPS}')
+    from hgb_injection.strategy import AMBIENT_PA, StrategyError, resolve
+    out = []
+    for k, s in enumerate(steps, start=1):
+        where = f'{path}: step {k}'
+        if not isinstance(s, dict):
+            raise CampaignError(f'{where}: a step is a mapping')
+        unknown = set(s) - {'label', 'speed_rpm', 'ramp', 'strategy', 'pressures', 'settle_s', 'dwell_s', 'impacts'}
+        if unknown:
+            raise CampaignError(f'{where}: unknown field(s) {", ".join(sorted(unknown))}')
+        if ('speed_rpm' in s) == ('ramp' in s):
+            raise CampaignError(f'{where}: give either speed_rpm or ramp')
+        if 'strategy' in s and 'pressures' in s:
+            raise CampaignError(f'{where}: give either strategy or pressures')
+        try:
+            st = Step(label=str(s.get('label', f'step {k}')), strategy=s.get('strategy'),
+                      pressures=None if s.get('pressures') is None else [float(v) for v in s['pressures']],
+                      settle_s=float(s.get('settle_s', 2.0)), dwell_s=float(s.get('dwell_s', 20.0)),
+                      impacts=float(s.get('impacts', 0.0)))
+            if 'ramp' in s:
+                r = s['ramp']
+                if not isinstance(r, dict) or set(r) != {'from', 'to', 'rpm_per_s'}:
+                    raise CampaignError(f'{where}: ramp needs from, to, rpm_per_s')
+                st.ramp = {k2: float(v) for k2, v in r.items()}
+                if not (st.ramp['rpm_per_s'] > 0 and st.ramp['from'] != st.ramp['to']):
+                    raise CampaignError(f'{where}: ramp needs rpm_per_s > 0 and from != to')
+            else:
+                st.speed_rpm = float(s['speed_rpm'])
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, CampaignError):
+                raise
+            raise CampaignError(f'{where}: numbers expected ({exc})') from None
+        speeds = [st.speed_rpm] if st.ramp is None else [st.ramp['from'], st.ramp['to']]
+        for v in speeds + [st.settle_s, st.dwell_s, st.impacts]:
+            if not (np.isfinite(v) and v >= 0):
+                raise CampaignError(f'{where}: speeds and times must be finite and >= 0')
+        if max(speeds) > 40000:
+            raise CampaignError(f'{where}: speed above 40000 rpm')
+        try:
+            resolve(st.spec, AMBIENT_PA)
+        except StrategyError as exc:
+            raise CampaignError(f'{where}: {exc}') from None
+        out.append(st)
+    return out
+
+
+# --- driving the graph -------------------------------------------------------------
+class Driver:
+    """Commands and watches a graph through its topics and parameter services."""
+
+    def __init__(self, domain_id: int, log=print):
+        from hgb_sensors import interfaces as itf
+        from hgb_sensors.graph import Monitor
+        from hgb_sensors.ros_common import qos
+        from rcl_interfaces.srv import SetParameters
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import String
+        self.itf, self.log = itf, log
+        self.mon = Monitor(domain_id)
+        n = self.mon.node
+        self.speed_rpm = None
+        n.create_subscription(JointState, itf.JOINT_STATE.name, self._on_joint, qos(itf.JOINT_STATE, True))
+        self.pub_step = n.create_publisher(String, itf.CAMPAIGN_STEP.name, qos(itf.CAMPAIGN_STEP))
+        self.params = n.create_client(SetParameters, '/sensor_node/set_parameters')
+        self._String = String
+
+    def _on_joint(self, msg):
+        if self.itf.ROTOR_JOINT in msg.name:
+            i = list(msg.name).index(self.itf.ROTOR_JOINT)
+            if i < len(msg.velocity) and np.isfinite(msg.velocity[i]):
+                self.speed_rpm = abs(float(msg.velocity[i])) * 60 / (2 * np.pi)
+
+    def spin(self, seconds):
+        self.mon.spin(seconds)
+
+    def wait(self, predicate, timeout, what: str):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return
+            self.spin(0.1)
+        raise CampaignError(f'timed out after {timeout:.0f} s waiting for {what}')
+
+    def mark(self, step_no: int, step: Step, event: str, **extra):
+        body = {'step': step_no, 'event': event, **step.to_dict(), **extra}
+        self.pub_step.publish(self._String(data=json.dumps(body)))
+        self.spin(0.05)
+
+    def set_sim(self, **values) -> bool:
+        """Set sensor_node parameters of the simulated rig; False where it has none (the rig)."""
+        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+        from rcl_interfaces.srv import SetParameters
+        if not self.params.wait_for_service(timeout_sec=2.0):
+            return False
+        ps = [Parameter(name=k, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(v)))
+              for k, v in values.items()]
+        fut = self.params.call_async(SetParameters.Request(parameters=ps))
+        end = time.monotonic() + 5.0
+        while not fut.done() and time.monotonic() < end:
+            self.spin(0.05)
+        return fut.done() and all(r.successful for r in fut.result().results)
+
+    def command(self, spec: str, pressures, timeout=20.0):
+        target = np.asarray(pressures, float)
+
+        def settled():
+            return self.mon.setpoint is not None and np.allclose(self.mon.setpoint, target, atol=1e3)
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            self.mon.send_command(spec)
+            try:
+                self.wait(settled, 1.0, '')
+                return
+            except CampaignError:
+                pass
+        raise CampaignError(f'the injection did not reach {spec} within {timeout:.0f} s (is injection_node active?)')
+
+    def close(self):
+        self.mon.close()
+
+
+def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True) -> dict:
+    """Run a plan on the graph, record it, analyse the bag; returns the analysis."""
+    import os
+    import signal
+
+    from hgb_injection.strategy import AMBIENT_PA, resolve
+    from hgb_sensors.graph import read_nodes, repo_root, ros_env, start_node, stop_node
+    steps = load_plan(plan_path)
+    out = Path(out)
+    if out.exists() and any(out.iterdir()):
+        raise UsageError(f'--out {out} exists and is not empty')
+    out.mkdir(parents=True, exist_ok=True)
+    root = repo_root()
+    install = root / 'ros2_ws' / 'install'
+    params = params or str(root / 'ros2_ws' / 'config' / 'twin.yaml')
+    if not Path(params).exists():
+        raise UsageError(f'--params {params} does not exist')
+    say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
+    domain = int(os.environ.get('ROS_DOMAIN_ID', '0')) if attach else 100 + os.getpid() % 100
+    env = ros_env(install, domain)
+    procs = {}
+    if not attach:
+        for package, exe, _ in read_nodes(root / 'ros2_ws' / 'launch' / 'rig.launch.py'):
+            procs[exe] = start_node(install, package, exe, env, [params])
+    recorder = start_node(install, 'hgb_sensors', 'recorder_node', env, [],
+                          extra_args=['-p', f'out:={out / "bag"}'])
+    drv = Driver(domain)
+    done, aborted = 0, None
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    t0 = time.monotonic()
+    try:
+        drv.wait(lambda: drv.speed_rpm is not None and drv.mon.setpoint is not None, 30,
+                 'the graph (speed on the joint state, injection setpoints)')
+        drv.wait(lambda: drv.pub_step.get_subscription_count() > 0, 10, 'the recorder')
+        for k, st in enumerate(steps, start=1):
+            pressures = resolve(st.spec, AMBIENT_PA).pressures
+            say(f'[{time.monotonic() - t0:6.1f} s] step {k}/{len(steps)} {st.label}: {st.spec} at '
+                f'{st.start_rpm:.0f} rpm' + (f', ramp to {st.ramp["to"]:.0f} rpm' if st.ramp else ''))
+            drv.mark(k, st, 'settling')
+            drv.command(st.spec, pressures)
+            sim = drv.set_sim(**{'twin.ramp_rpm_per_s': 0.0, 'sim.speed_rpm': st.start_rpm,
+                                 'sim.impact_period': 0.0})
+            if not sim:
+                say(f'  set the rotor speed to {st.start_rpm:.0f} rpm (waiting for the measured speed)')
+            tol = max(0.01 * st.start_rpm, 20.0)
+            drv.wait(lambda: drv.speed_rpm is not None and abs(drv.speed_rpm - st.start_rpm) < tol, 600,
+                     f'the speed {st.start_rpm:.0f} rpm')
+            drv.spin(st.settle_s)
+            dwell = st.dwell_s
+            if st.ramp:
+                dwell = abs(st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s']
+                if not drv.set_sim(**{'twin.ramp_rpm_per_s': st.ramp['rpm_per_s'], 'sim.speed_rpm': st.ramp['to']}):
+                    say(f'  ramp the rotor to {st.ramp["to"]:.0f} rpm at {st.ramp["rpm_per_s"]:.0f} rpm/s')
+            if st.impacts > 0:
+                drv.set_sim(**{'sim.impact_period': st.impacts})
+            drv.mark(k, st, 'dwell', dwell_s=dwell)
+            drv.spin(dwell)
+            drv.mark(k, st, 'done')
+            if st.impacts > 0:
+                drv.set_sim(**{'sim.impact_period': 0.0})
+            done = k
+    except KeyboardInterrupt:
+        aborted = 'interrupted (Ctrl-C)'
+    except CampaignError as exc:
+        aborted = str(exc)
+    finally:
+        signal.signal(signal.SIGINT, old)
+        try:
+            if done < len(steps):
+                drv.mark(done + 1, steps[min(done, len(steps) - 1)], 'aborted', reason=aborted or '')
+            drv.mon.send_command('none')               # actuators safe
+            drv.spin(0.5)
+        finally:
+            drv.close()
+            for p in procs.values():
+                stop_node(p)
+            stop_node(recorder, timeout=10.0)
+    say(f'[{time.monotonic() - t0:6.1f} s] {done} of {len(steps)} steps done' + (f'; {aborted}' if aborted else '')
+        + '; analysing the bag')
+    from .campaign_report import analyse
+    result = analyse(out, progress=progress)
+    result['aborted'] = aborted
+    return result
+
+
+def main(argv=None) -> int:
+    from .campaign_report import analyse
+
+    def go() -> int:
+        ap = Parser(prog='hgb-campaign', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+        sub = ap.add_subparsers(dest='command', parser_class=Parser)
+        r = sub.add_parser('run', help='run a plan on the graph and report')
+        r.add_argument('plan', metavar='PLAN.yaml')
+        r.add_argument('--out', required=True, metavar='DIR')
+        r.add_argument('--attach', action='store_true', help='drive the running graph (the rig) in this ROS domain')
+        r.add_argument('--params', metavar='FILE', help='graph parameters (default ros2_ws/config/twin.yaml)')
+        r.add_argument('--json', action='store_true')
+        a_ = sub.add_parser('analyse', help='the report again, from the campaign bag alone')
+        a_.add_argument('dir', metavar='DIR')
+        a_.add_argument('--json', action='store_true')
+        a = ap.parse_args(argv)
+        if a.command is None:
+            ap.print_help()
+            return 2
+        t = time.perf_counter()
+        if a.command == 'run':
+            res = run_campaign(a.plan, a.out, a.attach, a.params, progress=not a.json)
+        else:
+            res = analyse(a.dir, progress=not a.json)
+        res['seconds'] = time.perf_counter() - t
+        if a.json:
+            print(json.dumps(res, indent=2, default=float))
+        else:
+            print(f'report: {res["report"]} ({len(res["steps"])} rows, {len(res["thresholds"])} thresholds, '
+                  f'{res["seconds"]:.1f} s)')
+            for f in res.get('failures', []):
+                print(f'  step {f["step"]} {f["label"]}: {f["reason"]}')
+        return 0 if not res.get('aborted') else 1
+    return guarded('hgb-campaign', go, (CampaignError,))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,295 @@
+"""The analysis of a campaign bag (``hgb-campaign analyse``): the bag alone, read with
+:class:`hgb_sensors.bags.BagReader` (damage tolerated and reported), gives the steps
+(from ``/hgb/campaign/step``), each step's dwell record, its identified modes beside
+the model's, the onset of instability of the ramps, the paper's Tables 3-4 where a
+step matches one of its points, and the plots."""
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+STEP_COLUMNS = ('step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode', 'frequency_hz',
+                'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl', 'model_frequency_hz',
+                'model_damping_factor')
+THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'model_threshold_rpm')
+BAND = (20.0, 400.0)
+
+
+def read_bag(bag: Path):
+    from hgb_sensors import interfaces as itf
+    from hgb_sensors.bags import BagReader
+    from hgb_sensors.probe_codec import CodecError, decode_probe
+
+    from .campaign import CampaignError
+    if not bag.exists():
+        raise CampaignError(f'{bag}: no campaign bag')
+    reader = BagReader(bag)
+    events, blocks, joints = [], [], []
+    for m in reader.messages([itf.CAMPAIGN_STEP.name, itf.PROBE.name, itf.JOINT_STATE.name]):
+        if m.topic == itf.CAMPAIGN_STEP.name:
+            try:
+                events.append((m.log_time_ns, json.loads(m.msg.data)))
+            except ValueError:
+                continue
+        elif m.topic == itf.PROBE.name:
+            try:
+                blocks.append((m.log_time_ns, decode_probe(m.msg)))
+            except CodecError:
+                continue
+        elif itf.ROTOR_JOINT in list(m.msg.name):
+            i = list(m.msg.name).index(itf.ROTOR_JOINT)
+            if i < len(m.msg.velocity):
+                st = m.msg.header.stamp
+                joints.append((st.sec + 1e-9 * st.nanosec, m.log_time_ns, float(m.msg.velocity[i]) * 30 / np.pi))
+    return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3))
+
+
+def windows(events):
+    """Per step: (step number, its event dict, dwell start and end log times; end None: bag end)."""
+    out = {}
+    for k, (t, e) in enumerate(events):
+        if e.get('event') == 'dwell':
+            end = next((t2 for t2, e2 in events[k + 1:] if e2.get('step') == e['step'] or e2.get('event') in
+                        ('settling', 'aborted')), None)
+            out[e['step']] = (e, t, end)
+    return out
+
+
+def longest_record(blocks):
+    blocks = sorted(blocks, key=lambda b: b.first_index)
+    parts, cur = [], [blocks[0]]
+    for b in blocks[1:]:
+        if b.first_index == cur[-1].next_index:
+            cur.append(b)
+        elif b.first_index > cur[-1].next_index:
+            parts.append(cur)
+            cur = [b]
+    parts.append(cur)
+    best = max(parts, key=lambda p: sum(b.n for b in p))
+    x = np.concatenate([b.x for b in best])
+    y = np.concatenate([b.y for b in best])
+    angle = None if any(b.angle is None for b in best) else np.concatenate([b.angle for b in best])
+    t = np.concatenate([b.stamp_ns * 1e-9 + np.arange(b.n) / b.fs for b in best])
+    return x, y, angle, t, best[0].fs, len(parts)
+
+
+class Models:
+    """The model's modes and thresholds per (pressures, speed), cached."""
+
+    def __init__(self):
+        self._systems = {}
+
+    def system(self, pressures):
+        from hgb_model.system import rig_system
+        key = tuple(np.round(pressures, 1))
+        if key not in self._systems:
+            self._systems[key] = rig_system(None, pressures=list(key), reduction=12)[0]
+        return self._systems[key]
+
+    def modes(self, pressures, speed):
+        return self.system(pressures).modes(float(speed), 6)
+
+    def threshold(self, pressures, lo, hi):
+        speeds = np.arange(lo, hi + 1e-9, 500.0)
+        thr, _, _ = self.system(pressures).threshold(speeds, 6)
+        return thr
+
+
+def analyse(out, progress=False) -> dict:
+    from hgb_injection.strategy import AMBIENT_PA, resolve
+
+    from .identify import IdentificationError, identify
+    from .onset import instability_onset
+    out = Path(out)
+    bag = out / 'bag'
+    say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
+    damage, events, blocks, joints = read_bag(bag)
+    report = out / 'report'
+    report.mkdir(parents=True, exist_ok=True)
+    models = Models()
+    rows, thresholds, failures, runups = [], [], [], []
+    wins = windows(events)
+    aborted = [e for _, e in events if e.get('event') == 'aborted']
+    for step, (e, t_start, t_end) in sorted(wins.items()):
+        label = e['label']
+        pressures = resolve(e['strategy'], AMBIENT_PA).pressures
+        sel = [b for t, b in blocks if t > t_start and (t_end is None or t <= t_end)]
+        say(f'  step {step} {label}: {sum(b.n for b in sel)} samples')
+        base = {'step': step, 'label': label, **{f'p{k + 1}_pa': p for k, p in enumerate(pressures)}}
+        if not sel:
+            failures.append({'step': step, 'label': label, 'reason': 'no probe data in the dwell'})
+            rows.append(_failed(base, e))
+            continue
+        x, y, angle, t, fs, parts = longest_record(sel)
+        if joints.size:
+            speed_t = np.interp(t, joints[:, 0], joints[:, 2])
+        else:
+            speed_t = np.full(t.size, e.get('speed_rpm', 0.0))
+        if 'ramp' in e:
+            r = e['ramp']
+            onset = instability_onset(x, y, fs, speed_t, angle)
+            model_thr = models.threshold(pressures, min(r['from'], r['to']), max(r['from'], r['to'])) \
+                if r['to'] > r['from'] else None
+            thresholds.append({'step': step, 'label': label, 'strategy': e['strategy'],
+                               'onset_speed_rpm': onset.speed_rpm, 'model_threshold_rpm': model_thr})
+            runups.append((step, label, onset, model_thr))
+            continue
+        speed = float(np.mean(speed_t))
+        try:
+            res = identify(x, y, fs, speed, angle, 'auto', BAND)
+        except (IdentificationError, np.linalg.LinAlgError, ValueError) as exc:
+            failures.append({'step': step, 'label': label, 'reason': f'identification failed: {exc}'})
+            rows.append(_failed({**base, 'speed_rpm': speed}, e))
+            continue
+        if not res.modes:
+            failures.append({'step': step, 'label': label, 'reason': 'identification found no mode in the band'})
+            rows.append(_failed({**base, 'speed_rpm': speed}, e))
+            continue
+        if res.ssi is not None:
+            from .plots import stabilisation_diagram
+            stabilisation_diagram(res, str(report / f'step_{step}'), BAND)
+        predicted = models.modes(pressures, speed)
+        for j, m in enumerate(res.modes, start=1):
+            same = [p for p in predicted if p.whirl == m.whirl] or predicted
+            p = min(same, key=lambda p: abs(p.frequency_hz - m.frequency_hz))
+            rows.append({**base, 'speed_rpm': speed, 'mode': j, 'frequency_hz': m.frequency_hz,
+                         'frequency_std_hz': m.frequency_std_hz, 'damping_factor': m.damping_factor,
+                         'damping_std': m.damping_std, 'whirl': m.whirl, 'model_frequency_hz': p.frequency_hz,
+                         'model_damping_factor': p.damping_factor})
+    for step in sorted({e['step'] for _, e in events} - set(wins)):
+        e = next(e for _, e in events if e['step'] == step)
+        failures.append({'step': step, 'label': e.get('label', ''), 'reason': 'the step never reached its dwell '
+                         + (f'({aborted[0].get("reason")})' if aborted else '')})
+    _write_csv(report / 'steps.csv', STEP_COLUMNS, rows)
+    _write_csv(report / 'thresholds.csv', THRESHOLD_COLUMNS, thresholds)
+    plots = _plots(report, rows, runups)
+    _markdown(report / 'report.md', rows, thresholds, failures, damage, plots)
+    return {'bag': str(bag), 'steps': rows, 'thresholds': thresholds, 'failures': failures,
+            'bag_damage': damage.to_dict(), 'report': str(report / 'report.md')}
+
+
+def _failed(base, e):
+    row = {c: '' for c in STEP_COLUMNS}
+    row.update(base)
+    row.setdefault('speed_rpm', e.get('speed_rpm', ''))
+    row['mode'] = 'failed'
+    return row
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return f'{v:.9g}'
+    return '' if v is None else str(v)
+
+
+def _write_csv(path, columns, rows):
+    with open(path, 'w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        for r in rows:
+            w.writerow([_fmt(r.get(c, '')) for c in columns])
+
+
+def _plots(report: Path, rows, runups) -> list[str]:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    files = []
+    good = [r for r in rows if r['mode'] != 'failed']
+    if good:
+        fig, ax = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+        for spec in sorted({tuple(r[f'p{k}_pa'] for k in range(1, 5)) for r in good}):
+            rs = [r for r in good if tuple(r[f'p{k}_pa'] for k in range(1, 5)) == spec]
+            name = ','.join(f'{p / 1e3:.0f}' for p in spec) + ' kPa'
+            sp = [r['speed_rpm'] for r in rs]
+            line = ax[0].errorbar(sp, [r['frequency_hz'] for r in rs], yerr=[r['frequency_std_hz'] for r in rs],
+                                  fmt='o', label=f'identified {name}')
+            c = line[0].get_color()
+            ax[0].plot(sp, [r['model_frequency_hz'] for r in rs], 'x', color=c, label=f'model {name}')
+            ax[1].errorbar(sp, [r['damping_factor'] for r in rs], yerr=[r['damping_std'] for r in rs], fmt='o',
+                           color=c)
+            ax[1].plot(sp, [r['model_damping_factor'] for r in rs], 'x', color=c)
+        ax[0].set_ylabel('natural frequency (Hz)')
+        ax[1].set_ylabel('damping factor (-)')
+        ax[1].set_xlabel('speed (rpm)')
+        ax[0].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(report / 'modes_vs_speed.png', dpi=110)
+        plt.close(fig)
+        files.append('modes_vs_speed.png')
+    for step, label, onset, thr in runups:
+        fig, ax = plt.subplots(figsize=(8, 4))
+        ax.semilogy(onset.speeds_rpm, onset.level * 1e6)
+        if onset.speed_rpm:
+            ax.axvline(onset.speed_rpm, color='r', ls='--', label=f'onset {onset.speed_rpm:.0f} rpm')
+        if thr:
+            ax.axvline(thr, color='k', ls=':', label=f'model threshold {thr:.0f} rpm')
+        ax.set_xlabel('speed (rpm)')
+        ax.set_ylabel('sub-synchronous rms (um)')
+        ax.set_title(f'step {step}: {label}')
+        ax.legend()
+        fig.tight_layout()
+        name = f'runup_step_{step}.png'
+        fig.savefig(report / name, dpi=110)
+        plt.close(fig)
+        files.append(name)
+    return files
+
+
+def _paper_points():
+    from importlib import resources
+    text = resources.files('hgb_model').joinpath('data/paper_tables34.csv').read_text()
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith('#')]
+    return list(csv.DictReader(lines))
+
+
+def _markdown(path, rows, thresholds, failures, damage, plots):
+    from hgb_injection.strategy import AMBIENT_PA
+    lines = ['# Campaign report', '', f'Bag: {damage.summary()}.', '', '## Steps', '',
+             '| step | label | speed (rpm) | feed (kPa abs) | mode | f (Hz) | +- | damping | +- | whirl | '
+             'model f (Hz) | model damping |', '|---|---|---|---|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        feed = ' '.join(f'{r[f"p{k}_pa"] / 1e3:.0f}' for k in range(1, 5))
+        if r['mode'] == 'failed':
+            lines.append(f'| {r["step"]} | {r["label"]} | {_fmt(r["speed_rpm"])} | {feed} | failed | | | | | | | |')
+            continue
+        lines.append(f'| {r["step"]} | {r["label"]} | {r["speed_rpm"]:.0f} | {feed} | {r["mode"]} | '
+                     f'{r["frequency_hz"]:.2f} | {r["frequency_std_hz"]:.2f} | {r["damping_factor"]:.4f} | '
+                     f'{r["damping_std"]:.4f} | {r["whirl"]} | {r["model_frequency_hz"]:.2f} | '
+                     f'{r["model_damping_factor"]:.4f} |')
+    if failures:
+        lines += ['', '## Steps without a result', '']
+        lines += [f'- step {f["step"]} ({f["label"]}): {f["reason"]}' for f in failures]
+    paper = []
+    for p in _paper_points():
+        P, S = float(p['pressure_pa']), float(p['speed_rpm'])
+        for r in rows:
+            if r['mode'] == 'failed' or r['whirl'] != 'forward':
+                continue
+            fed = [r[f'p{k}_pa'] for k in range(1, 5)]
+            vertical = abs(fed[1] - P) < 1e3 and abs(fed[3] - P) < 1e3 and fed[0] <= AMBIENT_PA + 1 and \
+                fed[2] <= AMBIENT_PA + 1
+            if vertical and abs(r['speed_rpm'] - S) < 0.02 * S:
+                paper.append((P, S, r, p))
+    if paper:
+        lines += ['', '## The paper\'s Tables 3-4 (vertical pair fed)', '',
+                  '| feed (kPa) | speed (rpm) | f identified | f model | f paper (exp.) | f paper MRE | '
+                  'damping identified | model | paper (exp.) | paper MRE |', '|---|---|---|---|---|---|---|---|---|---|']
+        for P, S, r, p in paper:
+            lines.append(f'| {P / 1e3:.1f} | {S:.0f} | {r["frequency_hz"]:.2f} | {r["model_frequency_hz"]:.2f} | '
+                         f'{float(p["frequency_hz"]):.2f} | {float(p["mre_frequency_hz"]):.2f} | '
+                         f'{r["damping_factor"]:.4f} | {r["model_damping_factor"]:.4f} | '
+                         f'{float(p["damping_factor"]):.4f} | {float(p["mre_damping_factor"]):.4f} |')
+    if thresholds:
+        lines += ['', '## Run-ups: onset of instability', '', '| step | label | strategy | onset (rpm) | model '
+                  'threshold (rpm) |', '|---|---|---|---|---|']
+        for t in thresholds:
+            lines.append(f'| {t["step"]} | {t["label"]} | {t["strategy"]} | {_fmt(t["onset_speed_rpm"]) or "none"} '
+                         f'| {_fmt(t["model_threshold_rpm"]) or "stable"} |')
+    if plots:
+        lines += ['', '## Plots', ''] + [f'![{p}]({p})' for p in plots]
+    Path(path).write_text('\n'.join(lines) + '\n')
