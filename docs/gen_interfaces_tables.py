@@ -13,7 +13,7 @@ from hgb_sensors import interfaces as itf
 
 DOC = Path(__file__).with_name('interfaces.md')
 NODE_MODULES = ('hgb_sensors.sensor_node', 'hgb_injection.injection_node', 'hgb_model.model_node',
-                'hgb_identification.identification_node')
+                'hgb_identification.identification_node', 'hgb_sensors.recorder_node')
 QOS = {'reliable': 'reliable, volatile', 'best_effort': 'best effort, volatile',
        'latched': 'reliable, transient local', 'diagnostics': 'reliable, volatile'}
 
@@ -35,7 +35,10 @@ def parameters() -> str:
         for p in importlib.import_module(mod).PARAMS:
             rng = '-' if p.lo is None else f'[{p.lo:g}, {p.hi:g}]'
             d = p.default
-            dv = '`[' + ', '.join(f'{v:g}' for v in d) + ']`' if isinstance(d, list) else f'`{d!r}`'
+            if isinstance(d, list):
+                dv = '`[' + ', '.join(f'{v:g}' if isinstance(v, float) else str(v) for v in d) + ']`'
+            else:
+                dv = f'`{d!r}`'
             out.append(f'| `{p.name}` | {dv} | {rng} | {p.description} |')
         out.append('')
     return '\n'.join(out).rstrip()

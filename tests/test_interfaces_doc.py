@@ -60,7 +60,8 @@ def test_probe_layout_table_matches_codec():
     assert [int(r[1]) for r in rows] == [8 * k for k in range(len(PROBE_FIELDS))]
 
 
-@pytest.mark.parametrize('package, exe, lifecycle', NODES, ids=[n[1] for n in NODES])
+@pytest.mark.parametrize('package, exe, lifecycle', NODES + [('hgb_sensors', 'recorder_node', False)],
+                         ids=[n[1] for n in NODES] + ['recorder_node'])
 def test_every_parameter_documented(package, exe, lifecycle):
     params = importlib.import_module(f'{package}.{exe}').PARAMS
     section = DOC.split(f'### `{exe}`', 1)[1].split('\n### ', 1)[0]
@@ -76,7 +77,7 @@ def _node_params(path):
     return {node: body['ros__parameters'] for node, body in data.items()}
 
 
-@pytest.mark.parametrize('path', [RIG_PARAMS, SIM_PARAMS] + sorted(ROOT.glob('src/*/config/*.yaml')),
+@pytest.mark.parametrize('path', sorted(ROOT.glob('ros2_ws/config/*.yaml')) + sorted(ROOT.glob('src/*/config/*.yaml')),
                          ids=lambda p: str(Path(p).relative_to(ROOT)))
 def test_parameter_files_name_declared_parameters_with_valid_values(path):
     modules = {exe: importlib.import_module(f'{pkg}.{exe}') for pkg, exe, _ in NODES}

@@ -1,15 +1,42 @@
-# Graph parameters on the rig PC (hardware backends).  Per-node defaults are in
-# each package's config/<node>.yaml; these override them.  SI units, pressures absolute.
+# Graph parameters on the rig PC: the hardware backends (NI-DAQmx).  Per-node defaults are
+# in each package's config/<node>.yaml; these override them.  SI units, pressures absolute.
+# Wiring, clocking and checking each channel: docs/hardware.md.
 sensor_node:
   ros__parameters:
-    backend: hardware
-    sample_rate: 10000.0
-    block_size: 200
+    backend: daqmx
+    sample_rate: 10000.0          # Hz, the AI sample clock; the encoder counter runs on it too
+    block_size: 200               # samples per probe message (the driver's every-N-samples event)
+    ambient_pressure: 101325.0
+    daqmx.device: Dev1            # its /Dev1/ai/SampleClock clocks the counter
+    # the two inductive proximity probes at the disc (x horizontal, y vertical up)
+    daqmx.probe_channels: [Dev1/ai0, Dev1/ai1]
+    daqmx.probe_sensitivity: [7874.0, 7874.0]   # V/m: the probe drivers' calibration (7.874 V/mm)
+    daqmx.probe_offset: [-10.0, -10.0]          # V at the rotor's centred (zero) position
+    daqmx.probe_range_v: 24.0                   # the AI range, +- V (the probe drivers' output span)
+    # the incremental encoder at the shaft end: A/B on the counter's default terminals
+    daqmx.encoder_counter: Dev1/ctr0
+    daqmx.encoder_pulses: 1024                  # pulses per revolution (X4: 4096 counts)
+    # pressure transducers: supply, orifice 1, 2, 3, 4 ('' : not wired, nothing published)
+    daqmx.pressure_channels: [Dev1/ai2, '', Dev1/ai3, '', Dev1/ai4]
+    daqmx.pressure_scale: [100000.0, 100000.0, 100000.0, 100000.0, 100000.0]   # Pa/V (0-10 V for 0-10 bar)
+    daqmx.pressure_offset: [0.0, 0.0, 0.0, 0.0, 0.0]                           # Pa at 0 V
+    daqmx.pressure_gauge: true                  # the transducers read gauge: ambient is added
+    daqmx.buffer_s: 2.0                         # the driver's buffer, s of samples
 injection_node:
   ros__parameters:
-    driver: hardware
-    autostart: false          # the operator activates the actuators
+    driver: daqmx
+    autostart: false              # the operator activates the actuators
     strategy: none
+    safe_voltage: 0.0             # V at the piezos: de-energised, the valves closed
+    # analog outputs to the piezo amplifiers of orifices 1..4; the voltage limits are set
+    # on the channels (the driver's second guard) and every write is clamped to them
+    daqmx.ao_channels: [Dev1/ao0, Dev1/ao1, Dev1/ao2, Dev1/ao3]
+    daqmx.min_voltage: 0.0
+    daqmx.max_voltage: 10.0
+    daqmx.volts_per_volt: 0.0833333   # DAQ V per piezo V: 1 / the amplifier's gain of 12
+    # the piezo calibration (feed pressure -> piezo voltage), measured on the rig
+    piezo.table_pressure: [101325.0, 851325.0]
+    piezo.table_voltage: [0.0, 120.0]
 model_node:
   ros__parameters:
     injection_model: paper

@@ -96,4 +96,23 @@ class SimDriver:
         self.writes += 1
 
 
-__all__ = ['Injection', 'PiezoMap', 'SimDriver', 'StrategyError']
+class AmplifierDriver:
+    """A DAQ output driver seen through the piezo amplifiers: piezo volts in, DAQ volts
+    (piezo volts x ``volts_per_volt``, 1 / the amplifier's gain) out; ``voltages``
+    reports what the piezos get (V)."""
+
+    def __init__(self, daq, volts_per_volt: float):
+        self.daq, self.k = daq, float(volts_per_volt)
+
+    @property
+    def voltages(self) -> np.ndarray:
+        return np.asarray(self.daq.voltages, float) / self.k
+
+    def write(self, voltages) -> None:
+        self.daq.write(np.asarray(voltages, float) * self.k)
+
+    def close(self) -> None:
+        self.daq.close()
+
+
+__all__ = ['AmplifierDriver', 'Injection', 'PiezoMap', 'SimDriver', 'StrategyError']

@@ -36,12 +36,12 @@ from hgb_sensors import interfaces as itf
 from hgb_sensors.ros_common import (ERROR, OK, WARN, Param, Status, clip, declare, qos, run,
                                     setpoint_message)
 
-from .actuator import Injection, PiezoMap, SimDriver
+from .actuator import AmplifierDriver, Injection, PiezoMap, SimDriver
 from .strategy import AMBIENT_PA, N_ORIFICES, StrategyError, check_pressures, resolve
 
 PARAMS = (
-    Param('driver', 'sim', 'actuator driver: "sim" (simulated rig) or "hardware" (rig DAQ outputs)',
-          read_only=True),
+    Param('driver', 'sim', 'actuator driver: "sim" (simulated rig) or "daqmx" (NI-DAQmx analog outputs to the '
+                           'piezo amplifiers; "hardware" is its old name)', read_only=True),
     Param('autostart', True, 'configure and activate on start', read_only=True),
     Param('strategy', 'none', 'strategy in force after activation (grammar: hgb_injection.strategy)'),
     Param('ambient_pressure', AMBIENT_PA, 'ambient pressure (Pa, absolute)', 50e3, 120e3, read_only=True),
@@ -53,6 +53,14 @@ PARAMS = (
     Param('piezo.table_pressure', [101325.0, 851325.0], 'piezo calibration: feed pressure (Pa, absolute)',
           read_only=True),
     Param('piezo.table_voltage', [0.0, 120.0], 'piezo calibration: drive voltage (V)', read_only=True),
+    Param('daqmx.ao_channels', ['Dev1/ao0', 'Dev1/ao1', 'Dev1/ao2', 'Dev1/ao3'],
+          'daqmx: analog outputs to the piezo amplifiers of orifices 1..4', read_only=True),
+    Param('daqmx.min_voltage', 0.0, 'daqmx: lowest output voltage, set on the channels (V)', -10.0, 10.0,
+          read_only=True),
+    Param('daqmx.max_voltage', 10.0, 'daqmx: highest output voltage, set on the channels (V)', -10.0, 10.0,
+          read_only=True),
+    Param('daqmx.volts_per_volt', 0.0833333, 'daqmx: DAQ output per piezo volt (1/amplifier gain)', 1e-4, 10.0,
+          read_only=True),
 )
 #: Longest echo of a command in a message (characters).
 ECHO = 60
@@ -109,9 +117,28 @@ class InjectionNode(LifecycleNode):
                                   state=self.state_label)
 
     # --- lifecycle ------------------------------------------------------------
+    def _open_driver(self):
+        driver = {'hardware': 'daqmx'}.get(self.p['driver'], self.p['driver'])
+        if driver == 'sim':
+            return SimDriver()
+        if driver == 'daqmx':
+            from .daqmx_driver import DaqmxDriver
+            return AmplifierDriver(DaqmxDriver(self.p['daqmx.ao_channels'], self.p['daqmx.min_voltage'],
+                                               self.p['daqmx.max_voltage'],
+                                               self.p['safe_voltage'] * self.p['daqmx.volts_per_volt']),
+                                   self.p['daqmx.volts_per_volt'])
+        raise ValueError(f'driver {self.p["driver"]!r} unknown (sim, daqmx)')
+
     def on_configure(self, state):
-        if self.p['driver'] != 'sim':
-            self.status.update(ERROR, f'driver {self.p["driver"]!r}: no actuator driver installed')
+        try:
+            driver = self._open_driver()
+        except ImportError as exc:
+            self.status.update(ERROR, f'driver {self.p["driver"]!r}: {exc.name or exc} is not installed '
+                                      '(pip install nidaqmx on the rig PC); actuators not driven')
+            return TransitionCallbackReturn.FAILURE
+        except Exception as exc:  # noqa: BLE001 - no NI driver, no device, bad channels: say so, stay up
+            self.status.update(ERROR, f'driver {self.p["driver"]!r} not opened: {type(exc).__name__}: '
+                                      f'{" ".join(str(exc).split())}; actuators not driven')
             return TransitionCallbackReturn.FAILURE
         try:
             piezo = PiezoMap(self.p['piezo.table_pressure'], self.p['piezo.table_voltage'])
@@ -120,7 +147,7 @@ class InjectionNode(LifecycleNode):
             return TransitionCallbackReturn.FAILURE
         self.injection = Injection(piezo, self.get_parameter('supply_pressure').value, self.p['ambient_pressure'],
                                    self.get_parameter('slew_rate').value, self.get_parameter('safe_voltage').value)
-        self.driver = SimDriver()
+        self.driver = driver
         self.driver.write(self.injection.voltages())
         self.state_label = 'inactive'
         self.status.update(OK, 'inactive: actuators safe', driver=self.p['driver'])
@@ -149,6 +176,7 @@ class InjectionNode(LifecycleNode):
 
     def on_cleanup(self, state):
         self._stop_and_safe('unconfigured', 'unconfigured: actuators safe')
+        self._close_driver()
         self.injection = None
         return TransitionCallbackReturn.SUCCESS
 
@@ -163,6 +191,13 @@ class InjectionNode(LifecycleNode):
     def safe_state(self) -> None:
         """Actuators to their safe state (called by main() on SIGINT and SIGTERM)."""
         self._stop_and_safe('stopped', 'stopped: actuators safe')
+        self._close_driver()
+
+    def _close_driver(self) -> None:
+        close = getattr(self.driver, 'close', None)
+        if close is not None:
+            close()                                     # writes the safe voltages, releases the outputs
+        self.driver = None
 
     def _stop_and_safe(self, label: str, message: str) -> None:
         if self.timer is not None:
@@ -170,7 +205,8 @@ class InjectionNode(LifecycleNode):
             self.timer = None
         if self.injection is not None:
             self.injection.safe()
-            self.driver.write(self.injection.voltages())
+            if self.driver is not None:
+                self.driver.write(self.injection.voltages())
         self.state_label = label
         self.status.update(OK, message)
         self.publish_setpoint()
@@ -214,8 +250,10 @@ class InjectionNode(LifecycleNode):
             inj.supply = float(value)
         elif name == 'slew_rate' and inj is not None:
             inj.slew = float(value)
-        elif name == 'safe_voltage' and inj is not None:
+        elif name == 'safe_voltage' and inj is not None and self.driver is not None:
             inj.safe_voltage = float(value)
+            if isinstance(self.driver, AmplifierDriver):
+                self.driver.daq.safe = float(value) * self.driver.k
             self.driver.write(inj.voltages())
         elif name == 'control_rate' and self.timer is not None:
             self._start_timer()

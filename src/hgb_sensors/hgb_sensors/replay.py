@@ -74,7 +74,7 @@ class ReplaySource:
         v = self.joints[k, 1]
         return float(abs(v) * 60 / (2 * np.pi)) if np.isfinite(v) else 0.0
 
-    def pressures(self, default) -> np.ndarray:
+    def measured_pressures(self, default) -> np.ndarray:
         out = np.array(default, float)
         for k, log in self.pressure_log.items():
             j = max(int(np.searchsorted(log[:, 0], self.now_s)) - 1, 0)

@@ -14,8 +14,11 @@ Backends (parameter ``backend``):
 ``replay``    a recorded bag (``replay.bag``) played back at ``replay.rate`` x real time,
               ``replay.loop`` to start again at its end (:mod:`hgb_sensors.replay`):
               probe blocks, speed and orifice pressures as recorded.
-``hardware``  the rig's DAQ.  No driver ships (the seed does not name the acquisition
-              hardware); the node then reports ERROR on /diagnostics and publishes nothing.
+``daqmx``     the rig's acquisition with NI-DAQmx (:mod:`hgb_sensors.daqmx`, docs/hardware.md):
+              the probes, the pressure transducers and the encoder on one hardware clock,
+              ``daqmx.*`` parameters for channels and scaling.  Without NI's driver (or the
+              ``nidaqmx`` package) the node says so in one line (ERROR) and stays up.
+``hardware``  old name of ``daqmx``.
 
 Orifice pressures follow the setpoints with a first-order lag (``sim.pressure_tau``);
 the speed is ``sim.speed_rpm``, reached at ``twin.ramp_rpm_per_s`` by the twin (0: at once).
@@ -37,7 +40,8 @@ from .simulator import Mode, ModeTable, PressureLag, RigSimulator
 AMBIENT = 101325.0
 PARAMS = (
     Param('backend', 'table', 'signal source: "table" (simulated rig from the measured table; "sim" is its old '
-                              'name), "twin" (the rotor-bearing model) or "hardware" (rig DAQ)', read_only=True),
+                              'name), "twin" (the rotor-bearing model), "replay" (a bag) or "daqmx" (the rig, '
+                              'NI-DAQmx; "hardware" is its old name)', read_only=True),
     Param('sample_rate', 10000.0, 'probe sample rate (Hz)', 5000.0, 20000.0),
     Param('block_size', 200, 'samples per probe message', 100, 5000),
     Param('frame_id', itf.FRAME_DISC, 'frame of the probe blocks'),
@@ -70,6 +74,25 @@ PARAMS = (
     Param('twin.forcing', 0.05, 'twin: ambient force at the disc, each axis (N/sqrt(Hz))', 0.0, 1e3),
     Param('twin.impulse', 0.01, 'twin: impact impulse on the disc (N s)', 0.0, 10.0),
     Param('twin.probe_range', 1.0e-3, 'twin: probes clip at +- this (m)', 1e-6, 1.0),
+    Param('daqmx.device', 'Dev1', 'daqmx: device name (its ai/SampleClock clocks the counter too)', read_only=True),
+    Param('daqmx.probe_channels', ['Dev1/ai0', 'Dev1/ai1'], 'daqmx: analog inputs of the x and y probes',
+          read_only=True),
+    Param('daqmx.probe_sensitivity', [7874.0, 7874.0], 'daqmx: probe sensitivity x, y (V/m)', read_only=True),
+    Param('daqmx.probe_offset', [-10.0, -10.0], 'daqmx: probe output at zero displacement x, y (V)',
+          read_only=True),
+    Param('daqmx.probe_range_v', 24.0, 'daqmx: probe input range, +- (V)', 0.1, 100.0, read_only=True),
+    Param('daqmx.encoder_counter', 'Dev1/ctr0', 'daqmx: counter of the shaft encoder (empty: none)',
+          read_only=True),
+    Param('daqmx.encoder_pulses', 1024, 'daqmx: encoder pulses per revolution (X4: 4x counts)', 1, 1 << 20,
+          read_only=True),
+    Param('daqmx.pressure_channels', ['', '', '', '', ''],
+          'daqmx: analog inputs of the supply and orifice 1..4 transducers (empty: not wired)', read_only=True),
+    Param('daqmx.pressure_scale', [1e5, 1e5, 1e5, 1e5, 1e5], 'daqmx: transducer scale (Pa/V)', read_only=True),
+    Param('daqmx.pressure_offset', [0.0, 0.0, 0.0, 0.0, 0.0], 'daqmx: transducer output offset (Pa at 0 V)',
+          read_only=True),
+    Param('daqmx.pressure_gauge', True, 'daqmx: transducers read gauge pressure (ambient is added)',
+          read_only=True),
+    Param('daqmx.buffer_s', 2.0, 'daqmx: driver buffer (s of samples)', 0.2, 60.0, read_only=True),
     Param('replay.bag', '', 'replay: the bag to play back (directory or .mcap)', read_only=True),
     Param('replay.rate', 1.0, 'replay: playback speed (x real time)', 0.01, 100.0, read_only=True),
     Param('replay.loop', False, 'replay: start again at the end of the bag', read_only=True),
@@ -95,7 +118,7 @@ class SensorNode(Node):
         self.setpoint = np.full(itf.N_ORIFICES, self.p['ambient_pressure'])
         self.fs = self.p['sample_rate']
         self.lag = PressureLag(self.setpoint, self.p['sim.pressure_tau'])
-        backend = {'sim': 'table'}.get(self.p['backend'], self.p['backend'])
+        backend = {'sim': 'table', 'hardware': 'daqmx'}.get(self.p['backend'], self.p['backend'])
         try:
             if backend == 'table':
                 self.source = TableSource(self)
@@ -103,15 +126,24 @@ class SensorNode(Node):
                 from .replay import ReplaySource
                 self.source = ReplaySource(self.p['replay.bag'], self.p['replay.rate'], self.p['replay.loop'])
                 self.fs = self.source.fs
+            elif backend == 'daqmx':
+                from .daqmx import DaqmxSource
+                self.source = DaqmxSource(self.p)
             elif backend == 'twin':
                 from hgb_model.twin_backend import TwinSource     # hgb_model: installed beside hgb_sensors
                 self.source = TwinSource(self.p, self.fs, self.p['ambient_pressure'])
             else:
-                self.status.update(ERROR, f'backend {self.p["backend"]!r}: no acquisition driver installed; '
+                self.status.update(ERROR, f'backend {self.p["backend"]!r} unknown (table, twin, replay, daqmx); '
                                           'publishing nothing', backend=self.p['backend'])
                 return
-        except Exception as exc:  # noqa: BLE001 - bad tables or truth files: the node stays up, says why
-            self.status.update(ERROR, f'{backend} backend not started: {type(exc).__name__}: {exc}', backend=backend)
+        except ImportError as exc:
+            self.status.update(ERROR, f'{backend} backend not started: {exc.name or exc} is not installed '
+                                      f'(pip install nidaqmx on the rig PC); publishing nothing', backend=backend)
+            return
+        except Exception as exc:  # noqa: BLE001 - bad tables, truth files, no DAQ driver: the node stays up, says why
+            text = ' '.join(str(exc).split())
+            self.status.update(ERROR, f'{backend} backend not started: {type(exc).__name__}: {text}; '
+                                      'publishing nothing', backend=backend)
             return
         self.backend = backend
         self.rate = self.p['replay.rate'] if backend == 'replay' else 1.0
@@ -122,7 +154,8 @@ class SensorNode(Node):
         self.create_timer(0.1, self.on_pressure_timer)
         self.create_timer(1.0, self.on_status_timer)
         self.add_on_set_parameters_callback(self.on_parameters)
-        self.status.update(OK, f'simulated rig running ({backend})', backend=backend, sample_rate_hz=self.fs,
+        what = 'rig acquisition running' if backend == 'daqmx' else 'simulated rig running'
+        self.status.update(OK, f'{what} ({backend})', backend=backend, sample_rate_hz=self.fs,
                            block_size=self.p['block_size'])
 
     def on_parameters(self, params) -> SetParametersResult:
@@ -148,6 +181,14 @@ class SensorNode(Node):
     def on_probe_timer(self) -> None:
         bs = self.p['block_size']
         src = self.source
+        if hasattr(src, 'take'):                        # hardware-timed: publish what the driver acquired
+            for b in src.take():
+                block = ProbeBlock(stamp_ns=self.t0 + round(b.first_index * 1e9 / self.fs), fs=self.fs,
+                                   first_index=b.first_index, x=b.x, y=b.y, angle=b.angle,
+                                   frame_id=self.p['frame_id'])
+                self.pub_probe.publish(encode_probe(block, self.types))
+                self.blocks.tick()
+            return
         due = (self.get_clock().now().nanoseconds - self.t0) * self.fs * self.rate / 1e9 - src.served
         if due > self.fs * self.rate:
             # more than a second behind (a stalled process): skip the samples, which
@@ -180,17 +221,24 @@ class SensorNode(Node):
     def on_pressure_timer(self) -> None:
         stamp = self.get_clock().now().to_msg()
         values = self.lag.update(self.setpoint, 0.1)
-        if hasattr(self.source, 'pressures'):
-            values = self.source.pressures(values)          # replay: the recorded pressures
-        self.pub_supply.publish(FluidPressure(header=_hdr(stamp, 'supply_line'),
-                                              fluid_pressure=float(self.p['sim.supply_pressure']), variance=0.0))
+        if hasattr(self.source, 'measured_pressures'):
+            values = self.source.measured_pressures(values)     # replay, daqmx: recorded or measured
+        supply = self.p['sim.supply_pressure']
+        if hasattr(self.source, 'supply_pressure'):
+            supply = self.source.supply_pressure(supply)
+        if np.isfinite(supply):
+            self.pub_supply.publish(FluidPressure(header=_hdr(stamp, 'supply_line'), fluid_pressure=float(supply),
+                                                  variance=0.0))
         for k, (pub, v) in enumerate(zip(self.pub_orifice, values), start=1):
+            if not np.isfinite(v):
+                continue                                # a transducer not wired: nothing measured
             pub.publish(FluidPressure(header=_hdr(stamp, f'orifice_{k}'), fluid_pressure=float(v), variance=0.0))
 
     def on_status_timer(self) -> None:
         for key, level, message in self.source.problems():
             self.status.problem(key, {'warn': WARN, 'error': ERROR}[level], message)
-        self.status.update(OK, f'simulated rig running ({self.backend})', blocks_per_s=self.blocks.rate(),
+        what = 'rig acquisition running' if self.backend == 'daqmx' else 'simulated rig running'
+        self.status.update(OK, f'{what} ({self.backend})', blocks_per_s=self.blocks.rate(),
                            samples=self.source.index, skipped_samples=self.skipped, speed_rpm=self.source.speed_rpm,
                            setpoint_pa=[round(float(v)) for v in self.setpoint], bad_setpoints=self.bad_setpoints,
                            **self.source.values())

@@ -1,0 +1,178 @@
+"""From plan to report on the graph: a two-step campaign on the simulated rig (the twin)
+runs to a report; analysing its bag again gives the same steps.csv; the bag reads
+with rosbags' AnyReader from the documented layout alone, its probe stream whole;
+the identified modes are the twin's truth.  The recorder: hgb-record's contract,
+and a recorder killed with SIGKILL leaves a bag read up to the damage.  Replay: the
+graph run on a recorded bag identifies what hgb-identify finds in it."""
+import csv
+import json
+import signal
+import time
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+from hgb_identification.campaign import CampaignError, load_plan, main as campaign_main
+from hgb_identification.cli import main as identify_main
+from hgb_model.twin_cli import main as twin_main
+from hgb_sensors import interfaces as itf
+from hgb_sensors.bags import BagReader
+from hgb_sensors.graph import Monitor, ros_env, start_node, stop_node
+from hgb_sensors.recorder_node import cli as record_main
+
+from paths import INSTALL, ROOT, SIM_PARAMS
+
+PLAN = '''steps:
+  - {label: b@4000, speed_rpm: 4000, strategy: b, settle_s: 2, dwell_s: 12}
+  - {label: e@4000, speed_rpm: 4000, pressures: [101325, 800500, 101325, 800500], settle_s: 2, dwell_s: 12}
+'''
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_two_step_campaign_runs_to_a_report_and_the_bag_alone_gives_it_again(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    plan = tmp_path / 'plan.yaml'
+    plan.write_text(PLAN)
+    out = tmp_path / 'camp'
+    assert campaign_main(['run', str(plan), '--out', str(out), '--json']) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert set(res) >= {'bag', 'steps', 'thresholds', 'seconds'}
+    first = read_csv(out / 'report' / 'steps.csv')
+    assert list(first[0]) == ['step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode',
+                              'frequency_hz', 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl',
+                              'model_frequency_hz', 'model_damping_factor']
+    assert {r['step'] for r in first} == {'1', '2'} and not res['failures']
+    # identified beside the model; the twin's truth is the model, so they agree
+    for r in first:
+        assert abs(float(r['frequency_hz']) / float(r['model_frequency_hz']) - 1) < 0.02, r
+    assert (out / 'report' / 'report.md').read_text().count('| 1 | b@4000 |') >= 1
+    assert (out / 'report' / 'modes_vs_speed.png').stat().st_size > 10_000
+    # the analysis again, from the bag alone
+    (out / 'report' / 'steps.csv').unlink()
+    assert campaign_main(['analyse', str(out), '--json']) == 0
+    again = read_csv(out / 'report' / 'steps.csv')
+    assert len(again) == len(first)
+    for a, b in zip(first, again):
+        for k in a:
+            try:
+                assert float(a[k]) == pytest.approx(float(b[k]), rel=1e-6, abs=1e-12), k
+            except ValueError:
+                assert a[k] == b[k]
+    # the bag with AnyReader and the documented probe layout only (no project code)
+    steps, blocks = [], []
+    with AnyReader([out / 'bag']) as reader:
+        for c, t, raw in reader.messages():
+            if c.topic == itf.CAMPAIGN_STEP.name:
+                steps.append(json.loads(reader.deserialize(raw, c.msgtype).data))
+            elif c.topic == itf.PROBE.name:
+                m = reader.deserialize(raw, c.msgtype)
+                assert [f.name for f in m.fields] == ['t', 'x', 'y', 'angle', 'index'] and m.point_step == 40
+                d = np.frombuffer(m.data, dtype='<f8').reshape(-1, 5)
+                blocks.append((int(d[0, 4]), d.shape[0]))
+    assert [s['event'] for s in steps] == ['settling', 'dwell', 'done'] * 2
+    blocks.sort()
+    lost = sum(b[0] - (a[0] + a[1]) for a, b in zip(blocks, blocks[1:]))
+    assert lost == 0 and len({b[0] for b in blocks}) == len(blocks)
+
+
+def test_plan_errors_are_named(tmp_path):
+    for text, msg in (('steps: []', 'non-empty'), ('steps: [{speed_rpm: 1000, ramp: {from: 1, to: 2, rpm_per_s: 1}}]',
+                      'either speed_rpm or ramp'), ('steps: [{speed_rpm: 1000, strategy: spiral}]', 'unknown strategy'),
+                      ('steps: [{speed_rpm: 1000, colour: red}]', 'unknown field'),
+                      ('steps: [{speed_rpm: .nan}]', 'finite')):
+        p = tmp_path / 'p.yaml'
+        p.write_text(text)
+        with pytest.raises(CampaignError, match=msg):
+            load_plan(p)
+    assert [s.label for s in load_plan(ROOT / 'campaigns' / 'paper_tables_3_4.yaml')][0] == '4 bar 2000 rpm'
+    assert load_plan(ROOT / 'campaigns' / 'threshold_runup.yaml')[0].ramp == {'from': 10000.0, 'to': 13500.0,
+                                                                               'rpm_per_s': 100.0}
+
+
+def test_hgb_record_contract(tmp_path, domain_id, capsys, monkeypatch):
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain_id))
+    env = ros_env(INSTALL, domain_id)
+    sensor = start_node(INSTALL, 'hgb_sensors', 'sensor_node', env, [SIM_PARAMS])
+    try:
+        time.sleep(1.0)
+        code = record_main(['--out', str(tmp_path / 'rec'), '--topics', f'{itf.PROBE.name},{itf.JOINT_STATE.name}',
+                            '--duration', '5', '--json'])
+    finally:
+        stop_node(sensor)
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and set(out) >= {'bag', 'messages', 'lost_probe_samples', 'seconds'}
+    assert out['messages'][itf.PROBE.name] > 100 and out['lost_probe_samples'] == 0
+    assert set(out['messages']) == {itf.PROBE.name, itf.JOINT_STATE.name}
+    # the offered QoS is in the metadata: reliable probe blocks, best-effort joint state
+    import yaml
+    info = yaml.safe_load((tmp_path / 'rec' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    q = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles'][0]
+         for t in info['topics_with_message_count']}
+    assert q[itf.PROBE.name]['reliability'] == 'reliable' and q[itf.JOINT_STATE.name]['reliability'] == 'best_effort'
+    assert record_main(['--out', str(tmp_path / 'rec'), '--duration', '1']) == 2      # exists: refused
+    assert record_main(['--out', str(tmp_path / 'x'), '--topics', '/nope']) == 2
+
+
+def test_recorder_killed_mid_run_leaves_a_bag_read_up_to_the_damage(tmp_path, domain_id):
+    env = ros_env(INSTALL, domain_id)
+    mon = Monitor(domain_id)
+    sensor = start_node(INSTALL, 'hgb_sensors', 'sensor_node', env, [SIM_PARAMS])
+    rec = start_node(INSTALL, 'hgb_sensors', 'recorder_node', env, [], extra_args=['-p', f'out:={tmp_path / "k"}'])
+    try:
+        mon.spin(9.0)
+        rec.send_signal(signal.SIGKILL)
+        rec.wait(5)
+    finally:
+        stop_node(sensor)
+        mon.close()
+    r = BagReader(tmp_path / 'k')
+    from hgb_sensors.probe_codec import Continuity, decode_probe
+    cont = Continuity()
+    n = 0
+    for m in r.messages([itf.PROBE.name]):
+        cont.feed(decode_probe(m.msg))
+        n += 1
+    assert n > 100, 'nothing recovered'                  # chunks of 1 MiB: ~2.5 s of probe data each
+    assert not r.damage.intact and r.damage.truncated, r.damage.summary()
+    assert cont.lost_samples == 0 and cont.repeated_samples == 0    # what was read is whole, from the start
+    assert 'cut short' in r.damage.summary()
+
+
+def test_replayed_bag_identifies_as_hgb_identify(tmp_path, domain_id, capsys):
+    bag = tmp_path / 'twin'
+    assert twin_main(['--speed', '4000', '--strategy', 'b', '--duration', '30', '--out', str(bag), '--json']) == 0
+    capsys.readouterr()
+    assert identify_main([str(bag), '--json']) == 0
+    offline = json.loads(capsys.readouterr().out)['modes']
+    params = tmp_path / 'replay.yaml'
+    params.write_text(f'sensor_node:\n  ros__parameters:\n    backend: replay\n    replay.bag: {bag}\n'
+                      '    replay.rate: 3.0\nidentification_node:\n  ros__parameters:\n    window: 8.0\n')
+    env = ros_env(INSTALL, domain_id)
+    mon = Monitor(domain_id)
+    procs = [start_node(INSTALL, 'hgb_sensors', 'sensor_node', env, [params]),
+             start_node(INSTALL, 'hgb_identification', 'identification_node', env, [params])]
+    try:
+        end = time.monotonic() + 14
+        online = None
+        while time.monotonic() < end:
+            mon.spin(0.2)
+            t = mon.tables.get(itf.IDENTIFIED_MODES.name)
+            if t is not None and len(t['frequency_hz']) and mon.probe_blocks > 1000:
+                online = {k: v.copy() for k, v in t.items()}
+    finally:
+        for p in procs:
+            stop_node(p)
+        mon.close()
+    assert online is not None, 'no modes identified online from the replay'
+    assert mon.continuity.lost_samples == 0
+    for f, s, z, zs, w in zip(online['frequency_hz'], online['frequency_std_hz'], online['damping_factor'],
+                              online['damping_std'], online['whirl']):
+        ref = min(offline, key=lambda m: abs(m['frequency_hz'] - f))
+        assert ref['whirl'] == ('forward' if w > 0 else 'backward')
+        assert abs(f - ref['frequency_hz']) < 3 * np.hypot(s, ref['frequency_std_hz']), (f, s, ref)
+        assert abs(z - ref['damping_factor']) < 3 * np.hypot(zs, ref['damping_std']), (z, zs, ref)
