@@ -320,3 +320,19 @@ def test_twin_past_its_threshold_touches_down_and_says_so(graph):
     mon.spin(1.0)
     assert mon.probe_blocks > n + 20 and mon.continuity.lost_samples == 0
     assert all(np.all(np.isfinite(b.x)) for b in mon.samples[-50:])
+
+
+@pytest.mark.parametrize('exe, overrides, text', [
+    ('sensor_node', ['backend:=daqmx'], 'Could not find an installation of NI-DAQmx'),
+    ('injection_node', ['driver:=daqmx'], 'Could not find an installation of NI-DAQmx'),
+], ids=['sensor_node', 'injection_node'])
+def test_daqmx_backends_without_nis_driver_say_so_and_stay_up(graph, exe, overrides, text):
+    """On a machine without NI-DAQmx (CI) the hardware backends report ERROR in one line,
+    publish nothing, and the node keeps running."""
+    start, mon = graph
+    proc = start(exe, *overrides)
+    assert until(mon, lambda: text in status_of(mon, exe)[1], 10), status_of(mon, exe)
+    level, msg, _ = status_of(mon, exe)
+    assert level == ERROR and '\n' not in msg
+    mon.spin(1.5)
+    assert proc.poll() is None and mon.probe_blocks == 0

@@ -16,6 +16,7 @@ setup(
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
+    extras_require={'daqmx': ['nidaqmx>=1.7']},   # the rig PC: NI-DAQmx backends
     zip_safe=False,
     description='Piezo-controlled air injection of the hybrid gas bearing: pressurisation strategies, per-orifice setpoints, actuator safety.',
     license='Apache-2.0',

@@ -16,6 +16,7 @@ setup(
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
+    extras_require={'daqmx': ['nidaqmx>=1.7']},   # the rig PC: NI-DAQmx backends
     zip_safe=False,
     description="Probe, encoder and pressure acquisition for the hybrid gas bearing rig, with a simulated backend; home of the graph's interface constants and the probe-block codec.",
     license='Apache-2.0',
