@@ -176,3 +176,24 @@ def test_replayed_bag_identifies_as_hgb_identify(tmp_path, domain_id, capsys):
         assert ref['whirl'] == ('forward' if w > 0 else 'backward')
         assert abs(f - ref['frequency_hz']) < 3 * np.hypot(s, ref['frequency_std_hz']), (f, s, ref)
         assert abs(z - ref['damping_factor']) < 3 * np.hypot(zs, ref['damping_std']), (z, zs, ref)
+
+
+def test_ramp_step_finds_the_onset_near_the_models_threshold(tmp_path, capsys, monkeypatch):
+    """A run-up past the strategy-a threshold on the twin: thresholds.csv has the onset
+    detected from the growth of the sub-synchronous response beside the model's threshold."""
+    monkeypatch.chdir(ROOT)
+    plan = tmp_path / 'ramp.yaml'
+    plan.write_text('steps:\n  - {label: a run-up, ramp: {from: 11000, to: 13000, rpm_per_s: 150}, strategy: a, '
+                    'settle_s: 1}\n')
+    params = tmp_path / 'quiet.yaml'
+    params.write_text((ROOT / 'ros2_ws' / 'config' / 'twin.yaml').read_text().replace(
+        'twin.forcing: 0.05', 'twin.forcing: 0.005'))
+    out = tmp_path / 'ramp'
+    assert campaign_main(['run', str(plan), '--out', str(out), '--params', str(params), '--json']) == 0
+    capsys.readouterr()
+    rows = read_csv(out / 'report' / 'thresholds.csv')
+    assert len(rows) == 1 and rows[0]['strategy'] == 'a'
+    onset, model = float(rows[0]['onset_speed_rpm']), float(rows[0]['model_threshold_rpm'])
+    assert abs(onset / model - 1) < 0.05, rows[0]
+    assert (out / 'report' / 'runup_step_1.png').exists()
+    assert 'onset of instability' in (out / 'report' / 'report.md').read_text()

@@ -171,3 +171,27 @@ def test_copy_of_a_bag_reads_the_same(tmp_path):
     a, _, _ = read_all(tmp_path / 'a')
     b, _, _ = read_all(tmp_path / 'b')
     assert [x.first_index for x in a] == [x.first_index for x in b]
+
+
+def test_split_bag_is_one_bag_in_several_files(tmp_path):
+    """BagFiles splits by size: several .mcap files, one merged metadata.yaml; the
+    project's reader and rosbags' AnyReader both read every message once, in order."""
+    from rosbags.highlevel import AnyReader
+    from hgb_sensors.bags import BagFiles
+    types = rosbags_types(STORE)
+    bag = BagFiles(tmp_path / 'split', split_bytes=2_000_000)
+    bag.add_topic(itf.PROBE.name, MSGTYPE)
+    sent = list(blocks(15))
+    for b in sent:
+        bag.write(itf.PROBE.name, b.stamp_ns, bytes(STORE.serialize_cdr(encode_probe(b, types), MSGTYPE)))
+    bag.close()
+    files = sorted(p.name for p in (tmp_path / 'split').glob('*.mcap'))
+    assert len(files) >= 3 and not list((tmp_path / 'split').glob('.split_*'))
+    import yaml
+    info = yaml.safe_load((tmp_path / 'split' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['message_count'] == len(sent) and len(info['relative_file_paths']) == len(files)
+    bs, bad, dmg = read_all(tmp_path / 'split')
+    assert [b.first_index for b in bs] == [b.first_index for b in sent] and dmg.intact
+    with AnyReader([tmp_path / 'split']) as r:
+        idx = [decode_probe(r.deserialize(raw, c.msgtype)).first_index for c, _, raw in r.messages()]
+    assert idx == [b.first_index for b in sent]
