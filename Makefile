@@ -50,7 +50,7 @@ demo: setup
 	source $(BIN)/activate && hgb-graph --params $(WS)/config/twin.yaml --duration 24 --command 10:e
 
 benchmark: setup
-	source $(BIN)/activate && for b in benchmarks/*.py; do python $$b || exit 1; done
+	source $(BIN)/activate && for b in benchmarks/bench_*.py; do python $$b || exit 1; done
 
 clean:
 	rm -rf $(STAMPS) $(WS)/build $(WS)/install $(WS)/log

@@ -15,12 +15,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
-
-
-def cpu_seconds(pid: int) -> float:
-    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def main():
