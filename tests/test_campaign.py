@@ -197,3 +197,38 @@ def test_ramp_step_finds_the_onset_near_the_models_threshold(tmp_path, capsys, m
     assert abs(onset / model - 1) < 0.05, rows[0]
     assert (out / 'report' / 'runup_step_1.png').exists()
     assert 'onset of instability' in (out / 'report' / 'report.md').read_text()
+
+
+def test_ctrl_c_leaves_the_injection_safe_the_bag_closed_and_a_report(tmp_path, domain_id):
+    """SIGINT during step 2 of 2: exit 1, the bag closed (intact), step 1 in the report,
+    step 2 said to be unfinished, and the injection's last setpoint ambient."""
+    import os
+    import subprocess
+    import sys
+    plan = tmp_path / 'plan.yaml'
+    plan.write_text(PLAN)
+    out = tmp_path / 'camp'
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    proc = subprocess.Popen([sys.executable, '-m', 'hgb_identification.campaign', 'run', str(plan), '--out', str(out)],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(23.0)                         # start-up, step 1 (settle + 12 s dwell), into step 2
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1, stderr[-2000:]
+    r = BagReader(out / 'bag')
+    events = [json.loads(m.msg.data) for m in r.messages([itf.CAMPAIGN_STEP.name])]
+    assert r.damage.intact, r.damage.summary()                   # closed, not cut
+    assert events[-1]['event'] == 'aborted'
+    rows = read_csv(out / 'report' / 'steps.csv')
+    report = (out / 'report' / 'report.md').read_text()
+    assert all(row['step'] in ('1', '2') for row in rows)
+    assert 'Steps without a result' in report or {row['step'] for row in rows} == {'1', '2'}
+    # the injection's last word in the bag: ambient on every orifice (its safe state)
+    last = None
+    for m in BagReader(out / 'bag').messages([itf.INJECTION_SETPOINT.name]):
+        last = list(m.msg.data)
+    assert last == pytest.approx([101325.0] * 4)
