@@ -8,6 +8,8 @@
   hgb-model stability     the stability threshold speed of the rig for a strategy
   hgb-model report        the paper's dynamic results (Figs. 16-19, Tables 3-5), default and calibrated
   hgb-model calibrate     fit uncertain parameters to measured frequencies and damping factors
+  hgb-model optimize      injection pressures for the best stability (one speed, or a speed range)
+  hgb-model schedule      the best pressures against speed, with hysteresis (for supervisor_node)
 
 SI units; pressures absolute (Pa); speeds in rpm; whirl frequencies in Hz.
 Bad input: a one-line error and exit code 2.
@@ -241,9 +243,11 @@ def cmd_table2(a) -> int:
 
 
 def _add_rotor_commands(sub) -> None:
-    from . import rotor_cli
+    from . import optimize_cli, rotor_cli
     rotor_cli.add_commands(sub, add_bearing_args)
     COMMANDS.update(rotor_cli.COMMANDS)
+    optimize_cli.add_commands(sub, add_bearing_args)
+    COMMANDS.update(optimize_cli.COMMANDS)
 
 
 COMMANDS = {'bearing': cmd_bearing, 'bearing-plot': cmd_bearing_plot, 'table2': cmd_table2}

@@ -42,7 +42,7 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
         model, bm = cal.build(values, bearing, rotor_data, source, grid, a.injection_model, s, f_max=1500.0,
                               n_freq=16)
         campbell[s] = model.campbell(speeds, 4, progress=_progress_bar())
-        thr, mode, _ = model.threshold(thr_speeds, 4, progress=_progress_bar())
+        thr, mode, *_ = model.threshold_fast(thr_speeds[0], thr_speeds[-1], 4, progress=_progress_bar())
         thresholds[s], unstable[s] = thr, mode
         feed = feed_pressures(bm.bearing, s)
         sweeps[s] = [bm.operating_point(float(v), feed, (100.0,)) for v in speeds]

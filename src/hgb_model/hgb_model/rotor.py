@@ -385,7 +385,8 @@ class RotorModel:
     def frequency_dependent(self) -> bool:
         return any(b.frequency_dependent for b in self.rotor.bearings)
 
-    def modes(self, speed_rpm: float, count: int | None = 8, tol_hz: float = 1e-6, max_iter: int = 50) -> list[Mode]:
+    def modes(self, speed_rpm: float, count: int | None = 8, tol_hz: float = 1e-6, max_iter: int = 50,
+              exact: bool = True) -> list[Mode]:
         """Modes at a speed, ascending by natural frequency.
 
         With frequency-dependent bearings each mode r is a fixed point: solve the
@@ -395,6 +396,7 @@ class RotorModel:
         approximations (where they have one), then on the exact coefficients, so at
         convergence each mode's damped frequency is the whirl frequency its bearing
         coefficients were evaluated at.  ``Mode.iterations`` counts the exact steps.
+        ``exact=False`` stops after the approximations (a scan; not for results).
         """
         approx = any(b.approx is not None for b in self.rotor.bearings)
         extra = None if count is None else count + 4          # spare starts, should two merge
@@ -408,7 +410,7 @@ class RotorModel:
         out: list[Mode] = []
         for j in range(lam.size):
             target, shape = lam[j], vec[:, j]
-            stages = (True, False) if approx else (False,)
+            stages = ((True, False) if exact else (True,)) if approx else (False,)
             for stage in stages:
                 target, shape, it = self._fixed_point(speed_rpm, target, shape, stage, tol_hz, max_iter)
             if any(abs(m.eigenvalue - target) < 1e-7 * abs(target) for m in out):
@@ -473,10 +475,62 @@ class RotorModel:
                 progress(i + 1, len(speeds_rpm))
         return res
 
-    def max_real_part(self, speed_rpm: float, count: int = 8) -> tuple[float, Mode]:
-        ms = self.modes(speed_rpm, count)
+    def max_real_part(self, speed_rpm: float, count: int = 8, exact: bool = True) -> tuple[float, Mode]:
+        ms = self.modes(speed_rpm, count, exact=exact)
         m = max(ms, key=lambda m: m.eigenvalue.real)
         return m.eigenvalue.real, m
+
+    def threshold_fast(self, lo_rpm: float, hi_rpm: float, count: int = 6, n_scan: int = 9,
+                       xtol_rpm: float = 1.0, progress=None):
+        """The same threshold as :meth:`threshold` on a fine grid, with few evaluations:
+        a coarse scan of the largest real part on the bearings' approximations
+        (``n_scan`` speeds), the first sign change checked and, if need be, moved on
+        the exact coefficients, then Brent's method on the exact ones.  An unstable
+        window narrower than the scan step can be missed (the fine sweep would find
+        it).  Returns (speed or None, mode, scan speeds, scan real parts, evaluations)."""
+        from scipy.optimize import brentq
+        speeds = np.linspace(lo_rpm, hi_rpm, max(int(n_scan), 2))
+        calls = [0]
+
+        def exact(v):
+            calls[0] += 1
+            return self.max_real_part(float(v), count)[0]
+        reals = []
+        for i, v in enumerate(speeds):
+            reals.append(self.max_real_part(float(v), count, exact=False)[0])
+            calls[0] += 1
+            if progress:
+                progress(i + 1, len(speeds))
+            if reals[-1] > 0:
+                break
+        reals = np.array(reals)
+        k = len(reals) - 1
+        if reals[k] <= 0:
+            if exact(speeds[-1]) <= 0:
+                return None, None, speeds[:len(reals)], reals, calls[0]
+            k = len(speeds) - 1
+        if k == 0:
+            if exact(speeds[0]) > 0:
+                return float(speeds[0]), self.max_real_part(float(speeds[0]), count)[1], speeds[:1], reals, calls[0]
+            k = 1
+        a, b = speeds[k - 1], speeds[k]
+        fa, fb = exact(a), exact(b)
+        while fa > 0 and k > 1:                    # the approximations put the crossing too high
+            k -= 1
+            b, fb = a, fa
+            a = speeds[k - 1]
+            fa = exact(a)
+        if fa > 0:
+            return float(a), self.max_real_part(float(a), count)[1], speeds[:len(reals)], reals, calls[0]
+        while fb <= 0 and k < len(speeds) - 1:     # ... or too low
+            k += 1
+            a, fa = b, fb
+            b = speeds[k]
+            fb = exact(b)
+        if fb <= 0:
+            return None, None, speeds[:len(reals)], reals, calls[0]
+        s = brentq(exact, a, b, xtol=xtol_rpm)
+        return float(s), self.max_real_part(s + xtol_rpm, count)[1], speeds[:len(reals)], reals, calls[0]
 
     def threshold(self, speeds_rpm, count: int = 8, xtol_rpm: float = 1.0, progress=None):
         """Lowest speed where a mode's real part crosses zero: bracketed on the speed

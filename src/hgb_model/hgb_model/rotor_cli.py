@@ -5,6 +5,8 @@ import json
 import sys
 import time
 
+import numpy as np
+
 
 from .bearing import BearingModel, feed_pressures, parse_grid
 from .system import rig_system
@@ -48,8 +50,10 @@ def add_commands(sub, add_bearing_args) -> None:
     c.add_argument('--plot', metavar='FILE.png')
     s = sub.add_parser('stability', help='stability threshold speed for a strategy')
     add_system_args(s, add_bearing_args, False)
-    s.add_argument('--speeds', default='2000:30000:1000', metavar='START:STOP:STEP',
-                   help='rpm grid that brackets the threshold (default %(default)s)')
+    s.add_argument('--speeds', default='2000:40000:250', metavar='START:STOP:STEP',
+                   help='speed range (rpm; default %(default)s); with --exhaustive every STEP is evaluated, '
+                        'else a 9-speed scan and Brent\'s method find the same threshold in ~12 evaluations')
+    s.add_argument('--exhaustive', action='store_true', help='evaluate every speed of the grid')
     s.add_argument('--json', action='store_true')
     r = sub.add_parser('report', help="the paper's dynamic results on the rig model, default and calibrated")
     r.add_argument('--out', required=True, metavar='DIR')
@@ -141,10 +145,17 @@ def cmd_stability(a) -> int:
         raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speed; a threshold needs at least 2 to bracket it')
     model = _system(a)
     t = time.perf_counter()
-    thr, mode, reals = model.threshold(speeds, a.count, progress=None if a.json else _progress('speeds'))
+    progress = None if a.json else _progress('speeds')
+    if a.exhaustive:
+        thr, mode, reals = model.threshold(speeds, a.count, progress=progress)
+        evaluations = len(speeds)
+    else:
+        thr, mode, speeds, reals, evaluations = model.threshold_fast(speeds[0], speeds[-1], a.count,
+                                                                     progress=progress)
     out = {'threshold_speed_rpm': thr, 'unstable_mode': None if mode is None else mode.to_dict(),
-           'speeds': speeds.tolist(), 'max_real_part': reals.tolist(), 'strategy': a.strategy or a.pressures or 'none',
-           'seconds': time.perf_counter() - t}
+           'speeds': np.asarray(speeds).tolist(), 'max_real_part': np.asarray(reals).tolist(),
+           'strategy': a.strategy or a.pressures or 'none', 'method': 'exhaustive' if a.exhaustive else 'scan+brent',
+           'evaluations': evaluations, 'seconds': time.perf_counter() - t}
     if a.json:
         print(json.dumps(out, indent=2))
     elif thr is None:

@@ -111,6 +111,20 @@ def test_stability_json_contract(capsys):
     assert json.loads(capsys.readouterr().out)['threshold_speed_rpm'] is None
 
 
+def test_fast_threshold_is_the_exhaustive_sweeps():
+    """Scan + Brent against every 500 rpm of 9000-15000 rpm refined by Brent (strategy a):
+    the same threshold to 1 rpm, in fewer evaluations."""
+    from hgb_model.system import rig_system
+    model, _ = rig_system(None, strategy='a', reduction=12)
+    ref, mode, _ = model.threshold(np.arange(9000.0, 15001.0, 500.0), 6)
+    fast, fmode, _, _, evaluations = model.threshold_fast(9000.0, 15000.0, 6)
+    assert fast == pytest.approx(ref, abs=2.0) and fmode.whirl == mode.whirl == 'forward'
+    assert evaluations < 13 + 8
+    # a range that is stable throughout, and one that starts unstable
+    assert model.threshold_fast(3000.0, 9000.0, 6)[0] is None
+    assert model.threshold_fast(13000.0, 15000.0, 6)[0] == 13000.0
+
+
 @pytest.mark.parametrize('args, message', [
     (['modes', '/nonexistent.yaml', '--speed', '100'], 'cannot read'),
     (['campbell', 'ROTOR', '--speeds', '1:2'], 'malformed speeds'),

@@ -1,0 +1,57 @@
+"""Stability threshold of the rig per strategy: the scan + Brent search of
+``hgb-model stability`` against the exhaustive sweep (every 250 rpm of 2000-40000 rpm,
+153 speeds, each with its equilibrium and coefficient iteration, refined by Brent),
+from a new model each (nothing cached), one core.
+
+    python benchmarks/bench_stability.py [--strategies a,b,c,d,e] [--json]
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+os.environ.setdefault('OMP_NUM_THREADS', '1')
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+import numpy as np  # noqa: E402
+
+from hgb_model.system import rig_system  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--strategies', default='a,b,c,d,e')
+    ap.add_argument('--json', action='store_true')
+    a = ap.parse_args()
+    grid = np.arange(2000.0, 40000.0 + 1e-9, 250.0)
+    out = {}
+    for s in a.strategies.split(','):
+        model, _ = rig_system(None, strategy=s, reduction=12)
+        t = time.perf_counter()
+        fast, _, _, _, n = model.threshold_fast(grid[0], grid[-1], 6)
+        t_fast = time.perf_counter() - t
+        model, _ = rig_system(None, strategy=s, reduction=12)
+        t = time.perf_counter()
+        ref, _, _ = model.threshold(grid, 6)
+        t_ref = time.perf_counter() - t
+        diff = None if (fast is None or ref is None) else abs(fast / ref - 1)
+        out[s] = {'fast_rpm': fast, 'fast_seconds': t_fast, 'fast_evaluations': n, 'exhaustive_rpm': ref,
+                  'exhaustive_seconds': t_ref, 'exhaustive_evaluations': int(grid.size), 'relative_difference': diff,
+                  'same_verdict': (fast is None) == (ref is None)}
+        if not a.json:
+            f = 'stable' if fast is None else f'{fast:.0f}'
+            r = 'stable' if ref is None else f'{ref:.0f}'
+            d = '' if diff is None else f', difference {diff:.2e}'
+            print(f'strategy {s}: scan+Brent {f} rpm in {t_fast:.2f} s ({n} evaluations); exhaustive {r} rpm in '
+                  f'{t_ref:.1f} s ({grid.size} speeds){d}', flush=True)
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        worst = max(v['fast_seconds'] for v in out.values())
+        print(f'slowest scan+Brent: {worst:.2f} s (target <= 3 s); largest difference '
+              f'{max((v["relative_difference"] or 0) for v in out.values()):.2e} (target <= 5e-3)')
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,61 @@
+"""Optimal injection pressures: at 15000 rpm the optimum is at least as damped as the best
+of the paper's strategies a-e, and hgb-model modes with those pressures gives the same
+least damping factor; the schedule's bands and their hysteresis."""
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from hgb_model.cli import main
+from hgb_model.optimize import Objective, pressures_for, schedule
+
+ROTOR = 'src/hgb_model/hgb_model/data/rig_rotor.yaml'
+
+
+@pytest.fixture(autouse=True)
+def _root(monkeypatch):
+    from pathlib import Path
+    monkeypatch.chdir(Path(__file__).resolve().parents[3])
+
+
+def test_optimum_at_15000_rpm_beats_the_paper_and_is_what_modes_computes(capsys):
+    assert main(['optimize', '--speed', '15000', '--orifices', '1,2,3,4', '--max-evaluations', '24', '--json']) == 0
+    o = json.loads(capsys.readouterr().out)
+    assert set(o) == {'objective', 'speed_rpm', 'pressures', 'value', 'strategies', 'evaluations', 'seconds'}
+    assert o['objective'] == 'damping' and set(o['strategies']) == set('abcde')
+    assert o['value'] >= max(o['strategies'].values())
+    assert all(101325.0 - 1e-6 <= p <= 851325.0 + 1e-6 for p in o['pressures'])
+    assert main(['modes', ROTOR, '--speed', '15000', '--pressures', ','.join(repr(p) for p in o['pressures']),
+                 '--count', '6', '--reduction', '12', '--json']) == 0
+    modes = json.loads(capsys.readouterr().out)['modes']
+    assert min(m['damping_factor'] for m in modes) == pytest.approx(o['value'], abs=1e-9)
+
+
+def test_only_actuated_orifices_move(capsys):
+    assert main(['optimize', '--speed', '8000', '--orifices', '2,4', '--max-evaluations', '8', '--json']) == 0
+    o = json.loads(capsys.readouterr().out)
+    assert o['pressures'][0] == 101325.0 and o['pressures'][2] == 101325.0
+    assert main(['optimize', '--speed', '8000', '--orifices', '2,7']) == 2
+    assert 'orifices' in capsys.readouterr().err
+
+
+def test_schedule_bands_and_hysteresis(tmp_path, capsys):
+    obj = Objective()
+    sch = schedule(obj, np.array([6000.0, 9000.0, 12000.0]), (2, 4), hysteresis_rpm=300.0, max_evaluations=8)
+    bands = sch['bands']
+    assert bands[0]['from_rpm'] == 6000.0 and bands[-1]['to_rpm'] == 12000.0
+    for b in bands:                     # each band's pressures: actuated orifices only, within the feed's range
+        assert b['pressures'][0] == 101325.0 and 101325.0 <= b['pressures'][1] <= 851325.0
+    # the band in force, with hysteresis: at a band's start it switches; 300 rpm back down it stays
+    two = {'hysteresis_rpm': 300.0, 'bands': [{'from_rpm': 0.0}, {'from_rpm': 10000.0}]}
+    assert pressures_for(two, 9999.0) == 0 and pressures_for(two, 10000.0) == 0 + 1
+    assert pressures_for(two, 9800.0, current_band=1) == 1        # within the hysteresis: no switch back
+    assert pressures_for(two, 9600.0, current_band=1) == 0
+    assert pressures_for(two, 10200.0, current_band=0) == 0        # nor up, until 300 rpm past the start
+    assert pressures_for(two, 10400.0, current_band=0) == 1
+    out = tmp_path / 's.yaml'
+    assert main(['schedule', '--speeds', '8000:8000:1000', '--out', str(out), '--json']) == 0
+    capsys.readouterr()
+    data = yaml.safe_load(out.read_text())['schedule']
+    assert data['objective'] == 'damping' and data['bands'][0]['from_rpm'] == 8000.0
