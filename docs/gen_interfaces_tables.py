@@ -13,7 +13,7 @@ from hgb_sensors import interfaces as itf
 
 DOC = Path(__file__).with_name('interfaces.md')
 NODE_MODULES = ('hgb_sensors.sensor_node', 'hgb_injection.injection_node', 'hgb_model.model_node',
-                'hgb_identification.identification_node', 'hgb_sensors.recorder_node')
+                'hgb_identification.identification_node', 'hgb_sensors.recorder_node', 'hgb_injection.supervisor_node')
 QOS = {'reliable': 'reliable, volatile', 'best_effort': 'best effort, volatile',
        'latched': 'reliable, transient local', 'diagnostics': 'reliable, volatile'}
 

@@ -60,8 +60,10 @@ def test_probe_layout_table_matches_codec():
     assert [int(r[1]) for r in rows] == [8 * k for k in range(len(PROBE_FIELDS))]
 
 
-@pytest.mark.parametrize('package, exe, lifecycle', NODES + [('hgb_sensors', 'recorder_node', False)],
-                         ids=[n[1] for n in NODES] + ['recorder_node'])
+EXTRA_NODES = [('hgb_sensors', 'recorder_node', False), ('hgb_injection', 'supervisor_node', False)]
+
+
+@pytest.mark.parametrize('package, exe, lifecycle', NODES + EXTRA_NODES, ids=[n[1] for n in NODES + EXTRA_NODES])
 def test_every_parameter_documented(package, exe, lifecycle):
     params = importlib.import_module(f'{package}.{exe}').PARAMS
     section = DOC.split(f'### `{exe}`', 1)[1].split('\n### ', 1)[0]

@@ -23,6 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'injection_node = hgb_injection.injection_node:main',
+            'supervisor_node = hgb_injection.supervisor_node:main',
         ],
     },
 )

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
+from hgb_injection.supervisor import pressures_for  # noqa: F401  (the schedule's reader)
+
 from .bearing import DEFAULT_GRID, BearingModel, feed_pressures
 from .system import rig_system
 
@@ -145,43 +147,47 @@ def optimize(obj: Objective, objective: str, speed=None, speeds=None, orifices=(
 
 def schedule(obj: Objective, speeds, orifices=(2, 4), hysteresis_rpm: float = 250.0, min_gain: float = 0.002,
              max_evaluations: int = 25, progress=None) -> dict:
-    """The damping-optimal pressures against speed, merged into bands: a new band starts
-    only where the new optimum beats the pressures in force by ``min_gain`` in least
-    damping factor; the supervisor switches down again ``hysteresis_rpm`` below a band's
-    start (no chatter around a switch speed)."""
+    """The damping-optimal pressures against speed, merged into bands.
+
+    At each speed s of the grid the optimum's pressures are found; the band in force
+    goes on while it is within ``min_gain`` of that optimum in least damping factor
+    *and* stays stable up to the next grid speed (its threshold, scan + Brent, lies
+    beyond it).  A new band takes the most damped of the optimum and the feasible
+    paper strategies that is stable up to the next grid speed, so a band is never
+    scheduled into its own instability between grid points.  The supervisor switches
+    up at a band's start and down again only ``hysteresis_rpm`` below it (no chatter
+    at a switch speed)."""
     t0 = time.perf_counter()
+    n = len(obj.bm.bearing.orifices)
+    act = [k - 1 for k in orifices]
+    speeds = [float(v) for v in speeds]
     bands = []
+
+    def stable(p, lo, hi):
+        return hi <= lo or obj.threshold(p, lo, hi) is None
+
     for i, s in enumerate(speeds):
-        opt = optimize(obj, 'damping', speed=float(s), orifices=orifices, max_evaluations=max_evaluations)
+        # stable to the next grid speed with a margin: the switch there takes the injection's
+        # slew and the feed's lag, and speeds are measured with some error
+        nxt = speeds[i + 1] + max(500.0, 0.05 * speeds[i + 1]) if i + 1 < len(speeds) else s
+        opt = optimize(obj, 'damping', speed=s, orifices=orifices, max_evaluations=max_evaluations)
         if bands:
-            current = obj.damping(bands[-1]['pressures'], float(s))
-            if opt.value - current < min_gain:
-                bands[-1]['to_rpm'] = float(s)
+            cur = bands[-1]['pressures']
+            current = obj.damping(cur, s)
+            if opt.value - current < min_gain and stable(cur, s, nxt):
+                bands[-1]['to_rpm'] = s
                 bands[-1]['least_damping'].append(current)
                 continue
-        bands.append({'from_rpm': float(s), 'to_rpm': float(s), 'pressures': opt.pressures,
-                      'least_damping': [opt.value]})
+        cands = [opt.pressures] + [list(map(float, feed_pressures(obj.bm.bearing, k))) for k in PAPER
+                                   if _feasible(obj.bm, k, act)]
+        ok = [p for p in cands if stable(p, s, nxt)] or cands
+        best = max(ok, key=lambda p: obj.damping(p, s))
+        bands.append({'from_rpm': s, 'to_rpm': s, 'pressures': [float(v) for v in best],
+                      'least_damping': [obj.damping(best, s)], 'stable_to_next': bool(stable(best, s, nxt))})
         if progress:
             progress(i + 1, len(speeds))
     for b in bands:
         b['least_damping'] = float(min(b['least_damping']))
-    return {'objective': 'damping', 'orifices': list(orifices), 'hysteresis_rpm': float(hysteresis_rpm),
-            'min_gain': min_gain, 'speeds_rpm': [float(v) for v in speeds], 'bands': bands,
+    return {'objective': 'damping', 'orifices': list(orifices), 'count': obj.count,
+            'hysteresis_rpm': float(hysteresis_rpm), 'min_gain': min_gain, 'speeds_rpm': speeds, 'bands': bands,
             'evaluations': obj.evaluations, 'seconds': time.perf_counter() - t0}
-
-
-def pressures_for(schedule_data: dict, speed_rpm: float, current_band: int | None = None) -> int:
-    """The band in force at a speed, with hysteresis: stay in ``current_band`` while the
-    speed is within hysteresis_rpm below its start (or above its end)."""
-    bands, h = schedule_data['bands'], float(schedule_data.get('hysteresis_rpm', 0.0))
-    k = 0
-    for i, b in enumerate(bands):
-        if speed_rpm >= b['from_rpm']:
-            k = i
-    if current_band is not None and current_band != k:
-        cur = bands[current_band]
-        lo = cur['from_rpm'] - h
-        hi = bands[current_band + 1]['from_rpm'] + h if current_band + 1 < len(bands) else np.inf
-        if lo <= speed_rpm < hi:
-            return current_band
-    return k

@@ -47,13 +47,13 @@ def test_schedule_bands_and_hysteresis(tmp_path, capsys):
     assert bands[0]['from_rpm'] == 6000.0 and bands[-1]['to_rpm'] == 12000.0
     for b in bands:                     # each band's pressures: actuated orifices only, within the feed's range
         assert b['pressures'][0] == 101325.0 and 101325.0 <= b['pressures'][1] <= 851325.0
-    # the band in force, with hysteresis: at a band's start it switches; 300 rpm back down it stays
+        assert b['stable_to_next']      # and stable up to the next grid speed
+    # the band in force: up at a band's start, down only 300 rpm below it (no chatter)
     two = {'hysteresis_rpm': 300.0, 'bands': [{'from_rpm': 0.0}, {'from_rpm': 10000.0}]}
-    assert pressures_for(two, 9999.0) == 0 and pressures_for(two, 10000.0) == 0 + 1
-    assert pressures_for(two, 9800.0, current_band=1) == 1        # within the hysteresis: no switch back
+    assert pressures_for(two, 9999.0) == 0 and pressures_for(two, 10000.0) == 1
+    assert pressures_for(two, 10000.0, current_band=0) == 1        # up: at once
+    assert pressures_for(two, 9800.0, current_band=1) == 1         # down: within the hysteresis it stays
     assert pressures_for(two, 9600.0, current_band=1) == 0
-    assert pressures_for(two, 10200.0, current_band=0) == 0        # nor up, until 300 rpm past the start
-    assert pressures_for(two, 10400.0, current_band=0) == 1
     out = tmp_path / 's.yaml'
     assert main(['schedule', '--speeds', '8000:8000:1000', '--out', str(out), '--json']) == 0
     capsys.readouterr()
