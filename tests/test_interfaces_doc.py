@@ -82,7 +82,11 @@ def _node_params(path):
 @pytest.mark.parametrize('path', sorted(ROOT.glob('ros2_ws/config/*.yaml')) + sorted(ROOT.glob('src/*/config/*.yaml')),
                          ids=lambda p: str(Path(p).relative_to(ROOT)))
 def test_parameter_files_name_declared_parameters_with_valid_values(path):
+    from types import SimpleNamespace
+
+    from hgb_sensors.graph import GRAPH_PARAMS
     modules = {exe: importlib.import_module(f'{pkg}.{exe}') for pkg, exe, _ in NODES}
+    modules['hgb_graph'] = SimpleNamespace(PARAMS=GRAPH_PARAMS)      # hgb-graph's and the launch file's own
     for node, values in _node_params(path).items():
         assert node in modules, f'{path}: unknown node {node}'
         specs = {p.name: p for p in modules[node].PARAMS}
@@ -109,5 +113,9 @@ def test_launch_file_statically():
                     for v in vars(cls).values())
         assert is_lc == lifecycle, f'{exe}: launch file says lifecycle={lifecycle}'
         assert (ROOT / 'src' / package / 'config' / f'{exe}.yaml').exists()
-    assert set(_node_params(SIM_PARAMS)) == {exe for _, exe, _ in NODES}
-    assert set(_node_params(RIG_PARAMS)) == {exe for _, exe, _ in NODES}
+    assert set(_node_params(SIM_PARAMS)) == {exe for _, exe, _ in NODES} | {'hgb_graph'}
+    assert set(_node_params(RIG_PARAMS)) == {exe for _, exe, _ in NODES} | {'hgb_graph'}
+    # fail closed: the launch file sets the discovery range from the parameter file, LOCALHOST by default,
+    # and starts each node in its SROS2 enclave when security is enabled
+    text = LAUNCH.read_text()
+    assert "'ROS_AUTOMATIC_DISCOVERY_RANGE'" in text and "'LOCALHOST'" in text and '--enclave' in text

@@ -43,3 +43,7 @@ model_node:
 identification_node:
   ros__parameters:
     window: 8.0
+hgb_graph:                        # not a node: settings of hgb-graph and of the launch file
+  ros__parameters:
+    discovery_range: LOCALHOST    # fail closed: only this machine; SUBNET to reach the lab network
+    static_peers: ['']            # hosts to discover even with LOCALHOST ('' : none)

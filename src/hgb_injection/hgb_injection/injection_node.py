@@ -258,7 +258,27 @@ class InjectionNode(LifecycleNode):
         elif name == 'control_rate' and self.timer is not None:
             self._start_timer()
 
+    def _audit(self, shown: str, ok: bool, why: str) -> None:
+        """Who changed what: the command, the time, the result, and the participants
+        that publish the command topic (DDS gives no sender per message; with SROS2
+        enforced only the commanders' enclaves can be among them)."""
+        who = sorted({i.node_name for i in self.get_publishers_info_by_topic(itf.INJECTION_COMMAND.name)})
+        stamp = self.get_clock().now().nanoseconds * 1e-9
+        result = 'accepted' if ok else f'refused ({why})'
+        line = f'command {shown!r} at {stamp:.3f}: {result}; publishers of {itf.INJECTION_COMMAND.name}: {who}'
+        if ok:                                  # two call sites: rclpy fixes a site's severity
+            self.get_logger().info(line)
+        else:
+            self.get_logger().warning(line)
+        self.status.values.update(last_command=shown, last_command_result='accepted' if ok else 'refused',
+                                  last_command_time=round(stamp, 3), command_publishers=who)
+
     def _request(self, spec) -> tuple[bool, str]:
+        ok, why = self._apply_request(spec)
+        self._audit(clip(spec, ECHO), ok, why)
+        return ok, why
+
+    def _apply_request(self, spec) -> tuple[bool, str]:
         shown = clip(spec, ECHO)
         if not self.active:
             self.refused += 1

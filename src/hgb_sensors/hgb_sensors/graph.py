@@ -24,6 +24,7 @@ import numpy as np
 
 from . import interfaces as itf
 from .cli_common import Parser, UsageError, finite_type, guarded
+from .ros_common import Param
 
 
 def repo_root() -> Path:
@@ -44,8 +45,46 @@ def read_nodes(launch_file: Path) -> list[tuple[str, str, bool]]:
     raise ValueError(f'{launch_file}: no NODES tuple')
 
 
-def ros_env(install: Path, domain_id: int, base: dict | None = None) -> dict:
-    """The environment ``source install/setup.bash`` gives, plus DDS isolation."""
+#: The graph runner's and the launch file's own settings: the ``hgb_graph`` section of a
+#: graph parameter file (not a node; ros__parameters for the uniform file format).
+GRAPH_PARAMS = (
+    Param('discovery_range', 'LOCALHOST', 'DDS discovery range of the graph: LOCALHOST (the default: fail '
+                                          'closed), SUBNET, OFF or SYSTEM_DEFAULT'),
+    Param('static_peers', [''], 'ROS_STATIC_PEERS: hosts discovered even with a localhost range'),
+)
+DISCOVERY_RANGES = ('LOCALHOST', 'SUBNET', 'OFF', 'SYSTEM_DEFAULT')
+
+
+def discovery(params_files=()) -> tuple[str, list[str], str]:
+    """(range, static peers, what to log) from the ``hgb_graph`` sections of the graph's
+    parameter files: LOCALHOST unless a file opts into a wider range, whatever the
+    caller's environment says (fail closed)."""
+    import yaml
+    rng, peers, source = 'LOCALHOST', [], 'default'
+    for f in params_files:
+        try:
+            data = yaml.safe_load(Path(f).read_text()) or {}
+        except (OSError, yaml.YAMLError):
+            continue
+        sect = (data.get('hgb_graph') or {}).get('ros__parameters') or {} if isinstance(data, dict) else {}
+        if 'discovery_range' in sect:
+            rng, source = str(sect['discovery_range']).upper(), str(f)
+        if 'static_peers' in sect:
+            peers = [str(p) for p in sect['static_peers'] if str(p)]
+    if rng not in DISCOVERY_RANGES:
+        return 'LOCALHOST', [], f'discovery_range {rng!r} in {source} unknown: LOCALHOST (fail closed)'
+    wider = rng != 'LOCALHOST'
+    msg = (f'DDS discovery {rng} (opted in by {source}): the graph is reachable beyond this machine'
+           if wider else 'DDS discovery LOCALHOST (default): only this machine can reach the graph')
+    if peers:
+        msg += f'; static peers {", ".join(peers)}'
+    return rng, peers, msg
+
+
+def ros_env(install: Path, domain_id: int, base: dict | None = None, discovery_range: str = 'LOCALHOST',
+            static_peers=()) -> dict:
+    """The environment ``source install/setup.bash`` gives, plus DDS isolation
+    (LOCALHOST unless a wider range is passed: the caller's environment never widens it)."""
     env = dict(os.environ if base is None else base)
     install = Path(install).resolve()
     pkgs = sorted(p for p in install.iterdir() if (p / 'share' / 'ament_index').exists() or
@@ -58,7 +97,11 @@ def ros_env(install: Path, domain_id: int, base: dict | None = None) -> dict:
         prefixes.append(env['AMENT_PREFIX_PATH'])
     env['AMENT_PREFIX_PATH'] = os.pathsep.join(prefixes)
     env['ROS_DOMAIN_ID'] = str(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = discovery_range
+    if static_peers:
+        env['ROS_STATIC_PEERS'] = ';'.join(static_peers)
+    else:
+        env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
     return env
 
@@ -226,7 +269,10 @@ def _main(argv) -> int:
 def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),
               log_dir=None, progress=False) -> dict:
     """Start the nodes, watch for ``duration`` s (sending the timed commands), stop them."""
-    env = ros_env(install, domain)
+    rng, peers, disc = discovery(params_files)
+    env = ros_env(install, domain, discovery_range=rng, static_peers=peers)
+    if progress:
+        print(disc, flush=True)
     procs, logs = {}, []
     if log_dir:
         Path(log_dir).mkdir(parents=True, exist_ok=True)
@@ -257,7 +303,8 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
                 log.close()
     names = {exe: next((k for k in mon.status if k.endswith(exe)), None) for exe in procs}
     report = {
-        'duration_s': duration, 'domain_id': domain,
+        'duration_s': duration, 'domain_id': domain, 'discovery': {'range': rng, 'static_peers': peers,
+                                                                  'message': disc},
         'nodes': {exe: {'exit_code': exits[exe][0], 'stop_seconds': round(exits[exe][1], 3),
                         'diagnostics': None if names[exe] is None else
                         {'level': mon.status[names[exe]][0], 'message': mon.status[names[exe]][1],

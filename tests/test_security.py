@@ -1,0 +1,111 @@
+"""The graph fails closed: localhost discovery unless a parameter file opts into a wider
+range, whatever the caller's environment says (checked through hgb-graph and in the
+environment of a started node); the SROS2 policy names every node and topic of the
+interface table, grants the injection command and the injection node's services only
+to its commanders, and lets each node publish only its own topics; the governance
+enforces authentication, access control and encryption."""
+import importlib.util
+import json
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from hgb_sensors import interfaces as itf
+from hgb_sensors.graph import discovery, main as graph_main, ros_env, start_node, stop_node
+
+from paths import INSTALL, ROOT, SIM_PARAMS
+
+SEC = ROOT / 'ros2_ws' / 'security'
+COMMANDERS = {'operator', 'campaign', 'supervisor_node'}
+
+
+def _gen():
+    spec = importlib.util.spec_from_file_location('gen_policy', SEC / 'gen_policy.py')
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def grants():
+    """{enclave name: {('publish'|'subscribe'|'reply'|'request'): set of names}} from policy.xml."""
+    root = ET.parse(SEC / 'policy.xml').getroot()
+    assert root.tag == 'policy' and root.get('version') == '0.2.0'
+    out = {}
+    for enc in root.iter('enclave'):
+        name = enc.get('path').rsplit('/', 1)[1]
+        g = out.setdefault(name, {k: set() for k in ('publish', 'subscribe', 'reply', 'request')})
+        for prof in enc.iter('profile'):
+            assert prof.get('ns') == '/' and prof.get('node') == name
+            for el in prof:
+                kind = next(k for k in g if el.get(k) == 'ALLOW')
+                g[kind] |= {'/' + c.text if not c.text.startswith('~') else c.text for c in el}
+    return out
+
+
+def test_policy_is_generated_from_the_interface_table():
+    assert (SEC / 'policy.xml').read_text() == _gen().text(), 'run python ros2_ws/security/gen_policy.py'
+
+
+def test_policy_names_every_node_and_topic_and_grants_the_command_only_to_commanders():
+    g = grants()
+    nodes = {n for s in itf.STREAMS for n in (*s.publishers, *s.subscribers)}
+    assert nodes | COMMANDERS <= set(g), set(nodes | COMMANDERS) - set(g)
+    granted = set().union(*(v['publish'] | v['subscribe'] for v in g.values()))
+    assert {s.name for s in itf.STREAMS} <= granted
+    cmd = itf.INJECTION_COMMAND.name
+    assert {n for n, v in g.items() if cmd in v['publish']} == COMMANDERS
+    assert 'injection_node' in {n for n, v in g.items() if cmd in v['subscribe']}
+    for srv in ('/injection_node/set_parameters', '/injection_node/change_state'):
+        assert {n for n, v in g.items() if srv in v['request']} == COMMANDERS, srv
+    # the sensors publish only their own topics (and the ROS infrastructure topics)
+    own = {s.name for s in itf.STREAMS if 'sensor_node' in s.publishers} | {'/rosout', '/parameter_events'}
+    assert g['sensor_node']['publish'] == own
+    for name, v in g.items():
+        mine = {s.name for s in itf.STREAMS if name in s.publishers}
+        extra = v['publish'] - mine - {'/rosout', '/parameter_events', f'/{name}/transition_event'}
+        assert extra <= ({cmd} if name in COMMANDERS else set()), (name, extra)
+
+
+def test_governance_enforces_authentication_access_control_and_encryption():
+    root = ET.parse(SEC / 'governance.xml').getroot()
+    rule = root.find('domain_access_rules/domain_rule')
+    assert rule.findtext('allow_unauthenticated_participants') == 'false'
+    assert rule.findtext('enable_join_access_control') == 'true'
+    assert rule.findtext('discovery_protection_kind') == 'ENCRYPT'
+    assert int(rule.findtext('domains/id_range/max')) >= 232
+    t = rule.find('topic_access_rules/topic_rule')
+    assert t.findtext('topic_expression') == '*'
+    for k in ('enable_read_access_control', 'enable_write_access_control', 'enable_discovery_protection'):
+        assert t.findtext(k) == 'true', k
+    assert t.findtext('data_protection_kind') == 'ENCRYPT' and t.findtext('metadata_protection_kind') == 'ENCRYPT'
+
+
+def test_discovery_defaults_to_localhost_and_widens_only_by_opt_in(tmp_path):
+    assert discovery([SIM_PARAMS])[0] == 'LOCALHOST'
+    wide = tmp_path / 'lab.yaml'
+    wide.write_text('hgb_graph:\n  ros__parameters:\n    discovery_range: SUBNET\n    static_peers: [rig-pc]\n')
+    rng, peers, msg = discovery([SIM_PARAMS, wide])
+    assert (rng, peers) == ('SUBNET', ['rig-pc']) and 'opted in' in msg
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('hgb_graph:\n  ros__parameters:\n    discovery_range: EVERYWHERE\n')
+    assert discovery([bad])[0] == 'LOCALHOST'
+    # the caller's environment does not widen it
+    env = ros_env(INSTALL, 1, base={'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET', 'ROS_STATIC_PEERS': 'x'})
+    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST' and 'ROS_STATIC_PEERS' not in env
+
+
+def test_hgb_graph_runs_the_graph_on_localhost(domain_id, capsys):
+    code = graph_main(['--duration', '8', '--domain-id', str(domain_id), '--json'])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0 and report['discovery']['range'] == 'LOCALHOST'
+    assert 'only this machine' in report['discovery']['message']
+
+
+def test_a_started_node_runs_with_localhost_discovery(domain_id):
+    import os
+    env = ros_env(INSTALL, domain_id, base=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET'))
+    proc = start_node(INSTALL, 'hgb_identification', 'identification_node', env, [SIM_PARAMS])
+    try:
+        environ = Path(f'/proc/{proc.pid}/environ').read_bytes().split(b'\0')
+    finally:
+        stop_node(proc)
+    assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in environ
