@@ -340,3 +340,25 @@ def test_daqmx_backends_without_nis_driver_say_so_and_stay_up(graph, exe, overri
     assert level == ERROR and '\n' not in msg
     mon.spin(1.5)
     assert proc.poll() is None and mon.probe_blocks == 0
+
+
+def test_injection_held_by_a_commander_refuses_topic_commands(graph):
+    """While a supervisor holds the injection (hold_by), commands on the topic are refused
+    and audited; the holder drives the strategy parameter; released, commands work again."""
+    start, mon = graph
+    start('injection_node')
+    exe = 'injection_node'
+    assert repeat_until(mon, lambda: mon.send_command('c'),
+                        lambda: mon.setpoint == pytest.approx([AMB, 400e3, AMB, 400e3]), 10)
+    assert _set(mon, exe, 'hold_by', 'supervisor_node').successful
+    assert _set(mon, exe, 'strategy', 'b').successful                    # the holder's command
+    assert until(mon, lambda: mon.setpoint == pytest.approx([400e3] * 4), 5)
+    mon.send_command('e')
+    assert until(mon, lambda: 'held by supervisor_node' in status_of(mon, exe)[1], 3), status_of(mon, exe)
+    mon.spin(0.5)
+    assert mon.setpoint == pytest.approx([400e3] * 4)
+    assert until(mon, lambda: status_of(mon, exe)[2].get('last_command_result') == 'refused', 3)
+    assert status_of(mon, exe)[2]['held_by'] == 'supervisor_node'
+    assert _set(mon, exe, 'hold_by', '').successful
+    assert repeat_until(mon, lambda: mon.send_command('e'),
+                        lambda: mon.setpoint == pytest.approx([AMB, 800.5e3, AMB, 800.5e3]), 10)

@@ -67,13 +67,15 @@ def run_up(tmp_path, domain_id, mode, schedule_file=''):
             tripped = tripped or status_of(mon, 'supervisor_node')[2].get('tripped') == 'True'
             if contact or top >= TOP - 1:
                 break
-        mon.spin(1.0)
+        mon.spin(1.5)
         sup = status_of(mon, 'supervisor_node')
+        inj = status_of(mon, 'injection_node')
     finally:
         for p in procs:
             stop_node(p)
         mon.close()
-    return {'least': np.array(least), 'top': top, 'contact': contact, 'tripped': tripped, 'supervisor': sup}
+    return {'least': np.array(least), 'top': top, 'contact': contact, 'tripped': tripped, 'supervisor': sup,
+            'injection': inj}
 
 
 def test_supervisor_off_the_run_up_touches_down(tmp_path, domain_id):
@@ -87,6 +89,9 @@ def test_guard_keeps_the_run_up_bounded(tmp_path, domain_id):
     r = run_up(tmp_path, domain_id, 'guard')
     assert r['tripped'] and r['supervisor'][0] == 2, r['supervisor']    # ERROR on /diagnostics, held
     assert 'TRIPPED' in r['supervisor'][1]
+    # it holds the injection: other commanders' topic commands are refused until reset
+    assert r['injection'][2].get('held_by') == 'supervisor_node', r['injection']
+    assert r['injection'][2].get('setpoints_pa') == '[400000, 400000, 400000, 400000]'    # strategy b
     assert r['contact'] == 0 and r['top'] >= TOP - 1, r
     assert r['least'][-1] > 0                                            # stable at the top speed
 

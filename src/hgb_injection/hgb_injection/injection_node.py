@@ -53,6 +53,8 @@ PARAMS = (
     Param('piezo.table_pressure', [101325.0, 851325.0], 'piezo calibration: feed pressure (Pa, absolute)',
           read_only=True),
     Param('piezo.table_voltage', [0.0, 120.0], 'piezo calibration: drive voltage (V)', read_only=True),
+    Param('hold_by', '', 'a commander holding the injection (e.g. supervisor_node after a guard trip): while '
+                         'set, commands on the topic are refused; the holder sets the strategy parameter'),
     Param('daqmx.ao_channels', ['Dev1/ao0', 'Dev1/ao1', 'Dev1/ao2', 'Dev1/ao3'],
           'daqmx: analog outputs to the piezo amplifiers of orifices 1..4', read_only=True),
     Param('daqmx.min_voltage', 0.0, 'daqmx: lowest output voltage, set on the channels (V)', -10.0, 10.0,
@@ -114,7 +116,7 @@ class InjectionNode(LifecycleNode):
         volts = self.driver.voltages if self.driver is not None else np.full(N_ORIFICES, self.p['safe_voltage'])
         self.status.values.update(setpoints_pa=[round(float(v)) for v in sp], voltages_v=[round(float(v), 2) for v in volts],
                                   strategy=self.injection.strategy.name if self.active else 'none',
-                                  state=self.state_label)
+                                  state=self.state_label, held_by=self.get_parameter('hold_by').value or '-')
 
     # --- lifecycle ------------------------------------------------------------
     def _open_driver(self):
@@ -216,6 +218,14 @@ class InjectionNode(LifecycleNode):
 
     # --- commands and parameters ----------------------------------------------
     def on_command(self, msg: String) -> None:
+        holder = self.get_parameter('hold_by').value
+        if holder:
+            why = f'held by {holder} (its guard tripped; reset it to release the injection)'
+            self.refused += 1
+            self.status.problem('command', WARN, f'command {clip(msg.data, ECHO)!r} refused: {why}')
+            self.status.values['refused_commands'] = self.refused
+            self._audit(clip(msg.data, ECHO), False, why)
+            return
         self._request(msg.data)
 
     def on_parameters(self, params) -> SetParametersResult:

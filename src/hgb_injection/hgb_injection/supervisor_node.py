@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 import yaml
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue, SetParametersResult
+from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
@@ -52,6 +53,7 @@ class SupervisorNode(Node):
                                  qos(itf.IDENTIFIED_MODES, True))
         self.create_subscription(PointCloud2, itf.PROBE.name, self.on_probe, qos(itf.PROBE, True))
         self.create_service(Trigger, '~/reset', self.on_reset)
+        self.injection_params = self.create_client(SetParameters, '/injection_node/set_parameters')
         self.add_on_set_parameters_callback(self.on_parameters)
         try:
             self.sup = self._make(self.p['mode'])
@@ -87,9 +89,25 @@ class SupervisorNode(Node):
         return SetParametersResult(successful=True)
 
     def _send(self, spec: str | None) -> None:
-        if spec:
+        if not spec:
+            return
+        self.get_logger().info(f'command {spec} ({self.sup.history[-1][1]})')
+        if self.sup.tripped:
+            # hold the injection: other commanders' topic commands are refused until reset
+            self._hold('supervisor_node', spec)
+        else:
             self.pub.publish(String(data=spec))
-            self.get_logger().info(f'command {spec} ({self.sup.history[-1][1]})')
+
+    def _hold(self, holder: str, spec: str | None = None) -> None:
+        """Set injection_node's hold_by (and the strategy, atomically with it)."""
+        def sp(name, value):
+            return Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_STRING,
+                                                             string_value=value))
+        ps = [sp('hold_by', holder)] + ([sp('strategy', spec)] if spec else [])
+        if self.injection_params.service_is_ready():
+            self.injection_params.call_async(SetParameters.Request(parameters=ps))
+        elif spec:
+            self.pub.publish(String(data=spec))        # no parameter service (yet): the topic, unheld
 
     def on_joint(self, msg: JointState) -> None:
         if itf.ROTOR_JOINT in msg.name:
@@ -138,6 +156,8 @@ class SupervisorNode(Node):
             response.success, response.message = False, 'not supervising'
             return response
         was = self.sup.reason
+        if self.sup.tripped:
+            self._hold('')                             # release the injection
         self.sup.reset()
         self.growth = GrowthDetector()
         self.status.update(OK, f'mode {self.sup.mode}; reset by the operator', tripped=False)
