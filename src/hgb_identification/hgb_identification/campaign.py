@@ -152,10 +152,9 @@ class Driver:
         self._String = String
 
     def _on_joint(self, msg):
-        if self.itf.ROTOR_JOINT in msg.name:
-            i = list(msg.name).index(self.itf.ROTOR_JOINT)
-            if i < len(msg.velocity) and np.isfinite(msg.velocity[i]):
-                self.speed_rpm = abs(float(msg.velocity[i])) * 60 / (2 * np.pi)
+        speed = self.itf.rotor_speed_rpm(msg)
+        if speed is not None:
+            self.speed_rpm = speed
 
     def spin(self, seconds):
         self.mon.spin(seconds)

@@ -40,11 +40,9 @@ def read_bag(bag: Path):
                 blocks.append((m.log_time_ns, decode_probe(m.msg)))
             except CodecError:
                 continue
-        elif itf.ROTOR_JOINT in list(m.msg.name):
-            i = list(m.msg.name).index(itf.ROTOR_JOINT)
-            if i < len(m.msg.velocity):
-                st = m.msg.header.stamp
-                joints.append((st.sec + 1e-9 * st.nanosec, m.log_time_ns, float(m.msg.velocity[i]) * 30 / np.pi))
+        elif (v := itf.rotor_velocity(m.msg)) is not None:
+            st = m.msg.header.stamp
+            joints.append((st.sec + 1e-9 * st.nanosec, m.log_time_ns, v * 30 / np.pi))
     return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3))
 
 

@@ -107,15 +107,14 @@ class IdentificationNode(Node):
         self.blocks.tick()
 
     def on_joint(self, msg: JointState) -> None:
-        if itf.ROTOR_JOINT in msg.name:
-            i = list(msg.name).index(itf.ROTOR_JOINT)
-            if i < len(msg.velocity):
-                v = float(msg.velocity[i])
-                if np.isfinite(v):
-                    self.speed_rad_s = v
-                else:
-                    self.speed_rad_s = None
-                    self.status.problem('speed', WARN, f'speed on {itf.JOINT_STATE.name} is {v}: treated as unknown')
+        v = itf.rotor_velocity(msg)
+        if v is None:
+            return
+        if np.isfinite(v):
+            self.speed_rad_s = v
+        else:
+            self.speed_rad_s = None
+            self.status.problem('speed', WARN, f'speed on {itf.JOINT_STATE.name} is {v}: treated as unknown')
 
     def withdraw(self) -> None:
         """Publish an empty modes table: no current estimate (a latched topic must not

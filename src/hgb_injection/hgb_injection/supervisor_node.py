@@ -110,10 +110,9 @@ class SupervisorNode(Node):
             self.pub.publish(String(data=spec))        # no parameter service (yet): the topic, unheld
 
     def on_joint(self, msg: JointState) -> None:
-        if itf.ROTOR_JOINT in msg.name:
-            i = list(msg.name).index(itf.ROTOR_JOINT)
-            if i < len(msg.velocity) and np.isfinite(msg.velocity[i]):
-                self.speed_rpm = abs(float(msg.velocity[i])) * 60 / (2 * np.pi)
+        speed = itf.rotor_speed_rpm(msg)
+        if speed is not None:
+            self.speed_rpm = speed
 
     def on_probe(self, msg: PointCloud2) -> None:
         if self.sup is None or 'guard' not in self.sup.mode:

@@ -69,10 +69,9 @@ class ModelNode(Node):
         self.create_timer(1.0 / self.p['update_rate'], self.on_timer)
 
     def on_joint(self, msg: JointState) -> None:
-        if itf.ROTOR_JOINT in msg.name:
-            i = list(msg.name).index(itf.ROTOR_JOINT)
-            if i < len(msg.velocity) and np.isfinite(msg.velocity[i]):
-                self.speed_rpm = abs(float(msg.velocity[i])) * 60 / (2 * np.pi)
+        speed = itf.rotor_speed_rpm(msg)
+        if speed is not None:
+            self.speed_rpm = speed
 
     def on_setpoint(self, msg: Float64MultiArray) -> None:
         data = np.asarray(msg.data, float)

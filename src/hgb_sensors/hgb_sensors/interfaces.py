@@ -18,12 +18,31 @@ QoS classes
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 #: Number of injection orifices of the hybrid gas bearing (seed, section 2.2).
 N_ORIFICES = 4
 #: Joint name of the rotor in ``sensor_msgs/JointState``.
 ROTOR_JOINT = 'rotor'
+
+
+def rotor_velocity(msg) -> float | None:
+    """The rotor's spin speed (rad/s, as published: + about z) from a JointState, or
+    None when the message has no velocity for the rotor joint (any JointState type)."""
+    names = list(msg.name)
+    if ROTOR_JOINT not in names:
+        return None
+    i = names.index(ROTOR_JOINT)
+    return float(msg.velocity[i]) if i < len(msg.velocity) else None
+
+
+def rotor_speed_rpm(msg) -> float | None:
+    """The rotor's speed (rpm, >= 0) from a JointState; None when absent or not finite."""
+    v = rotor_velocity(msg)
+    if v is None or not math.isfinite(v):
+        return None
+    return abs(v) * 30 / math.pi
 #: TF frames (REP-103: x horizontal, y vertical up, z along the shaft from the disc).
 FRAME_DISC = 'disc_probes'
 FRAME_BEARING = 'gas_bearing'

@@ -31,11 +31,9 @@ class ReplaySource:
                 except CodecError:
                     continue
             elif m.topic == itf.JOINT_STATE.name:
-                if itf.ROTOR_JOINT in list(m.msg.name):
-                    i = list(m.msg.name).index(itf.ROTOR_JOINT)
-                    t = m.msg.header.stamp.sec + 1e-9 * m.msg.header.stamp.nanosec
-                    v = float(m.msg.velocity[i]) if i < len(m.msg.velocity) else np.nan
-                    joints.append((t, v))
+                v = itf.rotor_velocity(m.msg)
+                if v is not None:
+                    joints.append((m.msg.header.stamp.sec + 1e-9 * m.msg.header.stamp.nanosec, v))
             else:
                 press.setdefault(orifice[m.topic], []).append((m.log_time_ns * 1e-9, float(m.msg.fluid_pressure)))
         if not blocks:
