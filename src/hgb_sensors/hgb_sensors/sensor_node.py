@@ -137,8 +137,9 @@ class SensorNode(Node):
                                           'publishing nothing', backend=self.p['backend'])
                 return
         except ImportError as exc:
-            self.status.update(ERROR, f'{backend} backend not started: {exc.name or exc} is not installed '
-                                      f'(pip install nidaqmx on the rig PC); publishing nothing', backend=backend)
+            hint = ' (pip install nidaqmx on the rig PC)' if backend == 'daqmx' else ''
+            self.status.update(ERROR, f'{backend} backend not started: {exc.name or exc} is not installed{hint}; '
+                                      'publishing nothing', backend=backend)
             return
         except Exception as exc:  # noqa: BLE001 - bad tables, truth files, no DAQ driver: the node stays up, says why
             text = ' '.join(str(exc).split())
