@@ -22,7 +22,7 @@ from hgb_sensors.probe_codec import ProbeBlock, encode_probe, rclpy_types
 from hgb_sensors.ros_common import qos, setpoint_message
 from hgb_sensors.simulator import Mode, RigSimulator
 
-from paths import INSTALL, LAUNCH, SIM_PARAMS
+from paths import LAUNCH, SIM_PARAMS
 
 PACKAGES = {exe: pkg for pkg, exe, _ in read_nodes(LAUNCH)}
 FS, BLOCK = 10000.0, 200
