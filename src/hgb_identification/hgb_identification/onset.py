@@ -6,9 +6,11 @@ Below the stability threshold an ambient-excited mode's response is stationary
 grows as ``e^{sigma t}`` with ``sigma = Re(lambda) > 0``.  So: remove the
 synchronous harmonics (order tracking on the shaft phase), keep the band below
 ``sub_ratio`` x the running speed, take the rms in short windows, and find the
-first window from which the log level grows faster than ``rate_min`` (1/s,
-a fit over ``fit_s``) and then rises by at least ``growth`` times: that
-window's speed is the onset.
+first window from which the log level grows faster than ``rate_min`` (1/s) in
+each of ``sustained`` consecutive fits over ``fit_s`` and then rises by at least
+``growth`` times: that window's speed is the onset.  (A single fit is fooled by
+the ambient level's scatter: past the threshold the growth lasts.)  The first
+``skip_s`` of the record (the start's transient) are not searched.
 """
 from __future__ import annotations
 
@@ -31,7 +33,7 @@ class Onset:
 
 def instability_onset(x, y, fs: float, speed_rpm, angle=None, band_low: float = 20.0, sub_ratio: float = 0.9,
                       window_s: float = 0.25, fit_s: float = 1.0, rate_min: float = 1.0,
-                      growth: float = 10.0) -> Onset:
+                      growth: float = 10.0, sustained: int = 2, skip_s: float = 1.0) -> Onset:
     x, y = np.asarray(x, float), np.asarray(y, float)
     speed = np.broadcast_to(np.asarray(speed_rpm, float), x.shape)
     if angle is not None and np.all(np.isfinite(angle)):
@@ -50,8 +52,12 @@ def instability_onset(x, y, fs: float, speed_rpm, angle=None, band_low: float = 
     speeds = speed[:k * m].reshape(k, m).mean(axis=1)
     L = np.log(np.maximum(rms, 1e-30))
     w = max(int(fit_s / window_s), 2)
-    for i in range(k - w):
-        slope = np.polyfit(times[i:i + w], L[i:i + w], 1)[0]
-        if slope > rate_min and L[i:].max() - L[i] > np.log(growth):
+
+    def slope(a):
+        return np.polyfit(times[a:a + w], L[a:a + w], 1)[0]
+    for i in range(int(skip_s / window_s), k - sustained * w):
+        # growth from window i on, sustained: every fit of the next ``sustained`` fit
+        # lengths grows faster than rate_min (a noisy ambient level does not)
+        if all(slope(i + j * w) > rate_min for j in range(sustained)) and L[i:].max() - L[i] > np.log(growth):
             return Onset(float(speeds[i]), float(times[i]), times, rms, speeds)
     return Onset(None, None, times, rms, speeds)
