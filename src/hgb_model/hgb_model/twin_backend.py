@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .twin import PointWorker, TwinConfig, TwinModel, TwinSession
+from .twin import TwinConfig, TwinModel
+from .twin_session import PointWorker, TwinSession
 
 #: While the pressures move, the twin's operating point follows them in steps of this (Pa).
 PRESSURE_STEP = 20e3

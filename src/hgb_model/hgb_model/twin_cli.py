@@ -23,7 +23,8 @@ from hgb_sensors.cli_common import Parser, UsageError, finite_type, guarded
 
 from .bearing import BearingError, feed_pressures
 from .rotor import RotorError
-from .twin import TwinConfig, TwinModel, TwinSession, threshold_along
+from .twin import TwinConfig, TwinModel, threshold_along
+from .twin_session import TwinSession
 
 BLOCK = 200
 MAX_SAMPLES = 200_000_000
