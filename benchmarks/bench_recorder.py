@@ -14,11 +14,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from hgb_sensors import interfaces as itf
-from hgb_sensors.bags import BagReader
+from hgb_sensors.bags import probe_continuity
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
-from hgb_sensors.probe_codec import Continuity, decode_probe
 
 
 def main():
@@ -47,17 +45,12 @@ def main():
         code, stop_s = stop_node(rec, timeout=10.0)
         stop_node(sensor)
         mon.close()
-    reader = BagReader(tmp / 'bag')
-    cont = Continuity()
-    n = 0
-    for m in reader.messages([itf.PROBE.name]):
-        cont.feed(decode_probe(m.msg))
-        n += 1
+    cont, n, damage = probe_continuity(tmp / 'bag')
     wall = t1 - t0
     out = {'seconds': wall, 'sample_rate_hz': mon.fs, 'probe_messages_per_s': (b1 - b0) / wall,
            'recorder_cpu_share': (c1 - c0) / wall, 'recorder_exit_code': code, 'recorder_stop_seconds': stop_s,
            'probe_blocks_in_bag': n, 'lost_probe_samples': cont.lost_samples,
-           'repeated_probe_samples': cont.repeated_samples, 'bag_intact': reader.damage.intact,
+           'repeated_probe_samples': cont.repeated_samples, 'bag_intact': damage.intact,
            'bag_mb': sum(f.stat().st_size for f in (tmp / 'bag').glob('*.mcap')) / 1e6}
     if a.json:
         print(json.dumps(out, indent=2))

@@ -17,7 +17,7 @@ from hgb_identification.campaign import CampaignError, load_plan, main as campai
 from hgb_identification.cli import main as identify_main
 from hgb_model.twin_cli import main as twin_main
 from hgb_sensors import interfaces as itf
-from hgb_sensors.bags import BagReader
+from hgb_sensors.bags import BagReader, probe_continuity
 from hgb_sensors.graph import Monitor, ros_env, start_node, stop_node
 from hgb_sensors.recorder_node import cli as record_main
 
@@ -130,17 +130,11 @@ def test_recorder_killed_mid_run_leaves_a_bag_read_up_to_the_damage(tmp_path, do
     finally:
         stop_node(sensor)
         mon.close()
-    r = BagReader(tmp_path / 'k')
-    from hgb_sensors.probe_codec import Continuity, decode_probe
-    cont = Continuity()
-    n = 0
-    for m in r.messages([itf.PROBE.name]):
-        cont.feed(decode_probe(m.msg))
-        n += 1
+    cont, n, damage = probe_continuity(tmp_path / 'k')
     assert n > 100, 'nothing recovered'                  # chunks of 1 MiB: ~2.5 s of probe data each
-    assert not r.damage.intact and r.damage.truncated, r.damage.summary()
+    assert not damage.intact and damage.truncated, damage.summary()
     assert cont.lost_samples == 0 and cont.repeated_samples == 0    # what was read is whole, from the start
-    assert 'cut short' in r.damage.summary()
+    assert 'cut short' in damage.summary()
 
 
 def test_replayed_bag_identifies_as_hgb_identify(tmp_path, domain_id, capsys):

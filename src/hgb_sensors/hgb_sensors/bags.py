@@ -307,3 +307,17 @@ class BagFiles:
         import yaml
         (self.path / 'metadata.yaml').write_text(yaml.safe_dump({'rosbag2_bagfile_information': info},
                                                                sort_keys=False))
+
+
+def probe_continuity(path, topic: str | None = None):
+    """(Continuity of the probe stream, blocks read, BagDamage) of a bag: what a
+    recording kept, read with :class:`BagReader` and the probe codec."""
+    from .interfaces import PROBE
+    from .probe_codec import Continuity, decode_probe
+    reader = BagReader(path)
+    cont = Continuity()
+    n = 0
+    for m in reader.messages([topic or PROBE.name]):
+        cont.feed(decode_probe(m.msg))
+        n += 1
+    return cont, n, reader.damage
