@@ -17,7 +17,12 @@ damping inside [zeta_min, zeta_max]; stable poles are clustered by frequency and
 a cluster that holds at least ``min_fraction`` of the orders is a mode.  Its
 estimate is the cluster's median order's pole; its uncertainty is the block
 jackknife: the record is cut into ``n_blocks`` blocks, and the identification at
-that order is repeated with each block's covariance left out.
+that order is repeated with each block's covariance left out.  A cluster that
+carries less than ``min_contribution`` of the output covariance is noise fitted at
+a few orders, not a mode: pole r's share of R_1 = C G is
+``|| (C psi_r) (psi^-1 G)_r ||_F / || R_1 ||_F`` (G the last block column of the
+controllability matrix S^1/2 V^T).  On the simulated rig real modes carry 0.37-0.6
+of it, the noise clusters that pass the stability checks 0.003-0.015.
 """
 from __future__ import annotations
 
@@ -33,6 +38,7 @@ class Pole(EigenvalueMode):
     eigenvalue: complex          # continuous time, 1/s (Im > 0)
     shape: np.ndarray            # complex amplitudes at the outputs (x, y)
     stable: bool = False
+    contribution: float = float('nan')   # share of the lag-1 output covariance (see the module's text)
 
 
 @dataclass
@@ -91,17 +97,27 @@ def toeplitz(R: np.ndarray, i: int) -> np.ndarray:
     return T
 
 
-def poles_at_order(U, S, n: int, l: int, fs: float) -> list[Pole]:
+def poles_at_order(U, S, n: int, l: int, fs: float, Vt=None) -> list[Pole]:
+    """Poles of the order-n model; with ``Vt`` (the SVD's right factor) each pole's
+    contribution to R_1 as well."""
     O = U[:, :n] * np.sqrt(S[:n])
     A = np.linalg.lstsq(O[:-l], O[l:], rcond=None)[0]
     Cm = O[:l]
     mu, psi = np.linalg.eig(A)
+    gamma = None
+    if Vt is not None:
+        G = (np.sqrt(S[:n])[:, None] * Vt[:n])[:, -l:]
+        gamma = np.linalg.solve(psi, G)
+        R1 = np.linalg.norm(Cm @ G)
     out = []
     for k in range(mu.size):
         if mu[k].imag <= 0 or abs(mu[k]) == 0:
             continue
         lam = np.log(mu[k]) * fs
-        out.append(Pole(n, complex(lam), Cm @ psi[:, k]))
+        p = Pole(n, complex(lam), Cm @ psi[:, k])
+        if gamma is not None and R1 > 0:
+            p.contribution = float(np.linalg.norm(np.outer(p.shape, gamma[k])) / R1)
+        out.append(p)
     return out
 
 
@@ -115,7 +131,7 @@ class SSIResult:
 
 def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: int = 30,
             band: tuple[float, float] | None = None, zeta_bounds=(0.002, 0.4), min_fraction: float = 0.4,
-            n_blocks: int = 10, excluded=None) -> SSIResult:
+            n_blocks: int = 10, excluded=None, min_contribution: float = 0.02) -> SSIResult:
     """Identify modes from outputs y (N x l, zero-mean) sampled at fs.
 
     ``block_rows`` (i) sets the lags used (2i - 1); default: a quarter period of
@@ -132,12 +148,12 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         max_order = i * l - l
     Rb = covariances(y, 2 * i, n_blocks)
     R = Rb.mean(axis=0)
-    U, S, _ = np.linalg.svd(toeplitz(R, i))
+    U, S, Vt = np.linalg.svd(toeplitz(R, i))
     orders = list(range(2, max_order + 1, 2))
     diagram: list[Pole] = []
     prev: list[Pole] = []
     for n in orders:
-        cur = poles_at_order(U, S, n, l, fs)
+        cur = poles_at_order(U, S, n, l, fs, Vt)
         for p in cur:
             ok = zeta_bounds[0] <= p.damping_factor <= zeta_bounds[1]
             if band:
@@ -158,6 +174,8 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         support = len({p.order for p in cluster})
         if support < min_fraction * len(orders):
             continue
+        if np.median([p.contribution for p in cluster]) < min_contribution:
+            continue                                # noise fitted at a few orders
         cluster.sort(key=lambda p: p.order)
         rep = cluster[len(cluster) // 2]
         # the estimate: medians over the cluster's model orders (robust to the order chosen)
