@@ -107,7 +107,10 @@ def poles_at_order(U, S, n: int, l: int, fs: float, Vt=None) -> list[Pole]:
     gamma = None
     if Vt is not None:
         G = (np.sqrt(S[:n])[:, None] * Vt[:n])[:, -l:]
-        gamma = np.linalg.solve(psi, G)
+        try:
+            gamma = np.linalg.solve(psi, G)
+        except np.linalg.LinAlgError:           # defective A: no modal split, no contributions
+            gamma = None
         R1 = np.linalg.norm(Cm @ G)
     out = []
     for k in range(mu.size):
