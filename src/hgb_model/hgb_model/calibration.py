@@ -1,21 +1,21 @@
 """Calibration of the rig model's uncertain parameters to measured modes (ROS-free).
 
-The seed leaves the bearing's clearance and feed restriction and the ball
-bearing's stiffness open, and its own model misses the measured frequencies by
-about 13%.  ``calibrate`` fits chosen parameters by nonlinear least squares
+The seed leaves the bearing's clearance, its feed restrictors (discharge
+coefficient, the pocket volume below the pin) and the ball bearing's stiffness
+and damping open, and its own model misses the measured frequencies by about 13%.  ``calibrate`` fits chosen parameters by nonlinear least squares
 (scipy.optimize.least_squares, in log-parameters) to a table of measured points
 (injection pressure, speed, natural frequency, damping factor): residuals are the
 relative frequency error and the damping-factor error (times a weight) of the
 model mode nearest each measured frequency.  Uncertainties come from the
-Jacobian at the optimum, cov = s^2 (J^T J)^-1 with s^2 the residual variance.
+Jacobian at the optimum, cov = s^2 (J^T J)^-1 with s^2 the residual variance, and
+the correlations cov_ij / (sigma_i sigma_j) say which parameters the data pin down
+apart (|r| near 1: only a combination of the two is determined).
 """
 from __future__ import annotations
 
 import copy
 import csv
 import io
-from dataclasses import replace
-
 import numpy as np
 from scipy.optimize import least_squares
 
@@ -27,10 +27,23 @@ from .system import GasBearing
 #: name -> (description, unit)
 PARAMETERS = {
     'clearance': ('gas bearing radial clearance', 'm'),
-    'feed_length': ('effective feed length of every orifice', 'm'),
+    'discharge_coefficient': ('orifice discharge coefficient (orifice feed law)', '-'),
+    'pocket_volume': ('gas volume between restrictor and film, every orifice', 'm^3'),
     'ball_stiffness': ('ball bearing stiffness kxx = kyy', 'N/m'),
-    'discharge_coefficient': ('orifice discharge coefficient (orifice feed model)', '-'),
+    'ball_damping': ('ball bearing damping cxx = cyy', 'N s/m'),
+    'feed_length': ('feed pipe length of every orifice (paper, compressible feed laws)', 'm'),
 }
+#: physically admissible range of each (the fit also stays within x/÷ 10 of its start)
+PHYSICAL = {
+    'clearance': (5e-6, 100e-6),
+    'discharge_coefficient': (0.05, 1.0),        # a nozzle passes at most its ideal flow
+    'pocket_volume': (1e-11, 1e-7),              # up to 100 mm^3: a 2 mm bore 32 mm deep
+    'ball_stiffness': (1e5, 1e9),
+    'ball_damping': (0.1, 1e4),
+    'feed_length': (1e-3, 1e4),
+}
+#: the rig's open parameters, fitted together by default
+DEFAULT_NAMES = ('clearance', 'discharge_coefficient', 'pocket_volume', 'ball_stiffness', 'ball_damping')
 
 
 def read_points(path=None) -> list[dict]:
@@ -66,29 +79,34 @@ def _base(rotor_file, bearing_file):
 
 
 def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, injection_model: str, feed_spec,
-          f_max: float = 600.0, n_freq: int = 13, reduction: int | None = 12):
+          f_max: float = 600.0, n_freq: int = 13, reduction: int | None = 12, coefficients: str = 'whirl',
+          bearing_model: BearingModel | None = None):
     """The rotor-bearing model with parameter values applied; returns (RotorModel, BearingModel)."""
     b = bearing
     if 'clearance' in values:
         b = b.with_(clearance=values['clearance'])
     if 'feed_length' in values:
-        b = b.with_(orifices=tuple(replace(o, feed_length=values['feed_length']) for o in b.orifices))
+        b = b.with_orifices(feed_length=values['feed_length'])
+    if 'pocket_volume' in values:
+        b = b.with_orifices(pocket_volume=values['pocket_volume'])
     if 'discharge_coefficient' in values:
         b = b.with_(discharge_coefficient=values['discharge_coefficient'])
-    bm = BearingModel(b, grid, injection_model)
-    gas = GasBearing(bm, feed_pressures(b, feed_spec), f_max=f_max, n_freq=n_freq)
+    bm = bearing_model or BearingModel(b, grid, injection_model)
+    gas = GasBearing(bm, feed_pressures(b, feed_spec), f_max=f_max, n_freq=n_freq, coefficients=coefficients)
     rotor = Rotor.from_dict(rotor_data_with(values, rotor_data), source, gas_bearing=gas)
     return RotorModel(rotor, reduction=reduction), bm
 
 
 def rotor_data_with(values: dict, rotor_data: dict) -> dict:
     """A copy of a rotor-file mapping with the fitted ball-bearing stiffness (kxx = kyy)
-    in its linear bearings."""
+    and damping (cxx = cyy) in its linear bearings."""
     data = copy.deepcopy(rotor_data)
-    if 'ball_stiffness' in values:
-        for b in data.get('bearings') or []:
-            if b.get('type') != 'gas':
+    for b in data.get('bearings') or []:
+        if b.get('type') != 'gas':
+            if 'ball_stiffness' in values:
                 b['kxx'] = b['kyy'] = values['ball_stiffness']
+            if 'ball_damping' in values:
+                b['cxx'] = b['cyy'] = values['ball_damping']
     return data
 
 
@@ -101,14 +119,18 @@ def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:
             v[n] = bearing.orifices[0].feed_length
         elif n == 'discharge_coefficient':
             v[n] = bearing.discharge_coefficient
-        elif n == 'ball_stiffness':
+        elif n == 'pocket_volume':
+            v[n] = bearing.orifices[0].pocket_volume or 1e-9     # the fit works in log-parameters
+        elif n in ('ball_stiffness', 'ball_damping'):
             lin = [x for x in rotor_data.get('bearings', []) if x.get('type') != 'gas']
-            v[n] = float(lin[0]['kxx'])
+            v[n] = float(lin[0]['kxx' if n == 'ball_stiffness' else 'cxx']) or (1e7 if n == 'ball_stiffness' else 10.0)
     return v
 
 
 def predict(points, values, bearing, rotor_data, source, grid, injection_model, pattern, count=3):
-    """Model mode nearest each measured frequency: list of (frequency_hz, damping_factor, whirl)."""
+    """Model mode nearest each measured frequency: list of (frequency_hz, damping_factor,
+    whirl, partner): partner is the nearest mode of the other whirl (the other member of
+    a split pair) as (frequency_hz, damping_factor), or None."""
     out = []
     models = {}
     for p in points:
@@ -117,12 +139,15 @@ def predict(points, values, bearing, rotor_data, source, grid, injection_model, 
             models[spec] = build(values, bearing, rotor_data, source, grid, injection_model, spec)[0]
         ms = models[spec].modes(p['speed_rpm'], count)
         m = min(ms, key=lambda m: abs(m.frequency_hz - p['frequency_hz']))
-        out.append((m.frequency_hz, m.damping_factor, m.whirl))
+        other = [q for q in ms if q.whirl != m.whirl]
+        o = min(other, key=lambda q: abs(q.frequency_hz - m.frequency_hz)) if other else None
+        out.append((m.frequency_hz, m.damping_factor, m.whirl,
+                    None if o is None else (o.frequency_hz, o.damping_factor)))
     return out
 
 
-def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model='paper',
-              pattern='vertical', damping_weight=1.0, progress=None) -> dict:
+def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model=None,
+              pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60) -> dict:
     bearing, rotor_data, source = _base(rotor_file, bearing_file)
     x0_values = initial_values(names, bearing, rotor_data)
     x0 = np.zeros(len(names))
@@ -147,16 +172,20 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
         return np.r_[(f - f_meas) / f_meas, damping_weight * (z - z_meas)[use_z]]
 
     r0 = residuals(x0)
-    res = least_squares(residuals, x0, bounds=(-np.log(10.0), np.log(10.0)), diff_step=1e-3, xtol=1e-6,
-                        ftol=1e-8, max_nfev=60)
+    lo = np.array([max(-np.log(10.0), np.log(PHYSICAL[n][0] / x0_values[n])) for n in names])
+    hi = np.array([min(np.log(10.0), np.log(PHYSICAL[n][1] / x0_values[n])) for n in names])
+    res = least_squares(residuals, np.clip(x0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), diff_step=1e-3, xtol=1e-6,
+                        ftol=1e-8, max_nfev=max_nfev)
     m, n = res.fun.size, len(names)
     dof = max(m - n, 1)
     s2 = 2 * res.cost / dof
     try:
         cov = s2 * np.linalg.inv(res.jac.T @ res.jac)
         sig = np.sqrt(np.clip(np.diag(cov), 0, None))
+        corr = cov / np.outer(sig, sig)
     except np.linalg.LinAlgError:
         sig = np.full(n, np.inf)
+        corr = np.full((n, n), np.nan)
     fitted = values_of(res.x)
     pred = predict(points, fitted, bearing, rotor_data, source, grid, injection_model, pattern)
     pred0 = predict(points, x0_values, bearing, rotor_data, source, grid, injection_model, pattern)
@@ -165,11 +194,19 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
         rows.append({'pressure_pa': p['pressure_pa'], 'speed_rpm': p['speed_rpm'],
                      'frequency_hz': p['frequency_hz'], 'damping_factor': p.get('damping_factor'),
                      'model_frequency_hz': q[0], 'model_damping_factor': q[1], 'model_whirl': q[2],
+                     'partner_frequency_hz': None if q[3] is None else q[3][0],
+                     'partner_damping_factor': None if q[3] is None else q[3][1],
                      'default_frequency_hz': q0[0], 'default_damping_factor': q0[1]})
+    f_fit = np.array([r['model_frequency_hz'] for r in rows])
+    z_fit = np.array([r['model_damping_factor'] for r in rows])
     return {
         'parameters': {k: {'initial': x0_values[k], 'fitted': fitted[k], 'std': fitted[k] * sig[i],
                            'unit': PARAMETERS[k][1], 'description': PARAMETERS[k][0]}
                        for i, k in enumerate(names)},
+        'correlation': {'names': list(names), 'matrix': corr.tolist()},
+        # the cov is linearised in log-parameters: std / value is the relative uncertainty
+        'mean_frequency_error': float(np.mean(np.abs(f_fit - f_meas) / f_meas)),
+        'mean_damping_error': float(np.nanmean(np.abs(z_fit - z_meas))) if use_z.any() else None,
         'rms_residual_initial': float(np.sqrt(np.mean(r0 ** 2))),
         'rms_residual_fitted': float(np.sqrt(np.mean(res.fun ** 2))),
         'points': rows, 'evaluations': calls[0], 'success': bool(res.success), 'message': res.message,

@@ -23,56 +23,13 @@ import time
 
 import numpy as np
 from hgb_injection.strategy import StrategyError
-from hgb_sensors.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_sensors.cli_common import Parser, finite_type, guarded
 
+from .bearing import RIG_LOAD, Bearing, BearingError, BearingModel, feed_pressures
+from .cli_args import (MAX_RPM, MAX_SPEEDS, UsageError, add_bearing_args, model_from_args,  # noqa: F401
+                       numbers, speed_range)
 from .rotor import RotorError
-from .bearing import (DEFAULT_GRID, INJECTION_MODELS, RIG_LOAD, Bearing, BearingError, BearingModel,
-                      feed_pressures, parse_grid)
 
-
-
-
-def numbers(text: str, n: int | None = None, what: str = 'value') -> list[float]:
-    try:
-        vals = [float(v) for v in text.split(',')]
-    except ValueError:
-        raise UsageError(f'malformed {what} {text!r} (comma-separated numbers)') from None
-    if n is not None and len(vals) != n:
-        raise UsageError(f'{what} wants {n} comma-separated numbers, got {len(vals)}')
-    if not all(np.isfinite(vals)):
-        raise UsageError(f'{what} {text!r} is not finite')
-    return vals
-
-
-#: Most speeds a sweep may have (each is a bearing solve or a rotor eigen-problem).
-MAX_SPEEDS = 2000
-#: Highest speed the tools accept (rpm): twice the rig's 40000 rpm design range.
-MAX_RPM = 80000.0
-
-
-def speed_range(text: str) -> np.ndarray:
-    try:
-        a, b, c = (float(v) for v in text.split(':'))
-    except ValueError:
-        raise UsageError(f'malformed speeds {text!r} (START:STOP:STEP in rpm)') from None
-    if not all(np.isfinite((a, b, c))):
-        raise UsageError(f'speeds {text!r} are not finite')
-    if not (c > 0 and b >= a >= 0):
-        raise UsageError(f'speeds {text!r}: need 0 <= START <= STOP and STEP > 0')
-    if b > MAX_RPM:
-        raise UsageError(f'speeds {text!r}: STOP above the limit of {MAX_RPM:.0f} rpm')
-    n = int(np.floor((b - a) / c + 1e-9)) + 1
-    if n > MAX_SPEEDS:
-        raise UsageError(f'speeds {text!r} give {n} speeds, more than the limit of {MAX_SPEEDS} (use a larger STEP)')
-    return a + c * np.arange(n)
-
-
-def add_bearing_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig bearing)')
-    p.add_argument('--grid', default=f'{DEFAULT_GRID[0]}x{DEFAULT_GRID[1]}', metavar='NTHETAxNZ',
-                   help='finite-volume cells around x along (default %(default)s)')
-    p.add_argument('--injection-model', default='paper', choices=INJECTION_MODELS,
-                   help='orifice feed model (default: the paper\'s Hagen-Poiseuille, Eq. 8)')
 
 
 def build_parser() -> Parser:
@@ -110,13 +67,8 @@ def build_parser() -> Parser:
     return ap
 
 
-def _model(a) -> BearingModel:
-    bearing = Bearing.from_file(a.bearing)
-    return BearingModel(bearing, parse_grid(a.grid), a.injection_model)
-
-
 def cmd_bearing(a) -> int:
-    model = _model(a)
+    model = model_from_args(a)
     b = model.bearing
     if a.pressures is not None:
         feed = feed_pressures(b, pressures=numbers(a.pressures, len(b.orifices), '--pressures'))
@@ -136,7 +88,6 @@ def cmd_bearing(a) -> int:
     seconds = time.perf_counter() - t
     out = op.to_dict()
     out['strategy'] = label
-    out['injection_model'] = a.injection_model
     out['iterations'] = int(op.iterations)
     out['seconds'] = seconds
     if a.plot:
@@ -162,6 +113,11 @@ def format_bearing(o: dict, b: Bearing) -> str:
         f'  mass flow           injected {o["mass_flow"]["injected"]:.4e} kg/s, out of the ends '
         f'{o["mass_flow"]["outflow"]:.4e} kg/s',
     ]
+    for f in o['feed']:
+        if f['mass_flow'] or f['feed_pressure'] > b.ambient_pressure:
+            lines.append(f'  orifice {f["orifice"]}           feed {f["feed_pressure"] / 1e3:7.1f} kPa, pocket '
+                         f'{f["pocket_pressure"] / 1e3:7.1f} kPa, {f["mass_flow"]:.4e} kg/s')
+    lines += [f'  warning: {w}' for w in o['warnings']]
     for c in o['coefficients']:
         K, D = np.array(c['K']), np.array(c['D'])
         lines.append(f'  whirl {c["whirl_frequency_hz"]:g} Hz:')
@@ -177,7 +133,7 @@ def format_bearing(o: dict, b: Bearing) -> str:
 
 def cmd_bearing_plot(a) -> int:
     from .plots import coefficients_over_speed, equilibrium_locus, pressure_field
-    model = _model(a)
+    model = model_from_args(a)
     speeds = speed_range(a.speeds)
     feed = feed_pressures(model.bearing, a.strategy)
     t = time.perf_counter()
@@ -228,7 +184,7 @@ def table2(model: BearingModel) -> list[dict]:
 
 
 def cmd_table2(a) -> int:
-    model = _model(a)
+    model = model_from_args(a)
     t = time.perf_counter()
     rows = table2(model)
     if a.json:

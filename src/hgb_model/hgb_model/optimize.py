@@ -46,7 +46,7 @@ class Optimum:
 class Objective:
     """Stability of the rig at given feed pressures; evaluations counted and cached."""
 
-    def __init__(self, rotor_file=None, bearing_file=None, grid=DEFAULT_GRID, injection_model='paper',
+    def __init__(self, rotor_file=None, bearing_file=None, grid=DEFAULT_GRID, injection_model=None,
                  count: int = 6, reduction: int | None = 12):
         self.bm = BearingModel.from_file(bearing_file, grid, injection_model)
         self.rotor_file, self.count, self.reduction = rotor_file, int(count), reduction

@@ -16,7 +16,7 @@ def _orifices(text: str) -> tuple[int, ...]:
 
 
 def add_commands(sub, add_bearing_args) -> None:
-    from .cli import MAX_RPM
+    from .cli_args import MAX_RPM
     o = sub.add_parser('optimize', help='injection pressures for the best stability')
     o.add_argument('--rotor', metavar='FILE', help='rotor file (default: the rig)')
     add_bearing_args(o)
@@ -58,7 +58,7 @@ def _progress(k):
 
 
 def cmd_optimize(a) -> int:
-    from .cli import speed_range
+    from .cli_args import speed_range
     from .optimize import optimize
     objective = a.objective or ('damping' if a.speed is not None else 'threshold')
     if objective == 'damping' and a.speed is None:
@@ -95,7 +95,7 @@ def _v(v):
 
 
 def cmd_schedule(a) -> int:
-    from .cli import speed_range
+    from .cli_args import speed_range
     from .optimize import schedule
     speeds = speed_range(a.speeds)
     if speeds.size > 200:

@@ -1,8 +1,10 @@
 """hgb-model report: the paper's dynamic results on the rig model (section 4.3-4.4):
 equilibrium locus (Fig. 16), K and D over speed (Fig. 17), Campbell diagram
 (Fig. 18), stability map (Fig. 19) as PNG, Tables 3, 4 and 5 as CSV and in
-report.md beside the paper's numbers; once with the documented defaults and
-once calibrated to the paper's measured Tables 3-4."""
+report.md beside the paper's numbers, with the seed's three conclusions checked.
+The default files are the model calibrated to the measured Tables 3-4; Table 5
+is given with the coefficients at each mode's whirl frequency and at the spin
+frequency (``synchronous``); ``--calibrate`` refits the open parameters first."""
 from __future__ import annotations
 
 import csv
@@ -25,7 +27,7 @@ def _say(msg):
 
 
 def _speeds(text):
-    from .cli import speed_range
+    from .cli_args import speed_range
     return speed_range(text)
 
 
@@ -37,6 +39,7 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
     folder = out / label
     folder.mkdir(parents=True, exist_ok=True)
     campbell, thresholds, unstable, sweeps = {}, {}, {}, {}
+    sync = {}
     for i, s in enumerate(STRATEGIES, start=1):
         _say(f'[{label}] strategy {s} ({i}/5): Campbell over {len(speeds)} speeds, threshold search')
         model, bm = cal.build(values, bearing, rotor_data, source, grid, a.injection_model, s, f_max=1500.0,
@@ -44,6 +47,9 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
         campbell[s] = model.campbell(speeds, 4, progress=_progress_bar())
         thr, mode, *_ = model.threshold_fast(thr_speeds[0], thr_speeds[-1], 4, progress=_progress_bar())
         thresholds[s], unstable[s] = thr, mode
+        smodel, _ = cal.build(values, bearing, rotor_data, source, grid, a.injection_model, s, f_max=1500.0,
+                              n_freq=16, coefficients='synchronous', bearing_model=bm)
+        sync[s] = smodel.threshold_fast(thr_speeds[0], thr_speeds[-1], 4)[0]
         feed = feed_pressures(bm.bearing, s)
         sweeps[s] = [bm.operating_point(float(v), feed, (100.0,)) for v in speeds]
     files = [equilibrium_locus(bm, sweeps, folder), coefficients_over_speed(sweeps, 100.0, folder),
@@ -51,7 +57,8 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
              stability_map(campbell, speeds, folder / 'stability_map.png', thresholds)]
     _say(f'[{label}] Tables 3-4 at {len(points)} points')
     pred = cal.predict(points, values, bearing, rotor_data, source, grid, a.injection_model, a.pattern)
-    return {'files': files, 'thresholds': thresholds, 'unstable': unstable, 'table34': pred}
+    return {'files': files, 'thresholds': thresholds, 'unstable': unstable, 'table34': pred,
+            'synchronous': sync}
 
 
 def _progress_bar():
@@ -65,23 +72,37 @@ def write_report(a) -> list[str]:
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     points = cal.read_points(None)
-    bearing, rotor_data, _ = cal._base(a.rotor, a.bearing)
-    names = ['clearance', 'feed_length', 'ball_stiffness']
-    configs = {'default': cal.initial_values(names, bearing, rotor_data)}
+    names = list(cal.DEFAULT_NAMES)
+    configs = {'default': {}}
     fit = None
-    if not a.no_calibration:
-        _say('calibrating clearance, feed_length, ball_stiffness to the measured Tables 3-4 ...')
+    if a.calibrate:
+        _say(f'calibrating {", ".join(names)} to the measured Tables 3-4 ...')
         fit = cal.calibrate(points, names, a.rotor, a.bearing, parse_grid(a.grid), a.injection_model, a.pattern,
                             progress=lambda k: print(f'\r    model evaluations {k}', end='', file=sys.stderr,
                                                      flush=True))
         print(file=sys.stderr)
-        configs['calibrated'] = {k: v['fitted'] for k, v in fit['parameters'].items()}
+        configs['refit'] = {k: v['fitted'] for k, v in fit['parameters'].items()}
     results = {label: run_configuration(label, values, a, out, points) for label, values in configs.items()}
     files = [f for r in results.values() for f in r['files']]
     if fit:
-        files += cal.write_calibrated(fit, out / 'calibrated', a.bearing, a.rotor)
+        files += cal.write_calibrated(fit, out / 'refit', a.bearing, a.rotor)
     files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern)
     return files
+
+
+CONCLUSIONS = {
+    'i': 'every injection raises the threshold above no injection (b, c, d, e > a)',
+    'ii': '4 bar is more stable than 8 bar, both patterns (b > d, c > e)',
+    'iii': 'two opposed orifices are more stable than four, both levels (c > b, e > d)',
+}
+
+
+def conclusions(thr: dict) -> dict[str, bool]:
+    """The seed's three Table 5 conclusions on thresholds {strategy: rpm or None};
+    None (stable in the range searched) counts as above any threshold found."""
+    v = {s: (np.inf if t is None else t) for s, t in thr.items()}
+    return {'i': all(v[s] > v['a'] for s in 'bcde'), 'ii': v['b'] > v['d'] and v['c'] > v['e'],
+            'iii': v['c'] > v['b'] and v['e'] > v['d']}
 
 
 def _rel(model, ref):
@@ -102,7 +123,7 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[
             row = [p['pressure_pa'], p['speed_rpm'], p['frequency_hz'], p['mre_frequency_hz'], p['damping_factor'],
                    p['mre_damping_factor']]
             for r in results.values():
-                fz, zz, wh = r['table34'][i]
+                fz, zz, wh, _ = r['table34'][i]
                 row += [round(fz, 3), round(_rel(fz, p['frequency_hz']), 4), round(zz, 4),
                         round(_rel(zz, p['damping_factor']), 4), wh]
             w.writerow(row)
@@ -139,8 +160,9 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[
                  f'{p["frequency_hz"]:.1f} / {p["damping_factor"]:.2f}',
                  f'{p["mre_frequency_hz"]:.1f} / {p["mre_damping_factor"]:.2f}']
         for r in results.values():
-            fz, zz, _ = r['table34'][i]
-            cells.append(f'{fz:.1f} ({_rel(fz, p["frequency_hz"]):+.1%}) / {zz:.3f}')
+            fz, zz, wh, pair = r['table34'][i]
+            other = '' if pair is None else f'; pair {pair[0]:.1f} / {pair[1]:.3f}'
+            cells.append(f'{fz:.1f} {wh[0]} ({_rel(fz, p["frequency_hz"]):+.1%}) / {zz:.3f}{other}')
         md.append('| ' + ' | '.join(cells) + ' |')
     paper_err = np.mean([abs(_rel(p['mre_frequency_hz'], p['frequency_hz'])) for p in points])
     md.append(f'\nMean |frequency error| against the experiment: paper MRE {paper_err:.1%}'
@@ -154,6 +176,19 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[
             t, m = r['thresholds'][s], r['unstable'][s]
             cells.append('stable in range' if t is None else f'{t:.0f} ({_rel(t, PAPER_TABLE5[s]):+.0%}, {m.whirl} '
                                                              f'{m.frequency_hz:.0f} Hz)')
+        md.append('| ' + ' | '.join(cells) + ' |')
+    for lab, r in results.items():
+        md.append(f'\nSynchronous coefficients ({lab}): '
+                  + ', '.join(f'{s} {"stable" if t is None else f"{t:.0f}"}' for s, t in r['synchronous'].items()))
+    md.append('\n## The seed\'s conclusions\n')
+    md += ['| conclusion | paper | ' + ' | '.join(f'{lab} whirl | {lab} synchronous' for lab in results) + ' |',
+           '|' + '---|' * (2 + 2 * len(results))]
+    paper_c = conclusions(PAPER_TABLE5)
+    rows = {lab: (conclusions(r['thresholds']), conclusions(r['synchronous'])) for lab, r in results.items()}
+    for key, text in CONCLUSIONS.items():
+        cells = [text, 'holds' if paper_c[key] else 'fails']
+        for lab in results:
+            cells += ['holds' if rows[lab][0][key] else 'fails', 'holds' if rows[lab][1][key] else 'fails']
         md.append('| ' + ' | '.join(cells) + ' |')
     md.append('\n## Figures\n')
     for label, r in results.items():

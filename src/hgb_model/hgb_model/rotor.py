@@ -73,6 +73,9 @@ class BearingSupport:
     kind: str = 'linear'
     #: optional cheap approximation of ``coefficients`` (e.g. a spline over whirl frequency)
     approx: Callable[[float, float], tuple[np.ndarray, np.ndarray]] | None = None
+    #: optional impedance Z(speed_rpm, s) at complex s (1/s), complex 2x2, force -Z e;
+    #: with it, modes are exact at any damping (RotorModel.modes)
+    impedance: Callable[[float, complex], np.ndarray] | None = None
 
 
 def constant_bearing(kxx, kxy, kyx, kyy, cxx=0.0, cxy=0.0, cyx=0.0, cyy=0.0):
@@ -252,7 +255,8 @@ class Rotor:
                 if gas_bearing is None:
                     raise RotorError(f'{where}: bearing {k} is a gas bearing; no gas bearing model given')
                 bearings.append(BearingSupport(node, gas_bearing, True, 'gas',
-                                               approx=getattr(gas_bearing, 'approx', None)))
+                                               approx=getattr(gas_bearing, 'approx', None),
+                                               impedance=getattr(gas_bearing, 'impedance', None)))
                 continue
             try:
                 vals = [float(x[n]) for n in ('kxx', 'kxy', 'kyx', 'kyy')]
@@ -303,7 +307,7 @@ def whirl_direction(shape: np.ndarray) -> str:
 def state_matrix(M, C, K, Minv=None) -> np.ndarray:
     n = M.shape[0]
     Minv = np.linalg.inv(M) if Minv is None else Minv
-    A = np.zeros((2 * n, 2 * n))
+    A = np.zeros((2 * n, 2 * n), np.result_type(C, K))
     A[:n, n:] = np.eye(n)
     A[n:, :n] = -Minv @ K
     A[n:, n:] = -Minv @ C
@@ -378,6 +382,42 @@ class RotorModel:
         omega = speed_rpm * TWO_PI / 60
         return self.M, Cb + omega * self.G, self.Ks + Kb
 
+    def system_at(self, speed_rpm: float, s: complex):
+        """M, C, K with each bearing that has an impedance written as K_b = Z(s) - s D_b,
+        D_b its damping at the whirl frequency |Im s| / 2 pi, so that the bearing term
+        K_b + lambda D_b is Z(s) exactly at lambda = s (complex matrices)."""
+        f = abs(s.imag) / TWO_PI
+        n = self.rotor.n_dof
+        Kb, Cb = np.zeros((n, n), complex), np.zeros((n, n))
+        for b in self.rotor.bearings:
+            Kc, Dc = b.coefficients(speed_rpm, f)
+            if b.impedance is not None:
+                Kc = b.impedance(speed_rpm, s) - s * Dc
+            sl = slice(4 * (b.node - 1), 4 * (b.node - 1) + 2)
+            Kb[sl, sl] += Kc
+            Cb[sl, sl] += Dc
+        if self.basis is not None:
+            Q = self.basis
+            Kb, Cb = Q.T @ Kb @ Q, Q.T @ Cb @ Q
+        return self.M, Cb + speed_rpm * TWO_PI / 60 * self.G, self.Ks + Kb
+
+    def _complex_stage(self, speed_rpm, target, tol_hz, max_iter):
+        """The eigenvalue lambda of M l^2 + C l + K + Z(l) = 0 nearest ``target``: fixed
+        point on s with the bearings' impedance at complex s (:meth:`system_at`);
+        returns (lambda, shape, iterations)."""
+        s = complex(target)
+        for it in range(1, max_iter + 1):
+            lam = sla.eigvals(state_matrix(*self.system_at(speed_rpm, s), self.Minv), check_finite=False,
+                              overwrite_a=True)
+            new = lam[int(np.argmin(np.abs(lam - s)))]
+            done = abs(new - s) < TWO_PI * tol_hz
+            s = new
+            if done:
+                break
+        lam, vec = sla.eig(state_matrix(*self.system_at(speed_rpm, s), self.Minv), check_finite=False)
+        k = int(np.argmin(np.abs(lam - s)))
+        return lam[k], vec[:self.M.shape[0], k], it
+
     def full_shape(self, shape: np.ndarray) -> np.ndarray:
         return shape if self.basis is None else self.basis @ shape
 
@@ -386,7 +426,7 @@ class RotorModel:
         return any(b.frequency_dependent for b in self.rotor.bearings)
 
     def modes(self, speed_rpm: float, count: int | None = 8, tol_hz: float = 1e-6, max_iter: int = 50,
-              exact: bool = True) -> list[Mode]:
+              exact: bool = True, complex_s: bool = True) -> list[Mode]:
         """Modes at a speed, ascending by natural frequency.
 
         With frequency-dependent bearings each mode r is a fixed point: solve the
@@ -397,6 +437,10 @@ class RotorModel:
         convergence each mode's damped frequency is the whirl frequency its bearing
         coefficients were evaluated at.  ``Mode.iterations`` counts the exact steps.
         ``exact=False`` stops after the approximations (a scan; not for results).
+        The damped frequency so found is exact where Re lambda = 0 only; with
+        ``complex_s`` (default) a last stage evaluates the bearings that have an
+        impedance at complex s = lambda (:meth:`_complex_stage`), so every eigenvalue
+        is exact for any damping.
         """
         approx = any(b.approx is not None for b in self.rotor.bearings)
         extra = None if count is None else count + 4          # spare starts, should two merge
@@ -413,6 +457,9 @@ class RotorModel:
             stages = ((True, False) if exact else (True,)) if approx else (False,)
             for stage in stages:
                 target, shape, it = self._fixed_point(speed_rpm, target, shape, stage, tol_hz, max_iter)
+            if exact and complex_s and any(b.impedance is not None for b in self.rotor.bearings):
+                target, shape, it_c = self._complex_stage(speed_rpm, target, tol_hz, max_iter)
+                it += it_c
             if any(abs(m.eigenvalue - target) < 1e-7 * abs(target) for m in out):
                 continue                                      # converged onto a mode already found
             shape = self.full_shape(shape)
@@ -476,7 +523,10 @@ class RotorModel:
         return res
 
     def max_real_part(self, speed_rpm: float, count: int = 8, exact: bool = True) -> tuple[float, Mode]:
-        ms = self.modes(speed_rpm, count, exact=exact)
+        """The largest real part (1/s) and its mode.  On the real-frequency fixed point:
+        it vanishes where the complex-s one does (both are exact at Re lambda = 0), so
+        the stability threshold is the same at a fraction of the cost."""
+        ms = self.modes(speed_rpm, count, exact=exact, complex_s=False)
         m = max(ms, key=lambda m: m.eigenvalue.real)
         return m.eigenvalue.real, m
 

@@ -8,8 +8,9 @@ import time
 import numpy as np
 
 
-from .bearing import BearingModel, feed_pressures, parse_grid
-from .system import rig_system
+from .bearing import feed_pressures, parse_grid
+from .cli_args import model_from_args
+from .system import COEFFICIENTS, rig_system
 
 
 def _progress(label):
@@ -18,12 +19,17 @@ def _progress(label):
     return show
 
 
-def add_system_args(p, add_bearing_args, rotor_positional: bool):
+def add_system_args(p, add_bearing_args, rotor_positional: bool, coefficients: bool = False):
     if rotor_positional:
-        p.add_argument('rotor', metavar='ROTOR.yaml', help='rotor file (contract in docs/rotor.md)')
+        p.add_argument('rotor', metavar='ROTOR.yaml', nargs='?', default=None,
+                       help='rotor file (contract in docs/rotor.md; default: the rig)')
     else:
         p.add_argument('--rotor', metavar='FILE', help='rotor file (default: the rig)')
     add_bearing_args(p)
+    if coefficients:
+        p.add_argument('--coefficients', default='whirl', choices=COEFFICIENTS,
+                       help='gas bearing K, D at each mode\'s own whirl frequency (whirl, exact; default) or at '
+                            'the spin frequency for every mode (synchronous: one reading of the seed\'s Eq. 11)')
     g = p.add_mutually_exclusive_group()
     g.add_argument('--strategy', metavar='NAME', help='injection strategy of a gas bearing (default none)')
     g.add_argument('--pressures', metavar='P1,P2,P3,P4', help='per-orifice feed pressures (Pa, absolute)')
@@ -35,10 +41,10 @@ def add_system_args(p, add_bearing_args, rotor_positional: bool):
 
 def add_commands(sub, add_bearing_args) -> None:
     m = sub.add_parser('modes', help='modes of a rotor at a speed')
-    add_system_args(m, add_bearing_args, True)
+    add_system_args(m, add_bearing_args, True, coefficients=True)
     from hgb_sensors.cli_common import finite_type
 
-    from .cli import MAX_RPM
+    from .cli_args import MAX_RPM
     m.add_argument('--speed', type=finite_type('--speed', 0.0, MAX_RPM), required=True, metavar='RPM',
                    help='rotor speed (rpm, >= 0)')
     m.add_argument('--json', action='store_true')
@@ -49,7 +55,7 @@ def add_commands(sub, add_bearing_args) -> None:
     c.add_argument('--json', action='store_true')
     c.add_argument('--plot', metavar='FILE.png')
     s = sub.add_parser('stability', help='stability threshold speed for a strategy')
-    add_system_args(s, add_bearing_args, False)
+    add_system_args(s, add_bearing_args, False, coefficients=True)
     s.add_argument('--speeds', default='2000:40000:250', metavar='START:STOP:STEP',
                    help='speed range (rpm; default %(default)s); with --exhaustive every STEP is evaluated, '
                         'else a 9-speed scan and Brent\'s method find the same threshold in ~12 evaluations')
@@ -64,14 +70,15 @@ def add_commands(sub, add_bearing_args) -> None:
     r.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
                    help='orifices fed in the Tables 3-4 experiments (default: the two mounted actuators, '
                         'vertical)')
-    r.add_argument('--no-calibration', action='store_true', help='skip the calibrated run')
+    r.add_argument('--calibrate', action='store_true',
+                   help='refit the open parameters to Tables 3-4 first and report the refit too (slow)')
     k = sub.add_parser('calibrate', help='least-squares fit of uncertain parameters to measured modes')
     k.add_argument('--rotor', metavar='FILE')
     add_bearing_args(k)
     k.add_argument('--table', metavar='FILE.csv',
                    help='measured points: columns pressure_pa,speed_rpm,frequency_hz[,damping_factor] '
                         "(default: the paper's Tables 3-4, experimental columns)")
-    k.add_argument('--params', default='clearance,feed_length,ball_stiffness',
+    k.add_argument('--params', default=','.join(_calibration().DEFAULT_NAMES),
                    help='parameters to fit, from: ' + ', '.join(sorted(_calibration().PARAMETERS)))
     k.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
                    help='orifices fed at each measured pressure (default vertical)')
@@ -87,15 +94,15 @@ def _calibration():
 
 
 def _system(a):
-    from .cli import UsageError, numbers
+    from .cli_args import UsageError, numbers
     if a.count < 1:
         raise UsageError('--count must be >= 1')
-    bm = BearingModel.from_file(a.bearing, parse_grid(a.grid), a.injection_model)
+    bm = model_from_args(a)
     pressures = None if a.pressures is None else numbers(a.pressures, len(bm.bearing.orifices), '--pressures')
     feed_pressures(bm.bearing, a.strategy, pressures)        # validate early, with a clear message
     reduction = a.reduction or None
     model, gas = rig_system(getattr(a, 'rotor', None), strategy=a.strategy, pressures=pressures, bearing_model=bm,
-                            reduction=reduction)
+                            reduction=reduction, coefficients=getattr(a, 'coefficients', 'whirl'))
     return model
 
 
@@ -103,7 +110,8 @@ def cmd_modes(a) -> int:
     model = _system(a)
     t = time.perf_counter()
     ms = model.modes(a.speed, a.count)
-    out = {'speed_rpm': a.speed, 'modes': [m.to_dict() for m in ms], 'seconds': time.perf_counter() - t}
+    out = {'speed_rpm': a.speed, 'coefficients': a.coefficients, 'modes': [m.to_dict() for m in ms],
+           'seconds': time.perf_counter() - t}
     if a.json:
         print(json.dumps(out, indent=2))
     else:
@@ -117,7 +125,7 @@ def cmd_modes(a) -> int:
 
 
 def cmd_campbell(a) -> int:
-    from .cli import speed_range
+    from .cli_args import speed_range
     model = _system(a)
     speeds = speed_range(a.speeds)
     t = time.perf_counter()
@@ -138,8 +146,8 @@ def cmd_campbell(a) -> int:
 
 
 def cmd_stability(a) -> int:
-    from .cli import speed_range
-    from .cli import UsageError
+    from .cli_args import speed_range
+    from .cli_args import UsageError
     speeds = speed_range(a.speeds)
     if speeds.size < 2:
         raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speed; a threshold needs at least 2 to bracket it')
@@ -154,7 +162,8 @@ def cmd_stability(a) -> int:
                                                                      progress=progress)
     out = {'threshold_speed_rpm': thr, 'unstable_mode': None if mode is None else mode.to_dict(),
            'speeds': np.asarray(speeds).tolist(), 'max_real_part': np.asarray(reals).tolist(),
-           'strategy': a.strategy or a.pressures or 'none', 'method': 'exhaustive' if a.exhaustive else 'scan+brent',
+           'strategy': a.strategy or a.pressures or 'none', 'coefficients': a.coefficients,
+           'method': 'exhaustive' if a.exhaustive else 'scan+brent',
            'evaluations': evaluations, 'seconds': time.perf_counter() - t}
     if a.json:
         print(json.dumps(out, indent=2))
@@ -175,7 +184,7 @@ def cmd_report(a) -> int:
 
 def cmd_calibrate(a) -> int:
     cal = _calibration()
-    from .cli import UsageError
+    from .cli_args import UsageError
     names = [n.strip() for n in a.params.split(',') if n.strip()]
     unknown = [n for n in names if n not in cal.PARAMETERS]
     if unknown or not names:

@@ -87,7 +87,7 @@ class TwinModel:
     """
 
     def __init__(self, rotor_file=None, bearing_file=None, n_modes: int = 6, f_max_hz: float = 1000.0,
-                 grid=DEFAULT_GRID, injection_model: str = 'paper', reduction: int = 12):
+                 grid=DEFAULT_GRID, injection_model: str | None = None, reduction: int = 12):
         self.bm = BearingModel.from_file(bearing_file, grid, injection_model)
         self.rotor_file = rotor_file
         self.n_modes, self.f_max_hz, self.reduction = int(n_modes), float(f_max_hz), reduction

@@ -79,7 +79,7 @@ def _main(argv) -> int:
     model = TwinModel(a.rotor, a.bearing)
     b = model.bm.bearing
     if a.pressures is not None:
-        from .cli import numbers
+        from .cli_args import numbers
         pressures = feed_pressures(b, pressures=numbers(a.pressures, len(b.orifices), '--pressures'))
     else:
         pressures = feed_pressures(b, a.strategy)

@@ -19,7 +19,7 @@ def rig_b():
 
 def test_gas_bearing_modes_are_evaluated_at_their_own_whirl_frequency(rig_b):
     model, gas = rig_b
-    ms = model.modes(6000.0, 4)
+    ms = model.modes(6000.0, 4, complex_s=False)        # the real-frequency fixed point
     assert len(ms) == 4 and len({round(abs(m.eigenvalue), 6) for m in ms}) == 4
     for m in ms:
         f = abs(m.eigenvalue.imag) / (2 * np.pi)
@@ -49,7 +49,7 @@ def test_calibration_recovers_a_known_ball_bearing_stiffness(tmp_path):
     truth = {'ball_stiffness': 3.0e7}
     pts = [{'pressure_pa': 600e3, 'speed_rpm': 4000.0, 'frequency_hz': 140.0},
            {'pressure_pa': 800.5e3, 'speed_rpm': 4000.0, 'frequency_hz': 150.0}]
-    pred = cal.predict(pts, truth, bearing, rotor_data, source, (36, 12), 'paper', 'vertical')
+    pred = cal.predict(pts, truth, bearing, rotor_data, source, (36, 12), None, 'vertical')
     for p, q in zip(pts, pred):
         p['frequency_hz'], p['damping_factor'] = q[0], q[1]
     fit = cal.calibrate(pts, ['ball_stiffness'], grid=(36, 12))
@@ -150,7 +150,7 @@ def test_rotor_file_errors_exit_2(tmp_path, capsys):
 
 def test_report_smoke(tmp_path, capsys):
     assert main(['report', '--out', str(tmp_path), '--speeds', '4000:12000:8000', '--threshold-speeds',
-                 '4000:20000:8000', '--no-calibration', '--grid', '36x12']) == 0
+                 '4000:20000:8000', '--grid', '36x12']) == 0
     md = (tmp_path / 'report.md').read_text()
     assert 'Table 5' in md and '| a | 8400 |' in md and 'paper MRE' in md
     for name in ('equilibrium_locus.png', 'bearing_coefficients.png', 'campbell.png', 'stability_map.png'):

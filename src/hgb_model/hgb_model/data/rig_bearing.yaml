@@ -12,22 +12,19 @@ ambient_pressure: 101325.0   # Pa
 supply_pressure: 851325.0    # Pa; 7.5 bar gauge + ambient (seed, section 2.2.1)
 temperature: 293.15      # K; isothermal film (seed, Eq. 7)
 gas_constant: 287.06     # J/(kg K); air
-discharge_coefficient: 0.7   # -; orifice model only; chosen, typical of sharp-edged orifices
+discharge_coefficient: 0.25  # -; orifice feed law
 heat_capacity_ratio: 1.4     # -; air, orifice model only
+# The feed (hgb_model.feeds): each orifice is an orifice restrictor with discharge
+# coefficient C_d, through the curtain pi d h where the jet enters the gap (the
+# seed's CFD shows the pressure drop there) or the bore, whichever is smaller,
+# choked below the critical pressure ratio.  Below the piezo pin a pocket of gas
+# (the 2 mm bore between pin and film, open to the film) stores gas at the
+# film's pressure at the orifice: pocket_volume, m^3.
+injection_model: orifice
 # Orifice k at (k - 1) x 90 deg from +x (horizontal) towards +y (vertical, up):
 # 2 and 4 are the vertical pair; chosen at mid-length.
-# feed_length is the *effective* Hagen-Poiseuille length of the feed (Eq. 8):
-# the piezo-driven pin throttles the orifice (seed, Fig. 5), and that throttle,
-# not the few millimetres of 2 mm bore, restricts the flow.  A bare 5 mm bore
-# would be ~1e4 times less resistive than the film (beta = 3 pi d^4/(32 C^3 l) ~ 6e4):
-# the orifice would sit at the feed pressure and give no aerostatic stiffness
-# (negative for the vertical pair).  300 m of 2 mm bore has the resistance of a
-# 1 mm long annular gap of 14 um around the pin; it is chosen so that the centred
-# film pressure at an orifice lies half way between ambient and feed (the classic
-# design point of an aerostatic bearing), and it gives the paper's MRE Table 2
-# quarter-bearing force at 4 bar (53 N against 55 N).  Calibration refits it.
 orifices:
-  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, feed_length: 300.0}
-  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, feed_length: 300.0}
-  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, feed_length: 300.0}
-  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, feed_length: 300.0}
+  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}
+  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}
+  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}
+  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}

@@ -1,0 +1,158 @@
+"""The feed restrictors of the hybrid bearing: the mass flow of one orifice from its
+supply into the film, side by side behind one interface (ROS-free).
+
+Every law gives, on the film cells an orifice covers, the nondimensional source
+``s = 12 mu R_g T mdot / (p_a^2 C^3)`` (hgb_model.reynolds scales the MRE with it)
+and its derivatives with respect to the film pressure P = p / p_a and film
+thickness H = h / C, at feed pressure P_s = p_s / p_a.  The film cell's share of
+the orifice is the weight of the parabolic profile over the cells (geometry.Grid).
+
+``orifice``      (the rig's default) inherent/orifice restrictor: an isentropic
+                 nozzle with discharge coefficient C_d through the smaller of the
+                 bore area pi d^2 / 4 and the curtain area pi d h where the jet
+                 enters the gap, choked below the critical pressure ratio
+                 (2 / (k + 1))^(k / (k - 1)) = 0.528 for air:
+                 ``mdot = C_d A p_s sqrt(2 k / ((k - 1) R_g T)) phi(p / p_s)``,
+                 ``phi(r) = sqrt(r^(2/k) - r^((k+1)/k))`` (phi at the critical ratio below it).
+``compressible`` isothermal compressible laminar flow in a feed pipe of length l:
+                 ``mdot = pi d^4 (p_s^2 - p^2) / (256 mu R_g T l)``; S = beta (P_s^2 - P^2) / 2.
+``paper``        the seed's Eq. 8: incompressible Hagen-Poiseuille flow in the feed
+                 pipe at the film density, ``mdot = (p / R_g T) pi d^4 (p_s - p) / (128 mu l)``;
+                 S = beta P (P_s - P), beta = 3 pi d^4 / (32 C^3 l).  Its flow grows with
+                 the film pressure below p_s / 2 (dS/dP > 0): a negative feed
+                 resistance, where the equilibrium need not be unique.  Kept as the
+                 seed wrote it; :meth:`Feed.warning` says when a solution sits there.
+
+Between the restrictor and the film an orifice may hold a pocket of gas (the bore
+below the pin, ``Orifice.pocket_volume``); it stores ``V / (R_g T) dp/dt`` and
+adds nothing at steady state: hgb_model.reynolds puts it on the orifice's cells.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import INJECTION_MODELS, Bearing, BearingError, Orifice
+
+
+class Feed:
+    """One orifice's restrictor law: :meth:`flow` gives s, ds/dP, ds/dH on its cells."""
+
+    name = ''
+
+    def __init__(self, bearing: Bearing, orifice: Orifice):
+        self.b, self.o = bearing, orifice
+        C, mu = bearing.clearance, bearing.viscosity
+        pa, RT = bearing.ambient_pressure, bearing.gas_constant * bearing.temperature
+        #: s per (kg/s): s = mass_to_s * mdot
+        self.mass_to_s = 12 * mu * RT / (pa ** 2 * C ** 3)
+
+    def flow(self, P, H, Ps):
+        raise NotImplementedError
+
+    def scale(self, Ps: float) -> float:
+        """A typical |s| of this feed at feed pressure Ps: sets the solver's residual scale."""
+        return float(abs(np.asarray(self.flow(np.array([1.0]), np.array([1.0]), Ps)[0])[0]))
+
+    def warning(self, P_orifice: float, Ps: float) -> str | None:
+        """A message when the solution sits where the law is not physical; else None."""
+        return None
+
+
+class _PipeFeed(Feed):
+    def __init__(self, bearing, orifice):
+        super().__init__(bearing, orifice)
+        if not orifice.feed_length > 0:
+            raise BearingError(f'the {self.name} feed law needs each orifice\'s feed_length (m): '
+                               f'orifice at {orifice.angle_deg:g} deg has none')
+        self.beta = 3 * np.pi * orifice.diameter ** 4 / (32 * bearing.clearance ** 3 * orifice.feed_length)
+
+    def scale(self, Ps):
+        return self.beta * Ps ** 2
+
+
+class PaperFeed(_PipeFeed):
+    name = 'paper'
+
+    def flow(self, P, H, Ps):
+        b = self.beta
+        return b * P * (Ps - P), b * (Ps - 2 * P), 0 * P
+
+    def warning(self, P_orifice, Ps):
+        if P_orifice < Ps / 2:
+            return (f'paper feed law: orifice at {self.o.angle_deg:g} deg sits at {P_orifice:.3f} p_a, below half '
+                    f'its feed ({Ps / 2:.3f} p_a), where the law\'s flow grows with film pressure (negative '
+                    'feed resistance; the equilibrium may not be unique)')
+        return None
+
+
+class CompressibleFeed(_PipeFeed):
+    name = 'compressible'
+
+    def flow(self, P, H, Ps):
+        b = self.beta
+        return 0.5 * b * (Ps ** 2 - P ** 2), -b * P, 0 * P
+
+
+class OrificeFeed(Feed):
+    """Isentropic orifice with discharge coefficient, choked flow, area min(pi d^2/4, pi d h).
+    Reverse flow (film above feed) is treated symmetrically; a straight line to zero
+    flow within 0.5% of equal pressures keeps the flow differentiable."""
+
+    name = 'orifice'
+    r_lin = 0.995
+
+    def __init__(self, bearing, orifice):
+        super().__init__(bearing, orifice)
+        k = bearing.heat_capacity_ratio
+        self.k = k
+        self.rc = (2 / (k + 1)) ** (k / (k - 1))
+        self.coef = np.sqrt(2 * k / ((k - 1) * bearing.gas_constant * bearing.temperature))
+
+    def phi(self, r):
+        k = self.k
+        r = np.clip(r, self.rc, 1.0)
+        return np.sqrt(np.maximum(r ** (2 / k) - r ** ((k + 1) / k), 0.0))
+
+    def dphi(self, r):
+        k = self.k
+        inside = (r > self.rc) & (r < 1)
+        rr = np.clip(r, self.rc, 1.0)
+        v = np.sqrt(np.maximum(rr ** (2 / k) - rr ** ((k + 1) / k), 1e-300))
+        dv = ((2 / k) * rr ** (2 / k - 1) - ((k + 1) / k) * rr ** (1 / k)) / (2 * v)
+        return np.where(inside, dv, 0.0)
+
+    def flow(self, P, H, Ps):
+        b, d = self.b, self.o.diameter
+        C, pa, Cd = b.clearance, b.ambient_pressure, b.discharge_coefficient
+        area_o = np.pi * d ** 2 / 4
+        area_c = np.pi * d * H * C
+        use_c = area_c < area_o
+        A = np.where(use_c, area_c, area_o)
+        dA_dH = np.where(use_c, np.pi * d * C, 0.0)
+        fwd = P <= Ps
+        up = np.where(fwd, Ps, P) * pa          # upstream pressure (Pa)
+        r = np.where(fwd, P / Ps, Ps / P)       # downstream / upstream
+        sign = np.where(fwd, 1.0, -1.0)
+        lin = r > self.r_lin
+        phi_l = self.phi(np.array(self.r_lin))
+        ph = np.where(lin, phi_l * (1 - r) / (1 - self.r_lin), self.phi(r))
+        dph_dr = np.where(lin, -phi_l / (1 - self.r_lin), self.dphi(r))
+        m = sign * Cd * A * up * self.coef * ph
+        # forward: up = Ps pa, r = P / Ps -> dm/dP = Cd A pa coef dph/dr
+        # reverse: up = P pa, r = Ps / P -> dm/dP = -Cd A pa coef (ph - dph/dr Ps / P)
+        dm_fwd = Cd * A * pa * self.coef * dph_dr
+        dm_rev = -Cd * A * pa * self.coef * (ph - dph_dr * Ps / np.maximum(P, 1e-300))
+        dm_dP = np.where(fwd, dm_fwd, dm_rev)
+        dm_dH = m / A * dA_dH
+        s = self.mass_to_s
+        return s * m, s * dm_dP, s * dm_dH
+
+
+FEEDS = {cls.name: cls for cls in (OrificeFeed, CompressibleFeed, PaperFeed)}
+assert tuple(FEEDS) == INJECTION_MODELS
+
+
+def make_feed(model: str, bearing: Bearing, orifice: Orifice) -> Feed:
+    if model not in FEEDS:
+        raise BearingError(f'unknown injection model {model!r} (known: {", ".join(INJECTION_MODELS)})')
+    return FEEDS[model](bearing, orifice)

@@ -1,0 +1,131 @@
+"""The first-order (perturbation) MRE of the seed's Eq. 15, corrected: the film's
+impedance at any complex frequency s, the stiffness and damping coefficients K, D
+at real whirl frequencies, and the nonlinear time integration that checks them
+(ROS-free).  Mixed into hgb_model.reynolds.Reynolds.
+
+For small journal motions e_j(t) = e^{s t} about a zeroth-order solution (P0, H0),
+``dH/de_j = -(cos theta, sin theta)_j`` and the cell balance (reynolds.py) gives
+
+    (dR/dP + s sigma diag(A H0 + v)) P_j = -(dR/de_j + s sigma A P0 dH/de_j),
+    Z(s) = -dF/de = -(p_a R^2 / C) dF_nd/dP . P_j       (N/m, 2 x 2)
+
+so the film acts on the journal as ``f = -Z(s) e``.  On the imaginary axis
+``Z(i w) = K(w) + i w D(w)`` (Eq. 19 with the minus sign of the force).  The
+pocket volumes v (hgb_model.feeds) store gas at the orifices' pressure: no
+effect at s = 0, a lag of the orifice pressure behind the film's motion at
+s != 0 (pneumatic hammer: D falls, and may turn negative, as the supply rises).
+Evaluated at complex s = lambda, Z makes a rotor eigenvalue exact for any
+damping (hgb_model.rotor.RotorModel.modes).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+
+@dataclass
+class Coefficients:
+    """Bearing coefficients at one whirl frequency: K (N/m) and D (N s/m), 2x2."""
+
+    whirl_frequency_hz: float
+    K: np.ndarray
+    D: np.ndarray
+
+    @property
+    def impedance(self) -> np.ndarray:
+        return self.K + 1j * 2 * np.pi * self.whirl_frequency_hz * self.D
+
+
+def _lu(A):
+    return spla.splu(A.tocsc(), permc_spec='MMD_AT_PLUS_A')
+
+
+class FilmDynamics:
+    """Perturbation and time integration of a Reynolds problem (needs its assemble,
+    film, storage, force_matrix, force_nd, sigma, area, force_scale)."""
+
+    def _first_order(self, sol):
+        P0, eps = sol.P, sol.eps
+        _, J, dRe, _ = self.assemble(P0, eps)
+        H0 = self.film(eps, self.cell_theta)
+        dH = np.vstack([-self.cos, -self.sin]).T
+        return P0, J, dRe, H0, dH, self.force_matrix()
+
+    def impedance(self, sol, s_values) -> list[np.ndarray]:
+        """Z(s) (N/m, complex 2 x 2) at each complex frequency s (1/s) about ``sol``."""
+        P0, J, dRe, H0, dH, Fm = self._first_order(sol)
+        out = []
+        for s in np.atleast_1d(np.asarray(s_values, complex)):
+            out.append(self._impedance(complex(s), P0, J, dRe, H0, dH, Fm))
+        return out
+
+    def _impedance(self, s, P0, J, dRe, H0, dH, Fm):
+        if s == 0:
+            Pj = _lu(J).solve(-dRe)
+        else:
+            A = J + sp.diags(s * self.sigma * self.storage(H0))
+            rhs = -(dRe + s * self.sigma * (self.area * P0)[:, None] * dH)
+            Pj = _lu(A).solve(rhs.astype(complex))
+        return -(Fm @ Pj) * self.force_scale / self.b.clearance
+
+    def coefficients(self, sol, whirl_hz) -> list[Coefficients]:
+        """K and D at each whirl frequency (Hz): Z(i w) = K + i w D, w = 2 pi f;
+        at f = 0, D is the limit dIm Z/dw (first order in s)."""
+        P0, J, dRe, H0, dH, Fm = self._first_order(sol)
+        out = []
+        for f in np.atleast_1d(whirl_hz):
+            w = 2 * np.pi * float(f)
+            Z = self._impedance(1j * w, P0, J, dRe, H0, dH, Fm)
+            K = Z.real.copy()
+            D = Z.imag / w if w != 0 else self._damping_limit(P0, J, dRe, H0, dH, Fm)
+            out.append(Coefficients(float(f), K, D))
+        return out
+
+    def _damping_limit(self, P0, J, dRe, H0, dH, Fm) -> np.ndarray:
+        """D at w -> 0: the first order in s of the perturbation equations,
+        J P1 = -(sigma (A H0 + v) P0' + sigma A P0 dH), P0' = J^-1 (-dRe)."""
+        lu = _lu(J)
+        Pq = lu.solve(-dRe)
+        P1 = lu.solve(-(self.sigma * self.storage(H0)[:, None] * Pq
+                        + self.sigma * (self.area * P0)[:, None] * dH))
+        return -(Fm @ P1) * self.force_scale / self.b.clearance
+
+    def transient(self, eps_of_t, t_end: float, dt: float, sol0=None):
+        """Time integration of the nonlinear MRE with its pocket volumes (second-order
+        backward differences, the first step backward Euler) for a prescribed journal
+        motion eps(t) (e / C); returns the times (s) and film forces (N).  An
+        independent check of Z(i w): no linearisation, no frequency domain."""
+        eps = np.asarray(eps_of_t(0.0), float)
+        P = (sol0.P if sol0 is not None else self.solve(eps).P).copy()
+
+        def mass(P, H):                                 # gas held per cell (/ sigma)
+            return P * H * self.area + P * self.pocket
+        m_prev = None
+        m_now = mass(P, self.film(eps, self.cell_theta))
+        times, forces = [0.0], [self.force_nd(P) * self.force_scale]
+        steps = int(round(t_end / dt))
+        for k in range(1, steps + 1):
+            t = k * dt
+            eps_n = np.asarray(eps_of_t(t), float)
+            H = self.film(eps_n, self.cell_theta)
+            if m_prev is None:
+                a0, hist = 1.0 / dt, m_now / dt
+            else:
+                a0, hist = 1.5 / dt, (2.0 * m_now - 0.5 * m_prev) / dt
+            Pn = P.copy()
+            for _ in range(30):
+                R, J, _, _ = self.assemble(Pn, eps_n)
+                R = R + self.sigma * (a0 * mass(Pn, H) - hist)
+                J = J + sp.diags(self.sigma * a0 * self.storage(H))
+                d = _lu(J).solve(-R)
+                Pn += d
+                if np.max(np.abs(d)) < 1e-13:
+                    break
+            m_prev, m_now = m_now, mass(Pn, H)
+            P = Pn
+            times.append(t)
+            forces.append(self.force_nd(P) * self.force_scale)
+        return np.array(times), np.array(forces)

@@ -1,0 +1,128 @@
+"""The feed as the rig has it: the pocket volume between restrictor and film, the
+impedance at complex frequency, the exact complex-s rotor modes, the paper feed
+law's negative resistance.  References: the nonlinear time integration (no
+linearisation, no frequency domain), the steady state (a pocket stores, it does
+not flow), the eigenvalue problem itself, the literature's pneumatic-hammer trend."""
+import numpy as np
+import pytest
+
+from hgb_model.bearing import Bearing, BearingModel, feed_pressures
+from hgb_model.system import rig_system
+
+RIG = Bearing.from_file()
+GRID = (24, 8)          # the time integration and Z(s) share the discretisation: coarse is enough
+
+
+def _transient_vs_impedance(bearing, feed, s, j, amp=0.002, periods=5, steps=160):
+    m = BearingModel(bearing, GRID)
+    op = m.operating_point(4000.0, feed, ())
+    rey = m.reynolds(4000.0, feed)
+    e0 = op.solution.eps
+    u = np.zeros(2)
+    u[j] = amp
+    w = s.imag
+    dt = 2 * np.pi / w / steps
+    T, F = rey.transient(lambda t: e0 + u * np.exp(s.real * t) * np.cos(w * t), periods * 2 * np.pi / w, dt,
+                         op.solution)
+    Z = rey.impedance(op.solution, [s])[0]
+    # linear response to e = Re(a e^{st}): f = -Re(Z a e^{st}) (a in metres)
+    F_lin = -np.real(np.outer(np.exp(s * T), Z[:, j] * amp * bearing.clearance))
+    last = T > (periods - 1) * 2 * np.pi / w                  # the film's own transient has died out
+    dF = F[last] - op.solution.force
+    return np.max(np.abs(dF - F_lin[last])) / np.max(np.abs(F_lin[last]))
+
+
+@pytest.mark.parametrize('zeta', [0.0, 0.1])
+def test_impedance_with_pocket_equals_time_integration(zeta):
+    """Z(s) with a 10 mm^3 pocket per orifice, at s = 2 pi 150 Hz (-zeta + i): the
+    nonlinear MRE integrated in time (pocket included) for the journal moving as
+    Re(a e^{st}) gives the same force to within 2% over the fifth period."""
+    b = RIG.with_orifices(pocket_volume=1e-8)
+    w = 2 * np.pi * 150.0
+    s = complex(-zeta * w, w)
+    err = _transient_vs_impedance(b, feed_pressures(b, 'e'), s, j=1)
+    assert err < 0.02, err
+
+
+def test_pocket_changes_nothing_at_steady_state():
+    feed = feed_pressures(RIG, 'e')
+    ops = [BearingModel(RIG.with_orifices(pocket_volume=v), GRID).operating_point(4000.0, feed, (0.0,))
+           for v in (0.0, 2e-8)]
+    assert np.allclose(ops[0].eccentricity, ops[1].eccentricity, rtol=1e-9, atol=1e-15)
+    assert np.allclose(ops[0].coefficients[0].K, ops[1].coefficients[0].K, rtol=1e-9)
+    # the pocket adds storage, hence damping at w -> 0 changes, stiffness does not
+    assert not np.allclose(ops[0].coefficients[0].D, ops[1].coefficients[0].D, rtol=1e-3)
+
+
+def test_pneumatic_hammer_lowers_direct_damping_more_at_higher_supply():
+    """The literature's trend (docs/fidelity.md): the pocket lowers the direct damping
+    of the fed direction, the more so the higher the supply pressure."""
+    drop = {}
+    for level in (400e3, 800.5e3):
+        feed = feed_pressures(RIG, f'vertical@{level}')
+        D = [BearingModel(RIG.with_orifices(pocket_volume=v), GRID).operating_point(4000.0, feed, (130.0,))
+             .coefficients[0].D[1, 1] for v in (0.0, 1e-8)]
+        drop[level] = 1 - D[1] / D[0]
+    assert 0 < drop[400e3] < drop[800.5e3], drop
+
+
+def test_impedance_on_the_imaginary_axis_is_k_plus_i_omega_d():
+    m = BearingModel(RIG, GRID)
+    feed = feed_pressures(RIG, 'b')
+    c = m.operating_point(6000.0, feed, (120.0,)).coefficients[0]
+    Z = m.impedance(6000.0, feed, [2j * np.pi * 120.0])[0]
+    assert np.allclose(Z, c.K + 2j * np.pi * 120.0 * c.D, rtol=1e-10, atol=1e-6 * np.abs(Z).max())
+
+
+@pytest.fixture(scope='module')
+def rig_c():
+    return rig_system(strategy='c', grid=(36, 12), reduction=12)
+
+
+def test_complex_s_modes_are_eigenvalues_of_the_system_at_their_own_s(rig_c):
+    model, gas = rig_c
+    for m in model.modes(4000.0, 3):
+        lam = m.eigenvalue
+        M, C, K = model.system_at(4000.0, lam)
+        # the bearing term there is the film's own Z(lambda)
+        assert np.allclose(gas.impedance(4000.0, lam), gas.model.impedance(4000.0, gas.feed, [lam])[0])
+        # and lambda solves det(M l^2 + C l + K) = 0: smallest singular value ~ 0
+        sv = np.linalg.svd(M * lam ** 2 + C * lam + K, compute_uv=False)
+        assert sv[-1] < 1e-6 * sv[0], (lam, sv[-1] / sv[0])
+
+
+@pytest.mark.parametrize('strategy', ['c', 'e'])
+def test_complex_s_agrees_with_the_real_frequency_iteration_at_small_damping(strategy):
+    """The real-frequency iteration is exact at Re lambda = 0 only: the two agree to
+    O(zeta) (to 1e-3 below zeta = 0.03) and part at larger damping."""
+    model, _ = rig_system(strategy=strategy, grid=(36, 12), reduction=12)
+    exact = model.modes(4000.0, 3)
+    real = model.modes(4000.0, 3, complex_s=False)
+    small = 0
+    for a, b in zip(exact, real):
+        z = a.damping_factor
+        rel = abs(a.eigenvalue - b.eigenvalue) / abs(a.eigenvalue)
+        print(f'{strategy}: zeta {z:.3f}: complex-s vs real-frequency eigenvalue differ by {rel:.2e}')
+        assert rel < max(1e-3, 0.3 * z), (a, b)
+        small += z < 0.03
+        if z < 0.03:
+            assert rel < 1e-3, (a, b)
+    assert strategy == 'c' or small >= 1
+
+
+def test_synchronous_coefficients_are_those_at_the_spin_frequency():
+    model, gas = rig_system(strategy='e', grid=(36, 12), reduction=12, coefficients='synchronous')
+    K, D = gas(6000.0, 333.0)
+    c = gas.model.operating_point(6000.0, gas.feed, (100.0,)).coefficients[0]     # 6000 rpm = 100 Hz
+    assert np.allclose(K, c.K) and np.allclose(D, c.D)
+
+
+def test_paper_feed_law_warns_where_its_resistance_is_negative():
+    # a long pipe puts the orifice near ambient, below P_s / 2, where dS/dP > 0
+    long_pipe = RIG.with_orifices(feed_length=5000.0)
+    op = BearingModel(long_pipe, GRID, 'paper').operating_point(4000.0, feed_pressures(RIG, 'd'))
+    assert op.warnings and 'negative feed resistance' in op.warnings[0]
+    short = RIG.with_orifices(feed_length=1.0)
+    assert BearingModel(short, GRID, 'paper').operating_point(4000.0, feed_pressures(RIG, 'd')).warnings == []
+    assert BearingModel(long_pipe, GRID, 'compressible').operating_point(
+        4000.0, feed_pressures(RIG, 'd')).warnings == []
