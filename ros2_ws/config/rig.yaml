@@ -39,7 +39,7 @@ injection_node:
     piezo.table_voltage: [0.0, 120.0]
 model_node:
   ros__parameters:
-    injection_model: paper
+    injection_model: ''               # the bearing file's feed law (orifice)
 identification_node:
   ros__parameters:
     window: 8.0

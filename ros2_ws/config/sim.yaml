@@ -13,7 +13,7 @@ injection_node:
     strategy: b               # the paper's b): all four orifices at 400 kPa absolute
 model_node:
   ros__parameters:
-    injection_model: paper
+    injection_model: ''               # the bearing file's feed law (orifice)
 identification_node:
   ros__parameters:
     window: 8.0

@@ -25,7 +25,7 @@ from hgb_sensors.ros_common import ERROR, OK, WARN, Param, Status, declare, qos,
 PARAMS = (
     Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
     Param('grid', '72x24', 'finite-difference grid NTHETAxNZ of the Reynolds solver'),
-    Param('injection_model', 'paper', 'orifice feed model: paper, compressible or orifice'),
+    Param('injection_model', '', 'feed restrictor law: orifice, compressible or paper (empty: the bearing file\'s)'),
     Param('whirl_frequencies', [0.0, 100.0], 'whirl frequencies of the published K, D (Hz)'),
     Param('speed_tolerance', 100.0, 'speed change that triggers a new prediction (rpm)', 0.0, 1e4),
     Param('pressure_tolerance', 1000.0, 'setpoint change that triggers a new prediction (Pa)', 0.0, 1e6),
@@ -61,7 +61,7 @@ class ModelNode(Node):
         try:
             from .bearing import BearingModel
             self.model = BearingModel.from_file(self.p['bearing_file'] or None, grid=self.p['grid'],
-                                                injection_model=self.p['injection_model'])
+                                                injection_model=self.p['injection_model'] or None)
         except Exception as exc:  # noqa: BLE001 - a bad file must not crash the node
             self.status.update(ERROR, f'bearing model not loaded: {exc}')
         else:

@@ -30,7 +30,41 @@ def test_json_contract(capsys):
     assert {'injected', 'outflow'} <= set(o['mass_flow'])
     assert o['mass_flow']['injected'] == pytest.approx(sum(o['mass_flow']['injected_per_orifice']))
     assert o['mass_flow']['outflow'] == pytest.approx(o['mass_flow']['injected'], rel=1e-6)
-    assert o['eccentricity_ratio'] == pytest.approx(np.hypot(*o['eccentricity']) / 25e-6)
+    from hgb_model.bearing import Bearing
+    assert o['eccentricity_ratio'] == pytest.approx(np.hypot(*o['eccentricity']) / Bearing.from_file().clearance)
+
+
+def test_feed_in_json_and_feed_volume(capsys):
+    """feed[]: per orifice its pocket pressure (Pa abs) and mass flow (kg/s); a fed
+    orifice's pocket lies between ambient and its feed; --feed-volume moves no steady state."""
+    code, o = run_json(capsys, '--speed', '4000', '--strategy', 'e', '--grid', '36x12')
+    assert code == 0 and o['injection_model'] == 'orifice'
+    feed = o['feed']
+    assert [f['orifice'] for f in feed] == [1, 2, 3, 4]
+    assert sum(f['mass_flow'] for f in feed) == pytest.approx(o['mass_flow']['injected'])
+    for f in feed:
+        fed = f['feed_pressure'] > 101325.0
+        assert (f['mass_flow'] > 0) == fed
+        if fed:
+            assert 101325.0 < f['pocket_pressure'] < f['feed_pressure']
+    code, o2 = run_json(capsys, '--speed', '4000', '--strategy', 'e', '--grid', '36x12', '--feed-volume', '5e-8')
+    assert code == 0 and o2['eccentricity'] == pytest.approx(o['eccentricity'], rel=1e-8)
+    assert not np.allclose(o2['coefficients'][0]['D'], o['coefficients'][0]['D'], rtol=1e-3)
+    assert main(['bearing', '--feed-volume', '-1']) == 2
+
+
+def test_modes_without_rotor_file_and_synchronous_coefficients(capsys):
+    assert main(['modes', '--speed', '6000', '--strategy', 'e', '--grid', '36x12', '--count', '2', '--json']) == 0
+    whirl = json.loads(capsys.readouterr().out)
+    assert whirl['coefficients'] == 'whirl' and len(whirl['modes']) == 2
+    assert main(['modes', '--speed', '6000', '--strategy', 'e', '--grid', '36x12', '--count', '2', '--json',
+                 '--coefficients', 'synchronous']) == 0
+    sync = json.loads(capsys.readouterr().out)
+    assert sync['coefficients'] == 'synchronous'
+    # the coefficients at 100 Hz instead of each mode's ~140 Hz: close, not equal
+    for a, b in zip(whirl['modes'], sync['modes']):
+        assert a['frequency_hz'] == pytest.approx(b['frequency_hz'], rel=0.1)
+        assert a['frequency_hz'] != pytest.approx(b['frequency_hz'], rel=1e-6)
 
 
 def test_fixed_eccentricity_and_load(capsys):
@@ -86,9 +120,11 @@ def test_table2_beside_the_paper(capsys):
         assert f[0] < f[1] < f[2]                        # force grows with the feed pressure
         for bar in (4, 6, 8):                            # like the paper's MRE, speed barely matters
             assert by[(5000, bar)]['force_n'] == pytest.approx(by[(10000, bar)]['force_n'], rel=0.01)
-    # the feed length was chosen for the 4 bar point; 6 and 8 bar stay within 1.6x of the paper
-    assert by[(5000, 4)]['ratio'] == pytest.approx(1.0, abs=0.1)
-    assert all(0.6 < r['ratio'] < 1.6 for r in rows)
+    # the 8 bar / 4 bar force ratio: paper MRE 1.88, paper CFD 1.35; a pipe feed law with
+    # a length chosen for 4 bar gave 2.9 (docs/fidelity.md): the orifice law stays below 2
+    ratio = by[(5000, 8)]['force_n'] / by[(5000, 4)]['force_n']
+    print(f'8/4 bar force ratio {ratio:.2f}')
+    assert 1.0 < ratio < 2.0
     main(['table2'])
     print(capsys.readouterr().out)
 

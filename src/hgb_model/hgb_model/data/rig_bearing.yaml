@@ -6,13 +6,13 @@
 # measured natural frequencies and damping factors.
 radius: 0.020            # m; Oe40 mm shaft at the bearing (seed, section 2.1)
 length: 0.040            # m; chosen: L/D = 1, usual for gas journal bearings
-clearance: 25.0e-6       # m; chosen: radial clearance C/R = 1.25e-3, usual for air bearings of this size
+clearance: 24.38e-6      # m; calibrated (Tables 3-4, docs/fidelity.md): C/R = 1.22e-3
 viscosity: 1.82e-5       # Pa s; air at 20 degC
 ambient_pressure: 101325.0   # Pa
 supply_pressure: 851325.0    # Pa; 7.5 bar gauge + ambient (seed, section 2.2.1)
 temperature: 293.15      # K; isothermal film (seed, Eq. 7)
 gas_constant: 287.06     # J/(kg K); air
-discharge_coefficient: 0.25  # -; orifice feed law
+discharge_coefficient: 0.1923 # -; orifice feed law; calibrated (docs/fidelity.md): a pin-throttled curtain
 heat_capacity_ratio: 1.4     # -; air, orifice model only
 # The feed (hgb_model.feeds): each orifice is an orifice restrictor with discharge
 # coefficient C_d, through the curtain pi d h where the jet enters the gap (the
@@ -24,7 +24,7 @@ injection_model: orifice
 # Orifice k at (k - 1) x 90 deg from +x (horizontal) towards +y (vertical, up):
 # 2 and 4 are the vertical pair; chosen at mid-length.
 orifices:
-  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}
-  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}
-  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}
-  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9}
+  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.7e-9}
+  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.7e-9}
+  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.7e-9}
+  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.7e-9}
