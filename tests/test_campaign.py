@@ -24,7 +24,7 @@ from hgb_sensors.recorder_node import cli as record_main
 from paths import INSTALL, ROOT, SIM_PARAMS
 
 PLAN = '''steps:
-  - {label: b@4000, speed_rpm: 4000, strategy: b, settle_s: 2, dwell_s: 12}
+  - {label: d@4000, speed_rpm: 4000, strategy: d, settle_s: 2, dwell_s: 12}
   - {label: e@4000, speed_rpm: 4000, pressures: [101325, 800500, 101325, 800500], settle_s: 2, dwell_s: 12}
 '''
 
@@ -47,10 +47,11 @@ def test_two_step_campaign_runs_to_a_report_and_the_bag_alone_gives_it_again(tmp
                               'frequency_hz', 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl',
                               'model_frequency_hz', 'model_damping_factor']
     assert {r['step'] for r in first} == {'1', '2'} and not res['failures']
-    # identified beside the model; the twin's truth is the model, so they agree
+    # identified beside the model; the twin's truth is the model, so they agree (d: the
+    # calibrated model's b@4000 pair lies 0.1 Hz apart, which 12 s cannot resolve)
     for r in first:
         assert abs(float(r['frequency_hz']) / float(r['model_frequency_hz']) - 1) < 0.02, r
-    assert (out / 'report' / 'report.md').read_text().count('| 1 | b@4000 |') >= 1
+    assert (out / 'report' / 'report.md').read_text().count('| 1 | d@4000 |') >= 1
     assert (out / 'report' / 'modes_vs_speed.png').stat().st_size > 10_000
     # the analysis again, from the bag alone
     (out / 'report' / 'steps.csv').unlink()
@@ -90,7 +91,7 @@ def test_plan_errors_are_named(tmp_path):
         with pytest.raises(CampaignError, match=msg):
             load_plan(p)
     assert [s.label for s in load_plan(ROOT / 'campaigns' / 'paper_tables_3_4.yaml')][0] == '4 bar 2000 rpm'
-    assert load_plan(ROOT / 'campaigns' / 'threshold_runup.yaml')[0].ramp == {'from': 10000.0, 'to': 13500.0,
+    assert load_plan(ROOT / 'campaigns' / 'threshold_runup.yaml')[0].ramp == {'from': 7000.0, 'to': 12500.0,
                                                                                'rpm_per_s': 100.0}
 
 
@@ -139,7 +140,8 @@ def test_recorder_killed_mid_run_leaves_a_bag_read_up_to_the_damage(tmp_path, do
 
 def test_replayed_bag_identifies_as_hgb_identify(tmp_path, domain_id, capsys):
     bag = tmp_path / 'twin'
-    assert twin_main(['--speed', '4000', '--strategy', 'b', '--duration', '30', '--out', str(bag), '--json']) == 0
+    # d: two modes 4% apart (b's pair lies 0.1 Hz apart, a whirl no record resolves)
+    assert twin_main(['--speed', '4000', '--strategy', 'd', '--duration', '30', '--out', str(bag), '--json']) == 0
     capsys.readouterr()
     assert identify_main([str(bag), '--json']) == 0
     offline = json.loads(capsys.readouterr().out)['modes']

@@ -16,9 +16,9 @@ from hgb_sensors.graph import Monitor, read_nodes, ros_env, start_node, stop_nod
 
 from paths import INSTALL, LAUNCH
 
-THRESHOLD_A = 11883.0                    # hgb-model stability --strategy a (bench_stability.py)
+THRESHOLD_A = 10853.0                    # hgb-model stability --strategy a (docs/fidelity.md)
 MODES = 4                                # the rotor-bearing modes the injection acts on (below ~600 Hz)
-TOP = 1.3 * THRESHOLD_A
+TOP = 1.2 * THRESHOLD_A                  # below strategy c's threshold (13544 rpm), the guard's
 RATE = 200.0                             # rpm/s
 SCHEDULE_MARGIN = 0.005
 
@@ -45,7 +45,7 @@ def run_up(tmp_path, domain_id, mode, schedule_file=''):
         'injection_node': {'ros__parameters': {'driver': 'sim', 'autostart': True, 'strategy': 'none'}},
         'identification_node': {'ros__parameters': {'window': 4.0, 'min_window': 3.0}},
         'supervisor_node': {'ros__parameters': {'mode': mode, 'schedule_file': schedule_file,
-                                                'damping_margin': 0.04, 'guard_strategy': 'b'}}}))
+                                                'damping_margin': 0.04, 'guard_strategy': 'c'}}}))
     env = ros_env(INSTALL, domain_id)
     mon = Monitor(domain_id)
     nodes = [n for n in read_nodes(LAUNCH) if n[1] != 'model_node'] + [('hgb_injection', 'supervisor_node', False)]
@@ -91,7 +91,7 @@ def test_guard_keeps_the_run_up_bounded(tmp_path, domain_id):
     assert 'TRIPPED' in r['supervisor'][1]
     # it holds the injection: other commanders' topic commands are refused until reset
     assert r['injection'][2].get('held_by') == 'supervisor_node', r['injection']
-    assert r['injection'][2].get('setpoints_pa') == '[400000, 400000, 400000, 400000]'    # strategy b
+    assert r['injection'][2].get('setpoints_pa') == '[101325, 400000, 101325, 400000]'    # strategy c
     assert r['contact'] == 0 and r['top'] >= TOP - 1, r
     assert r['least'][-1] > 0                                            # stable at the top speed
 

@@ -49,9 +49,15 @@ def test_identification_recovers_the_twins_truth(speed, feed, tmp_path, capsys):
     assert ident['modes'], 'no mode identified'
     for m in ident['modes']:
         t = min(in_band, key=lambda t: abs(t['frequency_hz'] - m['frequency_hz']))
-        assert abs(m['frequency_hz'] / t['frequency_hz'] - 1) < 0.01, (m, t)
+        # within 1%; a heavily damped mode (zeta > 0.2: the calibrated model's 58 Hz mode at
+        # 0.36) within three of its own reported standard deviations
+        tol = 0.01 if t['damping_factor'] <= 0.2 else 3 * m['frequency_std_hz'] / t['frequency_hz']
+        assert abs(m['frequency_hz'] / t['frequency_hz'] - 1) < tol, (m, t)
         assert abs(m['damping_factor'] / t['damping_factor'] - 1) < 0.15, (m, t)
-        assert m['whirl'] == t['whirl']
+        # the whirl where the probes decide it: a nearly planar mode (|whirl sense| < 0.1,
+        # forward and backward parts within 20%) has no whirl a record can tell
+        if abs(m['whirl_sense']) >= 0.1:
+            assert m['whirl'] == t['whirl'], (m, t)
     # every truth mode in the band with a damping factor the record can resolve is found
     found = {min(in_band, key=lambda t: abs(t['frequency_hz'] - m['frequency_hz']))['frequency_hz']
              for m in ident['modes']}
@@ -83,10 +89,10 @@ def test_synchronous_response_is_the_models_forced_response(tmp_path, capsys):
 
 
 def test_run_up_goes_unstable_at_the_threshold_and_touchdown_bounds_it(tmp_path, capsys):
-    stab = run_json(capsys, model_main, ['stability', '--speeds', '10000:13500:500', '--json'])
+    stab = run_json(capsys, model_main, ['stability', '--speeds', '8000:12500:500', '--json'])
     threshold = stab['threshold_speed_rpm']
     rec = tmp_path / 'ramp.npz'
-    twin = run_json(capsys, twin_main, ['--ramp', '10000:13500:100', '--forcing', '0.005', '--out', str(rec),
+    twin = run_json(capsys, twin_main, ['--ramp', '8000:12500:100', '--forcing', '0.005', '--out', str(rec),
                                         '--json'])
     assert twin['threshold_speed_rpm'] == pytest.approx(threshold, rel=1e-3)
     d = np.load(rec)
@@ -100,7 +106,7 @@ def test_run_up_goes_unstable_at_the_threshold_and_touchdown_bounds_it(tmp_path,
     assert twin['contact_time_s'] is not None and twin['contact_samples'] > 0
     assert np.all(np.isfinite(d['x'])) and np.all(np.isfinite(d['y']))
     assert twin['max_orbit_m'] < 1.2 * twin['clearance_m']
-    assert d['speed_rpm'][0] == pytest.approx(10000.0) and d['speed_rpm'][-1] == pytest.approx(13500.0, abs=1.0)
+    assert d['speed_rpm'][0] == pytest.approx(8000.0) and d['speed_rpm'][-1] == pytest.approx(12500.0, abs=1.0)
 
 
 def test_twin_outputs_csv_and_bag_readable_by_hgb_identify(tmp_path, capsys):

@@ -201,6 +201,12 @@ class Driver:
                 pass
         raise CampaignError(f'the injection did not reach {spec} within {timeout:.0f} s (is injection_node active?)')
 
+    def sensor_up_to_date(self) -> bool:
+        """False while the twin backend runs on modes of an earlier operating point
+        (its ``twin_up_to_date`` diagnostic); other backends have no such lag."""
+        values = next((v for k, (_, _, v) in self.mon.status.items() if k.endswith('sensor_node')), {})
+        return values.get('twin_up_to_date', 'True') == 'True'
+
     def close(self):
         self.mon.close()
 
@@ -253,6 +259,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             drv.wait(lambda: drv.speed_rpm is not None and abs(drv.speed_rpm - st.start_rpm) < tol, 600,
                      f'the speed {st.start_rpm:.0f} rpm')
             drv.spin(st.settle_s)
+            drv.wait(drv.sensor_up_to_date, 60, 'the simulated rig\'s modes for this operating point')
             dwell = st.dwell_s
             if st.ramp:
                 dwell = abs(st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s']

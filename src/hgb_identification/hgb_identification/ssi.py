@@ -22,14 +22,17 @@ carries less than ``min_contribution`` of the output covariance is noise fitted 
 a few orders, not a mode: pole r's share of R_1 = C G is
 ``|| (C psi_r) (psi^-1 G)_r ||_F / || R_1 ||_F`` (G the last block column of the
 controllability matrix S^1/2 V^T).  On the simulated rig real modes carry 0.37-0.6
-of it, the noise clusters that pass the stability checks 0.003-0.015.
+of it, the noise clusters that pass the stability checks 0.003-0.015.  A nearly
+planar mode's poles fall on either side of the whirl split from order to order:
+:func:`merge_planar` joins its two clusters, and its whirl is the sign of the
+median whirl sense (hgb_sensors.modal.whirl_sense) of its poles.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from hgb_sensors.modal import EigenvalueMode, whirl
+from hgb_sensors.modal import EigenvalueMode, whirl, whirl_sense
 
 
 @dataclass
@@ -52,10 +55,11 @@ class IdentifiedMode:
     shape: np.ndarray = field(repr=False, default=None)
     order: int = 0
     support: int = 0             # model orders at which the pole was stable
+    whirl_sense: float = float('nan')   # median (fwd - bwd) / (fwd + bwd) of its poles (SSI)
 
     def to_dict(self) -> dict:
         return {'frequency_hz': self.frequency_hz, 'damped_frequency_hz': self.damped_frequency_hz,
-                'damping_factor': self.damping_factor, 'whirl': self.whirl,
+                'damping_factor': self.damping_factor, 'whirl': self.whirl, 'whirl_sense': self.whirl_sense,
                 'frequency_std_hz': self.frequency_std_hz, 'damping_std': self.damping_std}
 
 
@@ -173,7 +177,7 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         prev = cur
     stable = [p for p in diagram if p.stable and (excluded is None or not excluded(p.frequency_hz, p.damping_factor))]
     modes = []
-    for cluster in clusters(stable):
+    for cluster in merge_planar(clusters(stable)):
         support = len({p.order for p in cluster})
         if support < min_fraction * len(orders):
             continue
@@ -186,8 +190,9 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         fd_med = float(np.median([p.damped_frequency_hz for p in cluster]))
         z_med = float(np.median([p.damping_factor for p in cluster]))
         f_std, z_std = _jackknife(Rb, i, rep, fs, l)
-        modes.append(IdentifiedMode(f_med, fd_med, z_med, whirl_of(rep.shape), f_std, z_std, rep.shape, rep.order,
-                                    support))
+        sense = float(np.median([whirl_sense(*p.shape) for p in cluster]))
+        modes.append(IdentifiedMode(f_med, fd_med, z_med, 'forward' if sense >= 0 else 'backward', f_std, z_std,
+                                    rep.shape, rep.order, support, sense))
     modes.sort(key=lambda m: m.frequency_hz)
     return SSIResult(modes, diagram, orders, fs)
 
@@ -207,6 +212,32 @@ def clusters(poles, rel: float = 0.01, direction=lambda p: whirl_of(p.shape)) ->
             group.append(p)
         if group:
             out.append(group)
+    return out
+
+
+def merge_planar(groups: list[list], rel: float = 0.01, max_sense: float = 0.3) -> list[list]:
+    """One cluster for a nearly planar mode that the whirl split cut in two: a forward
+    and a backward cluster whose median frequencies lie within ``rel`` and whose poles
+    are nearly planar (median |whirl_sense| below ``max_sense``) are the same pole, its
+    shape's forward and backward parts too close for the noise to tell apart.  Two
+    circular modes at one frequency (an isotropic rotor's pair) stay two."""
+    def summary(g):
+        return (float(np.median([p.frequency_hz for p in g])),
+                float(np.median([abs(whirl_sense(*p.shape)) for p in g])), whirl_of(g[0].shape))
+    out = [list(g) for g in groups]
+    merged = True
+    while merged:
+        merged = False
+        info = [summary(g) for g in out]
+        for a in range(len(out)):
+            for b in range(a + 1, len(out)):
+                (fa, sa, wa), (fb, sb, wb) = info[a], info[b]
+                if wa != wb and abs(fa - fb) < rel * max(fa, fb) and sa < max_sense and sb < max_sense:
+                    out[a] += out.pop(b)
+                    merged = True
+                    break
+            if merged:
+                break
     return out
 
 

@@ -30,7 +30,7 @@ from .supervisor import MODES, GrowthDetector, Supervisor
 PARAMS = (
     Param('mode', 'off', 'off, schedule, guard or schedule+guard'),
     Param('schedule_file', '', 'schedule YAML from hgb-model schedule (empty: none)', read_only=True),
-    Param('guard_strategy', 'b', 'most stable strategy when there is no schedule (grammar: hgb_injection.strategy)',
+    Param('guard_strategy', 'c', 'most stable strategy when there is no schedule (grammar: hgb_injection.strategy)',
           read_only=True),
     Param('damping_margin', 0.02, 'guard: least identified damping factor accepted (-)', 0.0, 1.0),
     Param('growth_rate', 2.0, 'guard: growth rate of the probe response that trips (1/s)', 0.1, 1000.0),

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .feeds import FEEDS, make_feed  # noqa: F401  (re-exported)
-from .geometry import (G, INJECTION_MODELS, MAX_GRID_CELLS, RIG_LOAD, Bearing, BearingError,  # noqa: F401
-                       Grid, Orifice, feed_pressures, parse_grid)
+# re-exported: the names the tools, tests and nodes import from here
+from .geometry import (INJECTION_MODELS, MAX_GRID_CELLS, RIG_LOAD, Bearing, BearingError, Grid,  # noqa: F401
+                       Orifice, feed_pressures, parse_grid)
 from .perturbation import Coefficients
 from .reynolds import Reynolds, StaticSolution  # noqa: F401
 
@@ -138,10 +138,7 @@ class BearingModel:
         key = (round(float(speed_rpm), 6), tuple(np.round(feed, 3)),
                None if eccentricity is None else tuple(np.round(np.asarray(eccentricity) / b.clearance, 12)),
                tuple(np.round(load, 9)))
-        rkey = key[:2]
-        if rkey not in self._reynolds:
-            self._reynolds[rkey] = self.reynolds(speed_rpm, feed)
-        rey = self._reynolds[rkey]
+        rey = self._problem(speed_rpm, feed)
         if key in self._cache:
             sol = self._cache[key]
         else:
@@ -175,5 +172,11 @@ class BearingModel:
         """Z(s) (N/m, complex 2 x 2) at complex frequencies s (1/s) about the equilibrium
         under ``load`` at this speed and feed: ``f = -Z(s) e`` for e(t) = e^{s t}."""
         op = self.operating_point(speed_rpm, feed, (), load)
-        rey = self._reynolds[(round(float(speed_rpm), 6), tuple(np.round(op.feed, 3)))]
-        return rey.impedance(op.solution, s_values)
+        return self._problem(speed_rpm, op.feed).impedance(op.solution, s_values)
+
+    def _problem(self, speed_rpm: float, feed) -> Reynolds:
+        """The Reynolds problem at (speed, checked feed pressures), set up once."""
+        key = (round(float(speed_rpm), 6), tuple(np.round(feed, 3)))
+        if key not in self._reynolds:
+            self._reynolds[key] = self.reynolds(speed_rpm, feed)
+        return self._reynolds[key]

@@ -21,7 +21,8 @@ from scipy.optimize import least_squares
 
 from .bearing import Bearing, BearingError, BearingModel, feed_pressures
 from .files import read_text
-from .rotor import Rotor, RotorModel
+from .rotor import Rotor
+from .rotor_model import RotorModel
 from .system import GasBearing
 
 #: name -> (description, unit)

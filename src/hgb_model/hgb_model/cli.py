@@ -26,8 +26,8 @@ from hgb_injection.strategy import StrategyError
 from hgb_sensors.cli_common import Parser, finite_type, guarded
 
 from .bearing import RIG_LOAD, Bearing, BearingError, BearingModel, feed_pressures
-from .cli_args import (MAX_RPM, MAX_SPEEDS, UsageError, add_bearing_args, model_from_args,  # noqa: F401
-                       numbers, speed_range)
+from .cli_args import (MAX_RPM, UsageError, add_bearing_args, model_from_args, numbers,  # noqa: F401
+                       speed_range)
 from .rotor import RotorError
 
 

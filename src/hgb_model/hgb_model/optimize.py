@@ -131,9 +131,9 @@ def optimize(obj: Objective, objective: str, speed=None, speeds=None, orifices=(
     # a simplex that spans a good part of the box, so the search is not only local
     simplex = [u0] + [np.clip(u0 + 0.35 * np.eye(len(act))[j] * (1 if u0[j] < 0.5 else -1), 0, 1)
                       for j in range(len(act))]
-    res = minimize(cost, u0, method='Nelder-Mead', bounds=[(0.0, 1.0)] * len(act),
-                   options={'maxfev': max_evaluations, 'initial_simplex': np.array(simplex), 'xatol': 0.01,
-                            'fatol': 1e-4 if objective == 'damping' else 1.0})
+    minimize(cost, u0, method='Nelder-Mead', bounds=[(0.0, 1.0)] * len(act),
+             options={'maxfev': max_evaluations, 'initial_simplex': np.array(simplex), 'xatol': 0.01,
+                      'fatol': 1e-4 if objective == 'damping' else 1.0})       # the best lies in history
     best_p, best_v = p0, value(p0)
     for p, v in history:
         if v > best_v:
@@ -158,7 +158,6 @@ def schedule(obj: Objective, speeds, orifices=(2, 4), hysteresis_rpm: float = 25
     up at a band's start and down again only ``hysteresis_rpm`` below it (no chatter
     at a switch speed)."""
     t0 = time.perf_counter()
-    n = len(obj.bm.bearing.orifices)
     act = [k - 1 for k in orifices]
     speeds = [float(v) for v in speeds]
     bands = []

@@ -6,23 +6,23 @@ at real whirl frequencies, and the nonlinear time integration that checks them
 For small journal motions e_j(t) = e^{s t} about a zeroth-order solution (P0, H0),
 ``dH/de_j = -(cos theta, sin theta)_j`` and the cell balance (reynolds.py) gives
 
-    (dR/dP + s sigma diag(A H0 + v)) P_j = -(dR/de_j + s sigma A P0 dH/de_j),
+    (dR/dP + s sigma (diag(A H0) + V_p)) P_j = -(dR/de_j + s sigma A P0 dH/de_j),
     Z(s) = -dF/de = -(p_a R^2 / C) dF_nd/dP . P_j       (N/m, 2 x 2)
 
 so the film acts on the journal as ``f = -Z(s) e``.  On the imaginary axis
 ``Z(i w) = K(w) + i w D(w)`` (Eq. 19 with the minus sign of the force).  The
-pocket volumes v (hgb_model.feeds) store gas at the orifices' pressure: no
+pockets, V_p = sum_k V_k w_k w_k^T / (R^2 C) (hgb_model.reynolds), store gas at
+the orifices' pressure: no
 effect at s = 0, a lag of the orifice pressure behind the film's motion at
 s != 0 (pneumatic hammer: D falls, and may turn negative, as the supply rises).
 Evaluated at complex s = lambda, Z makes a rotor eigenvalue exact for any
-damping (hgb_model.rotor.RotorModel.modes).
+damping (hgb_model.rotor_model.RotorModel.modes).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 
@@ -48,11 +48,18 @@ class FilmDynamics:
     film, storage, force_matrix, force_nd, sigma, area, force_scale)."""
 
     def _first_order(self, sol):
+        """The perturbation's matrices about ``sol``, kept for the last solution (the
+        complex-s iteration asks for Z at many s about one equilibrium)."""
+        last = getattr(self, '_first_order_of', None)
+        if last is not None and last[0] is sol:
+            return last[1]
         P0, eps = sol.P, sol.eps
         _, J, dRe, _ = self.assemble(P0, eps)
         H0 = self.film(eps, self.cell_theta)
         dH = np.vstack([-self.cos, -self.sin]).T
-        return P0, J, dRe, H0, dH, self.force_matrix()
+        pieces = (P0, J, dRe, H0, dH, self.force_matrix())
+        self._first_order_of = (sol, pieces)
+        return pieces
 
     def impedance(self, sol, s_values) -> list[np.ndarray]:
         """Z(s) (N/m, complex 2 x 2) at each complex frequency s (1/s) about ``sol``."""
@@ -66,7 +73,7 @@ class FilmDynamics:
         if s == 0:
             Pj = _lu(J).solve(-dRe)
         else:
-            A = J + sp.diags(s * self.sigma * self.storage(H0))
+            A = J + s * self.sigma * self.storage(H0)
             rhs = -(dRe + s * self.sigma * (self.area * P0)[:, None] * dH)
             Pj = _lu(A).solve(rhs.astype(complex))
         return -(Fm @ Pj) * self.force_scale / self.b.clearance
@@ -86,10 +93,10 @@ class FilmDynamics:
 
     def _damping_limit(self, P0, J, dRe, H0, dH, Fm) -> np.ndarray:
         """D at w -> 0: the first order in s of the perturbation equations,
-        J P1 = -(sigma (A H0 + v) P0' + sigma A P0 dH), P0' = J^-1 (-dRe)."""
+        J P1 = -(sigma (diag(A H0) + V_p) P0' + sigma A P0 dH), P0' = J^-1 (-dRe)."""
         lu = _lu(J)
         Pq = lu.solve(-dRe)
-        P1 = lu.solve(-(self.sigma * self.storage(H0)[:, None] * Pq
+        P1 = lu.solve(-(self.sigma * (self.storage(H0) @ Pq)
                         + self.sigma * (self.area * P0)[:, None] * dH))
         return -(Fm @ P1) * self.force_scale / self.b.clearance
 
@@ -102,7 +109,7 @@ class FilmDynamics:
         P = (sol0.P if sol0 is not None else self.solve(eps).P).copy()
 
         def mass(P, H):                                 # gas held per cell (/ sigma)
-            return P * H * self.area + P * self.pocket
+            return P * H * self.area + self.pocket @ P
         m_prev = None
         m_now = mass(P, self.film(eps, self.cell_theta))
         times, forces = [0.0], [self.force_nd(P) * self.force_scale]
@@ -119,7 +126,7 @@ class FilmDynamics:
             for _ in range(30):
                 R, J, _, _ = self.assemble(Pn, eps_n)
                 R = R + self.sigma * (a0 * mass(Pn, H) - hist)
-                J = J + sp.diags(self.sigma * a0 * self.storage(H))
+                J = J + self.sigma * a0 * self.storage(H)
                 d = _lu(J).solve(-R)
                 Pn += d
                 if np.max(np.abs(d)) < 1e-13:

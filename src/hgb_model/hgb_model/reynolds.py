@@ -20,9 +20,12 @@ Scaled with P = p / p_a, H = h / C, Z = z / R and the bearing number
     sigma = 12 mu R^2 / (p_a C^2)  (s),   S_c = 12 mu R_g T mdot_c / (p_a^2 C^3)
 
 with mdot_c the mass flow (kg/s) the feed restrictors (hgb_model.feeds) inject
-into the cell and v_c = sum_k w_kc V_k / (R^2 C) the share of the orifices'
-pocket volumes V_k (the gas between restrictor and film, at the film pressure of
-the orifice's cells; w_kc the orifice's weights).  The Poiseuille flux uses
+into the cell.  Each orifice k's pocket (the gas between restrictor and film,
+volume V_k) is one pressure node open to the film, at the orifice-weighted film
+pressure P_k = sum_c w_kc P_c (w_kc the orifice's weights, summing to 1); it
+stores ``(V_k / (R^2 C)) dP_k/dt`` (times sigma), and that flow leaves the cells
+with the same weights: the term ``sigma (V w w^T dP/dt)_c``, written v_c dP/dt
+below.  The Poiseuille flux uses
 ``P dP = d(P^2) / 2`` (exact on a face), the Couette flux a central
 interpolation of P; P = 1 at both ends (Eq. 16), periodic in theta.
 
@@ -145,10 +148,16 @@ class Reynolds(FilmDynamics):
         self._feeds: dict = {}
         for k, *_ in self.src:
             self.feed_law(k)                         # a law that cannot apply fails here
-        # pocket volumes (every orifice's bore is there, fed or not), per cell, in R^2 C units
-        self.pocket = np.zeros(n)
+        # pocket volumes (every orifice's bore is there, fed or not): one pressure node per
+        # orifice, p_k = w_k . P, storing V_k / (R^2 C) dp_k/dt, its outflow spread by w_k
+        rows, cols, vals = [], [], []
         for (cells, w), o in zip(g.weights, b.orifices):
-            self.pocket[cells] += w * o.pocket_volume / (b.radius ** 2 * b.clearance)
+            if o.pocket_volume > 0:
+                rows.append(np.repeat(cells, cells.size))
+                cols.append(np.tile(cells, cells.size))
+                vals.append(np.outer(w, w).ravel() * o.pocket_volume / (b.radius ** 2 * b.clearance))
+        cat = (lambda x: np.concatenate(x)) if rows else (lambda x: np.zeros(0))
+        self.pocket = sp.csc_matrix((cat(vals), (cat(rows).astype(int), cat(cols).astype(int))), shape=(n, n))
 
     def feed_law(self, k: int, model: str | None = None):
         """The restrictor law (hgb_model.feeds) of orifice k."""
@@ -157,9 +166,10 @@ class Reynolds(FilmDynamics):
             self._feeds[key] = make_feed(key[0], self.b, self.b.orifices[k])
         return self._feeds[key]
 
-    def storage(self, H) -> np.ndarray:
-        """Gas stored per cell per unit dP/dt (nondimensional, times sigma): A_c H + v_c."""
-        return self.area * H + self.pocket
+    def storage(self, H):
+        """Gas stored per unit dP/dt (nondimensional, times sigma), sparse n x n:
+        diag(A_c H) for the film plus the pockets' V_k w_k w_k^T."""
+        return sp.diags(self.area * H) + self.pocket
 
     def _source(self, P, H):
         """Per-cell source S (nondimensional), dS/dP, dS/dH and per-orifice mass flows (kg/s)."""

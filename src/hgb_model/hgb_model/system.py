@@ -6,7 +6,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .bearing import RIG_LOAD, BearingModel, feed_pressures
-from .rotor import Rotor, RotorModel
+from .rotor import Rotor
+from .rotor_model import RotorModel
 
 
 #: how the rotor sees the gas bearing: at each mode's own whirl frequency (exact), or

@@ -5,7 +5,7 @@ Truth: the FE rotor with the MRE gas bearing (:func:`hgb_model.system.rig_system
 of the twin's own rotor and bearing files, at the current speed and per-orifice
 feed pressures.  At each operating point the twin takes the rotor's modes exactly
 as ``hgb-model modes`` computes them (each mode r an eigenvalue ``lambda_r`` of the
-system with the bearing coefficients at its own whirl frequency) and, from that
+system with the gas film's impedance at s = lambda_r) and, from that
 same system matrix ``A_r``, the mode's right and left eigenvectors: the
 displacement shape ``phi_r`` at the probes (the disc) and at the gas bearing,
 and the modal participation ``g_r = w_r^T B`` of a force at those nodes
@@ -41,7 +41,8 @@ import scipy.linalg as sla
 from scipy.signal import lfilter
 
 from .bearing import DEFAULT_GRID, BearingModel
-from .rotor import TWO_PI, state_matrix
+from .rotor import TWO_PI
+from .rotor_model import state_matrix
 from .system import rig_system
 
 #: Unit of the unbalance parameter: g mm in kg m.
@@ -62,7 +63,7 @@ class ModalPoint:
     unb_disc: np.ndarray       # (2,) 1x response at the disc per kg m of unbalance (complex)
     unb_bearing: np.ndarray    # (2,) 1x response at the gas bearing per kg m
     e0: np.ndarray             # (2,) static journal centre (m)
-    modes: list = field(default_factory=list)      # the rotor Modes (hgb_model.rotor.Mode)
+    modes: list = field(default_factory=list)      # the rotor Modes (hgb_model.rotor_model.Mode)
 
     def blend(self, other: 'ModalPoint', w: float) -> 'ModalPoint':
         """Linear interpolation towards ``other``, 0 <= w <= 1: each of this point's modes
@@ -136,8 +137,7 @@ class TwinModel:
         disc, bearing = np.zeros((r, 2), complex), np.zeros((r, 2), complex)
         g_disc, g_bearing = np.zeros((r, 2), complex), np.zeros((r, 2), complex)
         for j, m in enumerate(modes):
-            f = abs(m.eigenvalue.imag) / TWO_PI
-            A = state_matrix(*model.system(speed_rpm, f), model.Minv)
+            A = state_matrix(*model.system_at(speed_rpm, m.eigenvalue), model.Minv)
             w, vl, vr = sla.eig(A, left=True, right=True)
             k = int(np.argmin(np.abs(w - m.eigenvalue)))
             v = vr[:, k]

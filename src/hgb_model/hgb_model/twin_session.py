@@ -35,6 +35,7 @@ class TwinSession:
             first = model.point(float(speed_rpm), self.pressures)
         self.rig = TwinRig(config, first, model.clearance, speed_rpm)
         self.current = first
+        self.up_to_date = True
 
     def _grid(self, s: float) -> tuple[float, float, float]:
         lo = np.floor(s / self.step_rpm) * self.step_rpm
@@ -64,6 +65,9 @@ class TwinSession:
         p = self._point(s)
         if p is not None:
             self.current = p
+        # the modes in use are those of the operating point applied (else the model's
+        # worker has not computed it yet and the twin runs on the last point it had)
+        self.up_to_date = p is not None and p.pressures == self.pressures
         rig.set_point(self.current, s, accel)
         t_block = rig.index / self.config.fs
         if t_block >= self.next_impact:

@@ -8,7 +8,7 @@ import pytest
 
 from hgb_model import calibration as cal
 from hgb_model.cli import main
-from hgb_model.rotor import eigen
+from hgb_model.rotor_model import eigen
 from hgb_model.system import rig_system
 
 

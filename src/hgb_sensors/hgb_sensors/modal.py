@@ -33,9 +33,15 @@ class EigenvalueMode:
         return -self.eigenvalue.real / abs(self.eigenvalue)
 
 
-def whirl(u, v) -> str:
-    """'forward' or 'backward' from x and y amplitudes (complex, scalars or arrays of nodes)."""
+def whirl_sense(u, v) -> float:
+    """(forward - backward) / (forward + backward) power of x and y amplitudes (complex,
+    scalars or arrays of nodes): +1 circular forward, -1 circular backward, 0 planar."""
     u, v = np.asarray(u), np.asarray(v)
     fwd = np.sum(np.abs(u + 1j * v) ** 2)
     bwd = np.sum(np.abs(u - 1j * v) ** 2)
-    return 'forward' if fwd >= bwd else 'backward'
+    return float((fwd - bwd) / (fwd + bwd)) if fwd + bwd > 0 else 0.0
+
+
+def whirl(u, v) -> str:
+    """'forward' or 'backward' from x and y amplitudes (complex, scalars or arrays of nodes)."""
+    return 'forward' if whirl_sense(u, v) >= 0 else 'backward'
