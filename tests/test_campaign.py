@@ -25,7 +25,7 @@ from paths import INSTALL, ROOT, SIM_PARAMS
 
 PLAN = '''steps:
   - {label: d@4000, speed_rpm: 4000, strategy: d, settle_s: 2, dwell_s: 12}
-  - {label: e@4000, speed_rpm: 4000, pressures: [101325, 800500, 101325, 800500], settle_s: 2, dwell_s: 12}
+  - {label: custom@4000, speed_rpm: 4000, pressures: [800500, 600000, 800500, 600000], settle_s: 2, dwell_s: 12}
 '''
 
 
@@ -47,8 +47,9 @@ def test_two_step_campaign_runs_to_a_report_and_the_bag_alone_gives_it_again(tmp
                               'frequency_hz', 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl',
                               'model_frequency_hz', 'model_damping_factor']
     assert {r['step'] for r in first} == {'1', '2'} and not res['failures']
-    # identified beside the model; the twin's truth is the model, so they agree (d: the
-    # calibrated model's b@4000 pair lies 0.1 Hz apart, which 12 s cannot resolve)
+    # identified beside the model; the twin's truth is the model, so they agree (lightly
+    # damped pairs 4% apart: the calibrated model's b@4000 pair lies 0.1 Hz apart, which
+    # 12 s cannot resolve, and e@4000's 109 Hz mode has a damping factor of 0.18)
     for r in first:
         assert abs(float(r['frequency_hz']) / float(r['model_frequency_hz']) - 1) < 0.02, r
     assert (out / 'report' / 'report.md').read_text().count('| 1 | d@4000 |') >= 1

@@ -108,11 +108,11 @@ def test_live_recording_to_mcap_bag(domain_id, tmp_path):
 
 
 def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
-    """make demo's graph: the twin (the model drives the probes), strategy b then e at
+    """make demo's graph: the twin (the model drives the probes), strategy b then d at
     4000 rpm; the modes identified online are the model_node's predicted ones."""
     from paths import ROOT
     code = graph_main(['--params', str(ROOT / 'ros2_ws' / 'config' / 'twin.yaml'), '--duration', '24',
-                       '--domain-id', str(domain_id), '--command', '10:e', '--json'])
+                       '--domain-id', str(domain_id), '--command', '10:d', '--json'])
     report = json.loads(capsys.readouterr().out)
     assert code == 0, report
     assert report['probe']['lost_samples'] == 0 and report['probe']['repeated_samples'] == 0
@@ -122,6 +122,8 @@ def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
     assert len(cmp['frequency_measured_hz']) >= 2
     for err, fm in zip(cmp['frequency_error'], cmp['frequency_model_hz']):
         assert abs(err) < 0.01, cmp
-    # the prediction is for strategy e: 148 Hz forward, damping factor 0.005
+    # the prediction is for strategy d (hgb-model modes --strategy d --speed 4000):
+    # 131.19 Hz backward and 137.27 Hz forward
     pred = report['tables'][itf.MODEL_PREDICTION.name]
-    assert min(abs(f - 148.05) for f in pred['frequency_hz']) < 0.5
+    for f_model in (131.19, 137.27):
+        assert min(abs(f - f_model) for f in pred['frequency_hz']) < 0.5

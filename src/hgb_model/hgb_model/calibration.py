@@ -2,7 +2,8 @@
 
 The seed leaves the bearing's clearance, its feed restrictors (discharge
 coefficient, the pocket volume below the pin) and the ball bearing's stiffness
-and damping open, and its own model misses the measured frequencies by about 13%.  ``calibrate`` fits chosen parameters by nonlinear least squares
+and damping open, and its own model misses the measured frequencies by about
+13%.  ``calibrate`` fits chosen parameters by nonlinear least squares
 (scipy.optimize.least_squares, in log-parameters) to a table of measured points
 (injection pressure, speed, natural frequency, damping factor): residuals are the
 relative frequency error and the damping-factor error (times a weight) of the
@@ -205,7 +206,6 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
                            'unit': PARAMETERS[k][1], 'description': PARAMETERS[k][0]}
                        for i, k in enumerate(names)},
         'correlation': {'names': list(names), 'matrix': corr.tolist()},
-        # the cov is linearised in log-parameters: std / value is the relative uncertainty
         'mean_frequency_error': float(np.mean(np.abs(f_fit - f_meas) / f_meas)),
         'mean_damping_error': float(np.nanmean(np.abs(z_fit - z_meas))) if use_z.any() else None,
         'rms_residual_initial': float(np.sqrt(np.mean(r0 ** 2))),
@@ -247,9 +247,10 @@ def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None) -> l
         bearing['clearance'] = values['clearance']
     if 'discharge_coefficient' in values:
         bearing['discharge_coefficient'] = values['discharge_coefficient']
-    if 'feed_length' in values:
-        for o in bearing.get('orifices') or []:
-            o['feed_length'] = values['feed_length']
+    for key in ('feed_length', 'pocket_volume'):
+        if key in values:
+            for o in bearing.get('orifices') or []:
+                o[key] = values[key]
     rotor = rotor_data_with(values, rotor)
     head = ['# Calibrated by hgb-model calibrate: ' + ', '.join(
         f'{k} = {v["fitted"]:.6g} +- {v["std"]:.2g} {v["unit"]}' for k, v in fit['parameters'].items()),

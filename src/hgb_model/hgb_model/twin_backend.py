@@ -80,6 +80,14 @@ class TwinSource:
                 'max_orbit_um': round(rig.max_orbit * 1e6, 2), 'clearance_um': round(self.model.clearance * 1e6, 2),
                 'points_pending': self.worker.pending, 'twin_up_to_date': self.session.up_to_date}
 
+    def condition(self) -> str | None:
+        """What is not right now (not a fault to hold): the modes lag the operating point."""
+        if self.session.up_to_date:
+            return None
+        cur = self.session.current
+        return (f'twin modes lag the operating point: running on the point of '
+                f'{[round(v / 1e3) for v in cur.pressures]} kPa, {cur.speed_rpm:.0f} rpm while the next is computed')
+
     def problems(self):
         """(key, 'error' or 'warn', message) of what went wrong since the last call."""
         rig = self.session.rig
@@ -93,11 +101,6 @@ class TwinSource:
             out.append(('saturation', 'error', f'probes saturated in {rig.saturated_samples} samples '
                                               f'(range +-{self.config.probe_range_m * 1e3:g} mm)'))
         self._saturated = rig.saturated_samples
-        if not self.session.up_to_date:
-            cur = self.session.current
-            out.append(('model', 'warn', f'twin modes lag the operating point: running on the point of '
-                                         f'{[round(v / 1e3) for v in cur.pressures]} kPa, {cur.speed_rpm:.0f} rpm '
-                                         f'while the next one is computed'))
         if self.worker.last_error:
             out.append(('model', 'warn', f'twin model point failed: {self.worker.last_error}'))
         return out

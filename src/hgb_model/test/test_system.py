@@ -168,3 +168,14 @@ def test_reduced_model_has_the_full_models_eigenvalues():
         b = [m.eigenvalue for m in reduced.modes(speed, 4)]
         assert np.max(np.abs(np.array(a) - np.array(b)) / np.abs(a)) < 1e-6
         assert [m.whirl for m in full.modes(speed, 4)] == [m.whirl for m in reduced.modes(speed, 4)]
+
+
+def test_conclusions_on_the_papers_table5_and_on_a_reversed_one():
+    from hgb_model.report import PAPER_TABLE5, conclusions
+    assert conclusions(PAPER_TABLE5) == {'i': True, 'ii': True, 'iii': True}      # the seed's own numbers
+    # the earlier pipe-feed default (docs/fidelity.md): only i held
+    assert conclusions({'a': 11883, 'b': 17165, 'c': 16915, 'd': 21760, 'e': 33213}) == \
+        {'i': True, 'ii': False, 'iii': False}
+    # stable in the range searched counts as above every threshold found
+    assert conclusions({'a': None, 'b': 15305, 'c': None, 'd': 9452, 'e': 11530}) == \
+        {'i': False, 'ii': True, 'iii': True}

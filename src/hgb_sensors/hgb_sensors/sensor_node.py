@@ -239,7 +239,9 @@ class SensorNode(Node):
         for key, level, message in self.source.problems():
             self.status.problem(key, {'warn': WARN, 'error': ERROR}[level], message)
         what = 'rig acquisition running' if self.backend == 'daqmx' else 'simulated rig running'
-        self.status.update(OK, f'{what} ({self.backend})', blocks_per_s=self.blocks.rate(),
+        now = getattr(self.source, 'condition', lambda: None)()      # a state that lasts only while it lasts
+        self.status.update(WARN if now else OK, f'{what} ({self.backend})' + (f'; {now}' if now else ''),
+                           blocks_per_s=self.blocks.rate(),
                            samples=self.source.index, skipped_samples=self.skipped, speed_rpm=self.source.speed_rpm,
                            setpoint_pa=[round(float(v)) for v in self.setpoint], bad_setpoints=self.bad_setpoints,
                            **self.source.values())
