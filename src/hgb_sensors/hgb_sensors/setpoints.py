@@ -25,8 +25,10 @@ def check_pressures(pressures, ambient: float, supply: float | None = None, n: i
         if not np.isfinite(v):
             raise error(f'orifice {k} pressure is not a finite number')
         if v < ambient - 1e-6:
-            raise error(f'orifice {k} pressure {v:.0f} Pa is below ambient {ambient:.0f} Pa '
+            raise error(f'orifice {k} pressure {v:.7g} Pa is below ambient {ambient:.7g} Pa '
                         '(pressures are absolute; ambient means not fed)')
         if supply is not None and v > supply + 1e-6:
-            raise error(f'orifice {k} pressure {v:.0f} Pa is above the supply {supply:.0f} Pa')
+            # 7 significant digits: whole pascals at the rig's pressures, and a bounded
+            # message for any float (1e300 Pa is not 300 digits long)
+            raise error(f'orifice {k} pressure {v:.7g} Pa is above the supply {supply:.7g} Pa')
     return p
