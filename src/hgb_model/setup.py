@@ -24,6 +24,7 @@ setup(
             'model_node = hgb_model.model_node:main',
             'hgb-model = hgb_model.cli:main',
             'hgb-twin = hgb_model.twin_cli:main',
+            'hgb-cfd = hgb_model.cfd.cli:main',
         ],
     },
 )

@@ -1,0 +1,19 @@
+"""The seed's CFD check of the injection zone (section 3.2, Tables 1-2) with OpenFOAM.
+
+One orifice's quarter of the bearing, unrolled flat (the seed models the journal
+surface as a plane: the 2 mm orifice is small against the 40 mm journal), cut at
+the bearing's mid-plane (a symmetry plane through the orifice's centre), periodic
+in the circumferential direction (the four orifices, fed alike, repeat every
+90 deg):
+
+    x  circumferential, -pi R / 4 .. +pi R / 4 (patches cyc1, cyc2), the journal
+       surface moving at +Omega R (patch movingWall, y = 0);
+    y  across the film, 0 .. h, then up the orifice bore to the inlet;
+    z  axial, from the mid-plane (symmetryPlane, through the orifice centre) to
+       the bearing's end (outlet).
+
+Modules: :mod:`.foam` writes OpenFOAM dictionaries, :mod:`.case` the geometry,
+the blockMesh mesh and the case, :mod:`.run` runs it, :mod:`.results` reads the
+function objects' output and puts the MRE's force and flow for the same segment
+beside it, :mod:`.cli` is ``hgb-cfd``.
+"""

@@ -1,0 +1,207 @@
+"""hgb-cfd: the seed's CFD check of the injection zone with OpenFOAM (docs/cfd.md).
+
+  hgb-cfd case  [--bearing FILE] --pressure PA [--speed RPM] [--eccentricity EX,EY] [--cells N] --out DIR
+  hgb-cfd run   DIR [--processes N] [--max-iterations N] [--json]
+  hgb-cfd force DIR [--bearing FILE] [--json]
+  hgb-cfd table2 [--cells N] [--processes N] [--work DIR] [--json]
+
+Exit codes: 0 done (``run``: converged), 1 a run that did not converge or failed,
+2 bad input or OpenFOAM missing.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..cli_args import numbers
+from ..geometry import Bearing, BearingError
+from .case import DEFAULT_CELLS, CaseError, CaseSpec, write_case
+from .results import fitted_discharge_coefficient, force_report
+from .run import RunError, run_case
+
+#: The seed's Table 2 (N, quarter bearing): speed (rpm) -> level (bar) -> (CFD, MRE).
+PAPER_TABLE2 = {5000: {4: (39.8, 55.22), 6: (46.2, 79.40), 8: (53.7, 104.04)},
+                10000: {4: (39.4, 55.24), 6: (46.0, 79.42), 8: (53.5, 104.06)}}
+#: Its injection pressures (Pa absolute: the CFD's inlets, Table 1).
+PAPER_LEVELS_PA = {4: 400e3, 6: 600e3, 8: 800.5e3}
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='hgb-cfd', description=__doc__.split('\n\n')[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__.split('\n\n', 1)[1])
+    sub = p.add_subparsers(dest='command', required=True)
+    c = sub.add_parser('case', help='write the OpenFOAM case of one orifice\'s quarter bearing')
+    c.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')
+    c.add_argument('--pressure', type=float, required=True, metavar='PA', help='inlet (injection) pressure, Pa absolute')
+    c.add_argument('--speed', type=float, default=0.0, metavar='RPM', help='journal speed (default 0)')
+    c.add_argument('--eccentricity', metavar='EX,EY', default='0,0', help='journal centre, m (default 0,0)')
+    c.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help=f'about N cells (default {DEFAULT_CELLS})')
+    c.add_argument('--orifice', type=int, default=1, metavar='K', help='the orifice the segment is centred on (default 1)')
+    c.add_argument('--out', required=True, metavar='DIR', help='case directory (created)')
+    c.add_argument('--json', action='store_true')
+    r = sub.add_parser('run', help='mesh and solve a case, with progress')
+    r.add_argument('case', metavar='DIR')
+    r.add_argument('--processes', type=int, default=1, metavar='N', help='MPI processes (default 1)')
+    r.add_argument('--max-iterations', type=int, default=20000, metavar='N', help='iteration cap (default 20000)')
+    r.add_argument('--json', action='store_true')
+    f = sub.add_parser('force', help='film force and mass flows of a solved case, beside the MRE\'s')
+    f.add_argument('case', metavar='DIR')
+    f.add_argument('--bearing', metavar='FILE', help='bearing YAML for the MRE (default: the rig\'s)')
+    f.add_argument('--json', action='store_true')
+    t = sub.add_parser('table2', help='the seed\'s Table 2: paper CFD and MRE beside ours, and the fitted C_d')
+    t.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N')
+    t.add_argument('--processes', type=int, default=1, metavar='N')
+    t.add_argument('--bearing', metavar='FILE')
+    t.add_argument('--work', metavar='DIR', help='keep the six cases here (default: a temporary directory)')
+    t.add_argument('--max-iterations', type=int, default=20000, metavar='N')
+    t.add_argument('--json', action='store_true')
+    return p
+
+
+def _progress(every: int = 250):
+    start = time.perf_counter()
+
+    def show(it, res):
+        if it % every == 0:
+            r = '  '.join(f'{k} {v:.2e}' for k, v in res.items())
+            print(f'  iteration {it:6d}  {r}  ({time.perf_counter() - start:.0f} s)', file=sys.stderr, flush=True)
+    return show
+
+
+def cmd_case(a) -> int:
+    bearing = Bearing.from_file(a.bearing)
+    ecc = numbers(a.eccentricity, 2, '--eccentricity')
+    spec = CaseSpec.from_bearing(bearing, a.pressure, a.speed, ecc, a.cells, a.orifice)
+    out = write_case(spec, a.out)
+    d = spec.to_dict()
+    if a.json:
+        print(json.dumps({'case': str(out), **d}, indent=2))
+    else:
+        print(f'wrote {out}: quarter bearing around orifice {spec.orifice} ({spec.orifice_angle_deg:g} deg), '
+              f'half modelled (symmetry plane)')
+        print(f'  film h {spec.film_thickness * 1e6:.2f} um, bore {spec.orifice_diameter * 1e3:g} mm x '
+              f'{spec.bore_length * 1e3:.3f} mm, segment {2 * spec.half_width * 1e3:.2f} x {spec.half_length * 1e3:g} mm')
+        print(f'  inlet {spec.inlet_pressure / 1e3:.1f} kPa at {spec.inlet_temperature:g} K, outlet '
+              f'{spec.outlet_pressure / 1e3:g} kPa at {spec.outlet_temperature:g} K, journal {spec.speed_rpm:g} rpm '
+              f'({spec.surface_speed:.2f} m/s)')
+        print(f'  {spec.counts.cells} cells; next: hgb-cfd run {out}')
+    return 0
+
+
+def _run_text(case, res) -> None:
+    state = 'converged' if res.converged else ('FAILED: ' + res.failed if res.failed else 'NOT converged')
+    print(f'{case}: {state} after {res.iterations} iterations in {res.seconds:.1f} s '
+          f'({res.cells} cells, {res.processes} process{"es" if res.processes > 1 else ""})')
+    print('  last initial residuals: ' + '  '.join(f'{k} {v:.2e}' for k, v in res.residuals.items()))
+    print(f'  temperature {res.temperature_range[0]:.1f} .. {res.temperature_range[1]:.1f} K'
+          + ('  (at the limiter\'s bound: not a valid solution)' if res.temperature_limited else ''))
+    for w in res.mesh_warnings:
+        print(f'  checkMesh: {w}')
+
+
+def cmd_run(a) -> int:
+    res = run_case(a.case, a.processes, a.max_iterations, progress=None if a.json else _progress())
+    if a.json:
+        print(json.dumps(res.to_dict(), indent=2))
+    else:
+        _run_text(a.case, res)
+    return 0 if res.converged else 1
+
+
+def cmd_force(a) -> int:
+    rep = force_report(a.case, Bearing.from_file(a.bearing))
+    if a.json:
+        print(json.dumps(rep, indent=2))
+        return 0
+    print(f'{a.case}: {rep["inlet_pressure"] / 1e3:.1f} kPa, {rep["speed_rpm"]:g} rpm, {rep["cells"]} cells, '
+          f'{"converged" if rep["converged"] else "NOT converged"} ({rep["iterations"]} iterations)')
+    print(f'  {"":24} {"CFD":>12} {"MRE":>12}')
+    print(f'  {"force on journal x, N":24} {rep["force_n"][0]:12.3f} {rep["mre_force_n"][0]:12.3f}')
+    print(f'  {"force on journal y, N":24} {rep["force_n"][1]:12.3f} {rep["mre_force_n"][1]:12.3f}')
+    print(f'  {"radial (film push), N":24} {rep["radial_force_n"]:12.3f} {rep["mre_radial_force_n"]:12.3f}')
+    print(f'  {"mass flow in, g/s":24} {rep["mass_flow_in"] * 1e3:12.5f} {rep["mre_mass_flow"] * 1e3:12.5f}')
+    print(f'  {"mass flow out, g/s":24} {rep["mass_flow_out"] * 1e3:12.5f}')
+    print(f'  inlet - outlet flow: {100 * rep["mass_flow_imbalance"]:+.3f} %')
+    cd = rep['fitted_discharge_coefficient']
+    print(f'  MRE restrictor: C_d {rep["mre_discharge_coefficient"]:.4g} ({rep["mre_injection_model"]}); '
+          + (f'C_d matching the CFD\'s flow: {cd:.4f}' if cd is not None else rep['fit_note']))
+    return 0
+
+
+def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterations: int) -> dict:
+    rows, t0 = [], time.perf_counter()
+    for rpm, levels in PAPER_TABLE2.items():
+        for bar, (paper_cfd, paper_mre) in levels.items():
+            p = PAPER_LEVELS_PA[bar]
+            case = work / f'p{bar}bar_{rpm}rpm'
+            spec = CaseSpec.from_bearing(bearing, p, rpm, (0.0, 0.0), cells)
+            write_case(spec, case)
+            print(f'{bar} bar, {rpm} rpm: {case}', file=sys.stderr, flush=True)
+            res = run_case(case, processes, max_iterations, progress=_progress(1000))
+            if res.failed:
+                raise RunError(f'{case}: {res.failed}')
+            rep = force_report(case, bearing)
+            rows.append({'speed_rpm': rpm, 'pressure_bar': bar, 'inlet_pressure': p,
+                         'paper_cfd_n': paper_cfd, 'paper_mre_n': paper_mre,
+                         'cfd_n': rep['radial_force_n'], 'mre_n': rep['mre_radial_force_n'],
+                         'cfd_mass_flow': rep['mass_flow_in'], 'mre_mass_flow': rep['mre_mass_flow'],
+                         'mass_flow_imbalance': rep['mass_flow_imbalance'],
+                         'fitted_discharge_coefficient': rep['fitted_discharge_coefficient'],
+                         'converged': rep['converged'], 'iterations': rep['iterations'], 'seconds': res.seconds})
+    cds = [r['fitted_discharge_coefficient'] for r in rows if r['fitted_discharge_coefficient'] is not None]
+    return {'rows': rows, 'cells': rows[0] and CaseSpec.from_bearing(bearing, 400e3, 0, (0, 0), cells).counts.cells,
+            'discharge_coefficient_mean': float(np.mean(cds)) if cds else None,
+            'discharge_coefficient_range': [float(min(cds)), float(max(cds))] if cds else None,
+            'seconds': time.perf_counter() - t0, 'processes': processes}
+
+
+def cmd_table2(a) -> int:
+    bearing = Bearing.from_file(a.bearing)
+    if a.work:
+        out = table2(a.cells, a.processes, bearing, Path(a.work), a.max_iterations)
+    else:
+        with tempfile.TemporaryDirectory(prefix='hgb-cfd-') as tmp:
+            out = table2(a.cells, a.processes, bearing, Path(tmp), a.max_iterations)
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f'Quarter-bearing film force (N), paper Table 2 beside ours ({out["cells"]} cells, '
+              f'{out["seconds"]:.0f} s on {out["processes"]} process{"es" if out["processes"] > 1 else ""})')
+        print(f'{"speed":>9} {"inlet":>9} {"paper CFD":>10} {"paper MRE":>10} {"our CFD":>9} {"our MRE":>9} '
+              f'{"CFD g/s":>9} {"MRE g/s":>9} {"fit C_d":>8}')
+        for r in out['rows']:
+            cd = r['fitted_discharge_coefficient']
+            print(f'{r["speed_rpm"]:>5} rpm {r["inlet_pressure"] / 1e3:>5.1f}kPa {r["paper_cfd_n"]:>10.2f} '
+                  f'{r["paper_mre_n"]:>10.2f} {r["cfd_n"]:>9.2f} {r["mre_n"]:>9.2f} {r["cfd_mass_flow"] * 1e3:>9.4f} '
+                  f'{r["mre_mass_flow"] * 1e3:>9.4f} {"-" if cd is None else f"{cd:.4f}":>8}'
+                  + ('' if r['converged'] else '  NOT converged'))
+        if out['discharge_coefficient_mean'] is not None:
+            lo, hi = out['discharge_coefficient_range']
+            print(f'discharge coefficient matching our CFD\'s flow: {out["discharge_coefficient_mean"]:.4f} '
+                  f'(range {lo:.4f} .. {hi:.4f})')
+    return 0 if all(r['converged'] for r in out['rows']) else 1
+
+
+COMMANDS = {'case': cmd_case, 'run': cmd_run, 'force': cmd_force, 'table2': cmd_table2}
+
+
+def main(argv=None) -> int:
+    a = _parser().parse_args(argv)
+    try:
+        return COMMANDS[a.command](a)
+    except (CaseError, BearingError, ValueError) as exc:
+        print(f'hgb-cfd {a.command}: {exc}', file=sys.stderr)
+        return 2
+    except RunError as exc:
+        print(f'hgb-cfd {a.command}: {exc}', file=sys.stderr)
+        return 2 if 'not installed' in str(exc) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

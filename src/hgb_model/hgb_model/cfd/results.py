@@ -1,0 +1,124 @@
+"""The case's film force and mass flows (from OpenFOAM's function objects), the
+MRE's for the same segment and operating point, and the discharge coefficient
+that makes the MRE's restrictor pass the CFD's flow.
+
+Frames: the case's x is the circumferential direction e_theta at the orifice's
+angle, its y the radial direction e_r (the journal surface is y = 0, the film
+lies outside it).  A force (Fx, Fy) on the case's journal wall is
+Fx e_theta + Fy e_r in the bearing frame.  The case is half the segment
+(symmetry plane): forces and flows are doubled, the axial components cancel.
+
+The MRE's segment force is its pressure (less the outlet's) over the quarter
+bearing (+-45 deg about the orifice, full length), on the curved journal, with
+all four orifices fed at the case's inlet pressure; its gas at the inlet's
+temperature and its ambient at the case's outlet pressure, so that both models
+see the same boundary conditions.
+"""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..geometry import Bearing
+from ..reynolds import Reynolds
+from ..geometry import Grid
+from .case import CaseError, CaseSpec, read_spec
+from .run import read_run
+
+#: MRE grid for the segment comparisons (n_theta x n_z over the whole bearing).
+MRE_GRID = (96, 32)
+_NUM = r'[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?'
+
+
+def _last_row(path: Path) -> list[float]:
+    if not path.exists():
+        raise CaseError(f'{path} is missing: the run wrote no function-object output')
+    rows = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith('#')]
+    if not rows:
+        raise CaseError(f'{path} is empty')
+    return [float(x) for x in re.findall(_NUM, rows[-1])]
+
+
+def cfd_values(case: str | Path) -> dict:
+    """Force (N, bearing frame x, y) and mass flows (kg/s) of the quarter bearing."""
+    case = Path(case)
+    spec = read_spec(case)
+    pp = case / 'postProcessing'
+    force = _last_row(pp / 'journalForce' / '0' / 'force.dat')        # time, total xyz, pressure xyz, viscous xyz
+    fx, fy = force[1], force[2]
+    a = math.radians(spec.orifice_angle_deg)
+    e_r, e_t = np.array([math.cos(a), math.sin(a)]), np.array([-math.sin(a), math.cos(a)])
+    k = spec.symmetry_factor
+    F = k * (fx * e_t + fy * e_r)
+    m_in = -k * _last_row(pp / 'inletFlow' / '0' / 'surfaceFieldValue.dat')[1]
+    m_out = k * _last_row(pp / 'outletFlow' / '0' / 'surfaceFieldValue.dat')[1]
+    return {'force_n': [float(F[0]), float(F[1])], 'radial_force_n': float(-k * fy),
+            'pressure_force_n': float(-k * force[5]), 'shear_force_n': float(k * force[7]),
+            'mass_flow_in': float(m_in), 'mass_flow_out': float(m_out)}
+
+
+def mre_bearing(spec: CaseSpec, bearing: Bearing) -> Bearing:
+    """The bearing file's bearing with the case's gas temperature and ambient."""
+    return bearing.with_(ambient_pressure=spec.outlet_pressure, temperature=spec.inlet_temperature,
+                         supply_pressure=max(bearing.supply_pressure, spec.inlet_pressure))
+
+
+def mre_values(spec: CaseSpec, bearing: Bearing, discharge_coefficient: float | None = None) -> dict:
+    """The MRE's force on the same segment (N, bearing frame) and the orifice's mass flow (kg/s)."""
+    b = mre_bearing(spec, bearing)
+    if discharge_coefficient is not None:
+        b = b.with_(discharge_coefficient=float(discharge_coefficient))
+    feed = np.full(len(b.orifices), spec.inlet_pressure)
+    grid = Grid.build(b, *MRE_GRID, fed=tuple(True for _ in b.orifices))
+    rey = Reynolds(b, grid, spec.speed_rpm, feed, b.injection_model)
+    sol = rey.solve(np.asarray(spec.eccentricity) / b.clearance)
+    F = rey.sector_force(sol.P, spec.orifice_angle_deg)
+    a = math.radians(spec.orifice_angle_deg)
+    return {'force_n': [float(F[0]), float(F[1])],
+            'radial_force_n': float(-(F[0] * math.cos(a) + F[1] * math.sin(a))),
+            'mass_flow': float(sol.mass_flow_injected[spec.orifice - 1]),
+            'pocket_pressure': float(sol.pocket_pressure[spec.orifice - 1]),
+            'discharge_coefficient': b.discharge_coefficient, 'injection_model': b.injection_model}
+
+
+def fitted_discharge_coefficient(spec: CaseSpec, bearing: Bearing, mass_flow: float,
+                                 bounds=(1e-3, 20.0)) -> tuple[float | None, str]:
+    """C_d at which the MRE's orifice restrictor passes ``mass_flow`` (kg/s), and
+    a note; None where no C_d in ``bounds`` does (the film alone limits the flow
+    below or above it)."""
+    if bearing.injection_model != 'orifice':
+        bearing = bearing.with_(injection_model='orifice')
+    f = lambda cd: mre_values(spec, bearing, cd)['mass_flow'] - mass_flow  # noqa: E731
+    lo, hi = f(bounds[0]), f(bounds[1])
+    if lo > 0:
+        return None, f'the MRE passes more than the CFD even at C_d = {bounds[0]}'
+    if hi < 0:
+        return None, (f'the MRE passes less than the CFD even at C_d = {bounds[1]}: its film alone '
+                      f'restricts the flow more than the CFD\'s')
+    return float(brentq(f, *bounds, xtol=1e-5, rtol=1e-6)), ''
+
+
+def force_report(case: str | Path, bearing: Bearing) -> dict:
+    """``hgb-cfd force --json``: the contract's keys, then the details."""
+    spec = read_spec(case)
+    run = read_run(case)
+    cfd = cfd_values(case)
+    mre = mre_values(spec, bearing)
+    cd, why = fitted_discharge_coefficient(spec, bearing, cfd['mass_flow_in'])
+    imbalance = (cfd['mass_flow_in'] - cfd['mass_flow_out']) / cfd['mass_flow_in'] if cfd['mass_flow_in'] else math.nan
+    return {'force_n': cfd['force_n'], 'mass_flow_in': cfd['mass_flow_in'], 'mass_flow_out': cfd['mass_flow_out'],
+            'converged': bool(run['converged']), 'iterations': int(run['iterations']),
+            'mre_force_n': mre['force_n'], 'mre_mass_flow': mre['mass_flow'],
+            'segment': 'quarter bearing around one orifice (+-45 deg, full length); the case is its half',
+            'radial_force_n': cfd['radial_force_n'], 'mre_radial_force_n': mre['radial_force_n'],
+            'shear_force_n': cfd['shear_force_n'], 'mass_flow_imbalance': imbalance,
+            'mre_discharge_coefficient': mre['discharge_coefficient'], 'mre_injection_model': mre['injection_model'],
+            'mre_pocket_pressure': mre['pocket_pressure'],
+            'fitted_discharge_coefficient': cd, 'fit_note': why,
+            'inlet_pressure': spec.inlet_pressure, 'speed_rpm': spec.speed_rpm, 'cells': spec.counts.cells,
+            'film_thickness': spec.film_thickness, 'temperature_range': run['temperature_range'],
+            'reynolds_numbers': spec.reynolds_numbers(cfd['mass_flow_in'])}

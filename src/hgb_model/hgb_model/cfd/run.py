@@ -1,0 +1,184 @@
+"""Running a case: blockMesh, checkMesh, rhoSimpleFoam (optionally decomposed over
+MPI processes), with progress from the solver's log and a verdict in run.json.
+
+The OpenFOAM binaries are the Debian package's (``openfoam``, v1912, in /usr/bin);
+they need ``WM_PROJECT_DIR`` to find their etc/ files, which :func:`foam_env` sets
+when the environment has not.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .case import T_LIMITS, CaseError, control_dict, decompose_dict, read_spec
+
+#: Where the Debian package puts OpenFOAM's etc/ (WM_PROJECT_DIR).
+PROJECT_DIRS = ('/usr/share/openfoam', '/usr/lib/openfoam/openfoam1912', '/usr/lib/openfoam')
+INSTALL_HINT = 'OpenFOAM is not installed: run `apt-get install openfoam` (Debian package, v1912), or `make setup` as root'
+_RESIDUAL = re.compile(r'Solving for (\w+), Initial residual = ([-+0-9.eE]+)')
+_CONVERGED = re.compile(r'SIMPLE solution converged in (\d+) iterations')
+
+
+class RunError(RuntimeError):
+    """A tool that failed or is missing; the message names it and its log."""
+
+
+def foam_env() -> dict:
+    env = dict(os.environ)
+    if not env.get('WM_PROJECT_DIR'):
+        for d in PROJECT_DIRS:
+            if Path(d, 'etc', 'controlDict').exists():
+                env['WM_PROJECT_DIR'] = d
+                break
+    return env
+
+
+def available() -> bool:
+    return all(shutil.which(t) for t in ('blockMesh', 'rhoSimpleFoam')) and 'WM_PROJECT_DIR' in foam_env()
+
+
+def _tool(case: Path, args: list[str], log: str, env: dict) -> None:
+    with open(case / log, 'w') as out:
+        rc = subprocess.call(args + ['-case', str(case)], stdout=out, stderr=subprocess.STDOUT, env=env)
+    if rc != 0:
+        tail = (case / log).read_text().strip().splitlines()[-12:]
+        msg = next((ln.strip() for ln in tail if ln.strip() and not ln.startswith('#')), '')
+        raise RunError(f'{args[0]} failed (exit {rc}): {msg}; see {case / log}')
+
+
+@dataclass
+class RunResult:
+    """What a run did: converged (the residual targets were met before the cap),
+    iterations, wall time (s), the last initial residuals, the mesh check's
+    findings, the temperature range of the result (K) and whether it stayed
+    inside the limiter's bounds."""
+
+    converged: bool
+    iterations: int
+    seconds: float
+    residuals: dict
+    cells: int
+    processes: int
+    mesh_warnings: list = field(default_factory=list)
+    temperature_range: tuple = (float('nan'), float('nan'))
+    temperature_limited: bool = False
+    failed: str = ''
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d['temperature_range'] = list(self.temperature_range)
+        return d
+
+
+def check_mesh(case: Path, env: dict) -> list[str]:
+    """Run checkMesh; its findings (lines starting ``***``).  High aspect ratio is
+    expected (a 24 um film under 0.1-2 mm cells) and reported, not fatal."""
+    _tool(case, ['checkMesh'], 'log.checkMesh', env)
+    text = (case / 'log.checkMesh').read_text()
+    found = [ln.strip().lstrip('*').strip() for ln in text.splitlines() if ln.strip().startswith('***')]
+    fatal = [f for f in found if 'aspect ratio' not in f.lower()]
+    if fatal:
+        raise RunError(f'checkMesh: {fatal[0]}; see {case / "log.checkMesh"}')
+    return found
+
+
+def _latest_time(case: Path) -> Path | None:
+    times = [p for p in case.iterdir() if p.is_dir() and re.fullmatch(r'\d+(\.\d+)?', p.name) and p.name != '0']
+    return max(times, key=lambda p: float(p.name)) if times else None
+
+
+def internal_field(path: Path) -> np.ndarray:
+    """A volScalarField's internal values (uniform fields: one value)."""
+    text = path.read_text()
+    m = re.search(r'internalField\s+nonuniform\s+List<scalar>\s*(\d+)\s*\((.*?)\)\s*;', text, re.S)
+    if m:
+        return np.array(m.group(2).split(), float)
+    m = re.search(r'internalField\s+uniform\s+([-+0-9.eE]+)\s*;', text)
+    if m:
+        return np.array([float(m.group(1))])
+    raise RunError(f'{path}: no internalField')
+
+
+def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, progress=None) -> RunResult:
+    """Mesh and solve the case in ``case``; ``progress(iteration, residuals)`` is
+    called every iteration.  Writes ``run.json``."""
+    case = Path(case)
+    spec = read_spec(case)
+    if not (isinstance(max_iterations, int) and 1 <= max_iterations <= 10_000_000):
+        raise CaseError(f'--max-iterations must be a positive integer, got {max_iterations!r}')
+    if not (isinstance(processes, int) and 1 <= processes <= 256):
+        raise CaseError(f'--processes must be 1..256, got {processes!r}')
+    env = foam_env()
+    if not available():
+        raise RunError(INSTALL_HINT)
+    t0 = time.perf_counter()
+    for old in [p for p in case.iterdir() if p.is_dir() and (re.fullmatch(r'\d+(\.\d+)?', p.name) and p.name != '0'
+                                                            or p.name.startswith('processor')
+                                                            or p.name == 'postProcessing')]:
+        shutil.rmtree(old)
+    (case / 'system' / 'controlDict').write_text(control_dict(max_iterations, spec.outlet_pressure))
+    _tool(case, ['blockMesh'], 'log.blockMesh', env)
+    warnings = check_mesh(case, env)
+    solver = ['rhoSimpleFoam']
+    if processes > 1:
+        (case / 'system' / 'decomposeParDict').write_text(decompose_dict(processes))
+        _tool(case, ['decomposePar', '-force'], 'log.decomposePar', env)
+        mpi = ['mpirun', '-np', str(processes)]
+        if hasattr(os, 'geteuid') and os.geteuid() == 0:
+            mpi.append('--allow-run-as-root')
+        solver = mpi + ['--oversubscribe', 'rhoSimpleFoam', '-parallel']
+        env.setdefault('OMPI_MCA_btl_vader_single_copy_mechanism', 'none')
+    iterations, residuals, converged = 0, {}, False
+    with open(case / 'log.rhoSimpleFoam', 'w') as log:
+        proc = subprocess.Popen(solver + ['-case', str(case)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                env=env, text=True, bufsize=1)
+        for line in proc.stdout:
+            log.write(line)
+            if line.startswith('Time = '):
+                if iterations and progress:
+                    progress(iterations, residuals)
+                iterations = int(float(line.split()[2]))
+                residuals = {}
+            elif (m := _RESIDUAL.search(line)) and m.group(1) not in residuals:
+                residuals[m.group(1)] = float(m.group(2))
+            elif _CONVERGED.search(line):
+                converged = True
+        rc = proc.wait()
+    failed = ''
+    if rc != 0:
+        tail = [ln for ln in (case / 'log.rhoSimpleFoam').read_text().splitlines() if 'FATAL' in ln or 'rror' in ln]
+        lines = (case / 'log.rhoSimpleFoam').read_text().splitlines()
+        i = next((k for k, ln in enumerate(lines) if 'FATAL' in ln), None)
+        failed = (lines[i + 1].strip() if i is not None and i + 1 < len(lines) else (tail[0] if tail else '')) \
+            or f'rhoSimpleFoam exited {rc}'
+        converged = False
+    if processes > 1 and rc == 0:
+        _tool(case, ['reconstructPar', '-latestTime'], 'log.reconstructPar', env)
+    t_range, limited = (float('nan'), float('nan')), False
+    latest = _latest_time(case)
+    if latest is not None and (latest / 'T').exists():
+        T = internal_field(latest / 'T')
+        t_range = (float(T.min()), float(T.max()))
+        lo, hi = T_LIMITS
+        limited = bool(T.min() <= lo * 1.001 or T.max() >= hi * 0.999)
+        converged = converged and not limited
+    result = RunResult(converged=converged, iterations=iterations, seconds=time.perf_counter() - t0,
+                       residuals=residuals, cells=spec.counts.cells, processes=processes, mesh_warnings=warnings,
+                       temperature_range=t_range, temperature_limited=limited, failed=failed)
+    (case / 'run.json').write_text(json.dumps(result.to_dict(), indent=2) + '\n')
+    return result
+
+
+def read_run(case: str | Path) -> dict:
+    path = Path(case) / 'run.json'
+    if not path.exists():
+        raise CaseError(f'{case} has not been run: `hgb-cfd run {case}` first')
+    return json.loads(path.read_text())
