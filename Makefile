@@ -13,9 +13,19 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export COLCON_DEFAULTS_FILE := $(CURDIR)/$(WS)/colcon_defaults.yaml
 export MPLBACKEND ?= Agg
 
-.PHONY: setup test demo build clean unit graph benchmark
+.PHONY: setup test demo build clean unit graph benchmark openfoam
 
-setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build
+setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam
+
+# OpenFOAM v1912 (Debian package `openfoam`) for hgb-cfd: installed when missing and
+# this machine allows it (root with apt-get); otherwise one line says what to run.
+openfoam:
+	@if command -v rhoSimpleFoam >/dev/null && command -v blockMesh >/dev/null; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  echo 'installing OpenFOAM (Debian package openfoam) for hgb-cfd'; \
+	  (apt-get install -y -q openfoam >/dev/null 2>&1 || (apt-get update -q >/dev/null && apt-get install -y -q openfoam >/dev/null)) \
+	    || { echo 'apt-get install openfoam failed'; exit 1; }; \
+	else echo 'OpenFOAM is missing (hgb-cfd and its tests need it): run `sudo apt-get install openfoam`'; fi
 
 $(STAMPS)/deps: requirements.txt
 	@mkdir -p $(STAMPS)

@@ -44,7 +44,7 @@ R_UNIVERSAL = 8.314462618
 CP_AIR = 1005.0
 PRANDTL_AIR = 0.71
 #: Default cell count of ``case`` (a mesh of the study in docs/cfd.md).
-DEFAULT_CELLS = 30000
+DEFAULT_CELLS = 4000
 #: The mesh's proportions (multiples of the orifice radius r0) and gradings.
 INNER_HALF_SIDE = 0.5       # inner square of the O-grid, x r0
 RING_HALF_SIDE = 3.0        # outer half square around the orifice, x r0
@@ -432,7 +432,8 @@ def fv_solution(spec: CaseSpec) -> str:
     t = SEED_TABLE1
     body = {
         'solvers': {
-            'p': {'solver': 'GAMG', 'smoother': 'GaussSeidel', 'tolerance': 1e-10, 'relTol': 0.01},
+            # PCG: GAMG stalls at its 1000-sweep cap on these 1:1600 cells (measured)
+            'p': {'solver': 'PCG', 'preconditioner': 'DIC', 'tolerance': 1e-10, 'relTol': 0.01, 'maxIter': 200},
             '"(U|h)"': {'solver': 'smoothSolver', 'smoother': 'symGaussSeidel', 'tolerance': 1e-12,
                         'relTol': 0.01},
         },
@@ -459,7 +460,10 @@ def fv_options() -> str:
 
 
 def decompose_dict(processes: int) -> str:
-    return dictionary('decomposeParDict', 'system', {'numberOfSubdomains': processes, 'method': 'scotch'})
+    """Slabs along z (from the orifice to the outlet): the Debian package has no
+    scotch library loaded by default."""
+    return dictionary('decomposeParDict', 'system', {'numberOfSubdomains': processes, 'method': 'simple',
+                                                     'coeffs': {'n': (1, 1, processes)}})
 
 
 def write_case(spec: CaseSpec, out: str | Path, max_iterations: int = 20000) -> Path:

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from hgb_sensors.cli_common import guarded
+
 from ..cli_args import numbers
 from ..geometry import Bearing, BearingError
 from .case import DEFAULT_CELLS, CaseError, CaseSpec, write_case
@@ -99,6 +101,7 @@ def _run_text(case, res) -> None:
     print(f'{case}: {state} after {res.iterations} iterations in {res.seconds:.1f} s '
           f'({res.cells} cells, {res.processes} process{"es" if res.processes > 1 else ""})')
     print('  last initial residuals: ' + '  '.join(f'{k} {v:.2e}' for k, v in res.residuals.items()))
+    print(f'  journal force changed by {res.force_change:.1e} (relative) over the last tenth of the iterations')
     print(f'  temperature {res.temperature_range[0]:.1f} .. {res.temperature_range[1]:.1f} K'
           + ('  (at the limiter\'s bound: not a valid solution)' if res.temperature_limited else ''))
     for w in res.mesh_warnings:
@@ -153,7 +156,8 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
                          'cfd_mass_flow': rep['mass_flow_in'], 'mre_mass_flow': rep['mre_mass_flow'],
                          'mass_flow_imbalance': rep['mass_flow_imbalance'],
                          'fitted_discharge_coefficient': rep['fitted_discharge_coefficient'],
-                         'converged': rep['converged'], 'iterations': rep['iterations'], 'seconds': res.seconds})
+                         'converged': rep['converged'], 'iterations': rep['iterations'], 'seconds': res.seconds,
+                         'force_change': res.force_change, 'residuals': res.residuals})
     cds = [r['fitted_discharge_coefficient'] for r in rows if r['fitted_discharge_coefficient'] is not None]
     return {'rows': rows, 'cells': rows[0] and CaseSpec.from_bearing(bearing, 400e3, 0, (0, 0), cells).counts.cells,
             'discharge_coefficient_mean': float(np.mean(cds)) if cds else None,
@@ -191,16 +195,17 @@ def cmd_table2(a) -> int:
 COMMANDS = {'case': cmd_case, 'run': cmd_run, 'force': cmd_force, 'table2': cmd_table2}
 
 
-def main(argv=None) -> int:
+def _main(argv) -> int:
     a = _parser().parse_args(argv)
     try:
         return COMMANDS[a.command](a)
-    except (CaseError, BearingError, ValueError) as exc:
-        print(f'hgb-cfd {a.command}: {exc}', file=sys.stderr)
-        return 2
-    except RunError as exc:
-        print(f'hgb-cfd {a.command}: {exc}', file=sys.stderr)
+    except RunError as exc:          # a tool that failed: 1; OpenFOAM missing: 2
+        print(f'hgb-cfd {a.command}: error: {exc}', file=sys.stderr)
         return 2 if 'not installed' in str(exc) else 1
+
+
+def main(argv=None) -> int:
+    return guarded('hgb-cfd', lambda: _main(argv), (CaseError, BearingError, ValueError))
 
 
 if __name__ == '__main__':

@@ -71,6 +71,10 @@ class RunResult:
     temperature_range: tuple = (float('nan'), float('nan'))
     temperature_limited: bool = False
     failed: str = ''
+    force_change: float = float('nan')
+
+    # force_change: relative change of the journal force over the last tenth of the
+    # iterations (a run stopped at the cap can still be stationary in what it reports)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -170,11 +174,23 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
         lo, hi = T_LIMITS
         limited = bool(T.min() <= lo * 1.001 or T.max() >= hi * 0.999)
         converged = converged and not limited
-    result = RunResult(converged=converged, iterations=iterations, seconds=time.perf_counter() - t0,
+    result = RunResult(force_change=force_change(case), converged=converged, iterations=iterations, seconds=time.perf_counter() - t0,
                        residuals=residuals, cells=spec.counts.cells, processes=processes, mesh_warnings=warnings,
                        temperature_range=t_range, temperature_limited=limited, failed=failed)
     (case / 'run.json').write_text(json.dumps(result.to_dict(), indent=2) + '\n')
     return result
+
+
+def force_change(case: Path) -> float:
+    """|F(N) - F(0.9 N)| / |F(N)| of the journal's radial force over the run's N iterations."""
+    path = case / 'postProcessing' / 'journalForce' / '0' / 'force.dat'
+    if not path.exists():
+        return float('nan')
+    rows = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith('#')]
+    fy = np.array([float(re.findall(r'[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?', r)[2]) for r in rows])
+    if fy.size < 10 or fy[-1] == 0:
+        return float('nan')
+    return float(abs(fy[-1] - fy[int(0.9 * (fy.size - 1))]) / abs(fy[-1]))
 
 
 def read_run(case: str | Path) -> dict:

@@ -1,0 +1,142 @@
+"""hgb-cfd: the OpenFOAM case of the injection zone.  The coarse case runs here
+(about 1500 cells, some 10 s): it must converge, conserve mass between inlet and
+outlet, keep its temperatures off the limiter, and pass no more gas than an ideal
+choked nozzle of the curtain's area could (an upper bound that holds for any
+adiabatic flow through that section).  OpenFOAM comes from `make setup`."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from hgb_model.cfd import cli
+from hgb_model.cfd.case import T_LIMITS, CaseError, CaseSpec, Counts, write_case
+from hgb_model.cfd.results import cfd_values, mre_values
+from hgb_model.cfd.run import INSTALL_HINT, available, internal_field
+from hgb_model.geometry import Bearing
+
+CONTRACT = {'force_n', 'mass_flow_in', 'mass_flow_out', 'converged', 'iterations', 'mre_force_n', 'mre_mass_flow'}
+
+
+@pytest.fixture(scope='module')
+def solved(tmp_path_factory):
+    assert available(), INSTALL_HINT
+    case = tmp_path_factory.mktemp('cfd') / 'coarse'
+    assert cli.main(['case', '--pressure', '800.5e3', '--speed', '5000', '--cells', '1500', '--out', str(case)]) == 0
+    assert cli.main(['run', str(case), '--max-iterations', '8000']) == 0
+    return case
+
+
+def choked_flow(area, p0, T0, gas_constant=287.06, gamma=1.4):
+    """Mass flow (kg/s) of an ideal nozzle of throat ``area`` from stagnation p0, T0."""
+    return area * p0 * math.sqrt(gamma / (gas_constant * T0)) * (2 / (gamma + 1)) ** ((gamma + 1) / (2 * (gamma - 1)))
+
+
+def test_coarse_case_converges_and_conserves_mass(solved, capsys):
+    capsys.readouterr()
+    assert cli.main(['force', str(solved), '--json']) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert CONTRACT <= set(rep)
+    assert rep['converged'] and 0 < rep['iterations'] < 8000
+    assert rep['mass_flow_in'] > 0
+    assert abs(rep['mass_flow_in'] - rep['mass_flow_out']) <= 0.01 * rep['mass_flow_in']
+    lo, hi = rep['temperature_range']
+    assert T_LIMITS[0] < lo < hi < T_LIMITS[1] and hi <= 288.0 * 1.01      # adiabatic: no gas hotter than its supply
+
+
+def test_flow_and_force_within_physical_bounds(solved):
+    spec = json.loads((solved / 'case.json').read_text())
+    cfd = cfd_values(solved)
+    curtain = math.pi * spec['orifice_diameter'] * spec['film_thickness']
+    assert cfd['mass_flow_in'] < choked_flow(curtain, spec['inlet_pressure'], spec['inlet_temperature'])
+    # the film pushes the journal away from the orifice, by less than the whole
+    # segment at the supply's gauge pressure
+    area = 2 * math.pi * spec['radius'] / 4 * spec['length']
+    assert 0 < cfd['radial_force_n'] < (spec['inlet_pressure'] - spec['outlet_pressure']) * area
+    # orifice 1 at 0 deg: the push is along -x; the journal's motion drags it along +y (e_theta)
+    assert cfd['force_n'][0] == pytest.approx(-cfd['radial_force_n'])
+    assert abs(cfd['force_n'][1]) < 0.01 * cfd['radial_force_n']
+
+
+def test_fitted_discharge_coefficient_reproduces_the_cfd_flow(solved, capsys):
+    capsys.readouterr()
+    cli.main(['force', str(solved), '--json'])
+    rep = json.loads(capsys.readouterr().out)
+    cd = rep['fitted_discharge_coefficient']
+    assert cd is not None and 0 < cd <= 1.0            # a discharge coefficient above 1 is not physical
+    from hgb_model.cfd.case import read_spec
+    m = mre_values(read_spec(solved), Bearing.from_file(None), cd)['mass_flow']
+    assert m == pytest.approx(rep['mass_flow_in'], rel=1e-4)
+
+
+def test_mesh_counts_match_blockmesh(solved):
+    """Counts.cells (the formula `case` sizes meshes by) against the mesh blockMesh built."""
+    spec = CaseSpec.from_dict(json.loads((solved / 'case.json').read_text()))
+    owner = (solved / 'constant' / 'polyMesh' / 'owner').read_text()
+    n_cells = int(owner.split('nCells:')[1].split()[0])
+    assert n_cells == spec.counts.cells
+    T = internal_field(next(p for p in solved.iterdir() if p.name.isdigit() and p.name != '0') / 'T')
+    assert T.size == n_cells
+
+
+def test_counts_scale_to_the_asked_size():
+    for n in (2000, 30000, 145600):
+        assert abs(Counts.for_cells(n).cells - n) < 0.1 * n
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--pressure', '5e4'], 'above the outlet'),
+    (['--pressure', '8e5', '--eccentricity', '30e-6,0'], 'not inside the clearance'),
+    (['--pressure', '8e5', '--cells', '10'], '--cells'),
+    (['--pressure', '8e5', '--speed', '-5'], '--speed'),
+    (['--pressure', '8e5', '--eccentricity', 'a,b'], 'malformed'),
+])
+def test_bad_input_exits_2(tmp_path, capsys, args, message):
+    assert cli.main(['case', *args, '--out', str(tmp_path / 'c')]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_run_and_force_refuse_a_directory_that_is_no_case(tmp_path, capsys):
+    assert cli.main(['run', str(tmp_path)]) == 2
+    assert 'not an hgb-cfd case' in capsys.readouterr().err
+    (tmp_path / 'x').write_text('keep me')
+    assert cli.main(['case', '--pressure', '8e5', '--out', str(tmp_path)]) == 2
+    assert (tmp_path / 'x').read_text() == 'keep me'
+
+
+def test_orifice_off_the_mid_plane_is_refused():
+    b = Bearing.from_file(None)
+    b = b.with_orifices(axial_position=0.01)
+    with pytest.raises(CaseError, match='mid-length'):
+        CaseSpec.from_bearing(b, 8e5)
+
+
+def test_eccentricity_sets_the_film_at_the_orifice(tmp_path):
+    b = Bearing.from_file(None)
+    s = CaseSpec.from_bearing(b, 6e5, 5000, (5e-6, 0.0), 1500, orifice=1)
+    assert s.film_thickness == pytest.approx(b.clearance - 5e-6)
+    s2 = CaseSpec.from_bearing(b, 6e5, 5000, (5e-6, 0.0), 1500, orifice=3)
+    assert s2.film_thickness == pytest.approx(b.clearance + 5e-6)
+    text = (write_case(s, tmp_path / 'c') / 'system' / 'blockMeshDict').read_text()
+    assert f'{s.film_thickness:.9e}' in text and 'cyc1' in text and 'symmetryPlane' in text
+    assert np.isclose(s.surface_speed, 5000 * math.pi / 30 * b.radius)
+
+
+def test_table2_on_a_small_mesh(tmp_path, capsys):
+    """The six operating points of the seed's Table 2 on 600 cells (some 15 s):
+    every case converges and conserves mass, the force grows with the injection
+    pressure, and the journal's speed changes it by under 1 % (the seed's CFD:
+    39.8 / 39.4 N at 5000 / 10000 rpm, 4 bar)."""
+    assert cli.main(['table2', '--cells', '600', '--work', str(tmp_path), '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    rows = {(r['speed_rpm'], r['pressure_bar']): r for r in out['rows']}
+    assert set(rows) == {(s, b) for s in (5000, 10000) for b in (4, 6, 8)}
+    for r in rows.values():
+        assert r['converged'] and abs(r['mass_flow_imbalance']) < 0.01
+        assert r['paper_cfd_n'] == cli.PAPER_TABLE2[r['speed_rpm']][r['pressure_bar']][0]
+    for s in (5000, 10000):
+        f = [rows[(s, b)]['cfd_n'] for b in (4, 6, 8)]
+        assert f[0] < f[1] < f[2]
+    for b in (4, 6, 8):
+        assert rows[(10000, b)]['cfd_n'] == pytest.approx(rows[(5000, b)]['cfd_n'], rel=0.01)
+    assert out['discharge_coefficient_mean'] is not None
