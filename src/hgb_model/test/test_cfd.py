@@ -140,3 +140,19 @@ def test_table2_on_a_small_mesh(tmp_path, capsys):
     for b in (4, 6, 8):
         assert rows[(10000, b)]['cfd_n'] == pytest.approx(rows[(5000, b)]['cfd_n'], rel=0.01)
     assert out['discharge_coefficient_mean'] is not None
+
+
+def test_a_solver_failure_is_reported_not_hidden(tmp_path, capsys):
+    """A case OpenFOAM cannot run (a divergence scheme removed): exit 1, the
+    solver's own message, and run.json saying it failed."""
+    assert available(), INSTALL_HINT
+    case = tmp_path / 'broken'
+    assert cli.main(['case', '--pressure', '6e5', '--cells', '600', '--out', str(case)]) == 0
+    schemes = case / 'system' / 'fvSchemes'
+    schemes.write_text(''.join(ln for ln in schemes.read_text().splitlines(True) if 'div(phi,h)' not in ln))
+    capsys.readouterr()
+    assert cli.main(['run', str(case), '--json']) == 1
+    res = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f'{c} in --json'))
+    assert not res['converged'] and 'div(phi,h)' in res['failed']
+    assert res['temperature_range'] == [None, None]          # no solution written: none claimed
+    assert json.loads((case / 'run.json').read_text())['failed'] == res['failed']

@@ -23,8 +23,8 @@ from hgb_sensors.cli_common import guarded
 
 from ..cli_args import numbers
 from ..geometry import Bearing, BearingError
-from .case import DEFAULT_CELLS, CaseError, CaseSpec, write_case
-from .results import fitted_discharge_coefficient, force_report
+from .case import DEFAULT_CELLS, CaseError, CaseSpec, Counts, write_case
+from .results import force_report
 from .run import RunError, run_case
 
 #: The seed's Table 2 (N, quarter bearing): speed (rpm) -> level (bar) -> (CFD, MRE).
@@ -157,9 +157,9 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
                          'mass_flow_imbalance': rep['mass_flow_imbalance'],
                          'fitted_discharge_coefficient': rep['fitted_discharge_coefficient'],
                          'converged': rep['converged'], 'iterations': rep['iterations'], 'seconds': res.seconds,
-                         'force_change': res.force_change, 'residuals': res.residuals})
+                         'force_change': res.to_dict()['force_change'], 'residuals': res.residuals})
     cds = [r['fitted_discharge_coefficient'] for r in rows if r['fitted_discharge_coefficient'] is not None]
-    return {'rows': rows, 'cells': rows[0] and CaseSpec.from_bearing(bearing, 400e3, 0, (0, 0), cells).counts.cells,
+    return {'rows': rows, 'cells': Counts.for_cells(cells).cells,
             'discharge_coefficient_mean': float(np.mean(cds)) if cds else None,
             'discharge_coefficient_range': [float(min(cds)), float(max(cds))] if cds else None,
             'seconds': time.perf_counter() - t0, 'processes': processes}

@@ -23,9 +23,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from ..geometry import Bearing
+from ..geometry import Bearing, Grid
 from ..reynolds import Reynolds
-from ..geometry import Grid
 from .case import CaseError, CaseSpec, read_spec
 from .run import read_run
 

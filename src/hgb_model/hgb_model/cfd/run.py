@@ -78,8 +78,14 @@ class RunResult:
 
     def to_dict(self) -> dict:
         d = asdict(self)
-        d['temperature_range'] = list(self.temperature_range)
+        d['temperature_range'] = [_finite(t) for t in self.temperature_range]
+        d['force_change'] = _finite(self.force_change)
         return d
+
+
+def _finite(x):
+    """JSON has no NaN: a quantity the run could not produce is null."""
+    return float(x) if np.isfinite(x) else None
 
 
 def check_mesh(case: Path, env: dict) -> list[str]:
@@ -158,11 +164,9 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
         rc = proc.wait()
     failed = ''
     if rc != 0:
-        tail = [ln for ln in (case / 'log.rhoSimpleFoam').read_text().splitlines() if 'FATAL' in ln or 'rror' in ln]
         lines = (case / 'log.rhoSimpleFoam').read_text().splitlines()
         i = next((k for k, ln in enumerate(lines) if 'FATAL' in ln), None)
-        failed = (lines[i + 1].strip() if i is not None and i + 1 < len(lines) else (tail[0] if tail else '')) \
-            or f'rhoSimpleFoam exited {rc}'
+        failed = (lines[i + 1].strip() if i is not None and i + 1 < len(lines) else '') or f'rhoSimpleFoam exited {rc}'
         converged = False
     if processes > 1 and rc == 0:
         _tool(case, ['reconstructPar', '-latestTime'], 'log.reconstructPar', env)
