@@ -34,6 +34,7 @@ PARAMETERS = {
     'ball_stiffness': ('ball bearing stiffness kxx = kyy', 'N/m'),
     'ball_damping': ('ball bearing damping cxx = cyy', 'N s/m'),
     'feed_length': ('feed pipe length of every orifice (paper, compressible feed laws)', 'm'),
+    'throttle_area': ('effective area of a throttle in series with every curtain (orifice feed law)', 'm^2'),
 }
 #: physically admissible range of each (the fit also stays within x/÷ 10 of its start)
 PHYSICAL = {
@@ -43,6 +44,7 @@ PHYSICAL = {
     'ball_stiffness': (1e5, 1e9),
     'ball_damping': (0.1, 1e4),
     'feed_length': (1e-3, 1e4),
+    'throttle_area': (1e-10, 1e-5),              # up to ten bore areas
 }
 #: the rig's open parameters, fitted together by default
 DEFAULT_NAMES = ('clearance', 'discharge_coefficient', 'pocket_volume', 'ball_stiffness', 'ball_damping')
@@ -93,6 +95,8 @@ def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, i
         b = b.with_orifices(pocket_volume=values['pocket_volume'])
     if 'discharge_coefficient' in values:
         b = b.with_(discharge_coefficient=values['discharge_coefficient'])
+    if 'throttle_area' in values:
+        b = b.with_orifices(throttle_area=values['throttle_area'])
     bm = bearing_model or BearingModel(b, grid, injection_model)
     gas = GasBearing(bm, feed_pressures(b, feed_spec), f_max=f_max, n_freq=n_freq, coefficients=coefficients)
     rotor = Rotor.from_dict(rotor_data_with(values, rotor_data), source, gas_bearing=gas)
@@ -121,6 +125,8 @@ def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:
             v[n] = bearing.orifices[0].feed_length
         elif n == 'discharge_coefficient':
             v[n] = bearing.discharge_coefficient
+        elif n == 'throttle_area':
+            v[n] = bearing.orifices[0].throttle_area or 5e-8     # a few times narrower than the curtain
         elif n == 'pocket_volume':
             v[n] = bearing.orifices[0].pocket_volume or 1e-9     # the fit works in log-parameters
         elif n in ('ball_stiffness', 'ball_damping'):
@@ -247,7 +253,7 @@ def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None) -> l
         bearing['clearance'] = values['clearance']
     if 'discharge_coefficient' in values:
         bearing['discharge_coefficient'] = values['discharge_coefficient']
-    for key in ('feed_length', 'pocket_volume'):
+    for key in ('feed_length', 'pocket_volume', 'throttle_area'):
         if key in values:
             for o in bearing.get('orifices') or []:
                 o[key] = values[key]

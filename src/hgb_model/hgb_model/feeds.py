@@ -94,7 +94,9 @@ class CompressibleFeed(_PipeFeed):
 
 
 class OrificeFeed(Feed):
-    """Isentropic orifice with discharge coefficient, choked flow, area min(pi d^2/4, pi d h).
+    """Isentropic orifice with discharge coefficient, choked flow, area min(pi d^2/4, pi d h),
+    behind the orifice's throttle when it has one (``Orifice.throttle_area``: a
+    second isentropic nozzle in series upstream, the pin's annular gap).
     Reverse flow (film above feed) is treated symmetrically; a straight line to zero
     flow within 0.5% of equal pressures keeps the flow differentiable."""
 
@@ -121,31 +123,62 @@ class OrificeFeed(Feed):
         dv = ((2 / k) * rr ** (2 / k - 1) - ((k + 1) / k) * rr ** (1 / k)) / (2 * v)
         return np.where(inside, dv, 0.0)
 
-    def flow(self, P, H, Ps):
-        b, d = self.b, self.o.diameter
-        C, pa, Cd = b.clearance, b.ambient_pressure, b.discharge_coefficient
-        area_o = np.pi * d ** 2 / 4
-        area_c = np.pi * d * H * C
-        use_c = area_c < area_o
-        A = np.where(use_c, area_c, area_o)
-        dA_dH = np.where(use_c, np.pi * d * C, 0.0)
-        fwd = P <= Ps
-        up = np.where(fwd, Ps, P) * pa          # upstream pressure (Pa)
-        r = np.where(fwd, P / Ps, Ps / P)       # downstream / upstream
-        sign = np.where(fwd, 1.0, -1.0)
+    def nozzle(self, up, down, A):
+        """Forward flow (up >= down, pressures / p_a) through effective area A (m^2,
+        discharge coefficient included): m (kg/s), dm/d(up), dm/d(down)."""
+        pa = self.b.ambient_pressure
+        r = down / up
         lin = r > self.r_lin
         phi_l = self.phi(np.array(self.r_lin))
         ph = np.where(lin, phi_l * (1 - r) / (1 - self.r_lin), self.phi(r))
-        dph_dr = np.where(lin, -phi_l / (1 - self.r_lin), self.dphi(r))
-        m = sign * Cd * A * up * self.coef * ph
-        # forward: up = Ps pa, r = P / Ps -> dm/dP = Cd A pa coef dph/dr
-        # reverse: up = P pa, r = Ps / P -> dm/dP = -Cd A pa coef (ph - dph/dr Ps / P)
-        dm_fwd = Cd * A * pa * self.coef * dph_dr
-        dm_rev = -Cd * A * pa * self.coef * (ph - dph_dr * Ps / np.maximum(P, 1e-300))
-        dm_dP = np.where(fwd, dm_fwd, dm_rev)
-        dm_dH = m / A * dA_dH
+        dph = np.where(lin, -phi_l / (1 - self.r_lin), self.dphi(r))
+        g = A * pa * self.coef
+        return g * up * ph, g * (ph - dph * r), g * dph
+
+    def series(self, up, down, A1, A2, iterations: int = 44):
+        """Two nozzles in series, A1 upstream: the pressure between them solves
+        m1(up, Pm) = m2(Pm, down) (m1 falls and m2 rises with Pm: one root in
+        [down, up], found by bisection and a last Newton step).  Returns m and its derivatives with respect
+        to up, down, A1, A2 (implicit differentiation)."""
+        lo, hi = np.array(down, float), np.array(up, float)
+        for _ in range(iterations):
+            Pm = 0.5 * (lo + hi)
+            more = self.nozzle(up, Pm, A1)[0] > self.nozzle(Pm, down, A2)[0]
+            lo, hi = np.where(more, Pm, lo), np.where(more, hi, Pm)
+        Pm = 0.5 * (lo + hi)
+        for polish in (True, False):                      # one Newton step to round-off, then the values
+            m1, m1_up, m1_dn = self.nozzle(up, Pm, A1)
+            m2, m2_up, m2_dn = self.nozzle(Pm, down, A2)
+            g_Pm = m1_dn - m2_up                          # < 0
+            if polish:
+                Pm = np.clip(Pm - (m1 - m2) / g_Pm, lo, hi)
+        dPm = lambda g_x: -g_x / g_Pm                      # noqa: E731
+        m = 0.5 * (m1 + m2)
+        return (m, m2_up * dPm(m1_up), m2_up * dPm(-m2_dn) + m2_dn,
+                m2_up * dPm(m1 / A1), m2_up * dPm(-m2 / A2) + m2 / A2)
+
+    def flow(self, P, H, Ps):
+        b, d = self.b, self.o.diameter
+        C, Cd = b.clearance, b.discharge_coefficient
+        area_o = np.pi * d ** 2 / 4
+        area_c = np.pi * d * H * C
+        use_c = area_c < area_o
+        A = Cd * np.where(use_c, area_c, area_o)
+        dA_dH = Cd * np.where(use_c, np.pi * d * C, 0.0)
+        fwd = P <= Ps
+        up, down = np.where(fwd, Ps, P), np.where(fwd, P, Ps)
+        At = self.o.throttle_area
+        if At > 0:
+            # forward: throttle then curtain; reverse (film above feed): curtain then throttle
+            m, m_up, m_dn, m_1, m_2 = self.series(up, down, np.where(fwd, At, A), np.where(fwd, A, At))
+            dm_dA = np.where(fwd, m_2, m_1)
+        else:
+            m, m_up, m_dn = self.nozzle(up, down, A)
+            dm_dA = m / A
+        sign = np.where(fwd, 1.0, -1.0)
+        dm_dP = np.where(fwd, m_dn, -m_up)             # P is downstream forward, upstream in reverse
         s = self.mass_to_s
-        return s * m, s * dm_dP, s * dm_dH
+        return s * sign * m, s * dm_dP, s * sign * dm_dA * dA_dH
 
 
 FEEDS = {cls.name: cls for cls in (OrificeFeed, CompressibleFeed, PaperFeed)}

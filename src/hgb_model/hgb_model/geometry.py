@@ -35,15 +35,18 @@ class BearingError(ValueError):
 class Orifice:
     """An injection orifice: angle (deg, from +x towards +y), axial position of its
     centre (m from the z = 0 end), diameter (m); the length (m) of the feed pipe
-    of the ``paper`` and ``compressible`` feed laws (0: none given) and the
+    of the ``paper`` and ``compressible`` feed laws (0: none given), the
     pocket volume (m^3): the gas between the restrictor and the film, open to
-    the film (the bore below the piezo pin)."""
+    the film (the bore below the piezo pin), and the effective area (m^2,
+    its discharge coefficient included) of a throttle in series upstream of the
+    ``orifice`` law's curtain, the pin's annular gap (0: none)."""
 
     angle_deg: float
     axial_position: float
     diameter: float
     feed_length: float = 0.0
     pocket_volume: float = 0.0
+    throttle_area: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -80,7 +83,7 @@ class Bearing:
         for k, o in enumerate(self.orifices, start=1):
             if not (np.isfinite(o.diameter) and o.diameter > 0):
                 raise BearingError(f'orifice {k} diameter must be positive, got {o.diameter!r}')
-            for name in ('feed_length', 'pocket_volume'):
+            for name in ('feed_length', 'pocket_volume', 'throttle_area'):
                 v = getattr(o, name)
                 if not (np.isfinite(v) and v >= 0):
                     raise BearingError(f'orifice {k} {name} must be zero or positive, got {v!r}')
@@ -117,14 +120,16 @@ class Bearing:
                                f'(angle_deg, axial_position, diameter), got {type(listed).__name__}')
         for k, o in enumerate(listed, start=1):
             try:
-                extra = set(o) - {'angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume'}
+                extra = set(o) - {'angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume',
+                                  'throttle_area'}
                 if extra:
                     raise ValueError('unknown field(s) ' + ', '.join(sorted(extra)))
                 orifices.append(Orifice(float(o['angle_deg']), float(o['axial_position']), float(o['diameter']),
-                                        float(o.get('feed_length', 0.0)), float(o.get('pocket_volume', 0.0))))
+                                        float(o.get('feed_length', 0.0)), float(o.get('pocket_volume', 0.0)),
+                                        float(o.get('throttle_area', 0.0))))
             except (KeyError, TypeError, ValueError) as exc:
                 raise BearingError(f'{source or "bearing"}: orifice {k} needs numeric angle_deg, '
-                                   f'axial_position, diameter (optional feed_length, pocket_volume) ({exc})') from None
+                                   f'axial_position, diameter (optional feed_length, pocket_volume, throttle_area) ({exc})') from None
         kw = {}
         if 'injection_model' in d:
             kw['injection_model'] = str(d['injection_model'])

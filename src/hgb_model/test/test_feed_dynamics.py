@@ -169,3 +169,46 @@ def test_pocket_is_a_lumped_capacitance_on_the_orifice_node():
     tau = rey0.sigma * V / (RIG.radius ** 2 * RIG.clearance) * g0
     print(f'pocket {V * 1e9:.0f} mm^3 at 600 kPa: lumped time constant {tau * 1e3:.3f} ms')
     assert 0 < tau < 0.1
+
+
+# -- a throttle in series with the curtain (Orifice.throttle_area) --------------------------
+
+def _throttled(area, cd=0.9):
+    from hgb_model.feeds import make_feed
+    b = Bearing.from_file(None).with_(discharge_coefficient=cd).with_orifices(throttle_area=area)
+    return make_feed('orifice', b, b.orifices[0]), b
+
+
+@pytest.mark.parametrize('P, Ps', [(2.0, 8.0), (5.5, 6.0), (3.9, 4.0), (4.2, 4.0), (1.2, 7.9)])
+def test_throttled_feed_derivatives_match_finite_differences(P, Ps):
+    f, _ = _throttled(4e-7)
+    H = np.array([0.8, 1.0, 1.3])
+    P = np.full(3, P)
+    s, dP, dH = f.flow(P, H, Ps)
+    e = 1e-6
+    fd_P = (f.flow(P + e, H, Ps)[0] - f.flow(P - e, H, Ps)[0]) / (2 * e)
+    fd_H = (f.flow(P, H + e, Ps)[0] - f.flow(P, H - e, Ps)[0]) / (2 * e)
+    assert dP == pytest.approx(fd_P, rel=1e-5, abs=1e-8 * np.abs(s).max())   # 0 where the curtain chokes
+    assert dH == pytest.approx(fd_H, rel=1e-5, abs=1e-8 * np.abs(s).max())
+
+
+def test_throttled_feed_limits():
+    """A throttle far wider than the curtain changes nothing; a narrow one chokes,
+    and then passes its own ideal choked flow A_t p_s sqrt(k / (R T)) (2/(k+1))^((k+1)/(2(k-1)))."""
+    P, H, Ps = np.array([2.0]), np.array([1.0]), 8.0
+    plain, b = _throttled(0.0)
+    wide, _ = _throttled(1e-2)
+    assert wide.flow(P, H, Ps)[0] == pytest.approx(plain.flow(P, H, Ps)[0], rel=1e-6)
+    At = 1e-9
+    narrow, _ = _throttled(At)
+    k, RT, pa = b.heat_capacity_ratio, b.gas_constant * b.temperature, b.ambient_pressure
+    choked = At * Ps * pa * np.sqrt(k / RT) * (2 / (k + 1)) ** ((k + 1) / (2 * (k - 1)))
+    assert narrow.flow(P, H, Ps)[0] / narrow.mass_to_s == pytest.approx([choked], rel=1e-6)
+
+
+def test_a_narrower_throttle_passes_less():
+    """In series, the throttle takes part of the drop: the film's pressure at the
+    orifice falls, and the flow with it, monotonically as the throttle narrows."""
+    P, H, Ps = np.array([1.5]), np.array([1.0]), 8.0
+    flows = [(_throttled(a)[0]).flow(P, H, Ps)[0][0] for a in (1e-5, 1e-6, 3e-7, 1e-7)]
+    assert all(x > y > 0 for x, y in zip(flows, flows[1:]))
