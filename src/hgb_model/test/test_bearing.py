@@ -177,7 +177,7 @@ def test_equilibrium_balances_the_load():
 
 
 def test_orifice_model_against_isentropic_nozzle_and_choking():
-    b = RIG
+    b = RIG.with_orifices(throttle_area=0.0)          # the curtain alone (the throttle: test_feed_dynamics)
     o = b.orifices[0]
     law = OrificeFeed(b, o)
     k, RT = b.heat_capacity_ratio, b.gas_constant * b.temperature

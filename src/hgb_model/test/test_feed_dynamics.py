@@ -212,3 +212,20 @@ def test_a_narrower_throttle_passes_less():
     P, H, Ps = np.array([1.5]), np.array([1.0]), 8.0
     flows = [(_throttled(a)[0]).flow(P, H, Ps)[0][0] for a in (1e-5, 1e-6, 3e-7, 1e-7)]
     assert all(x > y > 0 for x, y in zip(flows, flows[1:]))
+
+
+def test_throttled_candidate_reproduces_the_measured_tables_3_4():
+    """data/rig_*_throttled.yaml (docs/fidelity.md): the curtain at the CFD's C_d 0.9
+    behind a fitted pin throttle, against the paper's measured frequencies and
+    damping factors (vertical pair, 400-800.5 kPa, 2000-6000 rpm)."""
+    from importlib import resources
+
+    from hgb_model.calibration import _base, predict, read_points
+    data = resources.files('hgb_model') / 'data'
+    bearing, rotor, source = _base(str(data / 'rig_rotor_throttled.yaml'), str(data / 'rig_bearing_throttled.yaml'))
+    assert bearing.discharge_coefficient == 0.9 and bearing.orifices[0].throttle_area > 0
+    points = read_points()
+    pred = predict(points, {}, bearing, rotor, source, (48, 16), None, 'vertical')
+    f_err = np.mean([abs(q[0] / p['frequency_hz'] - 1) for p, q in zip(points, pred)])
+    z_err = np.mean([abs(q[1] - p['damping_factor']) for p, q in zip(points, pred)])
+    assert f_err < 0.015 and z_err < 0.01                  # the issue's targets: 0.03 and 0.02

@@ -3,8 +3,9 @@
 Geometry (see the package docstring for the axes): the film of thickness ``h``
 (the clearance less the journal's displacement towards the orifice, constant
 over the segment as in the seed's CFD) under a half orifice bore of diameter
-``d`` whose length is the pocket's (``pocket_volume / (pi d^2 / 4)``, or ``d``
-when the bearing file gives no pocket).  The mesh is :mod:`.mesh`'s: graded
+``d`` whose length is the pocket's (``pocket_volume / (pi d^2 / 4)``), but at
+least ``d / 2``: the inlet's fixed pressure then sits a radius or more above the
+entrance to the film, where the gas in the bore is nearly at rest.  The mesh is :mod:`.mesh`'s: graded
 towards the bore's edge (where the jet turns into the film, the seed's
 "curtain"), towards both walls through the film and towards the film up the bore.
 
@@ -96,7 +97,7 @@ class CaseSpec:
         a = math.radians(o.angle_deg)
         h = b.clearance - (ex * math.cos(a) + ey * math.sin(a))
         area = math.pi * o.diameter ** 2 / 4
-        bore = o.pocket_volume / area if o.pocket_volume > 0 else o.diameter
+        bore = max(o.pocket_volume / area, o.diameter / 2)     # the inlet at least a radius above the film
         n_orifices = len(b.orifices)
         if n_orifices != 4:
             raise CaseError(f'the case is a quarter bearing: it needs 4 orifices, the bearing has {n_orifices}')

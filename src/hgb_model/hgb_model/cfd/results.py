@@ -12,7 +12,8 @@ The MRE's segment force is its pressure (less the outlet's) over the quarter
 bearing (+-45 deg about the orifice, full length), on the curved journal, with
 all four orifices fed at the case's inlet pressure; its gas at the inlet's
 temperature and its ambient at the case's outlet pressure, so that both models
-see the same boundary conditions.
+see the same boundary conditions; the curtain alone (no throttle), since the
+case's inlet is the bore's top.
 """
 from __future__ import annotations
 
@@ -61,9 +62,12 @@ def cfd_values(case: str | Path) -> dict:
 
 
 def mre_bearing(spec: CaseSpec, bearing: Bearing) -> Bearing:
-    """The bearing file's bearing with the case's gas temperature and ambient."""
+    """The bearing file's bearing with the case's gas temperature and ambient, and
+    the curtain alone: the case's inlet is the bore's top, downstream of any
+    throttle (``Orifice.throttle_area``), at the pressure the curtain is fed at."""
     return bearing.with_(ambient_pressure=spec.outlet_pressure, temperature=spec.inlet_temperature,
-                         supply_pressure=max(bearing.supply_pressure, spec.inlet_pressure))
+                         supply_pressure=max(bearing.supply_pressure, spec.inlet_pressure)).with_orifices(
+                             throttle_area=0.0)
 
 
 def mre_values(spec: CaseSpec, bearing: Bearing, discharge_coefficient: float | None = None) -> dict:

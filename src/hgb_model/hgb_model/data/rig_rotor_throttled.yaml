@@ -1,0 +1,38 @@
+# A candidate default, not the shipped one: the rig's rotor with the ball bearing fitted
+# together with rig_bearing_throttled.yaml (docs/fidelity.md, "A throttle in series").
+# The rig's rotor (SI units).  Nodes count from 1 at the disc end (seed, Fig. 7):
+# 18 nodes, 17 Timoshenko elements, 500 mm of stainless steel in 40, 30 and 22 mm
+# sections, the 140 mm, 1.5 kg steel disc at node 2, the hybrid gas bearing at
+# node 7 and the ball bearing at node 15 (seed, sections 2.1 and 3).
+# The seed's Fig. 2 dimensions are not in its text; this layout matches what is
+# stated: total length 500 mm, the three diameters, about 2 kg (2.037 kg here),
+# a 40 mm journal (40 mm long, the gas bearing's length) centred at node 7,
+# 30 mm seats either side of it and at the ball bearing, 22 mm elsewhere.
+material: {E: 193.0e+9, G: 74.0e+9, rho: 7900.0}   # austenitic stainless steel
+shaft:            # element k joins nodes k and k+1; lengths and diameters in m
+  - {length: 0.020, outer_diameter: 0.022, inner_diameter: 0.0}   # 1: z 0-20 mm
+  - {length: 0.020, outer_diameter: 0.022, inner_diameter: 0.0}   # 2: z 20-40 mm
+  - {length: 0.030, outer_diameter: 0.022, inner_diameter: 0.0}   # 3: z 40-70 mm
+  - {length: 0.030, outer_diameter: 0.022, inner_diameter: 0.0}   # 4: z 70-100 mm
+  - {length: 0.030, outer_diameter: 0.030, inner_diameter: 0.0}   # 5: z 100-130 mm
+  - {length: 0.020, outer_diameter: 0.040, inner_diameter: 0.0}   # 6: z 130-150 mm
+  - {length: 0.020, outer_diameter: 0.040, inner_diameter: 0.0}   # 7: z 150-170 mm
+  - {length: 0.030, outer_diameter: 0.030, inner_diameter: 0.0}   # 8: z 170-200 mm
+  - {length: 0.030, outer_diameter: 0.022, inner_diameter: 0.0}   # 9: z 200-230 mm
+  - {length: 0.030, outer_diameter: 0.022, inner_diameter: 0.0}   # 10: z 230-260 mm
+  - {length: 0.030, outer_diameter: 0.022, inner_diameter: 0.0}   # 11: z 260-290 mm
+  - {length: 0.030, outer_diameter: 0.022, inner_diameter: 0.0}   # 12: z 290-320 mm
+  - {length: 0.030, outer_diameter: 0.022, inner_diameter: 0.0}   # 13: z 320-350 mm
+  - {length: 0.020, outer_diameter: 0.030, inner_diameter: 0.0}   # 14: z 350-370 mm
+  - {length: 0.020, outer_diameter: 0.030, inner_diameter: 0.0}   # 15: z 370-390 mm
+  - {length: 0.055, outer_diameter: 0.022, inner_diameter: 0.0}   # 16: z 390-445 mm
+  - {length: 0.055, outer_diameter: 0.022, inner_diameter: 0.0}   # 17: z 445-500 mm
+discs:
+  # 140 mm steel disc on the 22 mm shaft end, 1.5 kg: 12.6 mm thick;
+  # Ip = m (D^2 + d^2) / 8, Id = Ip / 2 + m t^2 / 12
+  - {node: 2, mass: 1.5, Ip: 3.765750e-03, Id: 1.902867e-03}
+bearings:
+  - {node: 7, type: gas}    # the hybrid gas bearing (hgb_model.bearing, data/rig_bearing.yaml)
+  # ball bearing: the seed gives no stiffness; 3.06e6 N/m and 300 N s/m: calibrated with the gas bearing (docs/fidelity.md;
+  # the data barely pin them; the damping sits at the fit's bound), a small ball bearing in a compliant housing.
+  - {node: 15, kxx: 3.06e+6, kxy: 0.0, kyx: 0.0, kyy: 3.06e+6, cxx: 300.0, cxy: 0.0, cyx: 0.0, cyy: 300.0}
