@@ -71,7 +71,14 @@ def test_encoder_unwrap_across_the_register_wrap():
     assert np.allclose(np.diff(u2(back)), -2 * np.pi / 4096)
 
 
-def test_overrun_is_an_error_a_restart_and_a_gap_never_a_resample():
+def test_overrun_is_an_error_a_restart_and_a_gap_never_a_resample(monkeypatch):
+    # the restart's gap is the wall time it took at the sample rate plus the lost block:
+    # the fake hardware's clock stands still during the restart, so the wall clock must too
+    # (with the real one, a loaded machine made the gap 2N + 1 now and then)
+    import types
+
+    import hgb_sensors.daqmx as daqmx_module
+    monkeypatch.setattr(daqmx_module, 'time', types.SimpleNamespace(monotonic=lambda: 1000.0))
     volts, ticks = recorded()
     dev = FakeDevice(volts, ticks)
     acq = DaqAcquisition(CFG, dev.module())
