@@ -57,11 +57,11 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument('--bearing', metavar='FILE', help='bearing YAML for the MRE (default: the rig\'s)')
     f.add_argument('--json', action='store_true')
     t = sub.add_parser('table2', help='the seed\'s Table 2: paper CFD and MRE beside ours, and the fitted C_d')
-    t.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N')
-    t.add_argument('--processes', type=int, default=1, metavar='N')
-    t.add_argument('--bearing', metavar='FILE')
+    t.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help=f'about N cells (default {DEFAULT_CELLS})')
+    t.add_argument('--processes', type=int, default=1, metavar='N', help='MPI processes per case (default 1)')
+    t.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')
     t.add_argument('--work', metavar='DIR', help='keep the six cases here (default: a temporary directory)')
-    t.add_argument('--max-iterations', type=int, default=20000, metavar='N')
+    t.add_argument('--max-iterations', type=int, default=20000, metavar='N', help='iteration cap per case (default 20000)')
     t.add_argument('--json', action='store_true')
     return p
 
