@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hgb_model.cfd import cli
-from hgb_model.cfd.case import T_LIMITS, CaseError, CaseSpec, Counts, write_case
+from hgb_model.cfd.case import T_LIMITS, CaseError, CaseSpec, Counts, read_spec, write_case
 from hgb_model.cfd.results import cfd_values, mre_values
 from hgb_model.cfd.run import INSTALL_HINT, available, internal_field
 from hgb_model.geometry import Bearing
@@ -64,7 +64,6 @@ def test_fitted_discharge_coefficient_reproduces_the_cfd_flow(solved, capsys):
     rep = json.loads(capsys.readouterr().out)
     cd = rep['fitted_discharge_coefficient']
     assert cd is not None and 0 < cd <= 1.0            # a discharge coefficient above 1 is not physical
-    from hgb_model.cfd.case import read_spec
     m = mre_values(read_spec(solved), Bearing.from_file(None), cd)['mass_flow']
     assert m == pytest.approx(rep['mass_flow_in'], rel=1e-4)
 

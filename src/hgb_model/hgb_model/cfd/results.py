@@ -24,8 +24,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from ..geometry import Bearing, Grid
-from ..reynolds import Reynolds
+from ..bearing import Bearing, BearingModel
 from .case import CaseError, CaseSpec, read_spec
 from .run import read_run
 
@@ -75,9 +74,7 @@ def mre_values(spec: CaseSpec, bearing: Bearing, discharge_coefficient: float | 
     b = mre_bearing(spec, bearing)
     if discharge_coefficient is not None:
         b = b.with_(discharge_coefficient=float(discharge_coefficient))
-    feed = np.full(len(b.orifices), spec.inlet_pressure)
-    grid = Grid.build(b, *MRE_GRID, fed=tuple(True for _ in b.orifices))
-    rey = Reynolds(b, grid, spec.speed_rpm, feed, b.injection_model)
+    rey = BearingModel(b, MRE_GRID).reynolds(spec.speed_rpm, np.full(len(b.orifices), spec.inlet_pressure))
     sol = rey.solve(np.asarray(spec.eccentricity) / b.clearance)
     F = rey.sector_force(sol.P, spec.orifice_angle_deg)
     a = math.radians(spec.orifice_angle_deg)
