@@ -58,12 +58,43 @@ def test_identification_recovers_the_twins_truth(speed, feed, tmp_path, capsys):
         # forward and backward parts within 20%) has no whirl a record can tell
         if abs(m['whirl_sense']) >= 0.1:
             assert m['whirl'] == t['whirl'], (m, t)
-    # every truth mode in the band with a damping factor the record can resolve is found
+    # every truth mode in the band that the record shows (its peak above the noise and
+    # the other modes there: the twin's visibility) with a damping factor it can
+    # resolve is found
     found = {min(in_band, key=lambda t: abs(t['frequency_hz'] - m['frequency_hz']))['frequency_hz']
              for m in ident['modes']}
+    seen = {m['frequency_hz']: m['visibility'] for m in twin['modes']}
     for t in in_band:
-        if 0.003 < t['damping_factor'] < 0.12:
-            assert t['frequency_hz'] in found, (t, ident['modes'])
+        if 0.003 < t['damping_factor'] < 0.12 and seen[t['frequency_hz']] > 1:
+            assert t['frequency_hz'] in found, (t, seen, ident['modes'])
+
+
+def test_visibility_is_the_records_own_spectrum():
+    """ModalPoint.probe_psd (the modal model's spectrum in closed form) against the
+    Welch spectrum of a twin record driven by the ambient force alone, and the noise
+    floor 2 sigma^2 / fs against a record of noise alone."""
+    from scipy.signal import welch
+
+    from hgb_model.twin import TwinConfig, TwinModel
+    from hgb_model.twin_session import TwinSession
+    model = TwinModel(ROTOR, n_modes=4, f_max_hz=600.0)
+    pressures = [800.5e3, 800.5e3, 800.5e3, 800.5e3]
+    fs = 4000.0
+    for forcing, noise in ((0.05, 0.0), (0.0, 0.1e-6)):
+        cfg = TwinConfig(fs=fs, unbalance_gmm=0.0, harmonic_2x_m=0.0, forcing=forcing, noise_m=noise, seed=3)
+        session = TwinSession(model, cfg, 4000.0, pressures)
+        x, y, *_ = session.step(int(120 * fs))
+        f, Pxy = welch(np.vstack([x, y]), fs, nperseg=4096)
+        band = (f > 60) & (f < 500)
+        if forcing:
+            expect = session.current.probe_psd(f[band], forcing)
+            # the band's power; its estimate's scatter is about 2.5% (the peaks span ~7 bins)
+            ratio = Pxy[:, band].sum(axis=1) / expect.sum(axis=0)
+            assert ratio == pytest.approx([1.0, 1.0], abs=0.08), ratio
+            peak = int(np.argmax(expect[:, 1]))
+            assert Pxy[1, band][peak] == pytest.approx(expect[peak, 1], rel=0.25)
+        else:
+            assert Pxy[:, band].mean(axis=1) == pytest.approx([2 * noise ** 2 / fs] * 2, rel=0.05)
 
 
 def test_synchronous_response_is_the_models_forced_response(tmp_path, capsys):

@@ -154,7 +154,7 @@ class BearingModel:
                 warm = self._warm.get(tuple(np.round(feed, 3)))
                 sol = rey.equilibrium(load, *(warm or (None, None)))
                 if sol.converged:
-                    self._warm[tuple(np.round(feed, 3))] = (sol.eps, sol.P)
+                    self._warm[tuple(np.round(feed, 3))] = (sol.eps, sol.state)
             self._cache[key] = sol
         todo = [f for f in whirl_hz if (key, float(f)) not in self._cache]
         if todo:

@@ -155,8 +155,12 @@ def predict(points, values, bearing, rotor_data, source, grid, injection_model, 
 
 
 def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model=None,
-              pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60) -> dict:
-    bearing, rotor_data, source = _base(rotor_file, bearing_file)
+              pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60,
+              bearing: Bearing | None = None) -> dict:
+    """Fit ``names`` to the measured ``points``; ``bearing``: the bearing to start
+    from instead of ``bearing_file``'s (e.g. with --feed-volume applied)."""
+    file_bearing, rotor_data, source = _base(rotor_file, bearing_file)
+    bearing = bearing or file_bearing
     x0_values = initial_values(names, bearing, rotor_data)
     x0 = np.zeros(len(names))
     f_meas = np.array([p['frequency_hz'] for p in points])
@@ -237,16 +241,17 @@ def format_fit(fit: dict) -> str:
     return '\n'.join(lines)
 
 
-def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None) -> list[str]:
-    """The bearing and rotor files with the fitted values, for model_node's
-    ``bearing_file`` and ``rotor_file`` parameters (and every hgb-model command)."""
+def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixed: dict | None = None) -> list[str]:
+    """The bearing and rotor files with the fitted values (and the ``fixed`` ones the
+    fit started from, e.g. --feed-volume), for model_node's ``bearing_file`` and
+    ``rotor_file`` parameters (and every hgb-model command)."""
     import yaml
     from pathlib import Path
 
     from .files import read_yaml
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
-    values = {k: v['fitted'] for k, v in fit['parameters'].items()}
+    values = {**(fixed or {}), **{k: v['fitted'] for k, v in fit['parameters'].items()}}
     bearing, bsrc = read_yaml(bearing_file, 'rig_bearing.yaml', BearingError)
     rotor, rsrc = read_yaml(rotor_file, 'rig_rotor.yaml', BearingError)
     if 'clearance' in values:

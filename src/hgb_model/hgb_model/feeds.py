@@ -25,7 +25,9 @@ the orifice is the weight of the parabolic profile over the cells (geometry.Grid
 
 Between the restrictor and the film an orifice may hold a pocket of gas (the bore
 below the pin, ``Orifice.pocket_volume``); it stores ``V / (R_g T) dp/dt`` and
-adds nothing at steady state: hgb_model.reynolds puts it on the orifice's cells.
+adds nothing at steady state: hgb_model.pockets puts it on the orifice's cells,
+or, behind a throttle, on a pressure node of its own between :meth:`OrificeFeed.throttle`
+and :meth:`OrificeFeed.curtain` (the reason both exist apart from :meth:`Feed.flow`).
 """
 from __future__ import annotations
 
@@ -157,29 +159,53 @@ class OrificeFeed(Feed):
         return (m, m2_up * dPm(m1_up), m2_up * dPm(-m2_dn) + m2_dn,
                 m2_up * dPm(m1 / A1), m2_up * dPm(-m2 / A2) + m2 / A2)
 
-    def flow(self, P, H, Ps):
+    def two_way(self, Pa, Pb, A):
+        """Flow from a to b (kg/s, negative from b to a) through effective area A (m^2)
+        at pressures Pa, Pb (/ p_a), and its derivatives with respect to Pa, Pb and A."""
+        fwd = Pa >= Pb
+        m, m_up, m_dn = self.nozzle(np.where(fwd, Pa, Pb), np.where(fwd, Pb, Pa), A)
+        sign = np.where(fwd, 1.0, -1.0)
+        return sign * m, np.where(fwd, m_up, -m_dn), np.where(fwd, m_dn, -m_up), sign * m / A
+
+    def curtain_area(self, H):
+        """Effective area (m^2) where the jet enters the film: C_d min(pi d^2 / 4, pi d h), and d/dH."""
         b, d = self.b, self.o.diameter
-        C, Cd = b.clearance, b.discharge_coefficient
         area_o = np.pi * d ** 2 / 4
-        area_c = np.pi * d * H * C
+        area_c = np.pi * d * H * b.clearance
         use_c = area_c < area_o
-        A = Cd * np.where(use_c, area_c, area_o)
-        dA_dH = Cd * np.where(use_c, np.pi * d * C, 0.0)
-        fwd = P <= Ps
-        up, down = np.where(fwd, Ps, P), np.where(fwd, P, Ps)
+        Cd = b.discharge_coefficient
+        return Cd * np.where(use_c, area_c, area_o), Cd * np.where(use_c, np.pi * d * b.clearance, 0.0)
+
+    def curtain(self, P, H, Pm):
+        """The curtain alone, fed at Pm (/ p_a) into film cells at P, H: s and its
+        derivatives with respect to P, H and Pm (the throttled orifice's pocket node,
+        hgb_model.pockets)."""
+        A, dA_dH = self.curtain_area(H)
+        m, m_Pm, m_P, m_A = self.two_way(Pm, P, A)
+        s = self.mass_to_s
+        return s * m, s * m_P, s * m_A * dA_dH, s * m_Pm
+
+    def throttle(self, Ps, Pm):
+        """The throttle alone, from the feed at Ps into the pocket at Pm (/ p_a): s and ds/dPm."""
+        m, _, m_Pm, _ = self.two_way(Ps, Pm, self.o.throttle_area)
+        return self.mass_to_s * m, self.mass_to_s * m_Pm
+
+    def flow(self, P, H, Ps):
+        """The whole restrictor at film pressure P: the curtain, behind the throttle
+        in series when there is one (its pocket quasi-static, one per film point)."""
+        A, dA_dH = self.curtain_area(H)
         At = self.o.throttle_area
         if At > 0:
+            fwd = P <= Ps
+            up, down = np.where(fwd, Ps, P), np.where(fwd, P, Ps)
             # forward: throttle then curtain; reverse (film above feed): curtain then throttle
             m, m_up, m_dn, m_1, m_2 = self.series(up, down, np.where(fwd, At, A), np.where(fwd, A, At))
-            dm_dA = np.where(fwd, m_2, m_1)
+            sign = np.where(fwd, 1.0, -1.0)
+            m, m_P, m_A = sign * m, np.where(fwd, m_dn, -m_up), sign * np.where(fwd, m_2, m_1)
         else:
-            m, m_up, m_dn = self.nozzle(up, down, A)
-            dm_dA = m / A
-        sign = np.where(fwd, 1.0, -1.0)
-        dm_dP = np.where(fwd, m_dn, -m_up)             # P is downstream forward, upstream in reverse
+            m, _, m_P, m_A = self.two_way(Ps, P, A)
         s = self.mass_to_s
-        return s * sign * m, s * dm_dP, s * sign * dm_dA * dA_dH
-
+        return s * m, s * m_P, s * m_A * dA_dH
 
 FEEDS = {cls.name: cls for cls in (OrificeFeed, CompressibleFeed, PaperFeed)}
 assert tuple(FEEDS) == INJECTION_MODELS

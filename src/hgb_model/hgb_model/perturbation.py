@@ -6,14 +6,15 @@ at real whirl frequencies, and the nonlinear time integration that checks them
 For small journal motions e_j(t) = e^{s t} about a zeroth-order solution (P0, H0),
 ``dH/de_j = -(cos theta, sin theta)_j`` and the cell balance (reynolds.py) gives
 
-    (dR/dP + s sigma (diag(A H0) + V_p)) P_j = -(dR/de_j + s sigma A P0 dH/de_j),
-    Z(s) = -dF/de = -(p_a R^2 / C) dF_nd/dP . P_j       (N/m, 2 x 2)
+    (dR/dx + s sigma (diag(A H0) + V_p)) x_j = -(dR/de_j + s sigma A P0 dH/de_j),
+    Z(s) = -dF/de = -(p_a R^2 / C) dF_nd/dx . x_j       (N/m, 2 x 2)
 
-so the film acts on the journal as ``f = -Z(s) e``.  On the imaginary axis
+with x the film pressures and the throttled pockets' (hgb_model.pockets), so the
+film acts on the journal as ``f = -Z(s) e``.  On the imaginary axis
 ``Z(i w) = K(w) + i w D(w)`` (Eq. 19 with the minus sign of the force).  The
-pockets, V_p = sum_k V_k w_k w_k^T / (R^2 C) (hgb_model.reynolds), store gas at
-the orifices' pressure: no
-effect at s = 0, a lag of the orifice pressure behind the film's motion at
+pockets V_p store gas at the orifices' film pressure or at their own, between
+throttle and curtain: no
+effect at s = 0, a lag of the pocket pressure behind the film's motion at
 s != 0 (pneumatic hammer: D falls, and may turn negative, as the supply rises).
 Evaluated at complex s = lambda, Z makes a rotor eigenvalue exact for any
 damping (hgb_model.rotor_model.RotorModel.modes).
@@ -53,51 +54,52 @@ class FilmDynamics:
         last = getattr(self, '_first_order_of', None)
         if last is not None and last[0] is sol:
             return last[1]
-        P0, eps = sol.P, sol.eps
-        _, J, dRe, _ = self.assemble(P0, eps)
+        x0, eps = sol.state, sol.eps
+        _, J, dRe, _ = self.assemble(x0, eps)
         H0 = self.film(eps, self.cell_theta)
-        dH = np.vstack([-self.cos, -self.sin]).T
-        pieces = (P0, J, dRe, H0, dH, self.force_matrix())
+        # the squeeze term's right-hand side, A P0 dH/de (the pockets' rows: none)
+        G = np.zeros((self.N, 2))
+        G[:self.g.n] = (self.area * x0[:self.g.n])[:, None] * np.vstack([-self.cos, -self.sin]).T
+        pieces = (x0, J, dRe, H0, G, self.force_matrix())
         self._first_order_of = (sol, pieces)
         return pieces
 
     def impedance(self, sol, s_values) -> list[np.ndarray]:
         """Z(s) (N/m, complex 2 x 2) at each complex frequency s (1/s) about ``sol``."""
-        P0, J, dRe, H0, dH, Fm = self._first_order(sol)
+        pieces = self._first_order(sol)
         out = []
         for s in np.atleast_1d(np.asarray(s_values, complex)):
-            out.append(self._impedance(complex(s), P0, J, dRe, H0, dH, Fm))
+            out.append(self._impedance(complex(s), *pieces))
         return out
 
-    def _impedance(self, s, P0, J, dRe, H0, dH, Fm):
+    def _impedance(self, s, x0, J, dRe, H0, G, Fm):
         if s == 0:
             Pj = _lu(J).solve(-dRe)
         else:
             A = J + s * self.sigma * self.storage(H0)
-            rhs = -(dRe + s * self.sigma * (self.area * P0)[:, None] * dH)
+            rhs = -(dRe + s * self.sigma * G)
             Pj = _lu(A).solve(rhs.astype(complex))
         return -(Fm @ Pj) * self.force_scale / self.b.clearance
 
     def coefficients(self, sol, whirl_hz) -> list[Coefficients]:
         """K and D at each whirl frequency (Hz): Z(i w) = K + i w D, w = 2 pi f;
         at f = 0, D is the limit dIm Z/dw (first order in s)."""
-        P0, J, dRe, H0, dH, Fm = self._first_order(sol)
+        pieces = self._first_order(sol)
         out = []
         for f in np.atleast_1d(whirl_hz):
             w = 2 * np.pi * float(f)
-            Z = self._impedance(1j * w, P0, J, dRe, H0, dH, Fm)
+            Z = self._impedance(1j * w, *pieces)
             K = Z.real.copy()
-            D = Z.imag / w if w != 0 else self._damping_limit(P0, J, dRe, H0, dH, Fm)
+            D = Z.imag / w if w != 0 else self._damping_limit(*pieces)
             out.append(Coefficients(float(f), K, D))
         return out
 
-    def _damping_limit(self, P0, J, dRe, H0, dH, Fm) -> np.ndarray:
+    def _damping_limit(self, x0, J, dRe, H0, G, Fm) -> np.ndarray:
         """D at w -> 0: the first order in s of the perturbation equations,
-        J P1 = -(sigma (diag(A H0) + V_p) P0' + sigma A P0 dH), P0' = J^-1 (-dRe)."""
+        J x1 = -(sigma (diag(A H0) + V_p) x0' + sigma A P0 dH), x0' = J^-1 (-dRe)."""
         lu = _lu(J)
         Pq = lu.solve(-dRe)
-        P1 = lu.solve(-(self.sigma * (self.storage(H0) @ Pq)
-                        + self.sigma * (self.area * P0)[:, None] * dH))
+        P1 = lu.solve(-(self.sigma * (self.storage(H0) @ Pq) + self.sigma * G))
         return -(Fm @ P1) * self.force_scale / self.b.clearance
 
     def transient(self, eps_of_t, t_end: float, dt: float, sol0=None):
@@ -106,10 +108,10 @@ class FilmDynamics:
         motion eps(t) (e / C); returns the times (s) and film forces (N).  An
         independent check of Z(i w): no linearisation, no frequency domain."""
         eps = np.asarray(eps_of_t(0.0), float)
-        P = (sol0.P if sol0 is not None else self.solve(eps).P).copy()
+        P = (sol0.state if sol0 is not None else self.solve(eps).state).copy()
 
-        def mass(P, H):                                 # gas held per cell (/ sigma)
-            return P * H * self.area + self.pocket @ P
+        def mass(x, H):                                 # gas held per cell and pocket node (/ sigma)
+            return self.storage(H) @ x
         m_prev = None
         m_now = mass(P, self.film(eps, self.cell_theta))
         times, forces = [0.0], [self.force_nd(P) * self.force_scale]

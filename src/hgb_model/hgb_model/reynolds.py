@@ -21,11 +21,11 @@ Scaled with P = p / p_a, H = h / C, Z = z / R and the bearing number
 
 with mdot_c the mass flow (kg/s) the feed restrictors (hgb_model.feeds) inject
 into the cell.  Each orifice k's pocket (the gas between restrictor and film,
-volume V_k) is one pressure node open to the film, at the orifice-weighted film
-pressure P_k = sum_c w_kc P_c (w_kc the orifice's weights, summing to 1); it
-stores ``(V_k / (R^2 C)) dP_k/dt`` (times sigma), and that flow leaves the cells
-with the same weights: the term ``sigma (V w w^T dP/dt)_c``, written v_c dP/dt
-below.  The Poiseuille flux uses
+volume V_k, hgb_model.pockets) is open to the film at the orifice-weighted film
+pressure (the term ``sigma (V w w^T dP/dt)_c``, written v_c dP/dt below), or,
+behind a throttle, a pressure node of its own between throttle and curtain: the
+unknowns are then the n film pressures and one pocket pressure per throttled fed
+orifice.  The Poiseuille flux uses
 ``P dP = d(P^2) / 2`` (exact on a face), the Couette flux a central
 interpolation of P; P = 1 at both ends (Eq. 16), periodic in theta.
 
@@ -43,6 +43,7 @@ import scipy.sparse.linalg as spla
 from .feeds import make_feed
 from .geometry import INJECTION_MODELS, RIG_LOAD, Bearing, BearingError, Grid
 from .perturbation import FilmDynamics
+from .pockets import Pockets
 
 @dataclass
 class StaticSolution:
@@ -58,6 +59,7 @@ class StaticSolution:
     mass_flow_out: float = 0.0   # out of both ends (kg/s)
     pocket_pressure: np.ndarray = field(default_factory=lambda: np.zeros(0))   # per orifice (Pa, absolute)
     warnings: list = field(default_factory=list)     # where a feed law is outside its physics
+    state: np.ndarray = field(default_factory=lambda: np.zeros(0))   # P and the throttled pockets' P_m
 
 
 
@@ -148,16 +150,10 @@ class Reynolds(FilmDynamics):
         self._feeds: dict = {}
         for k, *_ in self.src:
             self.feed_law(k)                         # a law that cannot apply fails here
-        # pocket volumes (every orifice's bore is there, fed or not): one pressure node per
-        # orifice, p_k = w_k . P, storing V_k / (R^2 C) dp_k/dt, its outflow spread by w_k
-        rows, cols, vals = [], [], []
-        for (cells, w), o in zip(g.weights, b.orifices):
-            if o.pocket_volume > 0:
-                rows.append(np.repeat(cells, cells.size))
-                cols.append(np.tile(cells, cells.size))
-                vals.append(np.outer(w, w).ravel() * o.pocket_volume / (b.radius ** 2 * b.clearance))
-        cat = (lambda x: np.concatenate(x)) if rows else (lambda x: np.zeros(0))
-        self.pocket = sp.csc_matrix((cat(vals), (cat(rows).astype(int), cat(cols).astype(int))), shape=(n, n))
+        # pocket volumes (every orifice's bore is there, fed or not) and throttle nodes
+        self.pockets = Pockets(b, g, self.src, self.feed_law, self.model)
+        self.pocket = self.pockets.storage
+        self.N = self.pockets.N
 
     def feed_law(self, k: int, model: str | None = None):
         """The restrictor law (hgb_model.feeds) of orifice k."""
@@ -167,27 +163,45 @@ class Reynolds(FilmDynamics):
         return self._feeds[key]
 
     def storage(self, H):
-        """Gas stored per unit dP/dt (nondimensional, times sigma), sparse n x n:
-        diag(A_c H) for the film plus the pockets' V_k w_k w_k^T."""
-        return sp.diags(self.area * H) + self.pocket
+        """Gas stored per unit dP/dt (nondimensional, times sigma), sparse N x N:
+        diag(A_c H) for the film plus the pockets (hgb_model.pockets)."""
+        return sp.diags(np.r_[self.area * H, np.zeros(self.N - self.g.n)]) + self.pocket
 
-    def _source(self, P, H):
-        """Per-cell source S (nondimensional), dS/dP, dS/dH and per-orifice mass flows (kg/s)."""
+    def state(self, x, eps) -> np.ndarray:
+        """The unknowns from film pressures alone (the throttled pockets where their
+        flows meet) or from a full state."""
+        x = np.asarray(x, float)
+        if x.size == self.N:
+            return x
+        return np.r_[x, self.pockets.start(x, self.film(np.asarray(eps, float), self.cell_theta))]
+
+    def _source(self, P, H, Pm):
+        """Per-cell source S (nondimensional), dS/dP, dS/dH, per-orifice mass flows
+        (kg/s) and the throttle nodes' terms (hgb_model.pockets)."""
         n = self.g.n
         S, dP, dH = np.zeros(n), np.zeros(n), np.zeros(n)
         flows = np.zeros(len(self.b.orifices))
         for k, cells, w, Ps in self.src:
-            s, sp_, sh = self.feed_law(k).flow(P[cells], H[cells], Ps)
-            S[cells] += w * s
-            dP[cells] += w * sp_
-            dH[cells] += w * sh
-            flows[k] = float(np.sum(w * s)) * self.mass_scale
-        return S, dP, dH, flows
+            if k not in self.pockets.node_of:
+                s, sp_, sh = self.feed_law(k).flow(P[cells], H[cells], Ps)
+                S[cells] += w * s
+                dP[cells] += w * sp_
+                dH[cells] += w * sh
+                flows[k] = float(np.sum(w * s)) * self.mass_scale
+        nodes = self.pockets.node_terms(P, H, Pm)
+        for k, cells, ws, ws_P, ws_H, *_, st in nodes:
+            S[cells] += ws
+            dP[cells] += ws_P
+            dH[cells] += ws_H
+            flows[k] = st * self.mass_scale                # from the supply, through the throttle
+        return S, dP, dH, flows, nodes
 
-    def pocket_pressures(self, P) -> np.ndarray:
-        """Per orifice, the pressure of its pocket (Pa, absolute): the film pressure
-        over its cells, weighted as its flow is."""
-        return np.array([float(w @ P[cells]) for cells, w in self.g.weights]) * self.b.ambient_pressure
+    def pocket_pressures(self, x) -> np.ndarray:
+        """Per orifice, the pressure of its pocket (Pa, absolute): the throttled
+        pocket's own, else the film pressure over its cells, weighted as its flow is."""
+        n, node_of = self.g.n, self.pockets.node_of
+        return np.array([x[n + node_of[k]] if k in node_of else float(w @ x[cells])
+                         for k, (cells, w) in enumerate(self.g.weights)]) * self.b.ambient_pressure
 
     def _scatter(self, Ft, Fz, Fb) -> np.ndarray:
         """Net outflow per cell from face fluxes (theta faces, interior z faces, end faces)."""
@@ -200,9 +214,13 @@ class Reynolds(FilmDynamics):
         return 1.0 - eps[0] * np.cos(theta) - eps[1] * np.sin(theta)
 
     # --- residual and Jacobians ---------------------------------------------------
-    def assemble(self, P, eps, jacobian: bool = True):
-        """Residual R (outflow - source per cell) and its derivatives:
-        J = dR/dP (sparse), dR/deps (n x 2), with the per-orifice mass flows (kg/s)."""
+    def assemble(self, x, eps, jacobian: bool = True):
+        """Residual R (outflow - source per cell, then per throttle node) and its
+        derivatives: J = dR/dx (sparse N x N), dR/deps (N x 2), with the per-orifice
+        mass flows (kg/s).  x: the film pressures P, then the nodes' (:meth:`state`)."""
+        x = self.state(x, eps)
+        n = self.g.n
+        P, Pm = x[:n], x[n:]
         Lam = self.Lam
         (ct, cz, cb, cc), (st, sz, sb, sc) = self._trig
         ex, ey = eps
@@ -215,10 +233,9 @@ class Reynolds(FilmDynamics):
         Fz = self.z_len * (-Hz ** 3 * (Zb ** 2 - Za ** 2) / (2 * self.z_dist))
         Pbnd = P[self.ba]
         Fb = self.b_len * (-Hb ** 3 * (1.0 - Pbnd ** 2) / (2 * self.b_dist))     # outward through the end
-        n = self.g.n
         R = self._scatter(Ft, Fz, Fb)
-        S, dS_dP, dS_dH, flows = self._source(P, Hc)
-        R -= S
+        S, dS_dP, dS_dH, flows, nodes = self._source(P, Hc, Pm)
+        R = np.r_[R - S, [t[6] for t in nodes]]
         self._last_outflow = float(np.sum(Fb)) * self.mass_scale
         if not jacobian:
             return R, None, None, flows
@@ -230,25 +247,30 @@ class Reynolds(FilmDynamics):
         dFb = self.b_len * (Hb ** 3 * Pbnd / self.b_dist)
         vals = np.concatenate([dFt_a, dFt_b, -dFt_a, -dFt_b, dFz_a, dFz_b, -dFz_a, -dFz_b, dFb, -dS_dP])
         J = sp.csc_matrix((np.bincount(self._slot, vals, self._nnz), self._indices, self._indptr), shape=(n, n))
+        J = self.pockets.jacobian(J, nodes)
         # dF/dH times dH/deps (dH/deps_x = -cos, dH/deps_y = -sin)
         dFt_H = self.t_len * (-3 * Ht ** 2 * (Pb_ ** 2 - Pa_ ** 2) / (2 * self.t_dist) + Lam * Pf)
         dFz_H = self.z_len * (-3 * Hz ** 2 * (Zb ** 2 - Za ** 2) / (2 * self.z_dist))
         dFb_H = self.b_len * (-3 * Hb ** 2 * (1.0 - Pbnd ** 2) / (2 * self.b_dist))
-        dR_deps = np.zeros((n, 2))
+        dR_deps = np.zeros((self.N, 2))
         for j, trig in enumerate(self._trig):
             col = self._scatter(dFt_H * -trig[0], dFz_H * -trig[1], dFb_H * -trig[2])
             col -= dS_dH * -trig[3]
-            dR_deps[:, j] = col
+            dR_deps[:n, j] = col
+            for i, (_, cells, _, _, ws_H, *_) in enumerate(nodes):
+                dR_deps[n + i, j] = ws_H @ -trig[3][cells]
         return R, J, dR_deps, flows
 
     def force_nd(self, P) -> np.ndarray:
         """Film force on the journal / (p_a R^2), Eqs. 17-18 with the journal's sign."""
-        q = (P - 1.0) * self.area
+        q = (P[:self.g.n] - 1.0) * self.area
         return -np.array([q @ self.cos, q @ self.sin])
 
     def force_matrix(self) -> np.ndarray:
-        """d(force_nd)/dP, 2 x n."""
-        return -np.vstack([self.area * self.cos, self.area * self.sin])
+        """d(force_nd)/dx, 2 x N (the pockets carry no force)."""
+        Fm = np.zeros((2, self.N))
+        Fm[:, :self.g.n] = -np.vstack([self.area * self.cos, self.area * self.sin])
+        return Fm
 
     # --- zeroth order (Eq. 14) ------------------------------------------------------
     def solve(self, eps, P0=None, tol: float = 1e-10, max_iter: int = 60) -> StaticSolution:
@@ -264,13 +286,13 @@ class Reynolds(FilmDynamics):
             raise BearingError(f'eccentricity ratio {np.hypot(*eps):.3f} >= 1: the journal touches the bearing')
         if P0 is None:
             P0 = self._start(eps, tol, max_iter)
-        P, converged, it, res = self._newton(eps, np.array(P0, float), tol, max_iter)
+        P, converged, it, res = self._newton(eps, self.state(P0, eps), tol, max_iter)
         return self._static(P, eps, converged, it, res)
 
     def _start(self, eps, tol: float = 1e-10, max_iter: int = 60) -> np.ndarray:
         """Newton's starting pressure: ambient, or for the paper's feed model the
         compressible model's solution (see :meth:`solve`)."""
-        P0 = np.ones(self.g.n)
+        P0 = self.state(np.ones(self.g.n), eps)
         if self.src and self.model == 'paper':
             self.model = 'compressible'
             try:
@@ -310,14 +332,15 @@ class Reynolds(FilmDynamics):
             s = max(s, self.feed_law(k).scale(Ps) * 1e-3)
         return s
 
-    def _static(self, P, eps, converged, it, res) -> StaticSolution:
-        R, _, _, flows = self.assemble(P, eps, jacobian=False)
-        pockets = self.pocket_pressures(P)
+    def _static(self, x, eps, converged, it, res) -> StaticSolution:
+        R, _, _, flows = self.assemble(x, eps, jacobian=False)
+        pockets = self.pocket_pressures(x)
         pa = self.b.ambient_pressure
         warnings = [w for k, _, _, Ps in self.src if (w := self.feed_law(k).warning(pockets[k] / pa, Ps))]
-        return StaticSolution(P=P, eps=np.asarray(eps, float), converged=converged, iterations=it, residual=res,
-                              force=self.force_nd(P) * self.force_scale, mass_flow_injected=flows,
-                              mass_flow_out=self._last_outflow, pocket_pressure=pockets, warnings=warnings)
+        return StaticSolution(P=x[:self.g.n], eps=np.asarray(eps, float), converged=converged, iterations=it,
+                              residual=res, force=self.force_nd(x) * self.force_scale, mass_flow_injected=flows,
+                              mass_flow_out=self._last_outflow, pocket_pressure=pockets, warnings=warnings,
+                              state=x)
 
     def equilibrium(self, load=RIG_LOAD, eps0=None, P0=None, tol: float = 1e-8) -> StaticSolution:
         """Journal position where the film force balances the static load (N) on the journal.
@@ -344,10 +367,10 @@ class Reynolds(FilmDynamics):
         return sol
 
     def _coupled(self, start: StaticSolution, load_nd, fscale, tol, max_iter: int = 30):
-        n = self.g.n
+        n = self.N
         Fm = sp.csc_matrix(self.force_matrix())
         rscale = self._residual_scale()
-        P, eps = start.P.copy(), start.eps.copy()
+        P, eps = start.state.copy(), start.eps.copy()
         total = start.iterations
 
         def scaled(P, eps, jac=True):
@@ -387,7 +410,7 @@ class Reynolds(FilmDynamics):
             if np.max(np.abs(fres)) < tol * fscale and sol.converged:
                 sol.iterations = total
                 return sol
-            _, J, dRe, _ = self.assemble(sol.P, sol.eps)
+            _, J, dRe, _ = self.assemble(sol.state, sol.eps)
             dFde = Fm @ spla.splu(J, permc_spec='MMD_AT_PLUS_A').solve(-dRe)
             try:
                 de = np.linalg.solve(dFde, -fres)
@@ -398,7 +421,7 @@ class Reynolds(FilmDynamics):
             for _ in range(30):
                 e_new = eps + step * de
                 if np.hypot(*e_new) < 0.97:
-                    trial = self.solve(e_new, sol.P)
+                    trial = self.solve(e_new, sol.state)
                     total += trial.iterations
                     if trial.converged and np.hypot(*(trial.force / self.force_scale + load_nd)) < f0:
                         break
@@ -419,5 +442,5 @@ class Reynolds(FilmDynamics):
         """Film force on the journal from the sector centre +- half width (N): x, y."""
         d = (np.rad2deg(self.cell_theta) - centre_deg + 180) % 360 - 180
         m = np.abs(d) < half_width_deg
-        q = (P - 1.0) * self.area * m
+        q = (P[:self.g.n] - 1.0) * self.area * m
         return -np.array([q @ self.cos, q @ self.sin]) * self.force_scale

@@ -9,7 +9,7 @@ import numpy as np
 
 
 from .bearing import feed_pressures, parse_grid
-from .cli_args import model_from_args
+from .cli_args import bearing_from_args, model_from_args
 from .system import COEFFICIENTS, rig_system
 
 
@@ -194,13 +194,15 @@ def cmd_calibrate(a) -> int:
     t = time.perf_counter()
     fit = cal.calibrate(points, names, rotor_file=a.rotor, bearing_file=a.bearing, grid=parse_grid(a.grid),
                         injection_model=a.injection_model, pattern=a.pattern, damping_weight=a.damping_weight,
+                        bearing=bearing_from_args(a),
                         progress=None if a.json else lambda k: print(f'\r  model evaluations {k}', end='',
                                                                    file=sys.stderr, flush=True))
     if not a.json:
         print(file=sys.stderr)
     fit['seconds'] = time.perf_counter() - t
     if a.write:
-        fit['files'] = cal.write_calibrated(fit, a.write, a.bearing, a.rotor)
+        fixed = {} if a.feed_volume is None else {'pocket_volume': a.feed_volume}
+        fit['files'] = cal.write_calibrated(fit, a.write, a.bearing, a.rotor, fixed)
     if a.json:
         print(json.dumps(fit, indent=2))
     else:

@@ -65,6 +65,33 @@ class ModalPoint:
     e0: np.ndarray             # (2,) static journal centre (m)
     modes: list = field(default_factory=list)      # the rotor Modes (hgb_model.rotor_model.Mode)
 
+    def probe_psd(self, freqs_hz, forcing: float, modes=None) -> np.ndarray:
+        """One-sided PSD (m^2/Hz) of the disc's x and y, shape (len(freqs_hz), 2), under
+        the ambient force at the disc (white, ``forcing`` N/sqrt(Hz) one-sided per axis),
+        from the modes listed in ``modes`` (default all): the transfer from F to x is
+        ``sum_r phi_rx g_r / (i w - lambda_r) + conj(phi_rx g_r) / (i w - conj(lambda_r))``."""
+        w = TWO_PI * np.atleast_1d(np.asarray(freqs_hz, float))[:, None]
+        out = np.zeros((w.shape[0], 2))
+        for ch in range(2):
+            T = np.zeros((w.shape[0], 2), complex)
+            for r in (range(self.lam.size) if modes is None else modes):
+                a = self.disc[r, ch] * self.g_disc[r]
+                T += a / (1j * w - self.lam[r]) + np.conj(a) / (1j * w - np.conj(self.lam[r]))
+            out[:, ch] = forcing ** 2 * np.sum(np.abs(T) ** 2, axis=1)
+        return out
+
+    def visibility(self, forcing: float, noise_m: float, fs: float) -> np.ndarray:
+        """Per mode, how far its peak stands out of the probe spectrum: its own PSD at
+        its frequency over the probe noise's (``2 noise_m^2 / fs``) plus the other
+        modes' there, the larger of x and y.  Below about 1 no record shows it."""
+        out = np.zeros(self.lam.size)
+        for r in range(self.lam.size):
+            f = abs(self.lam[r].imag) / TWO_PI
+            own = self.probe_psd([f], forcing, [r])[0]
+            rest = self.probe_psd([f], forcing, [q for q in range(self.lam.size) if q != r])[0]
+            out[r] = float(np.max(own / (2 * noise_m ** 2 / fs + rest)))
+        return out
+
     def blend(self, other: 'ModalPoint', w: float) -> 'ModalPoint':
         """Linear interpolation towards ``other``, 0 <= w <= 1: each of this point's modes
         with the mode of ``other`` nearest in eigenvalue (a mode ``other`` lacks stays)."""

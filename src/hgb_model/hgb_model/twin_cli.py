@@ -6,7 +6,9 @@ hgb-identify; .npz: the same arrays plus fs; any other path: a directory with a
 rosbag2 MCAP bag of the graph's topics (probe blocks, joint state).
 
 The modes reported are the twin's truth at the start (as hgb-model modes gives
-them for the same files); for a ramp, the speed where it crosses the stability
+them for the same files), each with its visibility: its own peak in the probe
+spectrum over the noise and the other modes there (below about 1 no record shows
+it); for a ramp, the speed where it crosses the stability
 threshold, and the first touchdown of the journal.  Bad input: one line, exit 2.
 """
 from __future__ import annotations
@@ -108,6 +110,8 @@ def _main(argv) -> int:
     config = TwinConfig(fs=a.fs, unbalance_gmm=a.unbalance, forcing=a.forcing, noise_m=a.noise, seed=a.seed)
     session = TwinSession(model, config, start, pressures, rate, stop, a.impacts)
     truth = session.current.modes
+    with np.errstate(divide='ignore', invalid='ignore'):
+        seen = session.current.visibility(a.forcing, a.noise, a.fs)
     cols = {k: np.empty(n) for k in ('x', 'y', 'angle', 'speed_rpm')}
     done = 0
     while done < n:
@@ -123,8 +127,8 @@ def _main(argv) -> int:
     write(out, t, cols, a.fs)
     rig = session.rig
     result = {'fs': a.fs, 'samples': n, 'duration_s': n / a.fs, 'seconds': time.perf_counter() - t0,
-              'modes': [{'frequency_hz': m.frequency_hz, 'damping_factor': m.damping_factor, 'whirl': m.whirl}
-                        for m in truth],
+              'modes': [{'frequency_hz': m.frequency_hz, 'damping_factor': m.damping_factor, 'whirl': m.whirl,
+                         'visibility': float(v) if np.isfinite(v) else None} for m, v in zip(truth, seen)],
               'threshold_speed_rpm': threshold,
               'contact_time_s': None if rig.first_contact_index is None else rig.first_contact_index / a.fs,
               'contact_samples': rig.contact_samples, 'saturated_samples': rig.saturated_samples,
@@ -188,7 +192,9 @@ def format_result(r: dict) -> str:
              f'{r["duration_s"] / max(r["seconds"], 1e-9):.0f}x real time)',
              '  truth at the start:']
     for m in r['modes']:
-        lines.append(f'    {m["frequency_hz"]:8.2f} Hz  damping {m["damping_factor"]:.4f}  {m["whirl"]}')
+        v = m['visibility']
+        lines.append(f'    {m["frequency_hz"]:8.2f} Hz  damping {m["damping_factor"]:.4f}  {m["whirl"]:8s}  '
+                     f'peak/floor {"-" if v is None else f"{v:.3g}"}')
     if r['threshold_speed_rpm'] is not None:
         lines.append(f'  the ramp crosses the stability threshold at {r["threshold_speed_rpm"]:.0f} rpm')
     if r['contact_time_s'] is not None:

@@ -148,9 +148,9 @@ def test_pocket_is_a_lumped_capacitance_on_the_orifice_node():
     m0, mV = BearingModel(bare, GRID), BearingModel(with_pocket, GRID)
     op = m0.operating_point(4000.0, feed, ())
     rey0 = m0.reynolds(4000.0, feed)
-    P0, J, dRe, H0, dH, Fm = rey0._first_order(op.solution)
+    P0, J, dRe, H0, G, Fm = rey0._first_order(op.solution)       # G = A P0 dH/de
     A0 = (J + sp.diags(s * rey0.sigma * rey0.area * H0)).tocsc()
-    rhs = -(dRe + s * rey0.sigma * (rey0.area * P0)[:, None] * dH)
+    rhs = -(dRe + s * rey0.sigma * G)
     lu = spla.splu(A0)
     Pj = lu.solve(rhs.astype(complex))
     cells, w = rey0.g.weights[1]
@@ -229,3 +229,84 @@ def test_throttled_candidate_reproduces_the_measured_tables_3_4():
     f_err = np.mean([abs(q[0] / p['frequency_hz'] - 1) for p, q in zip(points, pred)])
     z_err = np.mean([abs(q[1] - p['damping_factor']) for p, q in zip(points, pred)])
     assert f_err < 0.015 and z_err < 0.01                  # the issue's targets: 0.03 and 0.02
+
+
+# -- the pocket between throttle and curtain (hgb_model.pockets) ----------------------------
+
+def _node_bearing(area=6.32e-8, V=5e-9, cd=0.9):
+    return RIG.with_(discharge_coefficient=cd).with_orifices(throttle_area=area, pocket_volume=V)
+
+
+def test_throttle_node_jacobian_matches_finite_differences():
+    b = _node_bearing()
+    feed = feed_pressures(b, 'e')
+    m = BearingModel(b, GRID)
+    rey = m.reynolds(4000.0, feed)
+    assert rey.N == rey.g.n + 2                       # one node per fed, throttled orifice
+    x = m.operating_point(4000.0, feed, ()).solution.state.copy()
+    eps = np.array([0.05, -0.2])
+    x[rey.g.n:] *= 0.97                                # off the equilibrium: the node's rows are not zero
+    R, J, dRe, _ = rey.assemble(x, eps)
+    J = J.toarray()
+    e = 1e-7
+    for j in list(range(0, rey.g.n, 17)) + [rey.g.n, rey.g.n + 1]:
+        d = np.zeros_like(x)
+        d[j] = e
+        fd = (rey.assemble(x + d, eps, False)[0] - rey.assemble(x - d, eps, False)[0]) / (2 * e)
+        assert np.allclose(J[:, j], fd, rtol=1e-5, atol=1e-6 * np.abs(J).max()), j
+    for j in range(2):
+        d = np.zeros(2)
+        d[j] = e
+        fd = (rey.assemble(x, eps + d, False)[0] - rey.assemble(x, eps - d, False)[0]) / (2 * e)
+        assert np.allclose(dRe[:, j], fd, rtol=1e-5, atol=1e-6 * np.abs(dRe).max()), j
+
+
+def test_throttle_node_conserves_mass_and_sits_between_feed_and_film():
+    b = _node_bearing()
+    feed = feed_pressures(b, 'e')
+    op = BearingModel(b, GRID).operating_point(4000.0, feed, ())
+    sol = op.solution
+    assert sol.converged
+    assert np.sum(sol.mass_flow_injected) == pytest.approx(sol.mass_flow_out, rel=1e-8)
+    rey = BearingModel(b, GRID).reynolds(4000.0, feed)
+    for k in (1, 3):
+        cells, w = rey.g.weights[k]
+        film = float(w @ sol.P[cells]) * b.ambient_pressure
+        assert film < sol.pocket_pressure[k] < feed[k]
+    # the unfed orifices keep the film's pressure over their cells
+    cells, w = rey.g.weights[0]
+    assert sol.pocket_pressure[0] == pytest.approx(float(w @ sol.P[cells]) * b.ambient_pressure)
+
+
+def test_throttle_node_pocket_changes_nothing_at_steady_state():
+    feed = feed_pressures(RIG, 'e')
+    ops = [BearingModel(_node_bearing(V=v), GRID).operating_point(4000.0, feed, (0.0, 150.0)) for v in (0.0, 2e-8)]
+    assert np.allclose(ops[0].eccentricity, ops[1].eccentricity, rtol=1e-9, atol=1e-15)
+    assert np.allclose(ops[0].coefficients[0].K, ops[1].coefficients[0].K, rtol=1e-9)
+    assert not np.allclose(ops[0].coefficients[1].D, ops[1].coefficients[1].D, rtol=1e-3)
+
+
+@pytest.mark.parametrize('zeta', [0.0, 0.1])
+def test_throttle_node_impedance_equals_time_integration(zeta):
+    """Z(s) with 5 mm^3 between throttle and curtain against the nonlinear MRE with
+    the node's balance integrated in time, as for the open pocket above."""
+    b = _node_bearing()
+    w = 2 * np.pi * 150.0
+    err = _transient_vs_impedance(b, feed_pressures(b, 'e'), complex(-zeta * w, w), j=1)
+    assert err < 0.02, err
+
+
+def test_a_wide_throttle_pins_the_pocket_to_the_supply():
+    """Throttle 1e4 times the curtain: the pocket sits at the feed pressure, stores
+    nothing that moves, and the bearing is the curtain alone fed at P_s."""
+    feed = feed_pressures(RIG, 'e')
+    s = [2j * np.pi * 150.0]
+    from dataclasses import replace
+    bare = _node_bearing(area=0.0, V=0.0)
+    wide = _node_bearing(area=1e-4, V=0.0)
+    wide = wide.with_(orifices=tuple(replace(o, pocket_volume=2e-8) if feed[k] > RIG.ambient_pressure else o
+                                     for k, o in enumerate(wide.orifices)))      # the fed ones' pockets only
+    bare, wide = BearingModel(bare, GRID), BearingModel(wide, GRID)
+    assert wide.operating_point(4000.0, feed, ()).pocket_pressure[1] == pytest.approx(feed[1], rel=1e-4)
+    Z0, Zw = bare.impedance(4000.0, feed, s)[0], wide.impedance(4000.0, feed, s)[0]
+    assert np.allclose(Zw, Z0, rtol=2e-3, atol=2e-3 * np.abs(Z0).max()), (Zw, Z0)

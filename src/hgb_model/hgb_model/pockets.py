@@ -1,0 +1,106 @@
+"""The gas volumes of the feed (ROS-free): where each orifice's pocket sits, and the
+pocket pressure node of a throttled orifice.  Used by hgb_model.reynolds.
+
+Two arrangements, as the rig's orifice may have them:
+
+* **No throttle** (the restriction is the curtain or the bore, hgb_model.feeds):
+  the pocket is the bore below the pin, open to the film.  It is one pressure node
+  at the orifice-weighted film pressure P_k = sum_c w_kc P_c and stores
+  ``(V_k / (R^2 C)) dP_k/dt`` (times sigma), taken from the cells with the same
+  weights: the term ``sigma V_k w_k w_k^T dP/dt``.
+
+* **A throttle in series** (``Orifice.throttle_area``, the piezo pin's annular
+  gap): the pocket lies between the throttle and the curtain, the classic
+  arrangement of pneumatic hammer.  Its pressure P_m,k is an unknown of its own,
+  after the film's n cells, with the isothermal balance::
+
+      sigma (V_k / (R^2 C)) dP_m,k/dt = S_t(P_s, P_m,k) - sum_c w_kc S_c(P_m,k, P_c, H_c)
+
+  S_t the throttle's flow from the feed, S_c the curtain's into film cell c
+  (both nondimensional as in hgb_model.feeds).  At steady state the throttle's
+  flow is the curtain's; in motion the pocket's pressure lags the film, and the
+  curtain's flow with it.
+
+The film's rows get ``-w_kc S_c`` (a source); the node's residual is outflow minus
+inflow, like the cells'.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+class Pockets:
+    """Feed volumes and throttle nodes of one Reynolds problem.
+
+    ``src``: the fed orifices as (k, cells, weights, P_s); ``feed_law(k)`` their
+    restrictor laws.  ``nodes`` lists the throttled fed orifices (orifice model),
+    whose pocket pressures are unknowns n .. n + len(nodes) - 1.
+    """
+
+    def __init__(self, bearing, grid, src, feed_law, model: str):
+        self.b, self.n = bearing, grid.n
+        self.feed_law = feed_law
+        self.nodes = [(k, cells, w, Ps) for k, cells, w, Ps in src
+                      if model == 'orifice' and bearing.orifices[k].throttle_area > 0]
+        self.node_of = {k: i for i, (k, *_) in enumerate(self.nodes)}
+        self.m = len(self.nodes)
+        self.N = self.n + self.m
+        scale = 1.0 / (bearing.radius ** 2 * bearing.clearance)
+        rows, cols, vals = [], [], []
+        for k, ((cells, w), o) in enumerate(zip(grid.weights, bearing.orifices)):
+            if o.pocket_volume <= 0:
+                continue
+            if k in self.node_of:
+                i = self.n + self.node_of[k]
+                rows.append([i]), cols.append([i]), vals.append([o.pocket_volume * scale])
+            else:
+                rows.append(np.repeat(cells, cells.size))
+                cols.append(np.tile(cells, cells.size))
+                vals.append(np.outer(w, w).ravel() * o.pocket_volume * scale)
+        cat = (lambda x: np.concatenate(x)) if rows else (lambda x: np.zeros(0))
+        #: gas stored per unit dP/dt by the pockets (nondimensional, times sigma), N x N
+        self.storage = sp.csc_matrix((cat(vals), (cat(rows).astype(int), cat(cols).astype(int))),
+                                     shape=(self.N, self.N))
+
+    def start(self, P, H) -> np.ndarray:
+        """Node pressures where the throttle's flow meets the curtain's into a film
+        at P, H (bisection between the film's and the feed's pressure)."""
+        Pm = np.zeros(self.m)
+        for i, (k, cells, w, Ps) in enumerate(self.nodes):
+            law = self.feed_law(k)
+            lo, hi = float(np.min(P[cells])), Ps
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                more = law.throttle(Ps, mid)[0] > float(w @ law.curtain(P[cells], H[cells], mid)[0])
+                lo, hi = (mid, hi) if more else (lo, mid)
+            Pm[i] = 0.5 * (lo + hi)
+        return Pm
+
+    def node_terms(self, P, H, Pm):
+        """The nodes' curtain flows and derivatives: per node, the film cells' source,
+        dS/dP, dS/dH and dS/dPm, the node's residual and its d/dPm, and the throttle's
+        mass flow (s units)."""
+        out = []
+        for i, (k, cells, w, Ps) in enumerate(self.nodes):
+            law = self.feed_law(k)
+            s, s_P, s_H, s_Pm = law.curtain(P[cells], H[cells], Pm[i])
+            st, st_Pm = law.throttle(Ps, Pm[i])
+            out.append((k, cells, w * s, w * s_P, w * s_H, w * s_Pm,
+                        float(np.sum(w * s)) - st, float(np.sum(w * s_Pm)) - st_Pm, st))
+        return out
+
+    def jacobian(self, J_film, terms):
+        """The full Jacobian: film block, film-node and node rows."""
+        if not self.m:
+            return J_film
+        n, m = self.n, self.m
+        r_fn, c_fn, v_fn, r_nf, c_nf, v_nf, diag = [], [], [], [], [], [], np.zeros(m)
+        for i, (_, cells, _, ws_P, _, ws_Pm, _, dnode, _) in enumerate(terms):
+            r_fn.append(cells), c_fn.append(np.full(cells.size, i)), v_fn.append(-ws_Pm)
+            r_nf.append(np.full(cells.size, i)), c_nf.append(cells), v_nf.append(ws_P)
+            diag[i] = dnode
+        cat = np.concatenate
+        B = sp.csc_matrix((cat(v_fn), (cat(r_fn), cat(c_fn))), shape=(n, m))
+        Cm = sp.csc_matrix((cat(v_nf), (cat(r_nf), cat(c_nf))), shape=(m, n))
+        return sp.bmat([[J_film, B], [Cm, sp.diags(diag)]], format='csc')
