@@ -122,8 +122,10 @@ def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
     assert len(cmp['frequency_measured_hz']) >= 2
     for err, fm in zip(cmp['frequency_error'], cmp['frequency_model_hz']):
         assert abs(err) < 0.01, cmp
-    # the prediction is for strategy d (hgb-model modes --strategy d --speed 4000):
-    # 131.19 Hz backward and 137.27 Hz forward
+    # the prediction is for strategy d: the first pair of hgb-model modes --strategy d --speed 4000
+    from hgb_model.cli import main as model_main
+    assert model_main(['modes', '--strategy', 'd', '--speed', '4000', '--count', '2', '--json']) == 0
+    truth = [m['frequency_hz'] for m in json.loads(capsys.readouterr().out)['modes']]
     pred = report['tables'][itf.MODEL_PREDICTION.name]
-    for f_model in (131.19, 137.27):
-        assert min(abs(f - f_model) for f in pred['frequency_hz']) < 0.5
+    for f_model in truth:
+        assert min(abs(f - f_model) for f in pred['frequency_hz']) < 0.5, (truth, pred)

@@ -281,7 +281,8 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
         signal.signal(signal.SIGINT, old)
         try:
             if done < len(steps):
-                drv.mark(done + 1, steps[min(done, len(steps) - 1)], 'aborted', reason=aborted or '')
+                drv.mark(done + 1, steps[min(done, len(steps) - 1)], 'aborted', reason=aborted or '',
+                         planned=[st.label for st in steps])
             drv.mon.send_command('none')               # actuators safe
             drv.spin(0.5)
         finally:

@@ -162,6 +162,11 @@ def analyse(out, progress=False) -> dict:
         e = next(e for _, e in events if e['step'] == step)
         failures.append({'step': step, 'label': e.get('label', ''), 'reason': 'the step never reached its dwell '
                          + (f'({aborted[0].get("reason")})' if aborted else '')})
+    # the plan's steps an abort left unstarted (the aborted event lists the plan's labels)
+    planned = aborted[0].get('planned', []) if aborted else []
+    for step in range(max({e['step'] for _, e in events}, default=0) + 1, len(planned) + 1):
+        failures.append({'step': step, 'label': planned[step - 1],
+                         'reason': f'not run ({aborted[0].get("reason") or "aborted"})'})
     _write_csv(report / 'steps.csv', STEP_COLUMNS, rows)
     _write_csv(report / 'thresholds.csv', THRESHOLD_COLUMNS, thresholds)
     plots = _plots(report, rows, runups)

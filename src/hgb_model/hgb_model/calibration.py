@@ -1,8 +1,8 @@
 """Calibration of the rig model's uncertain parameters to measured modes (ROS-free).
 
 The seed leaves the bearing's clearance, its feed restrictors (discharge
-coefficient, the pocket volume below the pin) and the ball bearing's stiffness
-and damping open, and its own model misses the measured frequencies by about
+coefficient, the pin's throttle, the pocket volume below the pin) and the ball
+bearing's stiffness and damping open, and its own model misses the measured frequencies by about
 13%.  ``calibrate`` fits chosen parameters by nonlinear least squares
 (scipy.optimize.least_squares, in log-parameters) to a table of measured points
 (injection pressure, speed, natural frequency, damping factor): residuals are the
@@ -46,8 +46,10 @@ PHYSICAL = {
     'feed_length': (1e-3, 1e4),
     'throttle_area': (1e-10, 1e-5),              # up to ten bore areas
 }
-#: the rig's open parameters, fitted together by default
-DEFAULT_NAMES = ('clearance', 'discharge_coefficient', 'pocket_volume', 'ball_stiffness', 'ball_damping')
+#: the rig's open parameters that Tables 3-4 pin down, fitted together by default (the
+#: curtain's C_d comes from the CFD, the pocket volume from the bore's geometry:
+#: docs/fidelity.md)
+DEFAULT_NAMES = ('clearance', 'throttle_area', 'ball_stiffness', 'ball_damping')
 
 
 def read_points(path=None) -> list[dict]:

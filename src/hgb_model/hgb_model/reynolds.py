@@ -154,6 +154,7 @@ class Reynolds(FilmDynamics):
         self.pockets = Pockets(b, g, self.src, self.feed_law, self.model)
         self.pocket = self.pockets.storage
         self.N = self.pockets.N
+        self._no_nodes = Pockets(b, g, self.src, self.feed_law, '') if self.pockets.m else None
 
     def feed_law(self, k: int, model: str | None = None):
         """The restrictor law (hgb_model.feeds) of orifice k."""
@@ -291,8 +292,18 @@ class Reynolds(FilmDynamics):
 
     def _start(self, eps, tol: float = 1e-10, max_iter: int = 60) -> np.ndarray:
         """Newton's starting pressure: ambient, or for the paper's feed model the
-        compressible model's solution (see :meth:`solve`)."""
-        P0 = self.state(np.ones(self.g.n), eps)
+        compressible model's solution (see :meth:`solve`); with throttle nodes, the
+        film of the quasi-static series law (hgb_model.feeds, each film point its own
+        pocket pressure), which converges from ambient where the coupled nodes need
+        tiny steps, and the nodes where their flows meet on that film."""
+        if self.pockets.m:
+            nodes, self.pockets, self.N = self.pockets, self._no_nodes, self.g.n
+            try:
+                P0 = self._newton(eps, np.ones(self.g.n), tol, max_iter)[0]
+            finally:
+                self.pockets, self.N = nodes, nodes.N
+            return self.state(P0, eps)
+        P0 = np.ones(self.g.n)
         if self.src and self.model == 'paper':
             self.model = 'compressible'
             try:

@@ -139,7 +139,9 @@ def test_pocket_is_a_lumped_capacitance_on_the_orifice_node():
     import scipy.sparse.linalg as spla
     from dataclasses import replace
     V = 8e-9
-    bare = RIG.with_orifices(pocket_volume=0.0)
+    # the pocket open to the film: no throttle (the curtain at the earlier fit's C_d, which
+    # carries the rotor on one orifice), the node's own pocket is tested below
+    bare = RIG.with_(discharge_coefficient=0.1923).with_orifices(pocket_volume=0.0, throttle_area=0.0)
     orifices = list(bare.orifices)
     orifices[1] = replace(orifices[1], pocket_volume=V)          # one pocket, at the fed orifice
     with_pocket = bare.with_(orifices=tuple(orifices))
@@ -214,22 +216,20 @@ def test_a_narrower_throttle_passes_less():
     assert all(x > y > 0 for x, y in zip(flows, flows[1:]))
 
 
-def test_throttled_candidate_reproduces_the_measured_tables_3_4():
-    """data/rig_*_throttled.yaml (docs/fidelity.md): the curtain at the CFD's C_d 0.9
-    behind a fitted pin throttle, against the paper's measured frequencies and
-    damping factors (vertical pair, 400-800.5 kPa, 2000-6000 rpm)."""
-    from importlib import resources
-
+def test_the_default_model_reproduces_the_measured_tables_3_4():
+    """The shipped files (docs/fidelity.md): the curtain at the CFD's C_d 0.9 behind
+    the fitted pin throttle, its pocket between the two, against the paper's
+    measured frequencies and damping factors (vertical pair, 400-800.5 kPa,
+    2000-6000 rpm), the model mode nearest each."""
     from hgb_model.calibration import _base, predict, read_points
-    data = resources.files('hgb_model') / 'data'
-    bearing, rotor, source = _base(str(data / 'rig_rotor_throttled.yaml'), str(data / 'rig_bearing_throttled.yaml'))
+    bearing, rotor, source = _base(None, None)
     assert bearing.discharge_coefficient == 0.9 and bearing.orifices[0].throttle_area > 0
     points = read_points()
     pred = predict(points, {}, bearing, rotor, source, (48, 16), None, 'vertical')
     f_err = np.mean([abs(q[0] / p['frequency_hz'] - 1) for p, q in zip(points, pred)])
     z_err = np.mean([abs(q[1] - p['damping_factor']) for p, q in zip(points, pred)])
+    print(f'Tables 3-4: mean frequency error {f_err:.2%}, mean |dzeta| {z_err:.4f}')
     assert f_err < 0.015 and z_err < 0.01                  # the issue's targets: 0.03 and 0.02
-
 
 # -- the pocket between throttle and curtain (hgb_model.pockets) ----------------------------
 

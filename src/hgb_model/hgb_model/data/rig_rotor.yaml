@@ -31,6 +31,6 @@ discs:
   - {node: 2, mass: 1.5, Ip: 3.765750e-03, Id: 1.902867e-03}
 bearings:
   - {node: 7, type: gas}    # the hybrid gas bearing (hgb_model.bearing, data/rig_bearing.yaml)
-  # ball bearing: the seed gives no stiffness; 2.01e7 N/m and 30 N s/m: calibrated with the gas bearing (docs/fidelity.md;
-  # the data barely pin them), typical of a small deep-groove ball bearing in a stiff housing.
-  - {node: 15, kxx: 2.01e+7, kxy: 0.0, kyx: 0.0, kyy: 2.01e+7, cxx: 30.0, cxy: 0.0, cyx: 0.0, cyy: 30.0}
+  # ball bearing: the seed gives no stiffness; 3.0e6 N/m and 720 N s/m: calibrated with the gas bearing
+  # (docs/fidelity.md: +-6% and +-23%), a small ball bearing in a compliant housing.
+  - {node: 15, kxx: 3.0e+6, kxy: 0.0, kyx: 0.0, kyy: 3.0e+6, cxx: 720.0, cxy: 0.0, cyx: 0.0, cyy: 720.0}
