@@ -190,6 +190,11 @@ class OrificeFeed(Feed):
         m, _, m_Pm, _ = self.two_way(Ps, Pm, self.o.throttle_area)
         return self.mass_to_s * m, self.mass_to_s * m_Pm
 
+    def scale(self, Ps):
+        if self.o.throttle_area > 0:                  # the throttle's own flow into ambient bounds it
+            return float(abs(self.throttle(Ps, 1.0)[0]))
+        return super().scale(Ps)
+
     def flow(self, P, H, Ps):
         """The whole restrictor at film pressure P: the curtain, behind the throttle
         in series when there is one (its pocket quasi-static, one per film point)."""

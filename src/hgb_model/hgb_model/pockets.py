@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.optimize import brentq
 
 
 class Pockets:
@@ -65,16 +66,14 @@ class Pockets:
 
     def start(self, P, H) -> np.ndarray:
         """Node pressures where the throttle's flow meets the curtain's into a film
-        at P, H (bisection between the film's and the feed's pressure)."""
+        at P, H (Brent's method between the film's lowest and the feed's pressure:
+        the throttle's flow falls and the curtain's rises with P_m)."""
         Pm = np.zeros(self.m)
         for i, (k, cells, w, Ps) in enumerate(self.nodes):
             law = self.feed_law(k)
-            lo, hi = float(np.min(P[cells])), Ps
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                more = law.throttle(Ps, mid)[0] > float(w @ law.curtain(P[cells], H[cells], mid)[0])
-                lo, hi = (mid, hi) if more else (lo, mid)
-            Pm[i] = 0.5 * (lo + hi)
+            lo, hi = min(float(np.min(P[cells])), Ps), Ps
+            gap = lambda pm: law.throttle(Ps, pm)[0] - float(w @ law.curtain(P[cells], H[cells], pm)[0])  # noqa: E731
+            Pm[i] = brentq(gap, lo, hi, xtol=1e-13) if gap(lo) * gap(hi) < 0 else (lo if abs(gap(lo)) < abs(gap(hi)) else hi)
         return Pm
 
     def node_terms(self, P, H, Pm):
@@ -91,16 +90,17 @@ class Pockets:
         return out
 
     def jacobian(self, J_film, terms):
-        """The full Jacobian: film block, film-node and node rows."""
+        """The full Jacobian, N x N: the film block with the film-node and node rows."""
         if not self.m:
             return J_film
-        n, m = self.n, self.m
-        r_fn, c_fn, v_fn, r_nf, c_nf, v_nf, diag = [], [], [], [], [], [], np.zeros(m)
+        n, N = self.n, self.N
+        rows, cols, vals = [], [], []
         for i, (_, cells, _, ws_P, _, ws_Pm, _, dnode, _) in enumerate(terms):
-            r_fn.append(cells), c_fn.append(np.full(cells.size, i)), v_fn.append(-ws_Pm)
-            r_nf.append(np.full(cells.size, i)), c_nf.append(cells), v_nf.append(ws_P)
-            diag[i] = dnode
+            rows += [cells, np.full(cells.size, n + i), [n + i]]
+            cols += [np.full(cells.size, n + i), cells, [n + i]]
+            vals += [-ws_Pm, ws_P, [dnode]]
         cat = np.concatenate
-        B = sp.csc_matrix((cat(v_fn), (cat(r_fn), cat(c_fn))), shape=(n, m))
-        Cm = sp.csc_matrix((cat(v_nf), (cat(r_nf), cat(c_nf))), shape=(m, n))
-        return sp.bmat([[J_film, B], [Cm, sp.diags(diag)]], format='csc')
+        # the film block padded with empty columns (CSC: the column pointer repeats)
+        film = sp.csc_matrix((J_film.data, J_film.indices, np.r_[J_film.indptr, np.full(N - n, J_film.nnz)]),
+                             shape=(N, N))
+        return film + sp.csc_matrix((cat(vals), (cat(rows), cat(cols))), shape=(N, N))

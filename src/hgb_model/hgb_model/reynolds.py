@@ -154,7 +154,6 @@ class Reynolds(FilmDynamics):
         self.pockets = Pockets(b, g, self.src, self.feed_law, self.model)
         self.pocket = self.pockets.storage
         self.N = self.pockets.N
-        self._no_nodes = Pockets(b, g, self.src, self.feed_law, '') if self.pockets.m else None
 
     def feed_law(self, k: int, model: str | None = None):
         """The restrictor law (hgb_model.feeds) of orifice k."""
@@ -292,17 +291,8 @@ class Reynolds(FilmDynamics):
 
     def _start(self, eps, tol: float = 1e-10, max_iter: int = 60) -> np.ndarray:
         """Newton's starting pressure: ambient, or for the paper's feed model the
-        compressible model's solution (see :meth:`solve`); with throttle nodes, the
-        film of the quasi-static series law (hgb_model.feeds, each film point its own
-        pocket pressure), which converges from ambient where the coupled nodes need
-        tiny steps, and the nodes where their flows meet on that film."""
-        if self.pockets.m:
-            nodes, self.pockets, self.N = self.pockets, self._no_nodes, self.g.n
-            try:
-                P0 = self._newton(eps, np.ones(self.g.n), tol, max_iter)[0]
-            finally:
-                self.pockets, self.N = nodes, nodes.N
-            return self.state(P0, eps)
+        compressible model's solution (see :meth:`solve`); throttle nodes start where
+        their flows meet on that film (:meth:`state`)."""
         P0 = np.ones(self.g.n)
         if self.src and self.model == 'paper':
             self.model = 'compressible'
@@ -310,32 +300,43 @@ class Reynolds(FilmDynamics):
                 P0 = self._newton(eps, P0, tol, max_iter)[0]
             finally:
                 self.model = 'paper'
-        return P0
+        return self.state(P0, eps)
 
     def _newton(self, eps, P, tol, max_iter):
+        """Newton's method, backtracking on the largest scaled residual; with throttle
+        nodes on its 2-norm (on the largest, Newton's steps from ambient shrink to
+        nothing on fine grids)."""
+        P = self.state(P, eps)
         R, J, _, _ = self.assemble(P, eps)
-        scale = self._residual_scale()
-        res = np.max(np.abs(R)) / scale
+        scale = self._row_scales()
+        merit = (lambda r: np.linalg.norm(r / scale)) if self.pockets.m else (lambda r: np.max(np.abs(r)))
+        res = np.max(np.abs(R / scale))
         converged, it = res < tol, 0
         while not converged and it < max_iter:
             it += 1
             dP = spla.splu(J, permc_spec='MMD_AT_PLUS_A').solve(-R)
-            res0 = np.max(np.abs(R))
+            res0 = merit(R)
             step = 1.0
             for _ in range(12):
                 Pn = P + step * dP
                 if np.all(Pn > 0):
                     Rn, Jn, _, _ = self.assemble(Pn, eps)
-                    if np.max(np.abs(Rn)) < res0:
+                    if merit(Rn) < res0:
                         break
                 step *= 0.5
             else:
                 if not np.all(Pn > 0):
                     break
             P, R, J = Pn, Rn, Jn
-            res = np.max(np.abs(R)) / scale
+            res = np.max(np.abs(R / scale))
             converged = res < tol or (step == 1.0 and np.max(np.abs(dP)) < 1e-13 * np.max(P))
         return P, converged, it, res
+
+    def _row_scales(self) -> np.ndarray:
+        """Residual scale of each row: the film's cells one (:meth:`_residual_scale`),
+        a throttle node its orifice's flow (its row balances the whole orifice's)."""
+        return np.r_[np.full(self.g.n, self._residual_scale()),
+                     [self.feed_law(k).scale(Ps) for k, *_, Ps in self.pockets.nodes]]
 
     def _residual_scale(self) -> float:
         s = np.max(self.area) * max(1.0, self.Lam)
@@ -380,7 +381,7 @@ class Reynolds(FilmDynamics):
     def _coupled(self, start: StaticSolution, load_nd, fscale, tol, max_iter: int = 30):
         n = self.N
         Fm = sp.csc_matrix(self.force_matrix())
-        rscale = self._residual_scale()
+        rscale = self._row_scales()
         P, eps = start.state.copy(), start.eps.copy()
         total = start.iterations
 
