@@ -5,7 +5,9 @@ Where each part lives (docs/model.md derives them):
 
 * hgb_model.geometry      the bearing, its orifices, feed pressures, the mesh (Eq. 10)
 * hgb_model.feeds         the feed restrictors: orifice (default), compressible, paper (Eq. 8)
-* hgb_model.reynolds      the zeroth-order MRE and the journal equilibrium (Eqs. 7, 9, 14, 16-18)
+* hgb_model.pockets       the feed volumes: open to the film, or between throttle and curtain
+* hgb_model.reynolds      the zeroth-order MRE (Eqs. 7, 9, 14, 16-18)
+* hgb_model.equilibrium   the journal's equilibrium under load
 * hgb_model.perturbation  Z(s), K and D (Eqs. 15, 19), the time integration that checks them
 * hgb_model.bearing       this module: :class:`BearingModel`, operating points, caching
 

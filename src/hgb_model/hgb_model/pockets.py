@@ -85,8 +85,11 @@ class Pockets:
             law = self.feed_law(k)
             s, s_P, s_H, s_Pm = law.curtain(P[cells], H[cells], Pm[i])
             st, st_Pm = law.throttle(Ps, Pm[i])
-            out.append((k, cells, w * s, w * s_P, w * s_H, w * s_Pm,
-                        float(np.sum(w * s)) - st, float(np.sum(w * s_Pm)) - st_Pm, st))
+            # d(residual)/dP_m >= 0; it vanishes when the throttle chokes forward and the
+            # curtain in reverse (the pocket then sees neither), a singular Newton matrix:
+            # a floor of 1e-3 of the orifice's flow per p_a steers Newton out (the residual is exact)
+            dnode = max(float(np.sum(w * s_Pm)) - st_Pm, 1e-3 * law.scale(Ps))
+            out.append((k, cells, w * s, w * s_P, w * s_H, w * s_Pm, float(np.sum(w * s)) - st, dnode, st))
         return out
 
     def jacobian(self, J_film, terms):
