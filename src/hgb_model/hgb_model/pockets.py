@@ -45,6 +45,9 @@ class Pockets:
         self.nodes = [(k, cells, w, Ps) for k, cells, w, Ps in src
                       if model == 'orifice' and bearing.orifices[k].throttle_area > 0]
         self.node_of = {k: i for i, (k, *_) in enumerate(self.nodes)}
+        # each node's flow scale (its throttle's flow into ambient): the floor of its
+        # self-derivative below (a fixed number per node, out of the assembly)
+        self.flow_scale = np.array([feed_law(k).scale(Ps) for k, *_, Ps in self.nodes])
         self.m = len(self.nodes)
         self.N = self.n + self.m
         scale = 1.0 / (bearing.radius ** 2 * bearing.clearance)
@@ -88,7 +91,7 @@ class Pockets:
             # d(residual)/dP_m >= 0; it vanishes when the throttle chokes forward and the
             # curtain in reverse (the pocket then sees neither), a singular Newton matrix:
             # a floor of 1e-3 of the orifice's flow per p_a steers Newton out (the residual is exact)
-            dnode = max(float(np.sum(w * s_Pm)) - st_Pm, 1e-3 * law.scale(Ps))
+            dnode = max(float(np.sum(w * s_Pm)) - st_Pm, 1e-3 * self.flow_scale[i])
             out.append((k, cells, w * s, w * s_P, w * s_H, w * s_Pm, float(np.sum(w * s)) - st, dnode, st))
         return out
 

@@ -155,7 +155,6 @@ class Reynolds(FilmDynamics, Equilibrium):
             self.feed_law(k)                         # a law that cannot apply fails here
         # pocket volumes (every orifice's bore is there, fed or not) and throttle nodes
         self.pockets = Pockets(b, g, self.src, self.feed_law, self.model)
-        self.pocket = self.pockets.storage
         self.N = self.pockets.N
 
     def feed_law(self, k: int, model: str | None = None):
@@ -168,7 +167,7 @@ class Reynolds(FilmDynamics, Equilibrium):
     def storage(self, H):
         """Gas stored per unit dP/dt (nondimensional, times sigma), sparse N x N:
         diag(A_c H) for the film plus the pockets (hgb_model.pockets)."""
-        return sp.diags(np.r_[self.area * H, np.zeros(self.N - self.g.n)]) + self.pocket
+        return sp.diags(np.r_[self.area * H, np.zeros(self.N - self.g.n)]) + self.pockets.storage
 
     def state(self, x, eps) -> np.ndarray:
         """The unknowns from film pressures alone (the throttled pockets where their
@@ -289,7 +288,7 @@ class Reynolds(FilmDynamics, Equilibrium):
             raise BearingError(f'eccentricity ratio {np.hypot(*eps):.3f} >= 1: the journal touches the bearing')
         if P0 is None:
             P0 = self._start(eps, tol, max_iter)
-        P, converged, it, res = self._newton(eps, self.state(P0, eps), tol, max_iter)
+        P, converged, it, res = self._newton(eps, P0, tol, max_iter)
         return self._static(P, eps, converged, it, res)
 
     def _start(self, eps, tol: float = 1e-10, max_iter: int = 60) -> np.ndarray:
@@ -338,8 +337,7 @@ class Reynolds(FilmDynamics, Equilibrium):
     def _row_scales(self) -> np.ndarray:
         """Residual scale of each row: the film's cells one (:meth:`_residual_scale`),
         a throttle node its orifice's flow (its row balances the whole orifice's)."""
-        return np.r_[np.full(self.g.n, self._residual_scale()),
-                     [self.feed_law(k).scale(Ps) for k, *_, Ps in self.pockets.nodes]]
+        return np.r_[np.full(self.g.n, self._residual_scale()), self.pockets.flow_scale]
 
     def _residual_scale(self) -> float:
         s = np.max(self.area) * max(1.0, self.Lam)
