@@ -1,22 +1,20 @@
 """Can the seed's three Table 5 conclusions hold with a model that reproduces the
 measured Tables 3-4?  For each pin throttle area A_t and pocket volume V (the two
 feed parameters that decide pneumatic hammer), the clearance and the ball bearing's
-stiffness and damping are fitted to Tables 3-4 (as `hgb-model calibrate` does, grid
-48x16), then the stability thresholds a-e are found (grid 36x12, 2000-40000 rpm)
-and the conclusions checked.  docs/fidelity.md quotes the table.
+stiffness and damping are fitted to Tables 3-4 (hgb_model.calibration.calibrate, as
+`hgb-model calibrate` does, grid 48x16), then the stability thresholds a-e are found
+(grid 36x12, 2000-40000 rpm) and the conclusions checked.  docs/fidelity.md quotes the table.
 
 Run: python docs/identifiability.py [--areas 3e-8,4.5e-8,6.17e-8] [--volumes 3e-9,1e-8,3e-8] [--json]
-(about two minutes a point on one core)."""
+(about a minute a point on one core)."""
 import argparse
 import json
 import sys
 import time
 
 import numpy as np
-from scipy.optimize import least_squares
-
 from hgb_model.bearing import BearingError
-from hgb_model.calibration import PHYSICAL, _base, build, predict, read_points
+from hgb_model.calibration import _base, build, calibrate, read_points
 
 FITTED = ('clearance', 'ball_stiffness', 'ball_damping')
 STRATEGIES = 'abcde'
@@ -30,38 +28,20 @@ def conclusions(thr: dict) -> dict:
 
 
 def study_point(area, volume, bearing, rotor, source, points):
-    fixed = {'throttle_area': area, 'pocket_volume': volume}
-    x0 = {'clearance': bearing.clearance}
-    lin = [b for b in rotor['bearings'] if b.get('type') != 'gas'][0]
-    x0.update(ball_stiffness=float(lin['kxx']), ball_damping=float(lin['cxx']))
-    f_meas = np.array([p['frequency_hz'] for p in points])
-    z_meas = np.array([p['damping_factor'] for p in points])
-
-    def values(x):
-        return {**fixed, **{n: x0[n] * float(np.exp(v)) for n, v in zip(FITTED, x)}}
-
-    def residuals(x):
-        try:
-            q = predict(points, values(x), bearing, rotor, source, (48, 16), None, 'vertical')
-        except BearingError:
-            return np.full(2 * len(points), 10.0)             # the bearing cannot carry the rotor
-        return np.r_[np.array([a[0] for a in q]) / f_meas - 1, np.array([a[1] for a in q]) - z_meas]
-    lo = np.array([max(-np.log(10), np.log(PHYSICAL[n][0] / x0[n])) for n in FITTED])
-    hi = np.array([min(np.log(10), np.log(PHYSICAL[n][1] / x0[n])) for n in FITTED])
-    fit = least_squares(residuals, np.zeros(len(FITTED)), bounds=(lo, hi), diff_step=1e-3, xtol=1e-6,
-                        ftol=1e-8, max_nfev=40)
-    v = values(fit.x)
-    row = {'throttle_area': area, 'pocket_volume': volume, **{n: v[n] for n in FITTED},
-           'frequency_error': float(np.mean(np.abs(fit.fun[:len(points)]))),
-           'damping_error': float(np.mean(np.abs(fit.fun[len(points):])))}
-    if row['frequency_error'] >= 10:
-        row.update(admissible=False, why='no equilibrium on the vertical pair at 400 kPa: the film cannot carry '
-                                         'the rotor')
+    b = bearing.with_orifices(throttle_area=area, pocket_volume=volume)
+    row = {'throttle_area': area, 'pocket_volume': volume}
+    try:
+        fit = calibrate(points, FITTED, grid=(48, 16), bearing=b, max_nfev=40)
+    except BearingError:                                   # the bearing cannot carry the rotor at any step
+        row.update({n: None for n in FITTED}, admissible=False,
+                   why='no equilibrium on the vertical pair at 400 kPa: the film cannot carry the rotor')
         return row
+    v = {n: p['fitted'] for n, p in fit['parameters'].items()}
+    row.update(v, frequency_error=fit['mean_frequency_error'], damping_error=fit['mean_damping_error'])
     thr = {}
     for s in STRATEGIES:
         try:
-            thr[s] = build(v, bearing, rotor, source, (36, 12), None, s)[0].threshold_fast(2000, 40000, n_scan=13)[0]
+            thr[s] = build(v, b, rotor, source, (36, 12), None, s)[0].threshold_fast(2000, 40000, n_scan=13)[0]
         except BearingError as exc:
             thr[s] = None
             row.setdefault('errors', {})[s] = str(exc)
@@ -70,10 +50,10 @@ def study_point(area, volume, bearing, rotor, source, points):
 
 
 def fmt(row) -> str:
-    head = (f'A_t {row["throttle_area"]:.3g} m^2  V {row["pocket_volume"] * 1e9:5.1f} mm^3  '
-            f'C {row["clearance"] * 1e6:5.2f} um  k {row["ball_stiffness"]:.3g}  c {row["ball_damping"]:6.0f}  ')
+    head = f'A_t {row["throttle_area"]:.3g} m^2  V {row["pocket_volume"] * 1e9:5.1f} mm^3  '
     if not row['admissible']:
         return head + row['why']
+    head += f'C {row["clearance"] * 1e6:5.2f} um  k {row["ball_stiffness"]:.3g}  c {row["ball_damping"]:6.0f}  '
     t = ' '.join(f'{s} {"stable" if v is None else f"{v:.0f}"}' for s, v in row['thresholds'].items())
     c = ' '.join(f'{k}:{"holds" if v else "fails"}' for k, v in row['conclusions'].items())
     return head + f'Tables 3-4 {row["frequency_error"]:.2%} {row["damping_error"]:.4f} | {t} | {c}'

@@ -197,7 +197,8 @@ class OrificeFeed(Feed):
 
     def flow(self, P, H, Ps):
         """The whole restrictor at film pressure P: the curtain, behind the throttle
-        in series when there is one (its pocket quasi-static, one per film point)."""
+        in series when there is one (its pocket quasi-static, one per film point;
+        hgb_model.reynolds gives a throttled orifice its pocket node instead)."""
         A, dA_dH = self.curtain_area(H)
         At = self.o.throttle_area
         if At > 0:
