@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 WS := ros2_ws
 STAMPS := .stamps
-PKGS := hgb_sensors hgb_injection hgb_model hgb_identification
+PKGS := hgb_core hgb_ros hgb_sensors hgb_injection hgb_model hgb_identification
 SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc' -not -path '*.egg-info*' 2>/dev/null)
 SETUP_FILES := $(foreach p,$(PKGS),src/$(p)/setup.py src/$(p)/setup.cfg src/$(p)/package.xml)
 # DDS isolation: localhost-only discovery everywhere the Makefile runs ROS.

@@ -1,4 +1,4 @@
-"""Benchmark of the MRE gas bearing model (issue: performance of hgb_model.bearing).
+"""Benchmark of the MRE gas bearing model (issue: performance of hgb_model.film.bearing).
 
 Times, on one core, at the default grid and at 4x the unknowns (2x each way):
 the static solve at a fixed journal position, the equilibrium search under the
@@ -16,7 +16,7 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 
-from hgb_model.bearing import DEFAULT_GRID, RIG_LOAD, BearingModel, feed_pressures  # noqa: E402
+from hgb_model.film import DEFAULT_GRID, RIG_LOAD, BearingModel, feed_pressures  # noqa: E402
 
 
 def best(fn, repeat=7):

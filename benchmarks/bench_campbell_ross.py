@@ -23,9 +23,9 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
 
-from hgb_model.bearing import BearingModel  # noqa: E402
+from hgb_model.film import BearingModel  # noqa: E402
 from hgb_model.rotor import BearingSupport, Rotor, constant_bearing  # noqa: E402
-from hgb_model.rotor_model import RotorModel  # noqa: E402
+from hgb_model.rotor import RotorModel  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROSS_VENV = HERE / '.venv-ross'

@@ -12,7 +12,7 @@ import sys
 os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-from hgb_model.optimize import Objective, optimize  # noqa: E402
+from hgb_model.studies import Objective, optimize  # noqa: E402
 
 
 def main():

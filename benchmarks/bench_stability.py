@@ -16,7 +16,7 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
 
-from hgb_model.system import rig_system  # noqa: E402
+from hgb_model.rotor import rig_system, threshold, threshold_fast  # noqa: E402
 
 
 def main():
@@ -29,11 +29,11 @@ def main():
     for s in a.strategies.split(','):
         model, _ = rig_system(None, strategy=s, reduction=12)
         t = time.perf_counter()
-        fast, _, _, _, n = model.threshold_fast(grid[0], grid[-1], 6)
+        fast, _, _, _, n = threshold_fast(model, grid[0], grid[-1], 6)
         t_fast = time.perf_counter() - t
         model, _ = rig_system(None, strategy=s, reduction=12)
         t = time.perf_counter()
-        ref, _, _ = model.threshold(grid, 6)
+        ref, _, _ = threshold(model, grid, 6)
         t_ref = time.perf_counter() - t
         diff = None if (fast is None or ref is None) else abs(fast / ref - 1)
         out[s] = {'fast_rpm': fast, 'fast_seconds': t_fast, 'fast_evaluations': n, 'exhaustive_rpm': ref,

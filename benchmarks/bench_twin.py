@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hgb_model.twin_cli import main as twin_main
+from hgb_model.twin.cli import main as twin_main
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
 

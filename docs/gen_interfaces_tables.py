@@ -1,6 +1,6 @@
 """Rewrite the generated tables of docs/interfaces.md from the code.
 
-The topic table comes from hgb_sensors.interfaces.STREAMS, the parameter tables
+The topic table comes from hgb_core.interfaces.STREAMS, the parameter tables
 from each node module's PARAMS; the prose around them is hand-written.
 tests/test_interfaces_doc.py fails when the page and the code disagree:
 run ``python docs/gen_interfaces_tables.py`` after changing either.
@@ -9,7 +9,7 @@ import importlib
 import re
 from pathlib import Path
 
-from hgb_sensors import interfaces as itf
+from hgb_core import interfaces as itf
 
 DOC = Path(__file__).with_name('interfaces.md')
 NODE_MODULES = ('hgb_sensors.sensor_node', 'hgb_injection.injection_node', 'hgb_model.model_node',

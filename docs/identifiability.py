@@ -1,7 +1,7 @@
 """Can the seed's three Table 5 conclusions hold with a model that reproduces the
 measured Tables 3-4?  For each pin throttle area A_t and pocket volume V (the two
 feed parameters that decide pneumatic hammer), the clearance and the ball bearing's
-stiffness and damping are fitted to Tables 3-4 (hgb_model.calibration.calibrate, as
+stiffness and damping are fitted to Tables 3-4 (hgb_model.studies.calibration.calibrate, as
 `hgb-model calibrate` does, grid 48x16), then the stability thresholds a-e are found
 (grid 36x12, 2000-40000 rpm) and the conclusions checked.  docs/fidelity.md quotes the table.
 
@@ -13,8 +13,9 @@ import sys
 import time
 
 import numpy as np
-from hgb_model.bearing import BearingError
-from hgb_model.calibration import _base, build, calibrate, read_points
+from hgb_model.film import BearingError
+from hgb_model.rotor import threshold_fast
+from hgb_model.studies import base_inputs, build, calibrate, read_points
 
 FITTED = ('clearance', 'ball_stiffness', 'ball_damping')
 STRATEGIES = 'abcde'
@@ -41,7 +42,7 @@ def study_point(area, volume, bearing, rotor, source, points):
     thr = {}
     for s in STRATEGIES:
         try:
-            thr[s] = build(v, b, rotor, source, (36, 12), None, s)[0].threshold_fast(2000, 40000, n_scan=13)[0]
+            thr[s] = threshold_fast(build(v, b, rotor, source, (36, 12), None, s)[0], 2000, 40000, n_scan=13).speed_rpm
         except BearingError as exc:
             thr[s] = None
             row.setdefault('errors', {})[s] = str(exc)
@@ -71,7 +72,7 @@ def main(argv=None):
     except ValueError:
         print('--areas and --volumes take comma-separated numbers', file=sys.stderr)
         return 2
-    bearing, rotor, source = _base(None, None)
+    bearing, rotor, source = base_inputs(None, None)
     points = read_points()
     rows, t0 = [], time.perf_counter()
     for i, (area, volume) in enumerate((x, y) for x in areas for y in volumes):

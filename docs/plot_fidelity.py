@@ -10,7 +10,7 @@ import numpy as np
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
-from hgb_model.bearing import Bearing, BearingModel, feed_pressures  # noqa: E402
+from hgb_model.film import Bearing, BearingModel, feed_pressures  # noqa: E402
 
 RPM, WHIRL_HZ = 10000.0, 130.0
 

@@ -15,8 +15,8 @@ from rosbags.highlevel import AnyReader
 
 from hgb_identification.campaign import CampaignError, load_plan, main as campaign_main
 from hgb_identification.cli import main as identify_main
-from hgb_model.twin_cli import main as twin_main
-from hgb_sensors import interfaces as itf
+from hgb_model.twin.cli import main as twin_main
+from hgb_core import interfaces as itf
 from hgb_sensors.bags import BagReader, probe_continuity
 from hgb_sensors.graph import Monitor, ros_env, start_node, stop_node
 from hgb_sensors.recorder_node import cli as record_main

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from hgb_identification.cli import band, main as identify_main
-from hgb_model.bearing import MAX_GRID_CELLS, BearingError, parse_grid
+from hgb_model.film import MAX_GRID_CELLS, BearingError, parse_grid
 from hgb_model.cli import main as model_main
-from hgb_model.cli_args import MAX_SPEEDS, numbers, speed_range
-from hgb_sensors.cli_common import UsageError, finite
+from hgb_model.film import MAX_SPEEDS, numbers, speed_range
+from hgb_core.cli_common import UsageError, finite
 from hgb_sensors.graph import main as graph_main
 
 ROTOR = 'src/hgb_model/hgb_model/data/rig_rotor.yaml'

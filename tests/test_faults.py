@@ -16,10 +16,11 @@ from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
-from hgb_sensors import interfaces as itf
+from hgb_core import interfaces as itf
 from hgb_sensors.graph import Monitor, read_nodes, ros_env, start_node, stop_node
-from hgb_sensors.probe_codec import ProbeBlock, encode_probe, rclpy_types
-from hgb_sensors.ros_common import qos, setpoint_message
+from hgb_ros.common import rclpy_types
+from hgb_core.probe_codec import ProbeBlock, encode_probe
+from hgb_ros.common import qos, setpoint_message
 from hgb_sensors.simulator import Mode, RigSimulator
 
 from paths import LAUNCH, SIM_PARAMS

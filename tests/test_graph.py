@@ -9,9 +9,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from hgb_sensors import interfaces as itf
+from hgb_core import interfaces as itf
 from hgb_sensors.graph import Monitor, main as graph_main, read_nodes, ros_env, start_node, stop_node
-from hgb_sensors.probe_codec import Continuity, decode_probe, encode_probe, rosbags_types
+from hgb_core.probe_codec import Continuity, decode_probe, encode_probe, rosbags_types
 
 from paths import INSTALL, LAUNCH, SIM_PARAMS
 
@@ -35,7 +35,7 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     forward = json.loads(sensor['mode_frequencies_hz'])[-1]
     assert forward == pytest.approx(137.5, abs=0.05)       # table: 800.5 kPa, 4000 rpm
     # the model node's K, D are the library's at the operating point it reports
-    from hgb_model.bearing import BearingModel
+    from hgb_model.film import BearingModel
     coef = report['tables'][itf.BEARING_COEFFICIENTS.name]
     feed = [coef[f'feed_{k}'][0] for k in range(1, 5)]
     assert feed == pytest.approx([101325.0, 800.5e3, 101325.0, 800.5e3])     # the settled setpoints

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from hgb_sensors import interfaces as itf
+from hgb_core import interfaces as itf
 from hgb_sensors.graph import read_nodes
 
 from paths import LAUNCH, RIG_PARAMS, ROOT, SIM_PARAMS
@@ -54,7 +54,7 @@ def test_types_are_common_interfaces():
 
 
 def test_probe_layout_table_matches_codec():
-    from hgb_sensors.probe_codec import PROBE_FIELDS
+    from hgb_core.probe_codec import PROBE_FIELDS
     rows = table_rows('field')
     assert [r[0].strip('`') for r in rows] == list(PROBE_FIELDS)
     assert [int(r[1]) for r in rows] == [8 * k for k in range(len(PROBE_FIELDS))]

@@ -9,7 +9,7 @@ import json
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from hgb_sensors import interfaces as itf
+from hgb_core import interfaces as itf
 from hgb_sensors.graph import discovery, main as graph_main, ros_env, start_node, stop_node
 
 from paths import INSTALL, ROOT, SIM_PARAMS

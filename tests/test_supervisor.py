@@ -98,7 +98,7 @@ def test_guard_keeps_the_run_up_bounded(tmp_path, domain_id):
 
 @pytest.fixture(scope='module')
 def schedule_file(tmp_path_factory):
-    from hgb_model.optimize import Objective, schedule
+    from hgb_model.studies import Objective, schedule
     sch = schedule(Objective(count=MODES), np.arange(5000.0, 15001.0, 2500.0), (1, 2, 3, 4), hysteresis_rpm=250.0,
                    max_evaluations=6)
     path = tmp_path_factory.mktemp('schedule') / 'schedule.yaml'

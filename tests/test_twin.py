@@ -11,7 +11,7 @@ import pytest
 from hgb_identification.cli import main as identify_main
 from hgb_identification.onset import instability_onset
 from hgb_model.cli import main as model_main
-from hgb_model.twin_cli import main as twin_main
+from hgb_model.twin.cli import main as twin_main
 
 ROTOR = 'src/hgb_model/hgb_model/data/rig_rotor.yaml'
 
@@ -76,7 +76,7 @@ def test_visibility_is_the_records_own_spectrum():
     from scipy.signal import welch
 
     from hgb_model.twin import TwinConfig, TwinModel
-    from hgb_model.twin_session import TwinSession
+    from hgb_model.twin import TwinSession
     model = TwinModel(ROTOR, n_modes=4, f_max_hz=600.0)
     pressures = [800.5e3, 800.5e3, 800.5e3, 800.5e3]
     fs = 4000.0
@@ -98,7 +98,7 @@ def test_visibility_is_the_records_own_spectrum():
 
 
 def test_synchronous_response_is_the_models_forced_response(tmp_path, capsys):
-    from hgb_model.system import rig_system
+    from hgb_model.rotor import rig_system
     speed, U_gmm = 6000.0, 20.0
     rec = tmp_path / 'u.npz'
     run_json(capsys, twin_main, ['--speed', str(speed), '--strategy', 'b', '--duration', '2', '--unbalance',

@@ -1,5 +1,5 @@
 """Write ros2_ws/security/policy.xml, the SROS2 access-control policy of the graph,
-from the interface table (hgb_sensors.interfaces: who publishes and subscribes
+from the interface table (hgb_core.interfaces: who publishes and subscribes
 what).  The injection's commanders alone may publish the command topic and call
 injection_node's parameter and lifecycle services; every node publishes only its
 own topics.  tests/test_security.py checks the file against this generator.

@@ -7,16 +7,16 @@
   <maintainer email="hgb-rig@example.org">HGB rig toolkit developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>hgb_core</exec_depend>
+  <exec_depend>hgb_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>hgb_sensors</exec_depend>
-  <exec_depend>hgb_injection</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

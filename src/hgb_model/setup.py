@@ -23,8 +23,11 @@ setup(
         'console_scripts': [
             'model_node = hgb_model.model_node:main',
             'hgb-model = hgb_model.cli:main',
-            'hgb-twin = hgb_model.twin_cli:main',
+            'hgb-twin = hgb_model.twin.cli:main',
             'hgb-cfd = hgb_model.cfd.cli:main',
+        ],
+        'hgb_sensors.backends': [          # the twin backend of sensor_node (hgb_core.backend)
+            'twin = hgb_model.twin.backend:TwinSource',
         ],
     },
 )

@@ -27,5 +27,10 @@ setup(
             'recorder_node = hgb_sensors.recorder_node:main',
             'hgb-record = hgb_sensors.recorder_node:cli',
         ],
+        'hgb_sensors.backends': [          # sensor_node's backends (hgb_core.backend); hgb_model adds twin
+            'table = hgb_sensors.simulator:TableSource',
+            'replay = hgb_sensors.replay:ReplaySource',
+            'daqmx = hgb_sensors.daqmx:DaqmxSource',
+        ],
     },
 )

@@ -34,13 +34,12 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from hgb_sensors.cli_common import Parser, UsageError, guarded
+from hgb_core.cli_common import Parser, UsageError, guarded
+
+from .campaign_report import analyse
+from .errors import CampaignError
 
 MAX_STEPS = 500
-
-
-class CampaignError(ValueError):
-    """A plan or a bag that cannot be run or analysed; the message names the problem."""
 
 
 @dataclass
@@ -86,7 +85,7 @@ def load_plan(path) -> list[Step]:
         raise CampaignError(f'{path}: needs a non-empty list "steps"')
     if len(steps) > MAX_STEPS:
         raise CampaignError(f'{path}: {len(steps)} steps, more than the limit of {MAX_STEPS}')
-    from hgb_injection.strategy import AMBIENT_PA, StrategyError, resolve
+    from hgb_core.strategy import AMBIENT_PA, StrategyError, resolve
     out = []
     for k, s in enumerate(steps, start=1):
         where = f'{path}: step {k}'
@@ -136,9 +135,9 @@ class Driver:
     """Commands and watches a graph through its topics and parameter services."""
 
     def __init__(self, domain_id: int, log=print):
-        from hgb_sensors import interfaces as itf
+        from hgb_core import interfaces as itf
         from hgb_sensors.graph import Monitor
-        from hgb_sensors.ros_common import qos
+        from hgb_ros.common import qos
         from rcl_interfaces.srv import SetParameters
         from sensor_msgs.msg import JointState
         from std_msgs.msg import String
@@ -216,7 +215,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
     import os
     import signal
 
-    from hgb_injection.strategy import AMBIENT_PA, resolve
+    from hgb_core.strategy import AMBIENT_PA, resolve
     from hgb_sensors.graph import read_nodes, repo_root, ros_env, start_node, stop_node
     steps = load_plan(plan_path)
     out = Path(out)
@@ -292,14 +291,12 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             stop_node(recorder, timeout=10.0)
     say(f'[{time.monotonic() - t0:6.1f} s] {done} of {len(steps)} steps done' + (f'; {aborted}' if aborted else '')
         + '; analysing the bag')
-    from .campaign_report import analyse
     result = analyse(out, progress=progress)
     result['aborted'] = aborted
     return result
 
 
 def main(argv=None) -> int:
-    from .campaign_report import analyse
 
     def go() -> int:
         ap = Parser(prog='hgb-campaign', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

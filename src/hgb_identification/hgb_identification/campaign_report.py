@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import CampaignError
+
 STEP_COLUMNS = ('step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode', 'frequency_hz',
                 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl', 'model_frequency_hz',
                 'model_damping_factor')
@@ -20,11 +22,10 @@ BAND = (20.0, 400.0)
 
 
 def read_bag(bag: Path):
-    from hgb_sensors import interfaces as itf
+    from hgb_core import interfaces as itf
     from hgb_sensors.bags import BagReader
-    from hgb_sensors.probe_codec import CodecError, decode_probe
+    from hgb_core.probe_codec import CodecError, decode_probe
 
-    from .campaign import CampaignError
     if not bag.exists():
         raise CampaignError(f'{bag}: no campaign bag')
     reader = BagReader(bag)
@@ -82,7 +83,7 @@ class Models:
         self._systems = {}
 
     def system(self, pressures):
-        from hgb_model.system import rig_system
+        from hgb_model.rotor import rig_system
         key = tuple(np.round(pressures, 1))
         if key not in self._systems:
             self._systems[key] = rig_system(None, pressures=list(key), reduction=12)[0]
@@ -92,13 +93,14 @@ class Models:
         return self.system(pressures).modes(float(speed), 6)
 
     def threshold(self, pressures, lo, hi):
+        from hgb_model.rotor import threshold
         speeds = np.arange(lo, hi + 1e-9, 500.0)
-        thr, _, _ = self.system(pressures).threshold(speeds, 6)
+        thr = threshold(self.system(pressures), speeds, 6).speed_rpm
         return thr
 
 
 def analyse(out, progress=False) -> dict:
-    from hgb_injection.strategy import AMBIENT_PA, resolve
+    from hgb_core.strategy import AMBIENT_PA, resolve
 
     from .identify import IdentificationError, identify
     from .onset import instability_onset
@@ -251,7 +253,7 @@ def _paper_points():
 
 
 def _markdown(path, rows, thresholds, failures, damage, plots):
-    from hgb_injection.strategy import AMBIENT_PA
+    from hgb_core.strategy import AMBIENT_PA
     lines = ['# Campaign report', '', f'Bag: {damage.summary()}.', '', '## Steps', '',
              '| step | label | speed (rpm) | feed (kPa abs) | mode | f (Hz) | +- | damping | +- | whirl | '
              'model f (Hz) | model damping |', '|---|---|---|---|---|---|---|---|---|---|---|---|']

@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
-from hgb_sensors import interfaces as itf
-from hgb_sensors.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core import interfaces as itf
+from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
 
 from .identify import METHODS, IdentificationError, identify
 from .records import load

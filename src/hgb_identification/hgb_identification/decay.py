@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from hgb_sensors.modal import TWO_PI, EigenvalueMode
+from hgb_core.modal import TWO_PI, EigenvalueMode
 
 
 @dataclass

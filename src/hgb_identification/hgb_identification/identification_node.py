@@ -26,9 +26,10 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState, PointCloud2
 
-from hgb_sensors import interfaces as itf
-from hgb_sensors.probe_codec import CodecError, decode_probe, make_cloud, rclpy_types
-from hgb_sensors.ros_common import OK, WARN, Param, RateMeter, Status, declare, qos, run
+from hgb_core import interfaces as itf
+from hgb_ros.common import rclpy_types
+from hgb_core.probe_codec import CodecError, decode_probe, make_cloud
+from hgb_ros.common import OK, WARN, Param, RateMeter, Status, declare, qos, run
 
 from .identify import IdentificationError, identify
 from .quality import QualityLimits, check

@@ -16,15 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import decay as dk
+from hgb_identification import decay as dk
 from .preprocess import decimate, detrend, estimate_line, remove_harmonics, running_speed_hz, shaft_phase
+from hgb_core.errors import IdentificationError  # noqa: F401  (the layer's error: input that cannot be identified)
 from .ssi import IdentifiedMode, SSIResult, clusters, dominant_lines, ssi_cov
 
 METHODS = ('auto', 'ssi', 'decay')
-
-
-class IdentificationError(ValueError):
-    """Input that cannot be identified; the message names the problem."""
 
 
 @dataclass

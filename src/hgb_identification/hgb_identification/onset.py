@@ -19,7 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
-from .preprocess import TWO_PI, detrend, remove_harmonics
+from hgb_core.modal import TWO_PI
+
+from .preprocess import detrend, remove_harmonics
 
 
 @dataclass

@@ -3,9 +3,9 @@ and removal of the synchronous harmonics by order tracking (ROS-free)."""
 from __future__ import annotations
 
 import numpy as np
+from hgb_core.modal import TWO_PI
 from scipy.signal import resample_poly
 
-TWO_PI = 2 * np.pi
 
 
 def detrend(x: np.ndarray) -> np.ndarray:

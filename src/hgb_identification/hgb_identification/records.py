@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_sensors import interfaces as itf
+from hgb_core import interfaces as itf
 from hgb_sensors.bags import BagError, BagReader
-from hgb_sensors.probe_codec import CodecError, decode_probe
+from hgb_core.probe_codec import CodecError, decode_probe
 
 from .identify import IdentificationError
 

@@ -25,14 +25,14 @@ controllability matrix S^1/2 V^T).  On the simulated rig real modes carry 0.37-0
 of it, the noise clusters that pass the stability checks 0.003-0.015.  A nearly
 planar mode's poles fall on either side of the whirl split from order to order:
 :func:`merge_planar` joins its two clusters, and its whirl is the sign of the
-median whirl sense (hgb_sensors.modal.whirl_sense) of its poles.
+median whirl sense (hgb_core.modal.whirl_sense) of its poles.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from hgb_sensors.modal import EigenvalueMode, whirl, whirl_sense
+from hgb_core.modal import EigenvalueMode, whirl, whirl_sense
 
 
 @dataclass
@@ -64,7 +64,7 @@ class IdentifiedMode:
 
 
 def whirl_of(shape: np.ndarray) -> str:
-    """Whirl of a pole with Im(lambda) > 0 from its shape (phi_x, phi_y): hgb_sensors.modal.whirl."""
+    """Whirl of a pole with Im(lambda) > 0 from its shape (phi_x, phi_y): hgb_core.modal.whirl."""
     return whirl(shape[0], shape[1])
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hgb_sensors.probe_codec import Continuity, ProbeBlock
+from hgb_core.probe_codec import Continuity, ProbeBlock
 
 
 class SampleWindow:

@@ -9,8 +9,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from hgb_identification.cli import main
-from hgb_sensors import interfaces as itf
-from hgb_sensors.probe_codec import encode_probe, rosbags_types, split_blocks
+from hgb_core import interfaces as itf
+from hgb_core.probe_codec import encode_probe, rosbags_types, split_blocks
 
 from groundtruth import record, system
 

@@ -7,7 +7,7 @@ import pytest
 
 from hgb_identification.quality import QualityLimits, check
 from hgb_identification.window import SampleWindow
-from hgb_sensors.probe_codec import ProbeBlock
+from hgb_core.probe_codec import ProbeBlock
 
 FS = 10000.0
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .strategy import AMBIENT_PA, N_ORIFICES, Strategy, StrategyError, check_pressures, resolve
+from hgb_core.strategy import AMBIENT_PA, N_ORIFICES, Strategy, StrategyError, check_pressures, resolve
 
 
 class PiezoMap:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .strategy import N_ORIFICES
+from hgb_core.strategy import N_ORIFICES
 
 
 class DaqmxDriver:

@@ -32,18 +32,18 @@ from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rcl_interfaces.msg import SetParametersResult
 from std_msgs.msg import Float64MultiArray, String
 
-from hgb_sensors import interfaces as itf
-from hgb_sensors.ros_common import (ERROR, OK, WARN, Param, Status, clip, declare, qos, run,
+from hgb_core import interfaces as itf
+from hgb_ros.common import (ERROR, OK, WARN, Param, Status, clip, declare, qos, run,
                                     setpoint_message)
 
 from .actuator import AmplifierDriver, Injection, PiezoMap, SimDriver
-from .strategy import AMBIENT_PA, N_ORIFICES, StrategyError, check_pressures, resolve
+from hgb_core.strategy import AMBIENT_PA, N_ORIFICES, StrategyError, check_pressures, resolve
 
 PARAMS = (
     Param('driver', 'sim', 'actuator driver: "sim" (simulated rig) or "daqmx" (NI-DAQmx analog outputs to the '
                            'piezo amplifiers; "hardware" is its old name)', read_only=True),
     Param('autostart', True, 'configure and activate on start', read_only=True),
-    Param('strategy', 'none', 'strategy in force after activation (grammar: hgb_injection.strategy)'),
+    Param('strategy', 'none', 'strategy in force after activation (grammar: hgb_core.strategy)'),
     Param('ambient_pressure', AMBIENT_PA, 'ambient pressure (Pa, absolute)', 50e3, 120e3, read_only=True),
     Param('supply_pressure', 851325.0, 'supply pressure, the highest setpoint (Pa, absolute)',
           101325.0, 1.2e6),

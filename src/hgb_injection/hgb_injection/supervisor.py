@@ -19,23 +19,9 @@ from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
+from hgb_core.schedule import pressures_for
 
 MODES = ('off', 'schedule', 'guard', 'schedule+guard')
-
-
-def pressures_for(schedule_data: dict, speed_rpm: float, current_band: int | None = None) -> int:
-    """The band of a schedule in force at a speed.  Up: at a band's start (its
-    pressures are the ones stable there).  Down: only ``hysteresis_rpm`` below the
-    start of the band in force, so the injection does not chatter when the speed
-    hovers at a switch speed."""
-    bands, h = schedule_data['bands'], float(schedule_data.get('hysteresis_rpm', 0.0))
-    k = 0
-    for i, b in enumerate(bands):
-        if speed_rpm >= b['from_rpm']:
-            k = i
-    if current_band is not None and k < current_band and speed_rpm >= bands[current_band]['from_rpm'] - h:
-        return current_band
-    return k
 
 
 def spec_of(pressures) -> str:

@@ -20,17 +20,17 @@ from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from hgb_sensors import interfaces as itf
-from hgb_sensors.probe_codec import CodecError, decode_probe, table_columns
-from hgb_sensors.ros_common import ERROR, OK, WARN, Param, Status, declare, qos, run
+from hgb_core import interfaces as itf
+from hgb_core.probe_codec import CodecError, decode_probe, table_columns
+from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
-from .strategy import AMBIENT_PA, StrategyError, resolve
+from hgb_core.strategy import AMBIENT_PA, StrategyError, resolve
 from .supervisor import MODES, GrowthDetector, Supervisor
 
 PARAMS = (
     Param('mode', 'off', 'off, schedule, guard or schedule+guard'),
     Param('schedule_file', '', 'schedule YAML from hgb-model schedule (empty: none)', read_only=True),
-    Param('guard_strategy', 'c', 'most stable strategy when there is no schedule (grammar: hgb_injection.strategy)',
+    Param('guard_strategy', 'c', 'most stable strategy when there is no schedule (grammar: hgb_core.strategy)',
           read_only=True),
     Param('damping_margin', 0.02, 'guard: least identified damping factor accepted (-)', 0.0, 1.0),
     Param('growth_rate', 2.0, 'guard: growth rate of the probe response that trips (1/s)', 0.1, 1000.0),

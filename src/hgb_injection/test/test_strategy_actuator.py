@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hgb_injection.actuator import Injection, PiezoMap, SimDriver
-from hgb_injection.strategy import (AMBIENT_PA, ORIFICE_ANGLES_DEG, PAPER_LEVELS, StrategyError,
+from hgb_core.strategy import (AMBIENT_PA, ORIFICE_ANGLES_DEG, PAPER_LEVELS, StrategyError,
                                     resolve)
 
 SUPPLY = 851325.0

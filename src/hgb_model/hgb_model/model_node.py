@@ -18,9 +18,10 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
-from hgb_sensors import interfaces as itf
-from hgb_sensors.probe_codec import CodecError, make_cloud, rclpy_types, stamp_ns_of, table_columns
-from hgb_sensors.ros_common import ERROR, OK, WARN, Param, Status, declare, qos, run
+from hgb_core import interfaces as itf
+from hgb_ros.common import rclpy_types
+from hgb_core.probe_codec import CodecError, make_cloud, stamp_ns_of, table_columns
+from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
 PARAMS = (
     Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
@@ -59,7 +60,7 @@ class ModelNode(Node):
                                  qos(itf.INJECTION_SETPOINT, subscriber=True))
         self.model = None
         try:
-            from .bearing import BearingModel
+            from hgb_model.film import BearingModel
             self.model = BearingModel.from_file(self.p['bearing_file'] or None, grid=self.p['grid'],
                                                 injection_model=self.p['injection_model'] or None)
         except Exception as exc:  # noqa: BLE001 - a bad file must not crash the node
@@ -120,7 +121,7 @@ class ModelNode(Node):
                            seconds_per_prediction=time.perf_counter() - t)
 
     def _rotor(self, feed):
-        from .system import rig_system
+        from hgb_model.rotor import rig_system
         key = tuple(np.round(feed, 1))
         if key not in self._rotors:
             self._rotors[key] = rig_system(self.p['rotor_file'] or None, pressures=list(feed),

@@ -7,8 +7,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from hgb_model.feeds import OrificeFeed
-from hgb_model.bearing import (RIG_LOAD, Bearing, BearingError, BearingModel, Grid, Orifice, Reynolds,
+from hgb_model.film import OrificeFeed
+from hgb_model.film import (RIG_LOAD, Bearing, BearingError, BearingModel, Grid, Orifice, Reynolds,
                                feed_pressures)
 
 RIG = Bearing.from_file()
@@ -216,7 +216,7 @@ def test_compressible_feed_against_pipe_flow_integration():
     cells, w = rey.g.weights[0]
     P = np.ones(rey.g.n)
     P[cells] = p_film / b.ambient_pressure
-    _, _, _, flows = rey.assemble(P, np.zeros(2), jacobian=False)
+    flows = rey.assemble(P, np.zeros(2), jacobian=False).flows
     assert flows[0] == pytest.approx(mdot, rel=1e-6)
 
 
@@ -227,7 +227,7 @@ def test_paper_feed_is_hagen_poiseuille_at_film_density():
     P = np.ones(rey.g.n)
     p_film = 300e3
     P[cells] = p_film / b.ambient_pressure
-    _, _, _, flows = rey.assemble(P, np.zeros(2), jacobian=False)
+    flows = rey.assemble(P, np.zeros(2), jacobian=False).flows
     Q = np.pi * 0.002 ** 4 * (600e3 - p_film) / (128 * b.viscosity * 50.0)       # m^3/s
     rho = p_film / (b.gas_constant * b.temperature)
     assert flows[0] == pytest.approx(rho * Q, rel=1e-12)

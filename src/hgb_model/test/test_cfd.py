@@ -9,11 +9,12 @@ import math
 import numpy as np
 import pytest
 
+from hgb_core.paper import TABLE2
 from hgb_model.cfd import cli
-from hgb_model.cfd.case import T_LIMITS, CaseError, CaseSpec, Counts, read_spec, write_case
-from hgb_model.cfd.results import cfd_values, mre_values
-from hgb_model.cfd.run import INSTALL_HINT, available, internal_field
-from hgb_model.geometry import Bearing
+from hgb_model.cfd import T_LIMITS, CaseError, CaseSpec, Counts, read_spec, write_case
+from hgb_model.cfd import cfd_values, mre_values
+from hgb_model.cfd import INSTALL_HINT, available, internal_field
+from hgb_model.film import Bearing
 
 CONTRACT = {'force_n', 'mass_flow_in', 'mass_flow_out', 'converged', 'iterations', 'mre_force_n', 'mre_mass_flow'}
 
@@ -150,7 +151,7 @@ def test_table2_on_a_small_mesh(tmp_path, capsys, geometry):
     assert set(rows) == {(s, b) for s in (5000, 10000) for b in (4, 6, 8)}
     for r in rows.values():
         assert r['converged'] and abs(r['mass_flow_imbalance']) < 0.01
-        assert r['paper_cfd_n'] == cli.PAPER_TABLE2[r['speed_rpm']][r['pressure_bar']][0]
+        assert r['paper_cfd_n'] == TABLE2[r['speed_rpm']][r['pressure_bar']][0]
     for s in (5000, 10000):
         f = [rows[(s, b)]['cfd_n'] for b in (4, 6, 8)]
         assert f[0] < f[1] < f[2]

@@ -7,7 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from hgb_model.cli import PAPER_TABLE2_MRE, main
+from hgb_core.paper import TABLE2
+from hgb_model.cli import main
 
 KEYS = {'speed_rpm', 'bearing_number', 'eccentricity', 'eccentricity_ratio', 'attitude_angle_deg', 'force',
         'mass_flow', 'coefficients', 'grid', 'converged', 'seconds'}
@@ -30,7 +31,7 @@ def test_json_contract(capsys):
     assert {'injected', 'outflow'} <= set(o['mass_flow'])
     assert o['mass_flow']['injected'] == pytest.approx(sum(o['mass_flow']['injected_per_orifice']))
     assert o['mass_flow']['outflow'] == pytest.approx(o['mass_flow']['injected'], rel=1e-6)
-    from hgb_model.bearing import Bearing
+    from hgb_model.film import Bearing
     assert o['eccentricity_ratio'] == pytest.approx(np.hypot(*o['eccentricity']) / Bearing.from_file().clearance)
 
 
@@ -115,7 +116,7 @@ def test_table2_beside_the_paper(capsys):
     rows = json.loads(capsys.readouterr().out)['rows']
     assert len(rows) == 6
     by = {(r['speed_rpm'], r['pressure_bar']): r for r in rows}
-    for rpm in PAPER_TABLE2_MRE:
+    for rpm in TABLE2:
         f = [by[(rpm, bar)]['force_n'] for bar in (4, 6, 8)]
         assert f[0] < f[1] < f[2]                        # force grows with the feed pressure
         for bar in (4, 6, 8):                            # like the paper's MRE, speed barely matters

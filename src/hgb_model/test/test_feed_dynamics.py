@@ -6,8 +6,8 @@ not flow), the eigenvalue problem itself, the literature's pneumatic-hammer tren
 import numpy as np
 import pytest
 
-from hgb_model.bearing import Bearing, BearingModel, feed_pressures
-from hgb_model.system import rig_system
+from hgb_model.film import Bearing, BearingModel, feed_pressures
+from hgb_model.rotor import rig_system
 
 RIG = Bearing.from_file()
 GRID = (24, 8)          # the time integration and Z(s) share the discretisation: coarse is enough
@@ -176,7 +176,7 @@ def test_pocket_is_a_lumped_capacitance_on_the_orifice_node():
 # -- a throttle in series with the curtain (Orifice.throttle_area) --------------------------
 
 def _throttled(area, cd=0.9):
-    from hgb_model.feeds import make_feed
+    from hgb_model.film import make_feed
     b = Bearing.from_file(None).with_(discharge_coefficient=cd).with_orifices(throttle_area=area)
     return make_feed('orifice', b, b.orifices[0]), b
 
@@ -221,8 +221,8 @@ def test_the_default_model_reproduces_the_measured_tables_3_4():
     the fitted pin throttle, its pocket between the two, against the paper's
     measured frequencies and damping factors (vertical pair, 400-800.5 kPa,
     2000-6000 rpm), the model mode nearest each."""
-    from hgb_model.calibration import _base, predict, read_points
-    bearing, rotor, source = _base(None, None)
+    from hgb_model.studies import base_inputs, predict, read_points
+    bearing, rotor, source = base_inputs(None, None)
     assert bearing.discharge_coefficient == 0.9 and bearing.orifices[0].throttle_area > 0
     points = read_points()
     pred = predict(points, {}, bearing, rotor, source, (48, 16), None, 'vertical')
@@ -231,7 +231,7 @@ def test_the_default_model_reproduces_the_measured_tables_3_4():
     print(f'Tables 3-4: mean frequency error {f_err:.2%}, mean |dzeta| {z_err:.4f}')
     assert f_err < 0.015 and z_err < 0.01                  # the issue's targets: 0.03 and 0.02
 
-# -- the pocket between throttle and curtain (hgb_model.pockets) ----------------------------
+# -- the pocket between throttle and curtain (hgb_model.film.pockets) ----------------------------
 
 def _node_bearing(area=6.32e-8, V=5e-9, cd=0.9):
     return RIG.with_(discharge_coefficient=cd).with_orifices(throttle_area=area, pocket_volume=V)
@@ -246,7 +246,7 @@ def test_throttle_node_jacobian_matches_finite_differences():
     x = m.operating_point(4000.0, feed, ()).solution.state.copy()
     eps = np.array([0.05, -0.2])
     x[rey.g.n:] *= 0.97                                # off the equilibrium: the node's rows are not zero
-    R, J, dRe, _ = rey.assemble(x, eps)
+    R, J, dRe, *_ = rey.assemble(x, eps)
     J = J.toarray()
     e = 1e-7
     for j in list(range(0, rey.g.n, 17)) + [rey.g.n, rey.g.n + 1]:

@@ -6,10 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from hgb_model import calibration as cal
+from hgb_model import studies as cal
 from hgb_model.cli import main
-from hgb_model.rotor_model import eigen
-from hgb_model.system import rig_system
+from hgb_model.rotor import eigen, max_real_part, rig_system, threshold, threshold_fast
 
 
 @pytest.fixture(scope='module')
@@ -35,17 +34,17 @@ def test_gas_bearing_modes_are_evaluated_at_their_own_whirl_frequency(rig_b):
 
 def test_threshold_is_a_root_of_the_largest_real_part():
     model, _ = rig_system(strategy='a', grid=(48, 16))
-    thr, mode, reals = model.threshold(np.arange(4000.0, 20001.0, 4000.0), 4, xtol_rpm=0.5)
+    thr, mode, reals = threshold(model, np.arange(4000.0, 20001.0, 4000.0), 4, xtol_rpm=0.5)
     assert thr is not None and 4000 < thr < 20000
-    below, _ = model.max_real_part(thr - 5.0, 4)
-    above, _ = model.max_real_part(thr + 5.0, 4)
+    below, _ = max_real_part(model, thr - 5.0, 4)
+    above, _ = max_real_part(model, thr + 5.0, 4)
     assert below < 0 < above
     assert mode.whirl == 'forward'              # oil/gas whip: forward whirl goes unstable
 
 
 def test_calibration_recovers_a_known_ball_bearing_stiffness(tmp_path):
     """Ground truth: points made by the model with the ball bearing at 3.0e7 N/m."""
-    bearing, rotor_data, source = cal._base(None, None)
+    bearing, rotor_data, source = cal.base_inputs(None, None)
     truth = {'ball_stiffness': 3.0e7}
     pts = [{'pressure_pa': 600e3, 'speed_rpm': 4000.0, 'frequency_hz': 140.0},
            {'pressure_pa': 800.5e3, 'speed_rpm': 4000.0, 'frequency_hz': 150.0}]
@@ -57,7 +56,7 @@ def test_calibration_recovers_a_known_ball_bearing_stiffness(tmp_path):
     assert got['fitted'] == pytest.approx(3.0e7, rel=0.02)
     assert fit['rms_residual_fitted'] < 1e-3 < fit['rms_residual_initial']
     # the calibrated files carry the fitted value and load as the model's input
-    from hgb_model.bearing import Bearing
+    from hgb_model.film import Bearing
     from hgb_model.rotor import Rotor
     files = cal.write_calibrated(fit, tmp_path)
     rotor = Rotor.from_file(files[1], gas_bearing=lambda s, f: (np.eye(2), np.eye(2)))
@@ -114,15 +113,15 @@ def test_stability_json_contract(capsys):
 def test_fast_threshold_is_the_exhaustive_sweeps():
     """Scan + Brent against every 500 rpm of 9000-15000 rpm refined by Brent (strategy a):
     the same threshold to 1 rpm, in fewer evaluations."""
-    from hgb_model.system import rig_system
+    from hgb_model.rotor import rig_system
     model, _ = rig_system(None, strategy='a', reduction=12)
-    ref, mode, _ = model.threshold(np.arange(9000.0, 15001.0, 500.0), 6)
-    fast, fmode, _, _, evaluations = model.threshold_fast(9000.0, 15000.0, 6)
+    ref, mode, _ = threshold(model, np.arange(9000.0, 15001.0, 500.0), 6)
+    fast, fmode, _, _, evaluations = threshold_fast(model, 9000.0, 15000.0, 6)
     assert fast == pytest.approx(ref, abs=2.0) and fmode.whirl == mode.whirl == 'forward'
     assert evaluations < 13 + 8
     # a range that is stable throughout, and one that starts unstable
-    assert model.threshold_fast(3000.0, 9000.0, 6)[0] is None
-    assert model.threshold_fast(13000.0, 15000.0, 6)[0] == 13000.0
+    assert threshold_fast(model, 3000.0, 9000.0, 6)[0] is None
+    assert threshold_fast(model, 13000.0, 15000.0, 6)[0] == 13000.0
 
 
 @pytest.mark.parametrize('args, message', [
@@ -171,7 +170,8 @@ def test_reduced_model_has_the_full_models_eigenvalues():
 
 
 def test_conclusions_on_the_papers_table5_and_on_a_reversed_one():
-    from hgb_model.report import PAPER_TABLE5, conclusions
+    from hgb_core.paper import TABLE5 as PAPER_TABLE5
+    from hgb_model.studies import conclusions
     assert conclusions(PAPER_TABLE5) == {'i': True, 'ii': True, 'iii': True}      # the seed's own numbers
     # the earlier pipe-feed default (docs/fidelity.md): only i held
     assert conclusions({'a': 11883, 'b': 17165, 'c': 16915, 'd': 21760, 'e': 33213}) == \

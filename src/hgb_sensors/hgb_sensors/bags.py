@@ -31,8 +31,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
+from hgb_core.errors import SensorError
 
-class BagError(ValueError):
+
+class BagError(SensorError):
     """A path that is not a readable bag; the message names the problem."""
 
 
@@ -312,8 +314,8 @@ class BagFiles:
 def probe_continuity(path, topic: str | None = None):
     """(Continuity of the probe stream, blocks read, BagDamage) of a bag: what a
     recording kept, read with :class:`BagReader` and the probe codec."""
-    from .interfaces import PROBE
-    from .probe_codec import Continuity, decode_probe
+    from hgb_core.interfaces import PROBE
+    from hgb_core.probe_codec import Continuity, decode_probe
     reader = BagReader(path)
     cont = Continuity()
     n = 0

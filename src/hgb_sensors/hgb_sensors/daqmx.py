@@ -26,16 +26,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .interfaces import N_ORIFICES
+from hgb_core.interfaces import N_ORIFICES
+from hgb_core.backend import BackendBase
+from hgb_core.errors import SensorError
+from hgb_core.modal import TWO_PI
 
-TWO_PI = 2 * np.pi
 #: The counter register's wrap (32-bit counters of NI's devices).
 COUNTER_WRAP = 2 ** 32
 #: DAQmx errors that mean "samples were lost" (buffer overrun).
 OVERRUN_CODES = {-200279, -200361, -200010, -200141}
 
 
-class DaqConfigError(ValueError):
+class DaqConfigError(SensorError):
     """A DAQ configuration that cannot be used; the message names the parameter."""
 
 
@@ -297,9 +299,15 @@ class DaqAcquisition:
         return out
 
 
-class DaqmxSource:
+class DaqmxSource(BackendBase):
     """sensor_node's ``daqmx`` backend: the acquisition's blocks as the node publishes
     them, the speed from the encoder, the pressures from the transducers."""
+
+    timed = True
+
+    @classmethod
+    def create(cls, p: dict, fs: float, ambient_pa: float) -> 'DaqmxSource':
+        return cls(p)
 
     def __init__(self, p: dict, module=None):
         self.config = DaqConfig.from_params(p)

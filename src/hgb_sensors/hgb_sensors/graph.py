@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import interfaces as itf
-from .cli_common import Parser, UsageError, finite_type, guarded
-from .ros_common import Param
+from hgb_core import interfaces as itf
+from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_ros.common import Param
 
 
 def repo_root() -> Path:
@@ -147,8 +147,8 @@ class Monitor:
         from sensor_msgs.msg import PointCloud2
         from std_msgs.msg import Float64MultiArray, String
 
-        from .probe_codec import CodecError, Continuity, decode_probe, table_columns
-        from .ros_common import qos
+        from hgb_core.probe_codec import CodecError, Continuity, decode_probe, table_columns
+        from hgb_ros.common import qos
         self.rclpy = rclpy
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain_id)

@@ -32,11 +32,11 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import PointCloud2
 
-from . import interfaces as itf
+from hgb_core import interfaces as itf
 from .bags import BagFiles
-from .cli_common import Parser, UsageError, finite_type, guarded
-from .probe_codec import CodecError, Continuity, decode_probe
-from .ros_common import ERROR, OK, WARN, Param, Status, declare, qos, run
+from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core.probe_codec import CodecError, Continuity, decode_probe
+from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
 #: Probe blocks the recorder's subscription may queue (20 s at 10 kHz, 200/block).
 PROBE_QUEUE = 1000

@@ -12,12 +12,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import interfaces as itf
+from hgb_core import interfaces as itf
+from hgb_core.backend import BackendBase
 from .bags import BagReader
-from .probe_codec import CodecError, decode_probe
+from hgb_core.probe_codec import CodecError, decode_probe
 
 
-class ReplaySource:
+class ReplaySource(BackendBase):
+    """sensor_node's ``replay`` backend: a recorded bag served at ``rate`` x real time."""
+
+    @classmethod
+    def create(cls, p: dict, fs: float, ambient_pa: float) -> 'ReplaySource':
+        return cls(p['replay.bag'], p['replay.rate'], p['replay.loop'])
+
     def __init__(self, path: str, rate: float = 1.0, loop: bool = False):
         if not path:
             raise ValueError('replay.bag is empty: name the bag to replay')

@@ -31,11 +31,14 @@ from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray, Header
 
-from . import interfaces as itf
-from .probe_codec import ProbeBlock, encode_probe, rclpy_types
-from .ros_common import ERROR, OK, WARN, Param, RateMeter, Status, declare, qos, run
-from .setpoints import PressureError, check_pressures
-from .simulator import Mode, ModeTable, PressureLag, RigSimulator
+from hgb_core import interfaces as itf
+from hgb_ros.common import rclpy_types
+from hgb_core.probe_codec import ProbeBlock, encode_probe
+from hgb_ros.common import ERROR, OK, WARN, Param, RateMeter, Status, declare, qos, run
+from hgb_core.setpoints import PressureError, check_pressures
+from hgb_core.backend import ALIASES, backend_names, load_backend
+
+from .simulator import PressureLag
 
 AMBIENT = 101325.0
 PARAMS = (
@@ -118,34 +121,28 @@ class SensorNode(Node):
         self.setpoint = np.full(itf.N_ORIFICES, self.p['ambient_pressure'])
         self.fs = self.p['sample_rate']
         self.lag = PressureLag(self.setpoint, self.p['sim.pressure_tau'])
-        backend = {'sim': 'table', 'hardware': 'daqmx'}.get(self.p['backend'], self.p['backend'])
+        backend = ALIASES.get(self.p['backend'], self.p['backend'])
         try:
-            if backend == 'table':
-                self.source = TableSource(self)
-            elif backend == 'replay':
-                from .replay import ReplaySource
-                self.source = ReplaySource(self.p['replay.bag'], self.p['replay.rate'], self.p['replay.loop'])
-                self.fs = self.source.fs
-            elif backend == 'daqmx':
-                from .daqmx import DaqmxSource
-                self.source = DaqmxSource(self.p)
-            elif backend == 'twin':
-                from hgb_model.twin_backend import TwinSource     # hgb_model: installed beside hgb_sensors
-                self.source = TwinSource(self.p, self.fs, self.p['ambient_pressure'])
-            else:
-                self.status.update(ERROR, f'backend {self.p["backend"]!r} unknown (table, twin, replay, daqmx); '
-                                          'publishing nothing', backend=self.p['backend'])
-                return
+            cls = load_backend(backend)
+        except KeyError:
+            self.status.update(ERROR, f'backend {self.p["backend"]!r} unknown ({", ".join(backend_names())}); '
+                                      'publishing nothing', backend=self.p['backend'])
+            return
         except ImportError as exc:
-            hint = ' (pip install nidaqmx on the rig PC)' if backend == 'daqmx' else ''
-            self.status.update(ERROR, f'{backend} backend not started: {exc.name or exc} is not installed{hint}; '
-                                      'publishing nothing', backend=backend)
+            self._not_started(backend, exc)
+            return
+        try:
+            self.source = cls.create(self.p, self.fs, self.p['ambient_pressure'])
+        except ImportError as exc:
+            self._not_started(backend, exc)
             return
         except Exception as exc:  # noqa: BLE001 - bad tables, truth files, no DAQ driver: the node stays up, says why
             text = ' '.join(str(exc).split())
             self.status.update(ERROR, f'{backend} backend not started: {type(exc).__name__}: {text}; '
                                       'publishing nothing', backend=backend)
             return
+        if self.source.fs is not None:
+            self.fs = self.source.fs
         self.backend = backend
         self.rate = self.p['replay.rate'] if backend == 'replay' else 1.0
         self.t0 = self.get_clock().now().nanoseconds
@@ -159,13 +156,16 @@ class SensorNode(Node):
         self.status.update(OK, f'{what} ({backend})', backend=backend, sample_rate_hz=self.fs,
                            block_size=self.p['block_size'])
 
+    def _not_started(self, backend: str, exc: ImportError) -> None:
+        hint = ' (pip install nidaqmx on the rig PC)' if backend == 'daqmx' else ''
+        self.status.update(ERROR, f'{backend} backend not started: {exc.name or exc} is not installed{hint}; '
+                                  'publishing nothing', backend=backend)
+
     def on_parameters(self, params) -> SetParametersResult:
         """sim.speed_rpm is read at every block; the twin's ramp rate and the impact
         period apply live too (the campaign runner sets them); ranges: rclpy."""
         for p in params:
-            apply = getattr(self.source, 'apply', None)
-            if apply is not None:
-                apply(p.name, p.value)
+            self.source.apply(p.name, p.value)
         return SetParametersResult(successful=True)
 
     def on_setpoint(self, msg: Float64MultiArray) -> None:
@@ -182,7 +182,7 @@ class SensorNode(Node):
     def on_probe_timer(self) -> None:
         bs = self.p['block_size']
         src = self.source
-        if hasattr(src, 'take'):                        # hardware-timed: publish what the driver acquired
+        if src.timed:                                   # hardware-timed: publish what the driver acquired
             for b in src.take():
                 block = ProbeBlock(stamp_ns=self.t0 + round(b.first_index * 1e9 / self.fs), fs=self.fs,
                                    first_index=b.first_index, x=b.x, y=b.y, angle=b.angle,
@@ -222,11 +222,8 @@ class SensorNode(Node):
     def on_pressure_timer(self) -> None:
         stamp = self.get_clock().now().to_msg()
         values = self.lag.update(self.setpoint, 0.1)
-        if hasattr(self.source, 'measured_pressures'):
-            values = self.source.measured_pressures(values)     # replay, daqmx: recorded or measured
-        supply = self.p['sim.supply_pressure']
-        if hasattr(self.source, 'supply_pressure'):
-            supply = self.source.supply_pressure(supply)
+        values = self.source.measured_pressures(values)         # replay, daqmx: recorded or measured
+        supply = self.source.supply_pressure(self.p['sim.supply_pressure'])
         if np.isfinite(supply):
             self.pub_supply.publish(FluidPressure(header=_hdr(stamp, 'supply_line'), fluid_pressure=float(supply),
                                                   variance=0.0))
@@ -239,7 +236,7 @@ class SensorNode(Node):
         for key, level, message in self.source.problems():
             self.status.problem(key, {'warn': WARN, 'error': ERROR}[level], message)
         what = 'rig acquisition running' if self.backend == 'daqmx' else 'simulated rig running'
-        now = getattr(self.source, 'condition', lambda: None)()      # a state that lasts only while it lasts
+        now = self.source.condition()                   # a state that lasts only while it lasts
         self.status.update(WARN if now else OK, f'{what} ({self.backend})' + (f'; {now}' if now else ''),
                            blocks_per_s=self.blocks.rate(),
                            samples=self.source.index, skipped_samples=self.skipped, speed_rpm=self.source.speed_rpm,
@@ -247,68 +244,14 @@ class SensorNode(Node):
                            **self.source.values())
 
 
-class TableSource:
-    """The ``table`` backend: :class:`RigSimulator` with modes from the measured table at
-    the mean fed pressure."""
-
-    def __init__(self, node):
-        p = self.p = node.p
-        self.table = ModeTable(p['sim.table_pressure'], p['sim.table_speed'], p['sim.table_frequency'],
-                               p['sim.table_damping'])
-        self.ambient = p['ambient_pressure']
-        self.fed = self.ambient
-        self.sim = RigSimulator(node.fs, self._modes(self.ambient, p['sim.speed_rpm']), p['sim.unbalance_1x'],
-                                p['sim.unbalance_2x'], p['sim.noise_std'], p['sim.speed_rpm'], p['sim.encoder_counts'],
-                                p['sim.seed'])
-        self.next_impact = p['sim.impact_period']
-
-    def _modes(self, fed, speed) -> list[Mode]:
-        f, zeta = self.table(fed, speed)
-        amp, split = self.p['sim.mode_amplitude'], self.p['sim.backward_split']
-        return [Mode(f * (1 - split), zeta, -1, amp), Mode(f, zeta, +1, amp)]
-
-    index = property(lambda self: self.sim.index)
-    served = property(lambda self: self.sim.index)
-    phase = property(lambda self: self.sim.phase)
-    speed_rpm = property(lambda self: self.sim.speed_rpm)
-
-    def skip(self, n: int) -> None:
-        self.sim.index += n
-
-    def block(self, n, pressures, speed_rpm, setpoint=None):
-        sim = self.sim
-        fed = pressures[pressures > self.ambient + 1e3]
-        self.fed = float(fed.mean()) if fed.size else self.ambient
-        sim.speed_rpm = speed_rpm
-        sim.set_modes(self._modes(self.fed, speed_rpm))
-        period = self.p['sim.impact_period']
-        if self.next_impact > 0 and sim.index / sim.fs >= self.next_impact:
-            sim.impact(self.p['sim.impact_amplitude'], float(sim.rng.uniform(0, 2 * np.pi)))
-            self.next_impact += period
-        first = sim.index
-        return (first, *sim.step(n))
-
-    def apply(self, name, value) -> None:
-        if name == 'sim.impact_period':
-            self.p['sim.impact_period'] = float(value)
-            self.next_impact = self.sim.index / self.sim.fs + value if value > 0 else 0.0
-
-    def values(self) -> dict:
-        return {'fed_pressure_pa': self.fed, 'mode_frequencies_hz': [m.frequency_hz for m in self.sim.modes],
-                'damping_factor': self.sim.modes[0].damping_factor}
-
-    def problems(self):
-        return []
-
-
 def _hdr(stamp, frame):
     return Header(stamp=stamp, frame_id=frame)
 
 
 def _close(node) -> None:
-    close = getattr(getattr(node, 'source', None), 'close', None)
-    if close is not None:
-        close()
+    source = getattr(node, 'source', None)          # None: the backend never started
+    if source is not None:
+        source.close()
 
 
 def main(args=None):

@@ -19,6 +19,8 @@ import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 from scipy.signal import lfilter
 
+from hgb_core.backend import BackendBase
+
 
 @dataclass(frozen=True)
 class Mode:
@@ -147,3 +149,58 @@ class PressureLag:
         alpha = 1.0 if self.tau <= 0 else 1 - np.exp(-dt / self.tau)
         self.value += alpha * (np.asarray(setpoint, float) - self.value)
         return self.value
+
+
+class TableSource(BackendBase):
+    """The ``table`` backend: :class:`RigSimulator` with modes from the measured table at
+    the mean fed pressure."""
+
+    def __init__(self, p: dict, fs: float):
+        self.p = p
+        self.table = ModeTable(p['sim.table_pressure'], p['sim.table_speed'], p['sim.table_frequency'],
+                               p['sim.table_damping'])
+        self.ambient = p['ambient_pressure']
+        self.fed = self.ambient
+        self.sim = RigSimulator(fs, self._modes(self.ambient, p['sim.speed_rpm']), p['sim.unbalance_1x'],
+                                p['sim.unbalance_2x'], p['sim.noise_std'], p['sim.speed_rpm'], p['sim.encoder_counts'],
+                                p['sim.seed'])
+        self.next_impact = p['sim.impact_period']
+
+    @classmethod
+    def create(cls, p: dict, fs: float, ambient_pa: float) -> 'TableSource':
+        return cls(p, fs)
+
+    def _modes(self, fed, speed) -> list[Mode]:
+        f, zeta = self.table(fed, speed)
+        amp, split = self.p['sim.mode_amplitude'], self.p['sim.backward_split']
+        return [Mode(f * (1 - split), zeta, -1, amp), Mode(f, zeta, +1, amp)]
+
+    index = property(lambda self: self.sim.index)
+    served = property(lambda self: self.sim.index)
+    phase = property(lambda self: self.sim.phase)
+    speed_rpm = property(lambda self: self.sim.speed_rpm)
+
+    def skip(self, n: int) -> None:
+        self.sim.index += n
+
+    def block(self, n, pressures, speed_rpm, setpoint=None):
+        sim = self.sim
+        fed = pressures[pressures > self.ambient + 1e3]
+        self.fed = float(fed.mean()) if fed.size else self.ambient
+        sim.speed_rpm = speed_rpm
+        sim.set_modes(self._modes(self.fed, speed_rpm))
+        period = self.p['sim.impact_period']
+        if self.next_impact > 0 and sim.index / sim.fs >= self.next_impact:
+            sim.impact(self.p['sim.impact_amplitude'], float(sim.rng.uniform(0, 2 * np.pi)))
+            self.next_impact += period
+        first = sim.index
+        return (first, *sim.step(n))
+
+    def apply(self, name, value) -> None:
+        if name == 'sim.impact_period':
+            self.p['sim.impact_period'] = float(value)
+            self.next_impact = self.sim.index / self.sim.fs + value if value > 0 else 0.0
+
+    def values(self) -> dict:
+        return {'fed_pressure_pa': self.fed, 'mode_frequencies_hz': [m.frequency_hz for m in self.sim.modes],
+                'damping_factor': self.sim.modes[0].damping_factor}

@@ -13,9 +13,9 @@ from mcap.writer import CompressionType, Writer as McapWriter
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from hgb_sensors import interfaces as itf
+from hgb_core import interfaces as itf
 from hgb_sensors.bags import BagError, BagReader
-from hgb_sensors.probe_codec import CodecError, ProbeBlock, decode_probe, encode_probe, rosbags_types
+from hgb_core.probe_codec import CodecError, ProbeBlock, decode_probe, encode_probe, rosbags_types
 
 FS, BLOCK = 10000.0, 200
 STORE = get_typestore(Stores.ROS2_JAZZY)

@@ -17,3 +17,11 @@ the blockMesh mesh and the case, :mod:`.run` runs it, :mod:`.results` reads the
 function objects' output and puts the MRE's force and flow for the same segment
 beside it, :mod:`.cli` is ``hgb-cfd``.
 """
+from .case import DEFAULT_CELLS, T_LIMITS, CaseSpec, from_bearing_file, read_spec, write_case
+from .mesh import CaseError, Counts
+from .run import INSTALL_HINT, RunError, RunResult, available, internal_field, read_run, run_case
+from .results import cfd_values, fitted_discharge_coefficient, force_report, mre_values
+
+__all__ = ['DEFAULT_CELLS', 'T_LIMITS', 'CaseSpec', 'from_bearing_file', 'read_spec', 'write_case', 'CaseError',
+           'Counts', 'INSTALL_HINT', 'RunError', 'RunResult', 'available', 'internal_field', 'read_run', 'run_case',
+           'cfd_values', 'fitted_discharge_coefficient', 'force_report', 'mre_values']

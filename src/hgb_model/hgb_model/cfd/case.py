@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..geometry import Bearing, BearingError
+from hgb_model.film import Bearing, BearingError
 from .foam import Raw, dictionary
 from .mesh import CaseError, Counts, block_mesh_dict
 

@@ -19,19 +19,15 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_sensors.cli_common import guarded
+from hgb_core.cli_common import guarded
 
-from ..cli_args import numbers
-from ..geometry import Bearing, BearingError
+from hgb_core.paper import PAPER_LEVELS, TABLE2
+from hgb_model.film import numbers
+from hgb_model.film import Bearing, BearingError
 from .case import DEFAULT_CELLS, CaseError, CaseSpec, Counts, write_case
 from .results import force_report
 from .run import RunError, run_case
 
-#: The seed's Table 2 (N, quarter bearing): speed (rpm) -> level (bar) -> (CFD, MRE).
-PAPER_TABLE2 = {5000: {4: (39.8, 55.22), 6: (46.2, 79.40), 8: (53.7, 104.04)},
-                10000: {4: (39.4, 55.24), 6: (46.0, 79.42), 8: (53.5, 104.06)}}
-#: Its injection pressures (Pa absolute: the CFD's inlets, Table 1).
-PAPER_LEVELS_PA = {4: 400e3, 6: 600e3, 8: 800.5e3}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -139,9 +135,9 @@ def cmd_force(a) -> int:
 
 def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterations: int) -> dict:
     rows, t0 = [], time.perf_counter()
-    for rpm, levels in PAPER_TABLE2.items():
+    for rpm, levels in TABLE2.items():
         for bar, (paper_cfd, paper_mre) in levels.items():
-            p = PAPER_LEVELS_PA[bar]
+            p = PAPER_LEVELS[bar]
             case = work / f'p{bar}bar_{rpm}rpm'
             spec = CaseSpec.from_bearing(bearing, p, rpm, (0.0, 0.0), cells)
             write_case(spec, case)

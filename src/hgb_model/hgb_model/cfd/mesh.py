@@ -12,9 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .foam import dictionary
+from hgb_core.errors import ModelError
 
 
-class CaseError(ValueError):
+class CaseError(ModelError):
     """A case that cannot be built; the message names the problem."""
 
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from ..bearing import Bearing, BearingModel
+from hgb_model.film import Bearing, BearingModel
 from .case import CaseError, CaseSpec, read_spec
 from .run import read_run
 

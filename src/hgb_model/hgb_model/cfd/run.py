@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import T_LIMITS, CaseError, control_dict, decompose_dict, read_spec
+from hgb_core.errors import ModelError
 
 #: Where the Debian package puts OpenFOAM's etc/ (WM_PROJECT_DIR).
 PROJECT_DIRS = ('/usr/share/openfoam', '/usr/lib/openfoam/openfoam1912', '/usr/lib/openfoam')
@@ -27,7 +28,7 @@ _RESIDUAL = re.compile(r'Solving for (\w+), Initial residual = ([-+0-9.eE]+)')
 _CONVERGED = re.compile(r'SIMPLE solution converged in (\d+) iterations')
 
 
-class RunError(RuntimeError):
+class RunError(ModelError, RuntimeError):
     """A tool that failed or is missing; the message names it and its log."""
 
 

@@ -14,7 +14,7 @@ temperature: 293.15      # K; isothermal film (seed, Eq. 7)
 gas_constant: 287.06     # J/(kg K); air
 discharge_coefficient: 0.9   # -; the curtain's, from hgb-cfd table2 (docs/cfd.md: 0.86-0.91 at 6-8 bar)
 heat_capacity_ratio: 1.4     # -; air, orifice model only
-# The feed (hgb_model.feeds, hgb_model.pockets): each orifice is the piezo pin's
+# The feed (hgb_model.film.feeds, hgb_model.film.pockets): each orifice is the piezo pin's
 # throttle (its annular gap, an isentropic nozzle of effective area throttle_area,
 # m^2, calibrated to Tables 3-4 with C_d fixed at the CFD's), then the pocket of gas
 # below the pin (pocket_volume, m^3; chosen: the 2 mm bore 1 mm deep, which Tables

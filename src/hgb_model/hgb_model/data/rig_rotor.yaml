@@ -30,7 +30,7 @@ discs:
   # Ip = m (D^2 + d^2) / 8, Id = Ip / 2 + m t^2 / 12
   - {node: 2, mass: 1.5, Ip: 3.765750e-03, Id: 1.902867e-03}
 bearings:
-  - {node: 7, type: gas}    # the hybrid gas bearing (hgb_model.bearing, data/rig_bearing.yaml)
+  - {node: 7, type: gas}    # the hybrid gas bearing (hgb_model.film.bearing, data/rig_bearing.yaml)
   # ball bearing: the seed gives no stiffness; 3.0e6 N/m and 720 N s/m: calibrated with the gas bearing
   # (docs/fidelity.md: +-6% and +-23%), a small ball bearing in a compliant housing.
   - {node: 15, kxx: 3.0e+6, kxy: 0.0, kyx: 0.0, kyy: 3.0e+6, cxx: 720.0, cxy: 0.0, cyx: 0.0, cyy: 720.0}

@@ -1,0 +1,18 @@
+# rosdep keys that the packages' package.xml use and ros/rosdistro does not define
+# (python3-rosbags-pip and the python3-* apt keys it does define).  On the rig PC:
+#   echo "yaml file://$PWD/rosdep.yaml" | sudo tee /etc/ros/rosdep/sources.list.d/50-hgb.list
+#   rosdep update
+python3-mcap-pip:
+  debian:
+    pip:
+      packages: [mcap]
+  ubuntu:
+    pip:
+      packages: [mcap]
+python3-nidaqmx-pip:
+  debian:
+    pip:
+      packages: [nidaqmx]
+  ubuntu:
+    pip:
+      packages: [nidaqmx]

@@ -1,0 +1,76 @@
+"""The command-line contract every hgb tool shares: bad input is one line on
+stderr and exit code 2, never argparse's usage dump or a traceback.
+
+``guarded(prog, main, expected)`` is the one guard: the tool's own errors
+(``expected``: UsageError and the libraries' input errors) print their message;
+anything else (a bug, an exhausted resource, an OS error writing a file) prints
+its type and message on one line too, so a user never sees a traceback and a
+script always gets exit code 2 for a run that did not produce its result.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Callable, Sequence
+
+from .errors import CoreError
+
+
+class UsageError(CoreError):
+    """Bad command-line input (exit code 2)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, with its errors raised as UsageError for the tool's one-line message."""
+
+    def error(self, message):
+        raise UsageError(message)
+
+
+def guarded(prog: str, main: Callable[[], int], expected: Sequence[type] = ()) -> int:
+    """Run ``main()``; every failure becomes one line on stderr and exit code 2
+    (Ctrl-C: one line and 130)."""
+    try:
+        return main()
+    except (UsageError, *expected) as exc:
+        print(f'{prog}: error: {one_line(exc)}', file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f'{prog}: interrupted', file=sys.stderr)
+        return 130
+    except MemoryError:
+        print(f'{prog}: error: out of memory (reduce the problem size)', file=sys.stderr)
+    except OSError as exc:
+        where = f' {exc.filename}' if getattr(exc, 'filename', None) else ''
+        print(f'{prog}: error: cannot access{where}: {exc.strerror or one_line(exc)}', file=sys.stderr)
+    except Exception as exc:  # noqa: BLE001 - the contract: never a traceback
+        print(f'{prog}: error: {type(exc).__name__}: {one_line(exc)}', file=sys.stderr)
+    return 2
+
+
+def one_line(exc: BaseException, limit: int = 300) -> str:
+    text = ' '.join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= limit else text[:limit - 3] + '...'
+
+
+def finite(text: str, what: str = 'value', lo: float | None = None, hi: float | None = None) -> float:
+    """A finite number within [lo, hi] from the command line (argparse ``type=``)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'malformed {what} {text!r} (a number)') from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f'{what} {text!r} is not a finite number')
+    if lo is not None and v < lo:
+        raise argparse.ArgumentTypeError(f'{what} {v:g} is below {lo:g}')
+    if hi is not None and v > hi:
+        raise argparse.ArgumentTypeError(f'{what} {v:g} is above {hi:g}')
+    return v
+
+
+def finite_type(what: str, lo: float | None = None, hi: float | None = None):
+    """``type=`` for argparse: a finite number in [lo, hi]."""
+    def parse(text):
+        return finite(text, what, lo, hi)
+    parse.__name__ = what
+    return parse

@@ -1,0 +1,132 @@
+"""The graph's interface constants: topic names, message types, units, frames, rates and QoS.
+
+This module is the code's single source for what ``docs/interfaces.md`` documents
+(a test checks that the two agree).  It is ROS-free: bag tools and offline code
+import the names without rclpy; :mod:`hgb_ros.common` turns the QoS
+classes into rclpy profiles.
+
+QoS classes
+-----------
+``reliable``      RELIABLE, VOLATILE, KEEP_LAST(depth): streams that are recorded and
+                  identified, where a lost message is lost data (probe blocks).
+``best_effort``   BEST_EFFORT, VOLATILE: latest-value sensor states (speed, pressures).
+                  Subscribers of these are best-effort too, so they match any publisher.
+``latched``       RELIABLE, TRANSIENT_LOCAL, KEEP_LAST(1): slowly changing states a late
+                  joiner must see at once (setpoints, predictions, identified modes).
+                  A VOLATILE subscriber is compatible with it.
+``diagnostics``   RELIABLE, VOLATILE, KEEP_LAST(10): ``/diagnostics`` as diagnostic_updater does.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+#: Number of injection orifices of the hybrid gas bearing (seed, section 2.2).
+N_ORIFICES = 4
+#: Joint name of the rotor in ``sensor_msgs/JointState``.
+ROTOR_JOINT = 'rotor'
+
+
+def rotor_velocity(msg) -> float | None:
+    """The rotor's spin speed (rad/s, as published: + about z) from a JointState, or
+    None when the message has no velocity for the rotor joint (any JointState type)."""
+    names = list(msg.name)
+    if ROTOR_JOINT not in names:
+        return None
+    i = names.index(ROTOR_JOINT)
+    return float(msg.velocity[i]) if i < len(msg.velocity) else None
+
+
+def rotor_speed_rpm(msg) -> float | None:
+    """The rotor's speed (rpm, >= 0) from a JointState; None when absent or not finite."""
+    v = rotor_velocity(msg)
+    if v is None or not math.isfinite(v):
+        return None
+    return abs(v) * 30 / math.pi
+#: TF frames (REP-103: x horizontal, y vertical up, z along the shaft from the disc).
+FRAME_DISC = 'disc_probes'
+FRAME_BEARING = 'gas_bearing'
+
+
+@dataclass(frozen=True)
+class Stream:
+    """One topic of the graph, as documented in docs/interfaces.md."""
+
+    name: str
+    msg_type: str
+    qos: str
+    depth: int
+    units: str
+    frame: str
+    rate: str
+    publishers: tuple[str, ...]
+    subscribers: tuple[str, ...]
+
+
+QOS_CLASSES = ('reliable', 'best_effort', 'latched', 'diagnostics')
+
+PROBE = Stream(
+    '/hgb/probe', 'sensor_msgs/msg/PointCloud2', 'reliable', 200,
+    'x, y: m; angle: rad; t: s after header.stamp; index: sample count',
+    FRAME_DISC, '5-20 kHz in blocks of >= 100 samples (default 10 kHz, 200/block)',
+    ('sensor_node',), ('identification_node', 'supervisor_node', 'recorder_node'))
+JOINT_STATE = Stream(
+    '/hgb/rotor/joint_state', 'sensor_msgs/msg/JointState', 'best_effort', 10,
+    'position: rad (encoder angle), velocity: rad/s (spin speed, + about z)',
+    FRAME_BEARING, '50 Hz', ('sensor_node',), ('model_node', 'identification_node', 'supervisor_node',
+                                                'recorder_node'))
+SUPPLY_PRESSURE = Stream(
+    '/hgb/pressure/supply', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
+    'Pa, absolute', 'supply_line', '10 Hz', ('sensor_node',), ('recorder_node',))
+ORIFICE_PRESSURE = tuple(
+    Stream(f'/hgb/pressure/orifice_{k}', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
+           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder_node',))
+    for k in range(1, N_ORIFICES + 1))
+INJECTION_COMMAND = Stream(
+    '/hgb/injection/command', 'std_msgs/msg/String', 'reliable', 10,
+    'strategy request, grammar in hgb_core.strategy (e.g. "b", "all@600000", '
+    '"custom@400000,101325,400000,101325"; Pa absolute)',
+    '', 'on demand', ('operator', 'campaign', 'supervisor_node'), ('injection_node',))
+INJECTION_SETPOINT = Stream(
+    '/hgb/injection/setpoint', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
+    'per-orifice injection pressure setpoint, Pa absolute, orifices 1..4',
+    '', 'on change and 1 Hz', ('injection_node',), ('sensor_node', 'model_node'))
+MODEL_PREDICTION = Stream(
+    '/hgb/model/prediction', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
+    'table, a row per mode: frequency_hz, damped_frequency_hz (Hz), damping_factor (-), '
+    'whirl (+1 forward, -1 backward)',
+    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator', 'recorder_node'))
+BEARING_COEFFICIENTS = Stream(
+    '/hgb/model/bearing_coefficients', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
+    'table, a row per whirl frequency: whirl_frequency_hz (Hz), kxx..kyy (N/m), '
+    'dxx..dyy (N s/m), ex, ey (m, journal centre), speed_rpm (rpm), feed_1..feed_4 (Pa, absolute)',
+    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator',))
+IDENTIFIED_MODES = Stream(
+    '/hgb/identification/modes', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
+    'table, a row per mode: frequency_hz, damped_frequency_hz, frequency_std_hz (Hz), '
+    'damping_factor, damping_std (-), whirl (+1/-1), window_s (s, window ending at stamp)',
+    FRAME_DISC, '>= 1 Hz', ('identification_node',), ('model_node', 'supervisor_node', 'operator'))
+COMPARISON = Stream(
+    '/hgb/comparison', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
+    'table, a row per identified mode: frequency_model_hz, frequency_measured_hz (Hz), '
+    'frequency_error, damping_model, damping_measured, damping_error (-, relative to the measurement), '
+    'whirl (+1/-1)',
+    FRAME_DISC, 'with each identified update', ('model_node',), ('operator',))
+DIAGNOSTICS = Stream(
+    '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 'diagnostics', 10,
+    'status per node: level, message, key/values', '', '1 Hz',
+    ('sensor_node', 'injection_node', 'model_node', 'identification_node', 'recorder_node', 'supervisor_node'),
+    ('operator',))
+
+CAMPAIGN_STEP = Stream(
+    '/hgb/campaign/step', 'std_msgs/msg/String', 'latched', 1,
+    'JSON object: step (1..), label, event ("settling", "dwell", "done", "failed", "aborted"), speed_rpm or '
+    'ramp {from, to, rpm_per_s} (rpm), pressures_pa (Pa, absolute), strategy, dwell_s (s)',
+    '', 'at each step event', ('campaign',), ('recorder_node', 'operator'))
+
+STREAMS: tuple[Stream, ...] = (
+    PROBE, JOINT_STATE, SUPPLY_PRESSURE, *ORIFICE_PRESSURE, INJECTION_COMMAND,
+    INJECTION_SETPOINT, MODEL_PREDICTION, BEARING_COEFFICIENTS, IDENTIFIED_MODES,
+    COMPARISON, CAMPAIGN_STEP, DIAGNOSTICS)
+#: What the recorder records by default: every stream of the graph.
+RECORDED = tuple(s.name for s in STREAMS)

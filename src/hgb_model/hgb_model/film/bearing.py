@@ -1,0 +1,185 @@
+"""The hybrid gas journal bearing at an operating point: the public API of the MRE
+model of the seed, section 3.1, Eqs. 5-19 (ROS-free).
+
+Where each part lives (docs/model.md derives them):
+
+* hgb_model.film.geometry      the bearing, its orifices, feed pressures, the mesh (Eq. 10)
+* hgb_model.film.feeds         the feed restrictors: orifice (default), compressible, paper (Eq. 8)
+* hgb_model.film.pockets       the feed volumes: open to the film, or between throttle and curtain
+* hgb_model.film.reynolds      the zeroth-order MRE (Eqs. 7, 9, 14, 16-18)
+* hgb_model.film.equilibrium   the journal's equilibrium under load
+* hgb_model.film.perturbation  Z(s), K and D (Eqs. 15, 19), the time integration that checks them
+* hgb_model.film.bearing       this module: :class:`BearingModel`, operating points, caching
+
+The names the rest of the project uses are those of :mod:`hgb_model.film`.
+
+Sign conventions: K_ij = -dF_i/de_j and D_ij = -dF_i/d(de_j/dt), so the film acts
+on the journal as ``f = -K e - D de/dt``; the impedance is ``Z(omega) = K + i omega D``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import INJECTION_MODELS, RIG_LOAD, Bearing, BearingError, Grid, feed_pressures, parse_grid
+from .perturbation import Coefficients
+from .reynolds import Reynolds
+from .solution import StaticSolution
+
+# --- the high-level model -------------------------------------------------------------
+
+@dataclass
+class OperatingPoint:
+    """Result of :meth:`BearingModel.operating_point` (SI units)."""
+
+    speed_rpm: float
+    bearing_number: float
+    eccentricity: np.ndarray
+    force: np.ndarray
+    coefficients: list[Coefficients]
+    mass_flow_injected: np.ndarray
+    mass_flow_out: float
+    converged: bool
+    iterations: int
+    grid: tuple[int, int]
+    feed: np.ndarray
+    clearance: float
+    solution: StaticSolution | None = None
+    injection_model: str = ''
+
+    @property
+    def pocket_pressure(self) -> np.ndarray:
+        """Per orifice, its pocket's pressure (Pa, absolute)."""
+        return self.solution.pocket_pressure
+
+    @property
+    def warnings(self) -> list[str]:
+        return list(self.solution.warnings) if self.solution is not None else []
+
+    @property
+    def eccentricity_ratio(self) -> float:
+        return float(np.hypot(*self.eccentricity) / self.clearance)
+
+    @property
+    def attitude_angle_deg(self) -> float:
+        """Angle between the load line and the journal's displacement (deg), measured in
+        the spin direction from the load (the film force opposes the load)."""
+        load_dir = np.arctan2(-self.force[1], -self.force[0])
+        ecc_dir = np.arctan2(self.eccentricity[1], self.eccentricity[0])
+        return float(np.rad2deg((ecc_dir - load_dir + np.pi) % (2 * np.pi) - np.pi))
+
+    def to_dict(self) -> dict:
+        return {
+            'speed_rpm': self.speed_rpm, 'bearing_number': self.bearing_number,
+            'eccentricity': [float(v) for v in self.eccentricity],
+            'eccentricity_ratio': self.eccentricity_ratio,
+            'attitude_angle_deg': self.attitude_angle_deg,
+            'force': [float(v) for v in self.force],
+            'mass_flow': {'injected': float(np.sum(self.mass_flow_injected)), 'outflow': self.mass_flow_out,
+                          'injected_per_orifice': [float(v) for v in self.mass_flow_injected]},
+            'feed_pressures': [float(v) for v in self.feed],
+            'injection_model': self.injection_model,
+            'feed': [{'orifice': k + 1, 'feed_pressure': float(pf), 'pocket_pressure': float(pp),
+                      'mass_flow': float(m)}
+                     for k, (pf, pp, m) in enumerate(zip(self.feed, self.pocket_pressure, self.mass_flow_injected))],
+            'warnings': self.warnings,
+            'coefficients': [{'whirl_frequency_hz': c.whirl_frequency_hz, 'K': c.K.tolist(), 'D': c.D.tolist()}
+                             for c in self.coefficients],
+            'grid': f'{self.grid[0]}x{self.grid[1]}', 'converged': bool(self.converged),
+        }
+
+
+DEFAULT_GRID = (72, 24)
+
+
+class BearingModel:
+    """The bearing at any operating point, with the mesh built once and the
+    coefficients cached over (speed, feed pressures, whirl frequency, load)."""
+
+    def __init__(self, bearing: Bearing, grid=DEFAULT_GRID, injection_model: str | None = None):
+        if isinstance(grid, str):
+            grid = parse_grid(grid)
+        injection_model = injection_model or bearing.injection_model
+        if injection_model not in INJECTION_MODELS:
+            raise BearingError(f'unknown injection model {injection_model!r} (known: {", ".join(INJECTION_MODELS)})')
+        self.bearing = bearing
+        self.grid_shape = tuple(grid)
+        self._grids: dict = {}
+        self.grid = self.grid_for(None)
+        self.injection_model = injection_model
+        self._cache: dict = {}
+        self._warm: dict = {}
+        self._reynolds: dict = {}                # (speed, feed) -> Reynolds: its set-up is reused
+
+    @classmethod
+    def from_file(cls, path=None, grid=DEFAULT_GRID, injection_model=None) -> 'BearingModel':
+        return cls(Bearing.from_file(path), grid, injection_model)
+
+    def grid_for(self, feed) -> Grid:
+        """The mesh for a set of feed pressures: refined around the fed orifices."""
+        pa = self.bearing.ambient_pressure
+        fed = tuple(True for _ in self.bearing.orifices) if feed is None else \
+            tuple(bool(p > pa * (1 + 1e-12)) for p in feed)
+        if fed not in self._grids:
+            self._grids[fed] = Grid.build(self.bearing, *self.grid_shape, fed=fed)
+        return self._grids[fed]
+
+    def reynolds(self, speed_rpm: float, feed=None) -> Reynolds:
+        return Reynolds(self.bearing, self.grid_for(feed), speed_rpm, feed, self.injection_model)
+
+    def operating_point(self, speed_rpm: float, feed=None, whirl_hz=(0.0,), load=RIG_LOAD,
+                        eccentricity=None, strategy: str | None = None) -> OperatingPoint:
+        """Equilibrium under ``load`` (N, on the journal) or the fixed ``eccentricity`` (m),
+        with K, D at the whirl frequencies (Hz).  ``feed``: per-orifice pressures (Pa,
+        absolute) or None with ``strategy`` (default none)."""
+        b = self.bearing
+        if feed is None:
+            feed = feed_pressures(b, strategy or 'none')
+        else:
+            feed = feed_pressures(b, pressures=feed)
+        key = (round(float(speed_rpm), 6), tuple(np.round(feed, 3)),
+               None if eccentricity is None else tuple(np.round(np.asarray(eccentricity) / b.clearance, 12)),
+               tuple(np.round(load, 9)))
+        rey = self._problem(speed_rpm, feed)
+        if key in self._cache:
+            sol = self._cache[key]
+        else:
+            if eccentricity is not None:
+                e = np.asarray(eccentricity, float)
+                if e.shape != (2,) or not np.all(np.isfinite(e)):
+                    raise BearingError('eccentricity must be two finite numbers EX,EY (m)')
+                if np.hypot(*e) >= b.clearance:
+                    raise BearingError(f'eccentricity {np.hypot(*e):.3g} m is not inside the clearance '
+                                       f'{b.clearance:.3g} m')
+                sol = rey.solve(e / b.clearance)
+            else:
+                warm = self._warm.get(tuple(np.round(feed, 3)))
+                sol = rey.equilibrium(load, *(warm or (None, None)))
+                if sol.converged:
+                    self._warm[tuple(np.round(feed, 3))] = (sol.eps, sol.state)
+            self._cache[key] = sol
+        todo = [f for f in whirl_hz if (key, float(f)) not in self._cache]
+        if todo:
+            for c in rey.coefficients(sol, todo):
+                self._cache[(key, c.whirl_frequency_hz)] = c
+        coefs = [self._cache[(key, float(f))] for f in whirl_hz]
+        op = OperatingPoint(speed_rpm=float(speed_rpm), bearing_number=rey.Lam, eccentricity=sol.eps * b.clearance,
+                            force=sol.force, coefficients=coefs, mass_flow_injected=sol.mass_flow_injected,
+                            mass_flow_out=sol.mass_flow_out, converged=sol.converged, iterations=sol.iterations,
+                            grid=self.grid_shape, feed=feed, clearance=b.clearance, solution=sol,
+                            injection_model=self.injection_model)
+        return op
+
+    def impedance(self, speed_rpm: float, feed, s_values, load=RIG_LOAD) -> list[np.ndarray]:
+        """Z(s) (N/m, complex 2 x 2) at complex frequencies s (1/s) about the equilibrium
+        under ``load`` at this speed and feed: ``f = -Z(s) e`` for e(t) = e^{s t}."""
+        op = self.operating_point(speed_rpm, feed, (), load)
+        return self._problem(speed_rpm, op.feed).impedance(op.solution, s_values)
+
+    def _problem(self, speed_rpm: float, feed) -> Reynolds:
+        """The Reynolds problem at (speed, checked feed pressures), set up once."""
+        key = (round(float(speed_rpm), 6), tuple(np.round(feed, 3)))
+        if key not in self._reynolds:
+            self._reynolds[key] = self.reynolds(speed_rpm, feed)
+        return self._reynolds[key]

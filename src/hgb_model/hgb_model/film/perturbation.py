@@ -1,0 +1,141 @@
+"""The first-order (perturbation) MRE of the seed's Eq. 15, corrected: the film's
+impedance at any complex frequency s, the stiffness and damping coefficients K, D
+at real whirl frequencies, and the nonlinear time integration that checks them
+(ROS-free).  A part of hgb_model.film.reynolds.Reynolds; what it needs of it is
+hgb_model.film.problem.FilmProblem.
+
+For small journal motions e_j(t) = e^{s t} about a zeroth-order solution (P0, H0),
+``dH/de_j = -(cos theta, sin theta)_j`` and the cell balance (reynolds.py) gives
+
+    (dR/dx + s sigma (diag(A H0) + V_p)) x_j = -(dR/de_j + s sigma A P0 dH/de_j),
+    Z(s) = -dF/de = -(p_a R^2 / C) dF_nd/dx . x_j       (N/m, 2 x 2)
+
+with x the film pressures and the throttled pockets' (hgb_model.film.pockets), so the
+film acts on the journal as ``f = -Z(s) e``.  On the imaginary axis
+``Z(i w) = K(w) + i w D(w)`` (Eq. 19 with the minus sign of the force).  The
+pockets V_p store gas at the orifices' film pressure or at their own, between
+throttle and curtain: no
+effect at s = 0, a lag of the pocket pressure behind the film's motion at
+s != 0 (pneumatic hammer: D falls, and may turn negative, as the supply rises).
+Evaluated at complex s = lambda, Z makes a rotor eigenvalue exact for any
+damping (hgb_model.rotor.modes.RotorModel.modes).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+
+@dataclass
+class Coefficients:
+    """Bearing coefficients at one whirl frequency: K (N/m) and D (N s/m), 2x2."""
+
+    whirl_frequency_hz: float
+    K: np.ndarray
+    D: np.ndarray
+
+    @property
+    def impedance(self) -> np.ndarray:
+        return self.K + 1j * 2 * np.pi * self.whirl_frequency_hz * self.D
+
+
+def _lu(A):
+    return spla.splu(A.tocsc(), permc_spec='MMD_AT_PLUS_A')
+
+
+class FilmDynamics:
+    """Perturbation and time integration of a Reynolds problem: a part of a class that
+    is a :class:`~hgb_model.film.problem.FilmProblem` (what it uses of it)."""
+
+    def _first_order(self, sol):
+        """The perturbation's matrices about ``sol``, kept for the last solution (the
+        complex-s iteration asks for Z at many s about one equilibrium)."""
+        last = getattr(self, '_first_order_of', None)
+        if last is not None and last[0] is sol:
+            return last[1]
+        x0, eps = sol.state, sol.eps
+        _, J, dRe, *_ = self.assemble(x0, eps)
+        H0 = self.film(eps, self.cell_theta)
+        # the squeeze term's right-hand side, A P0 dH/de (the pockets' rows: none)
+        G = np.zeros((self.N, 2))
+        G[:self.g.n] = (self.area * x0[:self.g.n])[:, None] * np.vstack([-self.cos, -self.sin]).T
+        pieces = (x0, J, dRe, H0, G, self.force_matrix())
+        self._first_order_of = (sol, pieces)
+        return pieces
+
+    def impedance(self, sol, s_values) -> list[np.ndarray]:
+        """Z(s) (N/m, complex 2 x 2) at each complex frequency s (1/s) about ``sol``."""
+        pieces = self._first_order(sol)
+        out = []
+        for s in np.atleast_1d(np.asarray(s_values, complex)):
+            out.append(self._impedance(complex(s), *pieces))
+        return out
+
+    def _impedance(self, s, x0, J, dRe, H0, G, Fm):
+        if s == 0:
+            Pj = _lu(J).solve(-dRe)
+        else:
+            A = J + s * self.sigma * self.storage(H0)
+            rhs = -(dRe + s * self.sigma * G)
+            Pj = _lu(A).solve(rhs.astype(complex))
+        return -(Fm @ Pj) * self.force_scale / self.b.clearance
+
+    def coefficients(self, sol, whirl_hz) -> list[Coefficients]:
+        """K and D at each whirl frequency (Hz): Z(i w) = K + i w D, w = 2 pi f;
+        at f = 0, D is the limit dIm Z/dw (first order in s)."""
+        pieces = self._first_order(sol)
+        out = []
+        for f in np.atleast_1d(whirl_hz):
+            w = 2 * np.pi * float(f)
+            Z = self._impedance(1j * w, *pieces)
+            K = Z.real.copy()
+            D = Z.imag / w if w != 0 else self._damping_limit(*pieces)
+            out.append(Coefficients(float(f), K, D))
+        return out
+
+    def _damping_limit(self, x0, J, dRe, H0, G, Fm) -> np.ndarray:
+        """D at w -> 0: the first order in s of the perturbation equations,
+        J x1 = -(sigma (diag(A H0) + V_p) x0' + sigma A P0 dH), x0' = J^-1 (-dRe)."""
+        lu = _lu(J)
+        Pq = lu.solve(-dRe)
+        P1 = lu.solve(-(self.sigma * (self.storage(H0) @ Pq) + self.sigma * G))
+        return -(Fm @ P1) * self.force_scale / self.b.clearance
+
+    def transient(self, eps_of_t, t_end: float, dt: float, sol0=None):
+        """Time integration of the nonlinear MRE with its pocket volumes (second-order
+        backward differences, the first step backward Euler) for a prescribed journal
+        motion eps(t) (e / C); returns the times (s) and film forces (N).  An
+        independent check of Z(i w): no linearisation, no frequency domain."""
+        eps = np.asarray(eps_of_t(0.0), float)
+        P = (sol0.state if sol0 is not None else self.solve(eps).state).copy()
+
+        def mass(x, H):                                 # gas held per cell and pocket node (/ sigma)
+            return self.storage(H) @ x
+        m_prev = None
+        m_now = mass(P, self.film(eps, self.cell_theta))
+        times, forces = [0.0], [self.force_nd(P) * self.force_scale]
+        steps = int(round(t_end / dt))
+        for k in range(1, steps + 1):
+            t = k * dt
+            eps_n = np.asarray(eps_of_t(t), float)
+            H = self.film(eps_n, self.cell_theta)
+            if m_prev is None:
+                a0, hist = 1.0 / dt, m_now / dt
+            else:
+                a0, hist = 1.5 / dt, (2.0 * m_now - 0.5 * m_prev) / dt
+            Pn = P.copy()
+            for _ in range(30):
+                R, J, *_ = self.assemble(Pn, eps_n)
+                R = R + self.sigma * (a0 * mass(Pn, H) - hist)
+                J = J + self.sigma * a0 * self.storage(H)
+                d = _lu(J).solve(-R)
+                Pn += d
+                if np.max(np.abs(d)) < 1e-13:
+                    break
+            m_prev, m_now = m_now, mass(Pn, H)
+            P = Pn
+            times.append(t)
+            forces.append(self.force_nd(P) * self.force_scale)
+        return np.array(times), np.array(forces)

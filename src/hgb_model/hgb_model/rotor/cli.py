@@ -1,0 +1,150 @@
+"""The rotor commands of hgb-model: modes, campbell, stability."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import numpy as np
+from hgb_core.cli_common import UsageError, finite_type
+from hgb_model.film import MAX_RPM, add_bearing_args, feed_pressures, model_from_args, numbers, speed_range
+
+from .stability import threshold, threshold_fast
+from .system import COEFFICIENTS, rig_system
+
+
+def _progress(label):
+    def show(i, n):
+        print(f'\r  {label} {i}/{n}', end='' if i < n else '\n', file=sys.stderr, flush=True)
+    return show
+
+
+def add_system_args(p, rotor_positional: bool, coefficients: bool = False):
+    p.add_argument('--rotor', metavar='FILE', help='rotor file (contract in docs/rotor.md; default: the rig)')
+    if rotor_positional:                     # the older form, kept as an alias of --rotor
+        p.add_argument('rotor_file', metavar='ROTOR.yaml', nargs='?', default=None,
+                       help='the rotor file, as --rotor (an alias kept for older scripts)')
+    add_bearing_args(p)
+    if coefficients:
+        p.add_argument('--coefficients', default='whirl', choices=COEFFICIENTS,
+                       help='gas bearing K, D at each mode\'s own whirl frequency (whirl, exact; default) or at '
+                            'the spin frequency for every mode (synchronous: one reading of the seed\'s Eq. 11)')
+    g = p.add_mutually_exclusive_group()
+    g.add_argument('--strategy', metavar='NAME', help='injection strategy of a gas bearing (default none)')
+    g.add_argument('--pressures', metavar='P1,P2,P3,P4', help='per-orifice feed pressures (Pa, absolute)')
+    p.add_argument('--count', type=int, default=6, help='modes to report (default %(default)s)')
+    p.add_argument('--reduction', type=int, default=None if rotor_positional else 12, metavar='N',
+                   help='solve on N undamped modes plus static and gyroscopic shapes (eigenvalues within '
+                        '~1e-8 of the full model); 0: the full model (default: %(default)s)')
+
+
+def add_commands(sub) -> None:
+    """Add the rotor's subcommands to hgb-model's parser."""
+    m = sub.add_parser('modes', help='modes of a rotor at a speed')
+    add_system_args(m, True, coefficients=True)
+    m.add_argument('--speed', type=finite_type('--speed', 0.0, MAX_RPM), required=True, metavar='RPM',
+                   help='rotor speed (rpm, >= 0)')
+    m.add_argument('--json', action='store_true')
+    c = sub.add_parser('campbell', help='modes over speed')
+    add_system_args(c, True)
+    c.add_argument('--speeds', required=True, metavar='START:STOP:STEP', help='rpm')
+    c.set_defaults(reduction=12)
+    c.add_argument('--json', action='store_true')
+    c.add_argument('--plot', metavar='FILE.png')
+    s = sub.add_parser('stability', help='stability threshold speed for a strategy')
+    add_system_args(s, False, coefficients=True)
+    s.add_argument('--speeds', default='2000:40000:250', metavar='START:STOP:STEP',
+                   help='speed range (rpm; default %(default)s); with --exhaustive every STEP is evaluated, '
+                        'else a 9-speed scan and Brent\'s method find the same threshold in ~12 evaluations')
+    s.add_argument('--exhaustive', action='store_true', help='evaluate every speed of the grid')
+    s.add_argument('--json', action='store_true')
+
+
+def rotor_file(a) -> str | None:
+    """The rotor file of a command: ``--rotor``, or the positional alias where the
+    command has one; both, naming different files, is a usage error."""
+    alias = getattr(a, 'rotor_file', None)
+    if alias is not None and a.rotor is not None and alias != a.rotor:
+        raise UsageError(f'two rotor files: {alias} and --rotor {a.rotor} (give one)')
+    return a.rotor or alias
+
+
+def _system(a):
+    if a.count < 1:
+        raise UsageError('--count must be >= 1')
+    bm = model_from_args(a)
+    pressures = None if a.pressures is None else numbers(a.pressures, len(bm.bearing.orifices), '--pressures')
+    feed_pressures(bm.bearing, a.strategy, pressures)        # validate early, with a clear message
+    reduction = a.reduction or None
+    model, gas = rig_system(rotor_file(a), strategy=a.strategy, pressures=pressures, bearing_model=bm,
+                            reduction=reduction, coefficients=getattr(a, 'coefficients', 'whirl'))
+    return model
+
+
+def cmd_modes(a) -> int:
+    model = _system(a)
+    t = time.perf_counter()
+    ms = model.modes(a.speed, a.count)
+    out = {'speed_rpm': a.speed, 'coefficients': a.coefficients, 'modes': [m.to_dict() for m in ms],
+           'seconds': time.perf_counter() - t}
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f'modes at {a.speed:.0f} rpm')
+        print(f'{"":3s}{"f_n (Hz)":>10s}{"f_d (Hz)":>10s}{"damping":>9s}  whirl')
+        for k, m in enumerate(out['modes'], 1):
+            print(f'{k:3d}{m["frequency_hz"]:10.2f}{m["damped_frequency_hz"]:10.2f}{m["damping_factor"]:9.4f}  '
+                  f'{m["whirl"]}')
+        print(f'{out["seconds"]:.3f} s')
+    return 0
+
+
+def cmd_campbell(a) -> int:
+    model = _system(a)
+    speeds = speed_range(a.speeds)
+    t = time.perf_counter()
+    res = model.campbell(speeds, a.count, progress=None if a.json else _progress('speeds'))
+    seconds = time.perf_counter() - t
+    out = {'speeds_rpm': speeds.tolist(), 'modes': [[m.to_dict() for m in ms] for ms in res], 'seconds': seconds}
+    if a.plot:
+        from hgb_model.plots import campbell_plot
+        out['plot'] = campbell_plot({'': res}, speeds, a.plot)
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f'{len(speeds)} speeds x {a.count} modes in {seconds:.2f} s' + (f'; plot {out["plot"]}' if a.plot
+                                                                                 else ''))
+        for v, ms in zip(speeds, res):
+            print(f'{v:8.0f} rpm  ' + '  '.join(f'{m.frequency_hz:7.2f} Hz {m.whirl[0]}' for m in ms))
+    return 0
+
+
+def cmd_stability(a) -> int:
+    speeds = speed_range(a.speeds)
+    if speeds.size < 2:
+        raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speed; a threshold needs at least 2 to bracket it')
+    model = _system(a)
+    t = time.perf_counter()
+    progress = None if a.json else _progress('speeds')
+    if a.exhaustive:
+        thr, mode, reals = threshold(model, speeds, a.count, progress=progress)
+        evaluations = len(speeds)
+    else:
+        thr, mode, speeds, reals, evaluations = threshold_fast(model, speeds[0], speeds[-1], a.count,
+                                                                     progress=progress)
+    out = {'threshold_speed_rpm': thr, 'unstable_mode': None if mode is None else mode.to_dict(),
+           'speeds': np.asarray(speeds).tolist(), 'max_real_part': np.asarray(reals).tolist(),
+           'strategy': a.strategy or a.pressures or 'none', 'coefficients': a.coefficients,
+           'method': 'exhaustive' if a.exhaustive else 'scan+brent',
+           'evaluations': evaluations, 'seconds': time.perf_counter() - t}
+    if a.json:
+        print(json.dumps(out, indent=2))
+    elif thr is None:
+        print(f'stable from {speeds[0]:.0f} to {speeds[-1]:.0f} rpm (largest real part '
+              f'{reals.max():.3f} 1/s)')
+    else:
+        print(f'threshold speed {thr:.0f} rpm: the {mode.whirl} mode at {mode.frequency_hz:.1f} Hz goes unstable')
+    return 0
+
+
+COMMANDS = {'modes': cmd_modes, 'campbell': cmd_campbell, 'stability': cmd_stability}

@@ -1,0 +1,79 @@
+"""The rotor-bearing system of the rig: the FE rotor with the MRE gas bearing at
+its node (ROS-free)."""
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from hgb_model.film import RIG_LOAD, BearingModel, feed_pressures
+from .fe import Rotor
+from .modes import RotorModel
+
+
+#: how the rotor sees the gas bearing: at each mode's own whirl frequency (exact), or
+#: at the spin frequency for every mode (one reading of the seed's Eq. 11)
+COEFFICIENTS = ('whirl', 'synchronous')
+
+
+class GasBearing:
+    """K(w), D(w) of the gas bearing at a set of feed pressures, as a rotor bearing;
+    ``coefficients='synchronous'`` evaluates them at the spin frequency for every mode.
+
+    ``__call__(speed_rpm, whirl_hz)`` evaluates the model exactly (the bearing
+    model caches equilibria per speed and coefficients per whirl frequency);
+    ``approx`` interpolates a cubic spline over ``n_freq`` whirl frequencies in
+    0..``f_max`` (Hz) built once per speed, for the first stage of the eigenvalue
+    iteration and for sweeps.
+    """
+
+    def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 21,
+                 coefficients: str = 'whirl'):
+        if coefficients not in COEFFICIENTS:
+            raise ValueError(f'coefficients must be one of {", ".join(COEFFICIENTS)}, got {coefficients!r}')
+        self.model = model
+        self.feed = np.asarray(feed, float)
+        self.load = load
+        self.freqs = np.linspace(0.0, f_max, n_freq)
+        self.synchronous = coefficients == 'synchronous'
+        self._splines: dict = {}
+
+    def _f(self, speed_rpm, whirl_hz) -> float:
+        return float(speed_rpm) / 60.0 if self.synchronous else abs(float(whirl_hz))
+
+    def __call__(self, speed_rpm: float, whirl_hz: float):
+        c = self.model.operating_point(speed_rpm, self.feed, (self._f(speed_rpm, whirl_hz),), self.load).coefficients[0]
+        return c.K, c.D
+
+    def impedance(self, speed_rpm: float, s: complex) -> np.ndarray:
+        """Z(s) (N/m, complex 2x2): the film's at complex s; synchronous: K + s D at the spin frequency."""
+        if self.synchronous:
+            K, D = self(speed_rpm, 0.0)
+            return K + s * D
+        return self.model.impedance(speed_rpm, self.feed, (s,), self.load)[0]
+
+    def approx(self, speed_rpm: float, whirl_hz: float):
+        f = self._f(speed_rpm, whirl_hz)
+        if f > self.freqs[-1]:
+            return self(speed_rpm, f)
+        key = round(float(speed_rpm), 6)
+        if key not in self._splines:
+            op = self.model.operating_point(speed_rpm, self.feed, tuple(self.freqs), self.load)
+            K = np.array([c.K for c in op.coefficients])
+            D = np.array([c.D for c in op.coefficients])
+            self._splines[key] = (CubicSpline(self.freqs, K, axis=0), CubicSpline(self.freqs, D, axis=0))
+        sK, sD = self._splines[key]
+        return sK(f), sD(f)
+
+
+def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, pressures=None,
+               grid=None, injection_model: str | None = None, load=RIG_LOAD,
+               bearing_model: BearingModel | None = None, reduction: int | None = None,
+               coefficients: str = 'whirl') -> tuple[RotorModel, GasBearing | None]:
+    """The rotor of ``rotor_file`` (default: the rig) with its ``type: gas`` bearing
+    modelled by the MRE bearing of ``bearing_file`` at the strategy or pressures."""
+    from hgb_model.film import DEFAULT_GRID
+    bm = bearing_model or BearingModel.from_file(bearing_file, grid or DEFAULT_GRID, injection_model)
+    gas = GasBearing(bm, feed_pressures(bm.bearing, strategy, pressures), load, coefficients=coefficients)
+    rotor = Rotor.from_file(rotor_file, gas_bearing=gas)
+    used = any(b.kind == 'gas' for b in rotor.bearings)
+    return RotorModel(rotor, reduction=reduction), gas if used else None

@@ -1,0 +1,278 @@
+"""Calibration of the rig model's uncertain parameters to measured modes (ROS-free).
+
+The seed leaves the bearing's clearance, its feed restrictors (discharge
+coefficient, the pin's throttle, the pocket volume below the pin) and the ball
+bearing's stiffness and damping open, and its own model misses the measured frequencies by about
+13%.  ``calibrate`` fits chosen parameters by nonlinear least squares
+(scipy.optimize.least_squares, in log-parameters) to a table of measured points
+(injection pressure, speed, natural frequency, damping factor): residuals are the
+relative frequency error and the damping-factor error (times a weight) of the
+model mode nearest each measured frequency.  Uncertainties come from the
+Jacobian at the optimum, cov = s^2 (J^T J)^-1 with s^2 the residual variance, and
+the correlations cov_ij / (sigma_i sigma_j) say which parameters the data pin down
+apart (|r| near 1: only a combination of the two is determined).
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import numpy as np
+from scipy.optimize import least_squares
+
+from hgb_model.film import Bearing, BearingError, BearingModel, feed_pressures
+from hgb_model.files import read_text
+from hgb_model.rotor import Rotor
+from hgb_model.rotor import RotorModel
+from hgb_model.rotor import GasBearing
+
+#: name -> (description, unit)
+PARAMETERS = {
+    'clearance': ('gas bearing radial clearance', 'm'),
+    'discharge_coefficient': ('orifice discharge coefficient (orifice feed law)', '-'),
+    'pocket_volume': ('gas volume between restrictor and film, every orifice', 'm^3'),
+    'ball_stiffness': ('ball bearing stiffness kxx = kyy', 'N/m'),
+    'ball_damping': ('ball bearing damping cxx = cyy', 'N s/m'),
+    'feed_length': ('feed pipe length of every orifice (paper, compressible feed laws)', 'm'),
+    'throttle_area': ('effective area of a throttle in series with every curtain (orifice feed law)', 'm^2'),
+}
+#: physically admissible range of each (the fit also stays within x/÷ 10 of its start)
+PHYSICAL = {
+    'clearance': (5e-6, 100e-6),
+    'discharge_coefficient': (0.05, 1.0),        # a nozzle passes at most its ideal flow
+    'pocket_volume': (1e-11, 1e-7),              # up to 100 mm^3: a 2 mm bore 32 mm deep
+    'ball_stiffness': (1e5, 1e9),
+    'ball_damping': (0.1, 1e4),
+    'feed_length': (1e-3, 1e4),
+    'throttle_area': (1e-10, 1e-5),              # up to ten bore areas
+}
+#: the rig's open parameters that Tables 3-4 pin down, fitted together by default (the
+#: curtain's C_d comes from the CFD, the pocket volume from the bore's geometry:
+#: docs/fidelity.md)
+DEFAULT_NAMES = ('clearance', 'throttle_area', 'ball_stiffness', 'ball_damping')
+
+
+def read_points(path=None) -> list[dict]:
+    """Measured points: pressure_pa, speed_rpm, frequency_hz and optionally damping_factor."""
+    text, source = read_text(path, 'paper_tables34.csv', BearingError)
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith('#')]
+    rows = list(csv.DictReader(io.StringIO('\n'.join(lines))))
+    need = {'pressure_pa', 'speed_rpm', 'frequency_hz'}
+    if not rows or not need <= set(rows[0]):
+        raise BearingError(f'{source}: needs columns {", ".join(sorted(need))} (and optionally damping_factor)')
+    out = []
+    for k, r in enumerate(rows, start=2):
+        try:
+            p = {key: float(r[key]) for key in r if key is not None and r[key] not in (None, '')}
+        except (TypeError, ValueError):
+            raise BearingError(f'{source}: line {k} holds a non-number') from None
+        bad = [key for key, v in p.items() if not np.isfinite(v)]
+        if bad:
+            raise BearingError(f'{source}: line {k}: {", ".join(bad)} not finite')
+        if not need <= set(p):
+            raise BearingError(f'{source}: line {k} lacks {", ".join(sorted(need - set(p)))}')
+        if p['frequency_hz'] <= 0 or p['speed_rpm'] < 0 or p['pressure_pa'] <= 0:
+            raise BearingError(f'{source}: line {k}: need frequency_hz > 0, speed_rpm >= 0, pressure_pa > 0')
+        out.append(p)
+    return out
+
+
+def base_inputs(rotor_file, bearing_file):
+    bearing = Bearing.from_file(bearing_file)
+    from hgb_model.rotor import load_yaml
+    data, source = load_yaml(rotor_file, 'rig_rotor.yaml')
+    return bearing, data, source
+
+
+def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, injection_model: str, feed_spec,
+          f_max: float = 600.0, n_freq: int = 13, reduction: int | None = 12, coefficients: str = 'whirl',
+          bearing_model: BearingModel | None = None):
+    """The rotor-bearing model with parameter values applied; returns (RotorModel, BearingModel)."""
+    b = bearing
+    if 'clearance' in values:
+        b = b.with_(clearance=values['clearance'])
+    if 'feed_length' in values:
+        b = b.with_orifices(feed_length=values['feed_length'])
+    if 'pocket_volume' in values:
+        b = b.with_orifices(pocket_volume=values['pocket_volume'])
+    if 'discharge_coefficient' in values:
+        b = b.with_(discharge_coefficient=values['discharge_coefficient'])
+    if 'throttle_area' in values:
+        b = b.with_orifices(throttle_area=values['throttle_area'])
+    bm = bearing_model or BearingModel(b, grid, injection_model)
+    gas = GasBearing(bm, feed_pressures(b, feed_spec), f_max=f_max, n_freq=n_freq, coefficients=coefficients)
+    rotor = Rotor.from_dict(rotor_data_with(values, rotor_data), source, gas_bearing=gas)
+    return RotorModel(rotor, reduction=reduction), bm
+
+
+def rotor_data_with(values: dict, rotor_data: dict) -> dict:
+    """A copy of a rotor-file mapping with the fitted ball-bearing stiffness (kxx = kyy)
+    and damping (cxx = cyy) in its linear bearings."""
+    data = copy.deepcopy(rotor_data)
+    for b in data.get('bearings') or []:
+        if b.get('type') != 'gas':
+            if 'ball_stiffness' in values:
+                b['kxx'] = b['kyy'] = values['ball_stiffness']
+            if 'ball_damping' in values:
+                b['cxx'] = b['cyy'] = values['ball_damping']
+    return data
+
+
+def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:
+    v = {}
+    for n in names:
+        if n == 'clearance':
+            v[n] = bearing.clearance
+        elif n == 'feed_length':
+            v[n] = bearing.orifices[0].feed_length
+        elif n == 'discharge_coefficient':
+            v[n] = bearing.discharge_coefficient
+        elif n == 'throttle_area':
+            v[n] = bearing.orifices[0].throttle_area or 5e-8     # a few times narrower than the curtain
+        elif n == 'pocket_volume':
+            v[n] = bearing.orifices[0].pocket_volume or 1e-9     # the fit works in log-parameters
+        elif n in ('ball_stiffness', 'ball_damping'):
+            lin = [x for x in rotor_data.get('bearings', []) if x.get('type') != 'gas']
+            v[n] = float(lin[0]['kxx' if n == 'ball_stiffness' else 'cxx']) or (1e7 if n == 'ball_stiffness' else 10.0)
+    return v
+
+
+def predict(points, values, bearing, rotor_data, source, grid, injection_model, pattern, count=3):
+    """Model mode nearest each measured frequency: list of (frequency_hz, damping_factor,
+    whirl, partner): partner is the nearest mode of the other whirl (the other member of
+    a split pair) as (frequency_hz, damping_factor), or None."""
+    out = []
+    models = {}
+    for p in points:
+        spec = f'{pattern}@{p["pressure_pa"]}'
+        if spec not in models:
+            models[spec] = build(values, bearing, rotor_data, source, grid, injection_model, spec)[0]
+        ms = models[spec].modes(p['speed_rpm'], count)
+        m = min(ms, key=lambda m: abs(m.frequency_hz - p['frequency_hz']))
+        other = [q for q in ms if q.whirl != m.whirl]
+        o = min(other, key=lambda q: abs(q.frequency_hz - m.frequency_hz)) if other else None
+        out.append((m.frequency_hz, m.damping_factor, m.whirl,
+                    None if o is None else (o.frequency_hz, o.damping_factor)))
+    return out
+
+
+def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model=None,
+              pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60,
+              bearing: Bearing | None = None) -> dict:
+    """Fit ``names`` to the measured ``points``; ``bearing``: the bearing to start
+    from instead of ``bearing_file``'s (e.g. with --feed-volume applied)."""
+    file_bearing, rotor_data, source = base_inputs(rotor_file, bearing_file)
+    bearing = bearing or file_bearing
+    x0_values = initial_values(names, bearing, rotor_data)
+    x0 = np.zeros(len(names))
+    f_meas = np.array([p['frequency_hz'] for p in points])
+    z_meas = np.array([p.get('damping_factor', np.nan) for p in points])
+    use_z = np.isfinite(z_meas) & (damping_weight > 0)
+    calls = [0]
+
+    def values_of(x):
+        return {n: x0_values[n] * float(np.exp(xi)) for n, xi in zip(names, x)}
+
+    def residuals(x):
+        calls[0] += 1
+        if progress:
+            progress(calls[0])
+        try:
+            pred = predict(points, values_of(x), bearing, rotor_data, source, grid, injection_model, pattern)
+        except BearingError:
+            return np.full(len(points) + int(use_z.sum()), 10.0)      # outside the model's range
+        f = np.array([q[0] for q in pred])
+        z = np.array([q[1] for q in pred])
+        return np.r_[(f - f_meas) / f_meas, damping_weight * (z - z_meas)[use_z]]
+
+    r0 = residuals(x0)
+    lo = np.array([max(-np.log(10.0), np.log(PHYSICAL[n][0] / x0_values[n])) for n in names])
+    hi = np.array([min(np.log(10.0), np.log(PHYSICAL[n][1] / x0_values[n])) for n in names])
+    res = least_squares(residuals, np.clip(x0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), diff_step=1e-3, xtol=1e-6,
+                        ftol=1e-8, max_nfev=max_nfev)
+    m, n = res.fun.size, len(names)
+    dof = max(m - n, 1)
+    s2 = 2 * res.cost / dof
+    try:
+        cov = s2 * np.linalg.inv(res.jac.T @ res.jac)
+        sig = np.sqrt(np.clip(np.diag(cov), 0, None))
+        corr = cov / np.outer(sig, sig)
+    except np.linalg.LinAlgError:
+        sig = np.full(n, np.inf)
+        corr = np.full((n, n), np.nan)
+    fitted = values_of(res.x)
+    pred = predict(points, fitted, bearing, rotor_data, source, grid, injection_model, pattern)
+    pred0 = predict(points, x0_values, bearing, rotor_data, source, grid, injection_model, pattern)
+    rows = []
+    for p, q, q0 in zip(points, pred, pred0):
+        rows.append({'pressure_pa': p['pressure_pa'], 'speed_rpm': p['speed_rpm'],
+                     'frequency_hz': p['frequency_hz'], 'damping_factor': p.get('damping_factor'),
+                     'model_frequency_hz': q[0], 'model_damping_factor': q[1], 'model_whirl': q[2],
+                     'partner_frequency_hz': None if q[3] is None else q[3][0],
+                     'partner_damping_factor': None if q[3] is None else q[3][1],
+                     'default_frequency_hz': q0[0], 'default_damping_factor': q0[1]})
+    f_fit = np.array([r['model_frequency_hz'] for r in rows])
+    z_fit = np.array([r['model_damping_factor'] for r in rows])
+    return {
+        'parameters': {k: {'initial': x0_values[k], 'fitted': fitted[k], 'std': fitted[k] * sig[i],
+                           'unit': PARAMETERS[k][1], 'description': PARAMETERS[k][0]}
+                       for i, k in enumerate(names)},
+        'correlation': {'names': list(names), 'matrix': corr.tolist()},
+        'mean_frequency_error': float(np.mean(np.abs(f_fit - f_meas) / f_meas)),
+        'mean_damping_error': float(np.nanmean(np.abs(z_fit - z_meas))) if use_z.any() else None,
+        'rms_residual_initial': float(np.sqrt(np.mean(r0 ** 2))),
+        'rms_residual_fitted': float(np.sqrt(np.mean(res.fun ** 2))),
+        'points': rows, 'evaluations': calls[0], 'success': bool(res.success), 'message': res.message,
+        'pattern': pattern, 'injection_model': injection_model, 'grid': f'{grid[0]}x{grid[1]}',
+    }
+
+
+def format_fit(fit: dict) -> str:
+    lines = [f'calibration ({fit["evaluations"]} model evaluations, {fit["message"]})']
+    for k, p in fit['parameters'].items():
+        lines.append(f'  {k:22s} {p["initial"]:.4g} -> {p["fitted"]:.4g} +- {p["std"]:.2g} {p["unit"]}')
+    lines.append(f'  rms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f}')
+    lines.append(f'  {"kPa":>6s} {"rpm":>6s} {"f meas":>7s} {"f fit":>7s} {"f dflt":>7s} {"z meas":>7s} '
+                 f'{"z fit":>7s} {"z dflt":>7s}')
+    for r in fit['points']:
+        z = r['damping_factor']
+        lines.append(f'  {r["pressure_pa"] / 1e3:6.1f} {r["speed_rpm"]:6.0f} {r["frequency_hz"]:7.1f} '
+                     f'{r["model_frequency_hz"]:7.1f} {r["default_frequency_hz"]:7.1f} '
+                     f'{(z if z is not None else float("nan")):7.3f} {r["model_damping_factor"]:7.3f} '
+                     f'{r["default_damping_factor"]:7.3f}')
+    return '\n'.join(lines)
+
+
+def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixed: dict | None = None) -> list[str]:
+    """The bearing and rotor files with the fitted values (and the ``fixed`` ones the
+    fit started from, e.g. --feed-volume), for model_node's ``bearing_file`` and
+    ``rotor_file`` parameters (and every hgb-model command)."""
+    import yaml
+    from pathlib import Path
+
+    from hgb_model.files import read_yaml
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    values = {**(fixed or {}), **{k: v['fitted'] for k, v in fit['parameters'].items()}}
+    bearing, bsrc = read_yaml(bearing_file, 'rig_bearing.yaml', BearingError)
+    rotor, rsrc = read_yaml(rotor_file, 'rig_rotor.yaml', BearingError)
+    if 'clearance' in values:
+        bearing['clearance'] = values['clearance']
+    if 'discharge_coefficient' in values:
+        bearing['discharge_coefficient'] = values['discharge_coefficient']
+    for key in ('feed_length', 'pocket_volume', 'throttle_area'):
+        if key in values:
+            for o in bearing.get('orifices') or []:
+                o[key] = values[key]
+    rotor = rotor_data_with(values, rotor)
+    head = ['# Calibrated by hgb-model calibrate: ' + ', '.join(
+        f'{k} = {v["fitted"]:.6g} +- {v["std"]:.2g} {v["unit"]}' for k, v in fit['parameters'].items()),
+        f'# rms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f}; '
+        f'from {{src}} (see its comments for where the other numbers come from)']
+    files = []
+    for name, data, src in (('bearing.yaml', bearing, bsrc), ('rotor.yaml', rotor, rsrc)):
+        path = out / name
+        path.write_text('\n'.join(h.format(src=src) for h in head) + '\n'
+                        + yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+        files.append(str(path))
+    return files

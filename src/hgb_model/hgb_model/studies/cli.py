@@ -1,0 +1,187 @@
+"""The studies' commands of hgb-model: report, calibrate, optimize, schedule."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import yaml
+from hgb_core.cli_common import UsageError, finite_type
+from hgb_model.film import MAX_RPM, add_bearing_args, bearing_from_args, parse_grid, speed_range
+
+from . import calibration as cal
+from .optimize import Objective, optimize, schedule
+from .report import write_report
+
+
+def add_commands(sub) -> None:
+    """Add the studies' subcommands to hgb-model's parser."""
+    r = sub.add_parser('report', help="the paper's dynamic results on the rig model, default and calibrated")
+    r.add_argument('--out', required=True, metavar='DIR')
+    r.add_argument('--rotor', metavar='FILE')
+    add_bearing_args(r)
+    r.add_argument('--speeds', default='4000:20000:1000', help='speed grid of Figs. 16-19 (rpm)')
+    r.add_argument('--threshold-speeds', default='2000:30000:1000', help='bracketing grid of Table 5 (rpm)')
+    r.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
+                   help='orifices fed in the Tables 3-4 experiments (default: the two mounted actuators, '
+                        'vertical)')
+    r.add_argument('--calibrate', action='store_true',
+                   help='refit the open parameters to Tables 3-4 first and report the refit too (slow)')
+    k = sub.add_parser('calibrate', help='least-squares fit of uncertain parameters to measured modes')
+    k.add_argument('--rotor', metavar='FILE')
+    add_bearing_args(k)
+    k.add_argument('--table', metavar='FILE.csv',
+                   help='measured points: columns pressure_pa,speed_rpm,frequency_hz[,damping_factor] '
+                        "(default: the paper's Tables 3-4, experimental columns)")
+    k.add_argument('--params', default=','.join(cal.DEFAULT_NAMES),
+                   help='parameters to fit, from: ' + ', '.join(sorted(cal.PARAMETERS)))
+    k.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
+                   help='orifices fed at each measured pressure (default vertical)')
+    k.add_argument('--damping-weight', type=finite_type('--damping-weight', 0.0), default=1.0,
+                   help='weight of the damping-factor residuals against the relative frequency ones')
+    k.add_argument('--write', metavar='DIR', help='write the calibrated bearing.yaml and rotor.yaml into DIR')
+    k.add_argument('--json', action='store_true')
+
+    _add_optimize_commands(sub)
+
+
+def cmd_report(a) -> int:
+    files = write_report(a)
+    print('wrote ' + ', '.join(files))
+    return 0
+
+
+def cmd_calibrate(a) -> int:
+    names = [n.strip() for n in a.params.split(',') if n.strip()]
+    unknown = [n for n in names if n not in cal.PARAMETERS]
+    if unknown or not names:
+        raise UsageError(f'unknown parameter(s) {", ".join(unknown) or "(none given)"} '
+                         f'(known: {", ".join(sorted(cal.PARAMETERS))})')
+    points = cal.read_points(a.table)
+    t = time.perf_counter()
+    fit = cal.calibrate(points, names, rotor_file=a.rotor, bearing_file=a.bearing, grid=parse_grid(a.grid),
+                        injection_model=a.injection_model, pattern=a.pattern, damping_weight=a.damping_weight,
+                        bearing=bearing_from_args(a),
+                        progress=None if a.json else lambda k: print(f'\r  model evaluations {k}', end='',
+                                                                   file=sys.stderr, flush=True))
+    if not a.json:
+        print(file=sys.stderr)
+    fit['seconds'] = time.perf_counter() - t
+    if a.write:
+        fixed = {} if a.feed_volume is None else {'pocket_volume': a.feed_volume}
+        fit['files'] = cal.write_calibrated(fit, a.write, a.bearing, a.rotor, fixed)
+    if a.json:
+        print(json.dumps(fit, indent=2))
+    else:
+        print(cal.format_fit(fit))
+        if a.write:
+            print('  wrote ' + ', '.join(fit['files']))
+    return 0
+
+
+def _orifices(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(v) for v in text.split(','))
+    except ValueError:
+        raise UsageError(f'malformed --orifices {text!r} (comma-separated orifice numbers, e.g. 2,4)') from None
+
+
+def _add_optimize_commands(sub) -> None:
+    o = sub.add_parser('optimize', help='injection pressures for the best stability')
+    o.add_argument('--rotor', metavar='FILE', help='rotor file (default: the rig)')
+    add_bearing_args(o)
+    g = o.add_mutually_exclusive_group(required=True)
+    g.add_argument('--speed', type=finite_type('--speed', 0.0, MAX_RPM), metavar='RPM',
+                   help='objective damping: the least damping factor of the modes at this speed')
+    g.add_argument('--speeds', metavar='A:B:S', help='objective threshold: the highest threshold speed in A..B')
+    o.add_argument('--objective', choices=('damping', 'threshold'), help='default: damping with --speed, '
+                                                                         'threshold with --speeds')
+    o.add_argument('--orifices', default='2,4', help='orifices with actuators (default %(default)s: the vertical '
+                                                     'pair; the others stay at ambient)')
+    o.add_argument('--count', type=int, default=6, help='modes considered (default %(default)s, as hgb-model modes)')
+    o.add_argument('--max-evaluations', type=int, default=40, help='model evaluations of the search (default 40)')
+    o.add_argument('--json', action='store_true')
+    s = sub.add_parser('schedule', help='the best pressures against speed, with hysteresis')
+    s.add_argument('--rotor', metavar='FILE', help='rotor file (default: the rig)')
+    add_bearing_args(s)
+    s.add_argument('--speeds', required=True, metavar='A:B:S', help='rpm')
+    s.add_argument('--objective', choices=('damping',), default='damping')
+    s.add_argument('--orifices', default='2,4')
+    s.add_argument('--count', type=int, default=6)
+    s.add_argument('--hysteresis', type=finite_type('--hysteresis', 0.0, 1e4), default=250.0, metavar='RPM',
+                   help='the supervisor switches back this far below a band\'s start (default %(default)s)')
+    s.add_argument('--out', required=True, metavar='FILE', help='schedule YAML')
+    s.add_argument('--json', action='store_true')
+
+
+def _objective(a):
+    if not 1 <= a.count <= 20:
+        raise UsageError('--count must be 1..20')
+    return Objective(a.rotor, a.bearing, parse_grid(a.grid), a.injection_model, a.count)
+
+
+def _progress(k):
+    print(f'\r  model evaluations {k}', end='', file=sys.stderr, flush=True)
+
+
+def cmd_optimize(a) -> int:
+    objective = a.objective or ('damping' if a.speed is not None else 'threshold')
+    if objective == 'damping' and a.speed is None:
+        raise UsageError('objective damping needs --speed')
+    if objective == 'threshold' and a.speeds is None:
+        raise UsageError('objective threshold needs --speeds A:B:S')
+    speeds = None
+    if a.speeds is not None:
+        grid = speed_range(a.speeds)
+        if grid.size < 2:
+            raise UsageError(f'--speeds {a.speeds}: need a range (A < B)')
+        speeds = (float(grid[0]), float(grid[-1]))
+    if not 4 <= a.max_evaluations <= 1000:
+        raise UsageError('--max-evaluations must be 4..1000')
+    obj = _objective(a)
+    res = optimize(obj, objective, speed=a.speed, speeds=speeds, orifices=_orifices(a.orifices),
+                   max_evaluations=a.max_evaluations, progress=None if a.json else _progress)
+    out = res.to_dict()
+    if a.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(file=sys.stderr)
+    unit = '(least damping factor)' if objective == 'damping' else '(threshold, rpm)'
+    where = f'at {a.speed:.0f} rpm' if objective == 'damping' else f'over {speeds[0]:.0f}-{speeds[1]:.0f} rpm'
+    print(f'optimum {where} {unit}: {_v(out["value"])} with feed (kPa abs) '
+          + ', '.join(f'{p / 1e3:.1f}' for p in out['pressures']))
+    print('  the paper\'s strategies: ' + ', '.join(f'{k} {_v(v)}' for k, v in out['strategies'].items()))
+    print(f'  {out["evaluations"]} model evaluations, {out["seconds"]:.1f} s')
+    return 0
+
+
+def _v(v):
+    return 'stable' if v is None else (f'{v:.4f}' if abs(v) < 10 else f'{v:.0f}')
+
+
+def cmd_schedule(a) -> int:
+    speeds = speed_range(a.speeds)
+    if speeds.size > 200:
+        raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speeds; a schedule takes at most 200')
+    obj = _objective(a)
+    sch = schedule(obj, speeds, _orifices(a.orifices), a.hysteresis,
+                   progress=None if a.json else lambda i, n: print(f'\r  speeds {i}/{n}', end='', file=sys.stderr))
+    try:
+        with open(a.out, 'w') as f:
+            yaml.safe_dump({'schedule': sch}, f, sort_keys=False)
+    except OSError as exc:
+        raise UsageError(f'cannot write {a.out}: {exc.strerror}') from None
+    if a.json:
+        print(json.dumps(sch, indent=2))
+        return 0
+    print(file=sys.stderr)
+    for b in sch['bands']:
+        print(f'  {b["from_rpm"]:7.0f}-{b["to_rpm"]:7.0f} rpm: feed (kPa abs) '
+              + ', '.join(f'{p / 1e3:.1f}' for p in b['pressures']) + f'  least damping {b["least_damping"]:.4f}')
+    print(f'wrote {a.out} ({sch["evaluations"]} model evaluations, {sch["seconds"]:.1f} s)')
+    return 0
+
+
+
+
+COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule}

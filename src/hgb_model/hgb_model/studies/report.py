@@ -1,0 +1,202 @@
+"""hgb-model report: the paper's dynamic results on the rig model (section 4.3-4.4):
+equilibrium locus (Fig. 16), K and D over speed (Fig. 17), Campbell diagram
+(Fig. 18), stability map (Fig. 19) as PNG, Tables 3, 4 and 5 as CSV and in
+report.md beside the paper's numbers, with the seed's three conclusions checked.
+The default files are the model calibrated to the measured Tables 3-4; Table 5
+is given with the coefficients at each mode's whirl frequency and at the spin
+frequency (``synchronous``); ``--calibrate`` refits the open parameters first."""
+from __future__ import annotations
+
+import csv
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from hgb_core.paper import TABLE5
+
+from hgb_model.studies import calibration as cal
+from hgb_model.film import feed_pressures, parse_grid
+from hgb_model.rotor import threshold_fast
+from hgb_model.plots import campbell_plot, coefficients_over_speed, equilibrium_locus, stability_map
+
+STRATEGIES = ('a', 'b', 'c', 'd', 'e')
+
+
+def _say(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _speeds(text):
+    from hgb_model.film import speed_range
+    return speed_range(text)
+
+
+def run_configuration(label, values, a, out: Path, points) -> dict:
+    bearing, rotor_data, source = cal.base_inputs(a.rotor, a.bearing)
+    grid = parse_grid(a.grid)
+    speeds = _speeds(a.speeds)
+    thr_speeds = _speeds(a.threshold_speeds)
+    folder = out / label
+    folder.mkdir(parents=True, exist_ok=True)
+    campbell, thresholds, unstable, sweeps = {}, {}, {}, {}
+    sync = {}
+    for i, s in enumerate(STRATEGIES, start=1):
+        _say(f'[{label}] strategy {s} ({i}/5): Campbell over {len(speeds)} speeds, threshold search')
+        model, bm = cal.build(values, bearing, rotor_data, source, grid, a.injection_model, s, f_max=1500.0,
+                              n_freq=16)
+        campbell[s] = model.campbell(speeds, 4, progress=_progress_bar())
+        thr, mode, *_ = threshold_fast(model, thr_speeds[0], thr_speeds[-1], 4, progress=_progress_bar())
+        thresholds[s], unstable[s] = thr, mode
+        smodel, _ = cal.build(values, bearing, rotor_data, source, grid, a.injection_model, s, f_max=1500.0,
+                              n_freq=16, coefficients='synchronous', bearing_model=bm)
+        sync[s] = threshold_fast(smodel, thr_speeds[0], thr_speeds[-1], 4)[0]
+        feed = feed_pressures(bm.bearing, s)
+        sweeps[s] = [bm.operating_point(float(v), feed, (100.0,)) for v in speeds]
+    files = [equilibrium_locus(bm, sweeps, folder), coefficients_over_speed(sweeps, 100.0, folder),
+             campbell_plot(campbell, speeds, folder / 'campbell.png', f'Campbell diagram ({label})'),
+             stability_map(campbell, speeds, folder / 'stability_map.png', thresholds)]
+    _say(f'[{label}] Tables 3-4 at {len(points)} points')
+    pred = cal.predict(points, values, bearing, rotor_data, source, grid, a.injection_model, a.pattern)
+    return {'files': files, 'thresholds': thresholds, 'unstable': unstable, 'table34': pred,
+            'synchronous': sync}
+
+
+def _progress_bar():
+    def show(i, n):
+        print(f'\r    {i}/{n}', end='' if i < n else '\n', file=sys.stderr, flush=True)
+    return show
+
+
+def write_report(a) -> list[str]:
+    t0 = time.perf_counter()
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    points = cal.read_points(None)
+    names = list(cal.DEFAULT_NAMES)
+    configs = {'default': {}}
+    fit = None
+    if a.calibrate:
+        _say(f'calibrating {", ".join(names)} to the measured Tables 3-4 ...')
+        fit = cal.calibrate(points, names, a.rotor, a.bearing, parse_grid(a.grid), a.injection_model, a.pattern,
+                            progress=lambda k: print(f'\r    model evaluations {k}', end='', file=sys.stderr,
+                                                     flush=True))
+        print(file=sys.stderr)
+        configs['refit'] = {k: v['fitted'] for k, v in fit['parameters'].items()}
+    results = {label: run_configuration(label, values, a, out, points) for label, values in configs.items()}
+    files = [f for r in results.values() for f in r['files']]
+    if fit:
+        files += cal.write_calibrated(fit, out / 'refit', a.bearing, a.rotor)
+    files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern)
+    return files
+
+
+CONCLUSIONS = {
+    'i': 'every injection raises the threshold above no injection (b, c, d, e > a)',
+    'ii': '4 bar is more stable than 8 bar, both patterns (b > d, c > e)',
+    'iii': 'two opposed orifices are more stable than four, both levels (c > b, e > d)',
+}
+
+
+def conclusions(thr: dict) -> dict[str, bool]:
+    """The seed's three Table 5 conclusions on thresholds {strategy: rpm or None};
+    None (stable in the range searched) counts as above any threshold found."""
+    v = {s: (np.inf if t is None else t) for s, t in thr.items()}
+    return {'i': all(v[s] > v['a'] for s in 'bcde'), 'ii': v['b'] > v['d'] and v['c'] > v['e'],
+            'iii': v['c'] > v['b'] and v['e'] > v['d']}
+
+
+def _rel(model, ref):
+    return (model - ref) / ref if ref else float('nan')
+
+
+def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[str]:
+    files = []
+    path = out / 'table3_4.csv'
+    with open(path, 'w', newline='') as f:
+        w = csv.writer(f)
+        head = ['pressure_pa', 'speed_rpm', 'experiment_hz', 'paper_mre_hz', 'experiment_damping', 'paper_mre_damping']
+        for label in results:
+            head += [f'{label}_hz', f'{label}_hz_error_vs_experiment', f'{label}_damping',
+                     f'{label}_damping_error_vs_experiment', f'{label}_whirl']
+        w.writerow(head)
+        for i, p in enumerate(points):
+            row = [p['pressure_pa'], p['speed_rpm'], p['frequency_hz'], p['mre_frequency_hz'], p['damping_factor'],
+                   p['mre_damping_factor']]
+            for r in results.values():
+                fz, zz, wh, _ = r['table34'][i]
+                row += [round(fz, 3), round(_rel(fz, p['frequency_hz']), 4), round(zz, 4),
+                        round(_rel(zz, p['damping_factor']), 4), wh]
+            w.writerow(row)
+    files.append(str(path))
+    path = out / 'table5.csv'
+    with open(path, 'w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(['strategy', 'paper_mre_rpm'] + [f'{label}_rpm' for label in results]
+                   + [f'{label}_error' for label in results] + [f'{label}_unstable_mode' for label in results])
+        for s in STRATEGIES:
+            thr = [results[label]['thresholds'][s] for label in results]
+            modes = [results[label]['unstable'][s] for label in results]
+            w.writerow([s, TABLE5[s]] + [('' if t is None else round(t)) for t in thr]
+                       + [('' if t is None else round(_rel(t, TABLE5[s]), 4)) for t in thr]
+                       + [('' if m is None else f'{m.whirl} {m.frequency_hz:.1f} Hz') for m in modes])
+    files.append(str(path))
+    md = ['# The paper\'s dynamic results on the rig model\n',
+          f'Made by `hgb-model report` in {seconds:.0f} s.  Pressures absolute (the paper\'s 4, 6, 8 bar are '
+          f'its CFD inlets 400, 600, 800.5 kPa); the Tables 3-4 points feed the orifices of pattern `{pattern}` '
+          f'(default vertical: the two piezo actuators mounted on the rig).  The model mode reported is the one nearest the '
+          f'measured frequency.\n']
+    if fit:
+        md.append('## Calibration\n')
+        md.append('| parameter | default | calibrated | std | unit |\n|---|---|---|---|---|')
+        for k, p in fit['parameters'].items():
+            md.append(f'| {k} | {p["initial"]:.4g} | {p["fitted"]:.4g} | {p["std"]:.2g} | {p["unit"]} |')
+        md.append(f'\nrms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f} '
+                  f'({fit["evaluations"]} model evaluations).\n')
+    md.append('## Tables 3 and 4: natural frequency (Hz) and damping factor\n')
+    head = '| p (kPa) | rpm | experiment | paper MRE |' + ''.join(f' {lab} (err) |' for lab in results)
+    md += [head, '|' + '---|' * (4 + len(results))]
+    for i, p in enumerate(points):
+        cells = [f'{p["pressure_pa"] / 1e3:.1f}', f'{p["speed_rpm"]:.0f}',
+                 f'{p["frequency_hz"]:.1f} / {p["damping_factor"]:.2f}',
+                 f'{p["mre_frequency_hz"]:.1f} / {p["mre_damping_factor"]:.2f}']
+        for r in results.values():
+            fz, zz, wh, pair = r['table34'][i]
+            other = '' if pair is None else f'; pair {pair[0]:.1f} / {pair[1]:.3f}'
+            cells.append(f'{fz:.1f} {wh[0]} ({_rel(fz, p["frequency_hz"]):+.1%}) / {zz:.3f}{other}')
+        md.append('| ' + ' | '.join(cells) + ' |')
+    paper_err = np.mean([abs(_rel(p['mre_frequency_hz'], p['frequency_hz'])) for p in points])
+    md.append(f'\nMean |frequency error| against the experiment: paper MRE {paper_err:.1%}'
+              + ''.join(f', {lab} {np.mean([abs(_rel(r["table34"][i][0], p["frequency_hz"])) for i, p in enumerate(points)]):.1%}'
+                        for lab, r in results.items()) + '.\n')
+    md.append('## Table 5: stability threshold speed (rpm)\n')
+    md += ['| strategy | paper MRE |' + ''.join(f' {lab} |' for lab in results), '|' + '---|' * (2 + len(results))]
+    for s in STRATEGIES:
+        cells = [s, str(TABLE5[s])]
+        for r in results.values():
+            t, m = r['thresholds'][s], r['unstable'][s]
+            cells.append('stable in range' if t is None else f'{t:.0f} ({_rel(t, TABLE5[s]):+.0%}, {m.whirl} '
+                                                             f'{m.frequency_hz:.0f} Hz)')
+        md.append('| ' + ' | '.join(cells) + ' |')
+    for lab, r in results.items():
+        md.append(f'\nSynchronous coefficients ({lab}): '
+                  + ', '.join(f'{s} {"stable" if t is None else f"{t:.0f}"}' for s, t in r['synchronous'].items()))
+    md.append('\n## The seed\'s conclusions\n')
+    md += ['| conclusion | paper | ' + ' | '.join(f'{lab} whirl | {lab} synchronous' for lab in results) + ' |',
+           '|' + '---|' * (2 + 2 * len(results))]
+    paper_c = conclusions(TABLE5)
+    rows = {lab: (conclusions(r['thresholds']), conclusions(r['synchronous'])) for lab, r in results.items()}
+    for key, text in CONCLUSIONS.items():
+        cells = [text, 'holds' if paper_c[key] else 'fails']
+        for lab in results:
+            cells += ['holds' if rows[lab][0][key] else 'fails', 'holds' if rows[lab][1][key] else 'fails']
+        md.append('| ' + ' | '.join(cells) + ' |')
+    md.append('\n## Figures\n')
+    for label, r in results.items():
+        for f in r['files']:
+            rel = Path(f).relative_to(out)
+            md.append(f'- {label}: [{rel.name}]({rel})')
+    path = out / 'report.md'
+    path.write_text('\n'.join(md) + '\n')
+    files.append(str(path))
+    return files

@@ -1,0 +1,114 @@
+"""The ``twin`` backend of sensor_node: the twin session fed with the node's lagged
+orifice pressures and speed, its modal points computed by a worker thread (ROS-free;
+the node wires it to its topics and /diagnostics)."""
+from __future__ import annotations
+
+import numpy as np
+from hgb_core.backend import BackendBase
+
+from .model import TwinConfig, TwinModel
+from .session import PointWorker, TwinSession
+
+#: While the pressures move, the twin's operating point follows them in steps of this (Pa).
+PRESSURE_STEP = 20e3
+#: Within this of the setpoint the twin uses the setpoint itself (Pa).
+SETTLED = 1e3
+
+
+class TwinSource(BackendBase):
+    """Probe, encoder and contact signals of the twin, block by block."""
+
+    @classmethod
+    def create(cls, p: dict, fs: float, ambient_pa: float) -> 'TwinSource':
+        return cls(p, fs, ambient_pa)
+
+    def __init__(self, p: dict, fs: float, ambient: float):
+        self.model = TwinModel(p['twin.rotor_file'] or None, p['twin.bearing_file'] or None)
+        self.ambient = ambient
+        self.worker = PointWorker(self.model)
+        self.config = TwinConfig(fs=fs, unbalance_gmm=p['twin.unbalance_gmm'], harmonic_2x_m=p['twin.harmonic_2x'],
+                                 forcing=p['twin.forcing'], noise_m=p['sim.noise_std'],
+                                 probe_range_m=p['twin.probe_range'], encoder_counts=p['sim.encoder_counts'],
+                                 seed=p['sim.seed'])
+        self.p = p
+        self.pressures = (float(ambient),) * len(self.model.bm.bearing.orifices)
+        speed = p['sim.speed_rpm']
+        self.session = TwinSession(self.model, self.config, speed, self.pressures, p['twin.ramp_rpm_per_s'], speed,
+                                   p['sim.impact_period'], p['twin.impulse'], points=self.worker.get)
+        self.touched = False
+        self._contacts = 0
+        self._saturated = 0
+
+    index = property(lambda self: self.session.rig.index)
+    served = property(lambda self: self.session.rig.index)
+    phase = property(lambda self: self.session.rig.phase)
+    speed_rpm = property(lambda self: self.session.rig.speed_rpm)
+
+    def skip(self, n: int) -> None:
+        self.session.rig.index += n
+
+    def operating_pressures(self, lagged, setpoint) -> tuple[float, ...]:
+        """The pressures the twin's modes are computed at: the setpoint once the lagged
+        pressure is within SETTLED of it, else the lagged pressure in PRESSURE_STEP steps."""
+        lagged, setpoint = np.asarray(lagged, float), np.asarray(setpoint, float)
+        q = np.where(np.abs(lagged - setpoint) <= SETTLED, setpoint,
+                     np.maximum(np.round(lagged / PRESSURE_STEP) * PRESSURE_STEP, self.ambient))
+        return tuple(float(v) for v in q)
+
+    def block(self, n, pressures, speed_rpm, setpoint=None):
+        s = self.session
+        s.set_pressures(self.operating_pressures(pressures, pressures if setpoint is None else setpoint))
+        s.target = float(speed_rpm)
+        if s.ramp == 0:
+            s.rig.speed_rpm = float(speed_rpm)
+        first = s.rig.index
+        x, y, angle, _, touched = s.step(n)
+        self.touched = touched
+        return first, x, y, angle
+
+    def apply(self, name, value) -> None:
+        """Parameters that apply live: the ramp rate, the impact period."""
+        s = self.session
+        if name == 'twin.ramp_rpm_per_s':
+            s.ramp = abs(float(value))
+        elif name == 'sim.impact_period':
+            s.impact_period = float(value)
+            s.next_impact = s.rig.index / self.config.fs + value if value > 0 else np.inf
+
+    def values(self) -> dict:
+        cur = self.session.current
+        rig = self.session.rig
+        return {'mode_frequencies_hz': [round(float(abs(l)) / (2 * np.pi), 2) for l in cur.lam],
+                'damping_factors': [round(float(-l.real / abs(l)), 4) for l in cur.lam],
+                'twin_speed_rpm': cur.speed_rpm, 'twin_pressures_pa': [round(v) for v in cur.pressures],
+                'contact_samples': rig.contact_samples, 'saturated_samples': rig.saturated_samples,
+                'max_orbit_um': round(rig.max_orbit * 1e6, 2), 'clearance_um': round(self.model.clearance * 1e6, 2),
+                'points_pending': self.worker.pending, 'twin_up_to_date': self.session.up_to_date}
+
+    def condition(self) -> str | None:
+        """What is not right now (not a fault to hold): the modes lag the operating point."""
+        if self.session.up_to_date:
+            return None
+        cur = self.session.current
+        return (f'twin modes lag the operating point: running on the point of '
+                f'{[round(v / 1e3) for v in cur.pressures]} kPa, {cur.speed_rpm:.0f} rpm while the next is computed')
+
+    def problems(self):
+        """(key, 'error' or 'warn', message) of what went wrong since the last call."""
+        rig = self.session.rig
+        out = []
+        if rig.contact_samples > self._contacts:
+            out.append(('contact', 'error', f'journal touchdown: orbit {rig.max_orbit * 1e6:.1f} um at the '
+                                           f'{self.model.clearance * 1e6:.1f} um clearance '
+                                           f'({rig.contact_samples} samples in contact)'))
+        self._contacts = rig.contact_samples
+        if rig.saturated_samples > self._saturated:
+            out.append(('saturation', 'error', f'probes saturated in {rig.saturated_samples} samples '
+                                              f'(range +-{self.config.probe_range_m * 1e3:g} mm)'))
+        self._saturated = rig.saturated_samples
+        if self.worker.last_error:
+            out.append(('model', 'warn', f'twin model point failed: {self.worker.last_error}'))
+        return out
+
+    def close(self) -> None:
+        self.worker.close()

@@ -1,0 +1,241 @@
+"""rclpy glue shared by the four nodes: QoS of each stream, declared parameters,
+``/diagnostics`` status and a main() that shuts down cleanly on SIGINT.
+
+Only this module and the ``*_node`` modules import rclpy.
+"""
+from __future__ import annotations
+
+import array
+import signal
+import time
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import Any, Callable
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from hgb_core import interfaces
+from hgb_core.interfaces import Stream
+
+OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
+                          DiagnosticStatus.STALE)
+
+
+def rclpy_types() -> SimpleNamespace:
+    """Message classes of rclpy for the codec of :mod:`hgb_core.probe_codec`."""
+    from builtin_interfaces.msg import Time
+    from sensor_msgs.msg import PointCloud2, PointField
+    from std_msgs.msg import Header
+    return SimpleNamespace(PointCloud2=PointCloud2, PointField=PointField, Header=Header,
+                           Time=Time, data=lambda b: b)
+
+
+def qos(stream: Stream, subscriber: bool = False) -> QoSProfile:
+    """The QoS profile of a stream (see :mod:`hgb_core.interfaces`).
+
+    Subscribers of best-effort streams are best-effort, so they match reliable
+    and best-effort publishers alike; subscribers of latched streams ask for
+    TRANSIENT_LOCAL, which a TRANSIENT_LOCAL publisher serves (and only such
+    publishers exist for those topics).
+    """
+    rel = ReliabilityPolicy.BEST_EFFORT if stream.qos == 'best_effort' else ReliabilityPolicy.RELIABLE
+    dur = DurabilityPolicy.TRANSIENT_LOCAL if stream.qos == 'latched' else DurabilityPolicy.VOLATILE
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=stream.depth, reliability=rel,
+                      durability=dur)
+
+
+@dataclass(frozen=True)
+class Param:
+    """A declared parameter: name, default (its type is the parameter's), unit and
+    description, and an optional closed range [lo, hi]."""
+
+    name: str
+    default: Any
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    read_only: bool = False
+
+    def descriptor(self) -> ParameterDescriptor:
+        d = ParameterDescriptor(name=self.name, description=self.description,
+                                read_only=self.read_only)
+        if self.lo is not None:
+            if isinstance(self.default, bool):
+                pass
+            elif isinstance(self.default, int):
+                d.integer_range = [IntegerRange(from_value=int(self.lo), to_value=int(self.hi), step=0)]
+                d.type = ParameterType.PARAMETER_INTEGER
+            elif isinstance(self.default, float):
+                d.floating_point_range = [FloatingPointRange(from_value=float(self.lo),
+                                                             to_value=float(self.hi), step=0.0)]
+                d.type = ParameterType.PARAMETER_DOUBLE
+        return d
+
+
+def declare(node, params: tuple[Param, ...]) -> dict[str, Any]:
+    """Declare the parameters (values from YAML/overrides win) and return their values."""
+    for p in params:
+        node.declare_parameter(p.name, p.default, p.descriptor())
+    return {p.name: node.get_parameter(p.name).value for p in params}
+
+
+def float_array(values) -> array.array:
+    """float64[] field value with rclpy's fast path (a memcpy, not a per-element copy)."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def setpoint_message(pressures_pa) -> Float64MultiArray:
+    """The /hgb/injection/setpoint message: per-orifice absolute pressures (Pa)."""
+    m = Float64MultiArray()
+    m.layout.dim = [MultiArrayDimension(label='orifice', size=interfaces.N_ORIFICES,
+                                        stride=interfaces.N_ORIFICES)]
+    m.data = float_array(pressures_pa)
+    return m
+
+
+class Status:
+    """Publishes one node's status on /diagnostics.
+
+    ``update(level, message, **values)`` records the node's current state;
+    ``problem(key, level, message)`` records a fault that stays on the status for
+    ``hold`` seconds after it was last seen (a bad message, a refused command), so
+    that a fault seen once is not overwritten by the next routine update; the
+    published level is the worst of the state and the held problems.
+    ``publish()`` (driven by a 1 Hz timer of the node) sends it, with the
+    key/values as strings.
+    """
+
+    #: Longest message published (characters): echoes of bad input stay bounded.
+    MAX_MESSAGE = 400
+
+    def __init__(self, node, name: str, hardware_id: str = 'hgb_rig', hold: float = 10.0):
+        self.node = node
+        self.name = name
+        self.hardware_id = hardware_id
+        self.hold = float(hold)
+        self.pub = node.create_publisher(DiagnosticArray, interfaces.DIAGNOSTICS.name,
+                                         qos(interfaces.DIAGNOSTICS))
+        self.level, self.message, self.values = OK, 'starting', {}
+        self.problems: dict[str, tuple[int, str, float]] = {}
+        self._timer = node.create_timer(1.0, self.publish)
+
+    def update(self, level: int, message: str, **values) -> None:
+        self.level, self.message = level, message
+        self.values.update(values)
+
+    def problem(self, key: str, level: int, message: str) -> None:
+        """A fault (``key`` names its kind): held on the status for ``hold`` s."""
+        self.problems[key] = (level, message, time.monotonic())
+
+    def clear_problem(self, key: str) -> None:
+        self.problems.pop(key, None)
+
+    def current(self) -> tuple[int, str]:
+        """(level, message) as published: the state and the problems still held."""
+        now = time.monotonic()
+        self.problems = {k: v for k, v in self.problems.items() if now - v[2] <= self.hold}
+        level = max([self.level] + [v[0] for v in self.problems.values()])
+        parts = [self.message] + [v[1] for v in self.problems.values()]
+        return level, clip('; '.join(parts), self.MAX_MESSAGE)
+
+    def publish(self) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = self.node.get_clock().now().to_msg()
+        level, message = self.current()
+        st = DiagnosticStatus(level=level, name=self.name, message=message, hardware_id=self.hardware_id)
+        st.values = [KeyValue(key=k, value=clip(_fmt(v), self.MAX_MESSAGE)) for k, v in self.values.items()]
+        arr.status = [st]
+        self.pub.publish(arr)
+
+
+def clip(text: str, n: int = 60) -> str:
+    """``text`` cut to at most n characters, saying how long it was."""
+    text = str(text)
+    if len(text) <= n:
+        return text
+    tail = f'... ({len(text)} chars)'
+    return text[:max(n - len(tail), 0)] + tail
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f'{v:.6g}'
+    return str(v)
+
+
+def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] | None = None) -> int:
+    """Spin a node until SIGINT/SIGTERM or shutdown, then leave it in its safe state.
+
+    An exception in a callback is logged and reported on /diagnostics (ERROR)
+    and the node keeps spinning: bad input must not take the graph down.
+    SIGINT and SIGTERM are handled here, not by rclpy, so that ``on_exit(node)``
+    runs while the context is still up: it can still publish (e.g. the
+    injection's safe setpoint) before the node is destroyed.
+    Returns the process exit code (0 on a clean shutdown).
+    """
+    from rclpy.signals import SignalHandlerOptions
+    stop = []
+
+    def on_signal(signum, frame):
+        stop.append(signum)
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok() and not stop:
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except (KeyboardInterrupt, ExternalShutdownException):
+                raise
+            except Exception as exc:  # noqa: BLE001 - report and keep running
+                node.get_logger().error(f'callback failed: {type(exc).__name__}: {exc}')
+                status = getattr(node, 'status', None)
+                if isinstance(status, Status):
+                    status.problem('callback', ERROR, f'callback failed: {type(exc).__name__}: {clip(exc, 200)}')
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as exc:  # noqa: BLE001 - a node that cannot start
+        print(f'fatal: {type(exc).__name__}: {exc}', flush=True)
+        code = 1
+    finally:
+        if node is not None:
+            if on_exit is not None:
+                try:
+                    on_exit(node)
+                except Exception as exc:  # noqa: BLE001 - still destroy the node
+                    print(f'exit handler failed: {type(exc).__name__}: {exc}', flush=True)
+                    code = 1
+            node.destroy_node()
+        rclpy.try_shutdown()
+        for s, h in previous.items():
+            signal.signal(s, h)
+    return code
+
+
+class RateMeter:
+    """Counts events and reports their rate over the last report period (1/s)."""
+
+    def __init__(self):
+        self.count = 0
+        self._t = time.monotonic()
+
+    def tick(self, n: int = 1) -> None:
+        self.count += n
+
+    def rate(self) -> float:
+        now = time.monotonic()
+        r = self.count / max(now - self._t, 1e-9)
+        self.count, self._t = 0, now
+        return r
