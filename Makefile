@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export COLCON_DEFAULTS_FILE := $(CURDIR)/$(WS)/colcon_defaults.yaml
 export MPLBACKEND ?= Agg
 
-.PHONY: setup test demo build clean unit graph benchmark openfoam
+.PHONY: setup test demo build clean unit graph benchmark openfoam typecheck
 
 setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam
 
@@ -53,7 +53,11 @@ unit: setup
 graph: setup
 	$(BIN)/python -m pytest tests
 
-test: setup
+# mypy over the typed layers (mypy.ini): hgb_core and hgb_model.film
+typecheck: setup
+	$(BIN)/python -m mypy
+
+test: setup typecheck
 	$(BIN)/python -m pytest
 
 demo: setup

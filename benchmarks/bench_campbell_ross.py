@@ -83,7 +83,7 @@ def rig_rotor_fixed_bearings() -> Rotor:
 
 def spec_of(rotor: Rotor, repeat: int) -> dict:
     return {
-        'material': {'E': rotor.E, 'G': rotor.G, 'rho': rotor.rho},
+        'material': {'E': rotor.E, 'G': rotor.G_s, 'rho': rotor.rho},
         'shaft': [{'L': e.length, 'id': e.inner_diameter, 'od': e.outer_diameter} for e in rotor.elements],
         'discs': [{'node': d.node, 'm': d.mass, 'Id': d.Id, 'Ip': d.Ip} for d in rotor.discs],
         'bearings': [{'node': b.node, 'k': b.coefficients(0, 0)[0].tolist(), 'c': b.coefficients(0, 0)[1].tolist()}

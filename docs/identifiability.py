@@ -1,4 +1,4 @@
-"""Can the seed's three Table 5 conclusions hold with a model that reproduces the
+"""Can the paper's three Table 5 conclusions hold with a model that reproduces the
 measured Tables 3-4?  For each pin throttle area A_t and pocket volume V (the two
 feed parameters that decide pneumatic hammer), the clearance and the ball bearing's
 stiffness and damping are fitted to Tables 3-4 (hgb_model.studies.calibration.calibrate, as
@@ -22,7 +22,7 @@ STRATEGIES = 'abcde'
 
 
 def conclusions(thr: dict) -> dict:
-    """The seed's conclusions from thresholds (None: stable over the range)."""
+    """The paper's conclusions from thresholds (None: stable over the range)."""
     t = {k: np.inf if v is None else v for k, v in thr.items()}
     return {'i': all(t[s] > t['a'] for s in 'bcde'), 'ii': t['b'] > t['d'] and t['c'] > t['e'],
             'iii': t['c'] > t['b'] and t['e'] > t['d']}

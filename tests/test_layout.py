@@ -271,7 +271,7 @@ def test_no_module_over_400_lines():
 
 
 def test_sensor_backends_are_registered_and_complete():
-    from hgb_core.backend import GROUP, SensorBackend, backend_names, load_backend
+    from hgb_core.backend import GROUP, backend_names, load_backend
     assert {'table', 'twin', 'replay', 'daqmx'} <= set(backend_names()), GROUP
     common = ('create', 'problems', 'values', 'condition', 'apply', 'measured_pressures', 'supply_pressure',
               'close')

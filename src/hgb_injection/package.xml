@@ -3,7 +3,7 @@
 <package format="3">
   <name>hgb_injection</name>
   <version>0.1.0</version>
-  <description>Piezo-controlled air injection of the hybrid gas bearing: pressurisation strategies, per-orifice setpoints, actuator safety.</description>
+  <description>Piezo-controlled air injection of the hybrid gas bearing: the injection node, setpoint limits, slew rate, safe state, the NI-DAQmx output driver, the closed-loop supervisor.</description>
   <maintainer email="hgb-rig@example.org">HGB rig toolkit developers</maintainer>
   <license>Apache-2.0</license>
 

@@ -9,7 +9,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={PACKAGE: ['data/*']},
+    package_data={PACKAGE: ['data/*', 'py.typed']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
@@ -18,7 +18,7 @@ setup(
     install_requires=['setuptools'],
     extras_require={'daqmx': ['nidaqmx>=1.7']},   # the rig PC: NI-DAQmx backends
     zip_safe=False,
-    description='Piezo-controlled air injection of the hybrid gas bearing: pressurisation strategies, per-orifice setpoints, actuator safety.',
+    description='Piezo-controlled air injection of the hybrid gas bearing: the injection node, setpoint limits, slew rate, safe state, the NI-DAQmx output driver, the closed-loop supervisor.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

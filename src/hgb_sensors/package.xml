@@ -3,7 +3,7 @@
 <package format="3">
   <name>hgb_sensors</name>
   <version>0.1.0</version>
-  <description>Probe, encoder and pressure acquisition for the hybrid gas bearing rig, with a simulated backend; home of the graph's interface constants and the probe-block codec.</description>
+  <description>Probe, encoder and pressure acquisition for the hybrid gas bearing rig: sensor_node and its backends (simulated table, replay; the twin comes from hgb_model; NI-DAQmx), the recorder, bags, hgb-graph.</description>
   <maintainer email="hgb-rig@example.org">HGB rig toolkit developers</maintainer>
   <license>Apache-2.0</license>
 

@@ -9,7 +9,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={PACKAGE: ['data/*']},
+    package_data={PACKAGE: ['data/*', 'py.typed']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
@@ -18,7 +18,7 @@ setup(
     install_requires=['setuptools'],
     extras_require={'daqmx': ['nidaqmx>=1.7']},   # the rig PC: NI-DAQmx backends
     zip_safe=False,
-    description="Probe, encoder and pressure acquisition for the hybrid gas bearing rig, with a simulated backend; home of the graph's interface constants and the probe-block codec.",
+    description="Probe, encoder and pressure acquisition for the hybrid gas bearing rig: sensor_node and its backends (simulated table, replay; the twin comes from hgb_model; NI-DAQmx), the recorder, bags, hgb-graph.",
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

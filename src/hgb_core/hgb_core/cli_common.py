@@ -24,16 +24,17 @@ class UsageError(CoreError):
 class Parser(argparse.ArgumentParser):
     """argparse, with its errors raised as UsageError for the tool's one-line message."""
 
-    def error(self, message):
+    def error(self, message: str):
         raise UsageError(message)
 
 
-def guarded(prog: str, main: Callable[[], int], expected: Sequence[type] = ()) -> int:
+def guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseException]] = ()) -> int:
     """Run ``main()``; every failure becomes one line on stderr and exit code 2
     (Ctrl-C: one line and 130)."""
+    catch: tuple[type[BaseException], ...] = (UsageError, *expected)
     try:
         return main()
-    except (UsageError, *expected) as exc:
+    except catch as exc:
         print(f'{prog}: error: {one_line(exc)}', file=sys.stderr)
     except KeyboardInterrupt:
         print(f'{prog}: interrupted', file=sys.stderr)
@@ -70,7 +71,7 @@ def finite(text: str, what: str = 'value', lo: float | None = None, hi: float | 
 
 def finite_type(what: str, lo: float | None = None, hi: float | None = None):
     """``type=`` for argparse: a finite number in [lo, hi]."""
-    def parse(text):
+    def parse(text: str):
         return finite(text, what, lo, hi)
     parse.__name__ = what
     return parse

@@ -18,16 +18,18 @@ QoS classes
 """
 from __future__ import annotations
 
+from typing import Any
+
 import math
 from dataclasses import dataclass
 
-#: Number of injection orifices of the hybrid gas bearing (seed, section 2.2).
+#: Number of injection orifices of the hybrid gas bearing (the paper, section 2.2).
 N_ORIFICES = 4
 #: Joint name of the rotor in ``sensor_msgs/JointState``.
 ROTOR_JOINT = 'rotor'
 
 
-def rotor_velocity(msg) -> float | None:
+def rotor_velocity(msg: Any) -> float | None:
     """The rotor's spin speed (rad/s, as published: + about z) from a JointState, or
     None when the message has no velocity for the rotor joint (any JointState type)."""
     names = list(msg.name)
@@ -37,7 +39,7 @@ def rotor_velocity(msg) -> float | None:
     return float(msg.velocity[i]) if i < len(msg.velocity) else None
 
 
-def rotor_speed_rpm(msg) -> float | None:
+def rotor_speed_rpm(msg: Any) -> float | None:
     """The rotor's speed (rpm, >= 0) from a JointState; None when absent or not finite."""
     v = rotor_velocity(msg)
     if v is None or not math.isfinite(v):

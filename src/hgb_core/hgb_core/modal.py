@@ -10,6 +10,8 @@ the forward part dominates.
 """
 from __future__ import annotations
 
+from numpy.typing import ArrayLike
+
 import numpy as np
 
 TWO_PI = 2 * np.pi
@@ -33,7 +35,7 @@ class EigenvalueMode:
         return -self.eigenvalue.real / abs(self.eigenvalue)
 
 
-def whirl_sense(u, v) -> float:
+def whirl_sense(u: ArrayLike, v: ArrayLike) -> float:
     """(forward - backward) / (forward + backward) power of x and y amplitudes (complex,
     scalars or arrays of nodes): +1 circular forward, -1 circular backward, 0 planar."""
     u, v = np.asarray(u), np.asarray(v)
@@ -42,6 +44,6 @@ def whirl_sense(u, v) -> float:
     return float((fwd - bwd) / (fwd + bwd)) if fwd + bwd > 0 else 0.0
 
 
-def whirl(u, v) -> str:
+def whirl(u: ArrayLike, v: ArrayLike) -> str:
     """'forward' or 'backward' from x and y amplitudes (complex, scalars or arrays of nodes)."""
     return 'forward' if whirl_sense(u, v) >= 0 else 'backward'

@@ -7,9 +7,8 @@ measured and the MRE's natural frequencies and damping factors) are data, in
 """
 from __future__ import annotations
 
-#: The paper, as it is cited in reports and docs.
-CITATION = ('Improvement of Dynamic Performance of Hybrid Gas Bearings via Adjustable Lubrication '
-            '(hybrid aerodynamic + aerostatic journal bearing with piezo-controlled injection)')
+#: The paper, as reports cite it: its title (the copy the project has names no authors).
+CITATION = 'Improvement of Dynamic Performance of Hybrid Gas Bearings via Adjustable Lubrication'
 
 #: Its injection levels, "4, 6, 8 bar", read as absolute pressures (Pa): its CFD
 #: inlets are 400, 600 and 800.5 kPa against a 100 kPa outlet (Table 1).

@@ -28,6 +28,8 @@ view into rosbags, ``np.frombuffer`` out).
 """
 from __future__ import annotations
 
+from typing import Any
+
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 
@@ -68,7 +70,7 @@ def table_bytes(columns: dict[str, np.ndarray]) -> tuple[list[tuple[str, int, in
     return fields, 8 * len(names), packed.tobytes(), n
 
 
-def table_columns(msg) -> dict[str, np.ndarray]:
+def table_columns(msg: Any) -> dict[str, np.ndarray]:
     """Unpack any PointCloud2 (rclpy or rosbags) into a dict of read-only numpy columns.
 
     Honours the message's own field list (offsets, datatypes, endianness,
@@ -104,7 +106,7 @@ def table_columns(msg) -> dict[str, np.ndarray]:
     return {k: rec[k] for k in names}
 
 
-def rosbags_types(typestore) -> SimpleNamespace:
+def rosbags_types(typestore: Any) -> SimpleNamespace:
     """Message classes of a rosbags typestore (e.g. ``get_typestore(Stores.ROS2_JAZZY)``)."""
     t = typestore.types
     return SimpleNamespace(
@@ -125,7 +127,7 @@ def make_cloud(types: SimpleNamespace, columns: dict[str, np.ndarray], stamp_ns:
         is_dense=True)
 
 
-def stamp_ns_of(msg) -> int:
+def stamp_ns_of(msg: Any) -> int:
     """Header stamp of a message in integer nanoseconds."""
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
@@ -179,7 +181,7 @@ def encode_probe(block: ProbeBlock, types: SimpleNamespace):
 TIME_TOLERANCE = 1e-6
 
 
-def decode_probe(msg) -> ProbeBlock:
+def decode_probe(msg: Any) -> ProbeBlock:
     """PointCloud2 (rclpy or rosbags) -> ProbeBlock; raises CodecError on a foreign layout
     or a block that contradicts it: fewer than 2 samples, times that are not k / fs
     after the stamp, or an ``index`` that is not finite and consecutive (a block
@@ -208,14 +210,14 @@ def decode_probe(msg) -> ProbeBlock:
     if np.any(index != first + np.arange(n)):
         k = int(np.argmax(index != first + np.arange(n)))
         raise CodecError(f'probe block index is not consecutive (sample {k} of {n})')
-    angle = cols['angle']
-    angle = None if np.all(np.isnan(angle)) else angle
+    raw = cols['angle']
+    angle = None if np.all(np.isnan(raw)) else raw
     return ProbeBlock(stamp_ns=stamp_ns_of(msg), fs=fs, first_index=int(first),
                       x=cols['x'], y=cols['y'], angle=angle, frame_id=msg.header.frame_id)
 
 
-def split_blocks(x, y, fs: float, block_size: int, stamp_ns: int = 0, first_index: int = 0,
-                 angle=None, frame_id: str = 'disc_probes'):
+def split_blocks(x: np.ndarray, y: np.ndarray, fs: float, block_size: int, stamp_ns: int = 0, first_index: int = 0,
+                 angle: np.ndarray | None = None, frame_id: str = 'disc_probes'):
     """Cut a record into ProbeBlocks of ``block_size`` samples (the last may be shorter)."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -270,7 +272,7 @@ class Continuity:
     def feed(self, block: ProbeBlock) -> tuple[str, int]:
         """Account one block; returns its classification (see :meth:`classify`)."""
         verdict, k = self.classify(block)
-        if verdict == 'gap':
+        if verdict == 'gap' and self.expected_index is not None:       # a gap needs a block before it
             self.lost_samples += k
             self.gaps.append((self.expected_index, k))
         elif verdict in ('repeat', 'overlap'):

@@ -2,6 +2,9 @@
 the injection's command grammar and every node that receives setpoints (ROS-free)."""
 from __future__ import annotations
 
+from typing import Sequence
+
+
 import numpy as np
 
 from .errors import CoreError
@@ -12,7 +15,7 @@ class PressureError(CoreError):
     """Pressures outside what the bearing's feed can hold; the message names the problem."""
 
 
-def check_pressures(pressures, ambient: float, supply: float | None = None, n: int = N_ORIFICES,
+def check_pressures(pressures: Sequence[float] | np.ndarray, ambient: float, supply: float | None = None, n: int = N_ORIFICES,
                     error: type[Exception] = PressureError) -> tuple[float, ...]:
     """Validate per-orifice pressures: n finite values in [ambient, supply] (Pa, absolute);
     raises ``error`` naming the first problem."""

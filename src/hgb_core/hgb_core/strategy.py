@@ -1,4 +1,4 @@
-"""Pressurisation strategies of the hybrid gas bearing (seed, section 4.4).
+"""Pressurisation strategies of the hybrid gas bearing (the paper, section 4.4).
 
 Orifice numbering (docs/interfaces.md): orifice k sits at angle (k - 1) * 90 deg,
 measured in the bearing frame from +x (horizontal) towards +y (vertical, up),
@@ -23,6 +23,9 @@ strategy is latched: it stays in force until another is commanded or the
 actuators go to their safe state.
 """
 from __future__ import annotations
+
+from typing import Sequence
+
 
 from dataclasses import dataclass
 
@@ -85,7 +88,7 @@ def _pressure(text: str) -> float:
     return value
 
 
-def check_pressures(pressures, ambient: float = AMBIENT_PA, supply: float | None = None,
+def check_pressures(pressures: Sequence[float] | np.ndarray, ambient: float = AMBIENT_PA, supply: float | None = None,
                     n: int = N_ORIFICES) -> tuple[float, ...]:
     """Validate per-orifice pressures: n finite values in [ambient, supply] (StrategyError)."""
     return setpoints.check_pressures(pressures, ambient, supply, n, StrategyError)

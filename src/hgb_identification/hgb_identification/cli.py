@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from hgb_core import interfaces as itf
+from hgb_core.provenance import path_record, provenance
 from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
 
 from .identify import METHODS, IdentificationError, identify
@@ -63,6 +64,8 @@ def _main(argv) -> int:
     out['gaps'] = [{'after_s': g.after_s, 'missing_samples': g.missing_samples} for g in gaps]
     if damage is not None:
         out['bag'] = damage
+    out['inputs'] = provenance('hgb-identify', 'hgb_identification', input=path_record(a.input), speed_rpm=a.speed,
+                               method=a.method, band_hz=list(a.band), topic=a.topic)
     if a.plot:
         from .plots import decay_plot, stabilisation_diagram
         try:

@@ -7,7 +7,7 @@ injection_node:
     autostart: true
     strategy: none
     ambient_pressure: 101325.0
-    supply_pressure: 851325.0         # 7.5 bar gauge (seed, section 2.2.1)
+    supply_pressure: 851325.0         # 7.5 bar gauge (the paper, section 2.2.1)
     slew_rate: 2.0e+6
     control_rate: 50.0
     safe_voltage: 0.0

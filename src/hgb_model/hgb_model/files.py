@@ -5,6 +5,10 @@ from importlib import resources
 from pathlib import Path
 
 import yaml
+from hgb_core.provenance import sha256_text
+
+#: The comment line a calibrated file carries: the fit it comes from (same id in its pair).
+FIT_TAG = '# hgb-fit: '
 
 
 def read_text(path, default_name: str, error=ValueError) -> tuple[str, str]:
@@ -25,3 +29,31 @@ def read_yaml(path, default_name: str, error=ValueError):
         return yaml.safe_load(text), source
     except yaml.YAMLError as exc:
         raise error(f'{source}: not valid YAML ({exc})') from None
+
+
+def file_record(path, default_name: str, error=ValueError) -> dict:
+    """``{path, sha256}`` of an input file (the shipped one when path is None)."""
+    text, source = read_text(path, default_name, error)
+    return {'path': source if path is not None else 'hgb_model/data/' + default_name, 'sha256': sha256_text(text)}
+
+
+def fit_of(path, default_name: str) -> str | None:
+    """The fit id a calibrated file carries (``# hgb-fit: ID``), or None."""
+    try:
+        text, _ = read_text(path, default_name)
+    except ValueError:
+        return None
+    for line in text.splitlines():
+        if line.startswith(FIT_TAG):
+            return line[len(FIT_TAG):].strip()
+    return None
+
+
+def mixed_fits(rotor_file, bearing_file) -> str | None:
+    """A warning when the rotor and bearing files come from different fits (a calibrated
+    rotor with the shipped bearing, say), else None."""
+    r, b = fit_of(rotor_file, 'rig_rotor.yaml'), fit_of(bearing_file, 'rig_bearing.yaml')
+    if r == b:
+        return None
+    return (f'the rotor file ({rotor_file or "shipped"}, fit {r or "none"}) and the bearing file '
+            f'({bearing_file or "shipped"}, fit {b or "none"}) come from different fits; give both files of one fit')

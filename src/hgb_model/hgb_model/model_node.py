@@ -25,7 +25,7 @@ from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
 PARAMS = (
     Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
-    Param('grid', '72x24', 'finite-difference grid NTHETAxNZ of the Reynolds solver'),
+    Param('grid', '72x24', 'finite-volume grid NTHETAxNZ of the Reynolds solver'),
     Param('injection_model', '', 'feed restrictor law: orifice, compressible or paper (empty: the bearing file\'s)'),
     Param('whirl_frequencies', [0.0, 100.0], 'whirl frequencies of the published K, D (Hz)'),
     Param('speed_tolerance', 100.0, 'speed change that triggers a new prediction (rpm)', 0.0, 1e4),

@@ -141,9 +141,9 @@ def test_eccentricity_sets_the_film_at_the_orifice(tmp_path):
 
 
 def test_table2_on_a_small_mesh(tmp_path, capsys, geometry):
-    """The six operating points of the seed's Table 2 on 600 cells (some 15 s):
+    """The six operating points of the paper's Table 2 on 600 cells (some 15 s):
     every case converges and conserves mass, the force grows with the injection
-    pressure, and the journal's speed changes it by under 1 % (the seed's CFD:
+    pressure, and the journal's speed changes it by under 1 % (the paper's CFD:
     39.8 / 39.4 N at 5000 / 10000 rpm, 4 bar)."""
     assert cli.main(['table2', '--bearing', geometry, '--cells', '600', '--work', str(tmp_path), '--json']) == 0
     out = json.loads(capsys.readouterr().out)

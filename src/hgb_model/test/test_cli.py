@@ -52,6 +52,14 @@ def test_feed_in_json_and_feed_volume(capsys):
     assert code == 0 and o2['eccentricity'] == pytest.approx(o['eccentricity'], rel=1e-8)
     assert not np.allclose(o2['coefficients'][0]['D'], o['coefficients'][0]['D'], rtol=1e-3)
     assert main(['bearing', '--feed-volume', '-1']) == 2
+    # --pocket-volume is the option's name, --feed-volume its older alias: the same result
+    code, o3 = run_json(capsys, '--speed', '4000', '--strategy', 'e', '--grid', '36x12', '--pocket-volume', '5e-8')
+    assert o3['feed'] == o2['feed'] and o3['inputs']['pocket_volume'] == 5e-8
+    # the JSON names its inputs: the shipped bearing file, by the hash of its bytes
+    import hashlib
+    from importlib import resources
+    shipped = resources.files('hgb_model').joinpath('data/rig_bearing.yaml').read_bytes()
+    assert o3['inputs']['bearing']['sha256'] == hashlib.sha256(shipped).hexdigest()
 
 
 def test_modes_without_rotor_file_and_synchronous_coefficients(capsys):

@@ -150,7 +150,7 @@ def test_frequency_dependent_iteration_is_self_consistent():
         assert np.min(np.abs(lam0 - m.eigenvalue)) > 1e-3 * abs(m.eigenvalue)
 
 
-def test_rig_rotor_file_matches_the_seed():
+def test_rig_rotor_file_matches_the_paper():
     r = Rotor.from_file(gas_bearing=lambda s, f: (np.eye(2) * 1e6, np.eye(2) * 100.0))
     assert r.n_nodes == 18 and len(r.elements) == 17
     assert r.node_positions[-1] == pytest.approx(0.5)

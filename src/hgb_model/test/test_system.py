@@ -2,6 +2,7 @@
 threshold by root finding, calibration recovering a known parameter, the rotor
 commands' contracts and the report."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -63,6 +64,12 @@ def test_calibration_recovers_a_known_ball_bearing_stiffness(tmp_path):
     ball = [b for b in rotor.bearings if b.kind == 'linear'][0]
     assert ball.coefficients(0, 0)[0][0, 0] == pytest.approx(got['fitted'])
     assert Bearing.from_file(files[0]).clearance == bearing.clearance
+    # both files name the one fit and the table it was fitted to; a pair from two fits is told
+    from hgb_model.files import fit_of, mixed_fits
+    assert fit_of(files[0], '') == fit_of(files[1], '') is not None
+    assert 'fitted to hgb_model/data/paper_tables34.csv' in Path(files[0]).read_text()
+    assert mixed_fits(files[1], files[0]) is None
+    assert 'different fits' in mixed_fits(files[1], None)
 
 
 def test_shipped_measurements_are_the_papers_tables():
@@ -172,7 +179,7 @@ def test_reduced_model_has_the_full_models_eigenvalues():
 def test_conclusions_on_the_papers_table5_and_on_a_reversed_one():
     from hgb_core.paper import TABLE5 as PAPER_TABLE5
     from hgb_model.studies import conclusions
-    assert conclusions(PAPER_TABLE5) == {'i': True, 'ii': True, 'iii': True}      # the seed's own numbers
+    assert conclusions(PAPER_TABLE5) == {'i': True, 'ii': True, 'iii': True}      # the paper's own numbers
     # the earlier pipe-feed default (docs/fidelity.md): only i held
     assert conclusions({'a': 11883, 'b': 17165, 'c': 16915, 'd': 21760, 'e': 33213}) == \
         {'i': True, 'ii': False, 'iii': False}

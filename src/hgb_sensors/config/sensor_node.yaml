@@ -8,7 +8,7 @@ sensor_node:
     block_size: 200
     frame_id: disc_probes
     ambient_pressure: 101325.0
-    sim.supply_pressure: 851325.0     # 7.5 bar gauge (seed, section 2.2.1)
+    sim.supply_pressure: 851325.0     # 7.5 bar gauge (the paper, section 2.2.1)
     sim.noise_std: 2.0e-7
     sim.mode_amplitude: 2.0e-6
     sim.unbalance_1x: 6.0e-6

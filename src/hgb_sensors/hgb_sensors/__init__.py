@@ -1,1 +1,1 @@
-"""Probe, encoder and pressure acquisition for the hybrid gas bearing rig, with a simulated backend; home of the graph's interface constants and the probe-block codec."""
+"""Probe, encoder and pressure acquisition for the hybrid gas bearing rig: sensor_node and its backends (simulated table, replay; the twin comes from hgb_model; NI-DAQmx), the recorder, bags, hgb-graph."""

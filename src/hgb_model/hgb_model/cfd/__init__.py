@@ -1,6 +1,6 @@
-"""The seed's CFD check of the injection zone (section 3.2, Tables 1-2) with OpenFOAM.
+"""The paper's CFD check of the injection zone (section 3.2, Tables 1-2) with OpenFOAM.
 
-One orifice's quarter of the bearing, unrolled flat (the seed models the journal
+One orifice's quarter of the bearing, unrolled flat (the paper models the journal
 surface as a plane: the 2 mm orifice is small against the 40 mm journal), cut at
 the bearing's mid-plane (a symmetry plane through the orifice's centre), periodic
 in the circumferential direction (the four orifices, fed alike, repeat every

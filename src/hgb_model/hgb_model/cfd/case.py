@@ -2,14 +2,14 @@
 
 Geometry (see the package docstring for the axes): the film of thickness ``h``
 (the clearance less the journal's displacement towards the orifice, constant
-over the segment as in the seed's CFD) under a half orifice bore of diameter
+over the segment as in the paper's CFD) under a half orifice bore of diameter
 ``d`` whose length is the pocket's (``pocket_volume / (pi d^2 / 4)``), but at
 least ``d / 2``: the inlet's fixed pressure then sits a radius or more above the
 entrance to the film, where the gas in the bore is nearly at rest.  The mesh is :mod:`.mesh`'s: graded
-towards the bore's edge (where the jet turns into the film, the seed's
+towards the bore's edge (where the jet turns into the film, the paper's
 "curtain"), towards both walls through the film and towards the film up the bore.
 
-Boundary conditions and numerics are the seed's Table 1 (``SEED_TABLE1``):
+Boundary conditions and numerics are the paper's Table 1 (``SEED_TABLE1``):
 fixed pressure and 288 K at the inlet, 100 kPa and 290 K at the outlet,
 laminar flow (``CaseSpec.reynolds_numbers`` shows why), rhoSimpleFoam with
 SIMPLE, Gauss linear / upwind / linear corrected, the listed relaxation factors
@@ -28,7 +28,7 @@ from hgb_model.film import Bearing, BearingError
 from .foam import Raw, dictionary
 from .mesh import CaseError, Counts, block_mesh_dict
 
-#: The seed's Table 1 and section 3.2.3 (pressures Pa absolute, temperatures K).
+#: The paper's Table 1 and section 3.2.3 (pressures Pa absolute, temperatures K).
 SEED_TABLE1 = {
     'inlet_temperature': 288.0,
     'outlet_pressure': 100e3,
@@ -161,7 +161,7 @@ def _field(name: str, cls: str, dims: str, internal: str, patches: dict) -> str:
 
 
 def fields(spec: CaseSpec) -> dict[str, str]:
-    """0/p, 0/T, 0/U: the seed's boundary conditions."""
+    """0/p, 0/T, 0/U: the paper's boundary conditions."""
     cyc = {'cyc1': {'type': 'cyclic'}, 'cyc2': {'type': 'cyclic'}, 'symmetryPlane': {'type': 'symmetryPlane'}}
     p_in, p_out = spec.inlet_pressure, spec.outlet_pressure
     T_in, T_out = spec.inlet_temperature, spec.outlet_temperature

@@ -1,4 +1,4 @@
-"""hgb-cfd: the seed's CFD check of the injection zone with OpenFOAM (docs/cfd.md).
+"""hgb-cfd: the paper's CFD check of the injection zone with OpenFOAM (docs/cfd.md).
 
   hgb-cfd case  [--bearing FILE] --pressure PA [--speed RPM] [--eccentricity EX,EY] [--cells N] --out DIR
   hgb-cfd run   DIR [--processes N] [--max-iterations N] [--json]
@@ -52,7 +52,7 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument('case', metavar='DIR')
     f.add_argument('--bearing', metavar='FILE', help='bearing YAML for the MRE (default: the rig\'s)')
     f.add_argument('--json', action='store_true')
-    t = sub.add_parser('table2', help='the seed\'s Table 2: paper CFD and MRE beside ours, and the fitted C_d')
+    t = sub.add_parser('table2', help='the paper\'s Table 2: paper CFD and MRE beside ours, and the fitted C_d')
     t.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help=f'about N cells (default {DEFAULT_CELLS})')
     t.add_argument('--processes', type=int, default=1, metavar='N', help='MPI processes per case (default 1)')
     t.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')

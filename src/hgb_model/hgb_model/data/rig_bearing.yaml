@@ -1,16 +1,16 @@
 # The rig's hybrid gas journal bearing (SI units, pressures absolute).
-# The seed gives the orifices (4 x 2 mm, every 90 deg), the supply (7.5 bar gauge)
+# The paper gives the orifices (4 x 2 mm, every 90 deg), the supply (7.5 bar gauge)
 # and the 40 mm shaft; it gives neither the bearing's radius, length, clearance nor
 # the orifices' restriction, feed volume and axial position.  The values marked
 # "chosen" are physically sound defaults for such a rig; `hgb-model calibrate`
 # fits the open ones to measured natural frequencies and damping factors.
-radius: 0.020            # m; Oe40 mm shaft at the bearing (seed, section 2.1)
+radius: 0.020            # m; Oe40 mm shaft at the bearing (the paper, section 2.1)
 length: 0.040            # m; chosen: L/D = 1, usual for gas journal bearings
 clearance: 23.65e-6      # m; calibrated (Tables 3-4, docs/fidelity.md): C/R = 1.18e-3
 viscosity: 1.82e-5       # Pa s; air at 20 degC
 ambient_pressure: 101325.0   # Pa
-supply_pressure: 851325.0    # Pa; 7.5 bar gauge + ambient (seed, section 2.2.1)
-temperature: 293.15      # K; isothermal film (seed, Eq. 7)
+supply_pressure: 851325.0    # Pa; 7.5 bar gauge + ambient (the paper, section 2.2.1)
+temperature: 293.15      # K; isothermal film (the paper, Eq. 7)
 gas_constant: 287.06     # J/(kg K); air
 discharge_coefficient: 0.9   # -; the curtain's, from hgb-cfd table2 (docs/cfd.md: 0.86-0.91 at 6-8 bar)
 heat_capacity_ratio: 1.4     # -; air, orifice model only
@@ -19,7 +19,7 @@ heat_capacity_ratio: 1.4     # -; air, orifice model only
 # m^2, calibrated to Tables 3-4 with C_d fixed at the CFD's), then the pocket of gas
 # below the pin (pocket_volume, m^3; chosen: the 2 mm bore 1 mm deep, which Tables
 # 3-4 cannot pin down, docs/fidelity.md), then the curtain pi d h where the jet
-# enters the gap (the seed's CFD shows the pressure drop there) or the bore,
+# enters the gap (the paper's CFD shows the pressure drop there) or the bore,
 # whichever is smaller, with discharge coefficient C_d; both nozzles choke below
 # the critical pressure ratio.
 injection_model: orifice

@@ -1,8 +1,8 @@
-# The rig's rotor (SI units).  Nodes count from 1 at the disc end (seed, Fig. 7):
+# The rig's rotor (SI units).  Nodes count from 1 at the disc end (the paper, Fig. 7):
 # 18 nodes, 17 Timoshenko elements, 500 mm of stainless steel in 40, 30 and 22 mm
 # sections, the 140 mm, 1.5 kg steel disc at node 2, the hybrid gas bearing at
-# node 7 and the ball bearing at node 15 (seed, sections 2.1 and 3).
-# The seed's Fig. 2 dimensions are not in its text; this layout matches what is
+# node 7 and the ball bearing at node 15 (the paper, sections 2.1 and 3).
+# The paper's Fig. 2 dimensions are not in its text; this layout matches what is
 # stated: total length 500 mm, the three diameters, about 2 kg (2.037 kg here),
 # a 40 mm journal (40 mm long, the gas bearing's length) centred at node 7,
 # 30 mm seats either side of it and at the ball bearing, 22 mm elsewhere.
@@ -31,6 +31,6 @@ discs:
   - {node: 2, mass: 1.5, Ip: 3.765750e-03, Id: 1.902867e-03}
 bearings:
   - {node: 7, type: gas}    # the hybrid gas bearing (hgb_model.film.bearing, data/rig_bearing.yaml)
-  # ball bearing: the seed gives no stiffness; 3.0e6 N/m and 720 N s/m: calibrated with the gas bearing
+  # ball bearing: the paper gives no stiffness; 3.0e6 N/m and 720 N s/m: calibrated with the gas bearing
   # (docs/fidelity.md: +-6% and +-23%), a small ball bearing in a compliant housing.
   - {node: 15, kxx: 3.0e+6, kxy: 0.0, kyx: 0.0, kyy: 3.0e+6, cxx: 720.0, cxy: 0.0, cyx: 0.0, cyy: 720.0}

@@ -3,12 +3,16 @@ bearing options), so that the command modules import this one and not each other
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 from hgb_core.cli_common import UsageError, finite_type
 
 from .bearing import DEFAULT_GRID, BearingModel
-from .geometry import INJECTION_MODELS, Bearing, parse_grid
+from hgb_core.provenance import provenance
+from hgb_model.files import file_record, mixed_fits
+
+from .geometry import INJECTION_MODELS, Bearing, BearingError, parse_grid
 
 __all__ = ['UsageError', 'numbers', 'speed_range', 'add_bearing_args', 'bearing_from_args', 'model_from_args',
            'MAX_SPEEDS', 'MAX_RPM']
@@ -55,18 +59,42 @@ def add_bearing_args(p: argparse.ArgumentParser) -> None:
                    help='finite-volume cells around x along (default %(default)s)')
     p.add_argument('--injection-model', default=None, choices=INJECTION_MODELS,
                    help='feed restrictor law (default: the bearing file\'s; the rig\'s is orifice)')
-    p.add_argument('--feed-volume', type=finite_type('--feed-volume', 0.0, 1e-6), default=None, metavar='M3',
+    p.add_argument('--pocket-volume', '--feed-volume', dest='pocket_volume',
+                   type=finite_type('--pocket-volume', 0.0, 1e-6), default=None, metavar='M3',
                    help='pocket volume between restrictor and film of every orifice (m^3; default: the '
-                        'bearing file\'s)')
+                        'bearing file\'s; --feed-volume is its older name)')
 
 
-def bearing_from_args(a) -> Bearing:
-    """The bearing of --bearing with --feed-volume applied."""
+def bearing_from_args(a: argparse.Namespace) -> Bearing:
+    """The bearing of --bearing with --pocket-volume applied."""
     bearing = Bearing.from_file(a.bearing)
-    if getattr(a, 'feed_volume', None) is not None:
-        bearing = bearing.with_orifices(pocket_volume=a.feed_volume)
+    if getattr(a, 'pocket_volume', None) is not None:
+        bearing = bearing.with_orifices(pocket_volume=a.pocket_volume)
     return bearing
 
 
-def model_from_args(a) -> BearingModel:
+def model_from_args(a: argparse.Namespace) -> BearingModel:
+    """The bearing model of a command's options; a rotor and a bearing file from
+    different fits get a warning on stderr."""
+    warning = mixed_fits(getattr(a, 'rotor', None) or getattr(a, 'rotor_file', None), a.bearing)
+    if warning:
+        print(f'hgb-model: warning: {warning}', file=sys.stderr)
     return BearingModel(bearing_from_args(a), parse_grid(a.grid), a.injection_model)
+
+
+def inputs(a: argparse.Namespace, tool: str = 'hgb-model') -> dict:
+    """What a command's result comes from, for its JSON ``inputs`` (and reports): the
+    command, the strategy or pressures, the bearing and rotor files with their SHA-256,
+    the grid, the feed law, the pocket volume override, the toolkit's version."""
+    out = {'command': getattr(a, 'command', None)}
+    for key in ('strategy', 'pressures'):
+        if getattr(a, key, None) is not None:
+            out[key] = getattr(a, key)
+    out['bearing'] = file_record(a.bearing, 'rig_bearing.yaml', BearingError)
+    if hasattr(a, 'rotor'):
+        out['rotor'] = file_record(a.rotor or getattr(a, 'rotor_file', None), 'rig_rotor.yaml', BearingError)
+    out['grid'] = a.grid
+    out['injection_model'] = a.injection_model or Bearing.from_file(a.bearing).injection_model
+    if getattr(a, 'pocket_volume', None) is not None:
+        out['pocket_volume'] = a.pocket_volume
+    return provenance(tool, 'hgb_model', **out)

@@ -1,5 +1,5 @@
 """The hybrid gas journal bearing at an operating point: the public API of the MRE
-model of the seed, section 3.1, Eqs. 5-19 (ROS-free).
+model of the paper, section 3.1, Eqs. 5-19 (ROS-free).
 
 Where each part lives (docs/model.md derives them):
 
@@ -18,11 +18,14 @@ on the journal as ``f = -K e - D de/dt``; the impedance is ``Z(omega) = K + i om
 """
 from __future__ import annotations
 
+from typing import Sequence
+from pathlib import Path
+
 from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import INJECTION_MODELS, RIG_LOAD, Bearing, BearingError, Grid, feed_pressures, parse_grid
+from .geometry import Vector, RIG_LOAD, Bearing, BearingError, Grid, check_injection_model, feed_pressures, parse_grid
 from .perturbation import Coefficients
 from .reynolds import Reynolds
 from .solution import StaticSolution
@@ -51,6 +54,8 @@ class OperatingPoint:
     @property
     def pocket_pressure(self) -> np.ndarray:
         """Per orifice, its pocket's pressure (Pa, absolute)."""
+        if self.solution is None:
+            raise BearingError('this operating point has no solution')
         return self.solution.pocket_pressure
 
     @property
@@ -100,9 +105,7 @@ class BearingModel:
     def __init__(self, bearing: Bearing, grid=DEFAULT_GRID, injection_model: str | None = None):
         if isinstance(grid, str):
             grid = parse_grid(grid)
-        injection_model = injection_model or bearing.injection_model
-        if injection_model not in INJECTION_MODELS:
-            raise BearingError(f'unknown injection model {injection_model!r} (known: {", ".join(INJECTION_MODELS)})')
+        injection_model = check_injection_model(injection_model or bearing.injection_model)
         self.bearing = bearing
         self.grid_shape = tuple(grid)
         self._grids: dict = {}
@@ -113,23 +116,23 @@ class BearingModel:
         self._reynolds: dict = {}                # (speed, feed) -> Reynolds: its set-up is reused
 
     @classmethod
-    def from_file(cls, path=None, grid=DEFAULT_GRID, injection_model=None) -> 'BearingModel':
+    def from_file(cls, path: str | Path | None = None, grid: tuple[int, int] = DEFAULT_GRID, injection_model: str | None = None) -> 'BearingModel':
         return cls(Bearing.from_file(path), grid, injection_model)
 
-    def grid_for(self, feed) -> Grid:
+    def grid_for(self, feed: Vector | None) -> Grid:
         """The mesh for a set of feed pressures: refined around the fed orifices."""
         pa = self.bearing.ambient_pressure
         fed = tuple(True for _ in self.bearing.orifices) if feed is None else \
             tuple(bool(p > pa * (1 + 1e-12)) for p in feed)
         if fed not in self._grids:
-            self._grids[fed] = Grid.build(self.bearing, *self.grid_shape, fed=fed)
+            self._grids[fed] = Grid.build(self.bearing, self.grid_shape[0], self.grid_shape[1], fed=fed)
         return self._grids[fed]
 
-    def reynolds(self, speed_rpm: float, feed=None) -> Reynolds:
+    def reynolds(self, speed_rpm: float, feed: Vector | None = None) -> Reynolds:
         return Reynolds(self.bearing, self.grid_for(feed), speed_rpm, feed, self.injection_model)
 
-    def operating_point(self, speed_rpm: float, feed=None, whirl_hz=(0.0,), load=RIG_LOAD,
-                        eccentricity=None, strategy: str | None = None) -> OperatingPoint:
+    def operating_point(self, speed_rpm: float, feed: Vector | None = None, whirl_hz: Sequence[float] = (0.0,), load: Vector = RIG_LOAD,
+                        eccentricity: Vector | None = None, strategy: str | None = None) -> OperatingPoint:
         """Equilibrium under ``load`` (N, on the journal) or the fixed ``eccentricity`` (m),
         with K, D at the whirl frequencies (Hz).  ``feed``: per-orifice pressures (Pa,
         absolute) or None with ``strategy`` (default none)."""
@@ -171,10 +174,12 @@ class BearingModel:
                             injection_model=self.injection_model)
         return op
 
-    def impedance(self, speed_rpm: float, feed, s_values, load=RIG_LOAD) -> list[np.ndarray]:
+    def impedance(self, speed_rpm: float, feed: Vector | None, s_values: Sequence[complex], load: Vector = RIG_LOAD) -> list[np.ndarray]:
         """Z(s) (N/m, complex 2 x 2) at complex frequencies s (1/s) about the equilibrium
         under ``load`` at this speed and feed: ``f = -Z(s) e`` for e(t) = e^{s t}."""
         op = self.operating_point(speed_rpm, feed, (), load)
+        if op.solution is None:
+            raise BearingError('no equilibrium to take the impedance about')
         return self._problem(speed_rpm, op.feed).impedance(op.solution, s_values)
 
     def _problem(self, speed_rpm: float, feed) -> Reynolds:

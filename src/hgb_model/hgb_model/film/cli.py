@@ -1,6 +1,9 @@
 """The film commands of hgb-model: bearing, bearing-plot, table2."""
 from __future__ import annotations
 
+from typing import Any, Sequence
+import argparse
+
 import json
 import sys
 import time
@@ -9,12 +12,12 @@ import numpy as np
 from hgb_core.cli_common import UsageError, finite_type
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 
-from .args import MAX_RPM, add_bearing_args, model_from_args, numbers, speed_range
+from .args import MAX_RPM, add_bearing_args, inputs, model_from_args, numbers, speed_range
 from .bearing import BearingModel
-from .geometry import RIG_LOAD, Bearing, feed_pressures
+from .geometry import Vector, RIG_LOAD, Bearing, feed_pressures
 
 
-def add_commands(sub) -> None:
+def add_commands(sub: Any) -> None:
     """Add the film's subcommands to hgb-model's parser."""
     b = sub.add_parser('bearing', help='one operating point of the gas bearing',
                        description='Equilibrium (or a fixed journal position), film force, mass flows and '
@@ -46,7 +49,7 @@ def add_commands(sub) -> None:
     t2.add_argument('--json', action='store_true')
 
 
-def cmd_bearing(a) -> int:
+def cmd_bearing(a: argparse.Namespace) -> int:
     model = model_from_args(a)
     b = model.bearing
     if a.pressures is not None:
@@ -73,6 +76,7 @@ def cmd_bearing(a) -> int:
         from hgb_model.plots import pressure_field
         out['plot'] = pressure_field(model, op, a.plot)
     if a.json:
+        out['inputs'] = inputs(a)
         print(json.dumps(out, indent=2))
     else:
         print(format_bearing(out, b))
@@ -110,7 +114,7 @@ def format_bearing(o: dict, b: Bearing) -> str:
     return '\n'.join(lines)
 
 
-def cmd_bearing_plot(a) -> int:
+def cmd_bearing_plot(a: argparse.Namespace) -> int:
     from hgb_model.plots import coefficients_over_speed, equilibrium_locus, pressure_field
     model = model_from_args(a)
     speeds = speed_range(a.speeds)
@@ -124,9 +128,9 @@ def cmd_bearing_plot(a) -> int:
     return 0
 
 
-def sweep_strategies(model: BearingModel, speeds, strategies, whirl_hz: float, progress=False) -> dict:
+def sweep_strategies(model: BearingModel, speeds: Vector, strategies: Sequence[str], whirl_hz: float, progress: bool = False) -> dict:
     """Operating points over speed for each strategy: {name: [OperatingPoint, ...]}."""
-    out = {}
+    out: dict = {}
     total, done = len(speeds) * len(strategies), 0
     for s in strategies:
         feed = feed_pressures(model.bearing, s)
@@ -158,12 +162,12 @@ def table2(model: BearingModel) -> list[dict]:
     return rows
 
 
-def cmd_table2(a) -> int:
+def cmd_table2(a: argparse.Namespace) -> int:
     model = model_from_args(a)
     t = time.perf_counter()
     rows = table2(model)
     if a.json:
-        print(json.dumps({'rows': rows, 'seconds': time.perf_counter() - t}, indent=2))
+        print(json.dumps({'rows': rows, 'seconds': time.perf_counter() - t, 'inputs': inputs(a)}, indent=2))
         return 0
     print('Quarter-bearing film force around one orifice (N), centred journal, all four orifices fed')
     print(f'{"speed":>8} {"feed":>10} {"this model":>11} {"paper MRE":>10} {"ratio":>7}')

@@ -4,19 +4,28 @@ Eqs. 17-18 balancing the load), on the zeroth-order MRE of hgb_model.film.reynol
 hgb_model.film.problem.FilmProblem."""
 from __future__ import annotations
 
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .geometry import RIG_LOAD, BearingError
+from .geometry import Vector, RIG_LOAD, BearingError
 from .solution import StaticSolution
 
 
-class Equilibrium:
+if TYPE_CHECKING:                     # what this part uses of its host, checked by mypy
+    from .problem import FilmProblem as _Host
+else:
+    _Host = object
+
+
+class Equilibrium(_Host):
     """Journal position under load for a Reynolds problem: a part of a class that is
     a :class:`~hgb_model.film.problem.FilmProblem` (what it uses of it)."""
 
-    def equilibrium(self, load=RIG_LOAD, eps0=None, P0=None, tol: float = 1e-8) -> StaticSolution:
+    def equilibrium(self, load: Vector = RIG_LOAD, eps0: Vector | None = None, P0: np.ndarray | None = None, tol: float = 1e-8) -> StaticSolution:
         """Journal position where the film force balances the static load (N) on the journal.
 
         Newton's method on pressure and position together (the bordered system
@@ -47,7 +56,7 @@ class Equilibrium:
         P, eps = start.state.copy(), start.eps.copy()
         total = start.iterations
 
-        def scaled(P, eps, jac=True):
+        def scaled(P: np.ndarray, eps: Vector, jac: bool = True):
             R, J, dRe, *_ = self.assemble(P, eps, jacobian=jac)
             f = self.force_nd(P) + load_nd
             return np.r_[R / rscale, f / fscale], J, dRe
@@ -84,7 +93,9 @@ class Equilibrium:
             if np.max(np.abs(fres)) < tol * fscale and sol.converged:
                 sol.iterations = total
                 return sol
-            _, J, dRe, *_ = self.assemble(sol.state, sol.eps)
+            a = self.assemble(sol.state, sol.eps)
+            J, dRe = a.J, a.dR_deps
+            assert J is not None and dRe is not None            # assembled with the Jacobian
             dFde = Fm @ spla.splu(J, permc_spec='MMD_AT_PLUS_A').solve(-dRe)
             try:
                 de = np.linalg.solve(dFde, -fres)

@@ -16,12 +16,12 @@ the orifice is the weight of the parabolic profile over the cells (geometry.Grid
                  ``phi(r) = sqrt(r^(2/k) - r^((k+1)/k))`` (phi at the critical ratio below it).
 ``compressible`` isothermal compressible laminar flow in a feed pipe of length l:
                  ``mdot = pi d^4 (p_s^2 - p^2) / (256 mu R_g T l)``; S = beta (P_s^2 - P^2) / 2.
-``paper``        the seed's Eq. 8: incompressible Hagen-Poiseuille flow in the feed
+``paper``        the paper's Eq. 8: incompressible Hagen-Poiseuille flow in the feed
                  pipe at the film density, ``mdot = (p / R_g T) pi d^4 (p_s - p) / (128 mu l)``;
                  S = beta P (P_s - P), beta = 3 pi d^4 / (32 C^3 l).  Its flow grows with
                  the film pressure below p_s / 2 (dS/dP > 0): a negative feed
                  resistance, where the equilibrium need not be unique.  Kept as the
-                 seed wrote it; :meth:`Feed.warning` says when a solution sits there.
+                 paper wrote it; :meth:`Feed.warning` says when a solution sits there.
 
 Between the restrictor and the film an orifice may hold a pocket of gas (the bore
 below the pin, ``Orifice.pocket_volume``); it stores ``V / (R_g T) dp/dt`` and
@@ -31,10 +31,16 @@ and :meth:`OrificeFeed.curtain` (the reason both exist apart from :meth:`Feed.fl
 """
 from __future__ import annotations
 
+from typing import Union
+
+
 import numpy as np
 
-from .geometry import INJECTION_MODELS, Bearing, BearingError, Orifice
+from .geometry import INJECTION_MODELS, Bearing, BearingError, Orifice, check_injection_model
 
+
+#: A scalar or an array, as the restrictor laws take their pressures and areas.
+Num = Union[float, np.ndarray]
 
 class Feed:
     """One orifice's restrictor law: :meth:`flow` gives s, ds/dP, ds/dH on its cells."""
@@ -48,7 +54,7 @@ class Feed:
         #: s per (kg/s): s = mass_to_s * mdot
         self.mass_to_s = 12 * mu * RT / (pa ** 2 * C ** 3)
 
-    def flow(self, P, H, Ps):
+    def flow(self, P: np.ndarray, H: np.ndarray, Ps: float):
         raise NotImplementedError
 
     def scale(self, Ps: float) -> float:
@@ -68,18 +74,18 @@ class _PipeFeed(Feed):
                                f'orifice at {orifice.angle_deg:g} deg has none')
         self.beta = 3 * np.pi * orifice.diameter ** 4 / (32 * bearing.clearance ** 3 * orifice.feed_length)
 
-    def scale(self, Ps):
+    def scale(self, Ps: float):
         return self.beta * Ps ** 2
 
 
 class PaperFeed(_PipeFeed):
     name = 'paper'
 
-    def flow(self, P, H, Ps):
+    def flow(self, P: np.ndarray, H: np.ndarray, Ps: float):
         b = self.beta
         return b * P * (Ps - P), b * (Ps - 2 * P), 0 * P
 
-    def warning(self, P_orifice, Ps):
+    def warning(self, P_orifice: float, Ps: float):
         if P_orifice < Ps / 2:
             return (f'paper feed law: orifice at {self.o.angle_deg:g} deg sits at {P_orifice:.3f} p_a, below half '
                     f'its feed ({Ps / 2:.3f} p_a), where the law\'s flow grows with film pressure (negative '
@@ -90,7 +96,7 @@ class PaperFeed(_PipeFeed):
 class CompressibleFeed(_PipeFeed):
     name = 'compressible'
 
-    def flow(self, P, H, Ps):
+    def flow(self, P: np.ndarray, H: np.ndarray, Ps: float):
         b = self.beta
         return 0.5 * b * (Ps ** 2 - P ** 2), -b * P, 0 * P
 
@@ -112,12 +118,12 @@ class OrificeFeed(Feed):
         self.rc = (2 / (k + 1)) ** (k / (k - 1))
         self.coef = np.sqrt(2 * k / ((k - 1) * bearing.gas_constant * bearing.temperature))
 
-    def phi(self, r):
+    def phi(self, r: Num):
         k = self.k
         r = np.clip(r, self.rc, 1.0)
         return np.sqrt(np.maximum(r ** (2 / k) - r ** ((k + 1) / k), 0.0))
 
-    def dphi(self, r):
+    def dphi(self, r: Num):
         k = self.k
         inside = (r > self.rc) & (r < 1)
         rr = np.clip(r, self.rc, 1.0)
@@ -125,7 +131,7 @@ class OrificeFeed(Feed):
         dv = ((2 / k) * rr ** (2 / k - 1) - ((k + 1) / k) * rr ** (1 / k)) / (2 * v)
         return np.where(inside, dv, 0.0)
 
-    def nozzle(self, up, down, A):
+    def nozzle(self, up: Num, down: Num, A: Num):
         """Forward flow (up >= down, pressures / p_a) through effective area A (m^2,
         discharge coefficient included): m (kg/s), dm/d(up), dm/d(down)."""
         pa = self.b.ambient_pressure
@@ -137,7 +143,7 @@ class OrificeFeed(Feed):
         g = A * pa * self.coef
         return g * up * ph, g * (ph - dph * r), g * dph
 
-    def series(self, up, down, A1, A2, iterations: int = 44):
+    def series(self, up: Num, down: Num, A1: Num, A2: Num, iterations: int = 44):
         """Two nozzles in series, A1 upstream: the pressure between them solves
         m1(up, Pm) = m2(Pm, down) (m1 falls and m2 rises with Pm: one root in
         [down, up], found by bisection and a last Newton step).  Returns m and its derivatives with respect
@@ -159,7 +165,7 @@ class OrificeFeed(Feed):
         return (m, m2_up * dPm(m1_up), m2_up * dPm(-m2_dn) + m2_dn,
                 m2_up * dPm(m1 / A1), m2_up * dPm(-m2 / A2) + m2 / A2)
 
-    def two_way(self, Pa, Pb, A):
+    def two_way(self, Pa: Num, Pb: Num, A: Num):
         """Flow from a to b (kg/s, negative from b to a) through effective area A (m^2)
         at pressures Pa, Pb (/ p_a), and its derivatives with respect to Pa, Pb and A."""
         fwd = Pa >= Pb
@@ -167,7 +173,7 @@ class OrificeFeed(Feed):
         sign = np.where(fwd, 1.0, -1.0)
         return sign * m, np.where(fwd, m_up, -m_dn), np.where(fwd, m_dn, -m_up), sign * m / A
 
-    def curtain_area(self, H):
+    def curtain_area(self, H: np.ndarray):
         """Effective area (m^2) where the jet enters the film: C_d min(pi d^2 / 4, pi d h), and d/dH."""
         b, d = self.b, self.o.diameter
         area_o = np.pi * d ** 2 / 4
@@ -176,7 +182,7 @@ class OrificeFeed(Feed):
         Cd = b.discharge_coefficient
         return Cd * np.where(use_c, area_c, area_o), Cd * np.where(use_c, np.pi * d * b.clearance, 0.0)
 
-    def curtain(self, P, H, Pm):
+    def curtain(self, P: np.ndarray, H: np.ndarray, Pm: Num):
         """The curtain alone, fed at Pm (/ p_a) into film cells at P, H: s and its
         derivatives with respect to P, H and Pm (the throttled orifice's pocket node,
         hgb_model.film.pockets)."""
@@ -185,17 +191,17 @@ class OrificeFeed(Feed):
         s = self.mass_to_s
         return s * m, s * m_P, s * m_A * dA_dH, s * m_Pm
 
-    def throttle(self, Ps, Pm):
+    def throttle(self, Ps: float, Pm: Num):
         """The throttle alone, from the feed at Ps into the pocket at Pm (/ p_a): s and ds/dPm."""
         m, _, m_Pm, _ = self.two_way(Ps, Pm, self.o.throttle_area)
         return self.mass_to_s * m, self.mass_to_s * m_Pm
 
-    def scale(self, Ps):
+    def scale(self, Ps: float):
         if self.o.throttle_area > 0:                  # the throttle's own flow into ambient bounds it
             return float(abs(self.throttle(Ps, 1.0)[0]))
         return super().scale(Ps)
 
-    def flow(self, P, H, Ps):
+    def flow(self, P: np.ndarray, H: np.ndarray, Ps: float):
         """The whole restrictor at film pressure P: the curtain, behind the throttle
         in series when there is one (its pocket quasi-static, one per film point;
         hgb_model.film.reynolds gives a throttled orifice its pocket node instead)."""
@@ -218,6 +224,5 @@ assert tuple(FEEDS) == INJECTION_MODELS
 
 
 def make_feed(model: str, bearing: Bearing, orifice: Orifice) -> Feed:
-    if model not in FEEDS:
-        raise BearingError(f'unknown injection model {model!r} (known: {", ".join(INJECTION_MODELS)})')
+    check_injection_model(model)
     return FEEDS[model](bearing, orifice)

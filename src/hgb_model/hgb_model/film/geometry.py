@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any, Sequence, Union
 
 import numpy as np
 from hgb_core.strategy import N_ORIFICES, StrategyError, check_pressures, resolve
@@ -21,11 +22,21 @@ from hgb_core.strategy import N_ORIFICES, StrategyError, check_pressures, resolv
 from hgb_model.files import read_yaml
 from hgb_core.errors import ModelError
 
-G = 9.80665
-#: The rig's static load on the gas bearing: 4 kg of shaft and disc (seed, section 4.4), N.
-RIG_LOAD = (0.0, -4.0 * G)
+#: A vector of floats as the film's functions take it: an array, a list or a tuple.
+Vector = Union[Sequence[float], np.ndarray]
+
+GRAVITY = 9.80665
+#: The rig's static load on the gas bearing: 4 kg of shaft and disc (the paper, section 4.4), N.
+RIG_LOAD = (0.0, -4.0 * GRAVITY)
 #: The feed laws (hgb_model.film.feeds), the rig's first.
 INJECTION_MODELS = ('orifice', 'compressible', 'paper')
+
+
+def check_injection_model(name: str | None, label: str = 'injection model') -> str:
+    """The feed law's name, checked: one of :data:`INJECTION_MODELS` (BearingError otherwise)."""
+    if name not in INJECTION_MODELS:
+        raise BearingError(f'unknown {label} {name!r} (known: {", ".join(INJECTION_MODELS)})')
+    return name
 
 
 class BearingError(ModelError):
@@ -78,9 +89,7 @@ class Bearing:
             raise BearingError('bearing supply_pressure is below ambient_pressure (both absolute Pa)')
         if self.clearance >= self.radius:
             raise BearingError('bearing clearance must be much smaller than its radius')
-        if self.injection_model not in INJECTION_MODELS:
-            raise BearingError(f'unknown injection_model {self.injection_model!r} '
-                               f'(known: {", ".join(INJECTION_MODELS)})')
+        check_injection_model(self.injection_model, 'injection_model')
         for k, o in enumerate(self.orifices, start=1):
             if not (np.isfinite(o.diameter) and o.diameter > 0):
                 raise BearingError(f'orifice {k} diameter must be positive, got {o.diameter!r}')
@@ -131,15 +140,15 @@ class Bearing:
             except (KeyError, TypeError, ValueError) as exc:
                 raise BearingError(f'{source or "bearing"}: orifice {k} needs numeric angle_deg, '
                                    f'axial_position, diameter (optional feed_length, pocket_volume, throttle_area) ({exc})') from None
-        kw = {}
+        kw: dict[str, Any] = {}
         if 'injection_model' in d:
             kw['injection_model'] = str(d['injection_model'])
-        for k in known - {'orifices', 'injection_model'}:
-            if k in d:
+        for key in known - {'orifices', 'injection_model'}:
+            if key in d:
                 try:
-                    kw[k] = float(d[k])
+                    kw[key] = float(d[key])
                 except (TypeError, ValueError):
-                    raise BearingError(f'{source or "bearing"}: {k} must be a number, got {d[k]!r}') from None
+                    raise BearingError(f'{source or "bearing"}: {key} must be a number, got {d[key]!r}') from None
         return cls(orifices=tuple(orifices), source=source, **kw)
 
     @classmethod
@@ -156,7 +165,7 @@ class Bearing:
         return replace(self, orifices=tuple(replace(o, **changes) for o in self.orifices))
 
 
-def feed_pressures(bearing: Bearing, strategy: str | None = None, pressures=None) -> np.ndarray:
+def feed_pressures(bearing: Bearing, strategy: str | None = None, pressures: Vector | None = None) -> np.ndarray:
     """Per-orifice feed pressures (Pa, absolute) of a strategy or explicit list, checked
     against ambient and supply; ambient means not fed."""
     n = len(bearing.orifices)
@@ -210,7 +219,7 @@ class Grid:
     weights: list                # per orifice: (cell indices, weights summing to 1)
 
     @classmethod
-    def build(cls, bearing: Bearing, n_theta: int, n_z: int, fed=None, refine: float = 6.0) -> 'Grid':
+    def build(cls, bearing: Bearing, n_theta: int, n_z: int, fed: Sequence[bool] | None = None, refine: float = 6.0) -> 'Grid':
         """The mesh, refined around the fed orifices (``fed``: a flag per orifice,
         default all); uniform when none is fed, which suits the pure aerodynamic film."""
         if n_theta < 8 or n_z < 2:
@@ -271,8 +280,8 @@ class Grid:
         th = (np.deg2rad(o.angle_deg) + u - self.theta_faces[0]) % (2 * np.pi) + self.theta_faces[0]
         it = np.clip(np.searchsorted(self.theta_faces, th, side='right') - 1, 0, self.n_theta - 1)
         V = np.clip(self.z_faces[None, :] - o.axial_position / R, -s[:, None], s[:, None])
-        G = s[:, None] ** 2 * V - V ** 3 / 3                   # antiderivative of s^2 - v^2
-        per_cell = np.diff(G, axis=1)                          # (strip, z cell)
+        anti = s[:, None] ** 2 * V - V ** 3 / 3                # antiderivative of s^2 - v^2
+        per_cell = np.diff(anti, axis=1)                          # (strip, z cell)
         cells = np.arange(self.n_z)[None, :] * self.n_theta + it[:, None]
         acc = np.bincount(cells.ravel(), per_cell.ravel(), self.n)
         idx = np.nonzero(acc > 0)[0]

@@ -1,4 +1,4 @@
-"""The first-order (perturbation) MRE of the seed's Eq. 15, corrected: the film's
+"""The first-order (perturbation) MRE of the paper's Eq. 15, corrected: the film's
 impedance at any complex frequency s, the stiffness and damping coefficients K, D
 at real whirl frequencies, and the nonlinear time integration that checks them
 (ROS-free).  A part of hgb_model.film.reynolds.Reynolds; what it needs of it is
@@ -21,6 +21,13 @@ Evaluated at complex s = lambda, Z makes a rotor eigenvalue exact for any
 damping (hgb_model.rotor.modes.RotorModel.modes).
 """
 from __future__ import annotations
+
+from .geometry import Vector
+from .solution import StaticSolution
+
+from typing import Callable, Sequence
+
+from typing import TYPE_CHECKING
 
 from dataclasses import dataclass
 
@@ -45,7 +52,13 @@ def _lu(A):
     return spla.splu(A.tocsc(), permc_spec='MMD_AT_PLUS_A')
 
 
-class FilmDynamics:
+if TYPE_CHECKING:                     # what this part uses of its host, checked by mypy
+    from .problem import FilmProblem as _Host
+else:
+    _Host = object
+
+
+class FilmDynamics(_Host):
     """Perturbation and time integration of a Reynolds problem: a part of a class that
     is a :class:`~hgb_model.film.problem.FilmProblem` (what it uses of it)."""
 
@@ -65,7 +78,7 @@ class FilmDynamics:
         self._first_order_of = (sol, pieces)
         return pieces
 
-    def impedance(self, sol, s_values) -> list[np.ndarray]:
+    def impedance(self, sol: StaticSolution, s_values: Sequence[complex]) -> list[np.ndarray]:
         """Z(s) (N/m, complex 2 x 2) at each complex frequency s (1/s) about ``sol``."""
         pieces = self._first_order(sol)
         out = []
@@ -82,7 +95,7 @@ class FilmDynamics:
             Pj = _lu(A).solve(rhs.astype(complex))
         return -(Fm @ Pj) * self.force_scale / self.b.clearance
 
-    def coefficients(self, sol, whirl_hz) -> list[Coefficients]:
+    def coefficients(self, sol: StaticSolution, whirl_hz: Sequence[float]) -> list[Coefficients]:
         """K and D at each whirl frequency (Hz): Z(i w) = K + i w D, w = 2 pi f;
         at f = 0, D is the limit dIm Z/dw (first order in s)."""
         pieces = self._first_order(sol)
@@ -103,7 +116,7 @@ class FilmDynamics:
         P1 = lu.solve(-(self.sigma * (self.storage(H0) @ Pq) + self.sigma * G))
         return -(Fm @ P1) * self.force_scale / self.b.clearance
 
-    def transient(self, eps_of_t, t_end: float, dt: float, sol0=None):
+    def transient(self, eps_of_t: Callable[[float], Vector], t_end: float, dt: float, sol0: StaticSolution | None = None):
         """Time integration of the nonlinear MRE with its pocket volumes (second-order
         backward differences, the first step backward Euler) for a prescribed journal
         motion eps(t) (e / C); returns the times (s) and film forces (N).  An
@@ -111,7 +124,7 @@ class FilmDynamics:
         eps = np.asarray(eps_of_t(0.0), float)
         P = (sol0.state if sol0 is not None else self.solve(eps).state).copy()
 
-        def mass(x, H):                                 # gas held per cell and pocket node (/ sigma)
+        def mass(x: np.ndarray, H: np.ndarray):                                 # gas held per cell and pocket node (/ sigma)
             return self.storage(H) @ x
         m_prev = None
         m_now = mass(P, self.film(eps, self.cell_theta))

@@ -53,13 +53,17 @@ class Pockets:
         self.m = len(self.nodes)
         self.N = self.n + self.m
         scale = 1.0 / (bearing.radius ** 2 * bearing.clearance)
-        rows, cols, vals = [], [], []
+        rows: list = []
+        cols: list = []
+        vals: list = []
         for k, ((cells, w), o) in enumerate(zip(grid.weights, bearing.orifices)):
             if o.pocket_volume <= 0:
                 continue
             if k in self.node_of:
                 i = self.n + self.node_of[k]
-                rows.append([i]), cols.append([i]), vals.append([o.pocket_volume * scale])
+                rows.append([i])
+                cols.append([i])
+                vals.append([o.pocket_volume * scale])
             else:
                 rows.append(np.repeat(cells, cells.size))
                 cols.append(np.tile(cells, cells.size))
@@ -69,7 +73,7 @@ class Pockets:
         self.storage = sp.csc_matrix((cat(vals), (cat(rows).astype(int), cat(cols).astype(int))),
                                      shape=(self.N, self.N))
 
-    def start(self, P, H) -> np.ndarray:
+    def start(self, P: np.ndarray, H: np.ndarray) -> np.ndarray:
         """Node pressures where the throttle's flow meets the curtain's into a film
         at P, H (Brent's method between the film's lowest and the feed's pressure:
         the throttle's flow falls and the curtain's rises with P_m)."""
@@ -81,7 +85,7 @@ class Pockets:
             Pm[i] = brentq(gap, lo, hi, xtol=1e-13) if gap(lo) * gap(hi) < 0 else (lo if abs(gap(lo)) < abs(gap(hi)) else hi)
         return Pm
 
-    def node_terms(self, P, H, Pm) -> list[NodeTerms]:
+    def node_terms(self, P: np.ndarray, H: np.ndarray, Pm: np.ndarray) -> list[NodeTerms]:
         """The nodes' curtain flows and derivatives (s units), one :class:`NodeTerms` a node."""
         out = []
         for i, (k, cells, w, Ps) in enumerate(self.nodes):
@@ -95,12 +99,14 @@ class Pockets:
             out.append(NodeTerms(k, cells, w * s, w * s_P, w * s_H, w * s_Pm, float(np.sum(w * s)) - st, dnode, st))
         return out
 
-    def jacobian(self, J_film, terms):
+    def jacobian(self, J_film: sp.csc_matrix, terms: list[NodeTerms]):
         """The full Jacobian, N x N: the film block with the film-node and node rows."""
         if not self.m:
             return J_film
         n, N = self.n, self.N
-        rows, cols, vals = [], [], []
+        rows: list = []
+        cols: list = []
+        vals: list = []
         for i, t in enumerate(terms):
             rows += [t.cells, np.full(t.cells.size, n + i), [n + i]]
             cols += [np.full(t.cells.size, n + i), t.cells, [n + i]]

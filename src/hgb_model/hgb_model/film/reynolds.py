@@ -1,4 +1,4 @@
-"""The zeroth-order modified Reynolds equation (MRE) of the seed, section 3.1,
+"""The zeroth-order modified Reynolds equation (MRE) of the paper, section 3.1,
 Eqs. 5-14 and 16-18, on the finite-volume mesh: film pressure and journal
 equilibrium (ROS-free).  The perturbation (Eq. 15, K and D, impedance at complex
 frequency) and the time integration live in hgb_model.film.perturbation, the journal's
@@ -36,12 +36,13 @@ the journal): ``F = -int int (p - p_a) (cos theta, sin theta) R dtheta dz``.
 """
 from __future__ import annotations
 
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .feeds import make_feed
-from .geometry import INJECTION_MODELS, Bearing, BearingError, Grid
+from .geometry import Vector, Bearing, BearingError, Grid, check_injection_model
 from .equilibrium import Equilibrium
 from .perturbation import FilmDynamics
 from .pockets import Pockets
@@ -57,9 +58,7 @@ class Reynolds(FilmDynamics, Equilibrium):
 
     def __init__(self, bearing: Bearing, grid: Grid, speed_rpm: float, feed=None,
                  injection_model: str | None = None):
-        injection_model = injection_model or bearing.injection_model
-        if injection_model not in INJECTION_MODELS:
-            raise BearingError(f'unknown injection model {injection_model!r} (known: {", ".join(INJECTION_MODELS)})')
+        injection_model = check_injection_model(injection_model or bearing.injection_model)
         if not np.isfinite(speed_rpm):
             raise BearingError('speed is not a finite number')
         if speed_rpm < 0:
@@ -145,12 +144,12 @@ class Reynolds(FilmDynamics, Equilibrium):
             self._feeds[key] = make_feed(key[0], self.b, self.b.orifices[k])
         return self._feeds[key]
 
-    def storage(self, H):
+    def storage(self, H: np.ndarray):
         """Gas stored per unit dP/dt (nondimensional, times sigma), sparse N x N:
         diag(A_c H) for the film plus the pockets (hgb_model.film.pockets)."""
         return sp.diags(np.r_[self.area * H, np.zeros(self.N - self.g.n)]) + self.pockets.storage
 
-    def state(self, x, eps) -> np.ndarray:
+    def state(self, x: np.ndarray, eps: Vector) -> np.ndarray:
         """The unknowns from film pressures alone (the throttled pockets where their
         flows meet) or from a full state."""
         x = np.asarray(x, float)
@@ -179,7 +178,7 @@ class Reynolds(FilmDynamics, Equilibrium):
             flows[t.orifice] = t.throttle_flow * self.mass_scale   # from the supply, through the throttle
         return S, dP, dH, flows, nodes
 
-    def pocket_pressures(self, x) -> np.ndarray:
+    def pocket_pressures(self, x: np.ndarray) -> np.ndarray:
         """Per orifice, the pressure of its pocket (Pa, absolute): the throttled
         pocket's own, else the film pressure over its cells, weighted as its flow is."""
         n, node_of = self.g.n, self.pockets.node_of
@@ -192,12 +191,12 @@ class Reynolds(FilmDynamics, Equilibrium):
         return (np.bincount(self.ta, Ft, n) - np.bincount(self.tb, Ft, n) + np.bincount(self.za, Fz, n)
                 - np.bincount(self.zb, Fz, n) + np.bincount(self.ba, Fb, n))
 
-    def film(self, eps, theta) -> np.ndarray:
+    def film(self, eps: Vector, theta: np.ndarray) -> np.ndarray:
         """H = h / C at angles theta for eps = e / C (journal displacement)."""
         return 1.0 - eps[0] * np.cos(theta) - eps[1] * np.sin(theta)
 
     # --- residual and Jacobians ---------------------------------------------------
-    def assemble(self, x, eps, jacobian: bool = True) -> Assembly:
+    def assemble(self, x: np.ndarray, eps: Vector, jacobian: bool = True) -> Assembly:
         """Residual R (outflow - source per cell, then per throttle node) and its
         derivatives: J = dR/dx (sparse N x N), dR/deps (N x 2), with the per-orifice
         mass flows (kg/s) and the flow out of the ends.  x: the film pressures P, then
@@ -245,7 +244,7 @@ class Reynolds(FilmDynamics, Equilibrium):
                 dR_deps[n + i, j] = node.source_H @ -trig[3][node.cells]
         return Assembly(R, J, dR_deps, flows, outflow)
 
-    def force_nd(self, P) -> np.ndarray:
+    def force_nd(self, P: np.ndarray) -> np.ndarray:
         """Film force on the journal / (p_a R^2), Eqs. 17-18 with the journal's sign."""
         q = (P[:self.g.n] - 1.0) * self.area
         return -np.array([q @ self.cos, q @ self.sin])
@@ -257,7 +256,7 @@ class Reynolds(FilmDynamics, Equilibrium):
         return Fm
 
     # --- zeroth order (Eq. 14) ------------------------------------------------------
-    def solve(self, eps, P0=None, tol: float = 1e-10, max_iter: int = 60) -> StaticSolution:
+    def solve(self, eps: Vector, P0: np.ndarray | None = None, tol: float = 1e-10, max_iter: int = 60) -> StaticSolution:
         """Newton's method with a sparse direct solve (SuperLU) at a fixed journal position.
 
         Globalised by backtracking on the residual.  Without a start, the paper's
@@ -337,7 +336,7 @@ class Reynolds(FilmDynamics, Equilibrium):
                               mass_flow_out=a.outflow, pocket_pressure=pockets, warnings=warnings,
                               state=x)
 
-    def sector_force(self, P, centre_deg: float, half_width_deg: float = 45.0) -> np.ndarray:
+    def sector_force(self, P: np.ndarray, centre_deg: float, half_width_deg: float = 45.0) -> np.ndarray:
         """Film force on the journal from the sector centre +- half width (N): x, y."""
         d = (np.rad2deg(self.cell_theta) - centre_deg + 180) % 360 - 180
         m = np.abs(d) < half_width_deg

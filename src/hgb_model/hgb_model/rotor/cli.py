@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 from hgb_core.cli_common import UsageError, finite_type
-from hgb_model.film import MAX_RPM, add_bearing_args, feed_pressures, model_from_args, numbers, speed_range
+from hgb_model.film import MAX_RPM, add_bearing_args, inputs, feed_pressures, model_from_args, numbers, speed_range
 
 from .stability import threshold, threshold_fast
 from .system import COEFFICIENTS, rig_system
@@ -28,7 +28,7 @@ def add_system_args(p, rotor_positional: bool, coefficients: bool = False):
     if coefficients:
         p.add_argument('--coefficients', default='whirl', choices=COEFFICIENTS,
                        help='gas bearing K, D at each mode\'s own whirl frequency (whirl, exact; default) or at '
-                            'the spin frequency for every mode (synchronous: one reading of the seed\'s Eq. 11)')
+                            'the spin frequency for every mode (synchronous: one reading of the paper\'s Eq. 11)')
     g = p.add_mutually_exclusive_group()
     g.add_argument('--strategy', metavar='NAME', help='injection strategy of a gas bearing (default none)')
     g.add_argument('--pressures', metavar='P1,P2,P3,P4', help='per-orifice feed pressures (Pa, absolute)')
@@ -88,6 +88,7 @@ def cmd_modes(a) -> int:
     out = {'speed_rpm': a.speed, 'coefficients': a.coefficients, 'modes': [m.to_dict() for m in ms],
            'seconds': time.perf_counter() - t}
     if a.json:
+        out['inputs'] = inputs(a)
         print(json.dumps(out, indent=2))
     else:
         print(f'modes at {a.speed:.0f} rpm')
@@ -110,6 +111,7 @@ def cmd_campbell(a) -> int:
         from hgb_model.plots import campbell_plot
         out['plot'] = campbell_plot({'': res}, speeds, a.plot)
     if a.json:
+        out['inputs'] = inputs(a)
         print(json.dumps(out, indent=2))
     else:
         print(f'{len(speeds)} speeds x {a.count} modes in {seconds:.2f} s' + (f'; plot {out["plot"]}' if a.plot
@@ -138,6 +140,7 @@ def cmd_stability(a) -> int:
            'method': 'exhaustive' if a.exhaustive else 'scan+brent',
            'evaluations': evaluations, 'seconds': time.perf_counter() - t}
     if a.json:
+        out['inputs'] = inputs(a)
         print(json.dumps(out, indent=2))
     elif thr is None:
         print(f'stable from {speeds[0]:.0f} to {speeds[-1]:.0f} rpm (largest real part '

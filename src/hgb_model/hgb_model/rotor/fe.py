@@ -1,5 +1,5 @@
 """The flexible rotor: Timoshenko beam finite elements, rigid discs, linear bearings,
-their matrices and the rotor file (seed, section 3, Eqs. 1-3) (ROS-free).  The
+their matrices and the rotor file (the paper, section 3, Eqs. 1-3) (ROS-free).  The
 eigenvalue problem (Eq. 4) lives in hgb_model.rotor.modes, the stability
 threshold in hgb_model.rotor.stability.
 
@@ -83,17 +83,16 @@ def constant_bearing(kxx, kxy, kyx, kyy, cxx=0.0, cxy=0.0, cyx=0.0, cyy=0.0):
 class Rotor:
     """Shaft elements from node 1, discs and bearings; SI units."""
 
-    E: float
-    G: float
-    rho: float
+    E: float                     # Young's modulus (Pa)
+    G_s: float                   # shear modulus (Pa; 'G' in the rotor file)
+    rho: float                   # density (kg/m^3)
     elements: list[Element]
     discs: list[Disc] = field(default_factory=list)
     bearings: list[BearingSupport] = field(default_factory=list)
     source: str = ''
 
     def __post_init__(self):
-        for name in ('E', 'G', 'rho'):
-            v = getattr(self, name)
+        for name, v in (('E', self.E), ('G', self.G_s), ('rho', self.rho)):
             if not (np.isfinite(v) and v > 0):
                 raise RotorError(f'material {name} must be positive, got {v!r}')
         if not self.elements:
@@ -131,7 +130,7 @@ class Rotor:
 
     @property
     def nu(self) -> float:
-        return self.E / (2 * self.G) - 1
+        return self.E / (2 * self.G_s) - 1
 
     # --- element matrices ----------------------------------------------------------
     def shear_factor(self, e: Element) -> float:
@@ -145,7 +144,7 @@ class Rotor:
         """Planar (w, dw/dz) matrices of one element: stiffness, translational mass,
         rotary inertia (all 4x4); the gyroscopic matrix is built from the rotary one."""
         L, E, I, A, rho = e.length, self.E, e.inertia, e.area, self.rho
-        phi = 12 * E * I / (self.shear_factor(e) * self.G * A * L ** 2) if timoshenko else 0.0
+        phi = 12 * E * I / (self.shear_factor(e) * self.G_s * A * L ** 2) if timoshenko else 0.0
         k = E * I / ((1 + phi) * L ** 3)
         K = k * np.array([[12, 6 * L, -12, 6 * L],
                           [6 * L, (4 + phi) * L ** 2, -6 * L, (2 - phi) * L ** 2],

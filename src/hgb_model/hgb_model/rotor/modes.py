@@ -1,4 +1,4 @@
-"""The rotor-bearing eigenvalue problem of the seed's Eq. 4,
+"""The rotor-bearing eigenvalue problem of the paper's Eq. 4,
 ``M q'' + (C + Omega G) q' + K q = 0``: modes, Campbell diagram, unbalance
 response (ROS-free).  The rotor and its matrices: hgb_model.rotor; the stability
 threshold: hgb_model.rotor.stability (mixed into :class:`RotorModel`).

@@ -11,7 +11,7 @@ from .modes import RotorModel
 
 
 #: how the rotor sees the gas bearing: at each mode's own whirl frequency (exact), or
-#: at the spin frequency for every mode (one reading of the seed's Eq. 11)
+#: at the spin frequency for every mode (one reading of the paper's Eq. 11)
 COEFFICIENTS = ('whirl', 'synchronous')
 
 

@@ -1,6 +1,6 @@
 """Calibration of the rig model's uncertain parameters to measured modes (ROS-free).
 
-The seed leaves the bearing's clearance, its feed restrictors (discharge
+The paper leaves the bearing's clearance, its feed restrictors (discharge
 coefficient, the pin's throttle, the pocket volume below the pin) and the ball
 bearing's stiffness and damping open, and its own model misses the measured frequencies by about
 13%.  ``calibrate`` fits chosen parameters by nonlinear least squares
@@ -16,36 +16,51 @@ from __future__ import annotations
 
 import copy
 import csv
+import json
 import io
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.optimize import least_squares
 
 from hgb_model.film import Bearing, BearingError, BearingModel, feed_pressures
-from hgb_model.files import read_text
+from hgb_core.provenance import sha256_text
+from hgb_model.files import FIT_TAG, file_record, read_text
 from hgb_model.rotor import Rotor
 from hgb_model.rotor import RotorModel
 from hgb_model.rotor import GasBearing
 
-#: name -> (description, unit)
-PARAMETERS = {
-    'clearance': ('gas bearing radial clearance', 'm'),
-    'discharge_coefficient': ('orifice discharge coefficient (orifice feed law)', '-'),
-    'pocket_volume': ('gas volume between restrictor and film, every orifice', 'm^3'),
-    'ball_stiffness': ('ball bearing stiffness kxx = kyy', 'N/m'),
-    'ball_damping': ('ball bearing damping cxx = cyy', 'N s/m'),
-    'feed_length': ('feed pipe length of every orifice (paper, compressible feed laws)', 'm'),
-    'throttle_area': ('effective area of a throttle in series with every curtain (orifice feed law)', 'm^2'),
+@dataclass(frozen=True)
+class Parameter:
+    """An open parameter of the rig model and where it lives: ``bearing`` (a key of
+    the bearing file), ``orifices`` (a key of every orifice), ``ball`` (the rotor
+    file's linear bearings, ``key`` for xx and yy)."""
+
+    description: str
+    unit: str
+    bounds: tuple[float, float]          # physically admissible (the fit also stays within x/÷ 10 of its start)
+    place: str                           # 'bearing', 'orifices' or 'ball'
+    key: str
+    start: float = 0.0                   # the fit's start where the file holds 0 (it works in log-parameters)
+
+
+#: The one table of the open parameters: each one's mapping onto the model files.
+TABLE = {
+    'clearance': Parameter('gas bearing radial clearance', 'm', (5e-6, 100e-6), 'bearing', 'clearance'),
+    'discharge_coefficient': Parameter('orifice discharge coefficient (orifice feed law)', '-',
+                                       (0.05, 1.0), 'bearing', 'discharge_coefficient'),   # at most the ideal flow
+    'pocket_volume': Parameter('gas volume between restrictor and film, every orifice', 'm^3',
+                               (1e-11, 1e-7), 'orifices', 'pocket_volume', 1e-9),  # 100 mm^3: a 2 mm bore 32 mm deep
+    'ball_stiffness': Parameter('ball bearing stiffness kxx = kyy', 'N/m', (1e5, 1e9), 'ball', 'k', 1e7),
+    'ball_damping': Parameter('ball bearing damping cxx = cyy', 'N s/m', (0.1, 1e4), 'ball', 'c', 10.0),
+    'feed_length': Parameter('feed pipe length of every orifice (paper, compressible feed laws)', 'm',
+                             (1e-3, 1e4), 'orifices', 'feed_length'),
+    'throttle_area': Parameter('effective area of a throttle in series with every curtain (orifice feed law)',
+                               'm^2', (1e-10, 1e-5), 'orifices', 'throttle_area', 5e-8),  # up to ten bore areas
 }
-#: physically admissible range of each (the fit also stays within x/÷ 10 of its start)
-PHYSICAL = {
-    'clearance': (5e-6, 100e-6),
-    'discharge_coefficient': (0.05, 1.0),        # a nozzle passes at most its ideal flow
-    'pocket_volume': (1e-11, 1e-7),              # up to 100 mm^3: a 2 mm bore 32 mm deep
-    'ball_stiffness': (1e5, 1e9),
-    'ball_damping': (0.1, 1e4),
-    'feed_length': (1e-3, 1e4),
-    'throttle_area': (1e-10, 1e-5),              # up to ten bore areas
-}
+#: name -> (description, unit), and name -> admissible range: views of :data:`TABLE`
+PARAMETERS = {k: (p.description, p.unit) for k, p in TABLE.items()}
+PHYSICAL = {k: p.bounds for k, p in TABLE.items()}
 #: the rig's open parameters that Tables 3-4 pin down, fitted together by default (the
 #: curtain's C_d comes from the CFD, the pocket volume from the bore's geometry:
 #: docs/fidelity.md)
@@ -88,52 +103,64 @@ def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, i
           f_max: float = 600.0, n_freq: int = 13, reduction: int | None = 12, coefficients: str = 'whirl',
           bearing_model: BearingModel | None = None):
     """The rotor-bearing model with parameter values applied; returns (RotorModel, BearingModel)."""
-    b = bearing
-    if 'clearance' in values:
-        b = b.with_(clearance=values['clearance'])
-    if 'feed_length' in values:
-        b = b.with_orifices(feed_length=values['feed_length'])
-    if 'pocket_volume' in values:
-        b = b.with_orifices(pocket_volume=values['pocket_volume'])
-    if 'discharge_coefficient' in values:
-        b = b.with_(discharge_coefficient=values['discharge_coefficient'])
-    if 'throttle_area' in values:
-        b = b.with_orifices(throttle_area=values['throttle_area'])
+    b = bearing_with(values, bearing)
     bm = bearing_model or BearingModel(b, grid, injection_model)
     gas = GasBearing(bm, feed_pressures(b, feed_spec), f_max=f_max, n_freq=n_freq, coefficients=coefficients)
     rotor = Rotor.from_dict(rotor_data_with(values, rotor_data), source, gas_bearing=gas)
     return RotorModel(rotor, reduction=reduction), bm
 
 
+def bearing_with(values: dict, bearing: Bearing) -> Bearing:
+    """The bearing with the values of its parameters (:data:`TABLE`) applied."""
+    b = bearing
+    for name, v in values.items():
+        p = TABLE[name]
+        if p.place == 'bearing':
+            b = b.with_(**{p.key: v})
+        elif p.place == 'orifices':
+            b = b.with_orifices(**{p.key: v})
+    return b
+
+
+def bearing_data_with(values: dict, bearing_data: dict) -> dict:
+    """A copy of a bearing-file mapping with the values of its parameters."""
+    data = copy.deepcopy(bearing_data)
+    for name, v in values.items():
+        p = TABLE[name]
+        if p.place == 'bearing':
+            data[p.key] = v
+        elif p.place == 'orifices':
+            for o in data.get('orifices') or []:
+                o[p.key] = v
+    return data
+
+
 def rotor_data_with(values: dict, rotor_data: dict) -> dict:
     """A copy of a rotor-file mapping with the fitted ball-bearing stiffness (kxx = kyy)
     and damping (cxx = cyy) in its linear bearings."""
     data = copy.deepcopy(rotor_data)
-    for b in data.get('bearings') or []:
-        if b.get('type') != 'gas':
-            if 'ball_stiffness' in values:
-                b['kxx'] = b['kyy'] = values['ball_stiffness']
-            if 'ball_damping' in values:
-                b['cxx'] = b['cyy'] = values['ball_damping']
+    for name, v in values.items():
+        p = TABLE[name]
+        if p.place == 'ball':
+            for b in data.get('bearings') or []:
+                if b.get('type') != 'gas':
+                    b[p.key + 'xx'] = b[p.key + 'yy'] = v
     return data
 
 
 def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:
+    """Each parameter's value in the files (its ``start`` where the file holds 0)."""
     v = {}
+    lin = [x for x in rotor_data.get('bearings', []) if x.get('type') != 'gas']
     for n in names:
-        if n == 'clearance':
-            v[n] = bearing.clearance
-        elif n == 'feed_length':
-            v[n] = bearing.orifices[0].feed_length
-        elif n == 'discharge_coefficient':
-            v[n] = bearing.discharge_coefficient
-        elif n == 'throttle_area':
-            v[n] = bearing.orifices[0].throttle_area or 5e-8     # a few times narrower than the curtain
-        elif n == 'pocket_volume':
-            v[n] = bearing.orifices[0].pocket_volume or 1e-9     # the fit works in log-parameters
-        elif n in ('ball_stiffness', 'ball_damping'):
-            lin = [x for x in rotor_data.get('bearings', []) if x.get('type') != 'gas']
-            v[n] = float(lin[0]['kxx' if n == 'ball_stiffness' else 'cxx']) or (1e7 if n == 'ball_stiffness' else 10.0)
+        p = TABLE[n]
+        if p.place == 'bearing':
+            value = getattr(bearing, p.key)
+        elif p.place == 'orifices':
+            value = getattr(bearing.orifices[0], p.key)
+        else:
+            value = float(lin[0][p.key + 'xx'])
+        v[n] = float(value) or p.start
     return v
 
 
@@ -160,7 +187,7 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
               pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60,
               bearing: Bearing | None = None) -> dict:
     """Fit ``names`` to the measured ``points``; ``bearing``: the bearing to start
-    from instead of ``bearing_file``'s (e.g. with --feed-volume applied)."""
+    from instead of ``bearing_file``'s (e.g. with --pocket-volume applied)."""
     file_bearing, rotor_data, source = base_inputs(rotor_file, bearing_file)
     bearing = bearing or file_bearing
     x0_values = initial_values(names, bearing, rotor_data)
@@ -243,10 +270,13 @@ def format_fit(fit: dict) -> str:
     return '\n'.join(lines)
 
 
-def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixed: dict | None = None) -> list[str]:
+def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixed: dict | None = None,
+                     table=None) -> list[str]:
     """The bearing and rotor files with the fitted values (and the ``fixed`` ones the
-    fit started from, e.g. --feed-volume), for model_node's ``bearing_file`` and
-    ``rotor_file`` parameters (and every hgb-model command)."""
+    fit started from, e.g. --pocket-volume), for model_node's ``bearing_file`` and
+    ``rotor_file`` parameters (and every hgb-model command).  Both carry the fit's id
+    (``# hgb-fit: ID``: a rotor and a bearing of different fits get a warning) and
+    the table of measured points it was fitted to, with its SHA-256."""
     import yaml
     from pathlib import Path
 
@@ -254,21 +284,18 @@ def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixe
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     values = {**(fixed or {}), **{k: v['fitted'] for k, v in fit['parameters'].items()}}
+    tab = file_record(table, 'paper_tables34.csv', BearingError)
     bearing, bsrc = read_yaml(bearing_file, 'rig_bearing.yaml', BearingError)
     rotor, rsrc = read_yaml(rotor_file, 'rig_rotor.yaml', BearingError)
-    if 'clearance' in values:
-        bearing['clearance'] = values['clearance']
-    if 'discharge_coefficient' in values:
-        bearing['discharge_coefficient'] = values['discharge_coefficient']
-    for key in ('feed_length', 'pocket_volume', 'throttle_area'):
-        if key in values:
-            for o in bearing.get('orifices') or []:
-                o[key] = values[key]
+    bearing = bearing_data_with(values, bearing)
     rotor = rotor_data_with(values, rotor)
     head = ['# Calibrated by hgb-model calibrate: ' + ', '.join(
         f'{k} = {v["fitted"]:.6g} +- {v["std"]:.2g} {v["unit"]}' for k, v in fit['parameters'].items()),
         f'# rms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f}; '
-        f'from {{src}} (see its comments for where the other numbers come from)']
+        f'from {{src}} (see its comments for where the other numbers come from)',
+        f'# fitted to {tab["path"]} (sha256 {tab["sha256"]}), {len(fit["points"])} points',
+        FIT_TAG + sha256_text(json.dumps({k: v['fitted'] for k, v in fit['parameters'].items()}, sort_keys=True)
+                              + tab['sha256'])[:16]]
     files = []
     for name, data, src in (('bearing.yaml', bearing, bsrc), ('rotor.yaml', rotor, rsrc)):
         path = out / name

@@ -7,7 +7,7 @@ import time
 
 import yaml
 from hgb_core.cli_common import UsageError, finite_type
-from hgb_model.film import MAX_RPM, add_bearing_args, bearing_from_args, parse_grid, speed_range
+from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
 
 from . import calibration as cal
 from .optimize import Objective, optimize, schedule
@@ -68,9 +68,10 @@ def cmd_calibrate(a) -> int:
         print(file=sys.stderr)
     fit['seconds'] = time.perf_counter() - t
     if a.write:
-        fixed = {} if a.feed_volume is None else {'pocket_volume': a.feed_volume}
-        fit['files'] = cal.write_calibrated(fit, a.write, a.bearing, a.rotor, fixed)
+        fixed = {} if a.pocket_volume is None else {'pocket_volume': a.pocket_volume}
+        fit['files'] = cal.write_calibrated(fit, a.write, a.bearing, a.rotor, fixed, a.table)
     if a.json:
+        fit['inputs'] = inputs(a)
         print(json.dumps(fit, indent=2))
     else:
         print(cal.format_fit(fit))
@@ -143,6 +144,7 @@ def cmd_optimize(a) -> int:
                    max_evaluations=a.max_evaluations, progress=None if a.json else _progress)
     out = res.to_dict()
     if a.json:
+        out['inputs'] = inputs(a)
         print(json.dumps(out, indent=2))
         return 0
     print(file=sys.stderr)
@@ -172,7 +174,7 @@ def cmd_schedule(a) -> int:
     except OSError as exc:
         raise UsageError(f'cannot write {a.out}: {exc.strerror}') from None
     if a.json:
-        print(json.dumps(sch, indent=2))
+        print(json.dumps({**sch, 'inputs': inputs(a)}, indent=2))
         return 0
     print(file=sys.stderr)
     for b in sch['bands']:

@@ -1,7 +1,7 @@
 """hgb-model report: the paper's dynamic results on the rig model (section 4.3-4.4):
 equilibrium locus (Fig. 16), K and D over speed (Fig. 17), Campbell diagram
 (Fig. 18), stability map (Fig. 19) as PNG, Tables 3, 4 and 5 as CSV and in
-report.md beside the paper's numbers, with the seed's three conclusions checked.
+report.md beside the paper's numbers, with the paper's three conclusions checked.
 The default files are the model calibrated to the measured Tables 3-4; Table 5
 is given with the coefficients at each mode's whirl frequency and at the spin
 frequency (``synchronous``); ``--calibrate`` refits the open parameters first."""
@@ -13,10 +13,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hgb_core.paper import TABLE5
+from hgb_core.paper import CITATION, TABLE5
 
 from hgb_model.studies import calibration as cal
-from hgb_model.film import feed_pressures, parse_grid
+from hgb_model.film import feed_pressures, inputs, parse_grid
 from hgb_model.rotor import threshold_fast
 from hgb_model.plots import campbell_plot, coefficients_over_speed, equilibrium_locus, stability_map
 
@@ -87,7 +87,7 @@ def write_report(a) -> list[str]:
     files = [f for r in results.values() for f in r['files']]
     if fit:
         files += cal.write_calibrated(fit, out / 'refit', a.bearing, a.rotor)
-    files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern)
+    files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern, inputs(a))
     return files
 
 
@@ -99,7 +99,7 @@ CONCLUSIONS = {
 
 
 def conclusions(thr: dict) -> dict[str, bool]:
-    """The seed's three Table 5 conclusions on thresholds {strategy: rpm or None};
+    """The paper's three Table 5 conclusions on thresholds {strategy: rpm or None};
     None (stable in the range searched) counts as above any threshold found."""
     v = {s: (np.inf if t is None else t) for s, t in thr.items()}
     return {'i': all(v[s] > v['a'] for s in 'bcde'), 'ii': v['b'] > v['d'] and v['c'] > v['e'],
@@ -110,7 +110,7 @@ def _rel(model, ref):
     return (model - ref) / ref if ref else float('nan')
 
 
-def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[str]:
+def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_from: dict) -> list[str]:
     files = []
     path = out / 'table3_4.csv'
     with open(path, 'w', newline='') as f:
@@ -145,7 +145,13 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[
           f'Made by `hgb-model report` in {seconds:.0f} s.  Pressures absolute (the paper\'s 4, 6, 8 bar are '
           f'its CFD inlets 400, 600, 800.5 kPa); the Tables 3-4 points feed the orifices of pattern `{pattern}` '
           f'(default vertical: the two piezo actuators mounted on the rig).  The model mode reported is the one nearest the '
-          f'measured frequency.\n']
+          f'measured frequency.\n',
+          f'The paper: *{CITATION}*.\n',
+          '## Inputs\n',
+          f'`hgb-model report` {made_from["version"]}; bearing `{made_from["bearing"]["path"]}` (sha256 '
+          f'`{made_from["bearing"]["sha256"][:16]}`), rotor `{made_from["rotor"]["path"]}` (sha256 '
+          f'`{made_from["rotor"]["sha256"][:16]}`), grid {made_from["grid"]}, feed law '
+          f'{made_from["injection_model"]}.\n']
     if fit:
         md.append('## Calibration\n')
         md.append('| parameter | default | calibrated | std | unit |\n|---|---|---|---|---|')
@@ -181,7 +187,7 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern) -> list[
     for lab, r in results.items():
         md.append(f'\nSynchronous coefficients ({lab}): '
                   + ', '.join(f'{s} {"stable" if t is None else f"{t:.0f}"}' for s, t in r['synchronous'].items()))
-    md.append('\n## The seed\'s conclusions\n')
+    md.append('\n## The paper\'s conclusions\n')
     md += ['| conclusion | paper | ' + ' | '.join(f'{lab} whirl | {lab} synchronous' for lab in results) + ' |',
            '|' + '---|' * (2 + 2 * len(results))]
     paper_c = conclusions(TABLE5)

@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 from hgb_core.strategy import StrategyError
 from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core.provenance import provenance
+from hgb_model.files import file_record
 
 from hgb_model.film import BearingError, feed_pressures
 from hgb_model.rotor import RotorError
@@ -132,7 +134,11 @@ def _main(argv) -> int:
               'threshold_speed_rpm': threshold,
               'contact_time_s': None if rig.first_contact_index is None else rig.first_contact_index / a.fs,
               'contact_samples': rig.contact_samples, 'saturated_samples': rig.saturated_samples,
-              'max_orbit_m': rig.max_orbit, 'clearance_m': model.clearance, 'out': str(out)}
+              'max_orbit_m': rig.max_orbit, 'clearance_m': model.clearance, 'out': str(out),
+              'inputs': provenance('hgb-twin', 'hgb_model', speed_rpm=a.speed, ramp=a.ramp, strategy=a.strategy,
+                                   pressures=a.pressures, duration_s=a.duration, fs=a.fs, seed=a.seed,
+                                   bearing=file_record(a.bearing, 'rig_bearing.yaml', BearingError),
+                                   rotor=file_record(a.rotor, 'rig_rotor.yaml', BearingError))}
     if a.json:
         print(json.dumps(result, indent=2))
     else:
