@@ -91,6 +91,15 @@ def test_modes_json_contract(capsys):
     for m in o['modes']:
         assert set(m) >= {'frequency_hz', 'damped_frequency_hz', 'damping_factor', 'whirl'}
         assert m['whirl'] in ('forward', 'backward') and m['damped_frequency_hz'] <= m['frequency_hz']
+    # --rotor is the option every command takes; the positional file is its alias: the same modes
+    assert main(['modes', '--rotor', rotor, '--speed', '6000', '--count', '3', '--strategy', 'd', '--grid', '48x16',
+                 '--json']) == 0
+    o2 = json.loads(capsys.readouterr().out)
+    assert [m['frequency_hz'] for m in o2['modes']] == f
+    assert o2['inputs']['rotor']['path'] == rotor and o2['inputs']['strategy'] == 'd'
+    other = str(resources.files('hgb_model').joinpath('data/rig_bearing.yaml'))
+    assert main(['modes', rotor, '--rotor', other, '--speed', '6000']) == 2
+    assert 'two rotor files' in capsys.readouterr().err
 
 
 def test_campbell_json_and_plot(tmp_path, capsys):
