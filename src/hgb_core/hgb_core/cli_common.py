@@ -75,3 +75,36 @@ def finite_type(what: str, lo: float | None = None, hi: float | None = None):
         return finite(text, what, lo, hi)
     parse.__name__ = what
     return parse
+
+
+def writable_file(path: str, option: str) -> str:
+    """Check, before any work, that a tool can write ``path`` (its folder exists or can
+    be made, and a file can be created there); UsageError naming ``option`` otherwise."""
+    import os
+    p = os.path.abspath(path)
+    if os.path.isdir(p):
+        raise UsageError(f'{option} {path} is a directory, a file was expected')
+    existed = os.path.exists(p)
+    try:
+        os.makedirs(os.path.dirname(p), exist_ok=True)
+        with open(p, 'a'):
+            pass
+    except OSError as exc:
+        raise UsageError(f'{option} {path}: cannot write there ({exc.strerror or exc})') from None
+    if not existed:
+        os.remove(p)
+    return path
+
+
+def writable_dir(path: str, option: str) -> str:
+    """Check, before any work, that a tool can write into the folder ``path`` (made if
+    need be); UsageError naming ``option`` otherwise."""
+    import os
+    import tempfile
+    try:
+        os.makedirs(path, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise UsageError(f'{option} {path}: cannot write there ({exc.strerror or exc})') from None
+    return path

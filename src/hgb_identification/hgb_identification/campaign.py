@@ -33,8 +33,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 from hgb_core.cli_common import Parser, UsageError, guarded
+from hgb_core.inputs import load_yaml, quote
 
 from .campaign_report import analyse
 from .errors import CampaignError
@@ -73,13 +73,53 @@ class Step:
         return d
 
 
-def load_plan(path) -> list[Step]:
-    try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise CampaignError(f'cannot read {path}: {exc.strerror}') from None
-    except yaml.YAMLError as exc:
-        raise CampaignError(f'{path}: not valid YAML ({" ".join(str(exc).split())[:120]})') from None
+#: The limits a plan is held to: those the nodes enforce (sensor_node's speed and
+#: twin ramp-rate ranges, the supply pressure) and stated bounds on the times.
+LIMITS = {'speed_rpm': (0.0, 40000.0), 'rpm_per_s': (1.0, 1e4), 'settle_s': (0.0, 600.0),
+          'dwell_s': (0.0, 3600.0), 'ramp_s': (0.5, 3600.0), 'impacts': (0.5, 3600.0)}
+FIELDS = {'label', 'speed_rpm', 'ramp', 'strategy', 'pressures', 'settle_s', 'dwell_s', 'impacts'}
+
+
+def _number(value, what: str, where: str) -> float:
+    """A finite number of a plan (a YAML boolean is not one), within LIMITS[what] if listed."""
+    if isinstance(value, str):              # YAML 1.1 reads 1e9 (no dot, no sign) as a text
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CampaignError(f'{where}: {what} must be a number, got {quote(value)}')
+    v = float(value)
+    lo, hi = LIMITS.get(what, (-np.inf, np.inf))
+    if not np.isfinite(v):
+        raise CampaignError(f'{where}: {what} is not a finite number')
+    if not lo <= v <= hi:
+        raise CampaignError(f'{where}: {what} {v:g} is outside {lo:g}..{hi:g}')
+    return v
+
+
+def supply_of(params) -> float:
+    """The supply pressure (Pa abs) a plan's pressures may reach: the graph parameters'
+    ``supply_pressure`` of injection_node (else ``sim.supply_pressure``, else the default)."""
+    from hgb_core.strategy import AMBIENT_PA
+    default = 851325.0
+    if params is None:
+        return default
+    data = load_yaml(params, CampaignError)
+    if not isinstance(data, dict):
+        raise CampaignError(f'{params}: graph parameters are a mapping of node names')
+    for node, key in (('injection_node', 'supply_pressure'), ('sensor_node', 'sim.supply_pressure')):
+        section = data.get(node)
+        values = section.get('ros__parameters') if isinstance(section, dict) else None
+        if isinstance(values, dict) and key in values:
+            return _number(values[key], key, str(params)) if values[key] is not None else default
+    return max(default, AMBIENT_PA)
+
+
+def load_plan(path, supply_pa: float = 851325.0) -> list[Step]:
+    """The steps of a plan, each checked against :data:`LIMITS` and the supply pressure;
+    a CampaignError names the first problem."""
+    data = load_yaml(path, CampaignError)
     steps = data.get('steps') if isinstance(data, dict) else None
     if not isinstance(steps, list) or not steps:
         raise CampaignError(f'{path}: needs a non-empty list "steps"')
@@ -91,39 +131,42 @@ def load_plan(path) -> list[Step]:
         where = f'{path}: step {k}'
         if not isinstance(s, dict):
             raise CampaignError(f'{where}: a step is a mapping')
-        unknown = set(s) - {'label', 'speed_rpm', 'ramp', 'strategy', 'pressures', 'settle_s', 'dwell_s', 'impacts'}
+        unknown = set(s) - FIELDS
         if unknown:
-            raise CampaignError(f'{where}: unknown field(s) {", ".join(sorted(unknown))}')
+            raise CampaignError(f'{where}: unknown field(s) {quote(sorted(map(str, unknown)))}')
         if ('speed_rpm' in s) == ('ramp' in s):
             raise CampaignError(f'{where}: give either speed_rpm or ramp')
         if 'strategy' in s and 'pressures' in s:
             raise CampaignError(f'{where}: give either strategy or pressures')
+        label = s.get('label', f'step {k}')
+        if not isinstance(label, (str, int, float)) or isinstance(label, bool) or len(str(label)) > 200:
+            raise CampaignError(f'{where}: label must be a short text, got {quote(label)}')
+        pressures = s.get('pressures')
+        if pressures is not None and not (isinstance(pressures, list) and len(pressures) <= 16):
+            raise CampaignError(f'{where}: pressures must be a list of numbers, got {quote(pressures)}')
+        strategy = s.get('strategy')
+        if strategy is not None and not isinstance(strategy, str):
+            raise CampaignError(f'{where}: strategy must be a text, got {quote(strategy)}')
+        st = Step(label=str(label), strategy=strategy,
+                  pressures=None if pressures is None else [_number(v, 'pressure', where) for v in pressures],
+                  settle_s=_number(s.get('settle_s', 2.0), 'settle_s', where),
+                  dwell_s=_number(s.get('dwell_s', 20.0), 'dwell_s', where),
+                  impacts=0.0 if s.get('impacts', 0.0) == 0 and not isinstance(s.get('impacts'), bool)
+                  else _number(s.get('impacts'), 'impacts', where))
+        if 'ramp' in s:
+            r = s['ramp']
+            if not isinstance(r, dict) or set(r) != {'from', 'to', 'rpm_per_s'}:
+                raise CampaignError(f'{where}: ramp needs from, to, rpm_per_s')
+            st.ramp = {'from': _number(r['from'], 'speed_rpm', where), 'to': _number(r['to'], 'speed_rpm', where),
+                       'rpm_per_s': _number(r['rpm_per_s'], 'rpm_per_s', where)}
+            if st.ramp['to'] <= st.ramp['from']:
+                raise CampaignError(f'{where}: a ramp runs up (from {st.ramp["from"]:g} < to {st.ramp["to"]:g} rpm): '
+                                    'the onset of instability is found on a run-up')
+            _number((st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s'], 'ramp_s', where + ' (ramp duration)')
+        else:
+            st.speed_rpm = _number(s['speed_rpm'], 'speed_rpm', where)
         try:
-            st = Step(label=str(s.get('label', f'step {k}')), strategy=s.get('strategy'),
-                      pressures=None if s.get('pressures') is None else [float(v) for v in s['pressures']],
-                      settle_s=float(s.get('settle_s', 2.0)), dwell_s=float(s.get('dwell_s', 20.0)),
-                      impacts=float(s.get('impacts', 0.0)))
-            if 'ramp' in s:
-                r = s['ramp']
-                if not isinstance(r, dict) or set(r) != {'from', 'to', 'rpm_per_s'}:
-                    raise CampaignError(f'{where}: ramp needs from, to, rpm_per_s')
-                st.ramp = {k2: float(v) for k2, v in r.items()}
-                if not (st.ramp['rpm_per_s'] > 0 and st.ramp['from'] != st.ramp['to']):
-                    raise CampaignError(f'{where}: ramp needs rpm_per_s > 0 and from != to')
-            else:
-                st.speed_rpm = float(s['speed_rpm'])
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, CampaignError):
-                raise
-            raise CampaignError(f'{where}: numbers expected ({exc})') from None
-        speeds = [st.speed_rpm] if st.ramp is None else [st.ramp['from'], st.ramp['to']]
-        for v in speeds + [st.settle_s, st.dwell_s, st.impacts]:
-            if not (np.isfinite(v) and v >= 0):
-                raise CampaignError(f'{where}: speeds and times must be finite and >= 0')
-        if max(speeds) > 40000:
-            raise CampaignError(f'{where}: speed above 40000 rpm')
-        try:
-            resolve(st.spec, AMBIENT_PA)
+            resolve(st.spec, AMBIENT_PA, supply_pa)
         except StrategyError as exc:
             raise CampaignError(f'{where}: {exc}') from None
         out.append(st)
@@ -217,16 +260,16 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
 
     from hgb_core.strategy import AMBIENT_PA, resolve
     from hgb_sensors.graph import read_nodes, repo_root, ros_env, start_node, stop_node
-    steps = load_plan(plan_path)
-    out = Path(out)
-    if out.exists() and any(out.iterdir()):
-        raise UsageError(f'--out {out} exists and is not empty')
-    out.mkdir(parents=True, exist_ok=True)
     root = repo_root()
     install = root / 'ros2_ws' / 'install'
     params = params or str(root / 'ros2_ws' / 'config' / 'twin.yaml')
     if not Path(params).exists():
         raise UsageError(f'--params {params} does not exist')
+    steps = load_plan(plan_path, supply_of(params))        # the plan and the parameters checked first
+    out = Path(out)
+    if out.exists() and any(out.iterdir()):
+        raise UsageError(f'--out {out} exists and is not empty')
+    out.mkdir(parents=True, exist_ok=True)
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
     domain = int(os.environ.get('ROS_DOMAIN_ID', '0')) if attach else 100 + os.getpid() % 100
     env = ros_env(install, domain)

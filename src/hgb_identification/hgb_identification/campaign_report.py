@@ -11,13 +11,21 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from hgb_core.inputs import quote
+from hgb_core.strategy import StrategyError
 
 from .errors import CampaignError
+from .identify import IdentificationError
 
 STEP_COLUMNS = ('step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode', 'frequency_hz',
                 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl', 'model_frequency_hz',
-                'model_damping_factor')
-THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'model_threshold_rpm')
+                'model_damping_factor', 'method', 'impacts_found')
+THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'model_threshold_rpm', 'model_range_rpm',
+                     'note')
+#: The shortest dwell analysed (s): an identification needs many periods of the modes.
+MIN_DWELL_S = 1.0
+#: The step events the runner writes, and the fields each needs.
+EVENTS = {'settling', 'dwell', 'done', 'aborted'}
 BAND = (20.0, 400.0)
 
 
@@ -32,10 +40,7 @@ def read_bag(bag: Path):
     events, blocks, joints = [], [], []
     for m in reader.messages([itf.CAMPAIGN_STEP.name, itf.PROBE.name, itf.JOINT_STATE.name]):
         if m.topic == itf.CAMPAIGN_STEP.name:
-            try:
-                events.append((m.log_time_ns, json.loads(m.msg.data)))
-            except ValueError:
-                continue
+            events.append((m.log_time_ns, _event(m.msg)))
         elif m.topic == itf.PROBE.name:
             try:
                 blocks.append((m.log_time_ns, decode_probe(m.msg)))
@@ -45,6 +50,23 @@ def read_bag(bag: Path):
             st = m.msg.header.stamp
             joints.append((st.sec + 1e-9 * st.nanosec, m.log_time_ns, v * 30 / np.pi))
     return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3))
+
+
+def _event(msg) -> dict:
+    """A step event, or ``{'malformed': reason}`` (never an exception: one bad event
+    is one failed step, the rest of the campaign is still analysed)."""
+    try:
+        e = json.loads(msg.data)
+    except (ValueError, TypeError, AttributeError) as exc:
+        return {'malformed': f'step event is not JSON text ({type(exc).__name__})'}
+    if not isinstance(e, dict):
+        return {'malformed': f'step event is a JSON {type(e).__name__}, not an object'}
+    step = e.get('step')
+    if isinstance(step, bool) or not isinstance(step, int) or step < 1:
+        return {'malformed': f'step event without a step number ({quote(step)})'}
+    if e.get('event') not in EVENTS:
+        return {'malformed': f'step {step}: unknown event {quote(e.get("event"))}', 'step': step}
+    return e
 
 
 def windows(events):
@@ -101,22 +123,31 @@ class Models:
 
 def analyse(out, progress=False) -> dict:
     from hgb_core.strategy import AMBIENT_PA, resolve
-
-    from .identify import IdentificationError, identify
-    from .onset import instability_onset
     out = Path(out)
     bag = out / 'bag'
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
     damage, events, blocks, joints = read_bag(bag)
+    malformed = [e for _, e in events if 'malformed' in e]
+    events = [(t, e) for t, e in events if 'malformed' not in e]
+    if not events and not malformed:
+        raise CampaignError(f'{bag}: no campaign step events on the step topic: not a campaign bag, or a '
+                            'campaign that never started a step (hgb-identify analyses a plain record)')
     report = out / 'report'
     report.mkdir(parents=True, exist_ok=True)
     models = Models()
     rows, thresholds, failures, runups = [], [], [], []
     wins = windows(events)
     aborted = [e for _, e in events if e.get('event') == 'aborted']
+    for e in malformed:
+        failures.append({'step': e.get('step', ''), 'label': '', 'reason': e['malformed']})
     for step, (e, t_start, t_end) in sorted(wins.items()):
-        label = e['label']
-        pressures = resolve(e['strategy'], AMBIENT_PA).pressures
+        label = str(e.get('label', ''))
+        try:
+            pressures = resolve(str(e.get('strategy')), AMBIENT_PA).pressures
+        except StrategyError as exc:
+            failures.append({'step': step, 'label': label, 'reason': f'the step\'s strategy: {exc}'})
+            rows.append(_failed({'step': step, 'label': label}, e))
+            continue
         sel = [b for t, b in blocks if t > t_start and (t_end is None or t <= t_end)]
         say(f'  step {step} {label}: {sum(b.n for b in sel)} samples')
         base = {'step': step, 'label': label, **{f'p{k + 1}_pa': p for k, p in enumerate(pressures)}}
@@ -124,50 +155,23 @@ def analyse(out, progress=False) -> dict:
             failures.append({'step': step, 'label': label, 'reason': 'no probe data in the dwell'})
             rows.append(_failed(base, e))
             continue
-        x, y, angle, t, fs, parts = longest_record(sel)
-        if joints.size:
-            speed_t = np.interp(t, joints[:, 0], joints[:, 2])
-        else:
-            speed_t = np.full(t.size, e.get('speed_rpm', 0.0))
-        if 'ramp' in e:
-            r = e['ramp']
-            onset = instability_onset(x, y, fs, speed_t, angle)
-            model_thr = models.threshold(pressures, min(r['from'], r['to']), max(r['from'], r['to'])) \
-                if r['to'] > r['from'] else None
-            thresholds.append({'step': step, 'label': label, 'strategy': e['strategy'],
-                               'onset_speed_rpm': onset.speed_rpm, 'model_threshold_rpm': model_thr})
-            runups.append((step, label, onset, model_thr))
-            continue
-        speed = float(np.mean(speed_t))
         try:
-            res = identify(x, y, fs, speed, angle, 'auto', BAND)
-        except (IdentificationError, np.linalg.LinAlgError, ValueError) as exc:
-            failures.append({'step': step, 'label': label, 'reason': f'identification failed: {exc}'})
-            rows.append(_failed({**base, 'speed_rpm': speed}, e))
-            continue
-        if not res.modes:
-            failures.append({'step': step, 'label': label, 'reason': 'identification found no mode in the band'})
-            rows.append(_failed({**base, 'speed_rpm': speed}, e))
-            continue
-        if res.ssi is not None:
-            from .plots import stabilisation_diagram
-            stabilisation_diagram(res, str(report / f'step_{step}'), BAND)
-        predicted = models.modes(pressures, speed)
-        for j, m in enumerate(res.modes, start=1):
-            same = [p for p in predicted if p.whirl == m.whirl] or predicted
-            p = min(same, key=lambda p: abs(p.frequency_hz - m.frequency_hz))
-            rows.append({**base, 'speed_rpm': speed, 'mode': j, 'frequency_hz': m.frequency_hz,
-                         'frequency_std_hz': m.frequency_std_hz, 'damping_factor': m.damping_factor,
-                         'damping_std': m.damping_std, 'whirl': m.whirl, 'model_frequency_hz': p.frequency_hz,
-                         'model_damping_factor': p.damping_factor})
+            _analyse_step(step, label, e, sel, base, pressures, joints, models, report, rows, thresholds,
+                          failures, runups)
+        except (CampaignError, IdentificationError, ValueError, KeyError, TypeError, np.linalg.LinAlgError) as exc:
+            failures.append({'step': step, 'label': label, 'reason': f'not analysed: {type(exc).__name__}: '
+                                                                    f'{quote(str(exc), 200)}'})
+            rows.append(_failed(base, e))
     for step in sorted({e['step'] for _, e in events} - set(wins)):
         e = next(e for _, e in events if e['step'] == step)
         failures.append({'step': step, 'label': e.get('label', ''), 'reason': 'the step never reached its dwell '
                          + (f'({aborted[0].get("reason")})' if aborted else '')})
     # the plan's steps an abort left unstarted (the aborted event lists the plan's labels)
     planned = aborted[0].get('planned', []) if aborted else []
+    if not isinstance(planned, list):
+        planned = []
     for step in range(max({e['step'] for _, e in events}, default=0) + 1, len(planned) + 1):
-        failures.append({'step': step, 'label': planned[step - 1],
+        failures.append({'step': step, 'label': str(planned[step - 1]),
                          'reason': f'not run ({aborted[0].get("reason") or "aborted"})'})
     _write_csv(report / 'steps.csv', STEP_COLUMNS, rows)
     _write_csv(report / 'thresholds.csv', THRESHOLD_COLUMNS, thresholds)
@@ -175,6 +179,63 @@ def analyse(out, progress=False) -> dict:
     _markdown(report / 'report.md', rows, thresholds, failures, damage, plots)
     return {'bag': str(bag), 'steps': rows, 'thresholds': thresholds, 'failures': failures,
             'bag_damage': damage.to_dict(), 'report': str(report / 'report.md')}
+
+
+def _analyse_step(step, label, e, sel, base, pressures, joints, models, report, rows, thresholds, failures,
+                  runups) -> None:
+    """One step's rows (or failure), from its dwell's probe blocks."""
+    from .identify import identify
+    from .onset import instability_onset
+    x, y, angle, t, fs, parts = longest_record(sel)
+    if x.size < MIN_DWELL_S * fs:
+        failures.append({'step': step, 'label': label, 'reason': f'only {x.size / fs:.3g} s of probe data: '
+                         f'too short to analyse (at least {MIN_DWELL_S:g} s)'})
+        rows.append(_failed(base, e))
+        return
+    if joints.size:
+        speed_t = np.interp(t, joints[:, 0], joints[:, 2])
+    else:
+        speed_t = np.full(t.size, e.get('speed_rpm', 0.0))
+    if 'ramp' in e:
+        r = e['ramp']
+        lo, hi = float(r['from']), float(r['to'])
+        row = {'step': step, 'label': label, 'strategy': e['strategy'], 'model_range_rpm': f'{lo:.0f}-{hi:.0f}'}
+        if hi <= lo:
+            # the onset of instability is defined on a run-up: neither it nor "stable" is a result here
+            reason = f'a run-down ({lo:.0f} to {hi:.0f} rpm): the onset is analysed on run-ups only'
+            thresholds.append({**row, 'onset_speed_rpm': None, 'model_threshold_rpm': None, 'note': reason})
+            failures.append({'step': step, 'label': label, 'reason': reason})
+            return
+        onset = instability_onset(x, y, fs, speed_t, angle)
+        model_thr = models.threshold(pressures, lo, hi)
+        thresholds.append({**row, 'onset_speed_rpm': onset.speed_rpm, 'model_threshold_rpm': model_thr,
+                           'note': ('' if onset.speed_rpm is not None else 'no onset in the ramp')
+                           + ('' if model_thr is not None else f'; model stable over {lo:.0f}-{hi:.0f} rpm')})
+        runups.append((step, label, onset, model_thr))
+        return
+    speed = float(np.mean(speed_t))
+    try:
+        res = identify(x, y, fs, speed, angle, 'auto', BAND)
+    except (IdentificationError, np.linalg.LinAlgError, ValueError) as exc:
+        failures.append({'step': step, 'label': label, 'reason': f'identification failed: {exc}'})
+        rows.append(_failed({**base, 'speed_rpm': speed}, e))
+        return
+    if not res.modes:
+        failures.append({'step': step, 'label': label, 'reason': 'identification found no mode in the band'})
+        rows.append(_failed({**base, 'speed_rpm': speed}, e))
+        return
+    if res.ssi is not None:
+        from .plots import stabilisation_diagram
+        stabilisation_diagram(res, str(report / f'step_{step}'), BAND)
+    predicted = models.modes(pressures, speed)
+    for j, m in enumerate(res.modes, start=1):
+        same = [p for p in predicted if p.whirl == m.whirl] or predicted
+        p = min(same, key=lambda p: abs(p.frequency_hz - m.frequency_hz))
+        rows.append({**base, 'speed_rpm': speed, 'mode': j, 'frequency_hz': m.frequency_hz,
+                     'frequency_std_hz': m.frequency_std_hz, 'damping_factor': m.damping_factor,
+                     'damping_std': m.damping_std, 'whirl': m.whirl, 'model_frequency_hz': p.frequency_hz,
+                     'model_damping_factor': p.damping_factor, 'method': res.method,
+                     'impacts_found': len(res.impacts)})
 
 
 def _failed(base, e):
@@ -256,16 +317,18 @@ def _markdown(path, rows, thresholds, failures, damage, plots):
     from hgb_core.strategy import AMBIENT_PA
     lines = ['# Campaign report', '', f'Bag: {damage.summary()}.', '', '## Steps', '',
              '| step | label | speed (rpm) | feed (kPa abs) | mode | f (Hz) | +- | damping | +- | whirl | '
-             'model f (Hz) | model damping |', '|---|---|---|---|---|---|---|---|---|---|---|---|']
+             'model f (Hz) | model damping | method |', '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for r in rows:
-        feed = ' '.join(f'{r[f"p{k}_pa"] / 1e3:.0f}' for k in range(1, 5))
+        feed = ' '.join(f'{v / 1e3:.0f}' if isinstance(v, float) else '?' for v in (r.get(f'p{k}_pa') for k in
+                                                                                   range(1, 5)))
         if r['mode'] == 'failed':
-            lines.append(f'| {r["step"]} | {r["label"]} | {_fmt(r["speed_rpm"])} | {feed} | failed | | | | | | | |')
+            lines.append(f'| {r["step"]} | {r["label"]} | {_fmt(r["speed_rpm"])} | {feed} | failed | | | | | | | | |')
             continue
+        method = r['method'] + (f' ({r["impacts_found"]} impacts)' if r['method'] == 'decay' else '')
         lines.append(f'| {r["step"]} | {r["label"]} | {r["speed_rpm"]:.0f} | {feed} | {r["mode"]} | '
                      f'{r["frequency_hz"]:.2f} | {r["frequency_std_hz"]:.2f} | {r["damping_factor"]:.4f} | '
                      f'{r["damping_std"]:.4f} | {r["whirl"]} | {r["model_frequency_hz"]:.2f} | '
-                     f'{r["model_damping_factor"]:.4f} |')
+                     f'{r["model_damping_factor"]:.4f} | {method} |')
     if failures:
         lines += ['', '## Steps without a result', '']
         lines += [f'- step {f["step"]} ({f["label"]}): {f["reason"]}' for f in failures]
@@ -293,8 +356,10 @@ def _markdown(path, rows, thresholds, failures, damage, plots):
         lines += ['', '## Run-ups: onset of instability', '', '| step | label | strategy | onset (rpm) | model '
                   'threshold (rpm) |', '|---|---|---|---|---|']
         for t in thresholds:
-            lines.append(f'| {t["step"]} | {t["label"]} | {t["strategy"]} | {_fmt(t["onset_speed_rpm"]) or "none"} '
-                         f'| {_fmt(t["model_threshold_rpm"]) or "stable"} |')
+            onset = _fmt(t['onset_speed_rpm']) or ('not analysed' if 'run-down' in t.get('note', '') else 'none')
+            model = _fmt(t['model_threshold_rpm']) or ('not computed' if 'run-down' in t.get('note', '')
+                                                      else f'stable over {t["model_range_rpm"]}')
+            lines.append(f'| {t["step"]} | {t["label"]} | {t["strategy"]} | {onset} | {model} |')
     if plots:
         lines += ['', '## Plots', ''] + [f'![{p}]({p})' for p in plots]
     Path(path).write_text('\n'.join(lines) + '\n')

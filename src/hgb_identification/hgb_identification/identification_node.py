@@ -45,6 +45,7 @@ PARAMS = (
     Param('max_order', 30, 'highest SSI model order', 4, 120),
     Param('min_sample_rate', 1000.0, 'smallest probe sample rate accepted (Hz)', 1.0, 100000.0),
     Param('stale_after', 1.0, 'no probe block for this long: modes withdrawn (s)', 0.05, 60.0),
+    Param('startup_grace', 5.0, 'no probe block at all for this long after start: WARN (s)', 0.5, 600.0),
     Param('probe_min', -1e-3, 'lower end of the probe range, after offset removal (m)', -1.0, 1.0),
     Param('probe_max', 1e-3, 'upper end of the probe range, after offset removal (m)', -1.0, 1.0),
     Param('max_clipped_fraction', 0.001, 'largest share of samples at the range ends or rails', 0.0, 1.0),
@@ -72,6 +73,7 @@ class IdentificationNode(Node):
         self.pub_modes = self.create_publisher(PointCloud2, itf.IDENTIFIED_MODES.name, qos(itf.IDENTIFIED_MODES))
         self.create_timer(1.0 / self.p['update_rate'], self.on_update)
         self.last = None
+        self.started = time.monotonic()
         self.status.update(OK, 'waiting for probe blocks', window_fill=0.0)
 
     def _bad_block(self, why: str) -> None:
@@ -133,7 +135,13 @@ class IdentificationNode(Node):
         silent = None if self.last_block is None else time.monotonic() - self.last_block
         level, msg = OK, ''
         if silent is None:
-            msg = 'waiting for probe blocks'
+            waited = time.monotonic() - self.started
+            if waited > self.p['startup_grace']:
+                # no source ever: not "OK, waiting"; sensor_node's own diagnostics say why
+                level, msg = WARN, (f'no probe block in {waited:.0f} s since start: is sensor_node running and '
+                                    'publishing? (its /diagnostics say why not)')
+            else:
+                msg = 'waiting for probe blocks'
         elif silent > self.p['stale_after']:
             level, msg = WARN, f'no probe data for {silent:.1f} s: modes withdrawn'
             self.window.clear()

@@ -18,13 +18,16 @@ from __future__ import annotations
 
 import argparse
 
-from hgb_core.cli_common import Parser, guarded
+from hgb_core.cli_common import Parser, guarded, writable_dir, writable_file
 from hgb_core.errors import HgbError
 
 from .film import cli as film_cli
 from .rotor import cli as rotor_cli
 from .studies import cli as studies_cli
 
+#: Each command's output options and what they name: checked before any work starts.
+OUTPUTS = {('schedule', 'out'): 'file', ('campbell', 'plot'): 'file', ('report', 'out'): 'dir',
+           ('bearing-plot', 'out'): 'dir', ('calibrate', 'write'): 'dir', ('bearing', 'plot'): 'dir'}
 #: The subpackages whose cli modules define hgb-model's subcommands, in help order.
 PARTS = (film_cli, rotor_cli, studies_cli)
 COMMANDS: dict = {}
@@ -47,6 +50,10 @@ def main(argv=None) -> int:
         if a.command is None:
             ap.print_help()
             return 2
+        for (command, option), kind in OUTPUTS.items():
+            value = getattr(a, option, None) if a.command == command else None
+            if value:
+                (writable_file if kind == 'file' else writable_dir)(value, '--' + option)
         return COMMANDS[a.command](a)
     return guarded('hgb-model', run, (HgbError,))
 

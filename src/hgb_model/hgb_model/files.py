@@ -2,9 +2,8 @@
 from __future__ import annotations
 
 from importlib import resources
-from pathlib import Path
 
-import yaml
+from hgb_core.inputs import parse_yaml, read_bounded
 from hgb_core.provenance import sha256_text
 
 #: The comment line a calibrated file carries: the fit it comes from (same id in its pair).
@@ -16,19 +15,14 @@ def read_text(path, default_name: str, error=ValueError) -> tuple[str, str]:
     an unreadable file raises ``error`` naming it."""
     if path is None:
         return resources.files('hgb_model').joinpath('data/' + default_name).read_text(), default_name
-    try:
-        return Path(path).read_text(), str(path)
-    except OSError as exc:
-        raise error(f'cannot read {path}: {exc.strerror}') from None
+    return read_bounded(path, error), str(path)
 
 
 def read_yaml(path, default_name: str, error=ValueError):
-    """(parsed YAML, source name); invalid YAML raises ``error``."""
+    """(parsed YAML, source name); invalid YAML, an alias, a file over the size limit
+    (hgb_core.inputs) raise ``error``."""
     text, source = read_text(path, default_name, error)
-    try:
-        return yaml.safe_load(text), source
-    except yaml.YAMLError as exc:
-        raise error(f'{source}: not valid YAML ({exc})') from None
+    return parse_yaml(text, source, error), source
 
 
 def file_record(path, default_name: str, error=ValueError) -> dict:

@@ -249,6 +249,8 @@ def _main(argv) -> int:
     ap.add_argument('--command', type=parse_command, action='append', default=[],
                     metavar='SECONDS:STRATEGY', help='send an injection command at a time, e.g. 6:e')
     ap.add_argument('--log-dir', default=None, help='write each node\'s output to DIR/<node>.log')
+    ap.add_argument('--tolerance', type=finite_type('--tolerance', 0.0, 1.0), default=0.05, metavar='FRAC',
+                    help='largest model-vs-identified frequency error of a good run (default 0.05: 5%%)')
     ap.add_argument('--json', action='store_true', help='print the report as JSON')
     a = ap.parse_args(argv)
     for path, what in ((a.params, '--params'), (a.install, '--install'), (a.launch, '--launch')):
@@ -258,7 +260,7 @@ def _main(argv) -> int:
         raise UsageError('--duration must be positive')
     domain = a.domain_id if a.domain_id is not None else 100 + os.getpid() % 100
     report = run_graph(Path(a.install), read_nodes(Path(a.launch)), [a.params], a.duration, domain,
-                       sorted(a.command), a.log_dir, progress=not a.json)
+                       sorted(a.command), a.log_dir, progress=not a.json, tolerance=a.tolerance)
     if a.json:
         print(json.dumps(report, indent=2))
     else:
@@ -267,7 +269,7 @@ def _main(argv) -> int:
 
 
 def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),
-              log_dir=None, progress=False) -> dict:
+              log_dir=None, progress=False, tolerance: float = 0.05) -> dict:
     """Start the nodes, watch for ``duration`` s (sending the timed commands), stop them."""
     rng, peers, disc = discovery(params_files)
     env = ros_env(install, domain, discovery_range=rng, static_peers=peers)
@@ -278,7 +280,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         Path(log_dir).mkdir(parents=True, exist_ok=True)
     mon = Monitor(domain)
     t0 = time.monotonic()
-    running_setpoint, running_tables = None, {}
+    running_setpoint, running_tables, running_status = None, {}, {}
     try:
         for package, exe, _ in nodes:
             log = open(Path(log_dir) / f'{exe}.log', 'wb') if log_dir else None
@@ -294,6 +296,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
                 last_print = now
                 print(f'[{now:5.1f} s] ' + progress_line(mon), flush=True)
         running_setpoint, running_tables = mon.setpoint, dict(mon.tables)
+        running_status = dict(mon.status)
     finally:
         exits = {exe: stop_node(p) for exe, p in procs.items()}
         mon.spin(0.2)
@@ -319,8 +322,40 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         # injection's safe state reaches the model node)
         'tables': {k: {c: v.tolist() for c, v in t.items()} for k, t in running_tables.items()},
     }
-    report['ok'] = all(n['exit_code'] == 0 and n['diagnostics'] is not None for n in report['nodes'].values())
+    report['failures'] = verdict(report, {exe: running_status.get(names[exe]) for exe in procs}, tolerance)
+    report['ok'] = not report['failures']
     return report
+
+
+LEVELS = ('OK', 'WARN', 'ERROR', 'STALE')
+
+
+def verdict(report: dict, running: dict, tolerance: float) -> list[str]:
+    """Why a run was not good (empty: it was): a node that exited badly, published no
+    diagnostics or was at ERROR (or STALE) while the graph ran, no probe stream, a
+    refused injection command, a model-vs-identified frequency error above
+    ``tolerance``."""
+    out = []
+    for exe, n in report['nodes'].items():
+        status = running.get(exe)
+        if n['exit_code'] != 0:
+            out.append(f'{exe} exited with code {n["exit_code"]}')
+        if status is None:
+            out.append(f'{exe} published no diagnostics')
+        elif status[0] >= 2:
+            out.append(f'{exe} was at {LEVELS[min(status[0], 3)]}: {status[1]}')
+    if report['probe']['blocks'] == 0:
+        out.append('no probe block flowed')
+    inj = running.get('injection_node')
+    refused = int(float((inj[2] if inj else {}).get('refused_commands', 0) or 0))
+    if refused:
+        out.append(f'injection_node refused {refused} command(s)')
+    cmp = report['tables'].get(itf.COMPARISON.name)
+    for i, e in enumerate((cmp or {}).get('frequency_error', [])):
+        if abs(e) > tolerance:
+            out.append(f'model vs identified frequency {cmp["frequency_model_hz"][i]:.1f} vs '
+                       f'{cmp["frequency_measured_hz"][i]:.1f} Hz: {e:+.1%}, beyond the tolerance {tolerance:.0%}')
+    return out
 
 
 def progress_line(mon: Monitor) -> str:
@@ -372,6 +407,7 @@ def format_report(r: dict) -> str:
             lines.append(f'  model vs identified: {cmp["frequency_model_hz"][i]:.1f} vs '
                          f'{cmp["frequency_measured_hz"][i]:.1f} Hz ({cmp["frequency_error"][i]:+.1%}), damping '
                          f'{cmp["damping_model"][i]:.3f} vs {cmp["damping_measured"][i]:.3f}')
+    lines += [f'  failure: {f}' for f in r.get('failures', [])]
     lines.append('result: ' + ('OK' if r['ok'] else 'FAILED'))
     return '\n'.join(lines)
 

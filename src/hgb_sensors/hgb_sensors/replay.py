@@ -45,7 +45,9 @@ class ReplaySource(BackendBase):
                 press.setdefault(orifice[m.topic], []).append((m.log_time_ns * 1e-9, float(m.msg.fluid_pressure)))
         if not blocks:
             raise ValueError(f'{path}: no readable probe blocks ({reader.damage.summary()})')
-        blocks.sort(key=lambda b: b.first_index)
+        # in recorded order: a bag of two records (the source restarted, index back to 0)
+        # is served as recorded, never interleaved by index
+        blocks.sort(key=lambda b: (b.stamp_ns, b.first_index))
         self.damage = reader.damage
         self.fs = blocks[0].fs
         self.x = np.concatenate([b.x for b in blocks])
@@ -73,11 +75,13 @@ class ReplaySource(BackendBase):
 
     @property
     def speed_rpm(self) -> float:
+        """The recorded speed at the replay's position (rpm); NaN when the bag has no
+        rotor speed or a non-finite one there (unknown, never 0)."""
         if not self.joints.size:
-            return 0.0
+            return float('nan')
         k = max(int(np.searchsorted(self.joints[:, 0], self.now_s)) - 1, 0)
         v = self.joints[k, 1]
-        return float(abs(v) * 60 / (2 * np.pi)) if np.isfinite(v) else 0.0
+        return float(abs(v) * 60 / (2 * np.pi)) if np.isfinite(v) else float('nan')
 
     def measured_pressures(self, default) -> np.ndarray:
         out = np.array(default, float)

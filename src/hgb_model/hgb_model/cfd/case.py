@@ -18,6 +18,7 @@ and residual targets.
 from __future__ import annotations
 
 import json
+import shutil
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -278,12 +279,19 @@ def decompose_dict(processes: int) -> str:
                                                      'coeffs': {'n': (1, 1, processes)}})
 
 
-def write_case(spec: CaseSpec, out: str | Path, max_iterations: int = 20000) -> Path:
-    """Write the case to ``out`` (created; an existing case there is replaced).
+def write_case(spec: CaseSpec, out: str | Path, max_iterations: int = 20000, force: bool = False) -> Path:
+    """Write the case to ``out`` (created).  A folder that is not empty is refused;
+    with ``force`` an earlier case there is removed whole, its results with it, so a
+    force or run report never mixes a new operating point with old results.
     ``case.json`` keeps the spec for ``run`` and ``force``."""
     out = Path(out)
-    if out.exists() and not (out / 'case.json').exists() and any(out.iterdir()):
-        raise CaseError(f'{out} exists and is not an hgb-cfd case: refusing to write into it')
+    if out.exists() and any(out.iterdir()):
+        if not (out / 'case.json').exists():
+            raise CaseError(f'{out} exists and is not an hgb-cfd case: refusing to write into it')
+        if not force:
+            raise CaseError(f'{out} holds a case already (with its results, if it ran): give --force to replace '
+                            'it and remove its results')
+        shutil.rmtree(out)
     for sub in ('0', 'constant', 'system'):
         (out / sub).mkdir(parents=True, exist_ok=True)
     files = {'system/blockMeshDict': block_mesh_dict(spec), 'system/controlDict': control_dict(max_iterations, spec.outlet_pressure),

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_core.cli_common import guarded
+from hgb_core.cli_common import Parser, finite_type, guarded
 
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 from hgb_model.film import numbers
@@ -30,18 +30,26 @@ from .run import RunError, run_case
 
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog='hgb-cfd', description=__doc__.split('\n\n')[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__.split('\n\n', 1)[1])
-    sub = p.add_subparsers(dest='command', required=True)
+#: The inlet pressures a case accepts (Pa absolute): above the outlet, at most 20 bar
+#: (the rig's supply is 8.5 bar).
+MAX_PRESSURE = 2.0e6
+
+
+def _parser() -> Parser:
+    p = Parser(prog='hgb-cfd', description=__doc__.split('\n\n')[0],
+               formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__.split('\n\n', 1)[1])
+    sub = p.add_subparsers(dest='command', required=True, parser_class=Parser)
     c = sub.add_parser('case', help='write the OpenFOAM case of one orifice\'s quarter bearing')
     c.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')
-    c.add_argument('--pressure', type=float, required=True, metavar='PA', help='inlet (injection) pressure, Pa absolute')
-    c.add_argument('--speed', type=float, default=0.0, metavar='RPM', help='journal speed (default 0)')
+    c.add_argument('--pressure', type=finite_type('--pressure', 0.0, MAX_PRESSURE), required=True, metavar='PA',
+                   help=f'inlet (injection) pressure, Pa absolute (at most {MAX_PRESSURE:g})')
+    c.add_argument('--speed', type=finite_type('--speed', 0.0, 80000.0), default=0.0, metavar='RPM',
+                   help='journal speed (default 0)')
     c.add_argument('--eccentricity', metavar='EX,EY', default='0,0', help='journal centre, m (default 0,0)')
     c.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help=f'about N cells (default {DEFAULT_CELLS})')
     c.add_argument('--orifice', type=int, default=1, metavar='K', help='the orifice the segment is centred on (default 1)')
-    c.add_argument('--out', required=True, metavar='DIR', help='case directory (created)')
+    c.add_argument('--out', required=True, metavar='DIR', help='case directory (created; not an earlier case)')
+    c.add_argument('--force', action='store_true', help='replace an earlier case in --out, its results removed')
     c.add_argument('--json', action='store_true')
     r = sub.add_parser('run', help='mesh and solve a case, with progress')
     r.add_argument('case', metavar='DIR')
@@ -76,7 +84,7 @@ def cmd_case(a) -> int:
     bearing = Bearing.from_file(a.bearing)
     ecc = numbers(a.eccentricity, 2, '--eccentricity')
     spec = CaseSpec.from_bearing(bearing, a.pressure, a.speed, ecc, a.cells, a.orifice)
-    out = write_case(spec, a.out)
+    out = write_case(spec, a.out, force=a.force)
     d = spec.to_dict()
     if a.json:
         print(json.dumps({'case': str(out), **d}, indent=2))
@@ -140,7 +148,7 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
             p = PAPER_LEVELS[bar]
             case = work / f'p{bar}bar_{rpm}rpm'
             spec = CaseSpec.from_bearing(bearing, p, rpm, (0.0, 0.0), cells)
-            write_case(spec, case)
+            write_case(spec, case, force=True)
             print(f'{bar} bar, {rpm} rpm: {case}', file=sys.stderr, flush=True)
             res = run_case(case, processes, max_iterations, progress=_progress(1000))
             if res.failed:

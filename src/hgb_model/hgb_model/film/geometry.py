@@ -21,11 +21,14 @@ from hgb_core.strategy import N_ORIFICES, StrategyError, check_pressures, resolv
 
 from hgb_model.files import read_yaml
 from hgb_core.errors import ModelError
+from hgb_core.inputs import quote
 
 #: A vector of floats as the film's functions take it: an array, a list or a tuple.
 Vector = Union[Sequence[float], np.ndarray]
 
 GRAVITY = 9.80665
+#: The most orifices a bearing file may list (the rig has 4).
+MAX_ORIFICES = 64
 #: The rig's static load on the gas bearing: 4 kg of shaft and disc (the paper, section 4.4), N.
 RIG_LOAD = (0.0, -4.0 * GRAVITY)
 #: The feed laws (hgb_model.film.feeds), the rig's first.
@@ -128,6 +131,8 @@ class Bearing:
         if not isinstance(listed, list):
             raise BearingError(f'{source or "bearing"}: orifices must be a list of mappings '
                                f'(angle_deg, axial_position, diameter), got {type(listed).__name__}')
+        if len(listed) > MAX_ORIFICES:
+            raise BearingError(f'{source or "bearing"}: {len(listed)} orifices, more than the limit of {MAX_ORIFICES}')
         for k, o in enumerate(listed, start=1):
             try:
                 extra = set(o) - {'angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume',
@@ -139,7 +144,8 @@ class Bearing:
                                         float(o.get('throttle_area', 0.0))))
             except (KeyError, TypeError, ValueError) as exc:
                 raise BearingError(f'{source or "bearing"}: orifice {k} needs numeric angle_deg, '
-                                   f'axial_position, diameter (optional feed_length, pocket_volume, throttle_area) ({exc})') from None
+                                   f'axial_position, diameter (optional feed_length, pocket_volume, throttle_area) '
+                                   f'({quote(str(exc))})') from None
         kw: dict[str, Any] = {}
         if 'injection_model' in d:
             kw['injection_model'] = str(d['injection_model'])
@@ -148,7 +154,7 @@ class Bearing:
                 try:
                     kw[key] = float(d[key])
                 except (TypeError, ValueError):
-                    raise BearingError(f'{source or "bearing"}: {key} must be a number, got {d[key]!r}') from None
+                    raise BearingError(f'{source or "bearing"}: {key} must be a number, got {quote(d[key])}') from None
         return cls(orifices=tuple(orifices), source=source, **kw)
 
     @classmethod

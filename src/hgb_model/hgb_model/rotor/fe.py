@@ -22,6 +22,11 @@ import numpy as np
 
 from hgb_model.files import read_yaml
 from hgb_core.errors import ModelError
+from hgb_core.inputs import quote
+
+#: The most shaft elements (and discs, bearings) a rotor file may list: the rig's has 17;
+#: the full model's 4 x nodes degrees of freedom stay a dense eigenproblem of a few seconds.
+MAX_ELEMENTS = 300
 
 
 
@@ -211,6 +216,12 @@ class Rotor:
             E, G, rho = float(mat['E']), float(mat['G']), float(mat['rho'])
         except (KeyError, TypeError, ValueError):
             raise RotorError(f'{where}: material needs numeric E, G, rho') from None
+        for key, limit in (('shaft', MAX_ELEMENTS), ('discs', MAX_ELEMENTS), ('bearings', MAX_ELEMENTS)):
+            listed = d.get(key) or []
+            if not isinstance(listed, list):
+                raise RotorError(f'{where}: {key} must be a list, got {quote(listed)}')
+            if len(listed) > limit:
+                raise RotorError(f'{where}: {len(listed)} {key} entries, more than the limit of {limit}')
         elements = []
         for k, e in enumerate(d['shaft'] or [], start=1):
             try:
@@ -218,20 +229,20 @@ class Rotor:
                                         float(e.get('inner_diameter', 0.0))))
             except (KeyError, TypeError, ValueError) as exc:
                 raise RotorError(f'{where}: shaft element {k} needs numeric length, outer_diameter '
-                                 f'(missing or bad: {exc})') from None
+                                 f'(missing or bad: {quote(str(exc))})') from None
         discs = []
         for k, x in enumerate(d.get('discs') or [], start=1):
             try:
                 discs.append(Disc(int(x['node']), float(x['mass']), float(x['Ip']), float(x['Id'])))
             except (KeyError, TypeError, ValueError) as exc:
-                raise RotorError(f'{where}: disc {k} needs node, mass, Ip, Id ({exc})') from None
+                raise RotorError(f'{where}: disc {k} needs node, mass, Ip, Id ({quote(str(exc))})') from None
         bearings = []
         for k, x in enumerate(d.get('bearings') or [], start=1):
             if 'node' not in x:
                 raise RotorError(f'{where}: bearing {k} needs a node')
             node = x['node']
-            if not isinstance(node, int):
-                raise RotorError(f'{where}: bearing {k} node must be an integer, got {node!r}')
+            if isinstance(node, bool) or not isinstance(node, int):
+                raise RotorError(f'{where}: bearing {k} node must be an integer, got {quote(node)}')
             if x.get('type') == 'gas':
                 if gas_bearing is None:
                     raise RotorError(f'{where}: bearing {k} is a gas bearing; no gas bearing model given')

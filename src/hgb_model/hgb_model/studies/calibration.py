@@ -67,6 +67,14 @@ PHYSICAL = {k: p.bounds for k, p in TABLE.items()}
 DEFAULT_NAMES = ('clearance', 'throttle_area', 'ball_stiffness', 'ball_damping')
 
 
+#: What a measured point may hold: (lowest, above the highest, why).
+POINT_LIMITS = {'pressure_pa': (1e3, 1e7, ' (Pa, absolute)'), 'speed_rpm': (0.0, 80000.0, ' (rpm)'),
+                'frequency_hz': (1e-3, 1e5, ' (Hz, > 0)'),
+                'damping_factor': (0.0, 1.0, ': a fraction (0.12), not a percentage (12)')}
+#: The most measured points a table may hold.
+MAX_POINTS = 500
+
+
 def read_points(path=None) -> list[dict]:
     """Measured points: pressure_pa, speed_rpm, frequency_hz and optionally damping_factor."""
     text, source = read_text(path, 'paper_tables34.csv', BearingError)
@@ -75,6 +83,8 @@ def read_points(path=None) -> list[dict]:
     need = {'pressure_pa', 'speed_rpm', 'frequency_hz'}
     if not rows or not need <= set(rows[0]):
         raise BearingError(f'{source}: needs columns {", ".join(sorted(need))} (and optionally damping_factor)')
+    if len(rows) > MAX_POINTS:
+        raise BearingError(f'{source}: {len(rows)} points, more than the limit of {MAX_POINTS}')
     out = []
     for k, r in enumerate(rows, start=2):
         try:
@@ -86,8 +96,9 @@ def read_points(path=None) -> list[dict]:
             raise BearingError(f'{source}: line {k}: {", ".join(bad)} not finite')
         if not need <= set(p):
             raise BearingError(f'{source}: line {k} lacks {", ".join(sorted(need - set(p)))}')
-        if p['frequency_hz'] <= 0 or p['speed_rpm'] < 0 or p['pressure_pa'] <= 0:
-            raise BearingError(f'{source}: line {k}: need frequency_hz > 0, speed_rpm >= 0, pressure_pa > 0')
+        for key, (lo, hi, why) in POINT_LIMITS.items():
+            if key in p and not lo <= p[key] < hi:
+                raise BearingError(f'{source}: line {k}: {key} {p[key]:g} is outside [{lo:g}, {hi:g}){why}')
         out.append(p)
     return out
 
@@ -188,6 +199,12 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
               bearing: Bearing | None = None) -> dict:
     """Fit ``names`` to the measured ``points``; ``bearing``: the bearing to start
     from instead of ``bearing_file``'s (e.g. with --pocket-volume applied)."""
+    n_residuals = len(points) + sum(np.isfinite(p.get('damping_factor', np.nan)) for p in points) \
+        if damping_weight > 0 else len(points)
+    if n_residuals <= len(names):
+        raise BearingError(f'{len(points)} measured points give {n_residuals} residuals for {len(names)} '
+                           f'parameters ({", ".join(names)}): a fit needs more residuals than parameters '
+                           'to say anything of their uncertainty')
     file_bearing, rotor_data, source = base_inputs(rotor_file, bearing_file)
     bearing = bearing or file_bearing
     x0_values = initial_values(names, bearing, rotor_data)
@@ -250,23 +267,31 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
         'rms_residual_initial': float(np.sqrt(np.mean(r0 ** 2))),
         'rms_residual_fitted': float(np.sqrt(np.mean(res.fun ** 2))),
         'points': rows, 'evaluations': calls[0], 'success': bool(res.success), 'message': res.message,
+        'degrees_of_freedom': m - n, 'uncertainty': '1 sigma from the Jacobian at the optimum',
         'pattern': pattern, 'injection_model': injection_model, 'grid': f'{grid[0]}x{grid[1]}',
     }
 
 
 def format_fit(fit: dict) -> str:
-    lines = [f'calibration ({fit["evaluations"]} model evaluations, {fit["message"]})']
+    lines = [f'calibration ({fit["evaluations"]} model evaluations, {fit["message"]})',
+             '  +- is one standard deviation from the Jacobian at the optimum, cov = s^2 (J^T J)^-1, '
+             f'with s^2 the residual variance over {fit.get("degrees_of_freedom", "?")} degrees of freedom']
     for k, p in fit['parameters'].items():
         lines.append(f'  {k:22s} {p["initial"]:.4g} -> {p["fitted"]:.4g} +- {p["std"]:.2g} {p["unit"]}')
+    names, corr = fit['correlation']['names'], fit['correlation']['matrix']
+    if len(names) > 1:
+        lines.append('  correlations (|r| near 1: only a combination of the two is determined)')
+        for i, a in enumerate(names):
+            lines.append(f'    {a:22s} ' + ' '.join(f'{corr[i][j]:+6.2f}' for j in range(len(names))))
     lines.append(f'  rms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f}')
     lines.append(f'  {"kPa":>6s} {"rpm":>6s} {"f meas":>7s} {"f fit":>7s} {"f dflt":>7s} {"z meas":>7s} '
-                 f'{"z fit":>7s} {"z dflt":>7s}')
+                 f'{"z fit":>7s} {"z dflt":>7s}  matched mode')
     for r in fit['points']:
         z = r['damping_factor']
         lines.append(f'  {r["pressure_pa"] / 1e3:6.1f} {r["speed_rpm"]:6.0f} {r["frequency_hz"]:7.1f} '
                      f'{r["model_frequency_hz"]:7.1f} {r["default_frequency_hz"]:7.1f} '
                      f'{(z if z is not None else float("nan")):7.3f} {r["model_damping_factor"]:7.3f} '
-                     f'{r["default_damping_factor"]:7.3f}')
+                     f'{r["default_damping_factor"]:7.3f}  {r["model_whirl"]} (nearest in frequency)')
     return '\n'.join(lines)
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 from hgb_core.strategy import StrategyError
-from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core.cli_common import Parser, UsageError, finite_type, guarded, writable_dir, writable_file
 from hgb_core.provenance import provenance
 from hgb_model.files import file_record
 
@@ -31,6 +31,10 @@ from .model import TwinConfig, TwinModel, threshold_along
 from .session import TwinSession
 
 BLOCK = 200
+#: The fastest ramp (rpm/s): sensor_node's twin.ramp_rpm_per_s range.
+MAX_RAMP_RPM_PER_S = 1e4
+#: The shortest record written (s): an identification needs many periods of the modes.
+MIN_DURATION_S = 0.1
 MAX_SAMPLES = 200_000_000
 
 
@@ -43,6 +47,9 @@ def ramp(text: str) -> tuple[float, float, float]:
         raise argparse.ArgumentTypeError(f'ramp {text!r}: need FROM, TO >= 0, FROM != TO, RPM_PER_S > 0')
     if max(a, b) > 80000:
         raise argparse.ArgumentTypeError(f'ramp {text!r}: speeds above 80000 rpm')
+    if r > MAX_RAMP_RPM_PER_S:
+        raise argparse.ArgumentTypeError(f'ramp {text!r}: faster than the twin\'s {MAX_RAMP_RPM_PER_S:g} rpm/s '
+                                         '(sensor_node\'s twin.ramp_rpm_per_s range)')
     return a, b, r
 
 
@@ -93,12 +100,19 @@ def _main(argv) -> int:
     else:
         start, stop, rate = a.speed, a.speed, 0.0
         duration = a.duration or 30.0
+    if duration < MIN_DURATION_S:
+        raise UsageError(f'a record of {duration:.3g} s is shorter than {MIN_DURATION_S:g} s '
+                         '(lengthen --duration, or slow the ramp)')
     n = int(round(duration * a.fs))
     if n > MAX_SAMPLES:
         raise UsageError(f'{n} samples is more than the limit of {MAX_SAMPLES} (shorten --duration or lower --fs)')
     out = Path(a.out)
     if not out.parent.exists():
         raise UsageError(f'--out {a.out}: folder {out.parent} does not exist')
+    if out.suffix in ('.csv', '.npz'):
+        writable_file(a.out, '--out')
+    else:
+        writable_dir(str(out.parent), '--out')
     progress = None if a.json else _progress
     threshold = None
     if rate > 0:

@@ -1,0 +1,123 @@
+"""``hgb-campaign analyse`` on campaign bags with bad items: one bad step event, a step
+with another message type on the step topic, an unknown strategy, a step with too
+little data, a run-down, a bag with no steps at all.  Each bad item is one failed
+step with its reason; every good step is still identified and written; nothing is
+reported as a physical answer ("stable", "none") where nothing was computed.
+Ground truth: bags written here from the simulated rig, two modes of known frequency."""
+import csv
+import json
+
+import numpy as np
+import pytest
+from rosbags.typesys import Stores, get_typestore
+
+from hgb_core import interfaces as itf
+from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
+from hgb_identification.campaign import main as campaign_main
+from hgb_identification.campaign_report import analyse
+from hgb_identification.errors import CampaignError
+from hgb_sensors.bags import BagFiles
+from hgb_sensors.simulator import Mode, RigSimulator
+
+FS, BLOCK = 5000.0, 250
+STORE = get_typestore(Stores.ROS2_JAZZY)
+CLOUD, STRING = 'sensor_msgs/msg/PointCloud2', 'std_msgs/msg/String'
+MODES = (Mode(120.0, 0.03, -1, 1e-6), Mode(130.0, 0.03, +1, 1e-6))
+
+
+class CampaignBag:
+    """A campaign bag: step events (any payload) and probe blocks on a running clock."""
+
+    def __init__(self, path):
+        self.bag = BagFiles(path)
+        self.bag.add_topic(itf.PROBE.name, CLOUD)
+        self.bag.add_topic(itf.CAMPAIGN_STEP.name, STRING)
+        self.sim = RigSimulator(FS, list(MODES), noise_std=2e-8, speed_rpm=4000.0, seed=3)
+        self.t_ns = 1_000_000_000
+        self.types = rosbags_types(STORE)
+
+    def event(self, payload) -> None:
+        text = payload if isinstance(payload, str) else json.dumps(payload)
+        msg = STORE.types[STRING](data=text)
+        self.bag.write(itf.CAMPAIGN_STEP.name, self.t_ns, bytes(STORE.serialize_cdr(msg, STRING)))
+        self.t_ns += 1000
+
+    def probe(self, seconds: float) -> None:
+        for _ in range(int(round(seconds * FS / BLOCK))):
+            first = self.sim.index
+            x, y, angle = self.sim.step(BLOCK)
+            b = ProbeBlock(self.t_ns, FS, first, x, y, angle)
+            self.bag.write(itf.PROBE.name, self.t_ns, bytes(STORE.serialize_cdr(encode_probe(b, self.types), CLOUD)))
+            self.t_ns += int(BLOCK / FS * 1e9)
+
+    def step(self, k, label, strategy='b', seconds=12.0, **extra) -> None:
+        body = {'step': k, 'label': label, 'strategy': strategy, 'settle_s': 0.0, 'dwell_s': seconds,
+                'impacts': 0.0, **extra}
+        if 'ramp' not in extra:
+            body['speed_rpm'] = 4000.0
+        self.event({**body, 'event': 'settling'})
+        self.event({**body, 'event': 'dwell', 'dwell_s': seconds})
+        self.probe(seconds)
+        self.event({**body, 'event': 'done'})
+
+    def close(self):
+        self.bag.close()
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope='module')
+def bad_campaign(tmp_path_factory):
+    out = tmp_path_factory.mktemp('camp')
+    c = CampaignBag(out / 'bag')
+    c.step(1, 'good b@4000')
+    c.event('[1, 2, 3]')                                         # a JSON list, not an event
+    c.event('not json at all')
+    c.step(3, 'spiral', strategy='spiral')                      # an unknown strategy
+    c.step(4, 'a blink', seconds=0.1)                           # 0.1 s of data
+    c.step(5, 'run-down', strategy='a', seconds=3.0, ramp={'from': 12500.0, 'to': 8000.0, 'rpm_per_s': 1500.0})
+    c.step(6, 'good e@4000', strategy='e')
+    c.close()
+    return out, analyse(out)
+
+
+def test_good_steps_survive_the_bad_ones(bad_campaign):
+    out, res = bad_campaign
+    good = [r for r in rows(out / 'report' / 'steps.csv') if r['mode'] != 'failed']
+    assert {r['step'] for r in good} == {'1', '6'}
+    for step in ('1', '6'):
+        f = sorted(float(r['frequency_hz']) for r in good if r['step'] == step)
+        assert f == pytest.approx([120.0, 130.0], rel=0.01)           # the simulated rig's modes
+        assert {r['method'] for r in good if r['step'] == step} == {'ssi'}   # which method identified it
+
+
+def test_each_bad_item_is_a_failure_with_its_reason(bad_campaign):
+    _, res = bad_campaign
+    reasons = ' | '.join(f['reason'] for f in res['failures'])
+    assert 'JSON list' in reasons and 'not JSON text' in reasons
+    by_step = {f['step']: f['reason'] for f in res['failures']}
+    assert 'unknown strategy' in by_step[3]
+    assert '0.1 s of probe data' in by_step[4] and 'too short' in by_step[4]
+    assert 'run-down' in by_step[5]
+
+
+def test_nothing_computed_is_never_a_physical_answer(bad_campaign):
+    out, res = bad_campaign
+    (t,) = res['thresholds']
+    assert t['onset_speed_rpm'] is None and t['model_threshold_rpm'] is None and 'run-down' in t['note']
+    md = (out / 'report' / 'report.md').read_text()
+    line = next(ln for ln in md.splitlines() if ln.startswith('| 5 |'))
+    assert 'stable' not in line and 'not analysed' in line and 'not computed' in line
+
+
+def test_a_bag_without_steps_says_so_and_exits_2(tmp_path, capsys):
+    c = CampaignBag(tmp_path / 'camp' / 'bag')
+    c.probe(2.0)
+    c.close()
+    with pytest.raises(CampaignError, match='no campaign step events'):
+        analyse(tmp_path / 'camp')
+    assert campaign_main(['analyse', str(tmp_path / 'camp')]) == 2
+    assert 'no campaign step events' in capsys.readouterr().err
