@@ -20,7 +20,8 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     code = graph_main(['--duration', '19', '--domain-id', str(domain_id), '--command', '5:e',
                        '--command', '6:spiral', '--json'])
     report = json.loads(capsys.readouterr().out)
-    assert code == 0, report
+    # the refused command (spiral) makes the run a failure, and is its only one
+    assert code == 1 and report['failures'] == ['injection_node refused 1 command(s)'], report['failures']
     for exe, node in report['nodes'].items():
         assert node['exit_code'] == 0 and node['stop_seconds'] < 2.0, (exe, node)
     probe = report['probe']
@@ -129,3 +130,18 @@ def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
     pred = report['tables'][itf.MODEL_PREDICTION.name]
     for f_model in truth:
         assert min(abs(f - f_model) for f in pred['frequency_hz']) < 0.5, (truth, pred)
+
+
+def test_a_graph_whose_source_never_started_is_not_ok(domain_id, capsys, tmp_path):
+    """sensor_node at ERROR (a backend that does not exist) publishes no probe block:
+    the run is a failure that says so, and identification_node does not sit at OK
+    "waiting" for blocks that will never come."""
+    params = tmp_path / 'nosource.yaml'
+    params.write_text(SIM_PARAMS.read_text().replace('backend: table', 'backend: nosuch'))
+    code = graph_main(['--params', str(params), '--duration', '9', '--domain-id', str(domain_id), '--json'])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 1 and not report['ok'] and report['probe']['blocks'] == 0
+    text = ' | '.join(report['failures'])
+    assert 'sensor_node was at ERROR' in text and 'nosuch' in text and 'no probe block flowed' in text
+    ident = report['nodes']['identification_node']['diagnostics']
+    assert ident['level'] == 1 and 'no probe block' in ident['message'], ident

@@ -283,3 +283,24 @@ def test_sensor_backends_are_registered_and_complete():
         assert cls.timed == (name == 'daqmx')
     with pytest.raises(KeyError):
         load_backend('no-such-backend')
+
+
+def test_no_test_that_cannot_fail():
+    """Patterns that make an assertion vacuous: ``np.all``/``numpy.all`` of a generator
+    (a generator object is truthy), an ``assert`` of a constant, a bare ``except`` (or
+    one of Exception, BaseException, AssertionError) whose body is only ``pass``: it
+    swallows the assertion it guards.  Catching the error a property test expects
+    (``except UsageError: pass``) is fine."""
+    bad = []
+    for p in sorted(list(ROOT.glob('tests/*.py')) + list(SRC.glob('*/test/*.py'))):
+        for n in ast.walk(ast.parse(p.read_text())):
+            if isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute) and n.func.attr == 'all' \
+                    and getattr(n.func.value, 'id', '') in ('np', 'numpy') and n.args \
+                    and isinstance(n.args[0], ast.GeneratorExp):
+                bad.append(f'{rel(p)}:{n.lineno} np.all over a generator')
+            elif isinstance(n, ast.Assert) and isinstance(n.test, ast.Constant):
+                bad.append(f'{rel(p)}:{n.lineno} assert of a constant')
+            elif isinstance(n, ast.ExceptHandler) and all(isinstance(s, ast.Pass) for s in n.body) and (
+                    n.type is None or getattr(n.type, 'id', '') in ('Exception', 'BaseException', 'AssertionError')):
+                bad.append(f'{rel(p)}:{n.lineno} except: pass')
+    assert not bad, '\n'.join(bad)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
 from typing import Callable, Sequence
 
 from .errors import CoreError
@@ -28,28 +29,66 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+_PROGRESS = {'open': False}
+
+
+def progress_line(text: str) -> None:
+    """Show progress on stderr, overwriting the previous progress line; the line is
+    ended (a newline) by :func:`end_progress`, which :func:`guarded` calls before any
+    message and at the end, so an error is never glued to a progress text."""
+    print('\r' + text, end='', file=sys.stderr, flush=True)
+    _PROGRESS['open'] = True
+
+
+def end_progress() -> None:
+    """End an open progress line with a newline."""
+    if _PROGRESS['open']:
+        print(file=sys.stderr, flush=True)
+        _PROGRESS['open'] = False
+
+
 def guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseException]] = ()) -> int:
     """Run ``main()``; every failure becomes one line on stderr and exit code 2
-    (Ctrl-C: one line and 130)."""
+    (Ctrl-C: one line and 130).  Python warnings (numpy's RuntimeWarnings, a library's
+    UserWarning) are caught and become one line at the end."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter('default')
+        for quiet in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+            warnings.filterwarnings('ignore', category=quiet)      # the libraries' business, not the user's
+        code = _guarded(prog, main, expected)
+    end_progress()
+    if caught:
+        first = caught[0]
+        more = f' (and {len(caught) - 1} more)' if len(caught) > 1 else ''
+        print(f'{prog}: warning: {first.category.__name__}: {one_line(first.message, 160)}{more}', file=sys.stderr)
+    return code
+
+
+def _guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseException]] = ()) -> int:
     catch: tuple[type[BaseException], ...] = (UsageError, *expected)
     try:
         return main()
     except catch as exc:
+        end_progress()
         print(f'{prog}: error: {one_line(exc)}', file=sys.stderr)
     except KeyboardInterrupt:
+        end_progress()
         print(f'{prog}: interrupted', file=sys.stderr)
         return 130
     except MemoryError:
+        end_progress()
         print(f'{prog}: error: out of memory (reduce the problem size)', file=sys.stderr)
     except OSError as exc:
+        end_progress()
         where = f' {exc.filename}' if getattr(exc, 'filename', None) else ''
         print(f'{prog}: error: cannot access{where}: {exc.strerror or one_line(exc)}', file=sys.stderr)
     except Exception as exc:  # noqa: BLE001 - the contract: never a traceback
+        end_progress()
         print(f'{prog}: error: {type(exc).__name__}: {one_line(exc)}', file=sys.stderr)
     return 2
 
 
-def one_line(exc: BaseException, limit: int = 300) -> str:
+def one_line(exc: BaseException | Warning | str, limit: int = 300) -> str:
     text = ' '.join(str(exc).split()) or type(exc).__name__
     return text if len(text) <= limit else text[:limit - 3] + '...'
 

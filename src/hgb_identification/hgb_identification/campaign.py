@@ -243,6 +243,11 @@ class Driver:
                 pass
         raise CampaignError(f'the injection did not reach {spec} within {timeout:.0f} s (is injection_node active?)')
 
+    def sensor_value(self, key: str, default: str) -> str:
+        """A value of sensor_node's last /diagnostics status (default: none yet, or the rig's)."""
+        values = next((v for k, (_, _, v) in self.mon.status.items() if k.endswith('sensor_node')), {})
+        return values.get(key, default)
+
     def sensor_up_to_date(self) -> bool:
         """False while the twin backend runs on modes of an earlier operating point
         (its ``twin_up_to_date`` diagnostic); other backends have no such lag."""
@@ -303,6 +308,11 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             drv.spin(st.settle_s)
             drv.wait(drv.sensor_up_to_date, 60, 'the simulated rig\'s modes for this operating point')
             dwell = st.dwell_s
+            if st.ramp and drv.set_sim(**{'twin.prefetch_to_rpm': st.ramp['to']}):
+                # the twin computes the run-up's modal points first, as the rig has them at once
+                drv.spin(1.2)                              # a fresh status, not the one from before
+                drv.wait(lambda: drv.sensor_value('twin_prefetched', 'True') == 'True', 180,
+                         'the simulated rig\'s modes along the run-up')
             if st.ramp:
                 dwell = abs(st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s']
                 if not drv.set_sim(**{'twin.ramp_rpm_per_s': st.ramp['rpm_per_s'], 'sim.speed_rpm': st.ramp['to']}):

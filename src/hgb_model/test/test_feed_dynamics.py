@@ -91,23 +91,27 @@ def test_complex_s_modes_are_eigenvalues_of_the_system_at_their_own_s(rig_c):
         assert sv[-1] < 1e-6 * sv[0], (lam, sv[-1] / sv[0])
 
 
-@pytest.mark.parametrize('strategy', ['c', 'e'])
-def test_complex_s_agrees_with_the_real_frequency_iteration_at_small_damping(strategy):
+@pytest.mark.parametrize('strategy, light', [('c', 0), ('e', 1)])
+def test_complex_s_agrees_with_the_real_frequency_iteration_at_small_damping(strategy, light):
     """The real-frequency iteration is exact at Re lambda = 0 only: the two agree to
-    O(zeta) (to 1e-3 below zeta = 0.03) and part at larger damping."""
+    O(zeta) (to 1e-3 below zeta = 0.03) and part at larger damping.  Strategy e has
+    one lightly damped mode (the close agreement is checked on it), c none (there
+    the two must part, by more than the 1e-3 of a light mode)."""
     model, _ = rig_system(strategy=strategy, grid=(36, 12), reduction=12)
     exact = model.modes(4000.0, 3)
     real = model.modes(4000.0, 3, complex_s=False)
-    small = 0
+    small, rels = 0, []
     for a, b in zip(exact, real):
         z = a.damping_factor
         rel = abs(a.eigenvalue - b.eigenvalue) / abs(a.eigenvalue)
+        rels.append(rel)
         print(f'{strategy}: zeta {z:.3f}: complex-s vs real-frequency eigenvalue differ by {rel:.2e}')
         assert rel < max(1e-3, 0.3 * z), (a, b)
         small += z < 0.03
         if z < 0.03:
             assert rel < 1e-3, (a, b)
-    assert strategy == 'c' or small >= 1
+    assert small == light                               # the modes the docstring says each strategy has
+    assert max(rels) > 1e-3                             # and at larger damping the two part
 
 
 def test_synchronous_coefficients_are_those_at_the_spin_frequency():
@@ -216,11 +220,13 @@ def test_a_narrower_throttle_passes_less():
     assert all(x > y > 0 for x, y in zip(flows, flows[1:]))
 
 
-def test_the_default_model_reproduces_the_measured_tables_3_4():
-    """The shipped files (docs/fidelity.md): the curtain at the CFD's C_d 0.9 behind
-    the fitted pin throttle, its pocket between the two, against the paper's
-    measured frequencies and damping factors (vertical pair, 400-800.5 kPa,
-    2000-6000 rpm), the model mode nearest each."""
+def test_regression_guard_the_shipped_files_still_fit_tables_3_4():
+    """A regression guard, not a verification: the shipped files were fitted to these
+    very tables (docs/fidelity.md), so this only says that no change of the code has
+    moved the model away from its fit.  The curtain at the CFD's C_d 0.9 behind the
+    fitted pin throttle, its pocket between the two, against the paper's measured
+    frequencies and damping factors (vertical pair, 400-800.5 kPa, 2000-6000 rpm),
+    the model mode nearest each."""
     from hgb_model.studies import base_inputs, predict, read_points
     bearing, rotor, source = base_inputs(None, None)
     assert bearing.discharge_coefficient == 0.9 and bearing.orifices[0].throttle_area > 0

@@ -23,7 +23,8 @@ def _root(monkeypatch):
 def test_optimum_at_15000_rpm_beats_the_paper_and_is_what_modes_computes(capsys):
     assert main(['optimize', '--speed', '15000', '--orifices', '1,2,3,4', '--max-evaluations', '24', '--json']) == 0
     o = json.loads(capsys.readouterr().out)
-    assert set(o) == {'objective', 'speed_rpm', 'pressures', 'value', 'strategies', 'evaluations', 'seconds'}
+    assert set(o) == {'objective', 'speed_rpm', 'pressures', 'value', 'strategies', 'evaluations', 'seconds', 'inputs'}
+    assert o['inputs']['command'] == 'optimize' and len(o['inputs']['bearing']['sha256']) == 64
     assert o['objective'] == 'damping' and set(o['strategies']) == set('abcde')
     assert o['value'] >= max(o['strategies'].values())
     assert all(101325.0 - 1e-6 <= p <= 851325.0 + 1e-6 for p in o['pressures'])

@@ -77,6 +77,8 @@ PARAMS = (
     Param('twin.forcing', 0.05, 'twin: ambient force at the disc, each axis (N/sqrt(Hz))', 0.0, 1e3),
     Param('twin.impulse', 0.01, 'twin: impact impulse on the disc (N s)', 0.0, 10.0),
     Param('twin.probe_range', 1.0e-3, 'twin: probes clip at +- this (m)', 1e-6, 1.0),
+    Param('twin.prefetch_to_rpm', 0.0, 'twin: compute the modal points from the speed now up to this one, '
+          'ahead of a run-up (rpm; 0: none; set live by the campaign runner)', 0.0, 40000.0),
     Param('daqmx.device', 'Dev1', 'daqmx: device name (its ai/SampleClock clocks the counter too)', read_only=True),
     Param('daqmx.probe_channels', ['Dev1/ai0', 'Dev1/ai1'], 'daqmx: analog inputs of the x and y probes',
           read_only=True),

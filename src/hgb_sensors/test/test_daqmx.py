@@ -53,7 +53,7 @@ def test_blocks_on_one_clock_scaled_and_unwrapped():
     step = np.diff(cont)
     count = 2 * np.pi / CFG.counts_per_rev
     assert np.all(np.abs(step - 2 * np.pi * 100.0 / FS) <= count + 1e-12)       # 100 rev/s, +- one count
-    assert np.all((b.angle >= 0) & (b.angle < 2 * np.pi) for b in blocks)
+    assert all(bool(np.all((b.angle >= 0) & (b.angle < 2 * np.pi))) for b in blocks)
     p = blocks[-1].pressures
     assert p[0] == pytest.approx(7.5e5 + 101325.0) and p[2] == pytest.approx(2.25 * 2e5 - 5e4 + 101325.0)
     assert np.isnan(p[1]) and np.isnan(p[3]) and np.isnan(p[4])      # not wired: not invented

@@ -5,11 +5,10 @@ from typing import Any, Sequence
 import argparse
 
 import json
-import sys
 import time
 
 import numpy as np
-from hgb_core.cli_common import UsageError, finite_type
+from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 
 from .args import MAX_RPM, add_bearing_args, inputs, model_from_args, numbers, speed_range
@@ -139,9 +138,8 @@ def sweep_strategies(model: BearingModel, speeds: Vector, strategies: Sequence[s
             out[s].append(model.operating_point(float(v), feed, (whirl_hz,)))
             done += 1
             if progress:
-                print(f'\r  {done}/{total} operating points', end='', file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
+                progress_line(f'  {done}/{total} operating points')
+    end_progress()
     return out
 
 

@@ -2,11 +2,10 @@
 from __future__ import annotations
 
 import json
-import sys
 import time
 
 import numpy as np
-from hgb_core.cli_common import UsageError, finite_type
+from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, feed_pressures, model_from_args, numbers, speed_range
 
 from .stability import threshold, threshold_fast
@@ -15,7 +14,9 @@ from .system import COEFFICIENTS, rig_system
 
 def _progress(label):
     def show(i, n):
-        print(f'\r  {label} {i}/{n}', end='' if i < n else '\n', file=sys.stderr, flush=True)
+        progress_line(f'  {label} {i}/{n}')
+        if i >= n:
+            end_progress()
     return show
 
 

@@ -6,7 +6,7 @@ import sys
 import time
 
 import yaml
-from hgb_core.cli_common import UsageError, finite_type
+from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
 
 from . import calibration as cal
@@ -62,10 +62,8 @@ def cmd_calibrate(a) -> int:
     fit = cal.calibrate(points, names, rotor_file=a.rotor, bearing_file=a.bearing, grid=parse_grid(a.grid),
                         injection_model=a.injection_model, pattern=a.pattern, damping_weight=a.damping_weight,
                         bearing=bearing_from_args(a),
-                        progress=None if a.json else lambda k: print(f'\r  model evaluations {k}', end='',
-                                                                   file=sys.stderr, flush=True))
-    if not a.json:
-        print(file=sys.stderr)
+                        progress=None if a.json else lambda k: progress_line(f'  model evaluations {k}'))
+    end_progress()
     fit['seconds'] = time.perf_counter() - t
     if a.write:
         fixed = {} if a.pocket_volume is None else {'pocket_volume': a.pocket_volume}
@@ -122,7 +120,7 @@ def _objective(a):
 
 
 def _progress(k):
-    print(f'\r  model evaluations {k}', end='', file=sys.stderr, flush=True)
+    progress_line(f'  model evaluations {k}')
 
 
 def cmd_optimize(a) -> int:
@@ -167,7 +165,7 @@ def cmd_schedule(a) -> int:
         raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speeds; a schedule takes at most 200')
     obj = _objective(a)
     sch = schedule(obj, speeds, _orifices(a.orifices), a.hysteresis,
-                   progress=None if a.json else lambda i, n: print(f'\r  speeds {i}/{n}', end='', file=sys.stderr))
+                   progress=None if a.json else lambda i, n: progress_line(f'  speeds {i}/{n}'))
     try:
         with open(a.out, 'w') as f:
             yaml.safe_dump({'schedule': sch}, f, sort_keys=False)

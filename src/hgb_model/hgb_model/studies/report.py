@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from hgb_core.cli_common import end_progress, progress_line
 from hgb_core.paper import CITATION, TABLE5
 
 from hgb_model.studies import calibration as cal
@@ -64,7 +65,9 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
 
 def _progress_bar():
     def show(i, n):
-        print(f'\r    {i}/{n}', end='' if i < n else '\n', file=sys.stderr, flush=True)
+        progress_line(f'    {i}/{n}')
+        if i >= n:
+            end_progress()
     return show
 
 
@@ -79,9 +82,8 @@ def write_report(a) -> list[str]:
     if a.calibrate:
         _say(f'calibrating {", ".join(names)} to the measured Tables 3-4 ...')
         fit = cal.calibrate(points, names, a.rotor, a.bearing, parse_grid(a.grid), a.injection_model, a.pattern,
-                            progress=lambda k: print(f'\r    model evaluations {k}', end='', file=sys.stderr,
-                                                     flush=True))
-        print(file=sys.stderr)
+                            progress=lambda k: progress_line(f'    model evaluations {k}'))
+        end_progress()
         configs['refit'] = {k: v['fitted'] for k, v in fit['parameters'].items()}
     results = {label: run_configuration(label, values, a, out, points) for label, values in configs.items()}
     files = [f for r in results.values() for f in r['files']]

@@ -25,7 +25,8 @@ class TwinSource(BackendBase):
     def __init__(self, p: dict, fs: float, ambient: float):
         self.model = TwinModel(p['twin.rotor_file'] or None, p['twin.bearing_file'] or None)
         self.ambient = ambient
-        self.worker = PointWorker(self.model)
+        self.worker = PointWorker(self.model, max_pending=64)
+        self._prefetch: list = []
         self.config = TwinConfig(fs=fs, unbalance_gmm=p['twin.unbalance_gmm'], harmonic_2x_m=p['twin.harmonic_2x'],
                                  forcing=p['twin.forcing'], noise_m=p['sim.noise_std'],
                                  probe_range_m=p['twin.probe_range'], encoder_counts=p['sim.encoder_counts'],
@@ -66,9 +67,31 @@ class TwinSource(BackendBase):
         self.touched = touched
         return first, x, y, angle
 
-    def apply(self, name, value) -> None:
-        """Parameters that apply live: the ramp rate, the impact period."""
+    def prefetch(self, to_rpm: float) -> None:
+        """Ask for every grid point between the speed now and ``to_rpm``, nearest last
+        (the worker serves the newest request first), so that a run-up there runs on
+        the model's modes from its first block: a real rig has no lag to model."""
         s = self.session
+        lo, hi = sorted((s.rig.speed_rpm, float(to_rpm)))
+        step = s.step_rpm
+        grid = np.arange(np.floor(lo / step) * step, np.ceil(hi / step) * step + step / 2, step)
+        if s.rig.speed_rpm > to_rpm:
+            grid = grid[::-1]
+        self._prefetch = [(float(v), s.pressures) for v in grid]
+        for v in reversed(self._prefetch):
+            self.worker.get(*v)
+
+    @property
+    def prefetched(self) -> bool:
+        """Every point of the last :meth:`prefetch` is computed."""
+        return all(self.model.cached(v, p) is not None for v, p in self._prefetch)
+
+    def apply(self, name, value) -> None:
+        """Parameters that apply live: the ramp rate, the impact period, a prefetch."""
+        s = self.session
+        if name == 'twin.prefetch_to_rpm' and value > 0:
+            self.prefetch(float(value))
+            return
         if name == 'twin.ramp_rpm_per_s':
             s.ramp = abs(float(value))
         elif name == 'sim.impact_period':
@@ -83,7 +106,8 @@ class TwinSource(BackendBase):
                 'twin_speed_rpm': cur.speed_rpm, 'twin_pressures_pa': [round(v) for v in cur.pressures],
                 'contact_samples': rig.contact_samples, 'saturated_samples': rig.saturated_samples,
                 'max_orbit_um': round(rig.max_orbit * 1e6, 2), 'clearance_um': round(self.model.clearance * 1e6, 2),
-                'points_pending': self.worker.pending, 'twin_up_to_date': self.session.up_to_date}
+                'points_pending': self.worker.pending, 'twin_up_to_date': self.session.up_to_date,
+                'twin_prefetched': self.prefetched}
 
     def condition(self) -> str | None:
         """What is not right now (not a fault to hold): the modes lag the operating point."""

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 from hgb_core.strategy import StrategyError
-from hgb_core.cli_common import Parser, UsageError, finite_type, guarded, writable_dir, writable_file
+from hgb_core.cli_common import Parser, UsageError, end_progress, finite_type, guarded, progress_line, writable_dir, writable_file
 from hgb_core.provenance import provenance
 from hgb_model.files import file_record
 
@@ -161,7 +161,9 @@ def _main(argv) -> int:
 
 
 def _progress(i, n):
-    print(f'\r  {i}/{n}', end='' if i < n else '\n', file=sys.stderr, flush=True)
+    progress_line(f'  {i}/{n}')
+    if i >= n:
+        end_progress()
 
 
 def write(out: Path, t, cols, fs: float) -> None:

@@ -41,10 +41,21 @@ class TwinSession:
         lo = np.floor(s / self.step_rpm) * self.step_rpm
         return lo, lo + self.step_rpm, (s - lo) / self.step_rpm
 
+    #: grid points asked for ahead of a ramp, so that they are computed before it gets there
+    PREFETCH = 2
+
     def _point(self, s: float) -> ModalPoint | None:
         if self.ramp == 0 and s == self.target:
             return self.points(s, self.pressures)
         lo, hi, w = self._grid(s)
+        if self.ramp > 0 and s != self.target:
+            # the points the ramp reaches next, farthest first: a worker serving the newest
+            # request first computes them after the two in use (a real rig has no lag here)
+            up = self.target > s
+            for k in range(self.PREFETCH, 0, -1):
+                ahead = (hi if up else lo) + (k if up else -k) * self.step_rpm
+                if min(s, self.target) - self.step_rpm <= ahead <= max(s, self.target) + self.step_rpm:
+                    self.points(ahead, self.pressures)
         a, b = self.points(lo, self.pressures), self.points(hi, self.pressures)
         if a is None or b is None:
             return a or b
