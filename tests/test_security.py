@@ -109,3 +109,80 @@ def test_a_started_node_runs_with_localhost_discovery(domain_id):
     finally:
         stop_node(proc)
     assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in environ
+
+
+# --- the documents against the DDS-Security and SROS2 schemas ----------------------------
+def schema_dir():
+    """The schemas of an installed sros2 (the rig PC), else the reference copy beside the
+    project (shared/reference/dds-security); None when neither exists."""
+    spec = importlib.util.find_spec('sros2')
+    if spec is not None and spec.origin:
+        base = Path(spec.origin).parent / 'policy' / 'schemas'
+        if (base / 'policy.xsd').exists():
+            xml = next(Path(spec.origin).parents[1].rglob('xml.xsd'), None)
+            return {'policy': base / 'policy.xsd', 'governance': base / 'dds' / 'governance.xsd',
+                    'permissions': base / 'dds' / 'permissions.xsd', 'xml': xml}
+    ref = ROOT.parent / 'shared' / 'reference' / 'dds-security'
+    if (ref / 'policy.xsd').exists():
+        return {k: ref / f'{k}.xsd' for k in ('policy', 'governance', 'permissions', 'xml')}
+    return None
+
+
+def schema(kind):
+    import pytest
+    import xmlschema
+    d = schema_dir()
+    if d is None:
+        pytest.skip('no DDS-Security schemas: neither an installed sros2 nor shared/reference/dds-security')
+    locations = [('http://www.w3.org/XML/1998/namespace', str(d['xml']))] if d.get('xml') else None
+    return xmlschema.XMLSchema(str(d[kind]), locations=locations, allow='local')
+
+
+def test_policy_and_governance_are_valid_against_their_schemas():
+    schema('policy').validate(str(SEC / 'policy.xml'))
+    schema('governance').validate(str(SEC / 'governance.xml'))
+
+
+def test_every_permissions_document_is_current_and_valid():
+    gen = _gen().permission_texts()
+    folder = SEC / 'permissions'
+    assert sorted(p.name for p in folder.glob('*.xml')) == sorted(gen), 'run python ros2_ws/security/gen_policy.py'
+    s = schema('permissions')
+    for name, text in gen.items():
+        assert (folder / name).read_text() == text, f'{name}: run python ros2_ws/security/gen_policy.py'
+        s.validate(str(folder / name))
+    # the schema check can fail: a grant without its subject is refused
+    import xmlschema
+    broken = gen['operator.xml'].replace('<subject_name>CN=/hgb/operator</subject_name>', '')
+    try:
+        s.validate(broken)
+    except xmlschema.XMLSchemaValidationError:
+        pass
+    else:
+        raise AssertionError('a grant without subject_name passed the permissions schema')
+
+
+def dds_grants():
+    """{enclave: (published DDS topics, subscribed DDS topics)} from the permissions documents."""
+    out = {}
+    for p in (SEC / 'permissions').glob('*.xml'):
+        grant = ET.parse(p).getroot().find('permissions/grant')
+        pub = {t.text for t in grant.iterfind('allow_rule/publish/topics/topic')}
+        sub = {t.text for t in grant.iterfind('allow_rule/subscribe/topics/topic')}
+        out[grant.get('name').rsplit('/', 1)[1]] = (pub, sub)
+        assert grant.findtext('default') == 'DENY' and grant.findtext('subject_name') == 'CN=' + grant.get('name')
+    return out
+
+
+def test_only_the_commanders_may_command_the_injection_in_dds_terms():
+    g = dds_grants()
+    assert {n for n, (pub, _) in g.items() if 'rt/hgb/injection/command' in pub} == COMMANDERS
+    requests = {n for n, (pub, _) in g.items() if any(t.startswith('rq/injection_node/') for t in pub)}
+    assert requests == COMMANDERS
+    for srv in ('set_parameters', 'change_state', 'get_state'):
+        assert {n for n, (pub, _) in g.items() if f'rq/injection_node/{srv}Request' in pub} == COMMANDERS, srv
+        pub, sub = g['injection_node']
+        assert f'rq/injection_node/{srv}Request' in sub and f'rr/injection_node/{srv}Reply' in pub
+    # SROS2's mapping: ~ is the node's own name, topics under rt/
+    assert 'rr/sensor_node/set_parametersReply' in g['sensor_node'][0]
+    assert 'rt/hgb/probe' in g['sensor_node'][0] and 'rt/hgb/probe' in g['identification_node'][1]
