@@ -29,7 +29,7 @@ class _NoAliases(yaml.SafeLoader):
     """PyYAML's safe loader with aliases refused (their expansion is what a YAML bomb
     exploits; an anchor alone is harmless)."""
 
-    def compose_node(self, parent, index):  # type: ignore[no-untyped-def]
+    def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
             raise yaml.composer.ComposerError(None, None, f'YAML alias *{event.anchor} is not accepted '
