@@ -7,7 +7,6 @@ Ground truth: bags written here from the simulated rig, two modes of known frequ
 import csv
 import json
 
-import numpy as np
 import pytest
 from rosbags.typesys import Stores, get_typestore
 

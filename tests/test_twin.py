@@ -165,3 +165,18 @@ def test_twin_bad_input(capsys):
         assert twin_main(argv) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and msg in err, err
+
+
+def test_impacts_of_the_default_impulse_are_found_and_identified(tmp_path, capsys):
+    """A plan's ``impacts: 2.0`` means an impact hammer every 2 s: with the twin's default
+    impulse the free decays stand out of the ambient response, the decay method finds
+    every impact and the two modes of the truth (hgb-model modes) within 2 %."""
+    out = run_json(capsys, twin_main, ['--speed', '4000', '--strategy', 'b', '--duration', '12', '--impacts', '2.0',
+                                       '--out', str(tmp_path / 'imp.csv'), '--json'])
+    truth = sorted(m['frequency_hz'] for m in out['modes'][:2])
+    got = run_json(capsys, identify_main, [str(tmp_path / 'imp.csv'), '--speed', '4000', '--method', 'decay',
+                                           '--json'])
+    assert got['method'] == 'decay' and got['impacts'] >= 5                  # impacts at 2, 4, ..., 10 s
+    found = [m['frequency_hz'] for m in got['modes']]
+    for f in truth:
+        assert min(abs(g / f - 1) for g in found) < 0.02, (truth, found)

@@ -75,7 +75,8 @@ PARAMS = (
     Param('twin.unbalance_gmm', 2.0, 'twin: unbalance at the disc (g mm)', 0.0, 1e4),
     Param('twin.harmonic_2x', 0.2e-6, 'twin: 2x response at the probes (m)', 0.0, 1e-3),
     Param('twin.forcing', 0.05, 'twin: ambient force at the disc, each axis (N/sqrt(Hz))', 0.0, 1e3),
-    Param('twin.impulse', 0.01, 'twin: impact impulse on the disc (N s)', 0.0, 10.0),
+    Param('twin.impulse', 0.1, 'twin: impact impulse on the disc (N s; an impact hammer: ~100 N over 1 ms)',
+          0.0, 10.0),
     Param('twin.probe_range', 1.0e-3, 'twin: probes clip at +- this (m)', 1e-6, 1.0),
     Param('twin.prefetch_to_rpm', 0.0, 'twin: compute the modal points from the speed now up to this one, '
           'ahead of a run-up (rpm; 0: none; set live by the campaign runner)', 0.0, 40000.0),

@@ -28,7 +28,7 @@ from hgb_model.files import file_record
 from hgb_model.film import BearingError, feed_pressures
 from hgb_model.rotor import RotorError
 from .model import TwinConfig, TwinModel, threshold_along
-from .session import TwinSession
+from .session import IMPULSE_NS, TwinSession
 
 BLOCK = 200
 #: The fastest ramp (rpm/s): sensor_node's twin.ramp_rpm_per_s range.
@@ -72,6 +72,8 @@ def build_parser() -> Parser:
                     metavar='N_PER_SQRT_HZ', help='ambient force at the disc, each axis (default %(default)s)')
     ap.add_argument('--impacts', type=finite_type('--impacts', 0.0, 3600.0), default=0.0, metavar='PERIOD_S',
                     help='a force impulse on the disc every PERIOD_S s (0: none)')
+    ap.add_argument('--impulse', type=finite_type('--impulse', 0.0, 10.0), default=IMPULSE_NS, metavar='N_S',
+                    help='the impulse of each impact (N s; default %(default)s, an impact hammer)')
     ap.add_argument('--noise', type=finite_type('--noise', 0.0, 1e-3), default=TwinConfig.noise_m, metavar='M',
                     help='probe noise, each channel (m rms; default %(default)s)')
     ap.add_argument('--seed', type=int, default=1, metavar='N')
@@ -124,7 +126,7 @@ def _main(argv) -> int:
         pts = model.along(grid, pressures, progress)
         threshold = threshold_along(pts if stop >= start else pts[::-1])
     config = TwinConfig(fs=a.fs, unbalance_gmm=a.unbalance, forcing=a.forcing, noise_m=a.noise, seed=a.seed)
-    session = TwinSession(model, config, start, pressures, rate, stop, a.impacts)
+    session = TwinSession(model, config, start, pressures, rate, stop, a.impacts, a.impulse)
     truth = session.current.modes
     with np.errstate(divide='ignore', invalid='ignore'):
         seen = session.current.visibility(a.forcing, a.noise, a.fs)

@@ -8,6 +8,10 @@ import numpy as np
 from hgb_core.modal import TWO_PI
 from .model import ModalPoint, TwinConfig, TwinModel, TwinRig
 
+#: An impact hammer's impulse on the disc (N s): about 100 N over 1 ms.  At 0.01 N s the
+#: free decays drowned in the ambient response (no impact found in 12 s at 2 s periods).
+IMPULSE_NS = 0.1
+
 
 class TwinSession:
     """The twin run block by block: speed held or ramped towards a target, feed
@@ -21,7 +25,7 @@ class TwinSession:
 
     def __init__(self, model: TwinModel, config: TwinConfig, speed_rpm: float, pressures=None,
                  ramp_rpm_per_s: float = 0.0, target_rpm: float | None = None, impact_period: float = 0.0,
-                 impulse_ns: float = 0.01, speed_step: float = 250.0, points=None):
+                 impulse_ns: float = IMPULSE_NS, speed_step: float = 250.0, points=None):
         self.model, self.config = model, config
         self.points = points or model.point
         self.pressures = None if pressures is None else tuple(float(v) for v in pressures)
