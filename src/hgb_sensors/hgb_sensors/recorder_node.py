@@ -34,7 +34,7 @@ from sensor_msgs.msg import PointCloud2
 
 from hgb_core import interfaces as itf
 from .bags import BagFiles
-from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core.cli_common import Parser, UsageError, finite_type, end_progress, guarded, progress_line
 from hgb_core.probe_codec import CodecError, Continuity, decode_probe
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
@@ -152,8 +152,7 @@ def record(out, topics=None, duration: float = 0.0, progress: bool = False, stop
             ex.spin_once(timeout_sec=0.05)
             if progress and time.monotonic() - last >= 2.0:
                 last = time.monotonic()
-                print(f'\r  {last - t0:6.1f} s, {sum(node.bag.counts.values())} messages', end='',
-                      file=sys.stderr, flush=True)
+                progress_line(f'  {last - t0:6.1f} s, {sum(node.bag.counts.values())} messages')
     finally:
         summary = None
         if node is not None:
@@ -163,8 +162,7 @@ def record(out, topics=None, duration: float = 0.0, progress: bool = False, stop
         rclpy.try_shutdown(context=ctx)
         for s, h in old.items():
             signal.signal(s, h)
-        if progress:
-            print(file=sys.stderr)
+        end_progress()
     return summary
 
 
@@ -181,7 +179,12 @@ def cli(argv=None) -> int:
         a = ap.parse_args(argv)
         if Path(a.out).exists() and (not Path(a.out).is_dir() or any(Path(a.out).iterdir())):
             raise UsageError(f'--out {a.out} exists and is not an empty directory')
-        topics = [t.strip() for t in a.topics.split(',') if t.strip()] if a.topics else list(itf.RECORDED)
+        if a.topics is None:
+            topics = list(itf.RECORDED)
+        else:
+            topics = [t.strip() for t in a.topics.split(',') if t.strip()]
+            if not topics:          # an empty list is not "every topic"
+                raise UsageError(f'--topics {a.topics!r} names no topic (omit --topics to record every one)')
         known = {s.name for s in itf.STREAMS}
         bad = [t for t in topics if t not in known]
         if bad:
