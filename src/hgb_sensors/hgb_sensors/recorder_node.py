@@ -20,7 +20,6 @@ import argparse
 import importlib
 import json
 import signal
-import sys
 import time
 from pathlib import Path
 
