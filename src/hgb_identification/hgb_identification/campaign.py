@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 from hgb_core.cli_common import Parser, UsageError, guarded
 from hgb_core.inputs import load_yaml, quote
+from hgb_core.provenance import path_record, provenance
 
 from .campaign_report import analyse
 from .errors import CampaignError
@@ -374,6 +375,9 @@ def main(argv=None) -> int:
             res = analyse(a.dir, progress=not a.json)
         res['seconds'] = time.perf_counter() - t
         if a.json:
+            res['inputs'] = provenance('hgb-campaign', 'hgb_identification', command=a.command, **(
+                {'plan': path_record(a.plan), 'params': path_record(a.params) if a.params else 'ros2_ws/config/twin.yaml',
+                 'attach': a.attach} if a.command == 'run' else {'bag': path_record(Path(a.dir) / 'bag')}))
             print(json.dumps(res, indent=2, default=float))
         else:
             print(f'report: {res["report"]} ({len(res["steps"])} rows, {len(res["thresholds"])} thresholds, '

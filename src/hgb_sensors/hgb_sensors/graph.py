@@ -24,6 +24,7 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core.provenance import path_record, provenance
 from .graph_report import format_report, verdict
 from hgb_ros.common import Param
 
@@ -263,6 +264,9 @@ def _main(argv) -> int:
     report = run_graph(Path(a.install), read_nodes(Path(a.launch)), [a.params], a.duration, domain,
                        sorted(a.command), a.log_dir, progress=not a.json, tolerance=a.tolerance)
     if a.json:
+        report['inputs'] = provenance('hgb-graph', 'hgb_sensors', params=path_record(a.params),
+                                      duration_s=a.duration, commands=[list(c) for c in sorted(a.command)],
+                                      tolerance=a.tolerance)
         print(json.dumps(report, indent=2))
     else:
         print(format_report(report))

@@ -34,6 +34,7 @@ from sensor_msgs.msg import PointCloud2
 from hgb_core import interfaces as itf
 from .bags import BagFiles
 from hgb_core.cli_common import Parser, UsageError, finite_type, end_progress, guarded, progress_line
+from hgb_core.provenance import provenance
 from hgb_core.probe_codec import CodecError, Continuity, decode_probe
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
@@ -190,6 +191,7 @@ def cli(argv=None) -> int:
             raise UsageError(f'unknown topic(s) {", ".join(bad)} (known: {", ".join(sorted(known))})')
         summary = record(a.out, topics, a.duration, progress=not a.json)
         if a.json:
+            summary['inputs'] = provenance('hgb-record', 'hgb_sensors', topics=topics, duration_s=a.duration)
             print(json.dumps(summary, indent=2))
         else:
             counts = ', '.join(f'{t} {n}' for t, n in summary['messages'].items() if n)

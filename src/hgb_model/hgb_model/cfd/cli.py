@@ -22,6 +22,7 @@ import numpy as np
 from hgb_core.cli_common import Parser, finite_type, guarded
 
 from hgb_core.paper import PAPER_LEVELS, TABLE2
+from hgb_core.provenance import path_record, provenance
 from hgb_model.film import numbers
 from hgb_model.film import Bearing, BearingError
 from .case import DEFAULT_CELLS, CaseError, CaseSpec, Counts, write_case
@@ -87,7 +88,7 @@ def cmd_case(a) -> int:
     out = write_case(spec, a.out, force=a.force)
     d = spec.to_dict()
     if a.json:
-        print(json.dumps({'case': str(out), **d}, indent=2))
+        print(json.dumps({'case': str(out), **d, 'inputs': _inputs(a)}, indent=2))
     else:
         print(f'wrote {out}: quarter bearing around orifice {spec.orifice} ({spec.orifice_angle_deg:g} deg), '
               f'half modelled (symmetry plane)')
@@ -115,7 +116,7 @@ def _run_text(case, res) -> None:
 def cmd_run(a) -> int:
     res = run_case(a.case, a.processes, a.max_iterations, progress=None if a.json else _progress())
     if a.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        print(json.dumps({**res.to_dict(), 'inputs': _inputs(a)}, indent=2))
     else:
         _run_text(a.case, res)
     return 0 if res.converged else 1
@@ -124,7 +125,7 @@ def cmd_run(a) -> int:
 def cmd_force(a) -> int:
     rep = force_report(a.case, Bearing.from_file(a.bearing))
     if a.json:
-        print(json.dumps(rep, indent=2))
+        print(json.dumps({**rep, 'inputs': _inputs(a)}, indent=2))
         return 0
     print(f'{a.case}: {rep["inlet_pressure"] / 1e3:.1f} kPa, {rep["speed_rpm"]:g} rpm, {rep["cells"]} cells, '
           f'{"converged" if rep["converged"] else "NOT converged"} ({rep["iterations"]} iterations)')
@@ -177,7 +178,7 @@ def cmd_table2(a) -> int:
         with tempfile.TemporaryDirectory(prefix='hgb-cfd-') as tmp:
             out = table2(a.cells, a.processes, bearing, Path(tmp), a.max_iterations)
     if a.json:
-        print(json.dumps(out, indent=2))
+        print(json.dumps({**out, 'inputs': _inputs(a)}, indent=2))
     else:
         print(f'Quarter-bearing film force (N), paper Table 2 beside ours ({out["cells"]} cells, '
               f'{out["seconds"]:.0f} s on {out["processes"]} process{"es" if out["processes"] > 1 else ""})')
@@ -194,6 +195,17 @@ def cmd_table2(a) -> int:
             print(f'discharge coefficient matching our CFD\'s flow: {out["discharge_coefficient_mean"]:.4f} '
                   f'(range {lo:.4f} .. {hi:.4f})')
     return 0 if all(r['converged'] for r in out['rows']) else 1
+
+
+def _inputs(a) -> dict:
+    """What a result comes from: the command, its case (its spec's hash) or bearing file."""
+    extra = {}
+    case = getattr(a, 'case', None) or getattr(a, 'out', None)
+    if case and (Path(case) / 'case.json').exists():
+        extra['case'] = path_record(Path(case) / 'case.json')
+    if getattr(a, 'bearing', None):
+        extra['bearing'] = path_record(a.bearing)
+    return provenance('hgb-cfd', 'hgb_model', command=a.command, **extra)
 
 
 COMMANDS = {'case': cmd_case, 'run': cmd_run, 'force': cmd_force, 'table2': cmd_table2}
