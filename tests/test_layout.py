@@ -35,7 +35,7 @@ SUBPACKAGES = ('hgb_model.film', 'hgb_model.rotor', 'hgb_model.cfd', 'hgb_model.
 #: rosdistro lacks are defined in ros2_ws/rosdep.yaml)
 ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
           'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip', 'mcap': 'python3-mcap-pip',
-          'nidaqmx': 'python3-nidaqmx-pip'}
+          'nidaqmx': 'python3-nidaqmx-pip', 'distributed': 'python3-distributed-pip', 'pyarrow': 'python3-pyarrow-pip'}
 ROS_PREFIXES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces')
 ROS_SUFFIXES = ('_msgs', '_srvs', '_interfaces')
 

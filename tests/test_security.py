@@ -94,7 +94,7 @@ def test_discovery_defaults_to_localhost_and_widens_only_by_opt_in(tmp_path):
 
 
 def test_hgb_graph_runs_the_graph_on_localhost(domain_id, capsys):
-    code = graph_main(['--duration', '8', '--domain-id', str(domain_id), '--json'])
+    code = graph_main(['--duration', '8', '--domain-id', str(domain_id), '--tolerance', '0.2', '--json'])
     report = json.loads(capsys.readouterr().out)
     assert code == 0 and report['discovery']['range'] == 'LOCALHOST'
     assert 'only this machine' in report['discovery']['message']

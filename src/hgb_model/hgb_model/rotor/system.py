@@ -68,12 +68,14 @@ class GasBearing:
 def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, pressures=None,
                grid=None, injection_model: str | None = None, load=RIG_LOAD,
                bearing_model: BearingModel | None = None, reduction: int | None = None,
-               coefficients: str = 'whirl') -> tuple[RotorModel, GasBearing | None]:
-    """The rotor of ``rotor_file`` (default: the rig) with its ``type: gas`` bearing
-    modelled by the MRE bearing of ``bearing_file`` at the strategy or pressures."""
+               coefficients: str = 'whirl', rotor_data: dict | None = None) -> tuple[RotorModel, GasBearing | None]:
+    """The rotor of ``rotor_file`` (default: the rig; or the rotor-file mapping
+    ``rotor_data``) with its ``type: gas`` bearing modelled by the MRE bearing of
+    ``bearing_file`` at the strategy or pressures."""
     from hgb_model.film import DEFAULT_GRID
     bm = bearing_model or BearingModel.from_file(bearing_file, grid or DEFAULT_GRID, injection_model)
     gas = GasBearing(bm, feed_pressures(bm.bearing, strategy, pressures), load, coefficients=coefficients)
-    rotor = Rotor.from_file(rotor_file, gas_bearing=gas)
+    rotor = Rotor.from_file(rotor_file, gas_bearing=gas) if rotor_data is None else \
+        Rotor.from_dict(rotor_data, str(rotor_file or 'rotor'), gas_bearing=gas)
     used = any(b.kind == 'gas' for b in rotor.bearings)
     return RotorModel(rotor, reduction=reduction), gas if used else None

@@ -196,17 +196,19 @@ def predict(points, values, bearing, rotor_data, source, grid, injection_model, 
 
 def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model=None,
               pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60,
-              bearing: Bearing | None = None) -> dict:
+              bearing: Bearing | None = None, rotor_data: dict | None = None) -> dict:
     """Fit ``names`` to the measured ``points``; ``bearing``: the bearing to start
-    from instead of ``bearing_file``'s (e.g. with --pocket-volume applied)."""
+    from instead of ``bearing_file``'s (e.g. with --pocket-volume applied); ``rotor_data``
+    the rotor-file mapping instead of ``rotor_file``'s."""
     n_residuals = len(points) + sum(np.isfinite(p.get('damping_factor', np.nan)) for p in points) \
         if damping_weight > 0 else len(points)
     if n_residuals <= len(names):
         raise BearingError(f'{len(points)} measured points give {n_residuals} residuals for {len(names)} '
                            f'parameters ({", ".join(names)}): a fit needs more residuals than parameters '
                            'to say anything of their uncertainty')
-    file_bearing, rotor_data, source = base_inputs(rotor_file, bearing_file)
+    file_bearing, file_rotor, source = base_inputs(rotor_file, bearing_file)
     bearing = bearing or file_bearing
+    rotor_data = file_rotor if rotor_data is None else rotor_data
     x0_values = initial_values(names, bearing, rotor_data)
     x0 = np.zeros(len(names))
     f_meas = np.array([p['frequency_hz'] for p in points])

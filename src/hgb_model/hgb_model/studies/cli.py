@@ -4,9 +4,10 @@ from __future__ import annotations
 import json
 import sys
 import time
+from pathlib import Path
 
 import yaml
-from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line
+from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line, writable_dir
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
 
 from . import calibration as cal
@@ -43,6 +44,15 @@ def add_commands(sub) -> None:
     k.add_argument('--json', action='store_true')
 
     _add_optimize_commands(sub)
+    st = sub.add_parser('study', help='a design study of the model on Dask (a study file: docs in '
+                                      'hgb_model.studies.study)')
+    st.add_argument('study_file', metavar='STUDY.yaml')
+    st.add_argument('--out', required=True, metavar='DIR', help='results.parquet, parts/, plots/ (resumable)')
+    g = st.add_mutually_exclusive_group()
+    g.add_argument('--workers', type=int, metavar='N', help='a LocalCluster of N single-threaded worker processes '
+                                                            '(default: the machine\'s cores)')
+    g.add_argument('--scheduler', metavar='ADDRESS', help='a running Dask cluster (tcp://host:8786)')
+    st.add_argument('--json', action='store_true')
 
 
 def cmd_report(a) -> int:
@@ -184,4 +194,26 @@ def cmd_schedule(a) -> int:
 
 
 
-COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule}
+def cmd_study(a) -> int:
+    from .engine import read_results, run_study
+    from .study import load_study
+    from .study_plots import write_plots
+    study = load_study(a.study_file)
+    if a.workers is not None and not 1 <= a.workers <= 256:
+        raise UsageError('--workers must be 1..256')
+    writable_dir(a.out, '--out')
+    summary = run_study(study, a.out, a.workers, a.scheduler, progress=None if a.json else progress_line)
+    end_progress()
+    summary['plots'] = write_plots(read_results(summary['results']), study.parameters, study.strategies,
+                                   Path(a.out) / 'plots')
+    if a.json:
+        print(json.dumps({k: summary[k] for k in ('points', 'done', 'failed', 'skipped', 'seconds', 'workers',
+                                                  'results')}, indent=2))
+    else:
+        print(f'{summary["points"]} points: {summary["done"]} computed, {summary["skipped"]} already in {a.out}, '
+              f'{summary["failed"]} failed, {summary["seconds"]:.1f} s on {summary["workers"] or "no"} workers')
+        print(f'  results {summary["results"]}; plots in {Path(a.out) / "plots"}')
+    return 0
+
+
+COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule, 'study': cmd_study}
