@@ -303,7 +303,8 @@ def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixe
     fit started from, e.g. --pocket-volume), for model_node's ``bearing_file`` and
     ``rotor_file`` parameters (and every hgb-model command).  Both carry the fit's id
     (``# hgb-fit: ID``: a rotor and a bearing of different fits get a warning) and
-    the table of measured points it was fitted to, with its SHA-256."""
+    the table of measured points it was fitted to, with its SHA-256; ``fit.json``
+    beside them keeps the fit's values, 1-sigma and correlations (hgb-model uncertainty)."""
     import yaml
     from pathlib import Path
 
@@ -329,4 +330,9 @@ def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixe
         path.write_text('\n'.join(h.format(src=src) for h in head) + '\n'
                         + yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
         files.append(str(path))
+    # the fit itself, for hgb-model uncertainty: values, 1-sigma, correlations, the table's hash
+    (out / 'fit.json').write_text(json.dumps({**{k: fit[k] for k in ('parameters', 'correlation', 'grid',
+                                                                       'pattern', 'degrees_of_freedom')
+                                                 if k in fit}, 'table': tab}, indent=1, default=str) + '\n')
+    files.append(str(out / 'fit.json'))
     return files

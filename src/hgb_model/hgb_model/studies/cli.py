@@ -28,6 +28,8 @@ def add_commands(sub) -> None:
                         'vertical)')
     r.add_argument('--calibrate', action='store_true',
                    help='refit the open parameters to Tables 3-4 first and report the refit too (slow)')
+    r.add_argument('--uncertainty', metavar='DIR', help='a folder of hgb-model uncertainty: Table 5 with its '
+                                                       'intervals and the conclusions\' probabilities')
     k = sub.add_parser('calibrate', help='least-squares fit of uncertain parameters to measured modes')
     k.add_argument('--rotor', metavar='FILE')
     add_bearing_args(k)
@@ -53,9 +55,27 @@ def add_commands(sub) -> None:
                                                             '(default: the machine\'s cores)')
     g.add_argument('--scheduler', metavar='ADDRESS', help='a running Dask cluster (tcp://host:8786)')
     st.add_argument('--json', action='store_true')
+    u = sub.add_parser('uncertainty', help='the calibration\'s uncertainty carried into thresholds a-e and the '
+                                           'paper\'s conclusions (on Dask)')
+    u.add_argument('--samples', type=int, default=200, metavar='N', help='draws of the parameters (default 200)')
+    u.add_argument('--seed', type=int, default=1, metavar='S')
+    u.add_argument('--calibration', metavar='DIR', help='a folder of hgb-model calibrate --write (bearing.yaml, '
+                                                        'rotor.yaml, fit.json); default: the shipped fit')
+    u.add_argument('--grid', default='48x16', metavar='NTHETAxNZ', help='Reynolds grid (default %(default)s, '
+                                                                        'the calibration\'s)')
+    u.add_argument('--speeds', default='2000:40000:250', metavar='START:STOP:STEP',
+                   help='the thresholds\' search range (default %(default)s)')
+    g = u.add_mutually_exclusive_group()
+    g.add_argument('--workers', type=int, metavar='N')
+    g.add_argument('--scheduler', metavar='ADDRESS')
+    u.add_argument('--out', required=True, metavar='DIR', help='uncertainty.json, results.parquet (resumable)')
+    u.add_argument('--json', action='store_true')
 
 
 def cmd_report(a) -> int:
+    if a.uncertainty and not (Path(a.uncertainty) / 'uncertainty.json').exists():
+        raise UsageError(f'--uncertainty {a.uncertainty}: no uncertainty.json (run hgb-model uncertainty --out '
+                         f'{a.uncertainty})')
     files = write_report(a)
     print('wrote ' + ', '.join(files))
     return 0
@@ -216,4 +236,30 @@ def cmd_study(a) -> int:
     return 0
 
 
-COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule, 'study': cmd_study}
+def cmd_uncertainty(a) -> int:
+    from .uncertainty import run_uncertainty
+    grid = parse_grid(a.grid)
+    sp = speed_range(a.speeds)
+    if sp.size < 2:
+        raise UsageError(f'--speeds {a.speeds}: need a range')
+    writable_dir(a.out, '--out')
+    res = run_uncertainty(a.samples, a.seed, a.calibration, a.out, a.workers, a.scheduler, grid,
+                          (float(sp[0]), float(sp[-1])), progress=None if a.json else progress_line)
+    end_progress()
+    if a.json:
+        print(json.dumps({k: res[k] for k in ('samples', 'thresholds', 'conclusions', 'sensitivity')}, indent=2))
+        return 0
+    print(f'{res["samples"]} samples of {res["calibration"]} ({res["failed"]} failed), grid {res["grid"]}, '
+          f'{res["seconds"]:.0f} s')
+    print(f'  {"strategy":>8} {"point":>8} {"p05":>8} {"p50":>8} {"p95":>8}  (rpm; "-": stable to '
+          f'{sp[-1]:.0f} rpm)')
+    for s, q in res['thresholds'].items():
+        cells = [('-' if v is None else f'{v:.0f}') for v in (q['point'], q['p05'], q['p50'], q['p95'])]
+        print(f'  {s:>8} ' + ' '.join(f'{c:>8}' for c in cells))
+    print('  P(conclusion holds): ' + ', '.join(f'{c} {("n/a" if p is None else f"{p:.2f}")}'
+                                               for c, p in res['conclusions'].items()))
+    return 0
+
+
+COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule, 'study': cmd_study,
+            'uncertainty': cmd_uncertainty}

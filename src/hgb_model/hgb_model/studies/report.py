@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import end_progress, progress_line
+from hgb_core.cli_common import UsageError, end_progress, progress_line
 from hgb_core.paper import CITATION, TABLE5
 
 from hgb_model.studies import calibration as cal
@@ -89,7 +89,8 @@ def write_report(a) -> list[str]:
     files = [f for r in results.values() for f in r['files']]
     if fit:
         files += cal.write_calibrated(fit, out / 'refit', a.bearing, a.rotor)
-    files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern, inputs(a))
+    made_from = {**inputs(a), 'uncertainty': getattr(a, 'uncertainty', None)}
+    files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern, made_from)
     return files
 
 
@@ -106,6 +107,16 @@ def conclusions(thr: dict) -> dict[str, bool]:
     v = {s: (np.inf if t is None else t) for s, t in thr.items()}
     return {'i': all(v[s] > v['a'] for s in 'bcde'), 'ii': v['b'] > v['d'] and v['c'] > v['e'],
             'iii': v['c'] > v['b'] and v['e'] > v['d']}
+
+
+def _uncertainty(folder) -> dict | None:
+    if not folder:
+        return None
+    import json
+    path = Path(folder) / 'uncertainty.json'
+    if not path.exists():
+        raise UsageError(f'--uncertainty {folder}: no uncertainty.json (run hgb-model uncertainty --out {folder})')
+    return json.loads(path.read_text())
 
 
 def _rel(model, ref):
@@ -186,6 +197,17 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_fro
             cells.append('stable in range' if t is None else f'{t:.0f} ({_rel(t, TABLE5[s]):+.0%}, {m.whirl} '
                                                              f'{m.frequency_hz:.0f} Hz)')
         md.append('| ' + ' | '.join(cells) + ' |')
+    unc = _uncertainty(made_from.get('uncertainty'))
+    if unc:
+        md.append(f'\nWith the calibration\'s uncertainty ({unc["samples"]} samples of {unc["calibration"]}, grid '
+                  f'{unc["grid"]}; `hgb-model uncertainty`), the thresholds\' 5 / 50 / 95 % quantiles '
+                  f'(rpm; "stable": above {unc["speeds_rpm"][1]:.0f} rpm, the range searched):\n')
+        md += ['| strategy | point | p05 | p50 | p95 |', '|---|---|---|---|---|']
+        for s, q in unc['thresholds'].items():
+            md.append(f'| {s} | ' + ' | '.join('stable' if v is None else f'{v:.0f}'
+                                               for v in (q['point'], q['p05'], q['p50'], q['p95'])) + ' |')
+        md.append('\nProbability that each conclusion holds: '
+                  + ', '.join(f'{c} {"n/a" if v is None else f"{v:.2f}"}' for c, v in unc['conclusions'].items()))
     for lab, r in results.items():
         md.append(f'\nSynchronous coefficients ({lab}): '
                   + ', '.join(f'{s} {"stable" if t is None else f"{t:.0f}"}' for s, t in r['synchronous'].items()))

@@ -1,0 +1,144 @@
+"""The calibration's uncertainty carried into the predictions (ROS-free): samples of
+the fitted parameters from calibrate's covariance, each evaluated as a study point
+(on Dask), give the thresholds a-e with their 5/50/95 % quantiles, the probability
+that each of the paper's conclusions holds, and each threshold's dominant
+parameters (Spearman's rank correlation).
+
+The distribution: ``calibrate`` fits the logarithms of its parameters, and its
+covariance is theirs (1-sigma of a parameter / its value); the samples are the
+multivariate normal of the log-parameters with that covariance, truncated to the
+parameters' physical bounds (:data:`~hgb_model.studies.calibration.PHYSICAL`) by
+drawing again.  The files of the calibration (``calibrate --write DIR``: bearing.yaml,
+rotor.yaml, fit.json) carry the point estimate; the shipped default's fit is
+``hgb_model/data/rig_fit.json`` beside the shipped files.
+"""
+from __future__ import annotations
+
+import json
+import math
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .calibration import PHYSICAL
+from .engine import read_results, run_study
+from .study import STRATEGIES, Study, StudyError
+
+#: A calibration parameter's name in a study file.
+STUDY_NAME = {'clearance': 'clearance', 'discharge_coefficient': 'discharge_coefficient',
+              'pocket_volume': 'orifices.pocket_volume', 'throttle_area': 'orifices.throttle_area',
+              'feed_length': 'orifices.feed_length', 'ball_stiffness': 'rotor.ball_stiffness',
+              'ball_damping': 'rotor.ball_damping'}
+QUANTILES = (0.05, 0.5, 0.95)
+MAX_SAMPLES = 20_000
+
+
+def read_fit(folder) -> tuple[dict, str | None, str | None]:
+    """(fit, bearing file, rotor file) of a calibration folder; None: the shipped default."""
+    if folder is None:
+        fit = json.loads(resources.files('hgb_model').joinpath('data/rig_fit.json').read_text())
+        return fit, None, None
+    d = Path(folder)
+    if not (d / 'fit.json').exists():
+        raise StudyError(f'{folder} holds no fit.json: give a folder written by hgb-model calibrate --write')
+    try:
+        fit = json.loads((d / 'fit.json').read_text())
+    except ValueError as exc:
+        raise StudyError(f'{d / "fit.json"}: not JSON ({exc})') from None
+    return fit, str(d / 'bearing.yaml'), str(d / 'rotor.yaml')
+
+
+def samples(fit: dict, n: int, seed: int) -> list[dict[str, float]]:
+    """The point estimate first, then n draws of the parameters (log-normal with the
+    fit's covariance, truncated to the physical bounds)."""
+    params = fit['parameters']
+    names = list(params)
+    value = np.array([float(params[k]['fitted']) for k in names])
+    sigma = np.array([float(params[k]['std']) for k in names]) / value        # of the log
+    sigma = np.where(np.isfinite(sigma), sigma, 0.0)
+    corr = np.array(fit.get('correlation', {}).get('matrix') or np.eye(len(names)), float)
+    corr = np.where(np.isfinite(corr), corr, 0.0)
+    np.fill_diagonal(corr, 1.0)
+    cov = corr * np.outer(sigma, sigma)
+    lo = np.log([PHYSICAL[k][0] for k in names])
+    hi = np.log([PHYSICAL[k][1] for k in names])
+    rng = np.random.default_rng(seed)
+    out = [dict(zip(names, value))]
+    tries = 0
+    while len(out) < n + 1:
+        tries += 1
+        if tries > 100 * (n + 1):
+            raise StudyError('the distribution lies mostly outside the physical bounds: cannot draw the samples')
+        z = rng.multivariate_normal(np.zeros(len(names)), cov, method='eigh')
+        x = np.log(value) + z
+        if np.all((x >= lo) & (x <= hi)):
+            out.append(dict(zip(names, value * np.exp(z))))      # z = 0: the point itself, to the bit
+    return out
+
+
+def study_of(fit: dict, points: list[dict[str, float]], bearing, rotor, grid, speeds, strategies=STRATEGIES) -> Study:
+    names = [STUDY_NAME[k] for k in fit['parameters']]
+    pts = [{STUDY_NAME[k]: float(v) for k, v in p.items()} for p in points]
+    spec = {'uncertainty': True, 'parameters': names, 'points': pts, 'grid': grid, 'strategies': list(strategies),
+            'speeds': list(speeds), 'bearing': bearing, 'rotor': rotor}
+    return Study(names, pts, tuple(grid), list(strategies), tuple(speeds), [], None, bearing, rotor, 6, spec)
+
+
+def _quantile(v: np.ndarray, q: float) -> float | None:
+    """A quantile with 'stable in range' (NaN) above every threshold; None when the
+    quantile itself is stable in range."""
+    x = np.where(np.isnan(v), np.inf, v)
+    r = float(np.quantile(x, q, method='inverted_cdf'))
+    return None if not math.isfinite(r) else r
+
+
+def sensitivity(rows: list[dict], fit: dict, strategies=STRATEGIES) -> dict:
+    """{strategy: {parameter: Spearman rho of its value with the threshold}}; a sample
+    stable in range counts as above every threshold found."""
+    from scipy.stats import spearmanr
+    out = {}
+    for s in strategies:
+        y = np.array([r[f'threshold_{s}_rpm'] for r in rows], float)
+        top = np.nanmax(y) * 1.05 if np.isfinite(y).any() else 0.0
+        y = np.where(np.isnan(y), top, y)
+        out[s] = {}
+        for k in fit['parameters']:
+            x = np.array([r[STUDY_NAME[k]] for r in rows], float)
+            ok = len(rows) >= 3 and np.ptp(x) > 0 and np.ptp(y) > 0
+            out[s][k] = float(spearmanr(x, y).statistic) if ok else None
+    return out
+
+
+def summarise(rows: list[dict], fit: dict, strategies=STRATEGIES) -> dict:
+    point, draws = rows[0], rows[1:]
+    ok = [r for r in draws if r['status'] == 'ok']
+    out = {'samples': len(draws), 'failed': len(draws) - len(ok), 'thresholds': {}, 'conclusions': {},
+           'sensitivity': {}}
+    for s in strategies:
+        v = np.array([r[f'threshold_{s}_rpm'] for r in ok], float)
+        p = point[f'threshold_{s}_rpm']
+        out['thresholds'][s] = {**{f'p{round(q * 100):02d}': _quantile(v, q) for q in QUANTILES},
+                                'point': None if p is None or math.isnan(p) else float(p),
+                                'stable_fraction': float(np.mean(np.isnan(v))) if v.size else None}
+    for c in ('i', 'ii', 'iii'):
+        vals = [r.get(f'conclusion_{c}') for r in ok]
+        vals = [bool(x) for x in vals if x is not None]
+        out['conclusions'][c] = float(np.mean(vals)) if vals else None
+    out['sensitivity'] = sensitivity(ok, fit, strategies)
+    return out
+
+
+def run_uncertainty(n: int, seed: int, calibration, out, workers=None, scheduler=None, grid=(48, 16),
+                    speeds=(2000.0, 40000.0), progress=None) -> dict:
+    if not 1 <= n <= MAX_SAMPLES:
+        raise StudyError(f'--samples must be 1..{MAX_SAMPLES}')
+    fit, bearing, rotor = read_fit(calibration)
+    study = study_of(fit, samples(fit, n, seed), bearing, rotor, grid, speeds)
+    summary = run_study(study, out, workers, scheduler, progress)
+    result = summarise(read_results(summary['results']), fit)
+    result.update({'seed': seed, 'calibration': str(calibration) if calibration else 'hgb_model/data/rig_fit.json',
+                   'grid': f'{grid[0]}x{grid[1]}', 'speeds_rpm': list(speeds), 'seconds': summary['seconds'],
+                   'workers': summary['workers']})
+    (Path(out) / 'uncertainty.json').write_text(json.dumps(result, indent=1) + '\n')
+    return result
