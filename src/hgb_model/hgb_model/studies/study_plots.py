@@ -33,6 +33,35 @@ def sensitivity(rows, parameters, strategies) -> dict[str, dict[str, float]]:
     return out
 
 
+#: Units of the parameters a study varies most (the last part of the name).
+UNITS = {'pocket_volume': 'm^3', 'throttle_area': 'm^2', 'clearance': 'm', 'length': 'm', 'radius': 'm',
+         'axial_position': 'm', 'diameter': 'm', 'feed_length': 'm', 'supply_pressure': 'Pa',
+         'ball_stiffness': 'N/m', 'ball_damping': 'N s/m', 'discharge_coefficient': '-', 'dead_volume': 'm^3'}
+
+
+def _label(name: str) -> str:
+    unit = UNITS.get(name.split('.')[-1])
+    return f'{name} ({unit})' if unit else name
+
+
+def _finish(fig, ax, axes, title: str, path: Path) -> str:
+    """Label a map (x, y names, log scales), title it, save it as PNG."""
+    import matplotlib.pyplot as plt
+    px, py, logx, logy = axes
+    ax.set_xlabel(_label(px))
+    ax.set_ylabel(_label(py) if py else '')
+    if logx:
+        ax.set_xscale('log')
+    if logy:
+        ax.set_yscale('log')
+    ax.set_title(title)
+    ax.legend(fontsize=7, loc='best')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
 def write_plots(rows, parameters, strategies, folder) -> list[str]:
     import matplotlib
     matplotlib.use('Agg')
@@ -60,19 +89,8 @@ def write_plots(rows, parameters, strategies, folder) -> list[str]:
         ax.scatter(x[cons], y[cons], facecolors='none', edgecolors='r', s=110, linewidths=1.5,
                    label='consistent with Tables 3-4')
         fig.colorbar(sc, ax=ax, label=f'threshold {s} (rpm)')
-        ax.set_xlabel(px)
-        ax.set_ylabel(py or '')
-        if logx:
-            ax.set_xscale('log')
-        if logy:
-            ax.set_yscale('log')
-        ax.set_title(f'Strategy {s}: stability threshold over the study')
-        ax.legend(fontsize=7, loc='best')
-        fig.tight_layout()
-        path = out / f'threshold_{s}.png'
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(str(path))
+        files.append(_finish(fig, ax, (px, py, logx, logy), f'Strategy {s}: stability threshold over the study',
+                             out / f'threshold_{s}.png'))
     for c in ('i', 'ii', 'iii'):
         v = [r.get(f'conclusion_{c}') for r in ok]
         if all(b is None for b in v):
@@ -82,19 +100,8 @@ def write_plots(rows, parameters, strategies, folder) -> list[str]:
         ax.scatter(x[holds], y[holds], c='tab:green', s=36, label='holds')
         ax.scatter(x[~holds], y[~holds], c='tab:red', marker='x', s=36, label='fails')
         ax.scatter(x[cons], y[cons], facecolors='none', edgecolors='k', s=110, label='consistent with Tables 3-4')
-        ax.set_xlabel(px)
-        ax.set_ylabel(py or '')
-        if logx:
-            ax.set_xscale('log')
-        if logy:
-            ax.set_yscale('log')
-        ax.set_title(f'Conclusion {c} of the paper over the study')
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        path = out / f'conclusion_{c}.png'
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(str(path))
+        files.append(_finish(fig, ax, (px, py, logx, logy), f'Conclusion {c} of the paper over the study',
+                             out / f'conclusion_{c}.png'))
     sens = sensitivity(rows, parameters, strategies)
     fig, ax = plt.subplots(figsize=(max(6.4, 1.2 * len(parameters) * len(strategies) / 2), 4.8))
     width = 0.8 / max(len(strategies), 1)
