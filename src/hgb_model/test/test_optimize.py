@@ -61,3 +61,29 @@ def test_schedule_bands_and_hysteresis(tmp_path, capsys):
     capsys.readouterr()
     data = yaml.safe_load(out.read_text())['schedule']
     assert data['objective'] == 'damping' and data['bands'][0]['from_rpm'] == 8000.0
+
+
+def test_schedule_with_a_confidence_reaches_past_the_next_speed_by_the_threshold_factor(tmp_path):
+    """--confidence: a band must be stable to the next grid speed (+ its margin) divided by
+    the factor that maps a threshold's point value onto its (1 - C) quantile; the factor is
+    the smallest of the strategies' quantiles of draw / point."""
+    from hgb_model.studies import threshold_factor
+    d = tmp_path / 'unc'
+    d.mkdir()
+    (d / 'threshold_ratios.json').write_text(json.dumps(
+        {'samples': 20, 'ratios': {'a': sorted([0.80 + 0.02 * k for k in range(20)]),
+                                   'b': sorted([0.95 + 0.005 * k for k in range(20)])}}))
+    factor, info = threshold_factor(0.95, d)
+    assert factor == pytest.approx(0.80) and info['per_strategy']['b'] == pytest.approx(0.95)
+    assert threshold_factor(0.90, d)[0] == pytest.approx(0.82)          # the 2nd of 20: the 10 % quantile
+
+    class Spy(Objective):
+        asked = []
+
+        def threshold(self, pressures, lo, hi):
+            self.asked.append((lo, hi))
+            return super().threshold(pressures, lo, hi)
+    for f in (1.0, 0.8):
+        Spy.asked = []
+        schedule(Spy(grid=(24, 8)), np.array([6000.0, 9000.0]), (2, 4), max_evaluations=4, threshold_factor=f)
+        assert (6000.0, (9000.0 + 500.0) / f) in Spy.asked, Spy.asked

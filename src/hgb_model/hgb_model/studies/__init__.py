@@ -19,9 +19,10 @@ from .optimize import Objective, Optimum, optimize, schedule
 from .report import conclusions, write_report
 from .study import Study, StudyError, design_points, evaluate, load_study
 from .engine import read_results, run_study
-from .uncertainty import run_uncertainty, samples as parameter_samples
+from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
            'predict', 'read_points', 'write_calibrated', 'Objective', 'Optimum', 'optimize', 'schedule',
            'conclusions', 'write_report', 'Study', 'StudyError', 'design_points', 'evaluate', 'load_study',
-           'read_results', 'run_study', 'run_uncertainty', 'parameter_samples']
+           'read_results', 'run_study', 'run_uncertainty', 'parameter_samples',
+           'threshold_factor']

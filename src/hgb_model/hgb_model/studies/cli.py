@@ -140,6 +140,11 @@ def _add_optimize_commands(sub) -> None:
     s.add_argument('--hysteresis', type=finite_type('--hysteresis', 0.0, 1e4), default=250.0, metavar='RPM',
                    help='the supervisor switches back this far below a band\'s start (default %(default)s)')
     s.add_argument('--out', required=True, metavar='FILE', help='schedule YAML')
+    s.add_argument('--confidence', type=finite_type('--confidence', 0.5, 0.999), metavar='C',
+                   help='end each band at the thresholds\' (1 - C) quantile under the calibration\'s uncertainty, '
+                        'not at their point value (e.g. 0.95)')
+    s.add_argument('--uncertainty', metavar='DIR', help='the hgb-model uncertainty folder --confidence reads '
+                                                        '(default: the shipped fit\'s)')
     s.add_argument('--json', action='store_true')
 
 
@@ -193,9 +198,17 @@ def cmd_schedule(a) -> int:
     speeds = speed_range(a.speeds)
     if speeds.size > 200:
         raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speeds; a schedule takes at most 200')
+    factor, conf = 1.0, None
+    if a.confidence is not None:
+        from .uncertainty import threshold_factor
+        factor, conf = threshold_factor(a.confidence, a.uncertainty)
+    elif a.uncertainty:
+        raise UsageError('--uncertainty is read with --confidence')
     obj = _objective(a)
     sch = schedule(obj, speeds, _orifices(a.orifices), a.hysteresis,
-                   progress=None if a.json else lambda i, n: progress_line(f'  speeds {i}/{n}'))
+                   progress=None if a.json else lambda i, n: progress_line(f'  speeds {i}/{n}'), threshold_factor=factor)
+    if conf is not None:
+        sch['confidence'] = conf
     try:
         with open(a.out, 'w') as f:
             yaml.safe_dump({'schedule': sch}, f, sort_keys=False)

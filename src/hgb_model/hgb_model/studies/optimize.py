@@ -145,7 +145,8 @@ def optimize(obj: Objective, objective: str, speed=None, speeds=None, orifices=(
 
 
 def schedule(obj: Objective, speeds, orifices=(2, 4), hysteresis_rpm: float = 250.0, min_gain: float = 0.002,
-             max_evaluations: int = 25, progress=None) -> dict:
+             max_evaluations: int = 25, progress=None,
+             threshold_factor: float = 1.0) -> dict:
     """The damping-optimal pressures against speed, merged into bands.
 
     At each speed s of the grid the optimum's pressures are found; the band in force
@@ -155,7 +156,9 @@ def schedule(obj: Objective, speeds, orifices=(2, 4), hysteresis_rpm: float = 25
     paper strategies that is stable up to the next grid speed, so a band is never
     scheduled into its own instability between grid points.  The supervisor switches
     up at a band's start and down again only ``hysteresis_rpm`` below it (no chatter
-    at a switch speed)."""
+    at a switch speed).  ``threshold_factor`` < 1 (``--confidence``): a band must stay
+    stable up to the next grid speed / factor, so that the threshold's quantile
+    (factor x its point value) lies beyond it."""
     t0 = time.perf_counter()
     act = [k - 1 for k in orifices]
     speeds = [float(v) for v in speeds]
@@ -168,6 +171,7 @@ def schedule(obj: Objective, speeds, orifices=(2, 4), hysteresis_rpm: float = 25
         # stable to the next grid speed with a margin: the switch there takes the injection's
         # slew and the feed's lag, and speeds are measured with some error
         nxt = speeds[i + 1] + max(500.0, 0.05 * speeds[i + 1]) if i + 1 < len(speeds) else s
+        nxt = nxt / threshold_factor if nxt > s else nxt
         opt = optimize(obj, 'damping', speed=s, orifices=orifices, max_evaluations=max_evaluations)
         if bands:
             cur = bands[-1]['pressures']
@@ -187,5 +191,6 @@ def schedule(obj: Objective, speeds, orifices=(2, 4), hysteresis_rpm: float = 25
     for b in bands:
         b['least_damping'] = float(min(b['least_damping']))
     return {'objective': 'damping', 'orifices': list(orifices), 'count': obj.count,
-            'hysteresis_rpm': float(hysteresis_rpm), 'min_gain': min_gain, 'speeds_rpm': speeds, 'bands': bands,
+            'hysteresis_rpm': float(hysteresis_rpm), 'min_gain': min_gain, 'threshold_factor': threshold_factor,
+            'speeds_rpm': speeds, 'bands': bands,
             'evaluations': obj.evaluations, 'seconds': time.perf_counter() - t0}

@@ -141,4 +141,50 @@ def run_uncertainty(n: int, seed: int, calibration, out, workers=None, scheduler
                    'grid': f'{grid[0]}x{grid[1]}', 'speeds_rpm': list(speeds), 'seconds': summary['seconds'],
                    'workers': summary['workers']})
     (Path(out) / 'uncertainty.json').write_text(json.dumps(result, indent=1) + '\n')
+    write_ratios(out)
     return result
+
+
+def ratios(rows: list[dict], strategies=STRATEGIES) -> dict[str, list[float]]:
+    """Per strategy, each draw's threshold over the point's (inf: the draw is stable in
+    range), sorted; strategies stable at the point are left out."""
+    point, draws = rows[0], [r for r in rows[1:] if r['status'] == 'ok']
+    out = {}
+    for s in strategies:
+        p = point[f'threshold_{s}_rpm']
+        if p is None or math.isnan(p):
+            continue
+        v = np.array([r[f'threshold_{s}_rpm'] for r in draws], float) / p
+        out[s] = sorted(float(x) for x in np.where(np.isnan(v), np.inf, v))
+    return out
+
+
+def write_ratios(folder) -> Path:
+    """DIR/threshold_ratios.json from an uncertainty run's results (hgb-model schedule --confidence)."""
+    rows = read_results(Path(folder) / 'results.parquet')
+    path = Path(folder) / 'threshold_ratios.json'
+    path.write_text(json.dumps({'samples': len(rows) - 1, 'ratios': ratios(rows)}, indent=1) + '\n')
+    return path
+
+
+def threshold_factor(confidence: float, folder=None) -> tuple[float, dict]:
+    """The factor f that makes f x a threshold its (1 - confidence) quantile: the smallest,
+    over strategies a-e, of the quantile of their draws' thresholds relative to the point
+    (an uncertainty run's folder, or the shipped fit's ``data/rig_threshold_ratios.json``)."""
+    if not 0.5 <= confidence < 1.0:
+        raise StudyError(f'--confidence must be in [0.5, 1), got {confidence:g}')
+    if folder is None:
+        data = json.loads(resources.files('hgb_model').joinpath('data/rig_threshold_ratios.json').read_text())
+    else:
+        path = Path(folder) / 'threshold_ratios.json'
+        if not path.exists():
+            if not (Path(folder) / 'results.parquet').exists():
+                raise StudyError(f'{folder}: no results of hgb-model uncertainty there')
+            write_ratios(folder)
+        data = json.loads(path.read_text())
+    per = {}
+    for s, r in data['ratios'].items():
+        x = np.array(r, float)
+        per[s] = float(np.quantile(x, round(1.0 - confidence, 12), method='inverted_cdf')) if x.size else 1.0
+    factor = min([1.0] + list(per.values()))
+    return factor, {'confidence': confidence, 'samples': data['samples'], 'per_strategy': per, 'factor': factor}
