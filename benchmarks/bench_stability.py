@@ -1,7 +1,7 @@
 """Stability threshold of the rig per strategy: the scan + Brent search of
 ``hgb-model stability`` against the exhaustive sweep (every 250 rpm of 2000-40000 rpm,
-153 speeds, each with its equilibrium and coefficient iteration, refined by Brent),
-from a new model each (nothing cached), one core.
+153 speeds, each with its equilibrium and every mode's exact fixed point, refined by
+Brent: no pruning), from a new model each (nothing cached), one core.
 
     python benchmarks/bench_stability.py [--strategies a,b,c,d,e] [--json]
 """
@@ -33,7 +33,7 @@ def main():
         t_fast = time.perf_counter() - t
         model, _ = rig_system(None, strategy=s, reduction=12)
         t = time.perf_counter()
-        ref, _, _ = threshold(model, grid, 6)
+        ref, _, _ = threshold(model, grid, 6, prune=False)      # every mode refined exactly: the reference
         t_ref = time.perf_counter() - t
         diff = None if (fast is None or ref is None) else abs(fast / ref - 1)
         out[s] = {'fast_rpm': fast, 'fast_seconds': t_fast, 'fast_evaluations': n, 'exhaustive_rpm': ref,
@@ -49,8 +49,8 @@ def main():
         print(json.dumps(out, indent=2))
     else:
         worst = max(v['fast_seconds'] for v in out.values())
-        print(f'slowest scan+Brent: {worst:.2f} s (target <= 3 s); largest difference '
-              f'{max((v["relative_difference"] or 0) for v in out.values()):.2e} (target <= 5e-3)')
+        print(f'slowest scan+Brent: {worst:.2f} s (target <= 1 s); largest difference '
+              f'{max((v["relative_difference"] or 0) for v in out.values()):.2e} (target <= 1e-4)')
 
 
 if __name__ == '__main__':

@@ -10,7 +10,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 from scipy.optimize import brentq
 
-from .modes import Mode, RotorModel
+from .modes import Mode, RotorModel, whirl_direction
 
 Progress = Callable[[int, int], None]
 
@@ -36,13 +36,35 @@ class FastThreshold(NamedTuple):
     evaluations: int
 
 
-def max_real_part(model: RotorModel, speed_rpm: float, count: int = 8, exact: bool = True) -> tuple[float, Mode]:
+#: The exact stage refines the modes whose approximated real part is within this of the
+#: largest (1/s, plus a fraction of it): the others cannot hold the largest exact one.
+PRUNE_MARGIN = (5.0, 0.2)
+
+
+def max_real_part(model: RotorModel, speed_rpm: float, count: int = 8, exact: bool = True,
+                  prune: bool = True) -> tuple[float, Mode]:
     """The largest real part (1/s) and its mode.  On the real-frequency fixed point:
     it vanishes where the complex-s one does (both are exact at Re lambda = 0), so
-    the stability threshold is the same at a fraction of the cost."""
-    ms = model.modes(speed_rpm, count, exact=exact, complex_s=False)
-    m = max(ms, key=lambda m: m.eigenvalue.real)
-    return m.eigenvalue.real, m
+    the stability threshold is the same at a fraction of the cost.  ``prune``: the
+    exact fixed point only for the modes whose approximated real part lies within
+    :data:`PRUNE_MARGIN` of the largest (the approximations' error in Re lambda is
+    far below it; ``prune=False`` refines every mode, the reference)."""
+    if not (exact and prune) or not model.frequency_dependent:
+        ms = model.modes(speed_rpm, count, exact=exact, complex_s=False)
+        m = max(ms, key=lambda m: m.eigenvalue.real)
+        return m.eigenvalue.real, m
+    approx = model.modes(speed_rpm, count, exact=False, complex_s=False)
+    top = max(m.eigenvalue.real for m in approx)
+    floor = top - (PRUNE_MARGIN[0] + PRUNE_MARGIN[1] * abs(top))
+    best = None
+    for m in approx:
+        if m.eigenvalue.real < floor:
+            continue
+        lam, shape, it = model._fixed_point(speed_rpm, m.eigenvalue, None, False, 1e-6, 50)
+        if best is None or lam.real > best[0]:
+            best = (lam.real, Mode(lam, model.full_shape(shape), whirl_direction(model.full_shape(shape)), it))
+    return best
+
 
 def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int = 6, n_scan: int = 9,
                xtol_rpm: float = 1.0, progress: Progress | None = None) -> FastThreshold:
@@ -96,13 +118,14 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
     return FastThreshold(float(s), max_real_part(model, s + xtol_rpm, count)[1], speeds[:len(reals)], reals, calls[0])
 
 def threshold(model: RotorModel, speeds_rpm, count: int = 8, xtol_rpm: float = 1.0,
-          progress: Progress | None = None) -> Threshold:
+              progress: Progress | None = None, prune: bool = True) -> Threshold:
     """Lowest speed where a mode's real part crosses zero: bracketed on the speed
-    grid, then located by Brent's method."""
+    grid, then located by Brent's method (``prune=False``: every mode refined
+    exactly at every speed, the reference of the benchmark)."""
     speeds = np.asarray(speeds_rpm, float)
     reals, modes = [], []
     for i, s in enumerate(speeds):
-        r, m = max_real_part(model, s, count)
+        r, m = max_real_part(model, s, count, prune=prune)
         reals.append(r)
         modes.append(m)
         if progress:
@@ -114,5 +137,5 @@ def threshold(model: RotorModel, speeds_rpm, count: int = 8, xtol_rpm: float = 1
     if idx.size == 0:
         return Threshold(None, None, reals)
     k = idx[0]
-    s = brentq(lambda v: max_real_part(model, v, count)[0], speeds[k - 1], speeds[k], xtol=xtol_rpm)
-    return Threshold(float(s), max_real_part(model, s + xtol_rpm, count)[1], reals)
+    s = brentq(lambda v: max_real_part(model, v, count, prune=prune)[0], speeds[k - 1], speeds[k], xtol=xtol_rpm)
+    return Threshold(float(s), max_real_part(model, s + xtol_rpm, count, prune=prune)[1], reals)

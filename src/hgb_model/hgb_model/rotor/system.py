@@ -26,7 +26,7 @@ class GasBearing:
     iteration and for sweeps.
     """
 
-    def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 21,
+    def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 11,
                  coefficients: str = 'whirl'):
         if coefficients not in COEFFICIENTS:
             raise ValueError(f'coefficients must be one of {", ".join(COEFFICIENTS)}, got {coefficients!r}')
