@@ -183,8 +183,11 @@ def test_ramp_step_finds_the_onset_near_the_models_threshold(tmp_path, capsys, m
     plan.write_text('steps:\n  - {label: a run-up, ramp: {from: 9800, to: 11800, rpm_per_s: 150}, strategy: a, '
                     'settle_s: 1}\n')
     params = tmp_path / 'quiet.yaml'
+    # ambient forcing under the probe noise: the level before the onset is the noise's
+    # steady floor, not the lightly damped mode's own scattered response (at 0.005 the
+    # growth out of that scatter lasted under the two fits the detector needs in 1 run of 3)
     params.write_text((ROOT / 'ros2_ws' / 'config' / 'twin.yaml').read_text().replace(
-        'twin.forcing: 0.05', 'twin.forcing: 0.005'))
+        'twin.forcing: 0.05', 'twin.forcing: 0.0005'))
     out = tmp_path / 'ramp'
     assert campaign_main(['run', str(plan), '--out', str(out), '--params', str(params), '--json']) == 0
     capsys.readouterr()
