@@ -62,7 +62,8 @@ def max_real_part(model: RotorModel, speed_rpm: float, count: int = 8, exact: bo
             continue
         lam, shape, it = model._fixed_point(speed_rpm, m.eigenvalue, None, False, 1e-6, 50)
         if best is None or lam.real > best[0]:
-            best = (lam.real, Mode(lam, model.full_shape(shape), whirl_direction(model.full_shape(shape)), it))
+            full = model.full_shape(shape)
+            best = (lam.real, Mode(lam, full, whirl_direction(full), it))
     return best
 
 
