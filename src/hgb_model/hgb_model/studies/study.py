@@ -326,13 +326,13 @@ def _evaluate(study: Study, point: dict[str, float]) -> dict:
     bearing = Bearing.from_dict(b_data, str(study.bearing or 'rig_bearing.yaml'))
     out: dict[str, Any] = {}
     values: dict[str, float] = {}
+    points = read_points()
     if study.refit:
-        fit = calibrate(read_points(), study.refit, grid=study.grid, bearing=bearing, rotor_data=r_data)
+        fit = calibrate(points, study.refit, grid=study.grid, bearing=bearing, rotor_data=r_data)
         values = {k: v['fitted'] for k, v in fit['parameters'].items()}
         out.update({f'refit.{k}': v for k, v in values.items()})
         bearing = bearing_with(values, bearing)
         r_data = rotor_data_with(values, r_data)
-    points = read_points()
     pred = predict(points, {}, bearing, r_data, source, study.grid, None, 'vertical')
     out['freq_error_mean'] = float(np.mean([abs(q[0] / p['frequency_hz'] - 1) for p, q in zip(points, pred)]))
     out['zeta_error_mean'] = float(np.mean([abs(q[1] - p['damping_factor']) for p, q in zip(points, pred)]))
