@@ -1,9 +1,11 @@
 """Stability threshold of the rig per strategy: the scan + Brent search of
 ``hgb-model stability`` against the exhaustive sweep (every 250 rpm of 2000-40000 rpm,
 153 speeds, each with its equilibrium and every mode's exact fixed point, refined by
-Brent: no pruning), from a new model each (nothing cached), one core.
+Brent: no pruning), from a new model each (nothing cached), one core.  The scan +
+Brent runs ``--repeat`` times, each on a new model; its median time is the figure
+(this VM's timings scatter by up to 50 % run to run).
 
-    python benchmarks/bench_stability.py [--strategies a,b,c,d,e] [--json]
+    python benchmarks/bench_stability.py [--strategies a,b,c,d,e] [--repeat 3] [--json]
 """
 import argparse
 import json
@@ -22,34 +24,39 @@ from hgb_model.rotor import rig_system, threshold, threshold_fast  # noqa: E402
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--strategies', default='a,b,c,d,e')
+    ap.add_argument('--repeat', type=int, default=3)
     ap.add_argument('--json', action='store_true')
     a = ap.parse_args()
     grid = np.arange(2000.0, 40000.0 + 1e-9, 250.0)
     out = {}
     for s in a.strategies.split(','):
-        model, _ = rig_system(None, strategy=s, reduction=12)
-        t = time.perf_counter()
-        fast, _, _, _, n = threshold_fast(model, grid[0], grid[-1], 6)
-        t_fast = time.perf_counter() - t
+        times = []
+        for _ in range(max(a.repeat, 1)):
+            model, _ = rig_system(None, strategy=s, reduction=12)
+            t = time.perf_counter()
+            fast, _, _, _, n = threshold_fast(model, grid[0], grid[-1], 6)
+            times.append(time.perf_counter() - t)
+        t_fast = float(np.median(times))
         model, _ = rig_system(None, strategy=s, reduction=12)
         t = time.perf_counter()
         ref, _, _ = threshold(model, grid, 6, prune=False)      # every mode refined exactly: the reference
         t_ref = time.perf_counter() - t
         diff = None if (fast is None or ref is None) else abs(fast / ref - 1)
-        out[s] = {'fast_rpm': fast, 'fast_seconds': t_fast, 'fast_evaluations': n, 'exhaustive_rpm': ref,
+        out[s] = {'fast_rpm': fast, 'fast_seconds': t_fast, 'fast_seconds_all': times, 'fast_evaluations': n, 'exhaustive_rpm': ref,
                   'exhaustive_seconds': t_ref, 'exhaustive_evaluations': int(grid.size), 'relative_difference': diff,
                   'same_verdict': (fast is None) == (ref is None)}
         if not a.json:
             f = 'stable' if fast is None else f'{fast:.0f}'
             r = 'stable' if ref is None else f'{ref:.0f}'
             d = '' if diff is None else f', difference {diff:.2e}'
-            print(f'strategy {s}: scan+Brent {f} rpm in {t_fast:.2f} s ({n} evaluations); exhaustive {r} rpm in '
+            print(f'strategy {s}: scan+Brent {f} rpm in {t_fast:.2f} s (median of {len(times)}: '
+                  f'{min(times):.2f}-{max(times):.2f} s; {n} evaluations); exhaustive {r} rpm in '
                   f'{t_ref:.1f} s ({grid.size} speeds){d}', flush=True)
     if a.json:
         print(json.dumps(out, indent=2))
     else:
         worst = max(v['fast_seconds'] for v in out.values())
-        print(f'slowest scan+Brent: {worst:.2f} s (target <= 1 s); largest difference '
+        print(f'slowest scan+Brent (median): {worst:.2f} s (target <= 1 s); largest difference '
               f'{max((v["relative_difference"] or 0) for v in out.values()):.2e} (target <= 1e-4)')
 
 

@@ -316,3 +316,28 @@ def test_a_wide_throttle_pins_the_pocket_to_the_supply():
     assert wide.operating_point(4000.0, feed, ()).pocket_pressure[1] == pytest.approx(feed[1], rel=1e-4)
     Z0, Zw = bare.impedance(4000.0, feed, s)[0], wide.impedance(4000.0, feed, s)[0]
     assert np.allclose(Zw, Z0, rtol=2e-3, atol=2e-3 * np.abs(Z0).max()), (Zw, Z0)
+
+
+def test_reduced_film_matches_the_full_impedance_and_its_slope():
+    """The Galerkin-reduced film (expansion at 0, 1000, 2000 Hz) against the full
+    sparse solve: equal at the expansion points, the slope dZ/ds there equal to the
+    full model's central difference, and close between them, with pockets
+    (strategy c, where the pockets' lag makes Z vary most)."""
+    bm = BearingModel(Bearing.from_file(None), (48, 16))
+    feed = feed_pressures(bm.bearing, 'c')
+    rom = bm.reduced_impedance(20000.0, feed, (0.0, 1000.0, 2000.0))
+    full = lambda s: bm.impedance(20000.0, feed, (s,))[0]             # noqa: E731
+    for f in (0.0, 1000.0, 2000.0):
+        s, h = 2j * np.pi * f, 2 * np.pi * 1e-2
+        Z = full(s)
+        assert np.abs(rom(s) - Z).max() < 1e-9 * np.abs(Z).max()
+        slope = (full(s + 1j * h) - full(s - 1j * h)) / (2j * h)
+        slope_r = (rom(s + 1j * h) - rom(s - 1j * h)) / (2j * h)
+        assert np.abs(slope_r - slope).max() < 1e-6 * np.abs(slope).max()
+    worst = max(np.abs(rom(2j * np.pi * f) - full(2j * np.pi * f)).max() / np.abs(full(2j * np.pi * f)).max()
+                for f in (90.0, 333.0, 700.0, 1234.0, 1800.0))
+    assert worst < 1e-4
+    K, D = rom.coefficients(0.0)
+    Kf = bm.operating_point(20000.0, feed, (0.0,)).coefficients[0]
+    assert np.allclose(K, Kf.K, rtol=1e-9, atol=1e-9 * np.abs(Kf.K).max())
+    assert np.allclose(D, Kf.D, rtol=1e-7, atol=1e-7 * np.abs(Kf.D).max())

@@ -26,11 +26,18 @@ def test_gas_bearing_modes_are_evaluated_at_their_own_whirl_frequency(rig_b):
         K, D = gas(6000.0, f)                                 # exact coefficients at that frequency
         lam, _ = eigen(*model.system(6000.0, f), model.Minv)
         assert np.min(np.abs(lam - m.eigenvalue)) < 1e-6 * abs(m.eigenvalue)
-    # the spline used for the first stage agrees with the exact model
-    K1, D1 = gas.approx(6000.0, 137.0)
-    K2, D2 = gas(6000.0, 137.0)
-    assert np.allclose(K1, K2, rtol=1e-3, atol=1e-3 * np.abs(K2).max())
-    assert np.allclose(D1, D2, rtol=1e-3, atol=1e-3 * np.abs(D2).max())
+    # the reduced film used for the first stage agrees with the exact model between its
+    # expansion frequencies (0, 1000, 2000 Hz), and is the exact model at them
+    # (D = Im Z / w: at low w its relative error is that of Z times |Z| / w |D|)
+    for f, tol_k, tol_d in ((137.0, 1e-5, 1e-4), (1650.0, 1e-5, 1e-4), (1000.0, 1e-9, 1e-9)):
+        K1, D1 = gas.approx(6000.0, f)
+        K2, D2 = gas(6000.0, f)
+        assert np.abs(K1 - K2).max() < tol_k * np.abs(K2).max()
+        assert np.abs(D1 - D2).max() < tol_d * np.abs(D2).max()
+    # ... and at f = 0 its D is the limit of Im Z / w, which the exact model takes by its own first order in s
+    K0, D0 = gas.approx(6000.0, 0.0)
+    Ke, De = gas(6000.0, 0.0)
+    assert np.abs(K0 - Ke).max() < 1e-9 * np.abs(Ke).max() and np.abs(D0 - De).max() < 1e-7 * np.abs(De).max()
 
 
 def test_threshold_is_a_root_of_the_largest_real_part():

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .geometry import Vector, RIG_LOAD, Bearing, BearingError, Grid, check_injection_model, feed_pressures, parse_grid
-from .perturbation import Coefficients
+from .perturbation import Coefficients, ReducedImpedance
 from .reynolds import Reynolds
 from .solution import StaticSolution
 
@@ -157,10 +157,12 @@ class BearingModel:
                                        f'{b.clearance:.3g} m')
                 sol = rey.solve(e / b.clearance)
             else:
-                warm = self._warm.get(tuple(np.round(feed, 3)))
-                sol = rey.equilibrium(load, *(warm or (None, None)))
+                # Newton starts from the converged equilibrium at the nearest speed (same feed, load)
+                done = self._warm.setdefault(key[1:], {})
+                near = min(done, key=lambda v: abs(v - key[0]), default=None)
+                sol = rey.equilibrium(load, *(done[near] if near is not None else (None, None)))
                 if sol.converged:
-                    self._warm[tuple(np.round(feed, 3))] = (sol.eps, sol.state)
+                    done[key[0]] = (sol.eps, sol.state)
             self._cache[key] = sol
         todo = [f for f in whirl_hz if (key, float(f)) not in self._cache]
         if todo:
@@ -181,6 +183,19 @@ class BearingModel:
         if op.solution is None:
             raise BearingError('no equilibrium to take the impedance about')
         return self._problem(speed_rpm, op.feed).impedance(op.solution, s_values)
+
+    def reduced_impedance(self, speed_rpm: float, feed: Vector | None, whirl_hz: Sequence[float],
+                          load: Vector = RIG_LOAD) -> ReducedImpedance:
+        """Z(s) about the equilibrium under ``load`` as a reduced model with expansion
+        frequencies ``whirl_hz`` (Hz; :meth:`FilmDynamics.reduced`), built once per point."""
+        op = self.operating_point(speed_rpm, feed, (), load)
+        if op.solution is None:
+            raise BearingError('no equilibrium to take the impedance about')
+        key = ('reduced', round(float(speed_rpm), 6), tuple(np.round(op.feed, 3)), tuple(np.round(load, 9)),
+               tuple(float(f) for f in whirl_hz))
+        if key not in self._cache:
+            self._cache[key] = self._problem(speed_rpm, op.feed).reduced(op.solution, whirl_hz)
+        return self._cache[key]
 
     def _problem(self, speed_rpm: float, feed) -> Reynolds:
         """The Reynolds problem at (speed, checked feed pressures), set up once."""

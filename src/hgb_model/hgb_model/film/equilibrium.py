@@ -38,12 +38,17 @@ class Equilibrium(_Host):
         if eps0 is None:
             eps0 = np.zeros(2) if wmag == 0 else 0.1 * load_nd / wmag
         eps = np.array(eps0, float)
+        fscale = max(wmag, 1e-6 * np.sum(self.area))
+        if P0 is not None:
+            # a warm start (a nearby operating point's equilibrium): the coupled Newton from it directly
+            sol = self._coupled(self._static(self.state(P0, eps), eps, True, 0, np.nan), load_nd, fscale, tol)
+            if sol is not None:
+                return sol
         if P0 is None and self.src and self.model == 'paper':
             # the coupled Newton starts from the compressible model's field directly
             start = self._static(self._start(eps), eps, True, 0, np.nan)
         else:
             start = self.solve(eps, P0)
-        fscale = max(wmag, 1e-6 * np.sum(self.area))
         sol = self._coupled(start, load_nd, fscale, tol)
         if sol is None:
             sol = self._nested(start, load_nd, fscale, tol)

@@ -48,6 +48,31 @@ class Coefficients:
         return self.K + 1j * 2 * np.pi * self.whirl_frequency_hz * self.D
 
 
+@dataclass
+class ReducedImpedance:
+    """Z(s) = -c F (J + s S)^-1 (-(dR + s G)) of a projected film (N/m; from
+    :meth:`FilmDynamics.reduced`): its matrices, reduced, and c = p_a R^2 / C."""
+
+    J: np.ndarray
+    S: np.ndarray
+    dR: np.ndarray
+    G: np.ndarray
+    F: np.ndarray
+    scale: float
+
+    def __call__(self, s: complex) -> np.ndarray:
+        return -(self.F @ np.linalg.solve(self.J + s * self.S, -(self.dR + s * self.G))) * self.scale
+
+    def coefficients(self, whirl_hz: float) -> tuple[np.ndarray, np.ndarray]:
+        """K (N/m) and D (N s/m) at a whirl frequency (Hz); at 0, D = dZ/ds there."""
+        w = 2 * np.pi * float(whirl_hz)
+        if w == 0:
+            x0 = np.linalg.solve(self.J, -self.dR)
+            return -(self.F @ x0) * self.scale, -(self.F @ np.linalg.solve(self.J, -self.G - self.S @ x0)) * self.scale
+        Z = self(1j * w)
+        return Z.real.copy(), Z.imag / w
+
+
 def _lu(A):
     return spla.splu(A.tocsc(), permc_spec='MMD_AT_PLUS_A')
 
@@ -107,6 +132,30 @@ class FilmDynamics(_Host):
             D = Z.imag / w if w != 0 else self._damping_limit(*pieces)
             out.append(Coefficients(float(f), K, D))
         return out
+
+    def reduced(self, sol: StaticSolution, whirl_hz: Sequence[float], moments: int = 3) -> 'ReducedImpedance':
+        """Z(s) about ``sol`` as a reduced model: the film's first-order equations projected
+        (Galerkin) on the solutions at s = 2 pi i f for each expansion frequency f (Hz) and
+        their first ``moments - 1`` derivatives in s, one LU per frequency.  It matches Z and
+        those derivatives there (moment matching), and between them is far closer than a
+        spline through Z (1e-5 relative or better over 0-2 kHz at 72x24, where an 11-point
+        spline errs by 1e-3 to 1e-1); a cheap first stage, not a result."""
+        x0, J, dRe, H0, G, Fm = self._first_order(sol)
+        S = (self.sigma * self.storage(H0)).tocsc()
+        Gs = self.sigma * G
+        cols = []
+        for f in np.atleast_1d(np.asarray(whirl_hz, float)):
+            s = 2j * np.pi * f
+            lu = _lu(J + s * S if f else J)
+            x = lu.solve(-(dRe + s * Gs).astype(complex) if f else -dRe)
+            cols += [x.real, x.imag] if f else [x]
+            for k in range(1, moments):               # A x^(k) = -k S x^(k-1) - [k = 1] G
+                x = lu.solve((-k * (S @ x) - (Gs if k == 1 else 0.0)).astype(x.dtype))
+                cols += [x.real, x.imag] if f else [x]
+        Q, R = np.linalg.qr(np.hstack(cols))
+        V = Q[:, np.abs(np.diag(R)) > 1e-12 * np.max(np.abs(np.diag(R)))]
+        return ReducedImpedance(V.T @ (J @ V), V.T @ (S @ V), V.T @ dRe, V.T @ Gs, Fm @ V,
+                                self.force_scale / self.b.clearance)
 
     def _damping_limit(self, x0, J, dRe, H0, G, Fm) -> np.ndarray:
         """D at w -> 0: the first order in s of the perturbation equations,

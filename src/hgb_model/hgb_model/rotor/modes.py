@@ -20,6 +20,9 @@ from hgb_core.modal import TWO_PI
 
 from .fe import Rotor
 
+#: the fixed point's tolerance on the bearings' approximations (Hz): their first stage
+APPROX_TOL_HZ = 1e-4
+
 
 @dataclass
 class Mode(EigenvalueMode):
@@ -218,7 +221,9 @@ class RotorModel:
             # impedance at complex s, straight to that (the real-frequency one adds nothing)
             stages = ((True,) if at_s or not exact else (True, False)) if approx else (False,)
             for stage in stages:
-                target, shape, it = self._fixed_point(speed_rpm, target, shape, stage, tol_hz, max_iter)
+                # the approximations are good to about 1e-5 of Z: no need to converge them further
+                tol = max(tol_hz, APPROX_TOL_HZ) if stage else tol_hz
+                target, shape, it = self._fixed_point(speed_rpm, target, shape, stage, tol, max_iter)
             if at_s:
                 target, shape, it_c = self._complex_stage(speed_rpm, target, tol_hz, max_iter)
                 it += it_c

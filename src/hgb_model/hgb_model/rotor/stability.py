@@ -77,10 +77,19 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
     it)."""
     speeds = np.linspace(lo_rpm, hi_rpm, max(int(n_scan), 2))
     calls = [0]
+    done: dict[float, tuple[float, Mode]] = {}          # exact evaluations: Brent revisits its ends
 
     def exact(v):
-        calls[0] += 1
-        return max_real_part(model, float(v), count)[0]
+        v = float(v)
+        if v not in done:
+            calls[0] += 1
+            done[v] = max_real_part(model, v, count)
+        return done[v][0]
+
+    def unstable_mode(v):
+        # the mode of the exact evaluation nearest v on the unstable side (Brent's last bracket end)
+        up = [u for u, (r, _) in done.items() if r > 0]
+        return done[min(up, key=lambda u: abs(u - v))][1] if up else max_real_part(model, v + xtol_rpm, count)[1]
     reals = []
     for i, v in enumerate(speeds):
         reals.append(max_real_part(model, float(v), count, exact=False)[0])
@@ -97,7 +106,7 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
         k = len(speeds) - 1
     if k == 0:
         if exact(speeds[0]) > 0:
-            return FastThreshold(float(speeds[0]), max_real_part(model, float(speeds[0]), count)[1], speeds[:1], reals, calls[0])
+            return FastThreshold(float(speeds[0]), unstable_mode(speeds[0]), speeds[:1], reals, calls[0])
         k = 1
     a, b = speeds[k - 1], speeds[k]
     fa, fb = exact(a), exact(b)
@@ -107,7 +116,7 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
         a = speeds[k - 1]
         fa = exact(a)
     if fa > 0:
-        return FastThreshold(float(a), max_real_part(model, float(a), count)[1], speeds[:len(reals)], reals, calls[0])
+        return FastThreshold(float(a), unstable_mode(a), speeds[:len(reals)], reals, calls[0])
     while fb <= 0 and k < len(speeds) - 1:     # ... or too low
         k += 1
         a, fa = b, fb
@@ -116,7 +125,8 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
     if fb <= 0:
         return FastThreshold(None, None, speeds[:len(reals)], reals, calls[0])
     s = brentq(exact, a, b, xtol=xtol_rpm)
-    return FastThreshold(float(s), max_real_part(model, s + xtol_rpm, count)[1], speeds[:len(reals)], reals, calls[0])
+    return FastThreshold(float(s), unstable_mode(s), speeds[:len(reals)], reals, calls[0])
+
 
 def threshold(model: RotorModel, speeds_rpm, count: int = 8, xtol_rpm: float = 1.0,
               progress: Progress | None = None, prune: bool = True) -> Threshold:

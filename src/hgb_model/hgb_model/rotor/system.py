@@ -3,7 +3,6 @@ its node (ROS-free)."""
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from hgb_model.film import RIG_LOAD, BearingModel, feed_pressures
 from .fe import Rotor
@@ -21,21 +20,22 @@ class GasBearing:
 
     ``__call__(speed_rpm, whirl_hz)`` evaluates the model exactly (the bearing
     model caches equilibria per speed and coefficients per whirl frequency);
-    ``approx`` interpolates a cubic spline over ``n_freq`` whirl frequencies in
-    0..``f_max`` (Hz) built once per speed, for the first stage of the eigenvalue
-    iteration and for sweeps.
+    ``approx`` evaluates a reduced model of the film built once per speed, exact in
+    value and first two derivatives at ``n_freq`` whirl frequencies spread over
+    0..``f_max`` (Hz; :meth:`~hgb_model.film.BearingModel.reduced_impedance`), for the
+    first stage of the eigenvalue iteration and for scans.
     """
 
-    def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 11,
+    def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 3,
                  coefficients: str = 'whirl'):
         if coefficients not in COEFFICIENTS:
             raise ValueError(f'coefficients must be one of {", ".join(COEFFICIENTS)}, got {coefficients!r}')
         self.model = model
         self.feed = np.asarray(feed, float)
         self.load = load
-        self.freqs = np.linspace(0.0, f_max, n_freq)
+        self.freqs = tuple(float(f) for f in np.linspace(0.0, f_max, max(int(n_freq), 2)))
         self.synchronous = coefficients == 'synchronous'
-        self._splines: dict = {}
+        self._reduced: dict = {}
 
     def _f(self, speed_rpm, whirl_hz) -> float:
         return float(speed_rpm) / 60.0 if self.synchronous else abs(float(whirl_hz))
@@ -56,13 +56,9 @@ class GasBearing:
         if f > self.freqs[-1]:
             return self(speed_rpm, f)
         key = round(float(speed_rpm), 6)
-        if key not in self._splines:
-            op = self.model.operating_point(speed_rpm, self.feed, tuple(self.freqs), self.load)
-            K = np.array([c.K for c in op.coefficients])
-            D = np.array([c.D for c in op.coefficients])
-            self._splines[key] = (CubicSpline(self.freqs, K, axis=0), CubicSpline(self.freqs, D, axis=0))
-        sK, sD = self._splines[key]
-        return sK(f), sD(f)
+        if key not in self._reduced:
+            self._reduced[key] = self.model.reduced_impedance(speed_rpm, self.feed, self.freqs, self.load)
+        return self._reduced[key].coefficients(f)
 
 
 def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, pressures=None,

@@ -111,7 +111,7 @@ def base_inputs(rotor_file, bearing_file):
 
 
 def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, injection_model: str, feed_spec,
-          f_max: float = 600.0, n_freq: int = 13, reduction: int | None = 12, coefficients: str = 'whirl',
+          f_max: float = 600.0, n_freq: int = 3, reduction: int | None = 12, coefficients: str = 'whirl',
           bearing_model: BearingModel | None = None):
     """The rotor-bearing model with parameter values applied; returns (RotorModel, BearingModel)."""
     b = bearing_with(values, bearing)
