@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 WS := ros2_ws
 STAMPS := .stamps
-PKGS := hgb_core hgb_ros hgb_sensors hgb_injection hgb_model hgb_identification
+PKGS := hgb_core hgb_ros hgb_sensors hgb_injection hgb_model hgb_identification hgb_dashboard
 SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc' -not -path '*.egg-info*' 2>/dev/null)
 SETUP_FILES := $(foreach p,$(PKGS),src/$(p)/setup.py src/$(p)/setup.cfg src/$(p)/package.xml)
 # DDS isolation: localhost-only discovery everywhere the Makefile runs ROS.
@@ -13,9 +13,9 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export COLCON_DEFAULTS_FILE := $(CURDIR)/$(WS)/colcon_defaults.yaml
 export MPLBACKEND ?= Agg
 
-.PHONY: setup test demo build clean unit graph benchmark openfoam typecheck
+.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck
 
-setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam
+setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam chromium
 
 # OpenFOAM v1912 (Debian package `openfoam`) for hgb-cfd: installed when missing and
 # this machine allows it (root with apt-get); otherwise one line says what to run.
@@ -26,6 +26,16 @@ openfoam:
 	  (apt-get install -y -q openfoam >/dev/null 2>&1 || (apt-get update -q >/dev/null && apt-get install -y -q openfoam >/dev/null)) \
 	    || { echo 'apt-get install openfoam failed'; exit 1; }; \
 	else echo 'OpenFOAM is missing (hgb-cfd and its tests need it): run `sudo apt-get install openfoam`'; fi
+
+# Chromium and its WebDriver (Debian packages chromium, chromium-driver) for the dashboard's
+# browser tests (selenium): installed the same way.
+chromium:
+	@if command -v chromium >/dev/null && command -v chromedriver >/dev/null; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  echo 'installing Chromium and chromium-driver (Debian) for the dashboard browser tests'; \
+	  (apt-get install -y -q chromium chromium-driver >/dev/null 2>&1 || (apt-get update -q >/dev/null && \
+	   apt-get install -y -q chromium chromium-driver >/dev/null)) || { echo 'apt-get install chromium failed'; exit 1; }; \
+	else echo 'Chromium is missing (the dashboard browser tests need it): run `sudo apt-get install chromium chromium-driver`'; fi
 
 $(STAMPS)/deps: requirements.txt
 	@mkdir -p $(STAMPS)
@@ -61,7 +71,7 @@ test: setup typecheck
 	$(BIN)/python -m pytest
 
 demo: setup
-	source $(BIN)/activate && hgb-graph --params $(WS)/config/twin.yaml --duration 24 --command 10:d
+	source $(BIN)/activate && hgb-graph --params $(WS)/config/twin.yaml --duration 24 --command 10:d --dashboard
 
 benchmark: setup
 	source $(BIN)/activate && for b in benchmarks/bench_*.py; do python $$b || exit 1; done

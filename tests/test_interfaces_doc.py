@@ -60,7 +60,8 @@ def test_probe_layout_table_matches_codec():
     assert [int(r[1]) for r in rows] == [8 * k for k in range(len(PROBE_FIELDS))]
 
 
-EXTRA_NODES = [('hgb_sensors', 'recorder_node', False), ('hgb_injection', 'supervisor_node', False)]
+EXTRA_NODES = [('hgb_sensors', 'recorder_node', False), ('hgb_injection', 'supervisor_node', False),
+               ('hgb_dashboard', 'dashboard_node', False)]
 
 
 @pytest.mark.parametrize('package, exe, lifecycle', NODES + EXTRA_NODES, ids=[n[1] for n in NODES + EXTRA_NODES])
@@ -85,7 +86,7 @@ def test_parameter_files_name_declared_parameters_with_valid_values(path):
     from types import SimpleNamespace
 
     from hgb_sensors.graph import GRAPH_PARAMS
-    modules = {exe: importlib.import_module(f'{pkg}.{exe}') for pkg, exe, _ in NODES}
+    modules = {exe: importlib.import_module(f'{pkg}.{exe}') for pkg, exe, _ in NODES + EXTRA_NODES}
     modules['hgb_graph'] = SimpleNamespace(PARAMS=GRAPH_PARAMS)      # hgb-graph's and the launch file's own
     for node, values in _node_params(path).items():
         assert node in modules, f'{path}: unknown node {node}'

@@ -1,7 +1,8 @@
 """The layout's rules, held by parsing every import with ``ast`` (README, "Layout").
 
 * Packages import one way: hgb_core <- hgb_ros <- {hgb_sensors, hgb_injection,
-  hgb_model} <- hgb_identification.  Packages of one layer never import each other.
+  hgb_model} <- {hgb_identification, hgb_dashboard}.  Packages of one layer never import
+  each other.
 * Inside hgb_model: the helpers (files, plots) <- film <- {rotor, cfd} <- {twin,
   studies} <- {cli, model_node}; twin and studies never import each other.
 * No circle in the import graph, lazy (function-level) imports included.
@@ -25,7 +26,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / 'src'
 RANKS = {'hgb_core': 0, 'hgb_ros': 1, 'hgb_sensors': 2, 'hgb_injection': 2, 'hgb_model': 2,
-         'hgb_identification': 3}
+         'hgb_identification': 3, 'hgb_dashboard': 3}
 #: hgb_model's units (a subpackage, or a top-level module) and their layer
 MODEL_RANKS = {'hgb_model.files': 0, 'hgb_model.plots': 0, 'hgb_model.film': 1, 'hgb_model.rotor': 2,
                'hgb_model.cfd': 2, 'hgb_model.twin': 3, 'hgb_model.studies': 3, 'hgb_model.cli': 4,
@@ -35,7 +36,8 @@ SUBPACKAGES = ('hgb_model.film', 'hgb_model.rotor', 'hgb_model.cfd', 'hgb_model.
 #: rosdistro lacks are defined in ros2_ws/rosdep.yaml)
 ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
           'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip', 'mcap': 'python3-mcap-pip',
-          'nidaqmx': 'python3-nidaqmx-pip', 'distributed': 'python3-distributed-pip', 'pyarrow': 'python3-pyarrow-pip'}
+          'nidaqmx': 'python3-nidaqmx-pip', 'distributed': 'python3-distributed-pip', 'pyarrow': 'python3-pyarrow-pip',
+          'bokeh': 'python3-bokeh-pip', 'tornado': 'python3-tornado'}
 ROS_PREFIXES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces')
 ROS_SUFFIXES = ('_msgs', '_srvs', '_interfaces')
 

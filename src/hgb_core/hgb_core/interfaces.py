@@ -71,33 +71,34 @@ PROBE = Stream(
     '/hgb/probe', 'sensor_msgs/msg/PointCloud2', 'reliable', 200,
     'x, y: m; angle: rad; t: s after header.stamp; index: sample count',
     FRAME_DISC, '5-20 kHz in blocks of >= 100 samples (default 10 kHz, 200/block)',
-    ('sensor_node',), ('identification_node', 'supervisor_node', 'recorder_node'))
+    ('sensor_node',), ('identification_node', 'supervisor_node', 'recorder_node', 'dashboard_node'))
 JOINT_STATE = Stream(
     '/hgb/rotor/joint_state', 'sensor_msgs/msg/JointState', 'best_effort', 10,
     'position: rad (encoder angle), velocity: rad/s (spin speed, + about z)',
     FRAME_BEARING, '50 Hz', ('sensor_node',), ('model_node', 'identification_node', 'supervisor_node',
-                                                'recorder_node'))
+                                                'recorder_node', 'dashboard_node'))
 SUPPLY_PRESSURE = Stream(
     '/hgb/pressure/supply', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
     'Pa, absolute', 'supply_line', '10 Hz', ('sensor_node',), ('recorder_node',))
 ORIFICE_PRESSURE = tuple(
     Stream(f'/hgb/pressure/orifice_{k}', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
-           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder_node',))
+           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder_node', 'dashboard_node'))
     for k in range(1, N_ORIFICES + 1))
 INJECTION_COMMAND = Stream(
     '/hgb/injection/command', 'std_msgs/msg/String', 'reliable', 10,
     'strategy request, grammar in hgb_core.strategy (e.g. "b", "all@600000", '
     '"custom@400000,101325,400000,101325"; Pa absolute)',
-    '', 'on demand', ('operator', 'campaign', 'supervisor_node'), ('injection_node',))
+    '', 'on demand', ('operator', 'campaign', 'supervisor_node'), ('injection_node', 'dashboard_node'))
 INJECTION_SETPOINT = Stream(
     '/hgb/injection/setpoint', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
     'per-orifice injection pressure setpoint, Pa absolute, orifices 1..4',
-    '', 'on change and 1 Hz', ('injection_node',), ('sensor_node', 'model_node'))
+    '', 'on change and 1 Hz', ('injection_node',), ('sensor_node', 'model_node', 'dashboard_node'))
 MODEL_PREDICTION = Stream(
     '/hgb/model/prediction', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per mode: frequency_hz, damped_frequency_hz (Hz), damping_factor (-), '
     'whirl (+1 forward, -1 backward)',
-    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator', 'recorder_node'))
+    FRAME_BEARING, 'on change of speed or pressures, <= 2 Hz', ('model_node',), ('operator', 'recorder_node',
+                                                                                 'dashboard_node'))
 BEARING_COEFFICIENTS = Stream(
     '/hgb/model/bearing_coefficients', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per whirl frequency: whirl_frequency_hz (Hz), kxx..kyy (N/m), '
@@ -107,7 +108,7 @@ IDENTIFIED_MODES = Stream(
     '/hgb/identification/modes', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per mode: frequency_hz, damped_frequency_hz, frequency_std_hz (Hz), '
     'damping_factor, damping_std (-), whirl (+1/-1), window_s (s, window ending at stamp)',
-    FRAME_DISC, '>= 1 Hz', ('identification_node',), ('model_node', 'supervisor_node', 'operator'))
+    FRAME_DISC, '>= 1 Hz', ('identification_node',), ('model_node', 'supervisor_node', 'operator', 'dashboard_node'))
 COMPARISON = Stream(
     '/hgb/comparison', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per identified mode: frequency_model_hz, frequency_measured_hz (Hz), '
@@ -118,13 +119,13 @@ DIAGNOSTICS = Stream(
     '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 'diagnostics', 10,
     'status per node: level, message, key/values', '', '1 Hz',
     ('sensor_node', 'injection_node', 'model_node', 'identification_node', 'recorder_node', 'supervisor_node'),
-    ('operator',))
+    ('operator', 'dashboard_node'))
 
 CAMPAIGN_STEP = Stream(
     '/hgb/campaign/step', 'std_msgs/msg/String', 'latched', 1,
     'JSON object: step (1..), label, event ("settling", "dwell", "done", "failed", "aborted"), speed_rpm or '
     'ramp {from, to, rpm_per_s} (rpm), pressures_pa (Pa, absolute), strategy, dwell_s (s)',
-    '', 'at each step event', ('campaign',), ('recorder_node', 'operator'))
+    '', 'at each step event', ('campaign',), ('recorder_node', 'operator', 'dashboard_node'))
 
 STREAMS: tuple[Stream, ...] = (
     PROBE, JOINT_STATE, SUPPLY_PRESSURE, *ORIFICE_PRESSURE, INJECTION_COMMAND,

@@ -148,7 +148,8 @@ class SupervisorNode(Node):
                                tripped=False)
         self.status.values.update(mode=sup.mode, band=-1 if sup.band is None else sup.band,
                                   last_command=sup.last_command, growth_rate=round(self.growth.rate(), 3),
-                                  speed_rpm=round(self.speed_rpm or 0.0, 1))
+                                  speed_rpm=round(self.speed_rpm or 0.0, 1),
+                                  damping_margin=self.p['damping_margin'])
 
     def on_reset(self, request, response):
         if self.sup is None:

@@ -221,6 +221,16 @@ def domain_id(text: str) -> int:
     return d
 
 
+def port_number(text: str) -> int:
+    try:
+        p = int(text)
+    except ValueError:
+        p = 0
+    if not 1 <= p <= 65535:
+        raise argparse.ArgumentTypeError(f'--dashboard wants a TCP port 1..65535, got {text!r}')
+    return p
+
+
 def parse_command(text: str) -> tuple[float, str]:
     t, sep, spec = text.partition(':')
     try:
@@ -253,6 +263,9 @@ def _main(argv) -> int:
     ap.add_argument('--log-dir', default=None, help='write each node\'s output to DIR/<node>.log')
     ap.add_argument('--tolerance', type=finite_type('--tolerance', 0.0, 1.0), default=0.05, metavar='FRAC',
                     help='largest model-vs-identified frequency error of a good run (default 0.05: 5%%)')
+    ap.add_argument('--dashboard', type=port_number, nargs='?', const=5006, default=None, metavar='PORT',
+                    help='also start the live view (hgb_dashboard) on 127.0.0.1:PORT (default 5006) and print '
+                         'its address')
     ap.add_argument('--json', action='store_true', help='print the report as JSON')
     a = ap.parse_args(argv)
     for path, what in ((a.params, '--params'), (a.install, '--install'), (a.launch, '--launch')):
@@ -262,7 +275,8 @@ def _main(argv) -> int:
         raise UsageError('--duration must be positive')
     domain = a.domain_id if a.domain_id is not None else 100 + os.getpid() % 100
     report = run_graph(Path(a.install), read_nodes(Path(a.launch)), [a.params], a.duration, domain,
-                       sorted(a.command), a.log_dir, progress=not a.json, tolerance=a.tolerance)
+                       sorted(a.command), a.log_dir, progress=not a.json, tolerance=a.tolerance,
+                       dashboard=a.dashboard)
     if a.json:
         report['inputs'] = provenance('hgb-graph', 'hgb_sensors', params=path_record(a.params),
                                       duration_s=a.duration, commands=[list(c) for c in sorted(a.command)],
@@ -274,13 +288,14 @@ def _main(argv) -> int:
 
 
 def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),
-              log_dir=None, progress=False, tolerance: float = 0.05) -> dict:
-    """Start the nodes, watch for ``duration`` s (sending the timed commands), stop them."""
+              log_dir=None, progress=False, tolerance: float = 0.05, dashboard: int | None = None) -> dict:
+    """Start the nodes, watch for ``duration`` s (sending the timed commands), stop them;
+    with ``dashboard`` (a port) the live view runs beside them (not part of the report)."""
     rng, peers, disc = discovery(params_files)
     env = ros_env(install, domain, discovery_range=rng, static_peers=peers)
     if progress:
         print(disc, flush=True)
-    procs, logs = {}, []
+    procs, logs, extra = {}, [], {}
     if log_dir:
         Path(log_dir).mkdir(parents=True, exist_ok=True)
     mon = Monitor(domain)
@@ -291,6 +306,13 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
             log = open(Path(log_dir) / f'{exe}.log', 'wb') if log_dir else None
             logs.append(log)
             procs[exe] = start_node(install, package, exe, env, params_files, log)
+        if dashboard is not None:
+            log = open(Path(log_dir) / 'dashboard_node.log', 'wb') if log_dir else None
+            logs.append(log)
+            extra['dashboard_node'] = start_node(install, 'hgb_dashboard', 'dashboard_node', env, params_files, log,
+                                                 ['-p', f'port:={dashboard}'])
+            print(f'dashboard at http://127.0.0.1:{dashboard}/ (open it in a browser while the graph runs)',
+                  file=sys.stderr if not progress else sys.stdout, flush=True)
         pending = list(commands)
         last_print = 0.0
         while (now := time.monotonic() - t0) < duration:
@@ -304,6 +326,8 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         running_status = dict(mon.status)
     finally:
         exits = {exe: stop_node(p) for exe, p in procs.items()}
+        for p in extra.values():
+            stop_node(p)
         mon.spin(0.2)
         mon.close()
         for log in logs:

@@ -1,0 +1,271 @@
+"""The dashboard's Bokeh document: one per browser session, fed from the shared
+:class:`~hgb_dashboard.state.DashboardState` by periodic callbacks that stream only
+the new probe samples (``ColumnDataSource.stream`` with a rollover) and replace the
+small tables.  Read-only: no widget sends anything back to the rig.
+
+Every model a test or another tool reads has a ``name`` (``Bokeh.documents[0]
+.get_model_by_name(NAME)`` in the browser): the sources ``trace``, ``orbit``,
+``spectrum``, ``identified``, ``predicted``, ``campbell_identified``,
+``campbell_predicted``, ``damping_identified``, ``damping_predicted``,
+``injection_table``, ``health`` and ``waterfall``, and the texts ``probe_status``,
+``injection`` and ``margin``.
+"""
+from __future__ import annotations
+
+import html
+import math
+import time
+from typing import Callable
+
+import numpy as np
+from bokeh.layouts import column, row
+from bokeh.models import (ColumnDataSource, DataTable, Div, HTMLTemplateFormatter, Range1d, Span, TableColumn,
+                          Whisker)
+from bokeh.plotting import figure
+
+from .state import SPECTRUM_MAX_HZ, DashboardState
+
+#: colours of the whirl directions and of the /diagnostics levels
+WHIRL_COLOUR = {1: '#1f77b4', -1: '#d62728'}
+LEVEL_COLOUR = {'OK': '#2ca02c', 'WARN': '#ff7f0e', 'ERROR': '#d62728', 'STALE': '#7f7f7f'}
+TRACE_S, ORBIT_S = 1.0, 0.2               # seconds of signal on the traces and the orbit
+TRACE_POINTS_PER_S, ORBIT_POINTS_PER_S = 2500, 5000      # shown (decimated from the probe rate)
+UM = 1e6                                  # m -> µm on the page
+
+
+class Shared:
+    """Work done once for all sessions: the spectrum, at most every ``period`` s."""
+
+    def __init__(self, state: DashboardState, clock: Callable[[], float] = time.monotonic, period: float = 0.2):
+        self.state, self.clock, self.period = state, clock, period
+        self._spectrum: tuple[float, tuple[np.ndarray, np.ndarray]] | None = None
+
+    def spectrum(self) -> tuple[np.ndarray, np.ndarray]:
+        now = self.clock()
+        if self._spectrum is None or now - self._spectrum[0] >= self.period:
+            self.state.update_waterfall(now)
+            self._spectrum = (now, self.state.spectrum(1.0))
+        return self._spectrum[1]
+
+
+def _db(psd: np.ndarray) -> np.ndarray:
+    """PSD (m^2/Hz) in dB re 1 µm^2/Hz (NaN where there is none)."""
+    with np.errstate(divide='ignore', invalid='ignore'):
+        return 10 * np.log10(np.where(psd > 0, psd * UM ** 2, np.nan))
+
+
+def _decimated(rows: np.ndarray, first: int, q: int) -> np.ndarray:
+    """Rows whose running sample number (``first`` + row) is a multiple of q."""
+    keep = (first + np.arange(rows.shape[0])) % q == 0
+    return rows[keep]
+
+
+class Page:
+    """One browser session's document and its updates."""
+
+    def __init__(self, doc, state: DashboardState, shared: Shared, clearance_m: float | None = None,
+                 update_hz: float = 10.0, clock: Callable[[], float] = time.monotonic):
+        self.doc, self.state, self.shared, self.clock = doc, state, shared, clock
+        self.cursor = state.probe.total
+        self.fields = {}
+        self._slow = 0
+        self._histories = (-1, -1)
+        self._build(clearance_m)
+        doc.title = 'hgb rig'
+        doc.add_periodic_callback(self.update, int(1000 / update_hz))
+
+    # --- layout ----------------------------------------------------------------------------
+    def _build(self, clearance_m):
+        src = {k: ColumnDataSource(data=v, name=k) for k, v in {
+            'trace': {'t_ms': [], 'x_um': [], 'y_um': []},
+            'orbit': {'x_um': [], 'y_um': []},
+            'spectrum': {'f': [], 'db': []},
+            'identified': {'frequency_hz': [], 'damping_factor': [], 'whirl': [], 'frequency_std_hz': [],
+                           'damping_std': []},
+            'predicted': {'frequency_hz': [], 'damping_factor': [], 'whirl': []},
+            'campbell_identified': {'speed_rpm': [], 'f': [], 'lo': [], 'hi': [], 'colour': []},
+            'campbell_predicted': {'speed_rpm': [], 'f': [], 'colour': []},
+            'damping_identified': {'t_ms': [], 'zeta': [], 'lo': [], 'hi': [], 'colour': []},
+            'damping_predicted': {'t_ms': [], 'zeta': [], 'colour': []},
+            'orders': {'speed_rpm': [], 'f1': [], 'f2': []},
+            'injection_table': {'orifice': [1, 2, 3, 4], 'setpoint_kpa': [math.nan] * 4,
+                                'measured_kpa': [math.nan] * 4},
+            'health': {'node': [], 'level': [], 'message': [], 'colour': []},
+            'waterfall': {'image': [np.full((2, 2), np.nan)], 'x': [0.0], 'y': [-1.0], 'dw': [SPECTRUM_MAX_HZ],
+                          'dh': [1.0]},
+        }.items()}
+        self.src = src
+        self.status = Div(text='waiting for the probe stream', name='probe_status', styles={'font-size': '16px'})
+        self.injection = Div(text='injection: no status yet', name='injection')
+        self.margin = Div(text='', name='margin')
+
+        orbit = figure(title='Orbit at the disc (last 0.2 s)', width=360, height=360, match_aspect=True,
+                       x_axis_label='x (µm)', y_axis_label='y (µm)', name='orbit_plot')
+        orbit.line('x_um', 'y_um', source=src['orbit'])
+        if clearance_m:
+            c = clearance_m * UM
+            th = np.linspace(0, 2 * np.pi, 181)
+            orbit.line(c * np.cos(th), c * np.sin(th), color='grey', line_dash='dashed',
+                       legend_label=f'bearing clearance {c:.0f} µm')
+        traces = figure(title='Probe signals', width=560, height=360, x_axis_type='datetime',
+                        y_axis_label='displacement (µm)', name='trace_plot')
+        traces.line('t_ms', 'x_um', source=src['trace'], legend_label='x', color='#1f77b4')
+        traces.line('t_ms', 'y_um', source=src['trace'], legend_label='y', color='#ff7f0e')
+        spec = figure(title='Spectrum (x + y, 1 s Welch)', width=560, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
+                      x_axis_label='frequency (Hz)', y_axis_label='PSD (dB re 1 µm²/Hz)', name='spectrum_plot')
+        spec.line('f', 'db', source=src['spectrum'])
+        self.spans = {k: Span(location=math.nan, dimension='height', line_dash=d, line_color=c)
+                      for k, d, c in (('1x', 'dashed', 'black'), ('2x', 'dotted', 'black'))}
+        for s in self.spans.values():
+            spec.add_layout(s)
+        spec.scatter('frequency_hz', 0.0, source=src['identified'], marker='inverted_triangle', size=12,
+                     color='green', legend_label='identified')
+
+        camp = figure(title='Campbell: identified (±1σ) and predicted', width=560, height=360,
+                      x_axis_label='speed (rpm)', y_axis_label='frequency (Hz)', name='campbell_plot')
+        camp.scatter('speed_rpm', 'f', source=src['campbell_predicted'], color='colour', size=3, alpha=0.5,
+                     legend_label='model')
+        camp.scatter('speed_rpm', 'f', source=src['campbell_identified'], color='colour', size=7,
+                     legend_label='identified (blue forward, red backward)')
+        camp.add_layout(Whisker(source=src['campbell_identified'], base='speed_rpm', upper='hi', lower='lo'))
+        camp.line('speed_rpm', 'f1', source=src['orders'], color='black', line_dash='dashed', legend_label='1x')
+        camp.line('speed_rpm', 'f2', source=src['orders'], color='black', line_dash='dotted', legend_label='2x')
+        damp = figure(title='Damping factors', width=560, height=360, x_axis_type='datetime',
+                      y_axis_label='damping factor (-)', name='damping_plot')
+        damp.scatter('t_ms', 'zeta', source=src['damping_predicted'], color='colour', size=3, alpha=0.5,
+                     legend_label='model')
+        damp.scatter('t_ms', 'zeta', source=src['damping_identified'], color='colour', size=6,
+                     legend_label='identified')
+        damp.add_layout(Whisker(source=src['damping_identified'], base='t_ms', upper='hi', lower='lo'))
+        self.guard = Span(location=self.state.guard_damping, dimension='width', line_color='red', line_dash='dashed')
+        damp.add_layout(self.guard)
+        fall = figure(title='Waterfall (last minutes)', width=560, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
+                      x_axis_label='frequency (Hz)', y_axis_label='time (s, 0 = now)', name='waterfall_plot')
+        fall.image(image='image', x='x', y='y', dw='dw', dh='dh', source=src['waterfall'], palette='Viridis256')
+
+        coloured = HTMLTemplateFormatter(template='<b style="color:<%= colour %>"><%= value %></b>')
+        health = DataTable(source=src['health'], width=900, height=200, index_position=None, columns=[
+            TableColumn(field='node', title='node', width=160),
+            TableColumn(field='level', title='level', formatter=coloured, width=70),
+            TableColumn(field='message', title='message', width=670)])
+        inj = DataTable(source=src['injection_table'], width=360, height=150, index_position=None, columns=[
+            TableColumn(field='orifice', title='orifice'), TableColumn(field='setpoint_kpa', title='setpoint (kPa abs)'),
+            TableColumn(field='measured_kpa', title='measured (kPa abs)')])
+        self.doc.add_root(column(
+            self.status, row(orbit, traces, spec), row(camp, damp, fall),
+            row(column(Div(text='<b>Injection</b>'), self.injection, inj),
+                column(Div(text='<b>Health</b>'), self.margin, health))))
+
+    # --- updates ----------------------------------------------------------------------------
+    def update(self) -> None:
+        """Every period: the new probe samples and the status line; then the spectrum or the rest."""
+        now = self.clock()
+        st = self.state
+        fs = st.fs or st.fs_max
+        with st.lock:
+            new, total = st.probe.since(self.cursor, int(TRACE_S * fs))
+        first, self.cursor = total - new.shape[0], total
+        if new.shape[0]:
+            q = max(int(math.ceil(fs / TRACE_POINTS_PER_S)), 1)
+            t = _decimated(new, first, q)
+            self.src['trace'].stream({'t_ms': t[:, 0] * 1e3, 'x_um': t[:, 1] * UM, 'y_um': t[:, 2] * UM},
+                                     rollover=int(TRACE_S * fs / q))
+            q = max(int(math.ceil(fs / ORBIT_POINTS_PER_S)), 1)
+            o = _decimated(new, first, q)
+            self.src['orbit'].stream({'x_um': o[:, 1] * UM, 'y_um': o[:, 2] * UM}, rollover=int(ORBIT_S * fs / q))
+        self._status(now)
+        self._slow = (self._slow + 1) % 4            # at 10 Hz: the spectrum and the tables at 2.5 Hz each
+        if self._slow == 1:
+            self._spectrum()
+        elif self._slow == 3:
+            self._tables(now)
+
+    def _status(self, now: float) -> None:
+        st = self.state
+        if st.stale('probe', now):
+            age = st.seen.get('probe')
+            why = 'never received' if age is None else f'no block for {now - age:.1f} s'
+            text = f'<b style="color:{LEVEL_COLOUR["STALE"]}">probe STALE: {why}</b>'
+        else:
+            text = f'<b style="color:{LEVEL_COLOUR["OK"]}">probe live</b>, {st.fs / 1e3:.1f} kHz'
+        speed = 'speed STALE' if st.stale('speed', now) else f'{st.speed_rpm:.0f} rpm'
+        camp = st.campaign
+        step = '' if not camp else f' | campaign step {camp.get("step", "?")} {html.escape(str(camp.get("label", "")))}' \
+                                   f' ({html.escape(str(camp.get("event", "")))})'
+        text += f' | {speed}{step}'
+        self._text(self.status, text)
+
+    def _spectrum(self) -> None:
+        f, p = self.shared.spectrum()
+        self.src['spectrum'].data = {'f': f, 'db': _db(p)}
+        img = self.state.waterfall.last(self.state.waterfall.capacity)
+        L = self.state.limits
+        if img.shape[0] >= 2:
+            t = img[:, 0]
+            self.src['waterfall'].data = {'image': [_db(img[:, 1:])], 'x': [0.0], 'y': [float(t[0] - t[-1])],
+                                          'dw': [SPECTRUM_MAX_HZ], 'dh': [float(max(t[-1] - t[0], L.spectrogram_step_s))]}
+
+    def _tables(self, now: float) -> None:
+        st = self.state
+        snap = st.snapshot(now, time.time())
+        speed = snap['speed_rpm']
+        self.spans['1x'].location = math.nan if speed is None else speed / 60
+        self.spans['2x'].location = math.nan if speed is None else speed / 30
+        ident = [] if snap['identified_stale'] else snap['identified']
+        self._set('identified', {k: [m[k] for m in ident] for k in self.src['identified'].data})
+        self._set('predicted', {k: [m[k] for m in snap['predicted']] for k in self.src['predicted'].data})
+        with st.lock:
+            totals = (st.campbell_identified.total, st.campbell_predicted.total)
+            grew = totals != self._histories               # the histories are resent only when they grew
+            if grew:
+                ci = st.campbell_identified.last(st.campbell_identified.capacity)
+                cp = st.campbell_predicted.last(st.campbell_predicted.capacity)
+        if grew:
+            self._histories = totals
+            self._history(ci, cp)
+        self.guard.location = snap['guard_damping']
+        m = st.margin()
+        self._text(self.margin, 'least identified damping: none yet' if m is None or snap['identified_stale'] else
+                   f'least identified damping {m + snap["guard_damping"]:.4f}, margin to the guard '
+                   f'{snap["guard_damping"]:.3f}: <b style="color:{LEVEL_COLOUR["OK" if m > 0 else "ERROR"]}">'
+                   f'{m:+.4f}</b>')
+        inj = snap['injection']
+        sp = inj['setpoints_pa'] or [math.nan] * 4
+        self._set('injection_table', {
+            'orifice': [1, 2, 3, 4], 'setpoint_kpa': [round(v / 1e3, 1) for v in sp],
+            'measured_kpa': [math.nan if p is None else round(p / 1e3, 1) for p in snap['pressures_pa']]})
+        inj_level = snap['health'].get('injection_node', {}).get('level', 'STALE')
+        self._text(self.injection, f'strategy <b>{html.escape(str(inj["strategy"]))}</b> '
+                   f'(<span style="color:{LEVEL_COLOUR[inj_level]}">{inj_level}</span>), '
+                   f'held by {html.escape(str(inj["held_by"]))}<br>last command '
+                   f'{html.escape(str(inj["last_command"]))}: {html.escape(str(inj["last_result"]))}')
+        h = snap['health']
+        self._set('health', {'node': list(h), 'level': [v['level'] for v in h.values()],
+                             'message': [v['message'] for v in h.values()],
+                             'colour': [LEVEL_COLOUR[v['level']] for v in h.values()]})
+
+    def _set(self, name: str, data: dict) -> None:
+        """A small table's new data, sent only when it changed (each send is a message to the browser)."""
+        key = repr(data)
+        if self.fields.get(name) != key:
+            self.fields[name] = key
+            self.src[name].data = data
+
+    @staticmethod
+    def _text(div, text: str) -> None:
+        if div.text != text:
+            div.text = text
+
+    def _history(self, ci: np.ndarray, cp: np.ndarray) -> None:
+        """The Campbell and damping plots from the histories (rows t, speed, f, f_std, zeta, zeta_std, whirl)."""
+        colour = lambda w: [WHIRL_COLOUR[1 if v >= 0 else -1] for v in w]          # noqa: E731
+        self.src['campbell_identified'].data = {'speed_rpm': ci[:, 1], 'f': ci[:, 2], 'lo': ci[:, 2] - ci[:, 3],
+                                                'hi': ci[:, 2] + ci[:, 3], 'colour': colour(ci[:, 6])}
+        self.src['campbell_predicted'].data = {'speed_rpm': cp[:, 1], 'f': cp[:, 2], 'colour': colour(cp[:, 6])}
+        self.src['damping_identified'].data = {'t_ms': ci[:, 0] * 1e3, 'zeta': ci[:, 4], 'lo': ci[:, 4] - ci[:, 5],
+                                               'hi': ci[:, 4] + ci[:, 5], 'colour': colour(ci[:, 6])}
+        self.src['damping_predicted'].data = {'t_ms': cp[:, 0] * 1e3, 'zeta': cp[:, 4], 'colour': colour(cp[:, 6])}
+        speeds = np.r_[ci[:, 1], cp[:, 1]]
+        if speeds.size:
+            v = np.array([0.0, max(float(np.nanmax(speeds)) * 1.1, 1.0)])
+            self.src['orders'].data = {'speed_rpm': v, 'f1': v / 60, 'f2': v / 30}

@@ -1,0 +1,68 @@
+"""The dashboard's web server (ROS-free): a Bokeh server with the page at ``/`` and
+``GET /state.json``, bound to 127.0.0.1 unless told otherwise, BokehJS served by
+itself (no CDN: the rig network needs no internet and the page loads nothing from
+elsewhere)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from typing import Callable
+
+from bokeh.application import Application
+from bokeh.application.handlers.function import FunctionHandler
+from bokeh.server.server import Server
+from tornado.web import RequestHandler
+
+from .page import Page, Shared
+from .state import DashboardState
+
+DEFAULT_HOST, DEFAULT_PORT = '127.0.0.1', 5006
+LOOPBACK = ('127.0.0.1', 'localhost', '::1')
+
+
+def finite(obj):
+    """``obj`` with every non-finite float as None (JSON has no NaN)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite(v) for v in obj]
+    return obj
+
+
+class StateHandler(RequestHandler):
+    """``GET /state.json``: :meth:`DashboardState.snapshot` now."""
+
+    def initialize(self, state: DashboardState, clock: Callable[[], float]):
+        self.state, self.clock = state, clock
+
+    def get(self):
+        self.set_header('Content-Type', 'application/json')
+        self.set_header('Cache-Control', 'no-store')
+        self.write(json.dumps(finite(self.state.snapshot(self.clock(), time.time()))))
+
+
+def origins(host: str, port: int) -> list[str]:
+    """The origins whose pages may open the WebSocket: the address served, and on
+    loopback its other names."""
+    if host in LOOPBACK:
+        return [f'{h}:{port}' for h in ('127.0.0.1', 'localhost')]
+    return [f'{host}:{port}']
+
+
+def make_server(state: DashboardState, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
+                clearance_m: float | None = None, update_hz: float = 10.0, io_loop=None,
+                clock: Callable[[], float] = time.monotonic) -> Server:
+    """The Bokeh server (not started): one :class:`~hgb_dashboard.page.Page` per session."""
+    os.environ['BOKEH_RESOURCES'] = 'server'          # BokehJS from this server, never a CDN
+    shared = Shared(state, clock)
+
+    def session(doc):
+        Page(doc, state, shared, clearance_m, update_hz, clock)
+    kw = {} if io_loop is None else {'io_loop': io_loop}
+    return Server({'/': Application(FunctionHandler(session))}, address=host, port=port,
+                  allow_websocket_origin=origins(host, port), num_procs=1,
+                  extra_patterns=[(r'/state\.json', StateHandler, {'state': state, 'clock': clock})], **kw)

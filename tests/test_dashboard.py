@@ -1,0 +1,212 @@
+"""The dashboard in a real browser (headless Chromium through selenium) against the
+graph on the twin: the twin's modes on the page as /hgb/model/prediction has them,
+orbit and spectrum with data, a strategy switch on the injection panel, a stopped
+probe stream marked STALE, and a server that listens on loopback only and loads
+nothing from elsewhere.  Values are read from the page's Bokeh models
+(``Bokeh.documents[0].get_model_by_name``: Bokeh 3 draws in a shadow DOM)."""
+import json
+import os
+import shutil
+import socket
+import subprocess
+import time
+import urllib.request
+
+import pytest
+
+from hgb_core import interfaces as itf
+from hgb_sensors.graph import Monitor, read_nodes, ros_env, start_node, stop_node
+
+from paths import INSTALL, LAUNCH, ROOT
+
+TWIN = ROOT / 'ros2_ws' / 'config' / 'twin.yaml'
+CHROMIUM, DRIVER = shutil.which('chromium'), shutil.which('chromedriver')
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def browser():
+    if not (CHROMIUM and DRIVER):
+        pytest.fail('chromium and chromedriver are missing: `make setup` installs them (Debian chromium, '
+                    'chromium-driver)')
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    o = webdriver.ChromeOptions()
+    for a in ('--headless=new', '--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--window-size=1700,1300'):
+        o.add_argument(a)
+    o.binary_location = CHROMIUM
+    return webdriver.Chrome(service=Service(DRIVER), options=o)
+
+
+def model(driver, name: str, attr: str = 'data'):
+    """A property of a named model of the page (None until the document is there)."""
+    return driver.execute_script(
+        'const d = window.Bokeh && Bokeh.documents[0]; if (!d) return null;'
+        'const m = d.get_model_by_name(arguments[0]); if (!m) return null;'
+        'const v = m[arguments[1]]; if (v instanceof Map) { const o = {};'
+        'for (const [k, x] of v) o[k] = Array.from(x); return o; } return v;', name, attr)
+
+
+def wait(predicate, timeout: float, what: str):
+    end = time.monotonic() + timeout
+    last = None
+    while time.monotonic() < end:
+        last = predicate()
+        if last:
+            return last
+        time.sleep(0.2)
+    raise AssertionError(f'{what} not within {timeout} s (last: {last!r})')
+
+
+def state(port: int) -> dict:
+    with urllib.request.urlopen(f'http://127.0.0.1:{port}/state.json', timeout=2) as r:
+        return json.load(r)
+
+
+@pytest.fixture(scope='module')
+def rig(tmp_path_factory):
+    """The graph on the twin (make demo's) with the dashboard, in a domain of its own."""
+    domain = 1 + (os.getpid() % 8) * 25 + 24
+    env = ros_env(INSTALL, domain)
+    port = free_port()
+    logs = tmp_path_factory.mktemp('logs')
+    procs = {exe: start_node(INSTALL, pkg, exe, env, [TWIN], open(logs / f'{exe}.log', 'wb'))
+             for pkg, exe, _ in read_nodes(LAUNCH)}
+    procs['dashboard_node'] = start_node(INSTALL, 'hgb_dashboard', 'dashboard_node', env, [TWIN],
+                                         open(logs / 'dashboard_node.log', 'wb'), ['-p', f'port:={port}'])
+    mon = Monitor(domain)
+    driver = None
+    try:
+        driver = browser()
+        yield {'port': port, 'procs': procs, 'monitor': mon, 'driver': driver, 'logs': logs}
+    finally:
+        if driver is not None:
+            driver.quit()
+        for p in procs.values():
+            stop_node(p)
+        mon.close()
+
+
+def test_page_shows_the_twins_modes_as_the_model_predicts_them(rig, tmp_path):
+    mon, driver, port = rig['monitor'], rig['driver'], rig['port']
+    end = time.monotonic() + 60
+    while itf.MODEL_PREDICTION.name not in mon.tables and time.monotonic() < end:
+        mon.spin(0.2)
+    pred = mon.tables[itf.MODEL_PREDICTION.name]
+    truth = sorted(pred['frequency_hz'])[:2]
+    driver.get(f'http://127.0.0.1:{port}/')
+    t0 = time.monotonic()
+
+    def both_within_1_percent():
+        got = model(driver, 'identified') or {}
+        f = got.get('frequency_hz') or []
+        return f if len(f) >= 2 and all(min(abs(x - ft) / ft for x in f) < 0.01 for ft in truth) else None
+    found = wait(both_within_1_percent, 15.0, f'the modes {truth} on the page')
+    assert time.monotonic() - t0 <= 15.0, found
+    orbit, spec = model(driver, 'orbit'), model(driver, 'spectrum')
+    assert len(orbit['x_um']) >= 900 and len(spec['db']) == 501
+    assert sum(1 for v in spec['db'] if v is not None and v == v) > 400       # finite PSD over 0-1 kHz
+    # the spectrum peaks within a bin or two of the identified modes (the twin's response is modal)
+    import numpy as np
+    f_ax, db = np.array(spec['f']), np.array(spec['db'], float)
+    band = (f_ax > 80) & (f_ax < 200)
+    assert min(abs(f_ax[band][np.nanargmax(db[band])] - ft) for ft in truth) < 6.0
+    png = tmp_path / 'dashboard.png'
+    assert driver.save_screenshot(str(png)) and png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    # nothing was loaded from anywhere but this server
+    urls = driver.execute_script("return performance.getEntriesByType('resource').map(e => e.name)")
+    assert urls and all(u.startswith(f'http://127.0.0.1:{port}/') or u.startswith(f'ws://127.0.0.1:{port}/')
+                        for u in urls), urls
+    # /state.json says the same as the page
+    s = state(port)
+    assert s['stale'] is False and abs(s['speed_rpm'] - 4000.0) < 1.0
+    assert {k: v['level'] for k, v in s['health'].items()}['model_node'] == 'OK'
+
+
+def test_strategy_switch_reaches_the_injection_panel_within_2_s(rig):
+    mon, driver = rig['monitor'], rig['driver']
+    wait(lambda: 'strategy <b>b</b>' in (model(driver, 'injection', 'text') or ''), 10.0, 'strategy b shown')
+    mon.send_command('e')
+    t0 = time.monotonic()
+    while 'strategy <b>e</b>' not in (model(driver, 'injection', 'text') or ''):
+        mon.spin(0.05)
+        assert time.monotonic() - t0 < 2.0, model(driver, 'injection', 'text')
+    assert state(rig['port'])['injection']['strategy'] == 'e'
+    # the setpoints reach e's (hgb_core.strategy) on the panel's table, at the actuators' slew rate
+    from hgb_core.strategy import resolve
+    want = [round(v / 1e3, 1) for v in resolve('e').pressures]
+    wait(lambda: model(driver, 'injection_table')['setpoint_kpa'] == want, 10.0, f'setpoints {want} kPa')
+
+
+def test_server_listens_on_loopback_only(rig):
+    port = rig['port']
+    rows = []
+    for table in ('/proc/net/tcp', '/proc/net/tcp6'):
+        with open(table) as f:
+            for line in f.read().splitlines()[1:]:
+                local, state_ = line.split()[1], line.split()[3]
+                if state_ == '0A' and int(local.rsplit(':', 1)[1], 16) == port:
+                    rows.append((table, local.rsplit(':', 1)[0]))
+    assert rows == [('/proc/net/tcp', '0100007F')], rows                   # 127.0.0.1, no IPv6, no 0.0.0.0
+    # a page of another origin may not open the session's WebSocket (this origin gets past that check)
+    import http.client
+
+    def upgrade(origin):
+        c = http.client.HTTPConnection('127.0.0.1', port, timeout=3)
+        c.request('GET', '/ws', headers={'Origin': origin, 'Upgrade': 'websocket', 'Connection': 'Upgrade',
+                                         'Sec-WebSocket-Version': '13',
+                                         'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ=='})
+        code = c.getresponse().status
+        c.close()
+        return code
+    assert upgrade('http://lab-pc.example:5006') == 403
+    assert upgrade(f'http://127.0.0.1:{port}') != 403
+
+
+def test_stopped_probe_stream_is_marked_stale_within_3_s(rig):
+    driver, procs = rig['driver'], rig['procs']
+    wait(lambda: 'probe live' in (model(driver, 'probe_status', 'text') or ''), 10.0, 'a live probe')
+    stop_node(procs['sensor_node'])
+    t0 = time.monotonic()
+    wait(lambda: 'STALE' in (model(driver, 'probe_status', 'text') or ''), 3.0, 'STALE on the page')
+    assert time.monotonic() - t0 <= 3.0
+    assert state(rig['port'])['stale'] is True
+
+
+def test_dashboard_cli_bad_input_and_help():
+    exe = INSTALL / 'hgb_dashboard' / 'lib' / 'hgb_dashboard' / 'hgb-dashboard'
+    env = ros_env(INSTALL, 0)
+    out = subprocess.run([str(exe), '--help'], capture_output=True, text=True, env=env, timeout=60)
+    assert out.returncode == 0 and '--host' in out.stdout and '--ros-args' in out.stdout
+    for args, msg in ((['--port', '0'], '--port must be 1..65535'), (['--host', 'lab pc'], '--host wants an IP')):
+        out = subprocess.run([str(exe), *args], capture_output=True, text=True, env=env, timeout=60)
+        assert out.returncode == 2 and msg in out.stderr, out.stderr
+
+
+def test_graph_starts_the_dashboard_and_prints_its_address(tmp_path):
+    """``hgb-graph --dashboard PORT``: the address is printed and the page answers while the graph runs."""
+    port = free_port()
+    domain = 1 + (os.getpid() % 8) * 25 + 23
+    exe = ROOT / '.venv' / 'bin' / 'hgb-graph'
+    proc = subprocess.Popen([str(exe), '--params', str(TWIN), '--duration', '14', '--domain-id', str(domain),
+                             '--dashboard', str(port)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        line = proc.stdout.readline()
+        while line and 'dashboard at' not in line:
+            line = proc.stdout.readline()
+        assert f'dashboard at http://127.0.0.1:{port}/' in line
+        s = wait(lambda: _state_or_none(port), 10.0, 'the dashboard answering')
+        assert 'stale' in s and 'health' in s
+    finally:
+        proc.communicate(timeout=60)
+
+
+def _state_or_none(port):
+    try:
+        return state(port)
+    except OSError:
+        return None
