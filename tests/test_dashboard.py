@@ -210,3 +210,44 @@ def _state_or_none(port):
         return state(port)
     except OSError:
         return None
+
+
+def test_page_against_a_replayed_bag_has_the_bags_modes_on_the_campbell_diagram(tmp_path, capsys):
+    """The replay test's bag (the twin at 4000 rpm, strategy d, 30 s) played back through
+    sensor_node's replay backend: the page's Campbell points sit at the bag's speed and
+    at the modes hgb-identify finds in the bag offline (within 3 sigma of both)."""
+    import numpy as np
+    from hgb_identification.cli import main as identify_main
+    from hgb_model.twin.cli import main as twin_main
+    bag = tmp_path / 'twin'
+    assert twin_main(['--speed', '4000', '--strategy', 'd', '--duration', '30', '--out', str(bag), '--json']) == 0
+    capsys.readouterr()
+    assert identify_main([str(bag), '--json']) == 0
+    offline = json.loads(capsys.readouterr().out)['modes']
+    params = tmp_path / 'replay.yaml'
+    params.write_text(f'sensor_node:\n  ros__parameters:\n    backend: replay\n    replay.bag: {bag}\n'
+                      '    replay.rate: 3.0\nidentification_node:\n  ros__parameters:\n    window: 8.0\n')
+    domain = 1 + (os.getpid() % 8) * 25 + 22
+    env = ros_env(INSTALL, domain)
+    port = free_port()
+    procs = [start_node(INSTALL, 'hgb_sensors', 'sensor_node', env, [params]),
+             start_node(INSTALL, 'hgb_identification', 'identification_node', env, [params]),
+             start_node(INSTALL, 'hgb_dashboard', 'dashboard_node', env, [], None, ['-p', f'port:={port}'])]
+    driver = None
+    try:
+        wait(lambda: _state_or_none(port), 20.0, 'the dashboard answering')
+        driver = browser()
+        driver.get(f'http://127.0.0.1:{port}/')
+        pts = wait(lambda: (lambda c: c if c and len(c.get('f') or []) >= 4 else None)(model(driver, 'campbell_identified')),
+                   14.0, 'Campbell points from the replay')
+    finally:
+        if driver is not None:
+            driver.quit()
+        for p in procs:
+            stop_node(p)
+    speeds, f = np.array(pts['speed_rpm'], float), np.array(pts['f'], float)
+    sigma = (np.array(pts['hi'], float) - np.array(pts['lo'], float)) / 2
+    assert np.allclose(speeds, 4000.0, atol=5.0), speeds
+    for fi, si in zip(f, sigma):
+        ref = min(offline, key=lambda m: abs(m['frequency_hz'] - fi))
+        assert abs(fi - ref['frequency_hz']) < 3 * np.hypot(si, ref['frequency_std_hz']), (fi, si, ref)

@@ -309,6 +309,38 @@ def test_model_node_refuses_an_unbounded_grid_and_stays_up(graph):
     assert proc.poll() is None, 'model_node exited on a bad grid'
 
 
+def test_model_node_predicts_at_the_measured_pressures_where_published(graph):
+    """Setpoints of b (400 kPa at every orifice); transducers at orifices 2 and 4 only,
+    reading 600 kPa: the prediction's feed is 400, 600, 400, 600 kPa and /diagnostics say
+    so; when the transducers fall silent the setpoints are back within the timeout."""
+    from sensor_msgs.msg import FluidPressure
+    start, mon = graph
+    start('model_node', 'grid:=36x12', 'measured_timeout:=1.0')
+    n = mon.node
+    pub_sp = n.create_publisher(Float64MultiArray, itf.INJECTION_SETPOINT.name, qos(itf.INJECTION_SETPOINT))
+    pub_j = n.create_publisher(JointState, itf.JOINT_STATE.name, qos(itf.JOINT_STATE))
+    pub_p = {k: n.create_publisher(FluidPressure, itf.ORIFICE_PRESSURE[k - 1].name, qos(itf.ORIFICE_PRESSURE[k - 1]))
+             for k in (2, 4)}
+    measured = [True]
+
+    def feed():
+        t = mon.tables.get(itf.BEARING_COEFFICIENTS.name)
+        return None if t is None else [float(t[f'feed_{k}'][0]) for k in range(1, 5)]
+
+    def send():
+        pub_sp.publish(setpoint_message([4e5] * 4))
+        pub_j.publish(JointState(name=[itf.ROTOR_JOINT], position=[0.0], velocity=[2 * np.pi * 4000 / 60]))
+        if measured[0]:
+            for p in pub_p.values():
+                p.publish(FluidPressure(fluid_pressure=6e5))
+    assert repeat_until(mon, send, lambda: feed() == [4e5, 6e5, 4e5, 6e5], 30, every=0.2), feed()
+    assert until(mon, lambda: status_of(mon, 'model_node')[2].get('pressure_source') ==
+                 'measured at orifice(s) 2,4, setpoints elsewhere', 3)
+    measured[0] = False
+    assert repeat_until(mon, send, lambda: feed() == [4e5] * 4, 10, every=0.2), feed()
+    assert until(mon, lambda: status_of(mon, 'model_node')[2].get('pressure_source') == 'setpoints', 3)
+
+
 def test_twin_past_its_threshold_touches_down_and_says_so(graph):
     """The twin at 13000 rpm without injection (above the strategy-a threshold): the
     forward mode grows until the journal touches down; ERROR on /diagnostics, the

@@ -49,6 +49,41 @@
         </profile>
       </profiles>
     </enclave>
+    <enclave path="/hgb/dashboard_node">
+      <profiles>
+        <profile ns="/" node="dashboard_node">
+          <topics publish="ALLOW">
+            <topic>diagnostics</topic>
+            <topic>rosout</topic>
+            <topic>parameter_events</topic>
+          </topics>
+          <topics subscribe="ALLOW">
+            <topic>diagnostics</topic>
+            <topic>hgb/campaign/step</topic>
+            <topic>hgb/identification/modes</topic>
+            <topic>hgb/injection/command</topic>
+            <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/model/prediction</topic>
+            <topic>hgb/pressure/orifice_1</topic>
+            <topic>hgb/pressure/orifice_2</topic>
+            <topic>hgb/pressure/orifice_3</topic>
+            <topic>hgb/pressure/orifice_4</topic>
+            <topic>hgb/probe</topic>
+            <topic>hgb/rotor/joint_state</topic>
+            <topic>parameter_events</topic>
+          </topics>
+          <services reply="ALLOW">
+            <service>~/describe_parameters</service>
+            <service>~/get_parameters</service>
+            <service>~/get_parameter_types</service>
+            <service>~/list_parameters</service>
+            <service>~/set_parameters</service>
+            <service>~/set_parameters_atomically</service>
+            <service>~/get_type_description</service>
+          </services>
+        </profile>
+      </profiles>
+    </enclave>
     <enclave path="/hgb/identification_node">
       <profiles>
         <profile ns="/" node="identification_node">
@@ -120,6 +155,10 @@
           <topics subscribe="ALLOW">
             <topic>hgb/identification/modes</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/pressure/orifice_1</topic>
+            <topic>hgb/pressure/orifice_2</topic>
+            <topic>hgb/pressure/orifice_3</topic>
+            <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/rotor/joint_state</topic>
             <topic>parameter_events</topic>
           </topics>

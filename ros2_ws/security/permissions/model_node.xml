@@ -40,6 +40,10 @@
             <topic>rq/model_node/set_parameters_atomicallyRequest</topic>
             <topic>rt/hgb/identification/modes</topic>
             <topic>rt/hgb/injection/setpoint</topic>
+            <topic>rt/hgb/pressure/orifice_1</topic>
+            <topic>rt/hgb/pressure/orifice_2</topic>
+            <topic>rt/hgb/pressure/orifice_3</topic>
+            <topic>rt/hgb/pressure/orifice_4</topic>
             <topic>rt/hgb/rotor/joint_state</topic>
             <topic>rt/parameter_events</topic>
           </topics>

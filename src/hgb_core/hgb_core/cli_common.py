@@ -29,6 +29,21 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
+def split_ros_args(argv: Sequence[str] | None) -> tuple[list[str], list[str]]:
+    """(the tool's own arguments, the ROS arguments): as rclpy reads a command line,
+    ``--ros-args`` starts ROS's (remaps, ``-p``, ``--params-file``, ``--enclave``) and a
+    lone ``--`` ends them.  The ROS part keeps its ``--ros-args`` (empty when absent),
+    ready for ``rclpy.init(args=[prog, *ros])``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if '--ros-args' not in argv:
+        return argv, []
+    i = argv.index('--ros-args')
+    j = argv.index('--', i) if '--' in argv[i:] else len(argv)
+    return argv[:i] + argv[j + 1:], argv[i:j]
+
+
+ROS_ARGS_HELP = 'Everything from --ros-args (to a lone --) goes to ROS: remaps, -p NAME:=VALUE, --enclave ENCLAVE.'
+
 _PROGRESS = {'open': False}
 
 

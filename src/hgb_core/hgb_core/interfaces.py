@@ -82,7 +82,7 @@ SUPPLY_PRESSURE = Stream(
     'Pa, absolute', 'supply_line', '10 Hz', ('sensor_node',), ('recorder_node',))
 ORIFICE_PRESSURE = tuple(
     Stream(f'/hgb/pressure/orifice_{k}', 'sensor_msgs/msg/FluidPressure', 'best_effort', 10,
-           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder_node', 'dashboard_node'))
+           'Pa, absolute', f'orifice_{k}', '10 Hz', ('sensor_node',), ('recorder_node', 'dashboard_node', 'model_node'))
     for k in range(1, N_ORIFICES + 1))
 INJECTION_COMMAND = Stream(
     '/hgb/injection/command', 'std_msgs/msg/String', 'reliable', 10,
@@ -118,7 +118,8 @@ COMPARISON = Stream(
 DIAGNOSTICS = Stream(
     '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 'diagnostics', 10,
     'status per node: level, message, key/values', '', '1 Hz',
-    ('sensor_node', 'injection_node', 'model_node', 'identification_node', 'recorder_node', 'supervisor_node'),
+    ('sensor_node', 'injection_node', 'model_node', 'identification_node', 'recorder_node', 'supervisor_node',
+     'dashboard_node'),
     ('operator', 'dashboard_node'))
 
 CAMPAIGN_STEP = Stream(

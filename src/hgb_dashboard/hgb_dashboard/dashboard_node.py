@@ -27,7 +27,7 @@ from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray, String
 
 from hgb_core import interfaces as itf
-from hgb_core.cli_common import Parser, UsageError
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, split_ros_args
 from hgb_core.probe_codec import CodecError, decode_probe, stamp_ns_of, table_columns
 from hgb_ros.common import OK, WARN, Param, Status, clip, declare, qos
 from .server import DEFAULT_HOST, DEFAULT_PORT, LOOPBACK, make_server
@@ -141,11 +141,8 @@ class DashboardNode(Node):
 
 def parse(argv) -> tuple[argparse.Namespace, list[str]]:
     """(our options, the ``--ros-args ...`` part for rclpy)."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    ros = argv[argv.index('--ros-args'):] if '--ros-args' in argv else []
-    own = argv[:len(argv) - len(ros)]
-    ap = Parser(prog='hgb-dashboard', description=__doc__.split('\n\n')[0],
-                epilog='Everything after --ros-args goes to ROS (remaps, parameters, enclave). ' + PARAMS_DOC)
+    own, ros = split_ros_args(argv)
+    ap = Parser(prog='hgb-dashboard', description=__doc__.split('\n\n')[0], epilog=ROS_ARGS_HELP + ' ' + PARAMS_DOC)
     ap.add_argument('--port', type=int, default=None, help=f'TCP port of the page (default {DEFAULT_PORT})')
     ap.add_argument('--host', default=None,
                     help=f'address to listen on (default {DEFAULT_HOST}: this machine only); another '

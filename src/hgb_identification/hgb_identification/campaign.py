@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import Parser, UsageError, guarded
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, guarded, split_ros_args
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
 
@@ -178,7 +178,7 @@ def load_plan(path, supply_pa: float = 851325.0) -> list[Step]:
 class Driver:
     """Commands and watches a graph through its topics and parameter services."""
 
-    def __init__(self, domain_id: int, log=print):
+    def __init__(self, domain_id: int, log=print, ros_args=()):
         from hgb_core import interfaces as itf
         from hgb_sensors.graph import Monitor
         from hgb_ros.common import qos
@@ -186,7 +186,7 @@ class Driver:
         from sensor_msgs.msg import JointState
         from std_msgs.msg import String
         self.itf, self.log = itf, log
-        self.mon = Monitor(domain_id)
+        self.mon = Monitor(domain_id, ros_args)
         n = self.mon.node
         self.speed_rpm = None
         n.create_subscription(JointState, itf.JOINT_STATE.name, self._on_joint, qos(itf.JOINT_STATE, True))
@@ -259,7 +259,7 @@ class Driver:
         self.mon.close()
 
 
-def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True) -> dict:
+def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=()) -> dict:
     """Run a plan on the graph, record it, analyse the bag; returns the analysis."""
     import os
     import signal
@@ -285,7 +285,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             procs[exe] = start_node(install, package, exe, env, [params])
     recorder = start_node(install, 'hgb_sensors', 'recorder_node', env, [],
                           extra_args=['-p', f'out:={out / "bag"}'])
-    drv = Driver(domain)
+    drv = Driver(domain, ros_args=ros_args)
     done, aborted = 0, None
     old = signal.signal(signal.SIGINT, signal.default_int_handler)
     t0 = time.monotonic()
@@ -351,9 +351,12 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
 
 
 def main(argv=None) -> int:
+    own, ros = split_ros_args(argv)
 
     def go() -> int:
-        ap = Parser(prog='hgb-campaign', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+        ap = Parser(prog='hgb-campaign', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+                    epilog=ROS_ARGS_HELP + ' (run: the runner\'s own participant; with --attach, e.g. --enclave '
+                                           '/hgb/campaign)')
         sub = ap.add_subparsers(dest='command', parser_class=Parser)
         r = sub.add_parser('run', help='run a plan on the graph and report')
         r.add_argument('plan', metavar='PLAN.yaml')
@@ -364,13 +367,13 @@ def main(argv=None) -> int:
         a_ = sub.add_parser('analyse', help='the report again, from the campaign bag alone')
         a_.add_argument('dir', metavar='DIR')
         a_.add_argument('--json', action='store_true')
-        a = ap.parse_args(argv)
+        a = ap.parse_args(own)
         if a.command is None:
             ap.print_help()
             return 2
         t = time.perf_counter()
         if a.command == 'run':
-            res = run_campaign(a.plan, a.out, a.attach, a.params, progress=not a.json)
+            res = run_campaign(a.plan, a.out, a.attach, a.params, progress=not a.json, ros_args=ros)
         else:
             res = analyse(a.dir, progress=not a.json)
         res['seconds'] = time.perf_counter() - t

@@ -4,12 +4,16 @@ from a probe record.
 INPUT is a CSV with header t,x,y (s, m), an .npz with arrays t, x, y, or a
 rosbag2 bag (directory or .mcap) holding the probe topic of docs/interfaces.md.
 A record with gaps is split at them (never bridged); the longest part is
-identified and the gaps are reported.  Bad input: one-line error, exit code 2.
+identified and the gaps are reported.  ``--step N`` identifies one step of a
+campaign bag (its dwell), ``--window T0:T1`` one time window; a record that spans
+several operating points (campaign steps, speeds, setpoints) is identified only
+with a warning naming them.  Bad input: one-line error, exit code 2.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 
 import numpy as np
@@ -20,6 +24,7 @@ from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
 
 from .identify import METHODS, IdentificationError, identify
 from .records import load
+from .selection import bag_context, step_span, window_arg
 
 
 def band(text: str) -> tuple[float, float]:
@@ -42,6 +47,9 @@ def build_parser() -> Parser:
                     help='ssi (ambient), decay (impacts) or auto: decay when impacts are found (default)')
     ap.add_argument('--band', type=band, default=(20.0, 400.0), metavar='LO:HI', help='Hz (default 20:400)')
     ap.add_argument('--topic', default=itf.PROBE.name, help='probe topic in a bag (default %(default)s)')
+    sel = ap.add_mutually_exclusive_group()
+    sel.add_argument('--step', type=int, metavar='N', help='a campaign bag\'s step N (its dwell)')
+    sel.add_argument('--window', type=window_arg, metavar='T0:T1', help='s from the record\'s first sample')
     ap.add_argument('--json', action='store_true', help='print one JSON object')
     ap.add_argument('--plot', metavar='DIR', help='stabilisation diagram over the spectrum, fitted decays (PNG)')
     return ap
@@ -54,18 +62,35 @@ def main(argv=None) -> int:
 def _main(argv) -> int:
     a = build_parser().parse_args(argv)
     t0 = time.perf_counter()
-    records, gaps, damage = load(a.input, a.fs, a.topic)
+    from pathlib import Path
+    p = Path(a.input)
+    is_bag = p.is_dir() or p.suffix in ('.mcap', '.db3')
+    ctx = bag_context(p) if is_bag and p.exists() else None
+    if a.step is not None and ctx is None:
+        raise UsageError('--step needs a campaign bag (a CSV or .npz has no steps: use --window)')
+    span, relative = (step_span(ctx, a.step), False) if a.step is not None else (a.window, True)
+    records, gaps, damage = load(a.input, a.fs, a.topic, span, relative)
     rec = max(records, key=lambda r: r.x.size)
     load_s = time.perf_counter() - t0
+    spans = [] if ctx is None else ctx.operating_points(rec.t0, rec.t0 + rec.x.size / rec.fs)
+    warnings_ = []
+    if len(spans) > 1 or (spans and not ctx.events and a.step is None):
+        warnings_.append('the record spans several operating points: ' + ', '.join(spans) +
+                         '; identify one with --step N or --window T0:T1')
     res = identify(rec.x, rec.y, rec.fs, a.speed, rec.angle, a.method, a.band)
     out = res.to_dict()
     out['record'] = {'samples': int(rec.x.size), 'sample_rate_hz': rec.fs, 'start_s': rec.t0,
                      'duration_s': rec.x.size / rec.fs, 'parts': len(records), 'load_seconds': load_s}
     out['gaps'] = [{'after_s': g.after_s, 'missing_samples': g.missing_samples} for g in gaps]
+    out['operating_points'] = spans
+    out['warnings'] = warnings_
+    if a.step is not None or a.window is not None:
+        out['record']['selected'] = {'step': a.step} if a.step is not None else {'window_s': list(a.window)}
     if damage is not None:
         out['bag'] = damage
     out['inputs'] = provenance('hgb-identify', 'hgb_identification', input=path_record(a.input), speed_rpm=a.speed,
-                               method=a.method, band_hz=list(a.band), topic=a.topic)
+                               method=a.method, band_hz=list(a.band), topic=a.topic, step=a.step,
+                               window_s=None if a.window is None else list(a.window))
     if a.plot:
         from .plots import decay_plot, stabilisation_diagram
         try:
@@ -74,6 +99,8 @@ def _main(argv) -> int:
                 out['plots'].append(decay_plot(res, a.plot))
         except OSError as exc:
             raise UsageError(f'cannot write plots to {a.plot}: {exc.strerror or exc}') from None
+    for w in warnings_:
+        print(f'hgb-identify: WARN: {w}', file=sys.stderr)
     if a.json:
         print(json.dumps(out, indent=2))
     else:

@@ -5,7 +5,7 @@ damage and says what was lost)."""
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -34,21 +34,31 @@ class Gap:
     missing_samples: int
 
 
-def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name
-         ) -> tuple[list[Record], list[Gap], dict | None]:
+def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name, span: tuple[float, float] | None = None,
+         relative: bool = True) -> tuple[list[Record], list[Gap], dict | None]:
     """Records of a file, split at gaps (never bridged), the gaps found, and for a bag
-    what the reader found (:class:`hgb_sensors.bags.BagDamage` as a dict; None otherwise)."""
+    what the reader found (:class:`hgb_sensors.bags.BagDamage` as a dict; None otherwise).
+    ``span`` (T0, T1): only the samples in [T0, T1), s from the first sample (``relative``)
+    or since the epoch."""
     p = Path(path)
     if not p.exists():
         raise IdentificationError(f'{path}: no such file or directory')
     if p.is_dir() or p.suffix in ('.mcap', '.db3'):
-        return _from_bag(p, topic)
+        return _from_bag(p, topic, span, relative)
     if p.suffix == '.csv':
         t, x, y, angle = _from_csv(p)
     elif p.suffix == '.npz':
         t, x, y, angle = _from_npz(p)
     else:
         raise IdentificationError(f'{path}: unknown file type (CSV with t,x,y; .npz; rosbag2 directory or .mcap)')
+    if span is not None and t.size:
+        lo, hi = (v + (t[0] if relative else 0.0) for v in span)
+        keep = (t >= lo) & (t < hi)
+        if keep.sum() < 2:
+            raise IdentificationError(f'{path}: the window {span[0]:g}:{span[1]:g} s holds no samples '
+                                      f'(the record spans {t[-1] - t[0]:.3f} s)')
+        t, x, y = t[keep], x[keep], y[keep]
+        angle = None if angle is None or angle.size != keep.size else angle[keep]
     records, gaps = _split_times(t, x, y, fs, str(path), angle)
     return records, gaps, None
 
@@ -121,7 +131,7 @@ def _split_times(t, x, y, fs, name, angle=None):
     return records, gaps
 
 
-def _from_bag(p: Path, topic: str):
+def _from_bag(p: Path, topic: str, span=None, relative: bool = True):
     try:
         reader = BagReader(p)
         blocks, bad = [], []
@@ -143,6 +153,23 @@ def _from_bag(p: Path, topic: str):
         raise IdentificationError(f'{p}: topic {topic} holds no readable probe blocks ({reader.damage.summary()}'
                                   + (f'; {len(bad)} corrupt: {bad[0]}' if bad else '') + ')')
     blocks.sort(key=lambda b: b.first_index)
+    if span is not None:
+        base = blocks[0].stamp_ns * 1e-9 if relative else 0.0
+        lo, hi = span[0] + base, span[1] + base
+        cut = []
+        for b in blocks:                               # the blocks' samples inside [lo, hi)
+            t = b.stamp_ns * 1e-9 + np.arange(b.n) / b.fs
+            k = np.nonzero((t >= lo) & (t < hi))[0]
+            if k.size == b.n:
+                cut.append(b)
+            elif k.size:
+                cut.append(replace(b, stamp_ns=b.stamp_ns + int(round(k[0] / b.fs * 1e9)),
+                                   first_index=b.first_index + int(k[0]), x=b.x[k], y=b.y[k],
+                                   angle=None if b.angle is None else b.angle[k]))
+        if not cut:
+            raise IdentificationError(f'{p}: no probe samples in the selected span ({span[0]:g} to {span[1]:g} s'
+                                      + (' from the first sample)' if relative else ' since the epoch)'))
+        blocks = cut
     records, gaps, cur = [], [], [blocks[0]]
     for b in blocks[1:]:
         last = cur[-1]

@@ -148,3 +148,80 @@ def test_bad_input_exit_2(make, args, message, signal, tmp_path, capsys):
     assert main([str(path), *args]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and message in err and 'Traceback' not in err
+
+
+def two_step_bag(path, with_events=True):
+    """A campaign bag of two steps: 20 s of the system at 100/120 Hz (step 1, 4000 rpm,
+    strategy c), then 20 s at 150/170 Hz (step 2, 8000 rpm, strategy e); step events
+    as the campaign runner publishes them, speeds and setpoints beside the probes."""
+    import json as _json
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = rosbags_types(store)
+    String = store.types['std_msgs/msg/String']
+    JointState = store.types['sensor_msgs/msg/JointState']
+    Header = store.types['std_msgs/msg/Header']
+    Time = store.types['builtin_interfaces/msg/Time']
+    t0 = 1_765_000_000 * 10**9
+    parts = []
+    for k, (fb, ff) in enumerate(((100.0, 120.0), (150.0, 170.0))):
+        x, y, truth = record(*system(fb, ff, 0.03), FS, 20, 21 + k)
+        parts.append((x, y, truth))
+    x = np.concatenate([parts[0][0], parts[1][0]])
+    y = np.concatenate([parts[0][1], parts[1][1]])
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        probe = w.add_connection(itf.PROBE.name, 'sensor_msgs/msg/PointCloud2', typestore=store)
+        step = w.add_connection(itf.CAMPAIGN_STEP.name, 'std_msgs/msg/String', typestore=store)
+        joint = w.add_connection(itf.JOINT_STATE.name, 'sensor_msgs/msg/JointState', typestore=store)
+        msgs = []
+        for b in split_blocks(x, y, FS, 500, stamp_ns=t0):
+            msgs.append((b.stamp_ns, probe, store.serialize_cdr(encode_probe(b, types), probe.msgtype)))
+        for k, (rpm, strat) in enumerate(((4000.0, 'c'), (8000.0, 'e'))):
+            start = t0 + k * 20 * 10**9
+            for ev, at in (('dwell', start), ('done', start + 20 * 10**9 - 1)):
+                if with_events:
+                    text = _json.dumps({'step': k + 1, 'label': f'{strat} at {rpm:.0f}', 'event': ev,
+                                        'speed_rpm': rpm, 'strategy': strat})
+                    msgs.append((at, step, store.serialize_cdr(String(data=text), step.msgtype)))
+            for j in range(20):
+                t = start + j * 10**9
+                js = JointState(header=Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id=''),
+                                name=['rotor'], position=np.zeros(1), velocity=np.array([rpm * np.pi / 30]),
+                                effort=np.zeros(0))
+                msgs.append((t, joint, store.serialize_cdr(js, joint.msgtype)))
+        for t, c, raw in sorted(msgs, key=lambda m: m[0]):
+            w.write(c, t, raw)
+    return parts[0][2], parts[1][2]
+
+
+def test_step_and_window_identify_one_operating_point_and_a_mixed_record_warns(tmp_path, capsys):
+    truth1, truth2 = two_step_bag(tmp_path / 'camp')
+    code, o = run(capsys, str(tmp_path / 'camp'))
+    assert code == 0 and len(o['operating_points']) == 2
+    assert o['warnings'] and 'step 1' in o['warnings'][0] and 'step 2' in o['warnings'][0]
+    for step, truth in ((1, truth1), (2, truth2)):
+        code, o = run(capsys, str(tmp_path / 'camp'), '--step', str(step))
+        assert code == 0 and not o['warnings'] and o['record']['duration_s'] == pytest.approx(20.0, abs=0.1)
+        for f, _, whirl in truth:
+            m = min(o['modes'], key=lambda m: abs(m['frequency_hz'] - f))
+            assert abs(m['frequency_hz'] / f - 1) < 0.005 and m['whirl'] == whirl
+    code, o = run(capsys, str(tmp_path / 'camp'), '--window', '22:38')
+    assert code == 0 and o['record']['duration_s'] == pytest.approx(16.0, abs=0.01)
+    assert abs(min(m['frequency_hz'] for m in o['modes']) / truth2[0][0] - 1) < 0.005
+    # without step events, the speeds recorded beside the probes name the mixture
+    two_step_bag(tmp_path / 'plain', with_events=False)
+    code, o = run(capsys, str(tmp_path / 'plain'))
+    assert code == 0 and o['warnings'] and '4000-8000 rpm' in o['warnings'][0]
+    code, o = run(capsys, str(tmp_path / 'plain'), '--window', '0:19')
+    assert code == 0 and not o['warnings']
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--step', '3'], 'the bag has steps 1, 2'),
+    (['--window', '50:60'], 'no probe samples in the selected span'),
+    (['--window', '5:2'], 'need finite 0 <= T0 < T1'),
+    (['--step', '1', '--window', '0:1'], 'not allowed with argument'),
+])
+def test_step_and_window_bad_input(args, message, tmp_path, capsys):
+    two_step_bag(tmp_path / 'camp')
+    code = main([str(tmp_path / 'camp'), *args])
+    assert code == 2 and message in capsys.readouterr().err

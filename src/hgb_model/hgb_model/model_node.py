@@ -1,8 +1,11 @@
 """model_node: the MRE model's predictions at the rig's current operating point,
 and their comparison with the identified modes.
 
-Follows the rotor speed (/hgb/rotor/joint_state) and the injection setpoints
-(/hgb/injection/setpoint); when the operating point moves by more than the set
+Follows the rotor speed (/hgb/rotor/joint_state) and the feed pressures: the
+measured orifice pressures (/hgb/pressure/orifice_N) where they are published and
+fresh, the injection setpoints (/hgb/injection/setpoint) elsewhere (parameter
+``use_measured_pressures``; /diagnostics' ``pressure_source`` says which); when the
+operating point moves by more than the set
 tolerances (or has settled for 1 s anywhere off the last prediction) it publishes
 the gas bearing's K and D (/hgb/model/bearing_coefficients) and the rotor-bearing
 modes (/hgb/model/prediction).  Each identified-modes
@@ -15,7 +18,7 @@ import time
 
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import JointState, PointCloud2
+from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
@@ -33,6 +36,9 @@ PARAMS = (
     Param('update_rate', 2.0, 'largest prediction rate (Hz)', 0.1, 20.0),
     Param('rotor_file', '', 'rotor YAML (empty: the rig rotor shipped with hgb_model)'),
     Param('mode_count', 4, 'rotor-bearing modes predicted', 1, 20),
+    Param('use_measured_pressures', True, 'feed pressures: the measured orifice pressures where they are published '
+                                          '(fresh: < measured_timeout), the setpoints elsewhere; false: setpoints only'),
+    Param('measured_timeout', 1.0, 'a measured orifice pressure older than this is not used (s)', 0.1, 60.0),
 )
 
 
@@ -58,6 +64,9 @@ class ModelNode(Node):
                                  qos(itf.JOINT_STATE, subscriber=True))
         self.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint,
                                  qos(itf.INJECTION_SETPOINT, subscriber=True))
+        self.measured = [None] * itf.N_ORIFICES           # (Pa absolute, monotonic time) per orifice
+        for k, s in enumerate(itf.ORIFICE_PRESSURE):
+            self.create_subscription(FluidPressure, s.name, lambda m, k=k: self.on_measured(k, m), qos(s, True))
         self.model = None
         try:
             from hgb_model.film import BearingModel
@@ -79,10 +88,30 @@ class ModelNode(Node):
         if data.size == itf.N_ORIFICES and np.all(np.isfinite(data)):
             self.pressures = data
 
+    def on_measured(self, k: int, msg: FluidPressure) -> None:
+        v = float(msg.fluid_pressure)
+        if np.isfinite(v) and v > 0:
+            self.measured[k] = (v, time.monotonic())
+
+    def feed(self) -> tuple[np.ndarray | None, str]:
+        """The feed pressures of the prediction (Pa absolute; None: no setpoint yet) and which
+        they are: the measured ones where fresh (use_measured_pressures), the setpoints elsewhere."""
+        if self.pressures is None:
+            return None, 'no setpoints yet'
+        now = time.monotonic()
+        fresh = [m is not None and now - m[1] <= self.p['measured_timeout'] for m in self.measured]
+        if not self.p['use_measured_pressures'] or not any(fresh):
+            return self.pressures, 'setpoints'
+        out = np.array([m[0] if ok else sp for m, ok, sp in zip(self.measured, fresh, self.pressures)])
+        which = [str(k + 1) for k, ok in enumerate(fresh) if ok]
+        return out, ('measured' if all(fresh) else f'measured at orifice(s) {",".join(which)}, setpoints elsewhere')
+
     def on_timer(self) -> None:
         if self.model is None or self.speed_rpm is None:
             return
-        pressures = self.pressures if self.pressures is not None else np.full(itf.N_ORIFICES, 0.0)
+        feed, source = self.feed()
+        self.status.values['pressure_source'] = source
+        pressures = feed if feed is not None else np.full(itf.N_ORIFICES, 0.0)
         point = np.r_[self.speed_rpm, pressures]
         now = time.monotonic()
         if self._seen is None or np.any(point != self._seen):
@@ -96,7 +125,7 @@ class ModelNode(Node):
                 return
         t = time.perf_counter()
         try:
-            result = self.model.operating_point(self.speed_rpm, pressures if self.pressures is not None else None,
+            result = self.model.operating_point(self.speed_rpm, feed,
                                                 self.p['whirl_frequencies'])
         except Exception as exc:  # noqa: BLE001 - keep running, report
             self.status.update(WARN, f'prediction failed at {self.speed_rpm:.0f} rpm: {exc}')

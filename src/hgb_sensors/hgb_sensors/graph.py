@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
-from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args
 from hgb_core.provenance import path_record, provenance
 from .graph_report import format_report, verdict
 from hgb_ros.common import Param
@@ -143,7 +143,7 @@ def stop_node(proc: subprocess.Popen, timeout: float = 5.0) -> tuple[int | None,
 class Monitor:
     """In-process observer of the graph (its own rclpy context)."""
 
-    def __init__(self, domain_id: int):
+    def __init__(self, domain_id: int, ros_args=()):
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
         from sensor_msgs.msg import PointCloud2
@@ -153,7 +153,8 @@ class Monitor:
         from hgb_ros.common import qos
         self.rclpy = rclpy
         self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain_id)
+        # ros_args: the tool's --ros-args (an enclave, remaps); the domain is the graph's
+        rclpy.init(args=['hgb-monitor', *ros_args] if ros_args else None, context=self.ctx, domain_id=domain_id)
         self.node = rclpy.create_node('hgb_graph_monitor', context=self.ctx)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)
@@ -242,13 +243,15 @@ def parse_command(text: str) -> tuple[float, str]:
 
 
 def main(argv=None) -> int:
-    return guarded('hgb-graph', lambda: _main(argv))
+    own, ros = split_ros_args(argv)
+    return guarded('hgb-graph', lambda: _main(own, ros))
 
 
-def _main(argv) -> int:
+def _main(argv, ros_args=()) -> int:
     root = repo_root()
     ap = Parser(prog='hgb-graph', description=__doc__.split('\n\n')[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                epilog=ROS_ARGS_HELP + ' They apply to the runner\'s own view of the graph, not to the nodes.')
     ap.add_argument('--params', default=str(root / 'ros2_ws' / 'config' / 'sim.yaml'),
                     help='graph parameter file (default: ros2_ws/config/sim.yaml)')
     ap.add_argument('--duration', type=finite_type('--duration', 0.0, 86400.0), default=12.0,
@@ -276,7 +279,7 @@ def _main(argv) -> int:
     domain = a.domain_id if a.domain_id is not None else 100 + os.getpid() % 100
     report = run_graph(Path(a.install), read_nodes(Path(a.launch)), [a.params], a.duration, domain,
                        sorted(a.command), a.log_dir, progress=not a.json, tolerance=a.tolerance,
-                       dashboard=a.dashboard)
+                       dashboard=a.dashboard, ros_args=ros_args)
     if a.json:
         report['inputs'] = provenance('hgb-graph', 'hgb_sensors', params=path_record(a.params),
                                       duration_s=a.duration, commands=[list(c) for c in sorted(a.command)],
@@ -288,7 +291,8 @@ def _main(argv) -> int:
 
 
 def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),
-              log_dir=None, progress=False, tolerance: float = 0.05, dashboard: int | None = None) -> dict:
+              log_dir=None, progress=False, tolerance: float = 0.05, dashboard: int | None = None,
+              ros_args=()) -> dict:
     """Start the nodes, watch for ``duration`` s (sending the timed commands), stop them;
     with ``dashboard`` (a port) the live view runs beside them (not part of the report)."""
     rng, peers, disc = discovery(params_files)
@@ -298,7 +302,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
     procs, logs, extra = {}, [], {}
     if log_dir:
         Path(log_dir).mkdir(parents=True, exist_ok=True)
-    mon = Monitor(domain)
+    mon = Monitor(domain, ros_args)
     t0 = time.monotonic()
     running_setpoint, running_tables, running_status = None, {}, {}
     try:

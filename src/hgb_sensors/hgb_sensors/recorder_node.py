@@ -33,7 +33,8 @@ from sensor_msgs.msg import PointCloud2
 
 from hgb_core import interfaces as itf
 from .bags import BagFiles
-from hgb_core.cli_common import Parser, UsageError, finite_type, end_progress, guarded, progress_line
+from hgb_core.cli_common import (ROS_ARGS_HELP, Parser, UsageError, end_progress, finite_type, guarded, progress_line,
+                                 split_ros_args)
 from hgb_core.provenance import provenance
 from hgb_core.probe_codec import CodecError, Continuity, decode_probe
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
@@ -135,12 +136,14 @@ def main(args=None):
     raise SystemExit(run(RecorderNode, args, on_exit=lambda node: node.close()))
 
 
-def record(out, topics=None, duration: float = 0.0, progress: bool = False, stop=None) -> dict:
+def record(out, topics=None, duration: float = 0.0, progress: bool = False, stop=None, ros_args=()) -> dict:
     """Record in this process (own rclpy context) for ``duration`` s (0: until SIGINT,
-    SIGTERM or ``stop()`` is true); returns the summary."""
+    SIGTERM or ``stop()`` is true); ``ros_args``: a ``--ros-args ...`` list (enclave,
+    remaps); returns the summary."""
     halt = []
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=['hgb-record', *ros_args] if ros_args else None, context=ctx,
+               signal_handler_options=SignalHandlerOptions.NO)
     old = {s: signal.signal(s, lambda *_: halt.append(1)) for s in (signal.SIGINT, signal.SIGTERM)}
     node = None
     try:
@@ -168,15 +171,17 @@ def record(out, topics=None, duration: float = 0.0, progress: bool = False, stop
 
 def cli(argv=None) -> int:
     """hgb-record: the recorder in this process, for --duration s or until Ctrl-C."""
+    own, ros = split_ros_args(argv)
+
     def go() -> int:
         ap = Parser(prog='hgb-record', description=__doc__.split('\n\n')[0],
-                    formatter_class=argparse.RawDescriptionHelpFormatter)
+                    formatter_class=argparse.RawDescriptionHelpFormatter, epilog=ROS_ARGS_HELP)
         ap.add_argument('--out', required=True, metavar='DIR', help='bag directory (new)')
         ap.add_argument('--topics', metavar='T1,T2', help='topics (default: every topic of the graph)')
         ap.add_argument('--duration', type=finite_type('--duration', 0.0, 1e7), default=0.0, metavar='S',
                         help='seconds to record (default: until Ctrl-C)')
         ap.add_argument('--json', action='store_true')
-        a = ap.parse_args(argv)
+        a = ap.parse_args(own)
         if Path(a.out).exists() and (not Path(a.out).is_dir() or any(Path(a.out).iterdir())):
             raise UsageError(f'--out {a.out} exists and is not an empty directory')
         if a.topics is None:
@@ -189,7 +194,7 @@ def cli(argv=None) -> int:
         bad = [t for t in topics if t not in known]
         if bad:
             raise UsageError(f'unknown topic(s) {", ".join(bad)} (known: {", ".join(sorted(known))})')
-        summary = record(a.out, topics, a.duration, progress=not a.json)
+        summary = record(a.out, topics, a.duration, progress=not a.json, ros_args=ros)
         if a.json:
             summary['inputs'] = provenance('hgb-record', 'hgb_sensors', topics=topics, duration_s=a.duration)
             print(json.dumps(summary, indent=2))

@@ -1,0 +1,122 @@
+"""Which part of a record to identify (ROS-free): one campaign step of a campaign bag
+(``--step N``: its dwell, from the step's ``dwell`` event to its next event) or one
+time window (``--window T0:T1``, s from the record's first sample), and the
+operating points a record spans, so that a record of several is never identified
+as one without a warning.
+
+Operating points: the campaign's steps where the bag has step events; otherwise
+the speed (``/hgb/rotor/joint_state``) and setpoints (``/hgb/injection/setpoint``)
+recorded beside the probes, split where the speed moves by more than
+:data:`SPEED_SPLIT_RPM` or a setpoint by more than :data:`PRESSURE_SPLIT_PA`.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hgb_core import interfaces as itf
+
+from .identify import IdentificationError
+
+SPEED_SPLIT_RPM = 100.0
+PRESSURE_SPLIT_PA = 5000.0
+
+
+def window_arg(text: str) -> tuple[float, float]:
+    """``T0:T1`` (s from the record's first sample) for ``--window``."""
+    try:
+        lo, hi = (float(v) for v in text.split(':'))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'malformed window {text!r} (T0:T1 in s from the record\'s start)') from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
+        raise argparse.ArgumentTypeError(f'window {text!r}: need finite 0 <= T0 < T1 (s)')
+    return lo, hi
+
+
+@dataclass
+class Context:
+    """What a bag says about its operating points: step events (log time ns, event), the
+    speed (stamp s, rpm) and the setpoints (log time ns, Pa) beside the probes."""
+
+    events: list = field(default_factory=list)
+    speeds: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+    setpoints: list = field(default_factory=list)
+
+    def steps(self) -> dict[int, tuple[dict, int, int | None]]:
+        """Per step number: (its dwell event, dwell start, end log time in ns; None: the bag's end)."""
+        out = {}
+        for k, (t, e) in enumerate(self.events):
+            if e.get('event') == 'dwell' and isinstance(e.get('step'), int):
+                end = next((t2 for t2, e2 in self.events[k + 1:] if e2.get('step') == e['step'] or
+                            e2.get('event') in ('settling', 'aborted')), None)
+                out[e['step']] = (e, t, end)
+        return out
+
+    def operating_points(self, t0_s: float | None = None, t1_s: float | None = None) -> list[str]:
+        """The operating points between two times (s since the epoch; None: open), named."""
+        names = []
+        if self.events:
+            for step, (e, start, end) in sorted(self.steps().items()):
+                if (t1_s is None or start * 1e-9 < t1_s) and (t0_s is None or end is None or end * 1e-9 > t0_s):
+                    where = e.get('speed_rpm')
+                    where = f'{where:.0f} rpm' if isinstance(where, (int, float)) else \
+                        ('ramp' if e.get('ramp') else '?')
+                    names.append(f'step {step} ({e.get("label", "")}: strategy {e.get("strategy")}, {where})')
+            return names
+        sp = self.speeds
+        if sp.size:
+            sel = sp[((t0_s is None) | (sp[:, 0] >= (t0_s or 0))) & ((t1_s is None) | (sp[:, 0] <= (t1_s or 0)))]
+            if sel.size and np.ptp(sel[:, 1]) > SPEED_SPLIT_RPM:
+                names.append(f'speeds {sel[:, 1].min():.0f}-{sel[:, 1].max():.0f} rpm')
+        pts = [p for t, p in self.setpoints if (t0_s is None or t * 1e-9 >= t0_s) and (t1_s is None or t * 1e-9 <= t1_s)]
+        if pts and np.max(np.ptp(np.array(pts), axis=0)) > PRESSURE_SPLIT_PA:
+            distinct = sorted({tuple(round(v / 1e3) for v in p) for p in pts})
+            names.append('setpoints ' + '; '.join('/'.join(str(v) for v in p) for p in distinct[:4]) + ' kPa'
+                         + (' ...' if len(distinct) > 4 else ''))
+        return names
+
+
+def bag_context(path: Path) -> Context:
+    """The step events, speeds and setpoints of a bag (empty for a bag without them)."""
+    from hgb_sensors.bags import BagError, BagReader
+    ctx = Context()
+    speeds = []
+    try:
+        reader = BagReader(path)
+        for m in reader.messages([itf.CAMPAIGN_STEP.name, itf.JOINT_STATE.name, itf.INJECTION_SETPOINT.name]):
+            if m.topic == itf.CAMPAIGN_STEP.name:
+                try:
+                    e = json.loads(m.msg.data)
+                except (ValueError, TypeError):
+                    continue
+                if isinstance(e, dict):
+                    ctx.events.append((m.log_time_ns, e))
+            elif m.topic == itf.JOINT_STATE.name:
+                v = itf.rotor_speed_rpm(m.msg)
+                if v is not None:
+                    st = m.msg.header.stamp
+                    speeds.append((st.sec + 1e-9 * st.nanosec, v))
+            else:
+                data = np.asarray(m.msg.data, float)
+                if data.size == itf.N_ORIFICES and np.all(np.isfinite(data)):
+                    ctx.setpoints.append((m.log_time_ns, data))
+    except BagError:
+        return ctx
+    ctx.speeds = np.array(speeds) if speeds else np.empty((0, 2))
+    return ctx
+
+
+def step_span(ctx: Context, step: int) -> tuple[float, float]:
+    """The dwell of campaign step ``step`` (s since the epoch; the end: inf for the bag's end)."""
+    steps = ctx.steps()
+    if not ctx.events:
+        raise IdentificationError('--step: the bag has no campaign step events (use --window T0:T1)')
+    if step not in steps:
+        raise IdentificationError(f'--step {step}: the bag has steps {", ".join(map(str, sorted(steps))) or "none"} '
+                                  'with a dwell')
+    _, start, end = steps[step]
+    return start * 1e-9, (np.inf if end is None else end * 1e-9)
