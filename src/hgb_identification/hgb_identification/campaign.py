@@ -2,6 +2,7 @@
 
     hgb-campaign run PLAN.yaml --out DIR [--attach] [--params FILE] [--json]
     hgb-campaign analyse DIR [--json]
+    hgb-campaign export DIR --format mat|csv [--out DIR] [--json]   # one file per step (export.py)
 
 ``run`` starts the graph (as hgb-graph does; default parameters: the digital
 twin, ``ros2_ws/config/twin.yaml``) or, with ``--attach``, drives a running one
@@ -37,6 +38,7 @@ from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, guarded, spli
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
 
+from . import export
 from .campaign_report import analyse
 from .errors import CampaignError
 
@@ -367,10 +369,10 @@ def main(argv=None) -> int:
         a_ = sub.add_parser('analyse', help='the report again, from the campaign bag alone')
         a_.add_argument('dir', metavar='DIR')
         a_.add_argument('--json', action='store_true')
+        export.add_parser(sub)
         a = ap.parse_args(own)
-        if a.command is None:
-            ap.print_help()
-            return 2
+        if a.command in (None, 'export'):
+            return export.command(a) if a.command else (ap.print_help() or 2)
         t = time.perf_counter()
         if a.command == 'run':
             res = run_campaign(a.plan, a.out, a.attach, a.params, progress=not a.json, ros_args=ros)
