@@ -93,20 +93,29 @@ def rig(tmp_path_factory):
 
 def test_page_shows_the_twins_modes_as_the_model_predicts_them(rig, tmp_path):
     mon, driver, port = rig['monitor'], rig['driver'], rig['port']
+    # the page is opened once the graph is up: a prediction out and the identification's
+    # window full (its estimates settle then; how fast they settle is the identification's
+    # business, tested with it), so the 15 s are the page's
+    def identification_full():
+        st = next((v for k, v in mon.status.items() if k.endswith('identification_node')), None)
+        return st is not None and 'window full' in st[1]
     end = time.monotonic() + 60
-    while itf.MODEL_PREDICTION.name not in mon.tables and time.monotonic() < end:
+    while not (itf.MODEL_PREDICTION.name in mon.tables and identification_full()) and time.monotonic() < end:
         mon.spin(0.2)
-    pred = mon.tables[itf.MODEL_PREDICTION.name]
-    truth = sorted(pred['frequency_hz'])[:2]
     driver.get(f'http://127.0.0.1:{port}/')
     t0 = time.monotonic()
+    seen = {}
 
     def both_within_1_percent():
+        mon.spin(0.05)                     # the model's prediction now (it follows the setpoints as they come)
+        truth = sorted(mon.tables[itf.MODEL_PREDICTION.name]['frequency_hz'])[:2]
         got = model(driver, 'identified') or {}
         f = got.get('frequency_hz') or []
+        seen.update(truth=truth, page=f)
         return f if len(f) >= 2 and all(min(abs(x - ft) / ft for x in f) < 0.01 for ft in truth) else None
-    found = wait(both_within_1_percent, 15.0, f'the modes {truth} on the page')
-    assert time.monotonic() - t0 <= 15.0, found
+    found = wait(both_within_1_percent, 15.0, 'the model\'s first two modes on the page')
+    assert time.monotonic() - t0 <= 15.0, (found, seen)
+    truth = seen['truth']
     orbit, spec = model(driver, 'orbit'), model(driver, 'spectrum')
     assert len(orbit['x_um']) >= 900 and len(spec['db']) == 501
     assert sum(1 for v in spec['db'] if v is not None and v == v) > 400       # finite PSD over 0-1 kHz
@@ -127,8 +136,17 @@ def test_page_shows_the_twins_modes_as_the_model_predicts_them(rig, tmp_path):
     assert {k: v['level'] for k, v in s['health'].items()}['model_node'] == 'OK'
 
 
+def opened(rig):
+    """The rig's page in the browser (opened once; the tests after the first reuse it)."""
+    driver = rig['driver']
+    if not driver.current_url.startswith(f'http://127.0.0.1:{rig["port"]}/'):
+        wait(lambda: _state_or_none(rig['port']), 30.0, 'the dashboard answering')
+        driver.get(f'http://127.0.0.1:{rig["port"]}/')
+    return driver
+
+
 def test_strategy_switch_reaches_the_injection_panel_within_2_s(rig):
-    mon, driver = rig['monitor'], rig['driver']
+    mon, driver = rig['monitor'], opened(rig)
     wait(lambda: 'strategy <b>b</b>' in (model(driver, 'injection', 'text') or ''), 10.0, 'strategy b shown')
     mon.send_command('e')
     t0 = time.monotonic()
@@ -140,6 +158,7 @@ def test_strategy_switch_reaches_the_injection_panel_within_2_s(rig):
     from hgb_core.strategy import resolve
     want = [round(v / 1e3, 1) for v in resolve('e').pressures]
     wait(lambda: model(driver, 'injection_table')['setpoint_kpa'] == want, 10.0, f'setpoints {want} kPa')
+    assert f'<td style="padding:2px 10px">{want[1]}</td>' in model(driver, 'injection_html', 'text')
 
 
 def test_server_listens_on_loopback_only(rig):
@@ -168,13 +187,16 @@ def test_server_listens_on_loopback_only(rig):
 
 
 def test_stopped_probe_stream_is_marked_stale_within_3_s(rig):
-    driver, procs = rig['driver'], rig['procs']
+    driver, procs = opened(rig), rig['procs']
     wait(lambda: 'probe live' in (model(driver, 'probe_status', 'text') or ''), 10.0, 'a live probe')
     stop_node(procs['sensor_node'])
     t0 = time.monotonic()
     wait(lambda: 'STALE' in (model(driver, 'probe_status', 'text') or ''), 3.0, 'STALE on the page')
     assert time.monotonic() - t0 <= 3.0
     assert state(rig['port'])['stale'] is True
+    # and the sensor node itself, silent on /diagnostics, is STALE in the health table the page draws
+    wait(lambda: '>sensor_node</td><td style="padding:2px 10px"><b style="color:#7f7f7f">STALE' in
+         (model(driver, 'health_table', 'text') or ''), 6.0, 'sensor_node STALE in the health table')
 
 
 def test_dashboard_cli_bad_input_and_help():

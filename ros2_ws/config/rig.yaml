@@ -7,12 +7,15 @@ sensor_node:
     sample_rate: 10000.0          # Hz, the AI sample clock; the encoder counter runs on it too
     block_size: 200               # samples per probe message (the driver's every-N-samples event)
     ambient_pressure: 101325.0
+    # the reference DAQ: one NI PCIe-6363 (X series; USB-6363 the same): 32 AI +-10 V 16-bit,
+    # 2 MS/s aggregate, 4 AO +-10 V, 4 counters (docs/hardware.md; simulated: rig_daq.nce)
     daqmx.device: Dev1            # its /Dev1/ai/SampleClock clocks the counter
-    # the two inductive proximity probes at the disc (x horizontal, y vertical up)
+    # the two inductive proximity probes at the disc (x horizontal, y vertical up); their
+    # drivers swing 0..-24 V, so each reaches its differential input through a 3:1 divider
     daqmx.probe_channels: [Dev1/ai0, Dev1/ai1]
-    daqmx.probe_sensitivity: [7874.0, 7874.0]   # V/m: the probe drivers' calibration (7.874 V/mm)
-    daqmx.probe_offset: [-10.0, -10.0]          # V at the rotor's centred (zero) position
-    daqmx.probe_range_v: 24.0                   # the AI range, +- V (the probe drivers' output span)
+    daqmx.probe_sensitivity: [2624.67, 2624.67]  # V/m at the DAQ: 7.874 V/mm (the drivers' calibration) / 3
+    daqmx.probe_offset: [-3.3333, -3.3333]       # V at the rotor's centred (zero) position: -10 V / 3
+    daqmx.probe_range_v: 10.0                    # the AI range, +- V: the 6363's largest
     # the incremental encoder at the shaft end: A/B on the counter's default terminals
     daqmx.encoder_counter: Dev1/ctr0
     daqmx.encoder_pulses: 1024                  # pulses per revolution (X4: 4096 counts)

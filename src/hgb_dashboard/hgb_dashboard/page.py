@@ -8,7 +8,8 @@ Every model a test or another tool reads has a ``name`` (``Bokeh.documents[0]
 ``spectrum``, ``identified``, ``predicted``, ``campbell_identified``,
 ``campbell_predicted``, ``damping_identified``, ``damping_predicted``,
 ``injection_table``, ``health`` and ``waterfall``, and the texts ``probe_status``,
-``injection`` and ``margin``.
+``injection``, ``margin``, ``health_table`` and ``injection_html`` (the two tables as
+HTML).
 """
 from __future__ import annotations
 
@@ -19,8 +20,7 @@ from typing import Callable
 
 import numpy as np
 from bokeh.layouts import column, row
-from bokeh.models import (ColumnDataSource, DataTable, Div, HTMLTemplateFormatter, Range1d, Span, TableColumn,
-                          Whisker)
+from bokeh.models import ColumnDataSource, Div, Range1d, Span, Whisker
 from bokeh.plotting import figure
 
 from .state import SPECTRUM_MAX_HZ, DashboardState
@@ -31,6 +31,26 @@ LEVEL_COLOUR = {'OK': '#2ca02c', 'WARN': '#ff7f0e', 'ERROR': '#d62728', 'STALE':
 TRACE_S, ORBIT_S = 1.0, 0.2               # seconds of signal on the traces and the orbit
 TRACE_POINTS_PER_S, ORBIT_POINTS_PER_S = 2500, 5000      # shown (decimated from the probe rate)
 UM = 1e6                                  # m -> µm on the page
+
+
+#: the HTML tables: (column, heading) of their sources
+TABLE_COLUMNS = {'health': (('node', 'node'), ('level', 'level'), ('message', 'message')),
+                 'injection_table': (('orifice', 'orifice'), ('setpoint_kpa', 'setpoint (kPa abs)'),
+                                     ('measured_kpa', 'measured (kPa abs)'))}
+
+
+def html_table(data: dict, columns) -> str:
+    """A source's columns as an HTML table (levels coloured, NaN as a dash, text escaped)."""
+    def cell(k, v):
+        if isinstance(v, float) and math.isnan(v):
+            return '-'
+        text = html.escape(str(v))
+        return f'<b style="color:{LEVEL_COLOUR[v]}">{text}</b>' if k == 'level' and v in LEVEL_COLOUR else text
+    n = len(next(iter(data.values()), []))
+    head = ''.join(f'<th style="text-align:left;padding:2px 10px">{h}</th>' for _, h in columns)
+    rows = ''.join('<tr>' + ''.join(f'<td style="padding:2px 10px">{cell(k, data[k][i])}</td>' for k, _ in columns)
+                   + '</tr>' for i in range(n))
+    return f'<table style="border-collapse:collapse;font-size:13px"><tr>{head}</tr>{rows}</table>'
 
 
 class Shared:
@@ -143,18 +163,16 @@ class Page:
                       x_axis_label='frequency (Hz)', y_axis_label='time (s, 0 = now)', name='waterfall_plot')
         fall.image(image='image', x='x', y='y', dw='dw', dh='dh', source=src['waterfall'], palette='Viridis256')
 
-        coloured = HTMLTemplateFormatter(template='<b style="color:<%= colour %>"><%= value %></b>')
-        health = DataTable(source=src['health'], width=900, height=200, index_position=None, columns=[
-            TableColumn(field='node', title='node', width=160),
-            TableColumn(field='level', title='level', formatter=coloured, width=70),
-            TableColumn(field='message', title='message', width=670)])
-        inj = DataTable(source=src['injection_table'], width=360, height=150, index_position=None, columns=[
-            TableColumn(field='orifice', title='orifice'), TableColumn(field='setpoint_kpa', title='setpoint (kPa abs)'),
-            TableColumn(field='measured_kpa', title='measured (kPa abs)')])
+        # the tables are HTML in a Div (their sources keep the values for tools and tests)
+        health = Div(text='', name='health_table', width=900)
+        inj = Div(text='', name='injection_html', width=360)
+        self.tables_html = {'health': health, 'injection_table': inj}
         self.doc.add_root(column(
             self.status, row(orbit, traces, spec), row(camp, damp, fall),
             row(column(Div(text='<b>Injection</b>'), self.injection, inj),
                 column(Div(text='<b>Health</b>'), self.margin, health))))
+        for name in self.tables_html:           # their sources drawn by no glyph: in the document all the same
+            self.doc.add_root(src[name])
 
     # --- updates ----------------------------------------------------------------------------
     def update(self) -> None:
@@ -250,6 +268,8 @@ class Page:
         if self.fields.get(name) != key:
             self.fields[name] = key
             self.src[name].data = data
+            if name in self.tables_html:
+                self.tables_html[name].text = html_table(data, TABLE_COLUMNS[name])
 
     @staticmethod
     def _text(div, text: str) -> None:

@@ -49,9 +49,9 @@ class DaqConfig:
     sample_rate: float = 10000.0
     block_size: int = 200
     probe_channels: tuple[str, str] = ('Dev1/ai0', 'Dev1/ai1')
-    probe_sensitivity: tuple[float, float] = (7874.0, 7874.0)    # V/m (7.874 V/mm)
-    probe_offset: tuple[float, float] = (-10.0, -10.0)          # V at zero displacement
-    probe_range_v: float = 24.0                                  # channel limit, +- V
+    probe_sensitivity: tuple[float, float] = (2624.67, 2624.67)  # V/m: 7.874 V/mm behind a 3:1 divider
+    probe_offset: tuple[float, float] = (-3.3333, -3.3333)      # V at zero displacement (-10 V / 3)
+    probe_range_v: float = 10.0                                  # channel limit, +- V (X-series AI: +-10 V)
     encoder_counter: str = 'Dev1/ctr0'                           # '' : no encoder
     encoder_pulses: int = 1024                                   # per revolution (X4: 4x counts)
     pressure_channels: tuple[str, ...] = ('', '', '', '', '')    # supply, orifice 1..4; '' : not wired

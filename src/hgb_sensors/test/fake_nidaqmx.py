@@ -20,10 +20,24 @@ class DaqNotFoundError(Exception):
     pass
 
 
-class FakeDevice:
-    """The recorded signals and the tasks that read them."""
+#: What NI-DAQmx itself accepts on a device, per product (from the product's
+#: specifications): physical channels and the analog ranges (V).  With a product, the
+#: fake refuses what the real driver refuses: a channel the device lacks (-200170) or a
+#: range beyond its largest (-200077).
+PRODUCTS = {
+    'PCIe-6363': {'ai': 32, 'ao': 4, 'ctr': 4, 'ai_max_v': 10.0, 'ao_max_v': 10.0},
+    'USB-6363': {'ai': 32, 'ao': 4, 'ctr': 4, 'ai_max_v': 10.0, 'ao_max_v': 10.0},
+}
 
-    def __init__(self, volts: dict[str, np.ndarray] | None = None, ticks: np.ndarray | None = None):
+
+class FakeDevice:
+    """The recorded signals and the tasks that read them; ``product``/``name``: check the
+    channels against that product's (:data:`PRODUCTS`) as the driver does."""
+
+    def __init__(self, volts: dict[str, np.ndarray] | None = None, ticks: np.ndarray | None = None,
+                 product: str | None = None, name: str = 'Dev1'):
+        self.product = None if product is None else PRODUCTS[product]
+        self.name = name
         self.volts = volts or {}
         self.ticks = ticks
         self.pos = 0                       # samples the hardware clock has produced
@@ -62,14 +76,29 @@ class _Chans:
     def __init__(self, task, kind):
         self.task, self.kind = task, kind
 
+    def _check(self, ch: str, kind: str, lo: float | None = None, hi: float | None = None) -> None:
+        prod = self.task.dev.product
+        if prod is None:
+            return
+        dev, _, port = ch.partition('/')
+        num = port[len(kind):]
+        if dev != self.task.dev.name or not port.startswith(kind) or not num.isdigit() or int(num) >= prod[kind]:
+            raise DaqError(f'Physical channel specified does not exist on this device: {ch}', -200170)
+        top = prod.get(f'{kind}_max_v')
+        if top is not None and (lo < -top - 1e-12 or hi > top + 1e-12):
+            raise DaqError(f'{ch}: requested range [{lo}, {hi}] V is not supported (largest +-{top} V)', -200077)
+
     def add_ai_voltage_chan(self, ch, min_val=-10.0, max_val=10.0, **kw):
+        self._check(ch, 'ai', min_val, max_val)
         self.task.ai.append(ch)
 
     def add_ci_ang_encoder_chan(self, counter, decoding_type=None, units=None, pulses_per_rev=24, **kw):
         assert decoding_type == 'x4' and units == 'ticks'
+        self._check(counter, 'ctr')
         self.task.ci.append((counter, pulses_per_rev))
 
     def add_ao_voltage_chan(self, ch, min_val=-10.0, max_val=10.0, **kw):
+        self._check(ch, 'ao', min_val, max_val)
         self.task.ao.append(ch)
         self.task.dev.ao_limits[ch] = (min_val, max_val)
 
@@ -90,6 +119,9 @@ class FakeTask:
         dev.tasks.append(self)
 
     def _timing(self, rate, source='', sample_mode=None, samps_per_chan=1000):
+        prod = self.dev.product
+        if prod is not None and source and source != f'/{self.dev.name}/ai/SampleClock':
+            raise DaqError(f'{source}: no such terminal on {self.dev.name}', -89120)
         self.rate, self.clock_source = rate, source
 
     def register_every_n_samples_acquired_into_buffer_event(self, n, cb):

@@ -140,3 +140,45 @@ def test_real_nidaqmx_without_the_driver_fails_cleanly():
         assert 'NI-DAQmx' in str(exc) and '\n' not in str(exc).strip()
     else:
         pytest.fail('a DAQ opened on a machine without NI-DAQmx')
+
+
+def test_rig_yaml_opens_every_channel_on_the_reference_device():
+    """ros2_ws/config/rig.yaml on the simulated device of ros2_ws/config/rig_daq.nce (the
+    reference PCIe-6363): every analog input, the counter on the AI clock and the four
+    analog outputs open with their ranges, as NI-DAQmx would check them; the former
+    +-24 V probe range is refused by the same check."""
+    import configparser
+    from dataclasses import replace
+
+    import yaml
+    from hgb_sensors.daqmx import DaqmxSource
+    from hgb_sensors.sensor_node import PARAMS
+    from hgb_injection.injection_node import PARAMS as INJ_PARAMS
+    from paths import ROOT
+    nce = configparser.ConfigParser()
+    nce.read(ROOT / 'ros2_ws' / 'config' / 'rig_daq.nce')
+    (section,) = [s for s in nce.sections() if s.startswith('DAQmxDevice ')]
+    name, product = section.split(' ', 1)[1], nce[section]['ProductType']
+    assert nce[section]['DevIsSimulated'] == '1'
+    rig = yaml.safe_load((ROOT / 'ros2_ws' / 'config' / 'rig.yaml').read_text())
+    p = {q.name: q.default for q in PARAMS} | rig['sensor_node']['ros__parameters']
+    assert p['backend'] == 'daqmx' and p['daqmx.device'] == name
+    dev = FakeDevice(product=product, name=name)
+    src = DaqmxSource(p, module=dev.module())
+    ai = next(t for t in dev.tasks if t.ai)
+    wired = [c for c in p['daqmx.pressure_channels'] if c]
+    assert ai.ai == [*p['daqmx.probe_channels'], *wired]
+    assert next(t for t in dev.tasks if t.ci).clock_source == f'/{name}/ai/SampleClock'
+    src.close()
+    q = {k.name: k.default for k in INJ_PARAMS} | rig['injection_node']['ros__parameters']
+    drv = DaqmxDriver(q['daqmx.ao_channels'], q['daqmx.min_voltage'], q['daqmx.max_voltage'], q['safe_voltage'],
+                      module=dev.module())
+    assert dev.ao_writes[-1] == [q['safe_voltage']] * 4
+    drv.close()
+    # the check can fail: the probes straight into the inputs (+-24 V) are refused
+    from fake_nidaqmx import DaqError
+    with pytest.raises(DaqError, match='not supported'):
+        DaqAcquisition(replace(DaqConfig.from_params(p), probe_range_v=24.0), FakeDevice(product=product).module()).start()
+    with pytest.raises(DaqError, match='does not exist'):
+        DaqAcquisition(replace(DaqConfig.from_params(p), probe_channels=('Dev1/ai0', 'Dev1/ai40')),
+                       FakeDevice(product=product).module()).start()
