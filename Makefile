@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export COLCON_DEFAULTS_FILE := $(CURDIR)/$(WS)/colcon_defaults.yaml
 export MPLBACKEND ?= Agg
 
-.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck
+.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck rig-check
 
 setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam chromium
 
@@ -72,6 +72,11 @@ test: setup typecheck
 
 demo: setup
 	source $(BIN)/activate && hgb-graph --params $(WS)/config/twin.yaml --duration 24 --command 10:d --dashboard
+
+# A rig PC's check (docs/hardware.md): imports, every tool's --help, every node up with rig.yaml,
+# nilsdev and the DAQ channels (RIG_CHECK_ARGS=--no-hardware without NI-DAQmx).
+rig-check: setup
+	source $(BIN)/activate && python ros2_ws/rig_check.py $(RIG_CHECK_ARGS)
 
 benchmark: setup
 	source $(BIN)/activate && for b in benchmarks/bench_*.py; do python $$b || exit 1; done
