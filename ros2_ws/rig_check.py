@@ -109,7 +109,7 @@ def check_nilsdev(device: str) -> dict:
 
 def check_daq(sensor: dict, injection: dict) -> dict:
     try:
-        import nidaqmx  # noqa: F401
+        importlib.import_module('nidaqmx')                 # NI's Python API, with the driver behind it
         from hgb_injection.daqmx_driver import DaqmxDriver
         from hgb_sensors.daqmx import DaqAcquisition, DaqConfig
         acq = DaqAcquisition(DaqConfig.from_params(sensor))

@@ -310,35 +310,42 @@ def test_model_node_refuses_an_unbounded_grid_and_stays_up(graph):
 
 
 def test_model_node_predicts_at_the_measured_pressures_where_published(graph):
-    """Setpoints of b (400 kPa at every orifice); transducers at orifices 2 and 4 only,
-    reading 600 kPa: the prediction's feed is 400, 600, 400, 600 kPa and /diagnostics say
-    so; when the transducers fall silent the setpoints are back within the timeout."""
+    """Setpoints of b (400 kPa at every orifice); transducers at orifices 2 and 4 only.
+    Reading 600 kPa (a valve far off its setpoint): the prediction's feed is 400, 600,
+    400, 600 kPa and /diagnostics say so; reading 400.5 kPa (within pressure_tolerance):
+    the setpoints, noise-free; transducers silent: the setpoints within the timeout."""
     from sensor_msgs.msg import FluidPressure
     start, mon = graph
     start('model_node', 'grid:=36x12', 'measured_timeout:=1.0')
     n = mon.node
     pub_sp = n.create_publisher(Float64MultiArray, itf.INJECTION_SETPOINT.name, qos(itf.INJECTION_SETPOINT))
     pub_j = n.create_publisher(JointState, itf.JOINT_STATE.name, qos(itf.JOINT_STATE))
-    pub_p = {k: n.create_publisher(FluidPressure, itf.ORIFICE_PRESSURE[k - 1].name, qos(itf.ORIFICE_PRESSURE[k - 1]))
-             for k in (2, 4)}
-    measured = [True]
+    pub_p = [n.create_publisher(FluidPressure, itf.ORIFICE_PRESSURE[k - 1].name, qos(itf.ORIFICE_PRESSURE[k - 1]))
+             for k in (2, 4)]
+    reading = [6e5]
 
     def feed():
         t = mon.tables.get(itf.BEARING_COEFFICIENTS.name)
         return None if t is None else [float(t[f'feed_{k}'][0]) for k in range(1, 5)]
 
+    def source():
+        return status_of(mon, 'model_node')[2].get('pressure_source', '')
+
     def send():
         pub_sp.publish(setpoint_message([4e5] * 4))
         pub_j.publish(JointState(name=[itf.ROTOR_JOINT], position=[0.0], velocity=[2 * np.pi * 4000 / 60]))
-        if measured[0]:
-            for p in pub_p.values():
-                p.publish(FluidPressure(fluid_pressure=6e5))
+        for p in pub_p:
+            if reading[0] is not None:
+                p.publish(FluidPressure(fluid_pressure=reading[0]))
     assert repeat_until(mon, send, lambda: feed() == [4e5, 6e5, 4e5, 6e5], 30, every=0.2), feed()
-    assert until(mon, lambda: status_of(mon, 'model_node')[2].get('pressure_source') ==
-                 'measured at orifice(s) 2,4, setpoints elsewhere', 3)
-    measured[0] = False
+    assert repeat_until(mon, send, lambda: source() == 'measured at orifice(s) 2,4; off the setpoint at 2,4, used '
+                        'there; setpoints elsewhere', 3, every=0.2), source()
+    reading[0] = 4e5 + 500.0
     assert repeat_until(mon, send, lambda: feed() == [4e5] * 4, 10, every=0.2), feed()
-    assert until(mon, lambda: status_of(mon, 'model_node')[2].get('pressure_source') == 'setpoints', 3)
+    assert repeat_until(mon, send, lambda: source() == 'measured at orifice(s) 2,4: on the setpoints; setpoints '
+                        'elsewhere', 3, every=0.2), source()
+    reading[0] = None
+    assert repeat_until(mon, send, lambda: source() == 'setpoints', 4, every=0.2), source()
 
 
 def test_twin_past_its_threshold_touches_down_and_says_so(graph):

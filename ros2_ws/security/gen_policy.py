@@ -38,10 +38,10 @@ EXTRA_REQUESTS = {'campaign': ('sensor_node/set_parameters',),
                                                          'supervisor_node') for s in PARAMETER_SERVICES)
                   + ('supervisor_node/reset',)}
 #: What hgb_sensors.graph.Monitor (hgb-graph's and the campaign runner's view of the
-#: graph) subscribes to: granted to the operator and the campaign enclaves.
+#: graph) and hgb-piezo-map subscribe to: granted to the operator and the campaign enclaves.
 MONITOR_TOPICS = tuple(s.name for s in (itf.DIAGNOSTICS, itf.PROBE, itf.JOINT_STATE, itf.INJECTION_SETPOINT,
                                         itf.MODEL_PREDICTION, itf.BEARING_COEFFICIENTS, itf.IDENTIFIED_MODES,
-                                        itf.COMPARISON))
+                                        itf.COMPARISON, itf.INJECTION_VOLTAGE, *itf.ORIFICE_PRESSURE))
 #: Services a node offers besides its parameter services.
 OWN_SERVICES = {'supervisor_node': ('reset',)}
 

@@ -16,8 +16,13 @@
             <topic>hgb/comparison</topic>
             <topic>hgb/identification/modes</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/bearing_coefficients</topic>
             <topic>hgb/model/prediction</topic>
+            <topic>hgb/pressure/orifice_1</topic>
+            <topic>hgb/pressure/orifice_2</topic>
+            <topic>hgb/pressure/orifice_3</topic>
+            <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/probe</topic>
             <topic>hgb/rotor/joint_state</topic>
             <topic>parameter_events</topic>
@@ -63,6 +68,7 @@
             <topic>hgb/identification/modes</topic>
             <topic>hgb/injection/command</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/prediction</topic>
             <topic>hgb/pressure/orifice_1</topic>
             <topic>hgb/pressure/orifice_2</topic>
@@ -116,6 +122,7 @@
           <topics publish="ALLOW">
             <topic>diagnostics</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/voltage</topic>
             <topic>injection_node/transition_event</topic>
             <topic>rosout</topic>
             <topic>parameter_events</topic>
@@ -188,8 +195,13 @@
             <topic>hgb/comparison</topic>
             <topic>hgb/identification/modes</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/bearing_coefficients</topic>
             <topic>hgb/model/prediction</topic>
+            <topic>hgb/pressure/orifice_1</topic>
+            <topic>hgb/pressure/orifice_2</topic>
+            <topic>hgb/pressure/orifice_3</topic>
+            <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/probe</topic>
             <topic>hgb/rotor/joint_state</topic>
             <topic>parameter_events</topic>
@@ -259,6 +271,7 @@
           </topics>
           <topics subscribe="ALLOW">
             <topic>hgb/campaign/step</topic>
+            <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/prediction</topic>
             <topic>hgb/pressure/orifice_1</topic>
             <topic>hgb/pressure/orifice_2</topic>
@@ -298,6 +311,7 @@
           </topics>
           <topics subscribe="ALLOW">
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/voltage</topic>
             <topic>parameter_events</topic>
           </topics>
           <services reply="ALLOW">

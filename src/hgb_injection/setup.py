@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'injection_node = hgb_injection.injection_node:main',
             'supervisor_node = hgb_injection.supervisor_node:main',
+            'hgb-piezo-map = hgb_injection.piezo_map:main',
         ],
     },
 )

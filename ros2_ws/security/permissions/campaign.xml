@@ -66,8 +66,13 @@
             <topic>rt/hgb/comparison</topic>
             <topic>rt/hgb/identification/modes</topic>
             <topic>rt/hgb/injection/setpoint</topic>
+            <topic>rt/hgb/injection/voltage</topic>
             <topic>rt/hgb/model/bearing_coefficients</topic>
             <topic>rt/hgb/model/prediction</topic>
+            <topic>rt/hgb/pressure/orifice_1</topic>
+            <topic>rt/hgb/pressure/orifice_2</topic>
+            <topic>rt/hgb/pressure/orifice_3</topic>
+            <topic>rt/hgb/pressure/orifice_4</topic>
             <topic>rt/hgb/probe</topic>
             <topic>rt/hgb/rotor/joint_state</topic>
             <topic>rt/parameter_events</topic>

@@ -36,6 +36,7 @@
             <topic>rq/recorder_node/set_parametersRequest</topic>
             <topic>rq/recorder_node/set_parameters_atomicallyRequest</topic>
             <topic>rt/hgb/campaign/step</topic>
+            <topic>rt/hgb/injection/voltage</topic>
             <topic>rt/hgb/model/prediction</topic>
             <topic>rt/hgb/pressure/orifice_1</topic>
             <topic>rt/hgb/pressure/orifice_2</topic>

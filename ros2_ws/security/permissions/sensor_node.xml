@@ -43,6 +43,7 @@
             <topic>rq/sensor_node/set_parametersRequest</topic>
             <topic>rq/sensor_node/set_parameters_atomicallyRequest</topic>
             <topic>rt/hgb/injection/setpoint</topic>
+            <topic>rt/hgb/injection/voltage</topic>
             <topic>rt/parameter_events</topic>
           </topics>
         </subscribe>

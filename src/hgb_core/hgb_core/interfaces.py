@@ -93,6 +93,10 @@ INJECTION_SETPOINT = Stream(
     '/hgb/injection/setpoint', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
     'per-orifice injection pressure setpoint, Pa absolute, orifices 1..4',
     '', 'on change and 1 Hz', ('injection_node',), ('sensor_node', 'model_node', 'dashboard_node'))
+INJECTION_VOLTAGE = Stream(
+    '/hgb/injection/voltage', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
+    'per-orifice piezo drive voltage written to the actuators, V, orifices 1..4',
+    '', 'on change and 1 Hz', ('injection_node',), ('sensor_node', 'recorder_node', 'dashboard_node'))
 MODEL_PREDICTION = Stream(
     '/hgb/model/prediction', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per mode: frequency_hz, damped_frequency_hz (Hz), damping_factor (-), '
@@ -130,7 +134,7 @@ CAMPAIGN_STEP = Stream(
 
 STREAMS: tuple[Stream, ...] = (
     PROBE, JOINT_STATE, SUPPLY_PRESSURE, *ORIFICE_PRESSURE, INJECTION_COMMAND,
-    INJECTION_SETPOINT, MODEL_PREDICTION, BEARING_COEFFICIENTS, IDENTIFIED_MODES,
+    INJECTION_SETPOINT, INJECTION_VOLTAGE, MODEL_PREDICTION, BEARING_COEFFICIENTS, IDENTIFIED_MODES,
     COMPARISON, CAMPAIGN_STEP, DIAGNOSTICS)
 #: What the recorder records by default: every stream of the graph.
 RECORDED = tuple(s.name for s in STREAMS)

@@ -64,6 +64,7 @@ class DashboardNode(Node):
         sub(PointCloud2, itf.PROBE.name, self.on_probe, qos(itf.PROBE, True))
         sub(JointState, itf.JOINT_STATE.name, self.on_joint, qos(itf.JOINT_STATE, True))
         sub(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint, qos(itf.INJECTION_SETPOINT, True))
+        sub(Float64MultiArray, itf.INJECTION_VOLTAGE.name, self.on_voltage, qos(itf.INJECTION_VOLTAGE, True))
         for k, s in enumerate(itf.ORIFICE_PRESSURE, start=1):
             sub(FluidPressure, s.name, lambda m, k=k: self._feed(self.state.set_pressure, k, m.fluid_pressure),
                 qos(s, True))
@@ -110,6 +111,10 @@ class DashboardNode(Node):
     def on_setpoint(self, msg: Float64MultiArray) -> None:
         if len(msg.data) == itf.N_ORIFICES:
             self._feed(self.state.set_setpoints, list(msg.data))
+
+    def on_voltage(self, msg: Float64MultiArray) -> None:
+        if len(msg.data) == itf.N_ORIFICES:
+            self._feed(self.state.set_voltages, list(msg.data))
 
     def on_table(self, kind: str, msg: PointCloud2) -> None:
         try:

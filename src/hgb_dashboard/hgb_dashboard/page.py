@@ -36,7 +36,7 @@ UM = 1e6                                  # m -> µm on the page
 #: the HTML tables: (column, heading) of their sources
 TABLE_COLUMNS = {'health': (('node', 'node'), ('level', 'level'), ('message', 'message')),
                  'injection_table': (('orifice', 'orifice'), ('setpoint_kpa', 'setpoint (kPa abs)'),
-                                     ('measured_kpa', 'measured (kPa abs)'))}
+                                     ('measured_kpa', 'measured (kPa abs)'), ('voltage_v', 'piezo (V)'))}
 
 
 def html_table(data: dict, columns) -> str:
@@ -109,7 +109,7 @@ class Page:
             'damping_predicted': {'t_ms': [], 'zeta': [], 'colour': []},
             'orders': {'speed_rpm': [], 'f1': [], 'f2': []},
             'injection_table': {'orifice': [1, 2, 3, 4], 'setpoint_kpa': [math.nan] * 4,
-                                'measured_kpa': [math.nan] * 4},
+                                'measured_kpa': [math.nan] * 4, 'voltage_v': [math.nan] * 4},
             'health': {'node': [], 'level': [], 'message': [], 'colour': []},
             'waterfall': {'image': [np.full((2, 2), np.nan)], 'x': [0.0], 'y': [-1.0], 'dw': [SPECTRUM_MAX_HZ],
                           'dh': [1.0]},
@@ -251,7 +251,8 @@ class Page:
         sp = inj['setpoints_pa'] or [math.nan] * 4
         self._set('injection_table', {
             'orifice': [1, 2, 3, 4], 'setpoint_kpa': [round(v / 1e3, 1) for v in sp],
-            'measured_kpa': [math.nan if p is None else round(p / 1e3, 1) for p in snap['pressures_pa']]})
+            'measured_kpa': [math.nan if p is None else round(p / 1e3, 1) for p in snap['pressures_pa']],
+            'voltage_v': [round(v, 1) for v in snap['voltages_v'] or [math.nan] * 4]})
         inj_level = snap['health'].get('injection_node', {}).get('level', 'STALE')
         self._text(self.injection, f'strategy <b>{html.escape(str(inj["strategy"]))}</b> '
                    f'(<span style="color:{LEVEL_COLOUR[inj_level]}">{inj_level}</span>), '

@@ -136,6 +136,7 @@ class DashboardState:
         self.speed_rpm: float | None = None
         self.setpoints_pa: list[float] | None = None
         self.pressures_pa: list[float | None] = [None] * N_ORIFICES
+        self.voltages_v: list[float] | None = None
         self.identified: list[Mode] = []
         self.predicted: list[Mode] = []
         # Campbell / damping histories: t (s, ROS time), speed (rpm), f (Hz), f_std, zeta, zeta_std, whirl
@@ -163,6 +164,11 @@ class DashboardState:
     def set_setpoints(self, pa, now: float) -> None:
         with self.lock:
             self.setpoints_pa, self.seen['setpoint'] = [float(v) for v in pa], now
+
+    def set_voltages(self, v, now: float) -> None:
+        """The piezo voltages the injection node wrote (V)."""
+        with self.lock:
+            self.voltages_v, self.seen['voltage'] = [float(x) for x in v], now
 
     def set_pressure(self, k: int, pa: float, now: float) -> None:
         """Measured orifice pressure, orifice k = 1..4 (Pa, absolute)."""
@@ -282,6 +288,7 @@ class DashboardState:
                 'probe': {'sample_rate_hz': self.fs, 'last_sample_stamp': self.last_stamp,
                           'age_s': None if 'probe' not in self.seen else now - self.seen['probe']},
                 'identified_stale': self.stale('identified', now),
+                'voltages_v': self.voltages_v,
                 'pressures_pa': [None if self.stale(f'pressure_{k}', now) else p
                                  for k, p in enumerate(self.pressures_pa, start=1)],
                 'guard_damping': self.guard_damping,

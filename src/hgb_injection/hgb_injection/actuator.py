@@ -29,6 +29,10 @@ class PiezoMap:
     def __call__(self, pressure_pa) -> np.ndarray:
         return np.interp(pressure_pa, self.p, self.v)
 
+    def pressure(self, voltage_v) -> np.ndarray:
+        """The table read backwards: the feed pressure (Pa) it expects at a voltage (V)."""
+        return np.interp(voltage_v, self.v, self.p)
+
 
 class Injection:
     """Per-orifice setpoints with limits, slew rate and a safe state."""

@@ -53,6 +53,9 @@ PARAMS = (
     Param('piezo.table_pressure', [101325.0, 851325.0], 'piezo calibration: feed pressure (Pa, absolute)',
           read_only=True),
     Param('piezo.table_voltage', [0.0, 120.0], 'piezo calibration: drive voltage (V)', read_only=True),
+    Param('piezo.test_voltage', [0.0, 0.0], 'calibration (hgb-piezo-map): [orifice 1..4, piezo V] drives that '
+          'actuator at that voltage, the others safe, the strategy none; [0, 0]: off.  Refused unless active and '
+          'not held; ends on a hold and on leaving the active state'),
     Param('hold_by', '', 'a commander holding the injection (e.g. supervisor_node after a guard trip): while '
                          'set, commands on the topic are refused; the holder sets the strategy parameter'),
     Param('daqmx.ao_channels', ['Dev1/ao0', 'Dev1/ao1', 'Dev1/ao2', 'Dev1/ao3'],
@@ -80,6 +83,10 @@ class InjectionNode(LifecycleNode):
         self.timer = None
         self.refused = 0
         self.state_label = 'unconfigured'
+        self.test = None                     # (orifice 1..4, piezo V) while calibrating
+        self.piezo = None
+        self.pub_voltage = self.create_publisher(Float64MultiArray, itf.INJECTION_VOLTAGE.name,
+                                                 qos(itf.INJECTION_VOLTAGE))
         # a plain publisher: the safe setpoint must go out in the inactive states too
         self.pub_setpoint = self.create_publisher(Float64MultiArray, itf.INJECTION_SETPOINT.name,
                                                   qos(itf.INJECTION_SETPOINT))
@@ -106,7 +113,18 @@ class InjectionNode(LifecycleNode):
         """The setpoints the actuators are driven to (Pa, absolute): ambient unless active."""
         if self.injection is None:
             return np.full(N_ORIFICES, self.p['ambient_pressure'])
-        return np.array(self.injection.setpoint, float)
+        sp = np.array(self.injection.setpoint, float)
+        if self.test is not None:            # calibrating: what the table expects at the test voltage
+            sp[self.test[0] - 1] = float(self.piezo.pressure(self.test[1]))
+        return sp
+
+    def voltages(self) -> np.ndarray:
+        """The piezo voltages to write (V): the strategy's, or the calibration's test voltage."""
+        v = np.array(self.injection.voltages(), float)
+        if self.test is not None:
+            v[:] = self.injection.safe_voltage
+            v[self.test[0] - 1] = self.test[1]
+        return v
 
     def publish_setpoint(self) -> None:
         sp = self.setpoints()
@@ -114,9 +132,12 @@ class InjectionNode(LifecycleNode):
         self._last_published = tuple(round(v, 1) for v in sp)
         self._since_publish = 0.0
         volts = self.driver.voltages if self.driver is not None else np.full(N_ORIFICES, self.p['safe_voltage'])
+        self.pub_voltage.publish(setpoint_message(np.nan_to_num(volts, nan=self.p['safe_voltage'])))
+        self._last_volts = tuple(np.round(volts, 3))
         self.status.values.update(setpoints_pa=[round(float(v)) for v in sp], voltages_v=[round(float(v), 2) for v in volts],
                                   strategy=self.injection.strategy.name if self.active else 'none',
-                                  state=self.state_label, held_by=self.get_parameter('hold_by').value or '-')
+                                  state=self.state_label, held_by=self.get_parameter('hold_by').value or '-',
+                                  test_voltage='-' if self.test is None else f'orifice {self.test[0]} at {self.test[1]:g} V')
 
     # --- lifecycle ------------------------------------------------------------
     def _open_driver(self):
@@ -147,10 +168,11 @@ class InjectionNode(LifecycleNode):
         except ValueError as exc:
             self.status.update(ERROR, f'piezo calibration: {exc}')
             return TransitionCallbackReturn.FAILURE
+        self.piezo = piezo
         self.injection = Injection(piezo, self.get_parameter('supply_pressure').value, self.p['ambient_pressure'],
                                    self.get_parameter('slew_rate').value, self.get_parameter('safe_voltage').value)
         self.driver = driver
-        self.driver.write(self.injection.voltages())
+        self.driver.write(self.voltages())
         self.state_label = 'inactive'
         self.status.update(OK, 'inactive: actuators safe', driver=self.p['driver'])
         self.publish_setpoint()
@@ -202,6 +224,7 @@ class InjectionNode(LifecycleNode):
         self.driver = None
 
     def _stop_and_safe(self, label: str, message: str) -> None:
+        self.test = None
         if self.timer is not None:
             self.destroy_timer(self.timer)
             self.timer = None
@@ -244,6 +267,8 @@ class InjectionNode(LifecycleNode):
                 resolve(value, self.p['ambient_pressure'], self.get_parameter('supply_pressure').value)
             except StrategyError as exc:
                 return False, f'strategy {clip(value, ECHO)!r} refused: {exc}'
+        if name == 'piezo.test_voltage':
+            return self._check_test(value)
         if name == 'supply_pressure' and self.active:
             try:
                 check_pressures(self.injection.strategy.pressures, self.injection.ambient, float(value))
@@ -252,8 +277,34 @@ class InjectionNode(LifecycleNode):
                                f'{float(value):.0f} Pa ({exc}); command a lower strategy first')
         return True, ''
 
+    def _check_test(self, value) -> tuple[bool, str]:
+        v = list(value)
+        if len(v) != 2 or not all(np.isfinite(x) for x in v) or v[0] not in (0, 1, 2, 3, 4):
+            return False, 'piezo.test_voltage wants [orifice 1..4 (0: off), piezo volts]'
+        if not v[0]:
+            return True, ''
+        holder = self.get_parameter('hold_by').value
+        if holder:
+            return False, f'held by {holder}: no calibration while the supervisor holds the injection'
+        if not self.active:
+            return False, f'node is {self.state_label}, not active: no calibration'
+        lo, hi = float(np.min(self.piezo.v)), float(np.max(self.piezo.v))
+        if not lo <= v[1] <= hi:
+            return False, f'test voltage {v[1]:g} V outside the piezo table\'s [{lo:g}, {hi:g}] V'
+        return True, ''
+
     def _apply_parameter(self, name, value) -> None:
         inj = self.injection
+        if name == 'piezo.test_voltage':
+            k = int(value[0])
+            self.test = (k, float(value[1])) if k else None
+            if k and inj is not None:
+                inj.request('none')                       # the strategy yields to the calibration
+            self.status.update(OK, f'active: calibrating orifice {k} at {value[1]:g} V' if k else
+                               f'active: strategy {inj.strategy.name if inj else "none"}')
+            return
+        if name == 'hold_by' and value:
+            self.test = None
         if name == 'strategy' and self.active:
             self._request(value)
         elif name == 'supply_pressure' and inj is not None:
@@ -264,7 +315,7 @@ class InjectionNode(LifecycleNode):
             inj.safe_voltage = float(value)
             if isinstance(self.driver, AmplifierDriver):
                 self.driver.daq.safe = float(value) * self.driver.k
-            self.driver.write(inj.voltages())
+            self.driver.write(self.voltages())
         elif name == 'control_rate' and self.timer is not None:
             self._start_timer()
 
@@ -309,12 +360,15 @@ class InjectionNode(LifecycleNode):
         return True, ''
 
     def on_control(self) -> None:
-        sp = self.injection.step(self._dt)
-        self.driver.write(self.injection.voltages())
+        self.injection.step(self._dt)
+        self.driver.write(self.voltages())
         self._since_publish += self._dt
-        key = tuple(round(v, 1) for v in sp)
-        if key != self._last_published or self._since_publish >= 1.0:
+        key = tuple(round(v, 1) for v in self.setpoints())
+        if key != self._last_published or self._since_publish >= 1.0 or \
+                tuple(np.round(self.driver.voltages, 3)) != self._last_volts:
             self.publish_setpoint()
+        if self.test is not None:
+            return
         if self.status.level == OK:
             self.status.message = f'active: strategy {clip(self.injection.strategy.name, ECHO)}'
 

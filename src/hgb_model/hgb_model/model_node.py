@@ -36,8 +36,9 @@ PARAMS = (
     Param('update_rate', 2.0, 'largest prediction rate (Hz)', 0.1, 20.0),
     Param('rotor_file', '', 'rotor YAML (empty: the rig rotor shipped with hgb_model)'),
     Param('mode_count', 4, 'rotor-bearing modes predicted', 1, 20),
-    Param('use_measured_pressures', True, 'feed pressures: the measured orifice pressures where they are published '
-                                          '(fresh: < measured_timeout), the setpoints elsewhere; false: setpoints only'),
+    Param('use_measured_pressures', True, 'feed pressures: a measured orifice pressure (fresh: < measured_timeout) '
+                                          'where it differs from its setpoint by more than pressure_tolerance, the '
+                                          'setpoint elsewhere; false: setpoints only'),
     Param('measured_timeout', 1.0, 'a measured orifice pressure older than this is not used (s)', 0.1, 60.0),
 )
 
@@ -95,16 +96,23 @@ class ModelNode(Node):
 
     def feed(self) -> tuple[np.ndarray | None, str]:
         """The feed pressures of the prediction (Pa absolute; None: no setpoint yet) and which
-        they are: the measured ones where fresh (use_measured_pressures), the setpoints elsewhere."""
+        they are: where a fresh measurement exists (use_measured_pressures), the measured
+        pressure if it is off its setpoint by more than pressure_tolerance (a valve short of its
+        setpoint), else the setpoint (the same operating point, without the measurement's noise)."""
         if self.pressures is None:
             return None, 'no setpoints yet'
         now = time.monotonic()
         fresh = [m is not None and now - m[1] <= self.p['measured_timeout'] for m in self.measured]
         if not self.p['use_measured_pressures'] or not any(fresh):
             return self.pressures, 'setpoints'
-        out = np.array([m[0] if ok else sp for m, ok, sp in zip(self.measured, fresh, self.pressures)])
-        which = [str(k + 1) for k, ok in enumerate(fresh) if ok]
-        return out, ('measured' if all(fresh) else f'measured at orifice(s) {",".join(which)}, setpoints elsewhere')
+        tol = self.p['pressure_tolerance']
+        off = [ok and abs(m[0] - sp) > tol for m, ok, sp in zip(self.measured, fresh, self.pressures)]
+        out = np.array([m[0] if o else sp for m, o, sp in zip(self.measured, off, self.pressures)])
+        wired = ','.join(str(k + 1) for k, ok in enumerate(fresh) if ok)
+        away = ','.join(str(k + 1) for k, o in enumerate(off) if o)
+        return out, (f'measured at orifice(s) {wired}' + (f'; off the setpoint at {away}, used there' if away else
+                                                          ': on the setpoints') +
+                     ('' if all(fresh) else '; setpoints elsewhere'))
 
     def on_timer(self) -> None:
         if self.model is None or self.speed_rpm is None:
@@ -152,6 +160,8 @@ class ModelNode(Node):
     def _rotor(self, feed):
         from hgb_model.rotor import rig_system
         key = tuple(np.round(feed, 1))
+        if key not in self._rotors and len(self._rotors) >= 16:     # bounded: measured feeds vary
+            self._rotors.pop(next(iter(self._rotors)))
         if key not in self._rotors:
             self._rotors[key] = rig_system(self.p['rotor_file'] or None, pressures=list(feed),
                                            bearing_model=self.model, reduction=12)[0]

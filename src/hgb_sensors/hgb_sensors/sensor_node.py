@@ -58,6 +58,12 @@ PARAMS = (
     Param('sim.backward_split', 0.04, 'backward mode frequency below forward (fraction)', 0.0, 0.5),
     Param('sim.encoder_counts', 1024, 'encoder counts per revolution (0: no encoder)', 0, 1 << 20),
     Param('sim.pressure_tau', 0.05, 'orifice pressure time constant (s)', 0.0, 10.0),
+    Param('sim.piezo_valves', False, 'simulated valves: the orifice pressures follow the piezo voltages '
+          '(/hgb/injection/voltage) through the true map below, not the setpoints (for hgb-piezo-map)', read_only=True),
+    Param('sim.piezo_true_voltage', [0.0, 120.0], 'simulated valves: true map, piezo voltage (V), increasing',
+          read_only=True),
+    Param('sim.piezo_true_pressure', [101325.0, 851325.0], 'simulated valves: true map, orifice pressure (Pa abs)',
+          read_only=True),
     Param('sim.impact_period', 0.0, 'seconds between simulated impacts (0: none)', 0.0, 3600.0),
     Param('sim.impact_amplitude', 20e-6, 'impact displacement jump (m)', 0.0, 1e-3),
     Param('sim.seed', 1, 'random seed of the simulated rig', 0, 2**31 - 1),
@@ -119,6 +125,10 @@ class SensorNode(Node):
         self.pub_orifice = [self.create_publisher(FluidPressure, s.name, qos(s)) for s in itf.ORIFICE_PRESSURE]
         self.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint,
                                  qos(itf.INJECTION_SETPOINT, subscriber=True))
+        self.voltages = None                     # piezo V per orifice, for the simulated valves
+        if self.p['sim.piezo_valves']:
+            self.create_subscription(Float64MultiArray, itf.INJECTION_VOLTAGE.name, self.on_voltage,
+                                     qos(itf.INJECTION_VOLTAGE, subscriber=True))
         self.blocks = RateMeter()
         self.skipped = 0
         self.bad_setpoints = 0
@@ -183,6 +193,19 @@ class SensorNode(Node):
             return
         self.setpoint = np.array(data)
 
+    def on_voltage(self, msg: Float64MultiArray) -> None:
+        v = np.asarray(msg.data, float)
+        if v.size == itf.N_ORIFICES and np.all(np.isfinite(v)):
+            self.voltages = v
+
+    def valve_pressures(self) -> np.ndarray:
+        """What the simulated orifices reach: the setpoints, or with ``sim.piezo_valves`` the true
+        map of the piezo voltages (a valve's own characteristic, not the node's table)."""
+        if not self.p['sim.piezo_valves'] or self.voltages is None:
+            return self.setpoint
+        return np.clip(np.interp(self.voltages, self.p['sim.piezo_true_voltage'], self.p['sim.piezo_true_pressure']),
+                       self.p['ambient_pressure'], self.p['sim.supply_pressure'])
+
     def on_probe_timer(self) -> None:
         bs = self.p['block_size']
         src = self.source
@@ -225,7 +248,7 @@ class SensorNode(Node):
 
     def on_pressure_timer(self) -> None:
         stamp = self.get_clock().now().to_msg()
-        values = self.lag.update(self.setpoint, 0.1)
+        values = self.lag.update(self.valve_pressures(), 0.1)
         values = self.source.measured_pressures(values)         # replay, daqmx: recorded or measured
         supply = self.source.supply_pressure(self.p['sim.supply_pressure'])
         if np.isfinite(supply):
