@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export COLCON_DEFAULTS_FILE := $(CURDIR)/$(WS)/colcon_defaults.yaml
 export MPLBACKEND ?= Agg
 
-.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck rig-check
+.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck rig-check test-py312
 
 setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam chromium
 
@@ -70,6 +70,33 @@ typecheck: setup
 test: setup typecheck
 	$(BIN)/python -m pytest
 
+# The ROS-free tests on the rig PC's stack: Python 3.12 (pyenv's, or python3.12 on PATH) with
+# Ubuntu 24.04's numpy, scipy and the oldest cp312 matplotlib (ros2_ws/ubuntu-noble.txt); the
+# test tools at requirements.txt's pins.  No ROS here: the rclpy wheels are cp311.
+PY312 ?= $(firstword $(wildcard $(HOME)/.pyenv/versions/3.12*/bin/python3.12) $(shell command -v python3.12 2>/dev/null))
+VENV312 := .venv312
+PY312_TOOLS := $(shell grep -E '^(pytest|pytest-timeout|hypothesis|pyyaml|rosbags|mcap|nidaqmx|wheel)==' requirements.txt)
+PY312_PKGS := hgb_core hgb_sensors hgb_injection hgb_model hgb_identification
+PY312_TESTS := src/hgb_core/test src/hgb_identification/test src/hgb_model/test src/hgb_sensors/test \
+  --ignore=src/hgb_core/test/test_probe_codec.py --ignore=src/hgb_core/test/test_codec_properties.py \
+  --deselect=src/hgb_core/test/test_cli_guard.py::test_hgb_cfd_and_hgb_record_usage_errors_are_one_line \
+  --deselect=src/hgb_sensors/test/test_daqmx.py::test_rig_yaml_opens_every_channel_on_the_reference_device
+
+$(STAMPS)/py312: ros2_ws/ubuntu-noble.txt requirements.txt $(SETUP_FILES)
+	@test -n "$(PY312)" || { echo 'Python 3.12 not found: pyenv install 3.12 (or put python3.12 on PATH)'; exit 1; }
+	@mkdir -p $(STAMPS)
+	@test -x $(VENV312)/bin/python || $(PY312) -m venv $(VENV312)
+	$(VENV312)/bin/python -m pip install --quiet --disable-pip-version-check -c ros2_ws/ubuntu-noble.txt \
+	  -r ros2_ws/ubuntu-noble.txt $(PY312_TOOLS)
+	$(VENV312)/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
+	  $(foreach p,$(PY312_PKGS),-e src/$(p))
+	@touch $@
+
+test-py312: $(STAMPS)/py312
+	$(VENV312)/bin/python -c 'import sys, numpy, scipy, matplotlib; print("Python", sys.version.split()[0], \
+	  "numpy", numpy.__version__, "scipy", scipy.__version__, "matplotlib", matplotlib.__version__)'
+	MPLBACKEND=Agg $(VENV312)/bin/python -m pytest -p no:cacheprovider $(PY312_TESTS)
+
 demo: setup
 	source $(BIN)/activate && hgb-graph --params $(WS)/config/twin.yaml --duration 24 --command 10:d --dashboard
 
@@ -82,4 +109,4 @@ benchmark: setup
 	source $(BIN)/activate && for b in benchmarks/bench_*.py; do python $$b || exit 1; done
 
 clean:
-	rm -rf $(STAMPS) $(WS)/build $(WS)/install $(WS)/log
+	rm -rf $(STAMPS) $(WS)/build $(WS)/install $(WS)/log $(VENV312)

@@ -15,8 +15,8 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-bokeh-pip</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend version_gte="1.26">python3-numpy</exec_depend>
+  <exec_depend version_gte="1.11">python3-scipy</exec_depend>
   <exec_depend>python3-tornado</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

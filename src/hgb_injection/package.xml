@@ -16,7 +16,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-nidaqmx-pip</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend version_gte="1.26">python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
