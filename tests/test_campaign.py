@@ -14,8 +14,6 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from hgb_identification.campaign import CampaignError, load_plan, main as campaign_main
-from hgb_identification.cli import main as identify_main
-from hgb_model.twin.cli import main as twin_main
 from hgb_core import interfaces as itf
 from hgb_sensors.bags import BagReader, probe_continuity
 from hgb_sensors.graph import Monitor, ros_env, start_node, stop_node
@@ -140,15 +138,8 @@ def test_recorder_killed_mid_run_leaves_a_bag_read_up_to_the_damage(tmp_path, do
 
 
 def test_replayed_bag_identifies_as_hgb_identify(tmp_path, domain_id, capsys):
-    bag = tmp_path / 'twin'
-    # d: two modes 4% apart (b's pair lies 0.1 Hz apart, a whirl no record resolves)
-    assert twin_main(['--speed', '4000', '--strategy', 'd', '--duration', '30', '--out', str(bag), '--json']) == 0
-    capsys.readouterr()
-    assert identify_main([str(bag), '--json']) == 0
-    offline = json.loads(capsys.readouterr().out)['modes']
-    params = tmp_path / 'replay.yaml'
-    params.write_text(f'sensor_node:\n  ros__parameters:\n    backend: replay\n    replay.bag: {bag}\n'
-                      '    replay.rate: 3.0\nidentification_node:\n  ros__parameters:\n    window: 8.0\n')
+    from replay_bag import twin_bag
+    bag, offline, params = twin_bag(tmp_path, capsys)
     env = ros_env(INSTALL, domain_id)
     mon = Monitor(domain_id)
     procs = [start_node(INSTALL, 'hgb_sensors', 'sensor_node', env, [params]),

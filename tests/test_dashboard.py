@@ -239,16 +239,8 @@ def test_page_against_a_replayed_bag_has_the_bags_modes_on_the_campbell_diagram(
     sensor_node's replay backend: the page's Campbell points sit at the bag's speed and
     at the modes hgb-identify finds in the bag offline (within 3 sigma of both)."""
     import numpy as np
-    from hgb_identification.cli import main as identify_main
-    from hgb_model.twin.cli import main as twin_main
-    bag = tmp_path / 'twin'
-    assert twin_main(['--speed', '4000', '--strategy', 'd', '--duration', '30', '--out', str(bag), '--json']) == 0
-    capsys.readouterr()
-    assert identify_main([str(bag), '--json']) == 0
-    offline = json.loads(capsys.readouterr().out)['modes']
-    params = tmp_path / 'replay.yaml'
-    params.write_text(f'sensor_node:\n  ros__parameters:\n    backend: replay\n    replay.bag: {bag}\n'
-                      '    replay.rate: 3.0\nidentification_node:\n  ros__parameters:\n    window: 8.0\n')
+    from replay_bag import twin_bag
+    _, offline, params = twin_bag(tmp_path, capsys)
     domain = 1 + (os.getpid() % 8) * 25 + 22
     env = ros_env(INSTALL, domain)
     port = free_port()
