@@ -265,3 +265,35 @@ def test_page_against_a_replayed_bag_has_the_bags_modes_on_the_campbell_diagram(
     for fi, si in zip(f, sigma):
         ref = min(offline, key=lambda m: abs(m['frequency_hz'] - fi))
         assert abs(fi - ref['frequency_hz']) < 3 * np.hypot(si, ref['frequency_std_hz']), (fi, si, ref)
+
+
+def test_host_opens_the_page_on_that_address_only_with_a_warning(tmp_path):
+    """``--host 127.0.0.2`` (an address of this machine, not 127.0.0.1): the server listens
+    there and nowhere else, the log warns that the page is open, and only pages served
+    from that address may open the session's WebSocket."""
+    import http.client
+    port = free_port()
+    env = ros_env(INSTALL, 1 + (os.getpid() % 8) * 25 + 21)
+    log = tmp_path / 'dash.log'
+    exe = INSTALL / 'hgb_dashboard' / 'lib' / 'hgb_dashboard' / 'hgb-dashboard'
+    with open(log, 'wb') as f:
+        proc = subprocess.Popen([str(exe), '--host', '127.0.0.2', '--port', str(port)], env=env, stdout=f,
+                                stderr=subprocess.STDOUT)
+    try:
+        wait(lambda: 'dashboard at' in log.read_text(), 20.0, 'the dashboard started')
+        rows = [line.split()[1] for line in open('/proc/net/tcp').read().splitlines()[1:]
+                if line.split()[3] == '0A' and int(line.split()[1].rsplit(':', 1)[1], 16) == port]
+        assert rows == [f'0200007F:{port:04X}'], rows
+        assert 'open to the network at http://127.0.0.2' in log.read_text()
+
+        def upgrade(origin):
+            c = http.client.HTTPConnection('127.0.0.2', port, timeout=3)
+            c.request('GET', '/ws', headers={'Origin': origin, 'Upgrade': 'websocket', 'Connection': 'Upgrade',
+                                             'Sec-WebSocket-Version': '13',
+                                             'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ=='})
+            code = c.getresponse().status
+            c.close()
+            return code
+        assert upgrade(f'http://127.0.0.1:{port}') == 403 and upgrade(f'http://127.0.0.2:{port}') != 403
+    finally:
+        stop_node(proc)
