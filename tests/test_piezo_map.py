@@ -1,4 +1,4 @@
-"""hgb-piezo-map on the simulated rig with simulated valves of a known true map (not
+"""hgb-piezo-map on the twin (sensor_node's twin backend) with simulated valves of a known true map (not
 the injection node's table): the fitted table reproduces the true map, is written
 into a copy of rig.yaml with every other line kept, and the tool's guards hold (a
 supervisor hold refuses it, the supply limit stops it, the test voltage is cleared)."""
@@ -22,7 +22,7 @@ TRUE_P = AMB + 750000.0 * (TRUE_V / 120.0) ** 1.5          # a valve that opens 
 def valves(domain_id, tmp_path):
     params = tmp_path / 'valves.yaml'
     params.write_text(
-        'sensor_node:\n  ros__parameters:\n    backend: table\n    sim.piezo_valves: true\n'
+        'sensor_node:\n  ros__parameters:\n    backend: twin\n    sim.piezo_valves: true\n'
         f'    sim.piezo_true_voltage: {TRUE_V.tolist()}\n    sim.piezo_true_pressure: {TRUE_P.tolist()}\n'
         'injection_node:\n  ros__parameters:\n    driver: sim\n    autostart: true\n    strategy: b\n')
     env = ros_env(INSTALL, domain_id)
