@@ -86,16 +86,29 @@ def test_piezo_map_guards(valves, capsys):
         while inj()[2].get('test_voltage') != '-' and __import__('time').monotonic() < end:
             mon.spin(0.2)
         assert inj()[2]['test_voltage'] == '-' and inj()[2]['voltages_v'] == '[0.0, 0.0, 0.0, 0.0]'
-        # a supervisor hold refuses the calibration
         from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
         from rcl_interfaces.srv import SetParameters
         cli = mon.node.create_client(SetParameters, '/injection_node/set_parameters')
         assert cli.wait_for_service(timeout_sec=5)
-        fut = cli.call_async(SetParameters.Request(parameters=[Parameter(name='hold_by', value=ParameterValue(
-            type=ParameterType.PARAMETER_STRING, string_value='supervisor_node'))]))
-        while not fut.done():
-            mon.spin(0.05)
-        assert fut.result().results[0].successful
+
+        def set_param(name, value):
+            v = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value) if isinstance(value, str) \
+                else ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=value)
+            fut = cli.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=v)]))
+            while not fut.done():
+                mon.spin(0.05)
+            return fut.result().results[0].successful
+        # while calibrating, a strategy command is refused (and audited), the test voltage stays
+        assert set_param('piezo.test_voltage', [2.0, 50.0])
+        mon.send_command('b')
+        end = __import__('time').monotonic() + 5
+        while inj()[2].get('last_command_result') != 'refused' and __import__('time').monotonic() < end:
+            mon.spin(0.2)
+        assert inj()[2]['last_command_result'] == 'refused' and 'calibrating orifice 2' in inj()[1]
+        assert inj()[2]['test_voltage'] == 'orifice 2 at 50 V'
+        assert set_param('piezo.test_voltage', [0.0, 0.0])
+        # a supervisor hold refuses the calibration
+        assert set_param('hold_by', 'supervisor_node')
         end = __import__('time').monotonic() + 5
         while inj()[2].get('held_by') != 'supervisor_node' and __import__('time').monotonic() < end:
             mon.spin(0.2)

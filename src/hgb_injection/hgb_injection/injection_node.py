@@ -54,8 +54,8 @@ PARAMS = (
           read_only=True),
     Param('piezo.table_voltage', [0.0, 120.0], 'piezo calibration: drive voltage (V)', read_only=True),
     Param('piezo.test_voltage', [0.0, 0.0], 'calibration (hgb-piezo-map): [orifice 1..4, piezo V] drives that '
-          'actuator at that voltage, the others safe, the strategy none; [0, 0]: off.  Refused unless active and '
-          'not held; ends on a hold and on leaving the active state'),
+          'actuator at that voltage, the others safe, the strategy none, commands refused; [0, 0]: off.  Refused '
+          'unless active and not held; ends on a hold and on leaving the active state'),
     Param('hold_by', '', 'a commander holding the injection (e.g. supervisor_node after a guard trip): while '
                          'set, commands on the topic are refused; the holder sets the strategy parameter'),
     Param('daqmx.ao_channels', ['Dev1/ao0', 'Dev1/ao1', 'Dev1/ao2', 'Dev1/ao3'],
@@ -341,9 +341,10 @@ class InjectionNode(LifecycleNode):
 
     def _apply_request(self, spec) -> tuple[bool, str]:
         shown = clip(spec, ECHO)
-        if not self.active:
+        if not self.active or self.test is not None:
             self.refused += 1
-            why = f'command {shown!r} refused: node is {self.state_label}, not active'
+            why = f'command {shown!r} refused: ' + (f'node is {self.state_label}, not active' if not self.active else
+                                                    f'calibrating orifice {self.test[0]} (hgb-piezo-map) until it ends')
             self.status.problem('command', WARN, why)
             self.status.values['refused_commands'] = self.refused
             return False, why
