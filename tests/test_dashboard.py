@@ -297,3 +297,11 @@ def test_host_opens_the_page_on_that_address_only_with_a_warning(tmp_path):
         assert upgrade(f'http://127.0.0.1:{port}') == 403 and upgrade(f'http://127.0.0.2:{port}') != 403
     finally:
         stop_node(proc)
+
+
+def test_dashboard_bad_ros_args_are_one_line_and_exit_2():
+    exe = INSTALL / 'hgb_dashboard' / 'lib' / 'hgb_dashboard' / 'hgb-dashboard'
+    out = subprocess.run([str(exe), '--ros-args', '-p', 'port:=0'], capture_output=True, text=True,
+                         env=ros_env(INSTALL, 0), timeout=60)
+    assert out.returncode == 2 and out.stderr.startswith('hgb-dashboard: error:') and \
+        len(out.stderr.strip().splitlines()) == 1, out.stderr

@@ -174,8 +174,13 @@ def main(argv=None) -> int:
     from rclpy.signals import SignalHandlerOptions
     from tornado.ioloop import IOLoop
 
-    rclpy.init(args=['hgb-dashboard', *ros], signal_handler_options=SignalHandlerOptions.NO)
-    node = DashboardNode()
+    try:
+        rclpy.init(args=['hgb-dashboard', *ros], signal_handler_options=SignalHandlerOptions.NO)
+        node = DashboardNode()
+    except Exception as exc:  # noqa: BLE001 - bad --ros-args or parameters: one line, exit 2
+        print(f'hgb-dashboard: error: {type(exc).__name__}: {" ".join(str(exc).split())[:300]}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
     host = a.host or node.p['host']
     port = a.port or node.p['port']
     state = node.state

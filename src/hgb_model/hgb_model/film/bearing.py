@@ -163,6 +163,8 @@ class BearingModel:
                 sol = rey.equilibrium(load, *(done[near] if near is not None else (None, None)))
                 if sol.converged:
                     done[key[0]] = (sol.eps, sol.state)
+                    if len(done) > 64:                   # bounded: a node following the speed for hours
+                        done.pop(next(iter(done)))
             self._cache[key] = sol
         todo = [f for f in whirl_hz if (key, float(f)) not in self._cache]
         if todo:
