@@ -62,6 +62,17 @@ def wait(predicate, timeout: float, what: str):
     raise AssertionError(f'{what} not within {timeout} s (last: {last!r})')
 
 
+def ws_upgrade(host: str, port: int, origin: str) -> int:
+    """The HTTP status of a WebSocket upgrade to the session endpoint from a page of ``origin``."""
+    import http.client
+    c = http.client.HTTPConnection(host, port, timeout=3)
+    c.request('GET', '/ws', headers={'Origin': origin, 'Upgrade': 'websocket', 'Connection': 'Upgrade',
+                                     'Sec-WebSocket-Version': '13', 'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ=='})
+    code = c.getresponse().status
+    c.close()
+    return code
+
+
 def state(port: int) -> dict:
     with urllib.request.urlopen(f'http://127.0.0.1:{port}/state.json', timeout=2) as r:
         return json.load(r)
@@ -163,6 +174,7 @@ def test_strategy_switch_reaches_the_injection_panel_within_2_s(rig):
 
 def test_server_listens_on_loopback_only(rig):
     port = rig['port']
+    wait(lambda: _state_or_none(port), 30.0, 'the dashboard answering')
     rows = []
     for table in ('/proc/net/tcp', '/proc/net/tcp6'):
         with open(table) as f:
@@ -172,18 +184,8 @@ def test_server_listens_on_loopback_only(rig):
                     rows.append((table, local.rsplit(':', 1)[0]))
     assert rows == [('/proc/net/tcp', '0100007F')], rows                   # 127.0.0.1, no IPv6, no 0.0.0.0
     # a page of another origin may not open the session's WebSocket (this origin gets past that check)
-    import http.client
-
-    def upgrade(origin):
-        c = http.client.HTTPConnection('127.0.0.1', port, timeout=3)
-        c.request('GET', '/ws', headers={'Origin': origin, 'Upgrade': 'websocket', 'Connection': 'Upgrade',
-                                         'Sec-WebSocket-Version': '13',
-                                         'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ=='})
-        code = c.getresponse().status
-        c.close()
-        return code
-    assert upgrade('http://lab-pc.example:5006') == 403
-    assert upgrade(f'http://127.0.0.1:{port}') != 403
+    assert ws_upgrade('127.0.0.1', port, 'http://lab-pc.example:5006') == 403
+    assert ws_upgrade('127.0.0.1', port, f'http://127.0.0.1:{port}') != 403
 
 
 def test_stopped_probe_stream_is_marked_stale_within_3_s(rig):
@@ -271,7 +273,6 @@ def test_host_opens_the_page_on_that_address_only_with_a_warning(tmp_path):
     """``--host 127.0.0.2`` (an address of this machine, not 127.0.0.1): the server listens
     there and nowhere else, the log warns that the page is open, and only pages served
     from that address may open the session's WebSocket."""
-    import http.client
     port = free_port()
     env = ros_env(INSTALL, 1 + (os.getpid() % 8) * 25 + 21)
     log = tmp_path / 'dash.log'
@@ -286,15 +287,8 @@ def test_host_opens_the_page_on_that_address_only_with_a_warning(tmp_path):
         assert rows == [f'0200007F:{port:04X}'], rows
         assert 'open to the network at http://127.0.0.2' in log.read_text()
 
-        def upgrade(origin):
-            c = http.client.HTTPConnection('127.0.0.2', port, timeout=3)
-            c.request('GET', '/ws', headers={'Origin': origin, 'Upgrade': 'websocket', 'Connection': 'Upgrade',
-                                             'Sec-WebSocket-Version': '13',
-                                             'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ=='})
-            code = c.getresponse().status
-            c.close()
-            return code
-        assert upgrade(f'http://127.0.0.1:{port}') == 403 and upgrade(f'http://127.0.0.2:{port}') != 403
+        assert ws_upgrade('127.0.0.2', port, f'http://127.0.0.1:{port}') == 403
+        assert ws_upgrade('127.0.0.2', port, f'http://127.0.0.2:{port}') != 403
     finally:
         stop_node(proc)
 
