@@ -296,9 +296,4 @@ class DashboardState:
             }
 
 
-def whirl_hz(speed_rpm: float, order: float = 1.0) -> float:
-    """The k-x line of the spin (Hz) at a speed (rpm)."""
-    return order * speed_rpm / 60.0 if speed_rpm is not None else math.nan
-
-
-__all__ = ['DashboardState', 'LEVELS', 'Limits', 'Mode', 'Ring', 'modes_of', 'whirl_hz']
+__all__ = ['DashboardState', 'LEVELS', 'Limits', 'Mode', 'Ring', 'modes_of']

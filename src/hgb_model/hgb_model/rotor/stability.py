@@ -87,9 +87,10 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
         return done[v][0]
 
     def unstable_mode(v):
-        # the mode of the exact evaluation nearest v on the unstable side (Brent's last bracket end)
+        # the mode of the exact evaluation nearest v on the unstable side (Brent's last bracket
+        # end; every caller has evaluated one there)
         up = [u for u, (r, _) in done.items() if r > 0]
-        return done[min(up, key=lambda u: abs(u - v))][1] if up else max_real_part(model, v + xtol_rpm, count)[1]
+        return done[min(up, key=lambda u: abs(u - v))][1]
     reals = []
     for i, v in enumerate(speeds):
         reals.append(max_real_part(model, float(v), count, exact=False)[0])
