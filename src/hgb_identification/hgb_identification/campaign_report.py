@@ -40,7 +40,7 @@ def read_bag(bag: Path):
     events, blocks, joints = [], [], []
     for m in reader.messages([itf.CAMPAIGN_STEP.name, itf.PROBE.name, itf.JOINT_STATE.name]):
         if m.topic == itf.CAMPAIGN_STEP.name:
-            events.append((m.log_time_ns, _event(m.msg)))
+            events.append((m.log_time_ns, step_event(m.msg)))
         elif m.topic == itf.PROBE.name:
             try:
                 blocks.append((m.log_time_ns, decode_probe(m.msg)))
@@ -52,7 +52,7 @@ def read_bag(bag: Path):
     return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3))
 
 
-def _event(msg) -> dict:
+def step_event(msg) -> dict:
     """A step event, or ``{'malformed': reason}`` (never an exception: one bad event
     is one failed step, the rest of the campaign is still analysed)."""
     try:

@@ -19,7 +19,7 @@ import numpy as np
 from hgb_core import interfaces as itf
 from hgb_core.cli_common import UsageError
 
-from .campaign_report import EVENTS, windows
+from .campaign_report import step_event, windows
 from .errors import CampaignError
 
 FORMATS = ('mat', 'csv')
@@ -53,11 +53,8 @@ def _read(bag: Path):
         for m in BagReader(bag).messages(topics):
             t = m.log_time_ns * 1e-9
             if m.topic == itf.CAMPAIGN_STEP.name:
-                try:
-                    e = json.loads(m.msg.data)
-                except (ValueError, TypeError):
-                    continue
-                if isinstance(e, dict) and e.get('event') in EVENTS:
+                e = step_event(m.msg)                  # as the analysis reads it; malformed: no step to export
+                if 'malformed' not in e:
                     events.append((m.log_time_ns, e))
             elif m.topic == itf.PROBE.name:
                 try:

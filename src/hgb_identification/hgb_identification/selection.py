@@ -12,7 +12,6 @@ recorded beside the probes, split where the speed moves by more than
 from __future__ import annotations
 
 import argparse
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +19,7 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 
+from .campaign_report import step_event, windows
 from .identify import IdentificationError
 
 SPEED_SPLIT_RPM = 100.0
@@ -47,14 +47,9 @@ class Context:
     setpoints: list = field(default_factory=list)
 
     def steps(self) -> dict[int, tuple[dict, int, int | None]]:
-        """Per step number: (its dwell event, dwell start, end log time in ns; None: the bag's end)."""
-        out = {}
-        for k, (t, e) in enumerate(self.events):
-            if e.get('event') == 'dwell' and isinstance(e.get('step'), int):
-                end = next((t2 for t2, e2 in self.events[k + 1:] if e2.get('step') == e['step'] or
-                            e2.get('event') in ('settling', 'aborted')), None)
-                out[e['step']] = (e, t, end)
-        return out
+        """Per step number: (its dwell event, dwell start, end log time in ns; None: the bag's end),
+        as the campaign analysis takes them (:func:`hgb_identification.campaign_report.windows`)."""
+        return windows(self.events)
 
     def operating_points(self, t0_s: float | None = None, t1_s: float | None = None) -> list[str]:
         """The operating points between two times (s since the epoch; None: open), named."""
@@ -89,11 +84,8 @@ def bag_context(path: Path) -> Context:
         reader = BagReader(path)
         for m in reader.messages([itf.CAMPAIGN_STEP.name, itf.JOINT_STATE.name, itf.INJECTION_SETPOINT.name]):
             if m.topic == itf.CAMPAIGN_STEP.name:
-                try:
-                    e = json.loads(m.msg.data)
-                except (ValueError, TypeError):
-                    continue
-                if isinstance(e, dict):
+                e = step_event(m.msg)                  # the campaign analysis' reading; malformed: ignored
+                if 'malformed' not in e:
                     ctx.events.append((m.log_time_ns, e))
             elif m.topic == itf.JOINT_STATE.name:
                 v = itf.rotor_speed_rpm(m.msg)
