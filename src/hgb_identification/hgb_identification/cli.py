@@ -15,6 +15,7 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,7 +24,7 @@ from hgb_core.provenance import path_record, provenance
 from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
 
 from .identify import METHODS, IdentificationError, identify
-from .records import load
+from .records import is_bag, load
 from .selection import bag_context, step_span, window_arg
 
 
@@ -62,10 +63,8 @@ def main(argv=None) -> int:
 def _main(argv) -> int:
     a = build_parser().parse_args(argv)
     t0 = time.perf_counter()
-    from pathlib import Path
     p = Path(a.input)
-    is_bag = p.is_dir() or p.suffix in ('.mcap', '.db3')
-    ctx = bag_context(p) if is_bag and p.exists() else None
+    ctx = bag_context(p) if is_bag(p) and p.exists() else None
     if a.step is not None and ctx is None:
         raise UsageError('--step needs a campaign bag (a CSV or .npz has no steps: use --window)')
     span, relative = (step_span(ctx, a.step), False) if a.step is not None else (a.window, True)

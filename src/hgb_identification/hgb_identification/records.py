@@ -34,6 +34,11 @@ class Gap:
     missing_samples: int
 
 
+def is_bag(path: Path) -> bool:
+    """A rosbag2 bag: its directory, or one of its .mcap/.db3 files."""
+    return path.is_dir() or path.suffix in ('.mcap', '.db3')
+
+
 def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name, span: tuple[float, float] | None = None,
          relative: bool = True) -> tuple[list[Record], list[Gap], dict | None]:
     """Records of a file, split at gaps (never bridged), the gaps found, and for a bag
@@ -43,7 +48,7 @@ def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name, span: 
     p = Path(path)
     if not p.exists():
         raise IdentificationError(f'{path}: no such file or directory')
-    if p.is_dir() or p.suffix in ('.mcap', '.db3'):
+    if is_bag(p):
         return _from_bag(p, topic, span, relative)
     if p.suffix == '.csv':
         t, x, y, angle = _from_csv(p)

@@ -99,10 +99,9 @@ class Session:
         from sensor_msgs.msg import FluidPressure
 
         from hgb_core import interfaces as itf
-        from hgb_ros.common import qos
+        from hgb_ros.common import own_context, qos
         self.rclpy = rclpy
-        self.ctx = rclpy.Context()
-        rclpy.init(args=['hgb-piezo-map', *ros_args] if ros_args else None, context=self.ctx, domain_id=domain_id)
+        self.ctx = own_context('hgb-piezo-map', ros_args, domain_id)
         self.node = rclpy.create_node('hgb_piezo_map', context=self.ctx)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)

@@ -170,6 +170,14 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def own_context(prog: str, ros_args=(), domain_id: int | None = None, **init_kw) -> 'rclpy.Context':
+    """A tool's own rclpy context, initialised with the tool's ``--ros-args ...`` (an
+    enclave, remaps; :func:`hgb_core.cli_common.split_ros_args`) and, if given, a domain."""
+    ctx = rclpy.Context()
+    rclpy.init(args=[prog, *ros_args] if ros_args else None, context=ctx, domain_id=domain_id, **init_kw)
+    return ctx
+
+
 def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] | None = None) -> int:
     """Spin a node until SIGINT/SIGTERM or shutdown, then leave it in its safe state.
 

@@ -150,11 +150,10 @@ class Monitor:
         from std_msgs.msg import Float64MultiArray, String
 
         from hgb_core.probe_codec import CodecError, Continuity, decode_probe, table_columns
-        from hgb_ros.common import qos
+        from hgb_ros.common import own_context, qos
         self.rclpy = rclpy
-        self.ctx = rclpy.Context()
         # ros_args: the tool's --ros-args (an enclave, remaps); the domain is the graph's
-        rclpy.init(args=['hgb-monitor', *ros_args] if ros_args else None, context=self.ctx, domain_id=domain_id)
+        self.ctx = own_context('hgb-monitor', ros_args, domain_id)
         self.node = rclpy.create_node('hgb_graph_monitor', context=self.ctx)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)

@@ -37,7 +37,7 @@ from hgb_core.cli_common import (ROS_ARGS_HELP, Parser, UsageError, end_progress
                                  split_ros_args)
 from hgb_core.provenance import provenance
 from hgb_core.probe_codec import CodecError, Continuity, decode_probe
-from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
+from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, own_context, qos, run
 
 #: Probe blocks the recorder's subscription may queue (20 s at 10 kHz, 200/block).
 PROBE_QUEUE = 1000
@@ -141,9 +141,7 @@ def record(out, topics=None, duration: float = 0.0, progress: bool = False, stop
     SIGTERM or ``stop()`` is true); ``ros_args``: a ``--ros-args ...`` list (enclave,
     remaps); returns the summary."""
     halt = []
-    ctx = rclpy.Context()
-    rclpy.init(args=['hgb-record', *ros_args] if ros_args else None, context=ctx,
-               signal_handler_options=SignalHandlerOptions.NO)
+    ctx = own_context('hgb-record', ros_args, signal_handler_options=SignalHandlerOptions.NO)
     old = {s: signal.signal(s, lambda *_: halt.append(1)) for s in (signal.SIGINT, signal.SIGTERM)}
     node = None
     try:
