@@ -133,7 +133,8 @@ def schema(kind):
     import xmlschema
     d = schema_dir()
     if d is None:
-        pytest.skip('no DDS-Security schemas: neither an installed sros2 nor shared/reference/dds-security')
+        pytest.fail('no DDS-Security schemas to check against: install sros2, or put the reference copy at '
+                    f'{ROOT.parent / "shared" / "reference" / "dds-security"} (its ORIGIN.md says where it comes from)')
     locations = [('http://www.w3.org/XML/1998/namespace', str(d['xml']))] if d.get('xml') else None
     return xmlschema.XMLSchema(str(d[kind]), locations=locations, allow='local')
 

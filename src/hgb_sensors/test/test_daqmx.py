@@ -127,7 +127,7 @@ def test_actuator_outputs_are_clamped_twice_and_safe_on_close():
 
 def test_real_nidaqmx_without_the_driver_fails_cleanly():
     """The real module (installed from PyPI) on a machine without NI-DAQmx: one clear error."""
-    nidaqmx = pytest.importorskip('nidaqmx', reason='the nidaqmx package is in requirements.txt')
+    import nidaqmx                                  # pinned in requirements.txt (and in test-py312)
     from hgb_sensors.daqmx import DaqmxSource
     p = {'daqmx.device': 'Dev1', 'sample_rate': FS, 'block_size': N, 'daqmx.probe_channels': ['Dev1/ai0', 'Dev1/ai1'],
          'daqmx.probe_sensitivity': [7874.0, 7874.0], 'daqmx.probe_offset': [-10.0, -10.0],
