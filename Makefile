@@ -75,7 +75,7 @@ test: setup typecheck
 # test tools at requirements.txt's pins.  No ROS here: the rclpy wheels are cp311.
 PY312 ?= $(firstword $(wildcard $(HOME)/.pyenv/versions/3.12*/bin/python3.12) $(shell command -v python3.12 2>/dev/null))
 VENV312 := .venv312
-PY312_TOOLS := $(shell grep -E '^(pytest|pytest-timeout|hypothesis|pyyaml|rosbags|mcap|nidaqmx|wheel)==' requirements.txt)
+PY312_TOOLS := $(shell grep -E '^(pytest|pytest-timeout|hypothesis|pyyaml|rosbags|mcap|nidaqmx|wheel|numba|llvmlite)==' requirements.txt)
 PY312_PKGS := hgb_core hgb_sensors hgb_injection hgb_model hgb_identification
 PY312_TESTS := src/hgb_core/test src/hgb_identification/test src/hgb_model/test src/hgb_sensors/test \
   --ignore=src/hgb_core/test/test_probe_codec.py --ignore=src/hgb_core/test/test_codec_properties.py \

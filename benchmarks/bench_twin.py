@@ -2,8 +2,11 @@
 CPU share of sensor_node with the twin backend streaming 10 kHz.
 
 Offline: a 60 s record at 4000 rpm, strategy b (one modal point), and a 35 s
-run-up 10000 -> 13500 rpm through the strategy-a threshold (15 modal points, the
-last 15 s in touchdown), timed from the command's start (model set-up included).
+run-up 10000 -> 13500 rpm through the strategy-a threshold (4 modal points 1250 rpm
+apart and the cubic between them, the last 25 s in touchdown), timed from the
+command's start (model set-up included; numba's compiled contact kernel loaded from
+its cache, as on every run after the first); with the interpolation's error against
+exact points between them.
 Node: sensor_node from the colcon install tree, backend twin, 10 kHz in blocks of
 200, its CPU time read from /proc over ``--seconds`` after the start-up.
 
@@ -19,9 +22,15 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from hgb_model.twin.cli import main as twin_main
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
+
+
+#: real-time factors the issue asks for (one core)
+TARGET = {'steady': 60, 'run_up': 20}
 
 
 def offline(argv):
@@ -32,6 +41,28 @@ def offline(argv):
     r = json.loads(buf.getvalue())
     return {'record_s': r['duration_s'], 'wall_s': r['seconds'], 'times_real_time': r['duration_s'] / r['seconds'],
             'contact_s': r['contact_samples'] / r['fs']}
+
+
+def interpolation_error(lo=10000.0, hi=13500.0) -> dict:
+    """The run-up's modal model between its points against exact points there: the
+    largest eigenvalue error (1/s) and 1x response error (relative, disc) at the
+    midpoints of the grid and at 1/4 of its steps."""
+    from hgb_model.film import feed_pressures
+    from hgb_model.twin.model import TwinModel, interpolate, windows
+    from hgb_model.twin.session import SPEED_STEP
+    m = TwinModel()
+    p = feed_pressures(m.bm.bearing, 'none')
+    grid = np.arange(np.floor(lo / SPEED_STEP) * SPEED_STEP, hi + SPEED_STEP, SPEED_STEP)
+    knots = [m.point(float(s), p) for s in grid]
+    between = [s for s in np.arange(grid[0], grid[-1], SPEED_STEP / 4) if s not in grid]
+    dlam, dunb = 0.0, 0.0
+    for s, w in windows(knots, between):
+        q, e = interpolate(w, s), m.point(s, p)
+        j = [int(np.argmin(np.abs(q.lam - v))) for v in e.lam]
+        dlam = max(dlam, float(np.abs(q.lam[j] - e.lam).max()))
+        dunb = max(dunb, float(np.abs(q.unb_disc - e.unb_disc).max() / np.abs(e.unb_disc).max()))
+    return {'points': len(grid), 'step_rpm': SPEED_STEP, 'checked_speeds': len(between),
+            'max_eigenvalue_error_per_s': dlam, 'max_unbalance_response_error': dunb}
 
 
 def node_cpu(seconds: float) -> dict:
@@ -64,14 +95,18 @@ def main():
     tmp = Path(tempfile.mkdtemp())
     out = {'steady': offline(['--speed', '4000', '--strategy', 'b', '--duration', '60', '--out', str(tmp / 's.npz')]),
            'run_up': offline(['--ramp', '10000:13500:100', '--forcing', '0.005', '--out', str(tmp / 'r.npz')]),
-           'node': node_cpu(a.seconds)}
+           'interpolation': interpolation_error(), 'node': node_cpu(a.seconds)}
     if a.json:
         print(json.dumps(out, indent=2))
         return
     for k in ('steady', 'run_up'):
         r = out[k]
         print(f'hgb-twin {k:7s}: {r["record_s"]:.0f} s of 10 kHz record in {r["wall_s"]:.2f} s = '
-              f'{r["times_real_time"]:.1f}x real time (target >= 20x; {r["contact_s"]:.1f} s in touchdown)')
+              f'{r["times_real_time"]:.1f}x real time (target >= {TARGET[k]}x; {r["contact_s"]:.1f} s in touchdown)')
+    e = out['interpolation']
+    print(f'run-up modal model: {e["points"]} points {e["step_rpm"]:.0f} rpm apart; at {e["checked_speeds"]} speeds '
+          f'between them the cubic is within {e["max_eigenvalue_error_per_s"]:.3f} 1/s of the exact eigenvalues '
+          f'and {100 * e["max_unbalance_response_error"]:.2f} % of the exact 1x response')
     n = out['node']
     print(f'sensor_node (twin, 10 kHz): CPU share {n["cpu_share"]:.3f} of one core (target <= 0.30), '
           f'{n["probe_messages_per_s"]:.0f} blocks/s, {n["lost_samples"]} samples lost, {n["seconds"]:.0f} s')

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hgb_identification import decay as dk
-from .preprocess import decimate, detrend, estimate_line, remove_harmonics, running_speed_hz, shaft_phase
+from .preprocess import (decimate, decimation_factor, detrend, estimate_line, remove_harmonics, running_speed_hz,
+                         shaft_phase)
 from hgb_core.errors import IdentificationError  # noqa: F401  (the layer's error: input that cannot be identified)
 from .ssi import IdentifiedMode, SSIResult, clusters, dominant_lines, ssi_cov
 
@@ -66,13 +67,14 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
         raise IdentificationError(f'record too short for the band: {x.size / fs:.2f} s, need >= '
                                   f'{need / fs:.2f} s (50 periods of {lo:g} Hz)')
     X = np.column_stack([detrend(x), detrend(y)])
-    phase = shaft_phase(X.shape[0], fs, speed_rpm, angle)
+    q = decimation_factor(fs, hi)
+    phase = shaft_phase(X.shape[0], fs, speed_rpm, angle, fit_step=q)
     f_run = None
     excluded = []
     if phase is None:
         f_run, phase = _speed_from_lines(X, fs, band)
     else:
-        f_run = running_speed_hz(phase, fs)
+        f_run = running_speed_hz(phase[::q], fs / q)
     if phase is not None:
         # the fit notches out a band ~1/block wide around each harmonic: long blocks keep
         # the modes' own response there; with the encoder, 10 s blocks follow amplitude drift

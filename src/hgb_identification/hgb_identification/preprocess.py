@@ -21,40 +21,59 @@ def detrend(x: np.ndarray) -> np.ndarray:
     return x - mean - slope * t
 
 
+def decimation_factor(fs: float, f_max: float) -> int:
+    """The largest integer q with fs / q >= 2.5 f_max (at least 1)."""
+    return max(int(fs // (2.5 * f_max)), 1)
+
+
 def decimate(x: np.ndarray, fs: float, f_max: float) -> tuple[np.ndarray, float, int]:
-    """Anti-alias filter (polyphase FIR) and decimate by the largest integer q with
-    fs / q >= 2.5 f_max.  Returns (signal, new fs, q)."""
-    q = max(int(fs // (2.5 * f_max)), 1)
+    """Anti-alias filter (polyphase FIR, linear phase: sample k of the result is at
+    sample k q of x) and decimate by :func:`decimation_factor`.  Returns (signal, new
+    fs, q)."""
+    q = decimation_factor(fs, f_max)
     if q == 1:
         return x, fs, 1
     return resample_poly(x, 1, q, axis=0), fs / q, q
 
 
 def shaft_phase(n: int, fs: float, speed_rpm: float | None = None, angle: np.ndarray | None = None,
-                block_seconds: float = 1.0) -> np.ndarray | None:
+                block_seconds: float = 1.0, fit_step: int = 1) -> np.ndarray | None:
     """Shaft angle (rad, unwrapped) at each sample: from the encoder angle, smoothed
-    by a straight line per block (removes the encoder's quantisation, follows speed
-    drift), or from a constant speed.  None when neither is known."""
+    by the least-squares line per block (removes the encoder's quantisation, follows
+    speed drift; the lines fitted to every ``fit_step``-th sample, thousands per
+    block), or from a constant speed.  None when neither is known."""
     t = np.arange(n) / fs
     if angle is not None and np.all(np.isfinite(angle)):
-        ph = np.unwrap(np.asarray(angle, float))
-        out = np.empty(n)
+        a = np.asarray(angle, float)
+        # unwrapped: less the whole turns between samples (a step of more than half a
+        # turn is a wrap, as np.unwrap has it; in half its time)
+        turns = np.empty_like(a)
+        turns[0] = 0.0
+        np.cumsum(np.round(np.diff(a) / TWO_PI), out=turns[1:])
+        ph = a - TWO_PI * turns
         m = max(int(block_seconds * fs), 16)
-        for s in range(0, n, m):
-            e = min(s + m, n)
-            if e - s < 2:
-                out[s:e] = ph[s:e]
-                continue
-            a, b = np.polyfit(t[s:e], ph[s:e], 1)
-            out[s:e] = a * t[s:e] + b
-        return out
+        fit_step = max(min(int(fit_step), m // 16), 1)
+        block = np.arange(n) // m
+        sub = slice(None, None, fit_step)
+        bs, ts, ps = block[sub], t[sub], ph[sub]
+        count = np.bincount(bs, minlength=block[-1] + 1).astype(float)
+        t_mid = np.bincount(bs, ts, minlength=count.size) / np.maximum(count, 1)
+        tc = ts - t_mid[bs]                                              # time about each block's centre
+        ph_mid = np.bincount(bs, ps, minlength=count.size) / np.maximum(count, 1)
+        stt = np.bincount(bs, tc * tc, minlength=count.size)
+        slope = np.divide(np.bincount(bs, tc * ps, minlength=count.size), stt, out=np.zeros_like(stt),
+                          where=stt > 0)
+        out = ph_mid[block] + slope[block] * (t - t_mid[block])
+        return np.where((count < 2)[block], ph, out)                    # a block of 1 sample: itself
     if speed_rpm is not None:
         return TWO_PI * speed_rpm / 60.0 * t
     return None
 
 
 def running_speed_hz(phase: np.ndarray, fs: float) -> float:
-    return float(np.polyfit(np.arange(phase.size) / fs, phase, 1)[0] / TWO_PI)
+    """The mean running speed (Hz): the least-squares slope of the shaft angle."""
+    tc = np.arange(phase.size) - (phase.size - 1) / 2.0
+    return float(np.dot(tc, phase) / np.dot(tc, tc) * fs / TWO_PI)
 
 
 def remove_harmonics(x: np.ndarray, phase: np.ndarray, orders=(1, 2), block: int | None = None) -> np.ndarray:
@@ -71,9 +90,13 @@ def remove_harmonics(x: np.ndarray, phase: np.ndarray, orders=(1, 2), block: int
         e = min(s + block, n)
         if e - s < 4 * len(orders) + 2:
             continue
-        ph = phase[s:e]
-        B = np.column_stack([f(k * ph) for k in orders for f in (np.cos, np.sin)])
-        coef, *_ = np.linalg.lstsq(B, X[s:e], rcond=None)
+        e1 = np.exp(1j * phase[s:e])                  # e^{i k phase} by products: one exp per sample
+        B = np.empty((e - s, 2 * len(orders)))
+        for j, k in enumerate(orders):
+            ek = e1 ** k if k != 1 else e1
+            B[:, 2 * j], B[:, 2 * j + 1] = ek.real, ek.imag
+        # the normal equations (2 len(orders) square; lstsq: a shaft at rest makes them singular)
+        coef, *_ = np.linalg.lstsq(B.T @ B, B.T @ X[s:e], rcond=None)
         X[s:e] -= B @ coef
     return X[:, 0] if squeeze else X
 

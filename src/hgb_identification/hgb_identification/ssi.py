@@ -80,26 +80,17 @@ def covariances(y: np.ndarray, lags: int, n_blocks: int = 1) -> np.ndarray:
     """
     N, l = y.shape
     size = N // n_blocks
-    out = np.empty((n_blocks, lags + 1, l, l))
     nfft = 1 << int(np.ceil(np.log2(2 * size)))
-    for b in range(n_blocks):
-        seg = y[b * size:(b + 1) * size]
-        F = np.fft.rfft(seg, nfft, axis=0)
-        for i in range(l):
-            for j in range(l):
-                r = np.fft.irfft(F[:, i] * np.conj(F[:, j]), nfft)[:lags + 1]
-                out[b, :, i, j] = r / (size - np.arange(lags + 1))
-    return out
+    F = np.fft.rfft(y[:n_blocks * size].reshape(n_blocks, size, l), nfft, axis=1)     # all blocks at once
+    r = np.fft.irfft(F[:, :, :, None] * np.conj(F[:, :, None, :]), nfft, axis=1)[:, :lags + 1]
+    return r / (size - np.arange(lags + 1))[None, :, None, None]
 
 
 def toeplitz(R: np.ndarray, i: int) -> np.ndarray:
     """Block Toeplitz matrix T with block (r, c) = R_{i + r - c}, r, c = 0..i-1 (lags 1..2i-1)."""
     l = R.shape[1]
-    T = np.empty((l * i, l * i))
-    for r in range(i):
-        for c in range(i):
-            T[r * l:(r + 1) * l, c * l:(c + 1) * l] = R[i + r - c]
-    return T
+    lag = i + np.arange(i)[:, None] - np.arange(i)[None, :]          # (r, c) -> i + r - c
+    return R[lag].transpose(0, 2, 1, 3).reshape(l * i, l * i)
 
 
 def poles_at_order(U, S, n: int, l: int, fs: float, Vt=None) -> list[Pole]:
@@ -178,6 +169,7 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         prev = cur
     stable = [p for p in diagram if p.stable and (excluded is None or not excluded(p.frequency_hz, p.damping_factor))]
     modes = []
+    replicates = None
     for cluster in merge_planar(clusters(stable)):
         support = len({p.order for p in cluster})
         if support < min_fraction * len(orders):
@@ -190,7 +182,9 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         f_med = float(np.median([p.frequency_hz for p in cluster]))
         fd_med = float(np.median([p.damped_frequency_hz for p in cluster]))
         z_med = float(np.median([p.damping_factor for p in cluster]))
-        f_std, z_std = _jackknife(Rb, i, rep, fs, l)
+        if replicates is None and Rb.shape[0] >= 3:
+            replicates = _leave_one_out(Rb, i)
+        f_std, z_std = _jackknife(Rb, i, rep, fs, l, replicates)
         sense = float(np.median([whirl_sense(*p.shape) for p in cluster]))
         modes.append(IdentifiedMode(f_med, fd_med, z_med, 'forward' if sense >= 0 else 'backward', f_std, z_std,
                                     rep.shape, rep.order, support, sense))
@@ -242,16 +236,22 @@ def merge_planar(groups: list[list], rel: float = 0.01, max_sense: float = 0.3) 
     return out
 
 
-def _jackknife(Rb: np.ndarray, i: int, rep: Pole, fs: float, l: int) -> tuple[float, float]:
-    """Block-jackknife standard deviations of a pole's frequency and damping factor."""
+def _leave_one_out(Rb: np.ndarray, i: int) -> list:
+    """The SVD of the block Toeplitz matrix of the covariances without each block in
+    turn (the jackknife's replicates; computed once for all the modes)."""
+    nb = Rb.shape[0]
+    total = Rb.sum(axis=0)
+    return [np.linalg.svd(toeplitz((total - Rb[b]) / (nb - 1), i))[:2] for b in range(nb)]
+
+
+def _jackknife(Rb: np.ndarray, i: int, rep: Pole, fs: float, l: int, replicates=None) -> tuple[float, float]:
+    """Block-jackknife standard deviations of a pole's frequency and damping factor
+    (``replicates``: :func:`_leave_one_out`'s, else computed here)."""
     nb = Rb.shape[0]
     if nb < 3:
         return float('nan'), float('nan')
-    total = Rb.sum(axis=0)
     f, z = [], []
-    for b in range(nb):
-        R = (total - Rb[b]) / (nb - 1)
-        U, S, _ = np.linalg.svd(toeplitz(R, i))
+    for U, S in (replicates if replicates is not None else _leave_one_out(Rb, i)):
         cand = poles_at_order(U, S, rep.order, l, fs)
         if not cand:
             continue

@@ -33,6 +33,10 @@ class Mode(EigenvalueMode):
     shape: np.ndarray
     whirl: str
     iterations: int = 0
+    #: with ``modes(left=True)``: the left eigenvector w of the state matrix x' = A x
+    #: (reduced coordinates), ``w^T A = lambda w^T``, scaled so that w^T v = 1 for the
+    #: right one v = [q; lambda q], q the mode's shape in those coordinates
+    left: np.ndarray | None = None
 
     def to_dict(self) -> dict:
         return {'frequency_hz': self.frequency_hz, 'damped_frequency_hz': self.damped_frequency_hz,
@@ -62,6 +66,27 @@ def eigen(M, C, K, Minv=None):
     n = M.shape[0]
     lam, vec = sla.eig(state_matrix(M, C, K, Minv), check_finite=False, overwrite_a=True)
     return lam, vec[:n]
+
+
+def eigenvectors(A: np.ndarray, lam: complex, left: bool = False):
+    """The right eigenvector v of A at its eigenvalue ``lam`` (unit norm) and, with
+    ``left``, the left one w (``w^T A = lam w^T``, scaled to w^T v = 1; else None):
+    inverse iteration, two steps from a flat start, with the shift 1e-10 |lam| off
+    ``lam`` (one LU; a full eig with vectors costs 20-40 times more)."""
+    n = A.shape[0]
+    lu = sla.lu_factor(A - (lam + 1e-10 * abs(lam)) * np.eye(n), check_finite=False)
+
+    def iterate(trans):
+        x = np.ones(n, complex)
+        for _ in range(2):
+            x = sla.lu_solve(lu, x, trans=trans, check_finite=False)
+            x = x / np.linalg.norm(x)
+        return x
+    v = iterate(0)
+    if not left:
+        return v, None
+    w = iterate(1)
+    return v, w / (w @ v)
 
 
 def _pick(lam, vec, count=None):
@@ -159,15 +184,15 @@ class RotorModel:
                 Cb += Qb.T @ Dc @ Qb
         return self.M, Cb + speed_rpm * TWO_PI / 60 * self.G, self.Ks + Kb
 
-    def _complex_stage(self, speed_rpm, target, tol_hz, max_iter):
+    def _complex_stage(self, speed_rpm, target, tol_hz, max_iter, left: bool = False):
         """The eigenvalue lambda of M l^2 + C l + K + Z(l) = 0 nearest ``target``: fixed
         point on s with the bearings' impedance at complex s (:meth:`system_at`);
-        returns (lambda, shape, iterations)."""
+        returns (lambda, shape, iterations, left eigenvector or None)."""
         s = complex(target)
         prev = None
         for it in range(1, max_iter + 1):
-            lam, vec = sla.eig(state_matrix(*self.system_at(speed_rpm, s), self.Minv), check_finite=False,
-                               overwrite_a=True)
+            A = state_matrix(*self.system_at(speed_rpm, s), self.Minv)
+            lam = sla.eigvals(A, check_finite=False)
             k = int(np.argmin(np.abs(lam - s)))
             g = lam[k] - s                                # the fixed point is g(s) = 0
             if abs(g) < TWO_PI * tol_hz:
@@ -178,7 +203,8 @@ class RotorModel:
                 step = g                                  # a wild secant step: plain fixed point
             prev = (s, g)
             s = s + step
-        return lam[k], vec[:self.M.shape[0], k], it
+        v, w = eigenvectors(A, lam[k], left)
+        return lam[k], v[:self.M.shape[0]], it, w
 
     def full_shape(self, shape: np.ndarray) -> np.ndarray:
         return shape if self.basis is None else self.basis @ shape
@@ -188,7 +214,7 @@ class RotorModel:
         return any(b.frequency_dependent for b in self.rotor.bearings)
 
     def modes(self, speed_rpm: float, count: int | None = 8, tol_hz: float = 1e-6, max_iter: int = 50,
-              exact: bool = True, complex_s: bool = True) -> list[Mode]:
+              exact: bool = True, complex_s: bool = True, left: bool = False) -> list[Mode]:
         """Modes at a speed, ascending by natural frequency.
 
         With frequency-dependent bearings each mode r is a fixed point: solve the
@@ -202,7 +228,8 @@ class RotorModel:
         The damped frequency so found is exact where Re lambda = 0 only; with
         ``complex_s`` (default) a last stage evaluates the bearings that have an
         impedance at complex s = lambda (:meth:`_complex_stage`), so every eigenvalue
-        is exact for any damping.
+        is exact for any damping.  ``left``: each mode also carries its left
+        eigenvector (``Mode.left``; the complex stage only).
         """
         approx = any(b.approx is not None for b in self.rotor.bearings)
         extra = None if count is None else count + 4          # spare starts, should two merge
@@ -213,25 +240,40 @@ class RotorModel:
                 shape = self.full_shape(vec[:, j])
                 out.append(Mode(l, shape, whirl_direction(shape)))
             return out
-        out: list[Mode] = []
         at_s = exact and complex_s and any(b.impedance is not None for b in self.rotor.bearings)
+        if left and not at_s:
+            raise ValueError('left eigenvectors come from the complex stage: a bearing with an impedance, '
+                             'exact and complex_s')
+        # approximations first; then the exact real-frequency fixed point, or, with the
+        # impedance at complex s, straight to that (the real-frequency one adds nothing)
+        stages = ((True,) if at_s or not exact else (True, False)) if approx else (False,)
+        starts: list = []
         for j in range(lam.size):
-            target, shape = lam[j], vec[:, j]
-            # approximations first; then the exact real-frequency fixed point, or, with the
-            # impedance at complex s, straight to that (the real-frequency one adds nothing)
-            stages = ((True,) if at_s or not exact else (True, False)) if approx else (False,)
+            target, shape, it, tol = lam[j], vec[:, j], 0, tol_hz
             for stage in stages:
                 # the approximations are good to about 1e-5 of Z: no need to converge them further
                 tol = max(tol_hz, APPROX_TOL_HZ) if stage else tol_hz
                 target, shape, it = self._fixed_point(speed_rpm, target, shape, stage, tol, max_iter)
+            # two starts on one mode: the last stage puts them within its tolerance
+            same = TWO_PI * 10 * tol
+            if not any(abs(t - target) < max(same, 1e-7 * abs(target)) for t, _, _ in starts):
+                starts.append((target, shape, it))
+        starts.sort(key=lambda t: abs(t[0]))
+        out: list[Mode] = []
+        for target, shape, it in starts:
+            # the last stage, the costly one, for the lowest ``count`` modes only (and any
+            # start the approximations put within 1e-3 of the highest kept: a near tie)
+            if count is not None and len(out) >= count and abs(target) > (1 + 1e-3) * abs(out[count - 1].eigenvalue):
+                break
+            w = None
             if at_s:
-                target, shape, it_c = self._complex_stage(speed_rpm, target, tol_hz, max_iter)
+                target, shape, it_c, w = self._complex_stage(speed_rpm, target, tol_hz, max_iter, left)
                 it += it_c
             if any(abs(m.eigenvalue - target) < 1e-7 * abs(target) for m in out):
                 continue                                      # converged onto a mode already found
             shape = self.full_shape(shape)
-            out.append(Mode(target, shape, whirl_direction(shape), it))
-        out.sort(key=lambda m: abs(m.eigenvalue))
+            out.append(Mode(target, shape, whirl_direction(shape), it, w))
+            out.sort(key=lambda m: abs(m.eigenvalue))
         return out[:count]
 
     def _fixed_point(self, speed_rpm, target, shape, approx, tol_hz, max_iter):
@@ -258,9 +300,10 @@ class RotorModel:
             f = f_new
         if approx:
             return target, shape, it
-        lam, vec = sla.eig(state_matrix(*self.system(speed_rpm, f, approx), self.Minv), check_finite=False)
+        A = state_matrix(*self.system(speed_rpm, f, approx), self.Minv)
+        lam = sla.eigvals(A, check_finite=False)
         k = int(np.argmin(np.abs(lam - target)))
-        return lam[k], vec[:self.M.shape[0], k], it
+        return lam[k], eigenvectors(A, lam[k])[0][:self.M.shape[0]], it
 
     def unbalance_response(self, speed_rpm: float, node: int, unbalance_kgm: float, phase_rad: float = 0.0
                            ) -> np.ndarray:

@@ -28,9 +28,12 @@ from hgb_model.files import file_record
 from hgb_model.film import BearingError, feed_pressures
 from hgb_model.rotor import RotorError
 from .model import TwinConfig, TwinModel, threshold_along
-from .session import IMPULSE_NS, TwinSession
+from .session import IMPULSE_NS, SPEED_STEP, TwinSession
 
 BLOCK = 200
+#: Over a ramp the modal model is updated every GEN_RPM rpm of it (its eigenvalues move
+#: by ~0.1 1/s over that near the rig's thresholds)
+GEN_RPM = 5.0
 #: The fastest ramp (rpm/s): sensor_node's twin.ramp_rpm_per_s range.
 MAX_RAMP_RPM_PER_S = 1e4
 #: The shortest record written (s): an identification needs many periods of the modes.
@@ -119,7 +122,7 @@ def _main(argv) -> int:
     threshold = None
     if rate > 0:
         lo, hi = sorted((start, stop))
-        step = 250.0
+        step = SPEED_STEP
         grid = np.arange(np.floor(lo / step) * step, hi + step, step)
         if not a.json:
             print(f'modal points over {grid[0]:.0f}-{grid[-1]:.0f} rpm ...', file=sys.stderr)
@@ -132,14 +135,17 @@ def _main(argv) -> int:
         seen = session.current.visibility(a.forcing, a.noise, a.fs)
     cols = {k: np.empty(n) for k in ('x', 'y', 'angle', 'speed_rpm')}
     done = 0
+    # generated in blocks over which the modal model holds: 0.2 s at a held speed,
+    # GEN_RPM of a ramp (at least a bag's block; impacts land on their own samples)
+    block = int(np.clip(a.fs * GEN_RPM / rate, BLOCK, 0.2 * a.fs)) if rate > 0 else int(0.2 * a.fs)
     while done < n:
-        m = min(BLOCK, n - done)
+        m = min(block, n - done)
         x, y, angle, speeds, _ = session.step(m)
         cols['x'][done:done + m], cols['y'][done:done + m] = x, y
         cols['angle'][done:done + m] = np.nan if angle is None else angle
         cols['speed_rpm'][done:done + m] = speeds
         done += m
-        if progress and (done // BLOCK) % 500 == 0:
+        if progress and (done // block) % max(100000 // block, 1) == 0:
             progress(done, n)
     t = np.arange(n) / a.fs
     write(out, t, cols, a.fs)

@@ -29,21 +29,21 @@ Touchdown: when the journal's orbit (static eccentricity of the film's
 equilibrium plus the dynamic motion at the bearing) reaches the clearance ``C``,
 a stiff contact pushes it back (``k_c`` N/m of penetration, damping ``c_c`` N s/m)
 with Coulomb friction ``mu`` against the journal's surface speed; the contact
-samples are integrated sample by sample with sub-steps.  The orbit then stays
-bounded near the clearance, the probe signals finite.
+samples are integrated sample by sample with sub-steps (:mod:`.contact`, compiled
+by numba where installed).  The orbit then stays bounded near the clearance, the
+probe signals finite.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.signal import lfilter
 
 from hgb_model.film import DEFAULT_GRID, BearingModel
 from hgb_core.modal import TWO_PI
-from hgb_model.rotor import state_matrix
 from hgb_model.rotor import rig_system
+from .contact import integrate
 
 #: Unit of the unbalance parameter: g mm in kg m.
 GMM = 1e-6
@@ -64,6 +64,32 @@ class ModalPoint:
     unb_bearing: np.ndarray    # (2,) 1x response at the gas bearing per kg m
     e0: np.ndarray             # (2,) static journal centre (m)
     modes: list = field(default_factory=list)      # the rotor Modes (hgb_model.rotor.modes.Mode)
+    #: :func:`interpolate`'s own: this point's fields stacked, and its mode matches to others
+    memo: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def modal_unbalance(self) -> tuple[np.ndarray, np.ndarray]:
+        """The 1x response per kg m of unbalance at the disc (x, y at the disc and at the
+        gas bearing, complex, m per kg m) that this point's modes alone give: the force
+        ``Re(F e^{i Omega t})``, ``F = Omega^2 (1, -i)``, through
+        ``X = sum_r phi_r (g_r . F) / (i Omega - lambda_r) + conj(phi_r) (conj(g_r) . F) / (i Omega - conj(lambda_r))``."""
+        w = TWO_PI * self.speed_rpm / 60
+        F = w ** 2 * np.array([1.0, -1j])
+        a = (self.g_disc @ F) / (1j * w - self.lam)
+        b = (np.conj(self.g_disc) @ F) / (1j * w - np.conj(self.lam))
+        return a @ self.disc + b @ np.conj(self.disc), a @ self.bearing + b @ np.conj(self.bearing)
+
+    def stacked(self) -> tuple[np.ndarray, np.ndarray]:
+        """The per-mode fields as one (r, 9) complex array (lam, disc, bearing, g_disc,
+        g_bearing) and the per-point ones as one (6,): the 1x response less its modal
+        part (:meth:`modal_unbalance`; smooth in speed where the response itself peaks
+        at a critical speed) at the disc and the bearing, and e0."""
+        if 'stacked' not in self.memo:
+            md, mb = self.modal_unbalance()
+            self.memo['stacked'] = (np.column_stack([self.lam, self.disc, self.bearing, self.g_disc,
+                                                     self.g_bearing]).astype(complex),
+                                    np.concatenate([self.unb_disc - md, self.unb_bearing - mb,
+                                                    self.e0]).astype(complex))
+        return self.memo['stacked']
 
     def probe_psd(self, freqs_hz, forcing: float, modes=None) -> np.ndarray:
         """One-sided PSD (m^2/Hz) of the disc's x and y, shape (len(freqs_hz), 2), under
@@ -92,19 +118,38 @@ class ModalPoint:
             out[r] = float(np.max(own / (2 * noise_m ** 2 / fs + rest)))
         return out
 
-    def blend(self, other: 'ModalPoint', w: float) -> 'ModalPoint':
-        """Linear interpolation towards ``other``, 0 <= w <= 1: each of this point's modes
-        with the mode of ``other`` nearest in eigenvalue (a mode ``other`` lacks stays)."""
-        if w <= 0:
-            return self
-        j = np.array([int(np.argmin(np.abs(other.lam - l))) for l in self.lam]) if other.lam.size else None
-        mix = {}
-        for k in ('lam', 'disc', 'bearing', 'g_disc', 'g_bearing'):
-            a = getattr(self, k)
-            mix[k] = a if j is None else (1 - w) * a + w * getattr(other, k)[j]
-        for k in ('unb_disc', 'unb_bearing', 'e0'):
-            mix[k] = (1 - w) * getattr(self, k) + w * getattr(other, k)
-        return replace(self, speed_rpm=(1 - w) * self.speed_rpm + w * other.speed_rpm, **mix)
+
+def interpolate(points: list[ModalPoint], speed_rpm: float, lam_only: bool = False) -> ModalPoint:
+    """The modal model at ``speed_rpm`` from 1-4 points at distinct speeds (same
+    pressures): Lagrange's polynomial through them (cubic for 4), each mode of the
+    point nearest in speed with the mode of each other point nearest in eigenvalue
+    (a mode the nearest point lacks is not simulated; its own modes keep their order).
+    The 1x response is the interpolated modes' own plus the interpolated rest of it.
+    Exact at the points.  Over a ramp through the rig's thresholds a cubic through
+    points 1250 rpm apart is within ~0.05 1/s of the exact eigenvalues in between
+    (``tests/test_twin.py``; ``benchmarks/bench_twin.py`` prints it).  ``lam_only``:
+    the eigenvalues only (the other fields are the nearest point's)."""
+    sp = np.array([p.speed_rpm for p in points], float)
+    ref = points[int(np.argmin(np.abs(sp - speed_rpm)))]
+    if len(points) == 1 or ref.speed_rpm == speed_rpm:
+        return ref
+    weights = [float(np.prod([(speed_rpm - sp[m]) / (sp[k] - sp[m]) for m in range(sp.size) if m != k]))
+               for k in range(sp.size)]
+    modal, static = 0.0, 0.0
+    for p, w in zip(points, weights):
+        key = ('match', id(p))                    # p's modes in the order of ref's (nearest eigenvalue)
+        if key not in ref.memo:
+            ref.memo[key] = np.argmin(np.abs(p.lam[None, :] - ref.lam[:, None]), axis=1) if p.lam.size else []
+        m, st = p.stacked()
+        modal = modal + w * m[ref.memo[key]]
+        static = static + w * st
+    if lam_only:
+        return replace(ref, speed_rpm=float(speed_rpm), lam=modal[:, 0], memo={})
+    out = replace(ref, speed_rpm=float(speed_rpm), lam=modal[:, 0], disc=modal[:, 1:3], bearing=modal[:, 3:5],
+                  g_disc=modal[:, 5:7], g_bearing=modal[:, 7:9], e0=static[4:6].real, memo={})
+    md, mb = out.modal_unbalance()            # the 1x response: its modal part exact, the rest interpolated
+    out.unb_disc, out.unb_bearing = md + static[0:2], mb + static[2:4]
+    return out
 
 
 class TwinModel:
@@ -153,8 +198,8 @@ class TwinModel:
 
     def _compute(self, speed_rpm: float, pressures: tuple) -> ModalPoint:
         model = self.system(pressures)
-        modes = [m for m in model.modes(speed_rpm, self.n_modes + 2) if m.frequency_hz <= self.f_max_hz]
-        modes = modes[:self.n_modes]
+        # the lowest n_modes (ascending by natural frequency), those below f_max of them
+        modes = [m for m in model.modes(speed_rpm, self.n_modes, left=True) if m.frequency_hz <= self.f_max_hz]
         n = model.M.shape[0]
         Q = model.basis if model.basis is not None else np.eye(n)
         dof = lambda node: 4 * (node - 1)                                   # noqa: E731
@@ -164,13 +209,8 @@ class TwinModel:
         disc, bearing = np.zeros((r, 2), complex), np.zeros((r, 2), complex)
         g_disc, g_bearing = np.zeros((r, 2), complex), np.zeros((r, 2), complex)
         for j, m in enumerate(modes):
-            A = state_matrix(*model.system_at(speed_rpm, m.eigenvalue), model.Minv)
-            w, vl, vr = sla.eig(A, left=True, right=True)
-            k = int(np.argmin(np.abs(w - m.eigenvalue)))
-            v = vr[:, k]
-            left = vl[:, k].conj()
-            left = left / (left @ v)
-            shape = Q @ v[:n]
+            # the right and left eigenvectors of the state matrix the mode's eigenvalue is of
+            shape, left = m.shape, m.left
             # phase and scale: the dominant of the disc's forward/backward parts real positive
             u, vv = shape[di], shape[di + 1]
             c = (u + 1j * vv) if abs(u + 1j * vv) >= abs(u - 1j * vv) else (u - 1j * vv)
@@ -231,6 +271,10 @@ class TwinRig:
         if not self.fs > 0:
             raise ValueError(f'sample rate must be positive, got {config.fs}')
         self.rng = np.random.default_rng(config.seed)
+        # the impacts' directions from a stream of their own: the force and noise stay the
+        # same whether or not (and wherever) impacts are fired
+        self.impact_rng = np.random.default_rng(None if config.seed is None else [config.seed, 1])
+        self._pending = (np.empty((0, 2)), np.empty((0, 2)))     # drawn, not used yet (see _normal)
         self.clearance = float(clearance)
         self.phase = 0.0
         self.index = 0
@@ -252,6 +296,20 @@ class TwinRig:
         self.speed_rpm = float(speed_rpm)
         self.accel = float(accel_rpm_per_s)
 
+    #: the random force and noise are drawn in chunks of this many samples, each force then
+    #: noise: the record is the same whatever the blocks it is generated in
+    RNG_CHUNK = 200
+
+    def _normal(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The next n samples' standard normal force and probe noise, (n, 2) each."""
+        while self._pending[0].shape[0] < n:
+            F = self.rng.standard_normal((self.RNG_CHUNK, 2))
+            N = self.rng.standard_normal((self.RNG_CHUNK, 2))
+            self._pending = (np.vstack([self._pending[0], F]), np.vstack([self._pending[1], N]))
+        F, N = self._pending
+        self._pending = (F[n:], N[n:])
+        return F[:n], N[:n]
+
     def impact(self, impulse_ns: float, direction_rad: float) -> None:
         """A force impulse (N s) on the disc at the next sample."""
         J = impulse_ns * np.array([np.cos(direction_rad), np.sin(direction_rad)])
@@ -269,7 +327,8 @@ class TwinRig:
         a = np.exp(p.lam * T)
         hold = np.where(np.abs(p.lam) > 0, (a - 1) / np.where(p.lam == 0, 1, p.lam), T)
         sigma = c.forcing * np.sqrt(self.fs / 2)                 # per-sample force of the white PSD (N)
-        F = sigma * self.rng.standard_normal((n, 2))
+        F, noise = self._normal(n)
+        F = sigma * F
         U = c.unbalance_gmm * GMM
         unb = np.exp(1j * phi)
         u_disc = (U * p.unb_disc[None, :] * unb[:, None]).real
@@ -294,7 +353,7 @@ class TwinRig:
         z = 2 * (etas @ p.disc).real + u_disc
         z[:, 0] += c.harmonic_2x_m * np.cos(2 * phi)
         z[:, 1] += c.harmonic_2x_m * np.sin(2 * phi)
-        z += c.noise_m * self.rng.standard_normal((n, 2))
+        z += c.noise_m * noise
         clipped = np.abs(z) >= c.probe_range_m
         self.saturated_samples += int(clipped.any(axis=1).sum())
         z = np.clip(z, -c.probe_range_m, c.probe_range_m)
@@ -309,49 +368,48 @@ class TwinRig:
         return z[:, 0], z[:, 1], angle, contact
 
     def _contact(self, eta0, drive, a, hold, u_bear, T):
-        """The block again, sample by sample with sub-steps, with the touchdown force."""
+        """The block again, sample by sample with sub-steps, with the touchdown force
+        (:func:`hgb_model.twin.contact.integrate`)."""
         p, c = self.point, self.c
         S = max(int(c.substeps), 1)
         a_s = np.exp(p.lam * T / S)
         hold_s = np.where(np.abs(p.lam) > 0, (a_s - 1) / np.where(p.lam == 0, 1, p.lam), T / S)
-        Cl, kc, cc, mu = self.clearance, c.contact_stiffness, c.contact_damping, c.friction
-        gb, phb, lam = p.g_bearing, p.bearing, p.lam
-        n = drive.shape[0]
-        etas = np.empty((n, a.size), complex)
-        radius = np.empty(n)
-        touched = np.zeros(n, bool)
-        eta = eta0.copy()
         amb = drive / hold[None, :] * hold_s[None, :]            # ambient drive per sub-step
-        for k in range(n):
-            for s in range(S):
-                pos = p.e0 + 2 * (phb.T @ eta).real + u_bear[k]
-                rad = float(np.hypot(pos[0], pos[1]))
-                inc = amb[k]
-                if rad > Cl:
-                    nvec = pos / rad
-                    vel = 2 * (phb.T @ (lam * eta)).real
-                    fn = kc * (rad - Cl) + cc * float(vel @ nvec)
-                    if fn > 0:
-                        tvec = np.array([-nvec[1], nvec[0]])            # the journal's surface moves +theta
-                        force = -fn * nvec - mu * fn * tvec
-                        inc = inc + (gb @ force) * hold_s
-                        touched[k] = True
-                eta = a_s * eta + inc
-            etas[k] = eta
-            pos = p.e0 + 2 * (phb.T @ eta).real + u_bear[k]
-            radius[k] = float(np.hypot(pos[0], pos[1]))
-        return etas, radius, touched
+        f = lambda v: np.ascontiguousarray(v, complex)            # noqa: E731
+        return integrate(f(eta0), f(amb), f(a_s), f(hold_s), f(p.lam), f(p.bearing), f(p.g_bearing),
+                         np.ascontiguousarray(p.e0, float), np.ascontiguousarray(u_bear, float),
+                         self.clearance, float(c.contact_stiffness), float(c.contact_damping), float(c.friction), S)
 
 
-def threshold_along(points: list[ModalPoint]) -> float | None:
-    """Speed (rpm) where the largest real part of the points' eigenvalues first
-    crosses zero (linear between points); None if it does not."""
-    re = np.array([p.lam.real.max() for p in points])
+def windows(points: list[ModalPoint], speeds) -> list[tuple[float, list[ModalPoint]]]:
+    """For each speed within the points' (ascending) speeds, the up to four points
+    around it that the twin's ramp interpolates through (two on each side where
+    there are)."""
     sp = np.array([p.speed_rpm for p in points])
+    out = []
+    for s in speeds:
+        i = int(np.clip(np.searchsorted(sp, s, side='right') - 1, 0, max(sp.size - 2, 0)))
+        lo = int(np.clip(i - 1, 0, max(sp.size - 4, 0)))
+        out.append((float(s), points[lo:lo + 4]))
+    return out
+
+
+def threshold_along(points: list[ModalPoint], resolution_rpm: float = 10.0) -> float | None:
+    """Speed (rpm) where the largest real part of the eigenvalues first crosses zero
+    along the points (ascending or descending speed), on the same cubic the twin's
+    ramp runs on (:func:`windows`, :func:`interpolate`), sampled every
+    ``resolution_rpm`` and linear between; None if it does not cross."""
+    rising = points[-1].speed_rpm >= points[0].speed_rpm
+    pts = points if rising else points[::-1]
+    lo, hi = pts[0].speed_rpm, pts[-1].speed_rpm
+    grid = np.linspace(lo, hi, max(int(np.ceil(abs(hi - lo) / resolution_rpm)) + 1, 2))
+    if not rising:
+        grid = grid[::-1]
+    re = np.array([interpolate(w, s, lam_only=True).lam.real.max(initial=-np.inf) for s, w in windows(pts, grid)])
     if re[0] > 0:
-        return float(sp[0])
+        return float(grid[0])
     idx = np.nonzero(re > 0)[0]
     if idx.size == 0:
         return None
     k = idx[0]
-    return float(sp[k - 1] + (sp[k] - sp[k - 1]) * (-re[k - 1]) / (re[k] - re[k - 1]))
+    return float(grid[k - 1] + (grid[k] - grid[k - 1]) * (-re[k - 1]) / (re[k] - re[k - 1]))

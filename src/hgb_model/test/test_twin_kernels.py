@@ -1,0 +1,104 @@
+"""The twin's fast paths against independent references: the touchdown kernel against
+the plain-numpy sub-step loop it replaced, the run-up's cubic against exact modal
+points between its knots, the eigenvectors by inverse iteration against LAPACK's,
+and the record's independence of the blocks it is generated in."""
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from hgb_model.film import feed_pressures
+from hgb_model.rotor.modes import eigenvectors
+from hgb_model.twin.contact import integrate
+from hgb_model.twin.model import TwinConfig, TwinModel, interpolate, windows
+from hgb_model.twin.session import SPEED_STEP, TwinSession
+
+
+def numpy_contact(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, Cl, kc, cc, mu, S):
+    """The sub-step loop in numpy, as the twin integrated touchdown before the kernel."""
+    n = amb.shape[0]
+    etas = np.empty((n, lam.size), complex)
+    radius = np.empty(n)
+    touched = np.zeros(n, bool)
+    eta = eta0.copy()
+    for k in range(n):
+        for _ in range(S):
+            pos = e0 + 2 * (phb.T @ eta).real + u_bear[k]
+            rad = float(np.hypot(*pos))
+            inc = amb[k]
+            if rad > Cl:
+                nvec = pos / rad
+                vel = 2 * (phb.T @ (lam * eta)).real
+                fn = kc * (rad - Cl) + cc * float(vel @ nvec)
+                if fn > 0:
+                    tvec = np.array([-nvec[1], nvec[0]])
+                    inc = inc + (gb @ (-fn * nvec - mu * fn * tvec)) * hold_s
+                    touched[k] = True
+            eta = a_s * eta + inc
+        etas[k] = eta
+        pos = e0 + 2 * (phb.T @ eta).real + u_bear[k]
+        radius[k] = float(np.hypot(*pos))
+    return etas, radius, touched
+
+
+def test_contact_kernel_is_the_numpy_loop():
+    rng = np.random.default_rng(3)
+    r, n, S, T = 4, 300, 8, 1e-4
+    lam = -50 - 200 * rng.random(r) + 1j * 2 * np.pi * np.array([120., 150., 300., 700.])
+    a_s = np.exp(lam * T / S)
+    hold_s = (a_s - 1) / lam
+    phb = 1e-5 * (rng.standard_normal((r, 2)) + 1j * rng.standard_normal((r, 2)))
+    gb = rng.standard_normal((r, 2)) + 1j * rng.standard_normal((r, 2))
+    eta0 = 0.6 * (rng.standard_normal(r) + 1j * rng.standard_normal(r))     # starts at the wall
+    amb = 1e-3 * (rng.standard_normal((n, r)) + 1j * rng.standard_normal((n, r)))
+    e0, u = np.array([8e-6, -5e-6]), 1e-6 * rng.standard_normal((n, 2))
+    args = (eta0, amb, a_s, hold_s, lam, phb, gb, e0, u, 20e-6, 1e8, 200.0, 0.2, S)
+    want = numpy_contact(*args)
+    got = integrate(*args)
+    assert want[2].sum() > 20, 'the case must touch down'
+    assert np.array_equal(got[2], want[2])
+    np.testing.assert_allclose(got[1], want[1], rtol=1e-9)
+    np.testing.assert_allclose(got[0], want[0], rtol=1e-9, atol=1e-12 * np.abs(want[0]).max())
+
+
+def test_eigenvectors_by_inverse_iteration_are_lapacks():
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((40, 40)) + 1j * rng.standard_normal((40, 40))
+    lam, vl, vr = sla.eig(A, left=True, right=True)
+    for k in (0, 7, 31):
+        v, w = eigenvectors(A, lam[k], left=True)
+        assert abs(np.vdot(vr[:, k], v)) / np.linalg.norm(v) == pytest.approx(1.0, abs=1e-9)   # same direction
+        assert np.linalg.norm(w @ A - lam[k] * w) < 1e-9 * abs(lam[k]) * np.linalg.norm(w)
+        assert w @ v == pytest.approx(1.0, abs=1e-12)
+
+
+@pytest.fixture(scope='module')
+def twin():
+    m = TwinModel()
+    return m, feed_pressures(m.bm.bearing, 'none')
+
+
+def test_run_up_cubic_matches_exact_points_between_its_knots(twin):
+    """Through the strategy-none threshold (10800 rpm): knots 1250 rpm apart, the
+    exact model at speeds between them (the ground truth the cubic stands for)."""
+    m, p = twin
+    knots = [m.point(s, p) for s in np.arange(10000.0, 13751.0, SPEED_STEP)]
+    for s, w in windows(knots, [10600.0, 11875.0, 13300.0]):
+        q, e = interpolate(w, s), m.point(s, p)
+        j = [int(np.argmin(np.abs(q.lam - v))) for v in e.lam]
+        assert np.abs(q.lam[j] - e.lam).max() < 0.1                      # 1/s (16 mHz)
+        assert np.abs(q.unb_disc - e.unb_disc).max() < 0.01 * np.abs(e.unb_disc).max()
+        assert np.abs(q.disc[j] - e.disc).max() < 1e-3 * np.abs(e.disc).max()
+
+
+def test_record_is_the_same_whatever_its_blocks(twin):
+    """The force and noise are drawn in fixed chunks and impacts land on their own
+    sample: 200-sample blocks and 2000-sample blocks give one record."""
+    m, p = twin
+    out = []
+    for block in (200, 2000):
+        cfg = TwinConfig(forcing=0.05)
+        ses = TwinSession(m, cfg, 4000.0, p, impact_period=0.37)
+        x = np.concatenate([ses.step(block)[0] for _ in range(20000 // block)])
+        out.append(x)
+    np.testing.assert_allclose(out[0], out[1], rtol=0, atol=1e-15)
+    assert np.abs(np.diff(out[0])).max() > 0
