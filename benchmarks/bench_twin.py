@@ -93,9 +93,16 @@ def main():
     ap.add_argument('--json', action='store_true')
     a = ap.parse_args()
     tmp = Path(tempfile.mkdtemp())
-    out = {'steady': offline(['--speed', '4000', '--strategy', 'b', '--duration', '60', '--out', str(tmp / 's.npz')]),
-           'run_up': offline(['--ramp', '10000:13500:100', '--forcing', '0.005', '--out', str(tmp / 'r.npz')]),
-           'interpolation': interpolation_error(), 'node': node_cpu(a.seconds)}
+    cpus = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(cpus)})                 # the offline records on one core
+    try:
+        offline_runs = {'steady': offline(['--speed', '4000', '--strategy', 'b', '--duration', '60',
+                                           '--out', str(tmp / 's.npz')]),
+                        'run_up': offline(['--ramp', '10000:13500:100', '--forcing', '0.005',
+                                           '--out', str(tmp / 'r.npz')])}
+    finally:
+        os.sched_setaffinity(0, cpus)
+    out = {**offline_runs, 'interpolation': interpolation_error(), 'node': node_cpu(a.seconds)}
     if a.json:
         print(json.dumps(out, indent=2))
         return
