@@ -1,5 +1,7 @@
-"""Campbell diagram: hgb_model.rotor against ROSS (ross-rotordynamics), same rotor,
-same 50 speeds, in one run.
+"""Campbell diagram, mode shapes and unbalance response: hgb_model.rotor against ROSS
+(ross-rotordynamics), same rotor, in one run (Campbell: 50 speeds; shapes: the first
+four modes at 0 and 10000 rpm, MAC; unbalance: 2 g mm at the disc, 51 speeds around
+the first criticals, amplitude and phase at the disc).
 
 The rotor is the rig's (18 nodes, Timoshenko elements, the disc, the ball
 bearing) with the gas bearing replaced by its K, D at 10000 rpm, strategy b,
@@ -31,6 +33,10 @@ HERE = Path(__file__).resolve().parent
 ROSS_VENV = HERE / '.venv-ross'
 SPEEDS_RPM = np.linspace(0.0, 20000.0, 50)
 N_FREQ = 6
+#: mode shapes at rest and at one speed: the first four modes, MAC against ROSS's
+SHAPE_SPEEDS_RPM, N_SHAPES = (0.0, 10000.0), 4
+#: unbalance response: 2 g mm at the disc, around the first critical speeds
+UNBALANCE_KGM, UNBALANCE_RPM = 2e-6, np.linspace(5000.0, 10000.0, 51)
 
 ROSS_SCRIPT = r'''
 import json, sys, time, warnings, io, contextlib
@@ -58,7 +64,41 @@ for k in range(spec['repeat']):
         camp = rotor.run_campbell(speeds, frequencies=spec['n_freq'])
     times.append(time.perf_counter() - t)
 wd = np.asarray(camp.wd)
-print(json.dumps({'seconds': min(times), 'all_seconds': times, 'wd': wd.tolist(), 'version': rs.__version__}))
+# mode shapes at rest and at one speed: the displacement DOFs (x, y per node) of the first modes
+shapes, t_modal = {}, []
+for w in spec['shape_speeds_rad_s']:
+    best = []
+    for k in range(spec['repeat']):
+        steel = rs.Material(name=f'rig_steel_m{k}_{w}', rho=m['rho'] * (1 + 1e-15 * (k + 10)), E=m['E'], G_s=m['G'])
+        shaft = [rs.ShaftElement(L=e['L'], idl=e['id'], odl=e['od'], material=steel, shear_effects=True,
+                                 rotary_inertia=True, gyroscopic=True) for e in spec['shaft']]
+        r2 = rs.Rotor(shaft, disks, bearings)
+        t = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()):
+            modal = r2.run_modal(w, num_modes=2 * spec['n_shapes'] + 4)
+        best.append(time.perf_counter() - t)
+    t_modal.append(min(best))
+    nd = r2.ndof
+    per = nd // len(r2.nodes)                    # DOFs per node: x, y first (ROSS 2: 6, ROSS 1: 4)
+    ev = np.asarray(modal.evectors)[:nd]
+    order = np.argsort(np.asarray(modal.wn))
+    keep = [j for j in order if np.asarray(modal.wd)[j] > 0][:spec['n_shapes']]
+    shapes[str(w)] = {'wd': [float(np.asarray(modal.wd)[j]) for j in keep],
+                      'x': [[[float(v.real), float(v.imag)] for v in ev[0::per, j]] for j in keep],
+                      'y': [[[float(v.real), float(v.imag)] for v in ev[1::per, j]] for j in keep]}
+# unbalance response over the speeds of the sweep
+ub = spec['unbalance']
+freqs = np.array(ub['speeds_rad_s'])
+t = time.perf_counter()
+with contextlib.redirect_stdout(io.StringIO()):
+    resp = rotor.run_unbalance_response(ub['node'] - 1, ub['kgm'], 0.0, freqs)
+t_unb = time.perf_counter() - t
+fr = np.asarray(resp.forced_resp)
+i = (rotor.ndof // len(rotor.nodes)) * (ub['node'] - 1)
+print(json.dumps({'seconds': min(times), 'all_seconds': times, 'wd': wd.tolist(), 'version': rs.__version__,
+                  'shapes': shapes, 'modal_seconds': t_modal, 'unbalance_seconds': t_unb,
+                  'unbalance_x': [[float(v.real), float(v.imag)] for v in fr[i]],
+                  'unbalance_y': [[float(v.real), float(v.imag)] for v in fr[i + 1]]}))
 '''
 
 
@@ -89,6 +129,9 @@ def spec_of(rotor: Rotor, repeat: int) -> dict:
         'bearings': [{'node': b.node, 'k': b.coefficients(0, 0)[0].tolist(), 'c': b.coefficients(0, 0)[1].tolist()}
                      for b in rotor.bearings],
         'speeds_rad_s': (SPEEDS_RPM * np.pi / 30).tolist(), 'n_freq': N_FREQ, 'repeat': repeat,
+        'shape_speeds_rad_s': [v * np.pi / 30 for v in SHAPE_SPEEDS_RPM], 'n_shapes': N_SHAPES,
+        'unbalance': {'node': rotor.discs[0].node, 'kgm': UNBALANCE_KGM,
+                      'speeds_rad_s': (UNBALANCE_RPM * np.pi / 30).tolist()},
     }
 
 
@@ -107,6 +150,38 @@ def ours(rotor: Rotor, repeat: int):
         times.append(time.perf_counter() - t)
     wd = np.array([[m.eigenvalue.imag for m in ms] for ms in res])
     return min(times), wd
+
+
+def shapes_and_unbalance(rotor: Rotor, ross: dict, repeat: int) -> dict:
+    """Our mode shapes (MAC against ROSS's, displacement DOFs) and unbalance response
+    (against ROSS's run_unbalance_response) on the same rotor, with both times."""
+    from hgb_model.rotor.analysis import Unbalance, lateral_shape, mac, unbalance_sweep
+    out = {'shapes': {}}
+    for v in SHAPE_SPEEDS_RPM:
+        best = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            ms = RotorModel(rotor, reduction=12).modes(v, N_SHAPES)
+            shapes = [np.concatenate(lateral_shape(m.shape)) for m in ms]
+            best.append(time.perf_counter() - t)
+        theirs = ross['shapes'][str(v * np.pi / 30)]
+        their = [np.concatenate([np.array(x) @ [1, 1j], np.array(y) @ [1, 1j]]) for x, y in zip(theirs['x'], theirs['y'])]
+        out['shapes'][str(v)] = {'mac': [mac(a, b) for a, b in zip(shapes, their)], 'hgb_seconds': min(best),
+                                 'ross_seconds': ross['modal_seconds'][SHAPE_SPEEDS_RPM.index(v)]}
+    node = rotor.discs[0].node
+    t = time.perf_counter()
+    X = unbalance_sweep(RotorModel(rotor, reduction=12), UNBALANCE_RPM, [Unbalance(node, UNBALANCE_KGM)])
+    t_unb = time.perf_counter() - t
+    ours_x = X[:, 4 * (node - 1)]
+    theirs_x = np.array(ross['unbalance_x']) @ [1, 1j]
+    da = np.abs(np.abs(ours_x) / np.abs(theirs_x) - 1)
+    dp = np.abs(np.degrees(np.angle(ours_x / theirs_x)))
+    k = int(np.argmax(np.abs(theirs_x)))
+    out['unbalance'] = {'max_amplitude_difference': float(da.max()), 'max_phase_difference_deg': float(dp.max()),
+                        'peak_rpm': float(UNBALANCE_RPM[k]), 'peak_amplitude_difference': float(da[k]),
+                        'peak_phase_difference_deg': float(dp[k]), 'hgb_seconds': t_unb,
+                        'ross_seconds': ross['unbalance_seconds']}
+    return out
 
 
 def main():
@@ -130,6 +205,7 @@ def main():
               'max_relative_difference_wd': float(rel.max()), 'hgb_full_model_seconds': t_full,
               'full_model_max_relative_difference_wd': float(rel_full.max()),
               'ross_all_repeats_seconds': ross['all_seconds'], 'note': 'best of 3, one core, rig rotor with fixed bearings'}
+    result.update(shapes_and_unbalance(rotor, ross, repeat))
     if '--json' in sys.argv:
         print(json.dumps(result, indent=2))
         return
@@ -142,6 +218,17 @@ def main():
     print('  ROSS repeats (new rotor each): ' + ', '.join(f'{v:.2f} s' for v in ross['all_seconds']))
     print(f'  ratio hgb / ROSS {t_ours / ross["seconds"]:.3f} (target <= 0.1)')
     print(f'  largest relative difference of the damped frequencies: {rel.max():.2e}')
+    for v, r in result['shapes'].items():
+        print(f'  mode shapes at {float(v):.0f} rpm: MAC against ROSS ' + ', '.join(f'{x:.8f}' for x in r['mac'])
+              + f' (first {N_SHAPES}; target >= 0.99); {r["hgb_seconds"] * 1e3:.1f} ms vs ROSS run_modal '
+              f'{r["ross_seconds"] * 1e3:.1f} ms, ratio {r["hgb_seconds"] / r["ross_seconds"]:.3f}')
+    u = result['unbalance']
+    print(f'  unbalance response, {len(UNBALANCE_RPM)} speeds {UNBALANCE_RPM[0]:.0f}-{UNBALANCE_RPM[-1]:.0f} rpm, '
+          f'disc x: largest amplitude difference {u["max_amplitude_difference"]:.1e} (relative), phase '
+          f'{u["max_phase_difference_deg"]:.1e} deg (at the peak, {u["peak_rpm"]:.0f} rpm: '
+          f'{u["peak_amplitude_difference"]:.1e}, {u["peak_phase_difference_deg"]:.1e} deg; targets 2 %, 2 deg); '
+          f'{u["hgb_seconds"] * 1e3:.1f} ms vs ROSS {u["ross_seconds"] * 1e3:.1f} ms, ratio '
+          f'{u["hgb_seconds"] / u["ross_seconds"]:.3f}')
 
 
 if __name__ == '__main__':

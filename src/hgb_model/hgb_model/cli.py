@@ -3,9 +3,12 @@
   hgb-model bearing       equilibrium, film force, mass flows, K and D at one speed
   hgb-model bearing-plot  PNG figures: pressure field, equilibrium locus (Fig. 16), K and D (Fig. 17)
   hgb-model table2        the paper's Table 2 analogue (quarter-bearing force) beside its MRE column
-  hgb-model modes         natural frequencies, damping factors, whirl of a rotor at a speed
-  hgb-model campbell      the modes over speed (JSON or a PNG Campbell diagram)
+  hgb-model modes         natural frequencies, damping factors, whirl and shapes of a rotor's modes at a speed
+  hgb-model campbell      the modes over speed, tracked by MAC, with the critical speeds (JSON or a PNG)
   hgb-model stability     the stability threshold speed of the rig for a strategy
+  hgb-model unbalance     1x unbalance response over speed: Bode and polar plots, AF, separation margins
+  hgb-model static        the shaft's deflection under gravity, the journal's eccentricity ratio
+  hgb-model ucs           the undamped critical speed map with the gas bearing's K(speed) over it
   hgb-model report        the paper's dynamic results (Figs. 16-19, Tables 3-5), default and calibrated
   hgb-model calibrate     fit uncertain parameters to measured frequencies and damping factors
   hgb-model optimize      injection pressures for the best stability (one speed, or a speed range)
@@ -27,7 +30,8 @@ from .studies import cli as studies_cli
 
 #: Each command's output options and what they name: checked before any work starts.
 OUTPUTS = {('schedule', 'out'): 'file', ('campbell', 'plot'): 'file', ('report', 'out'): 'dir',
-           ('bearing-plot', 'out'): 'dir', ('calibrate', 'write'): 'dir', ('bearing', 'plot'): 'dir'}
+           ('bearing-plot', 'out'): 'dir', ('calibrate', 'write'): 'dir', ('bearing', 'plot'): 'dir',
+           ('modes', 'plot'): 'dir', ('unbalance', 'plot'): 'dir', ('static', 'plot'): 'dir', ('ucs', 'plot'): 'dir'}
 #: The subpackages whose cli modules define hgb-model's subcommands, in help order.
 PARTS = (film_cli, rotor_cli, studies_cli)
 COMMANDS: dict = {}

@@ -1,4 +1,5 @@
-"""The rotor commands of hgb-model: modes, campbell, stability."""
+"""The rotor commands of hgb-model: modes, campbell, stability (and, from
+:mod:`.cli_analysis`, unbalance, static, ucs)."""
 from __future__ import annotations
 
 import json
@@ -8,6 +9,8 @@ import numpy as np
 from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, feed_pressures, model_from_args, numbers, speed_range
 
+from . import analysis as an
+from . import cli_analysis
 from .stability import threshold, threshold_fast
 from .system import COEFFICIENTS, rig_system
 
@@ -46,7 +49,8 @@ def add_commands(sub) -> None:
     m.add_argument('--speed', type=finite_type('--speed', 0.0, MAX_RPM), required=True, metavar='RPM',
                    help='rotor speed (rpm, >= 0)')
     m.add_argument('--json', action='store_true')
-    c = sub.add_parser('campbell', help='modes over speed')
+    m.add_argument('--plot', metavar='DIR', help='a PNG of each mode\'s shape and orbits')
+    c = sub.add_parser('campbell', help='modes over speed, tracked by MAC, with the critical speeds')
     add_system_args(c, True)
     c.add_argument('--speeds', required=True, metavar='START:STOP:STEP', help='rpm')
     c.set_defaults(reduction=12)
@@ -59,6 +63,7 @@ def add_commands(sub) -> None:
                         'else a 9-speed scan and Brent\'s method find the same threshold in ~12 evaluations')
     s.add_argument('--exhaustive', action='store_true', help='evaluate every speed of the grid')
     s.add_argument('--json', action='store_true')
+    cli_analysis.add_commands(sub, add_system_args)
 
 
 def rotor_file(a) -> str | None:
@@ -82,22 +87,39 @@ def _system(a):
     return model
 
 
+def mode_record(model, speed_rpm, m) -> dict:
+    """A mode for --json: its modal parameters, log decrement, lateral shape at the FE
+    nodes (normalised to a unit largest orbit) and its energy split."""
+    x, y = an.lateral_shape(m.shape)
+    d = m.to_dict()
+    d['log_decrement'] = an.log_decrement(m)
+    d['shape'] = {'z': model.rotor.node_positions.tolist(), 'x': [[float(v.real), float(v.imag)] for v in x],
+                  'y': [[float(v.real), float(v.imag)] for v in y]}
+    d['kinetic_energy_share'] = an.energy_shares(model, speed_rpm, m)
+    return d
+
+
 def cmd_modes(a) -> int:
     model = _system(a)
     t = time.perf_counter()
     ms = model.modes(a.speed, a.count)
-    out = {'speed_rpm': a.speed, 'coefficients': a.coefficients, 'modes': [m.to_dict() for m in ms],
+    out = {'speed_rpm': a.speed, 'coefficients': a.coefficients, 'modes': [mode_record(model, a.speed, m) for m in ms],
            'seconds': time.perf_counter() - t}
+    if a.plot:
+        from .figures import mode_shapes
+        out['plots'] = mode_shapes(model.rotor, ms, a.speed, a.plot)
     if a.json:
         out['inputs'] = inputs(a)
         print(json.dumps(out, indent=2))
     else:
         print(f'modes at {a.speed:.0f} rpm')
-        print(f'{"":3s}{"f_n (Hz)":>10s}{"f_d (Hz)":>10s}{"damping":>9s}  whirl')
+        print(f'{"":3s}{"f_n (Hz)":>10s}{"f_d (Hz)":>10s}{"damping":>9s}{"log dec":>9s}{"bearings":>9s}  whirl')
         for k, m in enumerate(out['modes'], 1):
-            print(f'{k:3d}{m["frequency_hz"]:10.2f}{m["damped_frequency_hz"]:10.2f}{m["damping_factor"]:9.4f}  '
-                  f'{m["whirl"]}')
-        print(f'{out["seconds"]:.3f} s')
+            share = m['kinetic_energy_share']['bearings']
+            print(f'{k:3d}{m["frequency_hz"]:10.2f}{m["damped_frequency_hz"]:10.2f}{m["damping_factor"]:9.4f}'
+                  f'{m["log_decrement"]:9.4f}{"-" if share is None else f"{share:9.2f}":>9s}  {m["whirl"]}')
+        print(f'{out["seconds"]:.3f} s (bearings: the share of the mode\'s energy in the bearings\' springs)'
+              + (f'; plots in {a.plot}' if a.plot else ''))
     return 0
 
 
@@ -107,18 +129,28 @@ def cmd_campbell(a) -> int:
     t = time.perf_counter()
     res = model.campbell(speeds, a.count, progress=None if a.json else _progress('speeds'))
     seconds = time.perf_counter() - t
-    out = {'speeds_rpm': speeds.tolist(), 'modes': [[m.to_dict() for m in ms] for ms in res], 'seconds': seconds}
+    tracks = an.track_modes(res)
+    crit = an.critical_speeds(speeds, tracks, (1, 2))
+    out = {'speeds_rpm': speeds.tolist(), 'modes': [[m.to_dict() for m in ms] for ms in res],
+           'tracks': [[None if m is None else {'frequency_hz': m.frequency_hz, 'damped_frequency_hz':
+                                               m.damped_frequency_hz, 'damping_factor': m.damping_factor,
+                                               'log_decrement': an.log_decrement(m), 'whirl': m.whirl}
+                       for m in tr.modes] for tr in tracks],
+           'critical_speeds': crit, 'seconds': seconds}
     if a.plot:
-        from hgb_model.plots import campbell_plot
-        out['plot'] = campbell_plot({'': res}, speeds, a.plot)
+        from .figures import campbell_tracked
+        out['plot'] = campbell_tracked(speeds, tracks, crit, a.plot)
     if a.json:
         out['inputs'] = inputs(a)
         print(json.dumps(out, indent=2))
     else:
-        print(f'{len(speeds)} speeds x {a.count} modes in {seconds:.2f} s' + (f'; plot {out["plot"]}' if a.plot
-                                                                                 else ''))
+        print(f'{len(speeds)} speeds x {a.count} modes in {seconds:.2f} s, {len(tracks)} modes tracked'
+              + (f'; plot {out["plot"]}' if a.plot else ''))
         for v, ms in zip(speeds, res):
             print(f'{v:8.0f} rpm  ' + '  '.join(f'{m.frequency_hz:7.2f} Hz {m.whirl[0]}' for m in ms))
+        print('critical speeds (1x, 2x crossings of the damped frequencies): ' +
+              (', '.join(f'{c["speed_rpm"]:.0f} rpm ({c["order"]}x, {c["whirl"]}, track {c["mode"]})' for c in crit)
+               or f'none in {speeds[0]:.0f}-{speeds[-1]:.0f} rpm'))
     return 0
 
 
@@ -151,4 +183,4 @@ def cmd_stability(a) -> int:
     return 0
 
 
-COMMANDS = {'modes': cmd_modes, 'campbell': cmd_campbell, 'stability': cmd_stability}
+COMMANDS = {'modes': cmd_modes, 'campbell': cmd_campbell, 'stability': cmd_stability, **cli_analysis.COMMANDS}
