@@ -155,7 +155,9 @@ def ours(rotor: Rotor, repeat: int):
 def shapes_and_unbalance(rotor: Rotor, ross: dict, repeat: int) -> dict:
     """Our mode shapes (MAC against ROSS's, displacement DOFs) and unbalance response
     (against ROSS's run_unbalance_response) on the same rotor, with both times."""
-    from hgb_model.rotor.analysis import Unbalance, lateral_shape, mac, unbalance_sweep
+    from hgb_model.rotor import analysis
+    Unbalance, lateral_shape, mac, unbalance_sweep = (analysis.Unbalance, analysis.lateral_shape, analysis.mac,
+                                                      analysis.unbalance_sweep)
     out = {'shapes': {}}
     for v in SHAPE_SPEEDS_RPM:
         best = []

@@ -48,8 +48,7 @@ def interpolation_error(lo=10000.0, hi=13500.0) -> dict:
     largest eigenvalue error (1/s) and 1x response error (relative, disc) at the
     midpoints of the grid and at 1/4 of its steps."""
     from hgb_model.film import feed_pressures
-    from hgb_model.twin.model import TwinModel, interpolate, windows
-    from hgb_model.twin.session import SPEED_STEP
+    from hgb_model.twin import SPEED_STEP, TwinModel, interpolate, windows
     m = TwinModel()
     p = feed_pressures(m.bm.bearing, 'none')
     grid = np.arange(np.floor(lo / SPEED_STEP) * SPEED_STEP, hi + SPEED_STEP, SPEED_STEP)

@@ -37,7 +37,7 @@ SUBPACKAGES = ('hgb_model.film', 'hgb_model.rotor', 'hgb_model.cfd', 'hgb_model.
 ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
           'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip', 'mcap': 'python3-mcap-pip',
           'nidaqmx': 'python3-nidaqmx-pip', 'distributed': 'python3-distributed-pip', 'pyarrow': 'python3-pyarrow-pip',
-          'bokeh': 'python3-bokeh-pip', 'tornado': 'python3-tornado'}
+          'bokeh': 'python3-bokeh-pip', 'tornado': 'python3-tornado', 'numba': 'python3-numba'}
 ROS_PREFIXES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces')
 ROS_SUFFIXES = ('_msgs', '_srvs', '_interfaces')
 
@@ -199,7 +199,8 @@ def outside_files():
     other packages, the tests, benchmarks and docs scripts."""
     for p in sorted(ROOT.glob('*/**/*.py')):
         rel = p.relative_to(ROOT)
-        if rel.parts[0] in ('.venv', 'ros2_ws') or 'build' in rel.parts:
+        if rel.parts[0] in ('.venv', 'ros2_ws') or 'build' in rel.parts or \
+                any(part.startswith('.venv') for part in rel.parts):    # the benchmarks' peer venvs too
             continue
         yield p
 

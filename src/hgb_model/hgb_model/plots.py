@@ -59,7 +59,7 @@ def equilibrium_locus(model, sweep: dict, folder) -> str:
     ax.set_xlabel('e_x / C')
     ax.set_ylabel('e_y / C')
     v = [op.speed_rpm for op in next(iter(sweep.values()))]
-    ax.set_title(f'equilibrium locus {v[0]:.0f}-{v[-1]:.0f} rpm (square: {v[0]:.0f} rpm), load 4 kg')
+    ax.set_title(f'equilibrium locus {v[0]:.0f}-{v[-1]:.0f} rpm\n(square: {v[0]:.0f} rpm; load 4 kg)', fontsize=10)
     ax.legend(fontsize=7, loc='upper right')
     ax.grid(alpha=0.3)
     fig.tight_layout()

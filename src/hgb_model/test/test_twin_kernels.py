@@ -7,10 +7,8 @@ import pytest
 import scipy.linalg as sla
 
 from hgb_model.film import feed_pressures
-from hgb_model.rotor.modes import eigenvectors
-from hgb_model.twin.contact import integrate
-from hgb_model.twin.model import TwinConfig, TwinModel, interpolate, windows
-from hgb_model.twin.session import SPEED_STEP, TwinSession
+from hgb_model.rotor import eigenvectors
+from hgb_model.twin import SPEED_STEP, TwinConfig, TwinModel, TwinSession, integrate, interpolate, windows
 
 
 def numpy_contact(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, Cl, kc, cc, mu, S):

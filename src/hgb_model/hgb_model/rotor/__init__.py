@@ -5,15 +5,20 @@
 * :mod:`.modes`      the eigenvalue problem (Eq. 4): modes, exact complex-s eigenvalues, unbalance response
 * :mod:`.stability`  the threshold speed: functions of a :class:`RotorModel`
 * :mod:`.system`     the rig: the FE rotor with the MRE gas bearing at its node
-* :mod:`.cli`        ``hgb-model modes``, ``campbell``, ``stability``
+* :mod:`.analysis`   mode shapes and energies, MAC tracking and critical speeds, unbalance response,
+  static deflection, the undamped critical speed map
+* :mod:`.figures`    their PNGs
+* :mod:`.cli`        ``hgb-model modes``, ``campbell``, ``stability`` (``unbalance``, ``static``, ``ucs``:
+  :mod:`.cli_analysis`)
 
 May import: hgb_core, ``hgb_model.film`` and the helpers ``hgb_model.files``, ``hgb_model.plots``.
 """
 from .fe import BearingSupport, Disc, Element, Rotor, RotorError, constant_bearing, load_yaml
-from .modes import Mode, RotorModel, eigen, state_matrix, whirl_direction
+from .modes import Mode, RotorModel, eigen, eigenvectors, state_matrix, whirl_direction
+from . import analysis
 from .stability import FastThreshold, Threshold, max_real_part, threshold, threshold_fast
 from .system import COEFFICIENTS, GasBearing, rig_system
 
 __all__ = ['BearingSupport', 'Disc', 'Element', 'Rotor', 'RotorError', 'constant_bearing', 'load_yaml', 'Mode',
-           'RotorModel', 'eigen', 'state_matrix', 'whirl_direction', 'FastThreshold', 'Threshold',
+           'RotorModel', 'eigen', 'eigenvectors', 'analysis', 'state_matrix', 'whirl_direction', 'FastThreshold', 'Threshold',
            'max_real_part', 'threshold', 'threshold_fast', 'COEFFICIENTS', 'GasBearing', 'rig_system']

@@ -206,7 +206,7 @@ def cmd_ucs(a) -> int:
     speeds = speed_range(a.speeds)
     speeds = speeds[speeds > 0]
     from hgb_core.strategy import PAPER_STRATEGIES
-    names = [a.strategy or a.pressures] if (a.strategy or a.pressures) else ['none'] + list(PAPER_STRATEGIES)
+    names = [a.strategy or a.pressures] if (a.strategy or a.pressures) else list(PAPER_STRATEGIES)
     curves = {}
     if gas is not None:
         for name in names:

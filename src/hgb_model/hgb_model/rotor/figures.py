@@ -139,14 +139,15 @@ def unbalance(speeds, probe, journal, peaks, clearance, folder, title) -> list[s
     fig, (b1, b2) = plt.subplots(1, 2, figsize=(10, 4.5))
     X = probe['X'][:, 0] * 1e6
     b1.plot(X.real, X.imag, '.-', ms=3)
-    for i in range(0, sp.size, max(sp.size // 8, 1)):
-        b1.annotate(f'{sp[i]:.0f}', (X[i].real, X[i].imag), fontsize=7)
+    big = np.nonzero(np.abs(X) >= 0.25 * np.abs(X).max())[0]       # label the loop, where the points part
+    for i in big[::max(big.size // 6, 1)]:
+        b1.annotate(f'{sp[i]:.0f}', (X[i].real, X[i].imag), fontsize=7, xytext=(3, 3), textcoords='offset points')
     b1.axhline(0, color='0.7', lw=0.6)
     b1.axvline(0, color='0.7', lw=0.6)
     b1.set_aspect('equal', adjustable='datalim')
     b1.set_xlabel('Re X (um)')
     b1.set_ylabel('Im X (um)')
-    b1.set_title(f'polar plot, probe x (node {probe["node"]}), rpm marked', fontsize=9)
+    b1.set_title(f'polar plot, probe x (node {probe["node"]}), speeds (rpm) marked', fontsize=9)
     b1.grid(alpha=0.3)
     b2.plot(sp, journal['major_m'] / clearance, label=f'journal orbit / clearance (C = {clearance * 1e6:.1f} um)')
     b2.set_xlabel('speed (rpm)')

@@ -59,7 +59,7 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
     _say(f'[{label}] Tables 3-4 at {len(points)} points')
     pred = cal.predict(points, values, bearing, rotor_data, source, grid, a.injection_model, a.pattern)
     return {'files': files, 'thresholds': thresholds, 'unstable': unstable, 'table34': pred,
-            'synchronous': sync}
+            'synchronous': sync, 'threshold_range_rpm': (float(thr_speeds[0]), float(thr_speeds[-1]))}
 
 
 def _progress_bar():
@@ -158,7 +158,7 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_fro
           f'its CFD inlets 400, 600, 800.5 kPa); the Tables 3-4 points feed the orifices of pattern `{pattern}` '
           f'(default vertical: the two piezo actuators mounted on the rig).  The model mode reported is the one nearest the '
           f'measured frequency.\n',
-          f'The paper: *{CITATION}*.\n',
+          f'The paper: *{CITATION}* (the copy the project holds names no authors).\n',
           '## Inputs\n',
           f'`hgb-model report` {made_from["version"]}; bearing `{made_from["bearing"]["path"]}` (sha256 '
           f'`{made_from["bearing"]["sha256"][:16]}`), rotor `{made_from["rotor"]["path"]}` (sha256 '
@@ -193,7 +193,8 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_fro
         cells = [s, str(TABLE5[s])]
         for r in results.values():
             t, m = r['thresholds'][s], r['unstable'][s]
-            cells.append('stable in range' if t is None else f'{t:.0f} ({_rel(t, TABLE5[s]):+.0%}, {m.whirl} '
+            lo, hi = r['threshold_range_rpm']
+            cells.append(f'stable over {lo:.0f}-{hi:.0f}' if t is None else f'{t:.0f} ({_rel(t, TABLE5[s]):+.0%}, {m.whirl} '
                                                              f'{m.frequency_hz:.0f} Hz)')
         md.append('| ' + ' | '.join(cells) + ' |')
     unc = _uncertainty(made_from.get('uncertainty'))
@@ -208,7 +209,8 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_fro
         md.append('\nProbability that each conclusion holds: '
                   + ', '.join(f'{c} {"n/a" if v is None else f"{v:.2f}"}' for c, v in unc['conclusions'].items()))
     for lab, r in results.items():
-        md.append(f'\nSynchronous coefficients ({lab}): '
+        lo, hi = r['threshold_range_rpm']
+        md.append(f'\nSynchronous coefficients ({lab}; rpm, searched over {lo:.0f}-{hi:.0f}): '
                   + ', '.join(f'{s} {"stable" if t is None else f"{t:.0f}"}' for s, t in r['synchronous'].items()))
     md.append('\n## The paper\'s conclusions\n')
     md += ['| conclusion | paper | ' + ' | '.join(f'{lab} whirl | {lab} synchronous' for lab in results) + ' |',

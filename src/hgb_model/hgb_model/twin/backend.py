@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from hgb_core.backend import BackendBase
 
+from .contact import warm_up
 from .model import TwinConfig, TwinModel
 from .session import PointWorker, TwinSession
 
@@ -23,6 +24,7 @@ class TwinSource(BackendBase):
         return cls(p, fs, ambient_pa)
 
     def __init__(self, p: dict, fs: float, ambient: float):
+        warm_up()                       # the touchdown kernel compiled before the stream starts
         self.model = TwinModel(p['twin.rotor_file'] or None, p['twin.bearing_file'] or None)
         self.ambient = ambient
         self.worker = PointWorker(self.model, max_pending=64)

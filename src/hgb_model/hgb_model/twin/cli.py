@@ -27,7 +27,8 @@ from hgb_model.files import file_record
 
 from hgb_model.film import BearingError, feed_pressures
 from hgb_model.rotor import RotorError
-from .model import TwinConfig, TwinModel, threshold_along
+from .model import TwinConfig, TwinModel
+from .ramp import threshold_along
 from .session import IMPULSE_NS, SPEED_STEP, TwinSession
 
 BLOCK = 200

@@ -21,7 +21,7 @@ import numpy as np
 try:                                    # an accelerator where installed, not a requirement
     from numba import njit
     COMPILED = True
-except ImportError:                     # pragma: no cover - exercised on machines without numba
+except Exception:                       # absent, or a build that does not load here: the same code as Python
     COMPILED = False
 
     def njit(*args, **kwargs):
@@ -80,3 +80,13 @@ def integrate(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, 
             py += 2.0 * (phb[j, 1] * eta[j]).real
         radius[k] = np.sqrt(px * px + py * py)
     return etas, radius, touched
+
+
+def warm_up() -> None:
+    """Compile :func:`integrate` (or load it from numba's cache) now, on one sample of
+    the argument types the twin passes: a real-time generator calls this before it
+    streams, so that its first touchdown does not stall it for the compile (seconds on
+    a fresh install)."""
+    c1, c2 = np.zeros(1, complex), np.zeros((1, 1), complex)
+    integrate(c1, c2, c1, c1, c1, np.zeros((1, 2), complex), np.zeros((1, 2), complex), np.zeros(2),
+              np.zeros((1, 2)), 1.0, 1.0, 0.0, 0.0, 1)

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from hgb_core.modal import TWO_PI
-from .model import ModalPoint, TwinConfig, TwinModel, TwinRig, interpolate
+from .model import ModalPoint, TwinConfig, TwinModel, TwinRig
+from .ramp import interpolate
 
 #: An impact hammer's impulse on the disc (N s): about 100 N over 1 ms.  At 0.01 N s the
 #: free decays drowned in the ambient response (no impact found in 12 s at 2 s periods).
