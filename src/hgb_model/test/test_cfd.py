@@ -13,7 +13,7 @@ from hgb_core.paper import TABLE2
 from hgb_model.cfd import cli
 from hgb_model.cfd import T_LIMITS, CaseError, CaseSpec, Counts, read_spec, write_case
 from hgb_model.cfd import cfd_values, mre_values
-from hgb_model.cfd import INSTALL_HINT, available, internal_field
+from hgb_model.cfd import INSTALL_HINT, available, celik, internal_field
 from hgb_model.film import Bearing
 
 CONTRACT = {'force_n', 'mass_flow_in', 'mass_flow_out', 'converged', 'iterations', 'mre_force_n', 'mre_mass_flow'}
@@ -52,15 +52,38 @@ def choked_flow(area, p0, T0, gas_constant=287.06, gamma=1.4):
 
 
 def test_coarse_case_converges_and_conserves_mass(solved, capsys, geometry):
+    """The default model (k-epsilon) on the coarse mesh: Table 1's
+    residual targets met, inlet and outlet flows equal to 1e-4, k and epsilon finite
+    and positive everywhere, below a bound (k under the jet's kinetic energy)."""
     capsys.readouterr()
     assert cli.main(['force', str(solved), '--bearing', geometry, '--json']) == 0
     rep = json.loads(capsys.readouterr().out)
     assert CONTRACT <= set(rep)
     assert rep['converged'] and 0 < rep['iterations'] < 8000
-    assert rep['mass_flow_in'] > 0
+    assert rep['mass_flow_in'] > 0 and abs(rep['mass_flow_imbalance']) <= 1e-4
     assert abs(rep['mass_flow_in'] - rep['mass_flow_out']) <= 0.01 * rep['mass_flow_in']
     lo, hi = rep['temperature_range']
     assert T_LIMITS[0] < lo < hi < T_LIMITS[1] and hi <= 288.0 * 1.01      # adiabatic: no gas hotter than its supply
+    run = json.loads((solved / 'run.json').read_text())
+    assert run['turbulence'] == 'kEpsilon' and run['turbulence_bounded']
+    assert all(v <= 1e-6 for k, v in run['residuals'].items() if k != 'p') and run['residuals']['p'] <= 1e-4
+    k = internal_field(solved / str(run['iterations']) / 'k')
+    eps = internal_field(solved / str(run['iterations']) / 'epsilon')
+    assert np.all(np.isfinite(k)) and k.min() > 0 and np.all(np.isfinite(eps)) and eps.min() > 0
+    assert k.max() < 0.5 * 330.0 ** 2              # below the kinetic energy of a sonic jet (m^2/s^2)
+
+
+def test_gci_is_celiks_worked_example():
+    """Celik et al. (2008), Table 1, case 1: phi 6.063 / 5.972 / 5.863 on 18000 /
+    8000 / 4500 cells (2-D): p 1.53, phi_ext 6.1685, e_a 1.5 %, e_ext 1.71 %, GCI 2.17 %."""
+    g = celik((6.063, 5.972, 5.863), (18000, 8000, 4500), dimensions=2)
+    assert g['order'] == pytest.approx(1.53, abs=0.005)
+    assert g['extrapolated'] == pytest.approx(6.1685, abs=5e-4)
+    assert g['e_a21'] == pytest.approx(0.015, abs=5e-4)
+    assert g['e_ext21'] == pytest.approx(0.0171, abs=5e-4)
+    assert g['gci_fine'] == pytest.approx(0.0217, abs=5e-4)
+    assert g['convergence'] == 'monotonic'
+    assert celik((1.0, 1.1, 0.95), (8000, 3000, 1000))['convergence'] == 'oscillatory'
 
 
 def test_flow_and_force_within_physical_bounds(solved):
@@ -153,10 +176,10 @@ def test_table2_on_a_small_mesh(tmp_path, capsys, geometry):
         assert r['converged'] and abs(r['mass_flow_imbalance']) < 0.01
         assert r['paper_cfd_n'] == TABLE2[r['speed_rpm']][r['pressure_bar']][0]
     for s in (5000, 10000):
-        f = [rows[(s, b)]['cfd_n'] for b in (4, 6, 8)]
+        f = [rows[(s, b)]['force_n'] for b in (4, 6, 8)]
         assert f[0] < f[1] < f[2]
     for b in (4, 6, 8):
-        assert rows[(10000, b)]['cfd_n'] == pytest.approx(rows[(5000, b)]['cfd_n'], rel=0.01)
+        assert rows[(10000, b)]['force_n'] == pytest.approx(rows[(5000, b)]['force_n'], rel=0.01)
     assert out['discharge_coefficient_mean'] is not None
 
 

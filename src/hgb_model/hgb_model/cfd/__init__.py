@@ -15,13 +15,17 @@ in the circumferential direction (the four orifices, fed alike, repeat every
 Modules: :mod:`.foam` writes OpenFOAM dictionaries, :mod:`.case` the geometry,
 the blockMesh mesh and the case, :mod:`.run` runs it, :mod:`.results` reads the
 function objects' output and puts the MRE's force and flow for the same segment
-beside it, :mod:`.cli` is ``hgb-cfd``.
+beside it, :mod:`.turbulence` sets up laminar or RANS flow, :mod:`.gci` the mesh
+study's grid convergence index, :mod:`.cli` is ``hgb-cfd``.
 """
 from .case import DEFAULT_CELLS, T_LIMITS, CaseSpec, from_bearing_file, read_spec, write_case
 from .mesh import CaseError, Counts
 from .run import INSTALL_HINT, RunError, RunResult, available, internal_field, read_run, run_case
 from .results import cfd_values, fitted_discharge_coefficient, force_report, mre_values
+from .gci import celik, mesh_study
+from .turbulence import DEFAULT as DEFAULT_TURBULENCE, MODELS as TURBULENCE_MODELS
 
 __all__ = ['DEFAULT_CELLS', 'T_LIMITS', 'CaseSpec', 'from_bearing_file', 'read_spec', 'write_case', 'CaseError',
            'Counts', 'INSTALL_HINT', 'RunError', 'RunResult', 'available', 'internal_field', 'read_run', 'run_case',
-           'cfd_values', 'fitted_discharge_coefficient', 'force_report', 'mre_values']
+           'cfd_values', 'fitted_discharge_coefficient', 'force_report', 'mre_values', 'celik', 'mesh_study',
+           'DEFAULT_TURBULENCE', 'TURBULENCE_MODELS']

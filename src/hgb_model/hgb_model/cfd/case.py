@@ -11,7 +11,8 @@ towards the bore's edge (where the jet turns into the film, the paper's
 
 Boundary conditions and numerics are the paper's Table 1 (``SEED_TABLE1``):
 fixed pressure and 288 K at the inlet, 100 kPa and 290 K at the outlet,
-laminar flow (``CaseSpec.reynolds_numbers`` shows why), rhoSimpleFoam with
+the turbulence model of :mod:`.turbulence` (low-Reynolds k-epsilon by default; or
+laminar), rhoSimpleFoam with
 SIMPLE, Gauss linear / upwind / linear corrected, the listed relaxation factors
 and residual targets.
 """
@@ -26,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_model.film import Bearing, BearingError
+from . import turbulence as tm
 from .foam import Raw, dictionary
 from .mesh import CaseError, Counts, block_mesh_dict
 
@@ -34,7 +36,7 @@ SEED_TABLE1 = {
     'inlet_temperature': 288.0,
     'outlet_pressure': 100e3,
     'outlet_temperature': 290.0,
-    'relaxation': {'fields': {'p': 0.1, 'rho': 0.7}, 'equations': {'U': 0.9, 'h': 0.7}},
+    'relaxation': {'fields': {'p': 0.1, 'rho': 0.7}, 'equations': {'U': 0.9, 'h': 0.7, 'k': 0.5, 'epsilon': 0.7}},
     'residuals': {'p': 1e-4, 'U': 1e-6, 'h': 1e-6},
     'cells': 145600,
 }
@@ -70,11 +72,14 @@ class CaseSpec:
     outlet_temperature: float = SEED_TABLE1['outlet_temperature']
     counts: Counts = field(default_factory=lambda: Counts.for_cells(DEFAULT_CELLS))
     bearing_source: str = ''
+    turbulence: str = tm.DEFAULT
 
     @classmethod
     def from_bearing(cls, bearing: Bearing, pressure: float, speed_rpm: float = 0.0,
-                     eccentricity=(0.0, 0.0), cells: int = DEFAULT_CELLS, orifice: int = 1) -> 'CaseSpec':
+                     eccentricity=(0.0, 0.0), cells: int = DEFAULT_CELLS, orifice: int = 1,
+                     turbulence: str = tm.DEFAULT) -> 'CaseSpec':
         b = bearing
+        tm.check(turbulence)
         if not b.orifices:
             raise CaseError(f'{b.source or "the bearing"} has no orifices')
         if not 1 <= orifice <= len(b.orifices):
@@ -106,7 +111,7 @@ class CaseSpec:
                    orifice=orifice, orifice_angle_deg=o.angle_deg, orifice_diameter=o.diameter,
                    bore_length=bore, inlet_pressure=float(pressure), speed_rpm=float(speed_rpm),
                    eccentricity=(ex, ey), viscosity=b.viscosity, gas_constant=b.gas_constant,
-                   counts=Counts.for_cells(cells), bearing_source=b.source)
+                   counts=Counts.for_cells(cells), bearing_source=b.source, turbulence=turbulence)
 
     # -- derived geometry, m ------------------------------------------------------------
     @property
@@ -139,6 +144,14 @@ class CaseSpec:
         return {'bore': 4 * mass_flow / (math.pi * d * mu), 'film_at_curtain': mass_flow / (math.pi * d * mu),
                 'couette': rho * self.surface_speed * self.film_thickness / mu}
 
+    def flow_estimate(self) -> float:
+        """The quarter bearing's mass flow (kg/s) that a choked curtain of the film's
+        entrance (area pi d h, C_d 0.9) passes: the scale of the inlet's turbulence."""
+        k = 1.4
+        crit = (2 / (k + 1)) ** ((k + 1) / (2 * (k - 1)))
+        return (0.9 * math.pi * self.orifice_diameter * self.film_thickness * self.inlet_pressure
+                * math.sqrt(k / (self.gas_constant * self.inlet_temperature)) * crit)
+
     def to_dict(self) -> dict:
         d = asdict(self)
         d['counts'] = asdict(self.counts)
@@ -151,6 +164,7 @@ class CaseSpec:
         d = {k: v for k, v in d.items() if k in cls.__dataclass_fields__}
         d['counts'] = Counts(**d['counts'])
         d['eccentricity'] = tuple(d['eccentricity'])
+        d.setdefault('turbulence', 'laminar')          # cases written before the option were laminar
         return cls(**d)
 
 
@@ -180,11 +194,16 @@ def fields(spec: CaseSpec) -> dict[str, str]:
         'inlet': {'type': 'pressureInletOutletVelocity', 'value': Raw('uniform (0 0 0)')},
         'outlet': {'type': 'pressureInletOutletVelocity', 'value': Raw('uniform (0 0 0)')},
         'fixedWall': {'type': 'noSlip'}, 'movingWall': {'type': 'fixedValue', 'value': Raw(u)}, **cyc})
-    return {'0/p': p, '0/T': T, '0/U': U}
+    m = spec.flow_estimate()
+    rho = p_in / (spec.gas_constant * T_in)
+    area = math.pi * spec.orifice_diameter ** 2 / 4
+    turb = tm.fields(spec.turbulence, spec.orifice_diameter, spec.reynolds_numbers(m)['bore'], m / (rho * area),
+                     _field)
+    return {'0/p': p, '0/T': T, '0/U': U, **turb}
 
 
 def constant(spec: CaseSpec) -> dict[str, str]:
-    """Air as a perfect gas, constant viscosity (the bearing file's), laminar."""
+    """Air as a perfect gas, constant viscosity (the bearing file's); the turbulence model."""
     thermo = {
         'thermoType': {'type': 'heRhoThermo', 'mixture': 'pureMixture', 'transport': 'const',
                        'thermo': 'hConst', 'equationOfState': 'perfectGas', 'specie': 'specie',
@@ -195,7 +214,7 @@ def constant(spec: CaseSpec) -> dict[str, str]:
     }
     return {'constant/thermophysicalProperties': dictionary('thermophysicalProperties', 'constant', thermo),
             'constant/turbulenceProperties': dictionary('turbulenceProperties', 'constant',
-                                                        {'simulationType': 'laminar'})}
+                                                        tm.properties(spec.turbulence))}
 
 
 def control_dict(max_iterations: int, pref: float, write_interval: int | None = None) -> str:
@@ -221,7 +240,7 @@ def control_dict(max_iterations: int, pref: float, write_interval: int | None = 
     return dictionary('controlDict', 'system', body)
 
 
-def fv_schemes() -> str:
+def fv_schemes(spec: CaseSpec | None = None) -> str:
     """Table 1: gradient Gauss linear, divergence Gauss upwind, Laplacian Gauss
     linear corrected (the viscous stress's explicit part is a Laplacian-like
     term, Gauss linear)."""
@@ -232,10 +251,13 @@ def fv_schemes() -> str:
                        'div(phi,U)': Raw('bounded Gauss upwind'),
                        'div(phi,h)': Raw('bounded Gauss upwind'),
                        'div(phi,K)': Raw('bounded Gauss upwind'),
+                       **{f'div(phi,{v})': Raw('bounded Gauss upwind')
+                          for v in tm.variables(spec.turbulence if spec else 'laminar')},
                        'div(((rho*nuEff)*dev2(T(grad(U)))))': Raw('Gauss linear')},
         'laplacianSchemes': {'default': Raw('Gauss linear corrected')},
         'interpolationSchemes': {'default': 'linear'},
         'snGradSchemes': {'default': 'corrected'},
+        'wallDist': {'method': 'meshWave'},
     }
     return dictionary('fvSchemes', 'system', body)
 
@@ -243,17 +265,21 @@ def fv_schemes() -> str:
 def fv_solution(spec: CaseSpec) -> str:
     """SIMPLE with Table 1's relaxation factors and residual targets."""
     t = SEED_TABLE1
+    turb = tm.variables(spec.turbulence)
+    residuals = {**t['residuals'], **{v: t['residuals']['U'] for v in turb}}      # 1e-6, as U and h
+    equations = {k: v for k, v in t['relaxation']['equations'].items() if k in ('U', 'h')}
+    equations.update({v: tm.RELAXATION[v] for v in turb})
     body = {
         'solvers': {
             # PCG: GAMG stalls at its 1000-sweep cap on these 1:1600 cells (measured)
             'p': {'solver': 'PCG', 'preconditioner': 'DIC', 'tolerance': 1e-10, 'relTol': 0.01, 'maxIter': 200},
-            '"(U|h)"': {'solver': 'smoothSolver', 'smoother': 'symGaussSeidel', 'tolerance': 1e-12,
+            '"(' + '|'.join(['U', 'h'] + turb) + ')"': {'solver': 'smoothSolver', 'smoother': 'symGaussSeidel', 'tolerance': 1e-12,
                         'relTol': 0.01},
         },
         'SIMPLE': {'nNonOrthogonalCorrectors': 0, 'consistent': 'no', 'transonic': 'no',
                    'pMinFactor': 0.5, 'pMaxFactor': 1.5,
-                   'residualControl': {k: v for k, v in t['residuals'].items()}},
-        'relaxationFactors': t['relaxation'],
+                   'residualControl': residuals},
+        'relaxationFactors': {'fields': t['relaxation']['fields'], 'equations': equations},
     }
     return dictionary('fvSolution', 'system', body)
 
@@ -295,7 +321,7 @@ def write_case(spec: CaseSpec, out: str | Path, max_iterations: int = 20000, for
     for sub in ('0', 'constant', 'system'):
         (out / sub).mkdir(parents=True, exist_ok=True)
     files = {'system/blockMeshDict': block_mesh_dict(spec), 'system/controlDict': control_dict(max_iterations, spec.outlet_pressure),
-             'system/fvSchemes': fv_schemes(), 'system/fvSolution': fv_solution(spec),
+             'system/fvSchemes': fv_schemes(spec), 'system/fvSolution': fv_solution(spec),
              'system/fvOptions': fv_options(), 'system/decomposeParDict': decompose_dict(2), **fields(spec), **constant(spec)}
     for rel, text in files.items():
         (out / rel).write_text(text)

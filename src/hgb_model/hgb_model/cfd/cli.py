@@ -1,9 +1,15 @@
 """hgb-cfd: the paper's CFD check of the injection zone with OpenFOAM (docs/cfd.md).
 
-  hgb-cfd case  [--bearing FILE] --pressure PA [--speed RPM] [--eccentricity EX,EY] [--cells N] --out DIR
+  hgb-cfd case  [--bearing FILE] --pressure PA [--speed RPM] [--eccentricity EX,EY] [--cells N]
+                [--turbulence MODEL] --out DIR
   hgb-cfd run   DIR [--processes N] [--max-iterations N] [--json]
   hgb-cfd force DIR [--bearing FILE] [--json]
-  hgb-cfd table2 [--cells N] [--processes N] [--work DIR] [--json]
+  hgb-cfd table2 [--turbulence MODEL] [--cells N] [--processes N] [--work DIR] [--json]
+  hgb-cfd mesh-study --pressure PA [--speed RPM] [--turbulence MODEL] [--cells N] [--ratio R]
+                [--work DIR] [--json]
+
+MODEL: kEpsilon (default: the paper's model), laminar, LaunderSharmaKE, realizableKE,
+RNGkEpsilon, kOmegaSST (docs/cfd.md: the near-wall treatment and why).
 
 Exit codes: 0 done (``run``: converged), 1 a run that did not converge or failed,
 2 bad input or OpenFOAM missing.
@@ -25,7 +31,8 @@ from hgb_core.paper import PAPER_LEVELS, TABLE2
 from hgb_core.provenance import path_record, provenance
 from hgb_model.film import numbers
 from hgb_model.film import Bearing, BearingError
-from .case import DEFAULT_CELLS, CaseError, CaseSpec, Counts, write_case
+from . import turbulence as tm
+from .case import DEFAULT_CELLS, SEED_TABLE1, CaseError, CaseSpec, Counts, write_case
 from .results import force_report
 from .run import RunError, run_case
 
@@ -49,6 +56,8 @@ def _parser() -> Parser:
     c.add_argument('--eccentricity', metavar='EX,EY', default='0,0', help='journal centre, m (default 0,0)')
     c.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help=f'about N cells (default {DEFAULT_CELLS})')
     c.add_argument('--orifice', type=int, default=1, metavar='K', help='the orifice the segment is centred on (default 1)')
+    c.add_argument('--turbulence', default=tm.DEFAULT, choices=list(tm.MODELS), metavar='MODEL',
+                   help=f'laminar or a RANS model (default {tm.DEFAULT}: docs/cfd.md says why)')
     c.add_argument('--out', required=True, metavar='DIR', help='case directory (created; not an earlier case)')
     c.add_argument('--force', action='store_true', help='replace an earlier case in --out, its results removed')
     c.add_argument('--json', action='store_true')
@@ -63,11 +72,27 @@ def _parser() -> Parser:
     f.add_argument('--json', action='store_true')
     t = sub.add_parser('table2', help='the paper\'s Table 2: paper CFD and MRE beside ours, and the fitted C_d')
     t.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help=f'about N cells (default {DEFAULT_CELLS})')
-    t.add_argument('--processes', type=int, default=1, metavar='N', help='MPI processes per case (default 1)')
+    t.add_argument('--processes', type=int, default=2, metavar='N',
+                   help='processes in all: N cases run side by side, one process each (default 2)')
+    t.add_argument('--turbulence', default=tm.DEFAULT, choices=list(tm.MODELS), metavar='MODEL',
+                   help=f'laminar or a RANS model (default {tm.DEFAULT})')
     t.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')
     t.add_argument('--work', metavar='DIR', help='keep the six cases here (default: a temporary directory)')
     t.add_argument('--max-iterations', type=int, default=20000, metavar='N', help='iteration cap per case (default 20000)')
     t.add_argument('--json', action='store_true')
+    m = sub.add_parser('mesh-study', help='three meshes refined by a constant ratio: observed order and GCI '
+                                          '(Celik et al. 2008) of the force and the mass flow')
+    m.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')
+    m.add_argument('--pressure', type=finite_type('--pressure', 0.0, MAX_PRESSURE), required=True, metavar='PA')
+    m.add_argument('--speed', type=finite_type('--speed', 0.0, 80000.0), default=0.0, metavar='RPM')
+    m.add_argument('--turbulence', default=tm.DEFAULT, choices=list(tm.MODELS), metavar='MODEL')
+    m.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help='the coarsest mesh (default %(default)s)')
+    m.add_argument('--ratio', type=finite_type('--ratio', 1.1, 3.0), default=1.3, metavar='R',
+                   help='refinement ratio of every cell count (default %(default)s)')
+    m.add_argument('--processes', type=int, default=3, metavar='N', help='meshes run side by side (default 3)')
+    m.add_argument('--max-iterations', type=int, default=20000, metavar='N')
+    m.add_argument('--work', metavar='DIR', help='keep the three cases here (default: a temporary directory)')
+    m.add_argument('--json', action='store_true')
     return p
 
 
@@ -84,7 +109,7 @@ def _progress(every: int = 250):
 def cmd_case(a) -> int:
     bearing = Bearing.from_file(a.bearing)
     ecc = numbers(a.eccentricity, 2, '--eccentricity')
-    spec = CaseSpec.from_bearing(bearing, a.pressure, a.speed, ecc, a.cells, a.orifice)
+    spec = CaseSpec.from_bearing(bearing, a.pressure, a.speed, ecc, a.cells, a.orifice, a.turbulence)
     out = write_case(spec, a.out, force=a.force)
     d = spec.to_dict()
     if a.json:
@@ -97,7 +122,7 @@ def cmd_case(a) -> int:
         print(f'  inlet {spec.inlet_pressure / 1e3:.1f} kPa at {spec.inlet_temperature:g} K, outlet '
               f'{spec.outlet_pressure / 1e3:g} kPa at {spec.outlet_temperature:g} K, journal {spec.speed_rpm:g} rpm '
               f'({spec.surface_speed:.2f} m/s)')
-        print(f'  {spec.counts.cells} cells; next: hgb-cfd run {out}')
+        print(f'  {spec.counts.cells} cells, {spec.turbulence}; next: hgb-cfd run {out}')
     return 0
 
 
@@ -142,29 +167,64 @@ def cmd_force(a) -> int:
     return 0
 
 
-def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterations: int) -> dict:
-    rows, t0 = [], time.perf_counter()
+def not_converged_reason(res) -> str:
+    """Why a run is not converged, in numbers: the residuals above Table 1's targets
+    (1e-4 for p, 1e-6 for the rest) at the cap, the force's drift, or the failure."""
+    if res.failed:
+        return f'failed: {res.failed}'
+    if res.temperature_limited:
+        return 'the temperature reached the limiter\'s bound'
+    targets = SEED_TABLE1['residuals']
+    above = [f'{k} {v:.1e} > {targets.get(k[0] if k[0] in "Uh" else k, targets["U"]):.0e}'
+             for k, v in res.residuals.items() if v > targets.get(k[0] if k[0] in 'Uh' else k, targets['U'])]
+    return (f'at the {res.iterations}-iteration cap the residuals stayed above the targets: {", ".join(above)}'
+            + ('' if res.force_change is None or not np.isfinite(res.force_change)
+               else f'; the force drifted by {res.force_change:.1e} over the last tenth'))
+
+
+def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterations: int,
+           turbulence: str = tm.DEFAULT) -> dict:
+    """The six Table 2 cases, ``processes`` of them side by side (each on one process:
+    on these meshes that is faster than MPI within a case), progress per case."""
+    from concurrent.futures import ThreadPoolExecutor
+    t0 = time.perf_counter()
+    jobs = []
     for rpm, levels in TABLE2.items():
         for bar, (paper_cfd, paper_mre) in levels.items():
             p = PAPER_LEVELS[bar]
             case = work / f'p{bar}bar_{rpm}rpm'
-            spec = CaseSpec.from_bearing(bearing, p, rpm, (0.0, 0.0), cells)
-            write_case(spec, case, force=True)
-            print(f'{bar} bar, {rpm} rpm: {case}', file=sys.stderr, flush=True)
-            res = run_case(case, processes, max_iterations, progress=_progress(1000))
-            if res.failed:
-                raise RunError(f'{case}: {res.failed}')
-            rep = force_report(case, bearing)
-            rows.append({'speed_rpm': rpm, 'pressure_bar': bar, 'inlet_pressure': p,
-                         'paper_cfd_n': paper_cfd, 'paper_mre_n': paper_mre,
-                         'cfd_n': rep['radial_force_n'], 'mre_n': rep['mre_radial_force_n'],
-                         'cfd_mass_flow': rep['mass_flow_in'], 'mre_mass_flow': rep['mre_mass_flow'],
-                         'mass_flow_imbalance': rep['mass_flow_imbalance'],
-                         'fitted_discharge_coefficient': rep['fitted_discharge_coefficient'],
-                         'converged': rep['converged'], 'iterations': rep['iterations'], 'seconds': res.seconds,
-                         'force_change': res.to_dict()['force_change'], 'residuals': res.residuals})
-    cds = [r['fitted_discharge_coefficient'] for r in rows if r['fitted_discharge_coefficient'] is not None]
-    return {'rows': rows, 'cells': Counts.for_cells(cells).cells,
+            write_case(CaseSpec.from_bearing(bearing, p, rpm, (0.0, 0.0), cells, turbulence=turbulence), case,
+                       force=True)
+            jobs.append((rpm, bar, p, paper_cfd, paper_mre, case))
+
+    def one(job):
+        rpm, bar, p, paper_cfd, paper_mre, case = job
+        print(f'  {bar} bar, {rpm} rpm: started ({case})', file=sys.stderr, flush=True)
+        res = run_case(case, 1, max_iterations)
+        rep = force_report(case, bearing) if not res.failed else None
+        print(f'  {bar} bar, {rpm} rpm: {"converged" if res.converged else "NOT converged"} after {res.iterations} '
+              f'iterations, {res.seconds:.0f} s ({time.perf_counter() - t0:.0f} s in all)', file=sys.stderr, flush=True)
+        return job, res, rep
+    with ThreadPoolExecutor(max_workers=max(int(processes), 1)) as pool:   # each thread waits on one solver
+        done = list(pool.map(one, jobs))
+    rows = []
+    for (rpm, bar, p, paper_cfd, paper_mre, case), res, rep in done:
+        if rep is None:
+            raise RunError(f'{case}: {res.failed}')
+        row = {'speed_rpm': rpm, 'pressure_bar': bar, 'inlet_pressure': p, 'turbulence': turbulence,
+               'paper_cfd_n': paper_cfd, 'paper_mre_n': paper_mre,
+               'force_n': rep['radial_force_n'], 'mre_n': rep['mre_radial_force_n'],
+               'mass_flow_in': rep['mass_flow_in'], 'mass_flow_out': rep['mass_flow_out'],
+               'mre_mass_flow': rep['mre_mass_flow'], 'mass_flow_imbalance': rep['mass_flow_imbalance'],
+               'c_d': rep['fitted_discharge_coefficient'],
+               'converged': rep['converged'], 'iterations': rep['iterations'], 'seconds': res.seconds,
+               'force_change': res.to_dict()['force_change'], 'residuals': res.residuals,
+               'turbulence_range': res.to_dict().get('turbulence_range')}
+        if not row['converged']:
+            row['reason'] = not_converged_reason(res)
+        rows.append(row)
+    cds = [r['c_d'] for r in rows if r['c_d'] is not None]
+    return {'rows': rows, 'cells': Counts.for_cells(cells).cells, 'turbulence': turbulence,
             'discharge_coefficient_mean': float(np.mean(cds)) if cds else None,
             'discharge_coefficient_range': [float(min(cds)), float(max(cds))] if cds else None,
             'seconds': time.perf_counter() - t0, 'processes': processes}
@@ -173,27 +233,30 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
 def cmd_table2(a) -> int:
     bearing = Bearing.from_file(a.bearing)
     if a.work:
-        out = table2(a.cells, a.processes, bearing, Path(a.work), a.max_iterations)
+        out = table2(a.cells, a.processes, bearing, Path(a.work), a.max_iterations, a.turbulence)
     else:
         with tempfile.TemporaryDirectory(prefix='hgb-cfd-') as tmp:
-            out = table2(a.cells, a.processes, bearing, Path(tmp), a.max_iterations)
+            out = table2(a.cells, a.processes, bearing, Path(tmp), a.max_iterations, a.turbulence)
     if a.json:
         print(json.dumps({**out, 'inputs': _inputs(a)}, indent=2))
     else:
-        print(f'Quarter-bearing film force (N), paper Table 2 beside ours ({out["cells"]} cells, '
+        print(f'Quarter-bearing film force (N), paper Table 2 beside ours ({out["cells"]} cells, {out["turbulence"]}, '
               f'{out["seconds"]:.0f} s on {out["processes"]} process{"es" if out["processes"] > 1 else ""})')
         print(f'{"speed":>9} {"inlet":>9} {"paper CFD":>10} {"paper MRE":>10} {"our CFD":>9} {"our MRE":>9} '
               f'{"CFD g/s":>9} {"MRE g/s":>9} {"fit C_d":>8}')
         for r in out['rows']:
-            cd = r['fitted_discharge_coefficient']
+            cd = r['c_d']
             print(f'{r["speed_rpm"]:>5} rpm {r["inlet_pressure"] / 1e3:>5.1f}kPa {r["paper_cfd_n"]:>10.2f} '
-                  f'{r["paper_mre_n"]:>10.2f} {r["cfd_n"]:>9.2f} {r["mre_n"]:>9.2f} {r["cfd_mass_flow"] * 1e3:>9.4f} '
+                  f'{r["paper_mre_n"]:>10.2f} {r["force_n"]:>9.2f} {r["mre_n"]:>9.2f} {r["mass_flow_in"] * 1e3:>9.4f} '
                   f'{r["mre_mass_flow"] * 1e3:>9.4f} {"-" if cd is None else f"{cd:.4f}":>8}'
                   + ('' if r['converged'] else '  NOT converged'))
         if out['discharge_coefficient_mean'] is not None:
             lo, hi = out['discharge_coefficient_range']
             print(f'discharge coefficient matching our CFD\'s flow: {out["discharge_coefficient_mean"]:.4f} '
                   f'(range {lo:.4f} .. {hi:.4f})')
+    for r in out['rows']:
+        if not r['converged'] and not a.json:
+            print(f'{r["pressure_bar"]} bar, {r["speed_rpm"]} rpm not converged: {r["reason"]}', file=sys.stderr)
     return 0 if all(r['converged'] for r in out['rows']) else 1
 
 
@@ -208,7 +271,37 @@ def _inputs(a) -> dict:
     return provenance('hgb-cfd', 'hgb_model', command=a.command, **extra)
 
 
-COMMANDS = {'case': cmd_case, 'run': cmd_run, 'force': cmd_force, 'table2': cmd_table2}
+def cmd_mesh_study(a) -> int:
+    from .gci import mesh_study
+    bearing = Bearing.from_file(a.bearing)
+    spec = CaseSpec.from_bearing(bearing, a.pressure, a.speed, (0.0, 0.0), a.cells, turbulence=a.turbulence)
+
+    def go(work):
+        print(f'three meshes from {spec.counts.cells} cells, ratio {a.ratio:g}, side by side ...', file=sys.stderr,
+              flush=True)
+        return mesh_study(spec, Path(work), a.ratio, a.processes, a.max_iterations, bearing)
+    if a.work:
+        out = go(a.work)
+    else:
+        with tempfile.TemporaryDirectory(prefix='hgb-cfd-') as tmp:
+            out = go(tmp)
+    if a.json:
+        print(json.dumps({**out, 'inputs': _inputs(a)}, indent=2))
+    else:
+        print(f'mesh study, {a.pressure / 1e3:.1f} kPa, {a.speed:g} rpm, {out["turbulence"]}')
+        for m in out['meshes']:
+            print(f'  {m["cells"]:7d} cells: force {m["force_n"]:.3f} N, mass flow {m["mass_flow_in"] * 1e3:.5f} g/s, '
+                  f'{"converged" if m["converged"] else "NOT converged"} ({m["iterations"]} iterations, '
+                  f'{m["seconds"]:.0f} s)')
+        for q in ('force', 'mass_flow'):
+            g = out.get(q)
+            if g:
+                print(f'  {q}: {g["convergence"]}, observed order {g["order"] if g["order"] is None else round(g["order"], 2)}, '
+                      f'extrapolated {g["extrapolated"]:.6g}, GCI (fine) {100 * g["gci_fine"]:.2f} %')
+    return 0 if all(m['converged'] for m in out['meshes']) else 1
+
+
+COMMANDS = {'case': cmd_case, 'run': cmd_run, 'force': cmd_force, 'table2': cmd_table2, 'mesh-study': cmd_mesh_study}
 
 
 def _main(argv) -> int:

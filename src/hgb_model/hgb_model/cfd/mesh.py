@@ -64,6 +64,15 @@ class Counts:
         return self.planform * self.ny + self.disk * self.nb
 
     @classmethod
+    def factor_for(cls, counts: 'Counts') -> float:
+        """The scale factor of :meth:`scaled` that gives ``counts`` (the search of
+        :meth:`for_cells`: the first factor of the grid that gives them)."""
+        for f in np.geomspace(0.3, 40, 600):
+            if cls.scaled(float(f)) == counts:
+                return float(f)
+        raise CaseError(f'{counts} are not the counts of a scaled mesh')
+
+    @classmethod
     def for_cells(cls, n: int) -> 'Counts':
         """The counts whose total is nearest ``n`` (cells grow about as f^3)."""
         if not (isinstance(n, int) and 500 <= n <= 5_000_000):

@@ -26,35 +26,32 @@ from scipy.optimize import brentq
 
 from hgb_model.film import Bearing, BearingModel
 from .case import CaseError, CaseSpec, read_spec
-from .run import read_run
+from .run import function_object_rows, read_run
 
 #: MRE grid for the segment comparisons (n_theta x n_z over the whole bearing).
 MRE_GRID = (96, 32)
 _NUM = r'[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?'
 
 
-def _last_row(path: Path) -> list[float]:
-    if not path.exists():
-        raise CaseError(f'{path} is missing: the run wrote no function-object output')
-    rows = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith('#')]
+def _last_row(case: Path, name: str, file: str) -> list[float]:
+    rows = function_object_rows(case, name, file)
     if not rows:
-        raise CaseError(f'{path} is empty')
-    return [float(x) for x in re.findall(_NUM, rows[-1])]
+        raise CaseError(f'{case / "postProcessing" / name}: the run wrote no {file}')
+    return rows[-1]
 
 
 def cfd_values(case: str | Path) -> dict:
     """Force (N, bearing frame x, y) and mass flows (kg/s) of the quarter bearing."""
     case = Path(case)
     spec = read_spec(case)
-    pp = case / 'postProcessing'
-    force = _last_row(pp / 'journalForce' / '0' / 'force.dat')        # time, total xyz, pressure xyz, viscous xyz
+    force = _last_row(case, 'journalForce', 'force.dat')        # time, total xyz, pressure xyz, viscous xyz
     fx, fy = force[1], force[2]
     a = math.radians(spec.orifice_angle_deg)
     e_r, e_t = np.array([math.cos(a), math.sin(a)]), np.array([-math.sin(a), math.cos(a)])
     k = spec.symmetry_factor
     F = k * (fx * e_t + fy * e_r)
-    m_in = -k * _last_row(pp / 'inletFlow' / '0' / 'surfaceFieldValue.dat')[1]
-    m_out = k * _last_row(pp / 'outletFlow' / '0' / 'surfaceFieldValue.dat')[1]
+    m_in = -k * _last_row(case, 'inletFlow', 'surfaceFieldValue.dat')[1]
+    m_out = k * _last_row(case, 'outletFlow', 'surfaceFieldValue.dat')[1]
     return {'force_n': [float(F[0]), float(F[1])], 'radial_force_n': float(-k * fy),
             'pressure_force_n': float(-k * force[5]), 'shear_force_n': float(k * force[7]),
             'mass_flow_in': float(m_in), 'mass_flow_out': float(m_out)}
@@ -121,4 +118,61 @@ def force_report(case: str | Path, bearing: Bearing) -> dict:
             'fitted_discharge_coefficient': cd, 'fit_note': why,
             'inlet_pressure': spec.inlet_pressure, 'speed_rpm': spec.speed_rpm, 'cells': spec.counts.cells,
             'film_thickness': spec.film_thickness, 'temperature_range': run['temperature_range'],
-            'reynolds_numbers': spec.reynolds_numbers(cfd['mass_flow_in'])}
+            'reynolds_numbers': spec.reynolds_numbers(cfd['mass_flow_in']),
+            'turbulence': run.get('turbulence', 'laminar'), 'turbulence_range': run.get('turbulence_range', {}),
+            'y_plus': run.get('y_plus', {})}
+
+
+def film_profile(case: str | Path) -> dict:
+    """The film's mid-thickness pressure (Pa) and Mach number along the circumferential
+    line through the orifice (the mid-plane's first row of cells), against the
+    distance from the orifice's axis (m), and the depression past the curtain: the
+    lowest pressure within 2 radii of the axis against the highest beyond it, out to
+    4 radii (the paper's Fig. 13: the jet's acceleration, then its recovery)."""
+    from .run import _latest_time, foam_env, internal_field, _tool
+    case = Path(case)
+    spec = read_spec(case)
+    latest = _latest_time(case)
+    if latest is None:
+        raise CaseError(f'{case} has no solution')
+    if not (latest / 'C').exists():
+        _tool(case, ['postProcess', '-func', 'writeCellCentres', '-latestTime'], 'log.writeCellCentres', foam_env())
+    C = _vectors(latest / 'C')
+    p = internal_field(latest / 'p')
+    T = internal_field(latest / 'T')
+    U = _vectors(latest / 'U')
+    h, r0 = spec.film_thickness, spec.orifice_diameter / 2
+    film = np.nonzero(C[:, 1] < h)[0]
+    # per column of the film (its cells' x, z), the cell nearest mid-film; per x, the
+    # column nearest the symmetry plane: the line through the orifice's axis
+    cols: dict = {}
+    for k in film:
+        key = (round(float(C[k, 0]), 9), round(float(C[k, 2]), 9))
+        if key not in cols or abs(C[k, 1] - h / 2) < abs(C[cols[key], 1] - h / 2):
+            cols[key] = k
+    nearest: dict = {}                          # per x, the column nearest the symmetry plane
+    for (x, z), k in cols.items():
+        if x not in nearest or z < nearest[x][0]:
+            nearest[x] = (z, k)
+    line = [k for z, k in nearest.values() if z < max(0.3 * r0, 0.5 * np.sort([v[0] for v in nearest.values()])[-1])]
+    dist = [float(abs(C[k, 0])) for k in line]
+    pp = [float(p[k]) for k in line]
+    mach = [float(np.linalg.norm(U[k]) / math.sqrt(1.4 * spec.gas_constant * T[k])) for k in line]
+    order = np.argsort(dist)
+    d, pr, ma = np.array(dist)[order], np.array(pp)[order], np.array(mach)[order]
+    near = (d > r0) & (d <= 2 * r0)
+    far = (d > 2 * r0) & (d <= 4 * r0)
+    dep = None
+    if near.any() and far.any():
+        dep = {'lowest_pa': float(pr[near].min()), 'at_m': float(d[near][np.argmin(pr[near])]),
+               'recovery_pa': float(pr[far].max()), 'recovery_at_m': float(d[far][np.argmax(pr[far])]),
+               'max_mach': float(ma.max())}
+    return {'distance_m': d.tolist(), 'pressure_pa': pr.tolist(), 'mach': ma.tolist(), 'depression': dep}
+
+
+def _vectors(path: Path) -> np.ndarray:
+    """A volVectorField's internal values, (n, 3)."""
+    m = re.search(r'internalField\s+nonuniform\s+List<vector>\s*(\d+)\s*\((.*?)\)\s*;', path.read_text(), re.S)
+    if not m:
+        raise CaseError(f'{path}: no vector internalField')
+    return np.array([v.split() for v in re.findall(r'\(([^()]*)\)', m.group(2))], float)

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import turbulence as tm
 from .case import T_LIMITS, CaseError, control_dict, decompose_dict, read_spec
 from hgb_core.errors import ModelError
 
@@ -73,6 +74,13 @@ class RunResult:
     temperature_limited: bool = False
     failed: str = ''
     force_change: float = float('nan')
+    turbulence: str = 'laminar'
+    #: each turbulence field's internal range [min, max] and whether all of them are
+    #: finite and positive (a RAS solution with k or epsilon <= 0 is not one)
+    turbulence_range: dict = field(default_factory=dict)
+    turbulence_bounded: bool = True
+    #: y+ of the first cells per wall patch, {patch: [min, mean, max]} (RAS runs)
+    y_plus: dict = field(default_factory=dict)
 
     # force_change: relative change of the journal force over the last tenth of the
     # iterations (a run stopped at the cap can still be stationary in what it reports)
@@ -147,22 +155,27 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
             mpi.append('--allow-run-as-root')
         solver = mpi + ['--oversubscribe', 'rhoSimpleFoam', '-parallel']
         env.setdefault('OMPI_MCA_btl_vader_single_copy_mechanism', 'none')
-    iterations, residuals, converged = 0, {}, False
-    with open(case / 'log.rhoSimpleFoam', 'w') as log:
-        proc = subprocess.Popen(solver + ['-case', str(case)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                env=env, text=True, bufsize=1)
-        for line in proc.stdout:
-            log.write(line)
-            if line.startswith('Time = '):
-                if iterations and progress:
-                    progress(iterations, residuals)
-                iterations = int(float(line.split()[2]))
-                residuals = {}
-            elif (m := _RESIDUAL.search(line)) and m.group(1) not in residuals:
-                residuals[m.group(1)] = float(m.group(2))
-            elif _CONVERGED.search(line):
-                converged = True
-        rc = proc.wait()
+    turbulent = spec.turbulence != 'laminar'
+    first = min(LAMINAR_START, max_iterations) if turbulent else max_iterations
+    if turbulent:
+        # the RAS model started from a laminar flow: from the cold start (gas at rest,
+        # 100 kPa against the inlet's 800) the first SIMPLE corrections overshoot by
+        # orders of magnitude, which the laminar case rides out (the temperature limiter)
+        # and the turbulence equations do not (k, epsilon unbounded within 10 iterations)
+        _turbulence_properties(case, 'laminar')
+        (case / 'system' / 'controlDict').write_text(control_dict(first, spec.outlet_pressure))
+    iterations, residuals, converged, rc = _solve(solver, case, env, progress, 'w')
+    if turbulent and rc == 0 and first < max_iterations:
+        if processes > 1:
+            _tool(case, ['reconstructPar', '-latestTime'], 'log.reconstructPar', env)
+        latest = _latest_time(case)
+        for name in ['nut', 'alphat'] + tm.variables(spec.turbulence):
+            shutil.copy(case / '0' / name, latest / name)
+        _turbulence_properties(case, spec.turbulence)
+        (case / 'system' / 'controlDict').write_text(control_dict(max_iterations, spec.outlet_pressure))
+        if processes > 1:
+            _tool(case, ['decomposePar', '-force', '-latestTime'], 'log.decomposePar2', env)
+        iterations, residuals, converged, rc = _solve(solver, case, env, progress, 'a')
     failed = ''
     if rc != 0:
         lines = (case / 'log.rhoSimpleFoam').read_text().splitlines()
@@ -179,20 +192,86 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
         lo, hi = T_LIMITS
         limited = bool(T.min() <= lo * 1.001 or T.max() >= hi * 0.999)
         converged = converged and not limited
+    t_fields, bounded = {}, True
+    for v in tm.variables(spec.turbulence):
+        if latest is not None and (latest / v).exists():
+            x = internal_field(latest / v)
+            t_fields[v] = [float(x.min()), float(x.max())]
+            bounded = bounded and bool(np.all(np.isfinite(x)) and x.min() > 0)
+        else:
+            bounded = False
+    converged = converged and bounded
+    y_plus = _y_plus(case, env) if turbulent and rc == 0 else {}
     result = RunResult(force_change=force_change(case), converged=converged, iterations=iterations, seconds=time.perf_counter() - t0,
                        residuals=residuals, cells=spec.counts.cells, processes=processes, mesh_warnings=warnings,
-                       temperature_range=t_range, temperature_limited=limited, failed=failed)
+                       temperature_range=t_range, temperature_limited=limited, failed=failed,
+                       turbulence=spec.turbulence, turbulence_range=t_fields, turbulence_bounded=bounded,
+                       y_plus=y_plus)
     (case / 'run.json').write_text(json.dumps(result.to_dict(), indent=2) + '\n')
     return result
 
 
+_YPLUS = re.compile(r'patch (\w+) y\+ : min = ([-+0-9.eE]+), max = ([-+0-9.eE]+), average = ([-+0-9.eE]+)')
+
+
+def _y_plus(case: Path, env: dict) -> dict:
+    """y+ per wall patch of the latest time (OpenFOAM's yPlus function object)."""
+    _tool(case, ['rhoSimpleFoam', '-postProcess', '-func', 'yPlus', '-latestTime'], 'log.yPlus', env)
+    return {m.group(1): [float(m.group(2)), float(m.group(4)), float(m.group(3))]
+            for m in _YPLUS.finditer((case / 'log.yPlus').read_text())}
+
+
+#: Iterations of laminar flow a RAS run starts from (see run_case).
+LAMINAR_START = 1500
+
+
+def _turbulence_properties(case: Path, model: str) -> None:
+    from .foam import dictionary
+    (case / 'constant' / 'turbulenceProperties').write_text(
+        dictionary('turbulenceProperties', 'constant', tm.properties(model)))
+
+
+def _solve(solver: list, case: Path, env: dict, progress, mode: str):
+    """Run the solver to its controlDict's end (from the latest time), the log
+    appended with ``mode`` 'a'; returns (iteration, last residuals, converged, exit code)."""
+    iterations, residuals, converged = 0, {}, False
+    with open(case / 'log.rhoSimpleFoam', mode) as log:
+        proc = subprocess.Popen(solver + ['-case', str(case)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                env=env, text=True, bufsize=1)
+        for line in proc.stdout:
+            log.write(line)
+            if line.startswith('Time = '):
+                if iterations and progress:
+                    progress(iterations, residuals)
+                iterations = int(float(line.split()[2]))
+                residuals = {}
+            elif (m := _RESIDUAL.search(line)) and m.group(1) not in residuals:
+                residuals[m.group(1)] = float(m.group(2))
+            elif _CONVERGED.search(line):
+                converged = True
+        rc = proc.wait()
+    return iterations, residuals, converged, rc
+
+
+def function_object_rows(case: Path, name: str, file: str) -> list[list[float]]:
+    """The rows a function object wrote over the whole run: one file per start time
+    (``postProcessing/NAME/START/FILE``; a RAS run restarts from its laminar start),
+    concatenated in time order."""
+    base = case / 'postProcessing' / name
+    starts = sorted((d for d in base.iterdir() if d.is_dir() and re.fullmatch(r'\d+(\.\d+)?', d.name)),
+                    key=lambda d: float(d.name)) if base.exists() else []
+    rows = []
+    for d in starts:
+        if (d / file).exists():
+            rows += [[float(x) for x in re.findall(r'[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?', ln)]
+                     for ln in (d / file).read_text().splitlines() if ln.strip() and not ln.startswith('#')]
+    return rows
+
+
 def force_change(case: Path) -> float:
     """|F(N) - F(0.9 N)| / |F(N)| of the journal's radial force over the run's N iterations."""
-    path = case / 'postProcessing' / 'journalForce' / '0' / 'force.dat'
-    if not path.exists():
-        return float('nan')
-    rows = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith('#')]
-    fy = np.array([float(re.findall(r'[-+]?\d*\.?\d+(?:[eE][-+]?\d+)?', r)[2]) for r in rows])
+    rows = function_object_rows(case, 'journalForce', 'force.dat')
+    fy = np.array([r[2] for r in rows])
     if fy.size < 10 or fy[-1] == 0:
         return float('nan')
     return float(abs(fy[-1] - fy[int(0.9 * (fy.size - 1))]) / abs(fy[-1]))

@@ -68,6 +68,14 @@ def _model(a, reduction=True):
     return model, gas, bm
 
 
+def _json(a, out: dict) -> bool:
+    """With --json: the result and its inputs printed as JSON (True: nothing else to print)."""
+    if a.json:
+        out['inputs'] = inputs(a)
+        print(json.dumps(out, indent=2))
+    return bool(a.json)
+
+
 def _check_node(rotor, node, what):
     if not (1 <= node <= rotor.n_nodes):
         raise UsageError(f'{what} at node {node}: the shaft has nodes 1..{rotor.n_nodes}')
@@ -129,9 +137,7 @@ def cmd_unbalance(a) -> int:
         out['plots'] = unbalance(speeds, {'node': probe, 'X': Xp}, {'node': jn, 'X': Xj, 'major_m': major_j}, pk, C,
                                  a.plot, f'1x response to {", ".join(f"{u.kgm / GMM:g} g mm at node {u.node}" for u in ubs)}'
                                  f' ({a.strategy or a.pressures or "none"})')
-    if a.json:
-        out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+    if _json(a, out):
         return 0
     print(f'1x response at node {probe} (probes) and {jn} (journal), {speeds[0]:.0f}-{speeds[-1]:.0f} rpm, '
           f'{len(speeds)} speeds, {seconds:.2f} s')
@@ -176,9 +182,7 @@ def cmd_static(a) -> int:
         from .figures import static
         out['plot'] = static(model.rotor, res, a.plot, f'static deflection under gravity at {a.speed:.0f} rpm '
                                                         f'({out["strategy"]})')
-    if a.json:
-        out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+    if _json(a, out):
         return 0
     print(f'static deflection at {a.speed:.0f} rpm ({out["strategy"]}): weight {res["weight_n"]:.2f} N, largest '
           f'{out["max_deflection_m"] * 1e6:.2f} um')
@@ -228,9 +232,7 @@ def cmd_ucs(a) -> int:
         from .figures import ucs
         Path(a.plot).mkdir(parents=True, exist_ok=True)
         out['plot'] = ucs(k, crit, curves, kb, Path(a.plot) / 'ucs.png')
-    if a.json:
-        out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+    if _json(a, out):
         return 0
     print(f'undamped critical speeds (rpm) against bearing stiffness, {len(k)} stiffnesses, {seconds:.2f} s')
     for i in np.linspace(0, len(k) - 1, min(len(k), 9)).astype(int):
