@@ -1,5 +1,5 @@
 # Run-ups through the stability threshold: no injection (strategy a, the model's threshold
-# near 10800 rpm, the paper's measured 8400 rpm) and strategy b (the model's 19073 rpm), each
+# near 10900 rpm, the paper's model's 8400 rpm) and strategy b (the model's 18653 rpm), each
 # from well below it at 100 rpm/s.  On the twin the journal touches down past the threshold
 # (sensor_node: ERROR); on the rig, stop the run-up by hand at the first sign of growth.
 # hgb-campaign run campaigns/threshold_runup.yaml --out OUT

@@ -168,14 +168,11 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         diagram += cur
         prev = cur
     stable = [p for p in diagram if p.stable and (excluded is None or not excluded(p.frequency_hz, p.damping_factor))]
-    modes = []
     replicates = None
-    for cluster in merge_planar(clusters(stable)):
+
+    def mode_of(cluster):
+        nonlocal replicates
         support = len({p.order for p in cluster})
-        if support < min_fraction * len(orders):
-            continue
-        if np.median([p.contribution for p in cluster]) < min_contribution:
-            continue                                # noise fitted at a few orders
         cluster.sort(key=lambda p: p.order)
         rep = cluster[len(cluster) // 2]
         # the estimate: medians over the cluster's model orders (robust to the order chosen)
@@ -186,8 +183,31 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
             replicates = _leave_one_out(Rb, i)
         f_std, z_std = _jackknife(Rb, i, rep, fs, l, replicates)
         sense = float(np.median([whirl_sense(*p.shape) for p in cluster]))
-        modes.append(IdentifiedMode(f_med, fd_med, z_med, 'forward' if sense >= 0 else 'backward', f_std, z_std,
-                                    rep.shape, rep.order, support, sense))
+        return IdentifiedMode(f_med, fd_med, z_med, 'forward' if sense >= 0 else 'backward', f_std, z_std,
+                              rep.shape, rep.order, support, sense)
+    kept = []
+    for cluster in merge_planar(clusters(stable)):
+        support = len({p.order for p in cluster})
+        if support < min_fraction * len(orders):
+            continue
+        if np.median([p.contribution for p in cluster]) < min_contribution:
+            continue                                # noise fitted at a few orders
+        kept.append((cluster, mode_of(cluster)))
+    # one mode that the frequency gaps cut in two: neighbours of one whirl whose
+    # frequencies differ by less than twice their combined jackknife deviation (a
+    # heavily damped mode's poles scatter over the model orders by more than 1 %)
+    merged = True
+    while merged:
+        merged = False
+        kept.sort(key=lambda cm: cm[1].frequency_hz)
+        for k in range(len(kept) - 1):
+            (ca, a), (cb, b) = kept[k], kept[k + 1]
+            spread = np.hypot(a.frequency_std_hz, b.frequency_std_hz)
+            if a.whirl == b.whirl and np.isfinite(spread) and b.frequency_hz - a.frequency_hz < 2 * spread:
+                kept[k:k + 2] = [(ca + cb, mode_of(ca + cb))]
+                merged = True
+                break
+    modes = [m for _, m in kept]
     modes.sort(key=lambda m: m.frequency_hz)
     return SSIResult(modes, diagram, orders, fs)
 
