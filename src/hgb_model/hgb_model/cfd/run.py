@@ -215,8 +215,12 @@ _YPLUS = re.compile(r'patch (\w+) y\+ : min = ([-+0-9.eE]+), max = ([-+0-9.eE]+)
 
 
 def _y_plus(case: Path, env: dict) -> dict:
-    """y+ per wall patch of the latest time (OpenFOAM's yPlus function object)."""
-    _tool(case, ['rhoSimpleFoam', '-postProcess', '-func', 'yPlus', '-latestTime'], 'log.yPlus', env)
+    """y+ per wall patch of the latest time (OpenFOAM's yPlus function object); empty
+    if it cannot be had (log.yPlus says why): a diagnostic, not a reason to fail a run."""
+    try:
+        _tool(case, ['rhoSimpleFoam', '-postProcess', '-func', 'yPlus', '-latestTime'], 'log.yPlus', env)
+    except RunError:
+        return {}
     return {m.group(1): [float(m.group(2)), float(m.group(4)), float(m.group(3))]
             for m in _YPLUS.finditer((case / 'log.yPlus').read_text())}
 
