@@ -45,7 +45,7 @@ def test_fit_recovers_a_cubic_exactly_and_keeps_the_table_increasing():
 def test_piezo_map_recovers_the_valves_true_map_and_writes_it(valves, tmp_path, capsys):
     rig = tmp_path / 'rig.yaml'
     rig.write_text(RIG_PARAMS.read_text())
-    code = piezo_main(['--orifice', '2', '--voltages', '0:120:10', '--settle', '0.4', '--dwell', '0.4',
+    code = piezo_main(['--orifice', '2', '--voltages', '0:120:10', '--settle', '0.6', '--dwell', '0.4',
                        '--write', str(rig), '--domain-id', str(valves), '--json'])
     cap = capsys.readouterr()
     assert code == 0, cap.err

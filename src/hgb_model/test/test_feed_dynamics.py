@@ -223,13 +223,13 @@ def test_a_narrower_throttle_passes_less():
 def test_regression_guard_the_shipped_files_still_fit_tables_3_4():
     """A regression guard, not a verification: the shipped files were fitted to these
     very tables (docs/fidelity.md), so this only says that no change of the code has
-    moved the model away from its fit.  The curtain at the CFD's C_d 0.9 behind the
+    moved the model away from its fit.  The curtain at the k-epsilon CFD's C_d 0.70 behind the
     fitted pin throttle, its pocket between the two, against the paper's measured
     frequencies and damping factors (vertical pair, 400-800.5 kPa, 2000-6000 rpm),
     the model mode nearest each."""
     from hgb_model.studies import base_inputs, predict, read_points
     bearing, rotor, source = base_inputs(None, None)
-    assert bearing.discharge_coefficient == 0.9 and bearing.orifices[0].throttle_area > 0
+    assert bearing.discharge_coefficient == 0.70 and bearing.orifices[0].throttle_area > 0
     points = read_points()
     pred = predict(points, {}, bearing, rotor, source, (48, 16), None, 'vertical')
     f_err = np.mean([abs(q[0] / p['frequency_hz'] - 1) for p, q in zip(points, pred)])

@@ -152,7 +152,11 @@ class FilmDynamics(_Host):
             for k in range(1, moments):               # A x^(k) = -k S x^(k-1) - [k = 1] G
                 x = lu.solve((-k * (S @ x) - (Gs if k == 1 else 0.0)).astype(x.dtype))
                 cols += [x.real, x.imag] if f else [x]
-        Q, R = np.linalg.qr(np.hstack(cols))
+        X = np.hstack(cols)
+        norms = np.linalg.norm(X, axis=0)
+        # each column to unit length first: the s-derivatives are orders of magnitude
+        # smaller than the solutions, and a rank cut on the raw R would drop them
+        Q, R = np.linalg.qr(X / np.where(norms > 0, norms, 1.0))
         V = Q[:, np.abs(np.diag(R)) > 1e-12 * np.max(np.abs(np.diag(R)))]
         return ReducedImpedance(V.T @ (J @ V), V.T @ (S @ V), V.T @ dRe, V.T @ Gs, Fm @ V,
                                 self.force_scale / self.b.clearance)
