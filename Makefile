@@ -53,6 +53,10 @@ $(STAMPS)/pkgs: $(STAMPS)/deps $(SETUP_FILES)
 # colcon build into ros2_ws/install: the tree `ros2 run` uses.
 $(STAMPS)/build: $(STAMPS)/deps $(SRC_FILES) $(WS)/colcon_defaults.yaml
 	cd $(WS) && source ../$(BIN)/activate && colcon build
+	@# the twin's touchdown kernel compiled into numba's cache beside the installed module, so
+	@# that sensor_node's first start does not spend seconds compiling it (docs/twin.md)
+	PYTHONPATH=$$(ls -d $(WS)/install/hgb_model/lib/python3*/site-packages):$$PYTHONPATH $(BIN)/python -c \
+	  'import hgb_model.twin.contact as c; assert "/install/" in c.__file__, c.__file__; c.warm_up()'
 	@touch $@
 
 build: $(STAMPS)/build
