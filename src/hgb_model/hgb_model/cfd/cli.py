@@ -33,7 +33,7 @@ from hgb_model.film import numbers
 from hgb_model.film import Bearing, BearingError
 from . import turbulence as tm
 from .case import DEFAULT_CELLS, SEED_TABLE1, CaseError, CaseSpec, Counts, write_case
-from .results import force_report
+from .results import force_report, solve_cases
 from .run import RunError, run_case
 
 
@@ -186,7 +186,6 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
            turbulence: str = tm.DEFAULT) -> dict:
     """The six Table 2 cases, ``processes`` of them side by side (each on one process:
     on these meshes that is faster than MPI within a case), progress per case."""
-    from concurrent.futures import ThreadPoolExecutor
     t0 = time.perf_counter()
     jobs = []
     for rpm, levels in TABLE2.items():
@@ -196,17 +195,9 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
             write_case(CaseSpec.from_bearing(bearing, p, rpm, (0.0, 0.0), cells, turbulence=turbulence), case,
                        force=True)
             jobs.append((rpm, bar, p, paper_cfd, paper_mre, case))
-
-    def one(job):
-        rpm, bar, p, paper_cfd, paper_mre, case = job
-        print(f'  {bar} bar, {rpm} rpm: started ({case})', file=sys.stderr, flush=True)
-        res = run_case(case, 1, max_iterations)
-        rep = force_report(case, bearing) if not res.failed else None
-        print(f'  {bar} bar, {rpm} rpm: {"converged" if res.converged else "NOT converged"} after {res.iterations} '
-              f'iterations, {res.seconds:.0f} s ({time.perf_counter() - t0:.0f} s in all)', file=sys.stderr, flush=True)
-        return job, res, rep
-    with ThreadPoolExecutor(max_workers=max(int(processes), 1)) as pool:   # each thread waits on one solver
-        done = list(pool.map(one, jobs))
+    names = {job[-1]: f'{job[1]} bar, {job[0]} rpm' for job in jobs}
+    solved = solve_cases([job[-1] for job in jobs], processes, max_iterations, bearing, names.get)
+    done = [(job, res, rep) for job, (res, rep) in zip(jobs, solved)]
     rows = []
     for (rpm, bar, p, paper_cfd, paper_mre, case), res, rep in done:
         if rep is None:

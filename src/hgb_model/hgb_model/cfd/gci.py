@@ -53,10 +53,8 @@ def mesh_study(spec, work: Path, ratio: float = 1.3, processes: int = 3, max_ite
                bearing=None) -> dict:
     """``spec`` on three meshes refined by ``ratio`` in every count (the coarsest the
     spec's), run side by side; the force's and the mass flow's GCI."""
-    from concurrent.futures import ThreadPoolExecutor
     from .case import write_case
-    from .results import force_report
-    from .run import run_case
+    from .results import solve_cases
     if not ratio >= 1.1:
         raise CaseError(f'--ratio must be >= 1.1 (Celik et al. ask 1.3), got {ratio}')
     base = Counts.factor_for(spec.counts)
@@ -64,12 +62,7 @@ def mesh_study(spec, work: Path, ratio: float = 1.3, processes: int = 3, max_ite
     cases = [work / f'mesh{k + 1}_{s.counts.cells}' for k, s in enumerate(specs)]
     for s, c in zip(specs, cases):
         write_case(s, c, max_iterations, force=True)
-
-    def one(case):
-        res = run_case(case, 1, max_iterations)
-        return res, (force_report(case, bearing) if not res.failed else None)
-    with ThreadPoolExecutor(max_workers=max(int(processes), 1)) as pool:    # each thread waits on one solver
-        done = list(pool.map(one, cases))
+    done = solve_cases(cases, processes, max_iterations, bearing, lambda c: c.name)
     meshes = []
     for s, c, (res, rep) in zip(specs, cases, done):
         meshes.append({'cells': s.counts.cells, 'case': str(c), 'converged': res.converged,

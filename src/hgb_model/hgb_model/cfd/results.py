@@ -123,6 +123,28 @@ def force_report(case: str | Path, bearing: Bearing) -> dict:
             'y_plus': run.get('y_plus', {})}
 
 
+def solve_cases(cases, processes: int, max_iterations: int, bearing: Bearing, label=str) -> list:
+    """Run the written ``cases`` ``processes`` at a time (each on one process: on these
+    meshes that is faster than MPI within a case), with a line on stderr as each starts
+    and ends (``label(case)`` names it); returns, per case in order, its RunResult and
+    its force report (None where the solver failed)."""
+    import sys
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+    from .run import run_case
+    t0 = time.perf_counter()
+
+    def one(case):
+        print(f'  {label(case)}: started ({case})', file=sys.stderr, flush=True)
+        res = run_case(case, 1, max_iterations)
+        rep = force_report(case, bearing) if not res.failed else None
+        print(f'  {label(case)}: {"converged" if res.converged else "NOT converged"} after {res.iterations} '
+              f'iterations, {res.seconds:.0f} s ({time.perf_counter() - t0:.0f} s in all)', file=sys.stderr, flush=True)
+        return res, rep
+    with ThreadPoolExecutor(max_workers=max(int(processes), 1)) as pool:   # each thread waits on one solver
+        return list(pool.map(one, cases))
+
+
 def film_profile(case: str | Path) -> dict:
     """The film's mid-thickness pressure (Pa) and Mach number along the circumferential
     line through the orifice (the mid-plane's first row of cells), against the

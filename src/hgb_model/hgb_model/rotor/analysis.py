@@ -17,9 +17,11 @@ import scipy.linalg as sla
 from scipy.optimize import linear_sum_assignment
 
 from hgb_core.modal import TWO_PI
+from hgb_model.film import GRAVITY
 from .modes import Mode, RotorModel
 
-GRAVITY = 9.80665
+#: Unit of unbalances: g mm in kg m (the twin's and the commands').
+GMM = 1e-6
 
 
 # --- mode shapes ------------------------------------------------------------------------

@@ -14,8 +14,7 @@ from hgb_model.film import feed_pressures, inputs, model_from_args, numbers, spe
 from . import analysis as an
 from .system import rig_system
 
-#: g mm in kg m
-GMM = 1e-6
+GMM = an.GMM
 
 
 def unbalance_spec(text: str) -> an.Unbalance:
@@ -228,10 +227,8 @@ def cmd_ucs(a) -> int:
            'assumptions': 'non-rotating rotor, no damping, every bearing an isotropic spring k; the gas bearing '
                           'curves: the mean of its direct K at synchronous whirl'}
     if a.plot:
-        from pathlib import Path
         from .figures import ucs
-        Path(a.plot).mkdir(parents=True, exist_ok=True)
-        out['plot'] = ucs(k, crit, curves, kb, Path(a.plot) / 'ucs.png')
+        out['plot'] = ucs(k, crit, curves, kb, a.plot)
     if _json(a, out):
         return 0
     print(f'undamped critical speeds (rpm) against bearing stiffness, {len(k)} stiffnesses, {seconds:.2f} s')

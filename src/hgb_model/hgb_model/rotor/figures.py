@@ -3,7 +3,6 @@ unbalance response (Bode and polar), the static deflection and the undamped crit
 speed map (matplotlib, Agg)."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import matplotlib
 
@@ -11,13 +10,8 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from hgb_model.plots import _out  # noqa: E402
 from .analysis import lateral_shape, log_decrement, peak_instant  # noqa: E402
-
-
-def _out(folder, name) -> Path:
-    d = Path(folder)
-    d.mkdir(parents=True, exist_ok=True)
-    return d / name
 
 
 def _finish(fig, path) -> str:
@@ -175,7 +169,7 @@ def static(rotor, result, folder, title) -> str:
     return _finish(fig, _out(folder, 'static.png'))
 
 
-def ucs(stiffness, criticals_rpm, curves, ball, path) -> str:
+def ucs(stiffness, criticals_rpm, curves, ball, folder) -> str:
     fig, ax = plt.subplots(figsize=(8, 5.5))
     for j in range(criticals_rpm.shape[1]):
         ax.loglog(stiffness, criticals_rpm[:, j], '-', lw=1.5, label=f'critical {j + 1}')
@@ -188,4 +182,4 @@ def ucs(stiffness, criticals_rpm, curves, ball, path) -> str:
     ax.set_title('undamped critical speed map (non-rotating, no damping)', fontsize=10)
     ax.grid(alpha=0.3, which='both')
     ax.legend(fontsize=7, loc='upper left')
-    return _finish(fig, path)
+    return _finish(fig, _out(folder, 'ucs.png'))

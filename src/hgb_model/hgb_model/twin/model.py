@@ -42,11 +42,11 @@ from scipy.signal import lfilter
 
 from hgb_model.film import DEFAULT_GRID, BearingModel
 from hgb_core.modal import TWO_PI
-from hgb_model.rotor import rig_system
+from hgb_model.rotor import analysis, rig_system
 from .contact import integrate
 
 #: Unit of the unbalance parameter: g mm in kg m.
-GMM = 1e-6
+GMM = analysis.GMM
 
 
 @dataclass
