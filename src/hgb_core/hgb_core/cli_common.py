@@ -162,3 +162,13 @@ def writable_dir(path: str, option: str) -> str:
     except OSError as exc:
         raise UsageError(f'{option} {path}: cannot write there ({exc.strerror or exc})') from None
     return path
+
+
+def add_measured_mode(parser: argparse.ArgumentParser) -> None:
+    """``--measured-mode``: which member of a split pair a measured frequency stands for
+    (hgb_core.modal.measured_mode), the one option of every command that compares
+    with Tables 3-4."""
+    from .modal import DEFAULT_MEASURED_MODE, MEASURED_MODES
+    parser.add_argument('--measured-mode', choices=MEASURED_MODES, default=DEFAULT_MEASURED_MODE,
+                        help='the mode a measured frequency is compared with: the nearest of either whirl, or the '
+                             'nearest forward or backward one (default %(default)s: docs/fidelity.md)')

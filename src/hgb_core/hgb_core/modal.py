@@ -47,3 +47,31 @@ def whirl_sense(u: ArrayLike, v: ArrayLike) -> float:
 def whirl(u: ArrayLike, v: ArrayLike) -> str:
     """'forward' or 'backward' from x and y amplitudes (complex, scalars or arrays of nodes)."""
     return 'forward' if whirl_sense(u, v) >= 0 else 'backward'
+
+
+#: Which member of a split pair a measured natural frequency stands for, when the
+#: measurement gives one number and no whirl (the paper's Tables 3-4): the mode
+#: nearest it in frequency of either whirl, or of the named whirl.
+MEASURED_MODES = ('nearest', 'forward', 'backward')
+#: The default rule (docs/fidelity.md says why): it assumes nothing of the rig's
+#: probes and method, which the paper does not describe.
+DEFAULT_MEASURED_MODE = 'nearest'
+
+
+def measured_mode(candidates, frequency_hz: float, rule: str = DEFAULT_MEASURED_MODE):
+    """The candidate (anything with ``frequency_hz`` and ``whirl``, 'forward' or
+    'backward', as attributes or keys) a measured frequency stands for under ``rule`` (:data:`MEASURED_MODES`):
+    the nearest in frequency, among the rule's whirl when any candidate has it.
+    ValueError for an unknown rule or no candidates.  The one rule of the calibration,
+    ``hgb-model report``, the campaign report and model_node's comparison (an
+    identified mode, whose whirl the probes see, is paired by the rule of its whirl)."""
+    if rule not in MEASURED_MODES:
+        raise ValueError(f'unknown measured-mode rule {rule!r} (known: {", ".join(MEASURED_MODES)})')
+    pool = list(candidates)
+    if not pool:
+        raise ValueError('no mode to compare the measurement with')
+    def get(m, key):
+        return m[key] if isinstance(m, dict) else getattr(m, key)
+    if rule != 'nearest':
+        pool = [m for m in pool if get(m, 'whirl') == rule] or pool
+    return min(pool, key=lambda m: abs(get(m, 'frequency_hz') - frequency_hz))

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, guarded, split_ros_args
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, add_measured_mode, guarded, split_ros_args
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
 
@@ -261,8 +261,9 @@ class Driver:
         self.mon.close()
 
 
-def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=()) -> dict:
-    """Run a plan on the graph, record it, analyse the bag; returns the analysis."""
+def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=(),
+                 measured_mode: str = 'nearest') -> dict:
+    """Run a plan on the graph, record it, analyse the bag (its Tables 3-4 by ``measured_mode``)."""
     import os
     import signal
 
@@ -347,7 +348,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             stop_node(recorder, timeout=10.0)
     say(f'[{time.monotonic() - t0:6.1f} s] {done} of {len(steps)} steps done' + (f'; {aborted}' if aborted else '')
         + '; analysing the bag')
-    result = analyse(out, progress=progress)
+    result = analyse(out, progress=progress, measured_mode=measured_mode)
     result['aborted'] = aborted
     return result
 
@@ -366,18 +367,20 @@ def main(argv=None) -> int:
         r.add_argument('--attach', action='store_true', help='drive the running graph (the rig) in this ROS domain')
         r.add_argument('--params', metavar='FILE', help='graph parameters (default ros2_ws/config/twin.yaml)')
         r.add_argument('--json', action='store_true')
+        add_measured_mode(r)
         a_ = sub.add_parser('analyse', help='the report again, from the campaign bag alone')
         a_.add_argument('dir', metavar='DIR')
         a_.add_argument('--json', action='store_true')
+        add_measured_mode(a_)
         export.add_parser(sub)
         a = ap.parse_args(own)
         if a.command in (None, 'export'):
             return export.command(a) if a.command else (ap.print_help() or 2)
         t = time.perf_counter()
         if a.command == 'run':
-            res = run_campaign(a.plan, a.out, a.attach, a.params, progress=not a.json, ros_args=ros)
+            res = run_campaign(a.plan, a.out, a.attach, a.params, not a.json, ros, a.measured_mode)
         else:
-            res = analyse(a.dir, progress=not a.json)
+            res = analyse(a.dir, progress=not a.json, measured_mode=a.measured_mode)
         res['seconds'] = time.perf_counter() - t
         if a.json:
             res['inputs'] = provenance('hgb-campaign', 'hgb_identification', command=a.command, **(

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 from hgb_core.inputs import quote
+from hgb_core.modal import DEFAULT_MEASURED_MODE
+from hgb_core.modal import measured_mode as measured_mode_of
 from hgb_core.strategy import StrategyError
 
 from .errors import CampaignError
@@ -121,7 +123,7 @@ class Models:
         return thr
 
 
-def analyse(out, progress=False) -> dict:
+def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> dict:
     from hgb_core.strategy import AMBIENT_PA, resolve
     out = Path(out)
     bag = out / 'bag'
@@ -176,7 +178,7 @@ def analyse(out, progress=False) -> dict:
     _write_csv(report / 'steps.csv', STEP_COLUMNS, rows)
     _write_csv(report / 'thresholds.csv', THRESHOLD_COLUMNS, thresholds)
     plots = _plots(report, rows, runups)
-    _markdown(report / 'report.md', rows, thresholds, failures, damage, plots)
+    _markdown(report / 'report.md', rows, thresholds, failures, damage, plots, measured_mode)
     return {'bag': str(bag), 'steps': rows, 'thresholds': thresholds, 'failures': failures,
             'bag_damage': damage.to_dict(), 'report': str(report / 'report.md')}
 
@@ -313,7 +315,7 @@ def _paper_points():
     return list(csv.DictReader(lines))
 
 
-def _markdown(path, rows, thresholds, failures, damage, plots):
+def _markdown(path, rows, thresholds, failures, damage, plots, measured_mode=DEFAULT_MEASURED_MODE):
     from hgb_core.strategy import AMBIENT_PA
     lines = ['# Campaign report', '', f'Bag: {damage.summary()}.', '', '## Steps', '',
              '| step | label | speed (rpm) | feed (kPa abs) | mode | f (Hz) | +- | damping | +- | whirl | '
@@ -335,16 +337,22 @@ def _markdown(path, rows, thresholds, failures, damage, plots):
     paper = []
     for p in _paper_points():
         P, S = float(p['pressure_pa']), float(p['speed_rpm'])
+        at = []
         for r in rows:
-            if r['mode'] == 'failed' or r['whirl'] != 'forward':
+            if r['mode'] == 'failed':
                 continue
             fed = [r[f'p{k}_pa'] for k in range(1, 5)]
             vertical = abs(fed[1] - P) < 1e3 and abs(fed[3] - P) < 1e3 and fed[0] <= AMBIENT_PA + 1 and \
                 fed[2] <= AMBIENT_PA + 1
             if vertical and abs(r['speed_rpm'] - S) < 0.02 * S:
-                paper.append((P, S, r, p))
+                at.append(r)
+        if at:       # the identified mode the paper's number stands for, by the calibration's rule
+            paper.append((P, S, measured_mode_of(at, float(p['frequency_hz']), measured_mode), p))
     if paper:
         lines += ['', '## The paper\'s Tables 3-4 (vertical pair fed)', '',
+                  f'The identified mode beside each of the paper\'s numbers is the one it stands for by the rule '
+                  f'`--measured-mode {measured_mode}` (hgb_core.modal.measured_mode, as hgb-model calibrate and '
+                  'report); the model\'s is the mode of its whirl nearest it.', '',
                   '| feed (kPa) | speed (rpm) | f identified | f model | f paper (exp.) | f paper MRE | '
                   'damping identified | model | paper (exp.) | paper MRE |', '|---|---|---|---|---|---|---|---|---|---|']
         for P, S, r, p in paper:

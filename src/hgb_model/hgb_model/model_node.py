@@ -22,6 +22,7 @@ from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
+from hgb_core.modal import measured_mode
 from hgb_ros.common import rclpy_types
 from hgb_core.probe_codec import CodecError, make_cloud, stamp_ns_of, table_columns
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
@@ -190,13 +191,14 @@ def prediction_table(modes) -> dict[str, list[float]]:
 
 
 def compare(ident: dict, predicted) -> dict[str, list[float]]:
-    """Each identified mode beside the predicted mode of the same whirl nearest in
-    frequency (any whirl when none matches); errors relative to the measurement."""
+    """Each identified mode beside the predicted mode it stands for: the probes see its
+    whirl, so the rule of hgb_core.modal.measured_mode is that whirl's (the nearest
+    forward or backward mode; any whirl when none has it); errors relative to the
+    measurement."""
     rows = {k: [] for k in ('frequency_model_hz', 'frequency_measured_hz', 'frequency_error', 'damping_model',
                             'damping_measured', 'damping_error', 'whirl')}
     for f, z, w in zip(ident['frequency_hz'], ident['damping_factor'], ident['whirl']):
-        same = [m for m in predicted if (m.whirl == 'forward') == (w > 0)] or list(predicted)
-        m = min(same, key=lambda m: abs(m.frequency_hz - f))
+        m = measured_mode(predicted, f, 'forward' if w > 0 else 'backward')
         rows['frequency_model_hz'].append(m.frequency_hz)
         rows['frequency_measured_hz'].append(float(f))
         rows['frequency_error'].append((m.frequency_hz - f) / f)

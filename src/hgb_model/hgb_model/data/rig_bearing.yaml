@@ -14,6 +14,8 @@ temperature: 293.15      # K; isothermal film (the paper, Eq. 7)
 gas_constant: 287.06     # J/(kg K); air
 discharge_coefficient: 0.70  # -; the curtain's, from hgb-cfd table2 with k-epsilon (docs/cfd.md: 0.68-0.72 at 4-8 bar)
 heat_capacity_ratio: 1.4     # -; air, orifice model only
+pocket_polytropic_index: 1.4 # -; the pockets' gas is adiabatic at the first mode's 110-140 Hz: a 1 mm
+                             # radius bore's slowest thermal mode decays in 8 ms (hgb_model.film.pockets)
 # The feed (hgb_model.film.feeds, hgb_model.film.pockets): each orifice is the piezo pin's
 # throttle (its annular gap, an isentropic nozzle of effective area throttle_area,
 # m^2, calibrated to Tables 3-4 with C_d fixed at the CFD's), then the pocket of gas
@@ -21,12 +23,13 @@ heat_capacity_ratio: 1.4     # -; air, orifice model only
 # 3-4 cannot pin down, docs/fidelity.md), then the curtain pi d h where the jet
 # enters the gap (the paper's CFD shows the pressure drop there) or the bore,
 # whichever is smaller, with discharge coefficient C_d; both nozzles choke below
-# the critical pressure ratio.
+# the critical pressure ratio.  An orifice that is not fed holds its dead_volume (m^3;
+# chosen: the same bore, closed at the pin or plug), open to the film.
 injection_model: orifice
 # Orifice k at (k - 1) x 90 deg from +x (horizontal) towards +y (vertical, up):
 # 2 and 4 are the vertical pair; chosen at mid-length.
 orifices:
-  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8}
-  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8}
-  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8}
-  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8}
+  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}
+  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}
+  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}
+  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}

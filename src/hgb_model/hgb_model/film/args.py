@@ -97,4 +97,6 @@ def inputs(a: argparse.Namespace, tool: str = 'hgb-model') -> dict:
     out['injection_model'] = a.injection_model or Bearing.from_file(a.bearing).injection_model
     if getattr(a, 'pocket_volume', None) is not None:
         out['pocket_volume'] = a.pocket_volume
+    if getattr(a, 'measured_mode', None) is not None:
+        out['measured_mode'] = a.measured_mode
     return provenance(tool, 'hgb_model', **out)

@@ -51,10 +51,12 @@ class Orifice:
     """An injection orifice: angle (deg, from +x towards +y), axial position of its
     centre (m from the z = 0 end), diameter (m); the length (m) of the feed pipe
     of the ``paper`` and ``compressible`` feed laws (0: none given), the
-    pocket volume (m^3): the gas between the restrictor and the film, open to
-    the film (the bore below the piezo pin), and the effective area (m^2,
+    pocket volume (m^3): the gas between the restrictor and the film when the
+    orifice is fed (the bore below the piezo pin), the effective area (m^2,
     its discharge coefficient included) of a throttle in series upstream of the
-    ``orifice`` law's curtain, the pin's annular gap (0: none)."""
+    ``orifice`` law's curtain, the pin's annular gap (0: none), and the dead
+    volume (m^3): the gas connected to the orifice when it is not fed (the bore
+    below a closed pin, a plugged line up to its valve), open to the film."""
 
     angle_deg: float
     axial_position: float
@@ -62,6 +64,12 @@ class Orifice:
     feed_length: float = 0.0
     pocket_volume: float = 0.0
     throttle_area: float = 0.0
+    dead_volume: float = 0.0
+
+
+#: The orifice's keys in a bearing file, required ones first.
+ORIFICE_KEYS = ('angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume', 'throttle_area',
+                'dead_volume')
 
 
 @dataclass(frozen=True)
@@ -79,12 +87,16 @@ class Bearing:
     gas_constant: float = 287.06
     discharge_coefficient: float = 0.7
     heat_capacity_ratio: float = 1.4
+    #: n of the pockets' and dead volumes' gas, p / rho^n constant: 1 isothermal, up to
+    #: the heat-capacity ratio (adiabatic); they store V / (n R_g T) dp/dt
+    pocket_polytropic_index: float = 1.0
     injection_model: str = 'orifice'
     source: str = ''
 
     def __post_init__(self):
         for name in ('radius', 'length', 'clearance', 'viscosity', 'ambient_pressure', 'supply_pressure',
-                     'temperature', 'gas_constant', 'discharge_coefficient', 'heat_capacity_ratio'):
+                     'temperature', 'gas_constant', 'discharge_coefficient', 'heat_capacity_ratio',
+                     'pocket_polytropic_index'):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise BearingError(f'bearing {name} must be a positive number, got {v!r}')
@@ -93,10 +105,13 @@ class Bearing:
         if self.clearance >= self.radius:
             raise BearingError('bearing clearance must be much smaller than its radius')
         check_injection_model(self.injection_model, 'injection_model')
+        if not 1.0 <= self.pocket_polytropic_index <= self.heat_capacity_ratio:
+            raise BearingError(f'bearing pocket_polytropic_index {self.pocket_polytropic_index:g} is outside '
+                               f'1 (isothermal) .. heat_capacity_ratio {self.heat_capacity_ratio:g} (adiabatic)')
         for k, o in enumerate(self.orifices, start=1):
             if not (np.isfinite(o.diameter) and o.diameter > 0):
                 raise BearingError(f'orifice {k} diameter must be positive, got {o.diameter!r}')
-            for name in ('feed_length', 'pocket_volume', 'throttle_area'):
+            for name in ORIFICE_KEYS[3:]:
                 v = getattr(o, name)
                 if not (np.isfinite(v) and v >= 0):
                     raise BearingError(f'orifice {k} {name} must be zero or positive, got {v!r}')
@@ -122,7 +137,7 @@ class Bearing:
         if missing:
             raise BearingError(f'{source or "bearing"}: missing field(s) ' + ', '.join(missing))
         known = set(required) | {'orifices', 'temperature', 'gas_constant', 'discharge_coefficient',
-                                 'heat_capacity_ratio', 'injection_model'}
+                                 'heat_capacity_ratio', 'pocket_polytropic_index', 'injection_model'}
         unknown = sorted(set(d) - known)
         if unknown:
             raise BearingError(f'{source or "bearing"}: unknown field(s) ' + ', '.join(unknown))
@@ -135,16 +150,14 @@ class Bearing:
             raise BearingError(f'{source or "bearing"}: {len(listed)} orifices, more than the limit of {MAX_ORIFICES}')
         for k, o in enumerate(listed, start=1):
             try:
-                extra = set(o) - {'angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume',
-                                  'throttle_area'}
+                extra = set(o) - set(ORIFICE_KEYS)
                 if extra:
                     raise ValueError('unknown field(s) ' + ', '.join(sorted(extra)))
-                orifices.append(Orifice(float(o['angle_deg']), float(o['axial_position']), float(o['diameter']),
-                                        float(o.get('feed_length', 0.0)), float(o.get('pocket_volume', 0.0)),
-                                        float(o.get('throttle_area', 0.0))))
+                orifices.append(Orifice(*(float(o[key]) for key in ORIFICE_KEYS[:3]),
+                                        *(float(o.get(key, 0.0)) for key in ORIFICE_KEYS[3:])))
             except (KeyError, TypeError, ValueError) as exc:
                 raise BearingError(f'{source or "bearing"}: orifice {k} needs numeric angle_deg, '
-                                   f'axial_position, diameter (optional feed_length, pocket_volume, throttle_area) '
+                                   f'axial_position, diameter (optional {", ".join(ORIFICE_KEYS[3:])}) '
                                    f'({quote(str(exc))})') from None
         kw: dict[str, Any] = {}
         if 'injection_model' in d:

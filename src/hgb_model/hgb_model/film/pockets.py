@@ -6,20 +6,28 @@ Two arrangements, as the rig's orifice may have them:
 * **No throttle** (the restriction is the curtain or the bore, hgb_model.film.feeds):
   the pocket is the bore below the pin, open to the film.  It is one pressure node
   at the orifice-weighted film pressure P_k = sum_c w_kc P_c and stores
-  ``(V_k / (R^2 C)) dP_k/dt`` (times sigma), taken from the cells with the same
-  weights: the term ``sigma V_k w_k w_k^T dP/dt``.
+  ``(V_k / (n R^2 C)) dP_k/dt`` (times sigma), taken from the cells with the same
+  weights: the term ``sigma V_k / n w_k w_k^T dP/dt``.  An orifice that is not fed
+  stores its ``dead_volume`` the same way (the bore below a closed pin, a plugged
+  line): the gas it holds is distinct from the fed pocket's.
 
 * **A throttle in series** (``Orifice.throttle_area``, the piezo pin's annular
   gap): the pocket lies between the throttle and the curtain, the classic
   arrangement of pneumatic hammer.  Its pressure P_m,k is an unknown of its own,
-  after the film's n cells, with the isothermal balance::
+  after the film's n cells, with the balance::
 
-      sigma (V_k / (R^2 C)) dP_m,k/dt = S_t(P_s, P_m,k) - sum_c w_kc S_c(P_m,k, P_c, H_c)
+      sigma (V_k / (n R^2 C)) dP_m,k/dt = S_t(P_s, P_m,k) - sum_c w_kc S_c(P_m,k, P_c, H_c)
 
   S_t the throttle's flow from the feed, S_c the curtain's into film cell c
   (both nondimensional as in hgb_model.film.feeds).  At steady state the throttle's
   flow is the curtain's; in motion the pocket's pressure lags the film, and the
   curtain's flow with it.
+
+n is the bearing's ``pocket_polytropic_index``: the gas of a volume V at pressure p
+holds m = p V / (R_g T) when isothermal (n = 1); compressed as p / rho^n = const it
+stores dm/dt = V / (n R_g T) dp/dt, n = k when adiabatic.  A 2 mm bore's slowest
+thermal mode decays in r^2 / (2.405^2 alpha) = 8 ms (air, alpha = 2.2e-5 m^2/s), about
+one period at 130 Hz: its gas is closer to adiabatic than isothermal there.
 
 The film's rows get ``-w_kc S_c`` (a source); the node's residual is outflow minus
 inflow, like the cells'.
@@ -52,22 +60,25 @@ class Pockets:
         self.flow_scale = np.array([feed_law(k).scale(Ps) for k, *_, Ps in self.nodes])
         self.m = len(self.nodes)
         self.N = self.n + self.m
-        scale = 1.0 / (bearing.radius ** 2 * bearing.clearance)
+        # gas stored per unit dP/dt: V / (n R_g T) dp/dt, n the polytropic index
+        scale = 1.0 / (bearing.radius ** 2 * bearing.clearance * bearing.pocket_polytropic_index)
+        fed = {k for k, *_ in src}
         rows: list = []
         cols: list = []
         vals: list = []
         for k, ((cells, w), o) in enumerate(zip(grid.weights, bearing.orifices)):
-            if o.pocket_volume <= 0:
+            V = o.pocket_volume if k in fed else o.dead_volume
+            if V <= 0:
                 continue
             if k in self.node_of:
                 i = self.n + self.node_of[k]
                 rows.append([i])
                 cols.append([i])
-                vals.append([o.pocket_volume * scale])
+                vals.append([V * scale])
             else:
                 rows.append(np.repeat(cells, cells.size))
                 cols.append(np.tile(cells, cells.size))
-                vals.append(np.outer(w, w).ravel() * o.pocket_volume * scale)
+                vals.append(np.outer(w, w).ravel() * V * scale)
         cat = (lambda x: np.concatenate(x)) if rows else (lambda x: np.zeros(0))
         #: gas stored per unit dP/dt by the pockets (nondimensional, times sigma), N x N
         self.storage = sp.csc_matrix((cat(vals), (cat(rows).astype(int), cat(cols).astype(int))),

@@ -32,7 +32,8 @@ orifice.  The Poiseuille flux uses
 interpolation of P; P = 1 at both ends (Eq. 16), periodic in theta.
 
 Film force on the journal (Eqs. 17-18, with the sign that makes it the force on
-the journal): ``F = -int int (p - p_a) (cos theta, sin theta) R dtheta dz``.
+the journal): ``F = -int int (p - p_a) (cos theta, sin theta) R dtheta dz``, where
+over a throttled orifice's bore (area pi d^2 / 4) p is its pocket's pressure.
 """
 from __future__ import annotations
 
@@ -245,14 +246,46 @@ class Reynolds(FilmDynamics, Equilibrium):
         return Assembly(R, J, dR_deps, flows, outflow)
 
     def force_nd(self, P: np.ndarray) -> np.ndarray:
-        """Film force on the journal / (p_a R^2), Eqs. 17-18 with the journal's sign."""
-        q = (P[:self.g.n] - 1.0) * self.area
-        return -np.array([q @ self.cos, q @ self.sin])
+        """Film force on the journal / (p_a R^2), Eqs. 17-18 with the journal's sign,
+        with the bores' pressures (:meth:`force_matrix`); given film pressures alone
+        (no throttle nodes' pressures), a throttled bore is taken at the film's."""
+        n = self.g.n
+        self.force_matrix()
+        q = (P[:n] - 1.0) * self.area
+        F = -np.array([q @ self.cos, q @ self.sin]) + self._bore @ P[:n] - self._bore_fixed
+        if self.N > n:
+            Pm = P[n:] if P.size == self.N else np.array([w @ P[cells] for _, cells, w, _ in self.pockets.nodes])
+            F += self._Fm[:, n:] @ Pm
+        return F
 
     def force_matrix(self) -> np.ndarray:
-        """d(force_nd)/dx, 2 x N (the pockets carry no force)."""
+        """d(force_nd)/dx, 2 x N.  Over an orifice's bore (area A = pi d^2 / 4) the
+        journal sees the pressure upstream of the curtain, p_b, in place of the film's
+        (which the cells carry with the orifice's weights w): the term
+        ``-(P_b - w.P) A / R^2 (cos theta_k, sin theta_k)``, P_b the throttled pocket's
+        pressure, or the feed's P_s when the curtain alone restricts (``orifice`` law,
+        no throttle).  A bore that is not fed, or fed through a pipe law (``paper``,
+        ``compressible``: the pipe restricts, the bore's exit is at the film's
+        pressure), adds nothing."""
+        if getattr(self, '_Fm', None) is not None:
+            return self._Fm
+        n = self.g.n
         Fm = np.zeros((2, self.N))
-        Fm[:, :self.g.n] = -np.vstack([self.area * self.cos, self.area * self.sin])
+        self._bore = np.zeros((2, n))                 # the bores' share of the film columns
+        self._bore_fixed = np.zeros(2)                # the fixed bores' P_s terms
+        for k, cells, w, Ps in self.src:
+            if self.model != 'orifice':
+                continue
+            o = self.b.orifices[k]
+            th = np.deg2rad(o.angle_deg)
+            u = np.pi * o.diameter ** 2 / 4 / self.b.radius ** 2 * np.array([np.cos(th), np.sin(th)])
+            self._bore[:, cells] += np.outer(u, w)
+            if k in self.pockets.node_of:
+                Fm[:, n + self.pockets.node_of[k]] -= u
+            else:
+                self._bore_fixed += u * Ps
+        Fm[:, :n] = -np.vstack([self.area * self.cos, self.area * self.sin]) + self._bore
+        self._Fm = Fm
         return Fm
 
     # --- zeroth order (Eq. 14) ------------------------------------------------------

@@ -4,25 +4,34 @@ modes, optimal injection pressures and their schedule, the paper's report.
 * :mod:`.calibration`  least-squares fit of the open parameters to measured modes
 * :mod:`.optimize`     the pressures that give the most stable system; a speed schedule of them
 * :mod:`.report`       the paper's dynamic results (Figs. 16-19, Tables 3-5) and its conclusions
-* :mod:`.study`        design studies: the study file, its design, one point's evaluation
+* :mod:`.study`        design studies: the study file, one point's evaluation
+* :mod:`.design`       a study's parameters and designs (grid, LHS, Sobol), a point set in the files
+* :mod:`.consistency`  "consistent with Tables 3-4": the chi-square and its standard deviations
+* :mod:`.jacobian`     the Broyden-updated Jacobian of the study's refits
+* :mod:`.verdicts`     the conclusions over a study's consistent region, future measurements' effect
 * :mod:`.engine`       a study run on Dask distributed, resumable, into results.parquet
 * :mod:`.study_plots`  a study's figures
 * :mod:`.uncertainty`  the calibration's distribution carried into the thresholds and conclusions
-* :mod:`.cli`          ``hgb-model report``, ``calibrate``, ``optimize``, ``schedule``
+* :mod:`.cli`          ``hgb-model report``, ``calibrate``, ``optimize``, ``schedule``, ``study``, ``verdicts``
 
 May import: hgb_core, ``hgb_model.film``, ``hgb_model.rotor`` and the helpers
 ``hgb_model.files``, ``hgb_model.plots``.
 """
 from .calibration import (DEFAULT_NAMES, PARAMETERS, PHYSICAL, base_inputs, build, calibrate, format_fit,
-                          predict, read_points, write_calibrated)
+                          bearing_data_with, predict, read_points, rotor_data_with, write_calibrated)
+from .consistency import SCALE, Sigma, chi_square, consistent, frequency_scatter, limit
+from .design import apply
+from .jacobian import BroydenJacobian
 from .optimize import Objective, Optimum, optimize, schedule
 from .report import conclusions, write_report
-from .study import Study, StudyError, design_points, evaluate, load_study
-from .engine import read_results, run_study
+from .study import Study, StudyError, design_points, evaluate, load_study, row_files
+from .engine import ONE_THREAD, read_results, run_study
+from .verdicts import MEASUREMENTS, summarize
 from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
            'predict', 'read_points', 'write_calibrated', 'Objective', 'Optimum', 'optimize', 'schedule',
            'conclusions', 'write_report', 'Study', 'StudyError', 'design_points', 'evaluate', 'load_study',
            'read_results', 'run_study', 'run_uncertainty', 'parameter_samples',
-           'threshold_factor']
+           'threshold_factor', 'bearing_data_with', 'rotor_data_with', 'SCALE', 'Sigma', 'chi_square', 'consistent',
+           'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'summarize', 'row_files']

@@ -21,14 +21,19 @@ import io
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import OptimizeResult, least_squares
 
+from hgb_core.modal import DEFAULT_MEASURED_MODE
+from hgb_core.modal import measured_mode as pick_mode
 from hgb_model.film import Bearing, BearingError, BearingModel, feed_pressures
 from hgb_core.provenance import sha256_text
 from hgb_model.files import FIT_TAG, file_record, read_text
 from hgb_model.rotor import Rotor
 from hgb_model.rotor import RotorModel
 from hgb_model.rotor import GasBearing
+
+from .consistency import Sigma, chi_square
+from .jacobian import BroydenJacobian
 
 @dataclass(frozen=True)
 class Parameter:
@@ -175,10 +180,12 @@ def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:
     return v
 
 
-def predict(points, values, bearing, rotor_data, source, grid, injection_model, pattern, count=3):
-    """Model mode nearest each measured frequency: list of (frequency_hz, damping_factor,
-    whirl, partner): partner is the nearest mode of the other whirl (the other member of
-    a split pair) as (frequency_hz, damping_factor), or None."""
+def predict(points, values, bearing, rotor_data, source, grid, injection_model, pattern, count=3,
+            measured_mode: str = DEFAULT_MEASURED_MODE):
+    """The model mode each measured frequency stands for (``measured_mode``, the rule of
+    hgb_core.modal.measured_mode: nearest, forward or backward): list of (frequency_hz,
+    damping_factor, whirl, partner): partner is the nearest mode of the other whirl
+    (the other member of a split pair) as (frequency_hz, damping_factor), or None."""
     out = []
     models = {}
     for p in points:
@@ -186,7 +193,7 @@ def predict(points, values, bearing, rotor_data, source, grid, injection_model, 
         if spec not in models:
             models[spec] = build(values, bearing, rotor_data, source, grid, injection_model, spec)[0]
         ms = models[spec].modes(p['speed_rpm'], count)
-        m = min(ms, key=lambda m: abs(m.frequency_hz - p['frequency_hz']))
+        m = pick_mode(ms, p['frequency_hz'], measured_mode)
         other = [q for q in ms if q.whirl != m.whirl]
         o = min(other, key=lambda q: abs(q.frequency_hz - m.frequency_hz)) if other else None
         out.append((m.frequency_hz, m.damping_factor, m.whirl,
@@ -194,12 +201,42 @@ def predict(points, values, bearing, rotor_data, source, grid, injection_model, 
     return out
 
 
+def _chi_square(points, f, z, sigma) -> float | None:
+    """The fit's chi-square (hgb_model.studies.consistency); None: no frequency scatter known."""
+    try:
+        return chi_square(points, f, z, sigma or Sigma())
+    except ValueError:
+        return None
+
+
+class _Screened(Exception):
+    """A refit given up (``calibrate``'s give_up)."""
+
+
 def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model=None,
               pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60,
-              bearing: Bearing | None = None, rotor_data: dict | None = None) -> dict:
+              bearing: Bearing | None = None, rotor_data: dict | None = None,
+              measured_mode: str = DEFAULT_MEASURED_MODE, sigma=None, xtol: float = 1e-6,
+              reference: str = 'frequency_hz', jacobian: str = 'finite', ftol: float = 1e-8,
+              baseline: bool = True, give_up: tuple[int, float] | None = None) -> dict:
     """Fit ``names`` to the measured ``points``; ``bearing``: the bearing to start
     from instead of ``bearing_file``'s (e.g. with --pocket-volume applied); ``rotor_data``
-    the rotor-file mapping instead of ``rotor_file``'s."""
+    the rotor-file mapping instead of ``rotor_file``'s; ``measured_mode`` the rule that
+    pairs a measured frequency with a model mode (:func:`predict`).  ``sigma``: a
+    :class:`Sigma` weighs each residual by its measurement's standard deviation (the
+    fit minimises the chi-square, :func:`chi_square`); None: relative frequency error
+    and damping error times ``damping_weight``.  ``reference``: the columns fitted to,
+    ``frequency_hz`` (and ``damping_factor``), or ``mre_frequency_hz`` (and
+    ``mre_damping_factor``): the paper's own model's predictions.  ``jacobian``:
+    ``finite`` differences each iteration, or ``broyden`` updates between them
+    (hgb_model.studies.jacobian: one evaluation an iteration); ``baseline``: also
+    predict at the starting values (the ``default_*`` columns; NaN without).
+    ``give_up`` (n, c): stop after n evaluations if no sum of squared residuals so far
+    is below c (a study's screen: ``screened`` in the result, the best point so far)."""
+    if reference != 'frequency_hz':
+        points = [{**p, 'frequency_hz': p[reference], 'damping_factor': p[reference.replace('frequency_hz',
+                                                                                         'damping_factor')]}
+                  for p in points]
     n_residuals = len(points) + sum(np.isfinite(p.get('damping_factor', np.nan)) for p in points) \
         if damping_weight > 0 else len(points)
     if n_residuals <= len(names):
@@ -215,6 +252,7 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
     z_meas = np.array([p.get('damping_factor', np.nan) for p in points])
     use_z = np.isfinite(z_meas) & (damping_weight > 0)
     calls = [0]
+    best: list = [np.inf, None, None]      # the lowest sum of squares so far, its x and residuals
 
     def values_of(x):
         return {n: x0_values[n] * float(np.exp(xi)) for n, xi in zip(names, x)}
@@ -224,18 +262,38 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
         if progress:
             progress(calls[0])
         try:
-            pred = predict(points, values_of(x), bearing, rotor_data, source, grid, injection_model, pattern)
+            pred = predict(points, values_of(x), bearing, rotor_data, source, grid, injection_model, pattern,
+                           measured_mode=measured_mode)
         except BearingError:
-            return np.full(len(points) + int(use_z.sum()), 10.0)      # outside the model's range
+            return np.full(len(points) + int(use_z.sum()), 10.0 if sigma is None else 1e3)  # outside the model's range
         f = np.array([q[0] for q in pred])
         z = np.array([q[1] for q in pred])
-        return np.r_[(f - f_meas) / f_meas, damping_weight * (z - z_meas)[use_z]]
+        r = sigma.residuals(points, f, z) if sigma is not None else \
+            np.r_[(f - f_meas) / f_meas, damping_weight * (z - z_meas)[use_z]]
+        if r @ r < best[0]:
+            best[:] = [float(r @ r), np.array(x, float), r]
+        if give_up and calls[0] >= give_up[0] and best[0] > give_up[1]:
+            raise _Screened
+        return r
 
     r0 = residuals(x0)
     lo = np.array([max(-np.log(10.0), np.log(PHYSICAL[n][0] / x0_values[n])) for n in names])
     hi = np.array([min(np.log(10.0), np.log(PHYSICAL[n][1] / x0_values[n])) for n in names])
-    res = least_squares(residuals, np.clip(x0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), diff_step=1e-3, xtol=1e-6,
-                        ftol=1e-8, max_nfev=max_nfev)
+    jac: dict = {}
+    if jacobian == 'broyden':
+        bj = BroydenJacobian(residuals)
+        fun, jac = bj.fun, {'jac': bj.jac}
+    else:
+        fun = residuals
+    screened = False
+    try:
+        res = least_squares(fun, np.clip(x0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), diff_step=1e-3, xtol=xtol,
+                            ftol=ftol, max_nfev=max_nfev, **jac)
+    except _Screened:
+        screened = True
+        res = OptimizeResult(x=best[1], fun=best[2], cost=best[0] / 2, success=False,
+                             jac=np.full((r0.size, len(names)), np.nan),
+                             message=f'screened: no chi-square below {give_up[1]:g} in {give_up[0]} evaluations')
     m, n = res.fun.size, len(names)
     dof = max(m - n, 1)
     s2 = 2 * res.cost / dof
@@ -247,8 +305,10 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
         sig = np.full(n, np.inf)
         corr = np.full((n, n), np.nan)
     fitted = values_of(res.x)
-    pred = predict(points, fitted, bearing, rotor_data, source, grid, injection_model, pattern)
-    pred0 = predict(points, x0_values, bearing, rotor_data, source, grid, injection_model, pattern)
+    pred = predict(points, fitted, bearing, rotor_data, source, grid, injection_model, pattern,
+                   measured_mode=measured_mode)
+    pred0 = predict(points, x0_values, bearing, rotor_data, source, grid, injection_model, pattern,
+                    measured_mode=measured_mode) if baseline else [(np.nan, np.nan)] * len(points)
     rows = []
     for p, q, q0 in zip(points, pred, pred0):
         rows.append({'pressure_pa': p['pressure_pa'], 'speed_rpm': p['speed_rpm'],
@@ -271,6 +331,8 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
         'points': rows, 'evaluations': calls[0], 'success': bool(res.success), 'message': res.message,
         'degrees_of_freedom': m - n, 'uncertainty': '1 sigma from the Jacobian at the optimum',
         'pattern': pattern, 'injection_model': injection_model, 'grid': f'{grid[0]}x{grid[1]}',
+        'measured_mode': measured_mode, 'reference': reference, 'screened': screened,
+        'chi_square': _chi_square(points, f_fit, z_fit, sigma),
     }
 
 
@@ -293,7 +355,7 @@ def format_fit(fit: dict) -> str:
         lines.append(f'  {r["pressure_pa"] / 1e3:6.1f} {r["speed_rpm"]:6.0f} {r["frequency_hz"]:7.1f} '
                      f'{r["model_frequency_hz"]:7.1f} {r["default_frequency_hz"]:7.1f} '
                      f'{(z if z is not None else float("nan")):7.3f} {r["model_damping_factor"]:7.3f} '
-                     f'{r["default_damping_factor"]:7.3f}  {r["model_whirl"]} (nearest in frequency)')
+                     f'{r["default_damping_factor"]:7.3f}  {r["model_whirl"]} ({fit.get("measured_mode", "nearest")})')
     return '\n'.join(lines)
 
 
@@ -321,7 +383,7 @@ def write_calibrated(fit: dict, folder, bearing_file=None, rotor_file=None, fixe
         f'{k} = {v["fitted"]:.6g} +- {v["std"]:.2g} {v["unit"]}' for k, v in fit['parameters'].items()),
         f'# rms residual {fit["rms_residual_initial"]:.4f} -> {fit["rms_residual_fitted"]:.4f}; '
         f'from {{src}} (see its comments for where the other numbers come from)',
-        f'# fitted to {tab["path"]} (sha256 {tab["sha256"]}), {len(fit["points"])} points',
+        f'# fitted to {tab["path"]} (sha256 {tab["sha256"]}), {len(fit["points"])} points, {fit.get("reference")}',
         FIT_TAG + sha256_text(json.dumps({k: v['fitted'] for k, v in fit['parameters'].items()}, sort_keys=True)
                               + tab['sha256'])[:16]]
     files = []

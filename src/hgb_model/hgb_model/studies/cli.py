@@ -7,10 +7,11 @@ import time
 from pathlib import Path
 
 import yaml
-from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line, writable_dir
+from hgb_core.cli_common import UsageError, add_measured_mode, end_progress, finite_type, progress_line, writable_dir
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
 
 from . import calibration as cal
+from .consistency import Sigma
 from .optimize import Objective, optimize, schedule
 from .report import write_report
 
@@ -26,6 +27,7 @@ def add_commands(sub) -> None:
     r.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
                    help='orifices fed in the Tables 3-4 experiments (default: the two mounted actuators, '
                         'vertical)')
+    add_measured_mode(r)
     r.add_argument('--calibrate', action='store_true',
                    help='refit the open parameters to Tables 3-4 first and report the refit too (slow)')
     r.add_argument('--uncertainty', metavar='DIR', help='a folder of hgb-model uncertainty: Table 5 with its '
@@ -42,6 +44,14 @@ def add_commands(sub) -> None:
                    help='orifices fed at each measured pressure (default vertical)')
     k.add_argument('--damping-weight', type=finite_type('--damping-weight', 0.0), default=1.0,
                    help='weight of the damping-factor residuals against the relative frequency ones')
+    add_measured_mode(k)
+    k.add_argument('--reference', choices=('experiment', 'paper-mre'), default='experiment',
+                   help="the columns fitted to: the measured frequencies and damping factors, or the paper's own "
+                        'MRE model\'s (mre_frequency_hz, mre_damping_factor; default %(default)s)')
+    k.add_argument('--chi-square', action='store_true',
+                   help='weigh each residual by its measurement\'s standard deviation (the consistency '
+                        'chi-square of hgb_model.studies.consistency) instead of relative frequency and damping '
+                        'errors')
     k.add_argument('--write', metavar='DIR', help='write the calibrated bearing.yaml and rotor.yaml into DIR')
     k.add_argument('--json', action='store_true')
 
@@ -55,6 +65,14 @@ def add_commands(sub) -> None:
                                                             '(default: the machine\'s cores)')
     g.add_argument('--scheduler', metavar='ADDRESS', help='a running Dask cluster (tcp://host:8786)')
     st.add_argument('--json', action='store_true')
+    v = sub.add_parser('verdicts', help='the paper\'s conclusions over a study\'s region consistent with Tables '
+                                        '3-4, and what future measurements would decide (docs/fidelity.md)')
+    v.add_argument('study_file', metavar='STUDY.yaml')
+    v.add_argument('results', metavar='RESULTS.parquet', help='the study\'s results (hgb-model study --out DIR: '
+                                                              'DIR/results.parquet)')
+    v.add_argument('--plots', metavar='DIR', help='also write the threshold maps over the two most influential '
+                                                  'parameters (PNG) into DIR')
+    v.add_argument('--json', action='store_true')
     u = sub.add_parser('uncertainty', help='the calibration\'s uncertainty carried into thresholds a-e and the '
                                            'paper\'s conclusions (on Dask)')
     u.add_argument('--samples', type=int, default=200, metavar='N', help='draws of the parameters (default 200)')
@@ -91,7 +109,9 @@ def cmd_calibrate(a) -> int:
     t = time.perf_counter()
     fit = cal.calibrate(points, names, rotor_file=a.rotor, bearing_file=a.bearing, grid=parse_grid(a.grid),
                         injection_model=a.injection_model, pattern=a.pattern, damping_weight=a.damping_weight,
-                        bearing=bearing_from_args(a),
+                        bearing=bearing_from_args(a), measured_mode=a.measured_mode,
+                        reference='frequency_hz' if a.reference == 'experiment' else 'mre_frequency_hz',
+                        sigma=Sigma() if a.chi_square else None,
                         progress=None if a.json else lambda k: progress_line(f'  model evaluations {k}'))
     end_progress()
     fit['seconds'] = time.perf_counter() - t
@@ -249,6 +269,25 @@ def cmd_study(a) -> int:
     return 0
 
 
+def cmd_verdicts(a) -> int:
+    from .calibration import read_points
+    from .engine import read_results
+    from .study import load_study
+    from .verdicts import format_summary, summarize
+    study = load_study(a.study_file)
+    if not Path(a.results).is_file():
+        raise UsageError(f'{a.results}: no such results file (hgb-model study {a.study_file} --out DIR writes '
+                         'DIR/results.parquet)')
+    rows = read_results(a.results)
+    s = summarize(rows, study.parameters, read_points(), len(study.refit), study.speeds[1])
+    if a.plots:
+        from .study_plots import verdict_maps
+        writable_dir(a.plots, '--plots')
+        s['plots'] = verdict_maps(rows, s, a.plots)
+    print(json.dumps(s, indent=1, default=float) if a.json else format_summary(s))
+    return 0
+
+
 def cmd_uncertainty(a) -> int:
     from .uncertainty import run_uncertainty
     grid = parse_grid(a.grid)
@@ -275,4 +314,4 @@ def cmd_uncertainty(a) -> int:
 
 
 COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule, 'study': cmd_study,
-            'uncertainty': cmd_uncertainty}
+            'uncertainty': cmd_uncertainty, 'verdicts': cmd_verdicts}

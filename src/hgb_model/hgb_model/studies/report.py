@@ -57,7 +57,8 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
              campbell_plot(campbell, speeds, folder / 'campbell.png', f'Campbell diagram ({label})'),
              stability_map(campbell, speeds, folder / 'stability_map.png', thresholds)]
     _say(f'[{label}] Tables 3-4 at {len(points)} points')
-    pred = cal.predict(points, values, bearing, rotor_data, source, grid, a.injection_model, a.pattern)
+    pred = cal.predict(points, values, bearing, rotor_data, source, grid, a.injection_model, a.pattern,
+                       measured_mode=a.measured_mode)
     return {'files': files, 'thresholds': thresholds, 'unstable': unstable, 'table34': pred,
             'synchronous': sync, 'threshold_range_rpm': (float(thr_speeds[0]), float(thr_speeds[-1]))}
 
@@ -81,7 +82,8 @@ def write_report(a) -> list[str]:
     if a.calibrate:
         _say(f'calibrating {", ".join(names)} to the measured Tables 3-4 ...')
         fit = cal.calibrate(points, names, a.rotor, a.bearing, parse_grid(a.grid), a.injection_model, a.pattern,
-                            progress=lambda k: progress_line(f'    model evaluations {k}'))
+                            progress=lambda k: progress_line(f'    model evaluations {k}'),
+                            measured_mode=a.measured_mode)
         end_progress()
         configs['refit'] = {k: v['fitted'] for k, v in fit['parameters'].items()}
     results = {label: run_configuration(label, values, a, out, points) for label, values in configs.items()}
@@ -156,8 +158,9 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_fro
     md = ['# The paper\'s dynamic results on the rig model\n',
           f'Made by `hgb-model report` in {seconds:.0f} s.  Pressures absolute (the paper\'s 4, 6, 8 bar are '
           f'its CFD inlets 400, 600, 800.5 kPa); the Tables 3-4 points feed the orifices of pattern `{pattern}` '
-          f'(default vertical: the two piezo actuators mounted on the rig).  The model mode reported is the one nearest the '
-          f'measured frequency.\n',
+          f'(default vertical: the two piezo actuators mounted on the rig).  The model mode reported is the one the '
+          f'measured frequency stands for by the rule `--measured-mode {made_from.get("measured_mode", "nearest")}` '
+          f'(docs/fidelity.md).\n',
           f'The paper: *{CITATION}* (the copy the project holds names no authors).\n',
           '## Inputs\n',
           f'`hgb-model report` {made_from["version"]}; bearing `{made_from["bearing"]["path"]}` (sha256 '

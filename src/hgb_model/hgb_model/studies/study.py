@@ -23,11 +23,20 @@ Parameter names: any key of the bearing file (``clearance``, ``length``,
 ``supply_pressure``, ...), ``orifices.KEY`` for every orifice, ``orifices.N.KEY``
 for orifice N (from 1), ``rotor.ball_stiffness`` and ``rotor.ball_damping`` (the
 ball bearing's kxx = kyy and cxx = cyy), and ``rotor.PATH`` into the rotor file
-(``rotor.material.E``, ``rotor.discs.1.mass``: list items from 1).
+(``rotor.material.E``, ``rotor.discs.1.mass``: list items from 1).  Two derived
+names keep the orifices in place as the bearing changes: ``length_to_diameter``
+(L / D, the bearing's length from its radius) and ``orifices.axial_fraction`` (each
+orifice's axial position / L; 0.5 centred; when only L / D is sampled the file's
+fractions are kept).  ``measured_mode`` takes ``values`` of the calibration's rules
+(nearest, forward, backward: which member of a split pair Tables 3-4 measured).
+
+Each row with refits carries ``chi_square`` (the fit's, hgb_model.studies.consistency)
+and ``consistent`` (within its 95 % region); every row the pocket pressure (Pa) and
+the injector's mass flow (kg/s) of orifice 2 with the vertical pair fed at 400 and
+800.5 kPa, 4000 rpm (what a pressure tap and a flow meter would read).
 """
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import math
@@ -40,22 +49,25 @@ import numpy as np
 from hgb_core.errors import ModelError
 from hgb_core.inputs import load_yaml, quote
 from hgb_model.files import read_yaml
-from hgb_model.film import Bearing, BearingError, BearingModel, parse_grid, speed_range
+from hgb_model.film import ORIFICE_KEYS, Bearing, BearingError, BearingModel, feed_pressures, parse_grid, speed_range
 from hgb_model.rotor import RotorError, Rotor, rig_system, threshold_fast
 
 from .calibration import PARAMETERS as CAL_PARAMETERS
-from .calibration import bearing_with, calibrate, predict, read_points, rotor_data_with
+from .calibration import bearing_data_with, bearing_with, calibrate, predict, read_points, rotor_data_with
+from .consistency import Sigma, chi_square, consistent, limit
+from .design import CATEGORICAL, DERIVED, MAX_POINTS, StudyError, apply, design_points, number
 from .report import conclusions
+from hgb_core.modal import DEFAULT_MEASURED_MODE
 
-#: The most points a study may hold.
-MAX_POINTS = 100_000
 STRATEGIES = ('a', 'b', 'c', 'd', 'e')
 FIELDS = {'grid', 'design', 'parameters', 'refit', 'strategies', 'speeds', 'least_damping_at', 'bearing', 'rotor',
           'count'}
-
-
-class StudyError(ModelError):
-    """A study file that cannot run; the message names the problem."""
+#: A refit's screen: given up when no chi-square within SCREEN times the consistent
+#: limit has been seen in its first SCREEN_EVALUATIONS evaluations (the study's
+#: ``screened`` column; docs/fidelity.md measures what it loses)
+SCREEN, SCREEN_EVALUATIONS = 4.0, 10
+#: Where the measurement columns are read: (label, feed of the vertical pair (Pa), speed (rpm)).
+TAPS = (('400', 400e3, 4000.0), ('800', 800.5e3, 4000.0))
 
 
 @dataclass
@@ -81,153 +93,21 @@ class Study:
         return hashlib.sha256(json.dumps(self.spec, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
-def _number(v: Any, what: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
-        raise StudyError(f'{what} must be a number, got {quote(v)}')
-    try:
-        x = float(v)
-    except ValueError:
-        raise StudyError(f'{what} must be a number, got {quote(v)}') from None
-    if not math.isfinite(x):
-        raise StudyError(f'{what} is not finite')
-    return x
-
-
-def _levels(name: str, spec: Any) -> tuple[list[float] | None, tuple[float, float, bool] | None, int]:
-    """A parameter's values list, or its range (lo, hi, log) and n."""
-    if not isinstance(spec, dict):
-        raise StudyError(f'parameter {name}: give {{values: [...]}} or {{range: [lo, hi], n: N}}')
-    unknown = set(spec) - {'values', 'range', 'n', 'log'}
-    if unknown or ('values' in spec) == ('range' in spec):
-        raise StudyError(f'parameter {name}: give either values or range (and n, log), got {quote(sorted(spec))}')
-    if 'values' in spec:
-        vals = spec['values']
-        if not isinstance(vals, list) or not vals:
-            raise StudyError(f'parameter {name}: values must be a non-empty list')
-        return [_number(v, f'{name} value') for v in vals], None, len(vals)
-    r = spec['range']
-    if not (isinstance(r, list) and len(r) == 2):
-        raise StudyError(f'parameter {name}: range must be [lo, hi]')
-    lo, hi = (_number(v, f'{name} range') for v in r)
-    if not lo < hi:
-        raise StudyError(f'parameter {name}: empty range [{lo:g}, {hi:g}]')
-    log = spec.get('log', False)
-    if not isinstance(log, bool):
-        raise StudyError(f'parameter {name}: log must be true or false')
-    if log and lo <= 0:
-        raise StudyError(f'parameter {name}: a log range needs lo > 0')
-    n = spec.get('n', 2)
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise StudyError(f'parameter {name}: n must be an integer >= 1, got {quote(n)}')
-    return None, (lo, hi, log), n
-
-
-def _scale(u: np.ndarray, lo: float, hi: float, log: bool) -> np.ndarray:
-    return np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo))) if log else lo + u * (hi - lo)
-
-
-def design_points(parameters: dict, design: Any) -> list[dict[str, float]]:
-    """The points of a design: a full grid, or an LHS / Sobol sample (scipy.stats.qmc)."""
-    names = list(parameters)
-    levels = {n: _levels(n, s) for n, s in parameters.items()}
-    if design in (None, 'grid'):
-        axes = []
-        for n in names:
-            vals, rng, k = levels[n]
-            if vals is None:
-                lo, hi, log = rng
-                vals = list(_scale(np.linspace(0, 1, k), lo, hi, log)) if k > 1 else [lo]
-            axes.append([float(v) for v in vals])
-        total = math.prod(len(a) for a in axes)
-        if total > MAX_POINTS:
-            raise StudyError(f'the grid has {total} points, more than the limit of {MAX_POINTS}')
-        grids = np.meshgrid(*axes, indexing='ij') if axes else []
-        return [{n: float(g.ravel()[i]) for n, g in zip(names, grids)} for i in range(total)]
-    if not (isinstance(design, dict) and len(set(design) - {'seed'}) == 1 and set(design) - {'seed'} <= {'lhs', 'sobol'}):
-        raise StudyError(f'design must be grid, {{lhs: N, seed: S}} or {{sobol: N, seed: S}}, got {quote(design)}')
-    kind = next(k for k in design if k != 'seed')
-    n = design[kind]
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
-        raise StudyError(f'design {kind}: the number of points must be an integer in 1..{MAX_POINTS}')
-    seed = design.get('seed', 0)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise StudyError('design seed must be an integer')
-    from scipy.stats import qmc
-    d = len(names)
-    sampler = qmc.LatinHypercube(d=d, seed=seed) if kind == 'lhs' else qmc.Sobol(d=d, scramble=True, seed=seed)
-    u = sampler.random(n)
-    out = []
-    for row in u:
-        point = {}
-        for j, name in enumerate(names):
-            vals, rng, _ = levels[name]
-            point[name] = float(vals[min(int(row[j] * len(vals)), len(vals) - 1)]) if vals is not None else \
-                float(_scale(np.array(row[j]), *rng))
-        out.append(point)
-    return out
-
-
-def apply(point: dict[str, float], bearing_data: dict, rotor_data: dict) -> tuple[dict, dict]:
-    """Copies of the bearing and rotor file mappings with a point's values set."""
-    b, r = copy.deepcopy(bearing_data), copy.deepcopy(rotor_data)
-    for name, v in point.items():
-        parts = name.split('.')
-        if parts[0] == 'rotor':
-            if len(parts) == 2 and parts[1] in ('ball_stiffness', 'ball_damping'):
-                r = rotor_data_with({parts[1]: v}, r)
-            else:
-                _set_path(r, parts[1:], v, name)
-        elif parts[0] == 'orifices':
-            orifices = b.get('orifices') or []
-            if len(parts) == 2:
-                for o in orifices:
-                    o[parts[1]] = v
-            else:
-                k = int(parts[1])
-                if not 1 <= k <= len(orifices):
-                    raise StudyError(f'{name}: the bearing has orifices 1..{len(orifices)}')
-                orifices[k - 1][parts[2]] = v
-        else:
-            b[name] = v
-    return b, r
-
-
-def _set_path(data: Any, path: list[str], v: float, name: str) -> None:
-    for i, key in enumerate(path):
-        last = i == len(path) - 1
-        if isinstance(data, list):
-            if not key.isdigit() or not 1 <= int(key) <= len(data):
-                raise StudyError(f'{name}: {key!r} is not an item 1..{len(data)} of the rotor file')
-            if last:
-                data[int(key) - 1] = v
-            else:
-                data = data[int(key) - 1]
-        elif isinstance(data, dict):
-            if key not in data:
-                raise StudyError(f'{name}: the rotor file has no key {key!r} there')
-            if last:
-                data[key] = v
-            else:
-                data = data[key]
-        else:
-            raise StudyError(f'{name}: the rotor file has no key {key!r} there')
-
-
 def _check_name(name: str, bearing_data: dict) -> None:
     parts = name.split('.')
     known = set(bearing_data) - {'orifices'}
-    if parts[0] == 'rotor' and len(parts) >= 2:
+    if (parts[0] == 'rotor' and len(parts) >= 2) or name in DERIVED or name in CATEGORICAL:
         return
     if parts[0] == 'orifices' and len(parts) in (2, 3):
         key = parts[-1]
         if len(parts) == 3 and not parts[1].isdigit():
             raise StudyError(f'unknown parameter {name} (orifices.N.KEY takes an orifice number N)')
-        if key not in {'angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume', 'throttle_area'}:
-            raise StudyError(f'unknown parameter {name} (an orifice key: angle_deg, axial_position, diameter, '
-                             'feed_length, pocket_volume, throttle_area)')
+        if key not in ORIFICE_KEYS:
+            raise StudyError(f'unknown parameter {name} (an orifice key: {", ".join(ORIFICE_KEYS)}, or '
+                             'orifices.axial_fraction)')
         return
     if len(parts) == 1 and (name in known or name in {'temperature', 'gas_constant', 'discharge_coefficient',
-                                                      'heat_capacity_ratio'}):
+                                                      'heat_capacity_ratio', 'pocket_polytropic_index'}):
         return
     raise StudyError(f'unknown parameter {name} (a bearing-file key, orifices.KEY, orifices.N.KEY, rotor.KEY)')
 
@@ -262,7 +142,7 @@ def load_study(path) -> Study:
         raise StudyError(f'{path}: refit names calibrate\'s parameters ({", ".join(sorted(CAL_PARAMETERS))}), '
                          f'got {quote(refit)}')
     lda = data.get('least_damping_at')
-    lda = None if lda is None else _number(lda, 'least_damping_at')
+    lda = None if lda is None else number(lda, 'least_damping_at')
     bearing_file, rotor_file = data.get('bearing'), data.get('rotor')
     bearing_data, _ = read_yaml(bearing_file, 'rig_bearing.yaml', StudyError)
     rotor_data, _ = read_yaml(rotor_file, 'rig_rotor.yaml', StudyError)
@@ -281,7 +161,7 @@ def load_study(path) -> Study:
                 Bearing.from_dict(b, str(bearing_file or 'rig_bearing.yaml'))
                 Rotor.from_dict(r, 'rotor', gas_bearing=lambda s, f: (np.eye(2), np.eye(2)))
             except (BearingError, RotorError) as exc:
-                raise StudyError(f'{path}: {name} = {v:g}: {exc}') from None
+                raise StudyError(f'{path}: {name} = {v if isinstance(v, str) else format(v, "g")}: {exc}') from None
     count = data.get('count', 6)
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 20:
         raise StudyError(f'{path}: count must be an integer 1..20')
@@ -295,31 +175,34 @@ def load_study(path) -> Study:
 def columns(study: Study) -> list[str]:
     """The results' columns, in order (the studies issue's results.parquet schema)."""
     return (['point'] + study.parameters + [f'refit.{n}' for n in study.refit]
-            + ['freq_error_mean', 'zeta_error_mean'] + [f'threshold_{s}_rpm' for s in study.strategies]
+            + ['freq_error_mean', 'zeta_error_mean', 'chi_square', 'consistent', 'screened']
+            + [f'threshold_{s}_rpm' for s in study.strategies]
             + ([f'least_damping_{s}' for s in study.strategies] if study.least_damping_at is not None else [])
+            + [f'{what}_{label}' for label, *_ in TAPS for what in ('pocket_pressure_pa', 'injector_flow_kg_s')]
             + ['conclusion_i', 'conclusion_ii', 'conclusion_iii', 'status', 'seconds'])
 
 
-def evaluate(study: Study, index: int) -> dict:
+def evaluate(study: Study, index: int, screen: bool = True) -> dict:
     """One point's row: never raises; a point that cannot be computed is a row whose
-    status gives the reason (the other columns NaN)."""
+    status gives the reason (the other columns NaN).  ``screen``: give a hopeless
+    refit up (:data:`SCREEN`); False: refit to the end (what the screen loses)."""
     t0 = time.perf_counter()
     point = study.points[index]
     row: dict[str, Any] = {'point': index, **point}
     try:
-        row.update(_evaluate(study, point))
+        row.update(_evaluate(study, point, screen))
         row['status'] = 'ok'
     except (ModelError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         row['status'] = f'{type(exc).__name__}: {quote(str(exc), 200)}'
     except Exception as exc:  # noqa: BLE001 - a study's point never stops the study
         row['status'] = f'{type(exc).__name__}: {quote(str(exc), 200)}'
     for c in columns(study):
-        row.setdefault(c, math.nan if not c.startswith('conclusion') else None)
+        row.setdefault(c, None if c.startswith('conclusion') or c in ('consistent', 'screened') else math.nan)
     row['seconds'] = time.perf_counter() - t0
     return row
 
 
-def _evaluate(study: Study, point: dict[str, float]) -> dict:
+def _evaluate(study: Study, point: dict[str, float], screen: bool = True) -> dict:
     bearing_data, _ = read_yaml(study.bearing, 'rig_bearing.yaml', StudyError)
     rotor_data, source = read_yaml(study.rotor, 'rig_rotor.yaml', StudyError)
     b_data, r_data = apply(point, bearing_data, rotor_data)
@@ -327,16 +210,30 @@ def _evaluate(study: Study, point: dict[str, float]) -> dict:
     out: dict[str, Any] = {}
     values: dict[str, float] = {}
     points = read_points()
+    rule = str(point.get('measured_mode', DEFAULT_MEASURED_MODE))
     if study.refit:
-        fit = calibrate(points, study.refit, grid=study.grid, bearing=bearing, rotor_data=r_data)
+        fit = calibrate(points, study.refit, grid=study.grid, bearing=bearing, rotor_data=r_data,
+                        measured_mode=rule, sigma=Sigma(), xtol=1e-3, ftol=1e-3, jacobian='broyden',
+                        max_nfev=40, baseline=False,
+                        give_up=(SCREEN_EVALUATIONS, SCREEN * limit(points, len(study.refit))) if screen else None)
+        out['screened'] = fit['screened']
         values = {k: v['fitted'] for k, v in fit['parameters'].items()}
         out.update({f'refit.{k}': v for k, v in values.items()})
         bearing = bearing_with(values, bearing)
         r_data = rotor_data_with(values, r_data)
-    pred = predict(points, {}, bearing, r_data, source, study.grid, None, 'vertical')
+    pred = [(r['model_frequency_hz'], r['model_damping_factor']) for r in fit['points']] if study.refit else \
+        predict(points, {}, bearing, r_data, source, study.grid, None, 'vertical', measured_mode=rule)
     out['freq_error_mean'] = float(np.mean([abs(q[0] / p['frequency_hz'] - 1) for p, q in zip(points, pred)]))
     out['zeta_error_mean'] = float(np.mean([abs(q[1] - p['damping_factor']) for p, q in zip(points, pred)]))
+    out['chi_square'] = chi_square(points, [q[0] for q in pred], [q[1] for q in pred])
+    out['consistent'] = consistent(points, out['chi_square'], len(study.refit))
     bm = BearingModel(bearing, study.grid, None)
+    for label, feed_pa, speed in TAPS:
+        op = bm.operating_point(speed, feed_pressures(bearing, f'vertical@{feed_pa}'), ())
+        out[f'pocket_pressure_pa_{label}'] = float(op.pocket_pressure[1])
+        out[f'injector_flow_kg_s_{label}'] = float(op.mass_flow_injected[1])
+    if out.get('screened'):
+        return out                                # inconsistent: no verdicts to carry
     thresholds = {}
     lo, hi = study.speeds
     for s in study.strategies:
@@ -353,4 +250,14 @@ def _evaluate(study: Study, point: dict[str, float]) -> dict:
     return out
 
 
-__all__ = ['Study', 'StudyError', 'load_study', 'design_points', 'apply', 'columns', 'evaluate']
+def row_files(study: Study, row: dict) -> tuple[dict, dict]:
+    """The bearing and rotor file mappings a study's row was computed on: the study's
+    files with the row's values and its refitted ones (``refit.NAME``)."""
+    bearing_data, _ = read_yaml(study.bearing, 'rig_bearing.yaml', StudyError)
+    rotor_data, _ = read_yaml(study.rotor, 'rig_rotor.yaml', StudyError)
+    b, r = apply({k: row[k] for k in study.parameters}, bearing_data, rotor_data)
+    refit = {k: row[f'refit.{k}'] for k in study.refit}
+    return bearing_data_with(refit, b), rotor_data_with(refit, r)
+
+
+__all__ = ['row_files', 'MAX_POINTS', 'CATEGORICAL', 'Study', 'StudyError', 'load_study', 'design_points', 'apply', 'columns', 'evaluate']

@@ -1,0 +1,181 @@
+"""The paper's three conclusions over a study's consistent region (ROS-free): how
+often each holds among the points consistent with Tables 3-4, with its sampling
+error; the consistent point nearest the paper's ranking; the parameters the
+thresholds depend on most; and how far a future rig measurement would shrink the
+region.  ``hgb-model verdicts RESULTS.parquet`` prints it (docs/fidelity.md).
+
+A future measurement's effect is estimated from the study itself: each consistent
+point in turn is taken as the truth, the measurement's residuals
+((m_i - m_truth) / sigma_m, for every quantity it reads) are added to every
+consistent point's chi-square, and the points still within the 95 % limit (with
+as many more degrees of freedom) are the region that measurement would leave.  The
+refitted clearance and ball bearing of each point are kept (a refit with the new
+residuals would move them a little, which this does not follow).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hgb_core.paper import TABLE5
+
+from .consistency import limit
+
+CONCLUSIONS = ('i', 'ii', 'iii')
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """A future measurement: the study columns it reads and each one's standard
+    deviation, absolute plus relative to the value."""
+
+    name: str
+    columns: tuple[str, ...]
+    absolute: tuple[float, ...]
+    relative: tuple[float, ...]
+    accuracy: str
+
+
+#: The candidates of the issue, at accuracies a rig would have.  A run-up that meets
+#: no onset in the study's range reads "stable" (the range's top, 1.05 x).
+MEASUREMENTS = (
+    Measurement('pocket pressure tap', ('pocket_pressure_pa_400', 'pocket_pressure_pa_800'), (2.5e3, 2.5e3),
+                (0.0, 0.0), 'orifice 2\'s pocket at 400 and 800.5 kPa, 4000 rpm; +-2.5 kPa (0.25 % of 10 bar)'),
+    Measurement('flow meter on one injector', ('injector_flow_kg_s_400', 'injector_flow_kg_s_800'), (0.0, 0.0),
+                (0.02, 0.02), 'orifice 2\'s mass flow at 400 and 800.5 kPa, 4000 rpm; 2 % of reading'),
+    Measurement('metrology of L and V', ('length_to_diameter', 'orifices.axial_fraction', 'orifices.pocket_volume',
+                                         'orifices.dead_volume'), (0.0025, 0.0025, 0.0, 1e-8), (0.0, 0.0, 0.1, 0.1),
+                'L and the orifices\' position to 0.1 mm, the pocket and dead volumes to 10 % (+-0.01 cm^3)'),
+    Measurement('run-up of c and e towards onset', ('threshold_c_rpm', 'threshold_e_rpm'), (0.0, 0.0),
+                (0.03, 0.03), 'each onset to 3 % (hgb-campaign\'s run-ups find the twin\'s within 2 %)'),
+)
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson 95 % interval of a proportion k / n."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    d = 1 + z ** 2 / n
+    c = (p + z ** 2 / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z ** 2 / (4 * n ** 2)) / d
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def _numeric(rows, parameters):
+    return [p for p in parameters if all(isinstance(r.get(p), (int, float)) for r in rows)]
+
+
+def _column(rows, key, top):
+    v = np.array([r.get(key, math.nan) for r in rows], float)
+    if key.startswith('threshold_'):
+        v = np.where(np.isnan(v), 1.05 * top, v)
+    return v
+
+
+def _distance(row, top) -> float:
+    """How far a point's thresholds are from Table 5 (rms of the log ratios; stable:
+    1.05 x the range's top)."""
+    v = [row[f'threshold_{s}_rpm'] for s in TABLE5]
+    return float(np.sqrt(np.mean([math.log((1.05 * top if math.isnan(t) else t) / TABLE5[s]) ** 2
+                                  for s, t in zip(TABLE5, v)])))
+
+
+def summarize(rows, parameters, points, fitted: int, top: float = 40000.0) -> dict:
+    """The verdicts of a study's rows (:func:`hgb_model.studies.engine.read_results`);
+    ``points`` the measured table the consistency was judged on, ``fitted`` the
+    number of parameters refitted at each point, ``top`` the range's top (rpm)."""
+    from scipy.stats import spearmanr
+    ok = [r for r in rows if r['status'] == 'ok']
+    cons = [r for r in ok if r.get('consistent') is True]
+    out: dict = {'points': len(rows), 'ok': len(ok), 'failed': len(rows) - len(ok),
+                 'screened': sum(r.get('screened') is True for r in ok), 'consistent': len(cons),
+                 'failures': {}, 'conclusions': {}, 'by_measured_mode': {}}
+    for r in rows:
+        if r['status'] != 'ok':
+            reason = r['status'].split(':', 2)[-1].strip().strip("'")[:90]
+            out['failures'][reason] = out['failures'].get(reason, 0) + 1
+    for c in CONCLUSIONS:
+        k = sum(r[f'conclusion_{c}'] is True for r in cons)
+        out['conclusions'][c] = {'holds': k, 'of': len(cons), 'probability': k / len(cons) if cons else math.nan,
+                                 'interval_95': wilson(k, len(cons))}
+    out['all_three'] = sum(all(r[f'conclusion_{c}'] is True for c in CONCLUSIONS) for r in cons)
+    for rule in sorted({str(r.get('measured_mode')) for r in ok}):
+        sub = [r for r in cons if str(r.get('measured_mode')) == rule]
+        out['by_measured_mode'][rule] = {'consistent': len(sub), 'of': sum(str(r.get('measured_mode')) == rule
+                                                                           for r in ok),
+                                         **{c: (sum(r[f'conclusion_{c}'] is True for r in sub) / len(sub)
+                                                if sub else math.nan) for c in CONCLUSIONS}}
+    if not cons:
+        return out
+    best = max(cons, key=lambda r: (sum(r[f'conclusion_{c}'] is True for c in CONCLUSIONS), -_distance(r, top)))
+    out['nearest_paper'] = {**{k: best[k] for k in best if k != 'seconds'}, 'log_distance': _distance(best, top)}
+    num = _numeric(cons, parameters)
+    sens = {}
+    for s in TABLE5:
+        y = _column(cons, f'threshold_{s}_rpm', top)
+        sens[s] = {p: float(spearmanr(_column(cons, p, top), y).statistic) if len(cons) > 2 and
+                   np.ptp(_column(cons, p, top)) > 0 and np.ptp(y) > 0 else math.nan for p in num}
+    out['sensitivity'] = sens
+    score = {p: float(np.nanmean([abs(sens[s][p]) for s in TABLE5])) for p in num}
+    out['influence'] = score
+    # the maps' axes: the two continuous parameters of most influence (a two-valued one is said apart)
+    cont = [p for p in num if len({r[p] for r in cons}) > 2]
+    out['most_influential'] = sorted(cont, key=lambda p: -score[p])[:2]
+    out['measurements'] = [measurement_effect(m, cons, points, fitted, top) for m in MEASUREMENTS]
+    return out
+
+
+def measurement_effect(m: Measurement, cons, points, fitted: int, top: float) -> dict:
+    """The region a measurement would leave, and how decided each conclusion would
+    then be (1: every truth leaves a region where it holds everywhere or nowhere)."""
+    X = np.column_stack([_column(cons, c, top) for c in m.columns])
+    chi = np.array([r['chi_square'] for r in cons], float)
+    lim = limit(points, fitted - len(m.columns))          # as many more degrees of freedom as it reads
+    held = {c: np.array([r[f'conclusion_{c}'] is True for r in cons], float) for c in CONCLUSIONS}
+    fractions, decided = [], {c: [] for c in CONCLUSIONS}
+    for j in range(len(cons)):
+        sigma = np.array(m.absolute) + np.array(m.relative) * np.abs(X[j])
+        extra = np.sum(((X - X[j]) / np.where(sigma > 0, sigma, np.inf)) ** 2, axis=1)
+        keep = chi + extra <= lim
+        keep[j] = True
+        fractions.append(keep.mean())
+        for c in CONCLUSIONS:
+            p = held[c][keep].mean()
+            decided[c].append(abs(2 * p - 1))
+    base = {c: abs(2 * held[c].mean() - 1) for c in CONCLUSIONS}
+    return {'name': m.name, 'accuracy': m.accuracy, 'region_left': float(np.mean(fractions)),
+            'decided': {c: float(np.mean(v)) for c, v in decided.items()}, 'decided_now': base}
+
+
+def format_summary(s: dict) -> str:
+    lines = [f'{s["points"]} points: {s["ok"]} computed ({s["screened"]} screened out by the refit\'s screen), '
+             f'{s["failed"]} failed, {s["consistent"]} consistent with Tables 3-4']
+    for reason, n in s['failures'].items():
+        lines.append(f'  failed ({n}): {reason}')
+    for c, v in s['conclusions'].items():
+        lo, hi = v['interval_95']
+        lines.append(f'  conclusion {c:3s} holds at {v["holds"]} of {v["of"]}: P = {v["probability"]:.2f} '
+                     f'(95 % {lo:.2f}-{hi:.2f})')
+    lines.append(f'  all three at {s.get("all_three", 0)} of {s["consistent"]}')
+    for rule, v in s['by_measured_mode'].items():
+        lines.append(f'  measured mode {rule}: {v["consistent"]} of {v["of"]} consistent; P(i, ii, iii) = '
+                     + ', '.join('-' if math.isnan(v[c]) else f'{v[c]:.2f}' for c in CONCLUSIONS))
+    if 'nearest_paper' in s:
+        b = s['nearest_paper']
+        lines.append(f'  nearest the paper\'s ranking: point {b["point"]} (' + ', '.join(
+            f'{s_}: {"stable" if math.isnan(b[f"threshold_{s_}_rpm"]) else round(b[f"threshold_{s_}_rpm"])}'
+            for s_ in TABLE5) + ')')
+        lines.append('  influence on the thresholds (mean |Spearman rho| over a-e): ' + ', '.join(
+            f'{p} {v:.2f}' for p, v in sorted(s['influence'].items(), key=lambda kv: -kv[1])))
+        lines.append(f'  the maps\' axes: {", ".join(s["most_influential"])}')
+        for m in s['measurements']:
+            lines.append(f'  {m["name"]}: leaves {m["region_left"]:.0%} of the region; decides i, ii, iii to '
+                         + ', '.join(f'{m["decided"][c]:.2f}' for c in CONCLUSIONS)
+                         + ' (now ' + ', '.join(f'{m["decided_now"][c]:.2f}' for c in CONCLUSIONS) + ')')
+    return '\n'.join(lines)
+
+
+__all__ = ['Measurement', 'MEASUREMENTS', 'wilson', 'summarize', 'measurement_effect', 'format_summary']

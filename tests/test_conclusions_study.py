@@ -1,0 +1,94 @@
+"""The conclusions study of docs/fidelity.md, four points of the very study file
+(docs/study/conclusions.yaml, its Sobol design cut to its first 4 points): each row
+is what the commands give on files carrying its values (the refitted clearance and
+ball bearing included), its ``consistent`` is its chi-square against the 95 % limit,
+and the rows are those of the committed table (docs/study/conclusions.parquet)."""
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from hgb_model.cli import main as model_main
+from hgb_model.studies import chi_square, limit, read_results
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = ROOT / 'docs' / 'study' / 'conclusions.yaml'
+TABLE = ROOT / 'docs' / 'study' / 'conclusions.parquet'
+
+
+@pytest.fixture(scope='module')
+def four(tmp_path_factory):
+    d = tmp_path_factory.mktemp('conclusions')
+    spec = yaml.safe_load(STUDY.read_text())
+    assert spec['design']['sobol'] >= 500 and spec['refit'] == ['clearance', 'ball_stiffness', 'ball_damping']
+    spec['design'] = {'sobol': 4, 'seed': spec['design']['seed']}
+    (d / 'four.yaml').write_text(yaml.safe_dump(spec))
+    assert model_main(['study', str(d / 'four.yaml'), '--out', str(d / 'out'), '--workers', '2', '--json']) == 0
+    return d, read_results(d / 'out' / 'results.parquet'), spec
+
+
+def _files(d: Path, row: dict, spec: dict):
+    """The shipped bearing and rotor files carrying a row's values and refit."""
+    from hgb_model.studies import load_study, row_files
+    b, r = row_files(load_study(d / 'four.yaml'), row)
+    fb, fr = d / f'bearing_{row["point"]}.yaml', d / f'rotor_{row["point"]}.yaml'
+    fb.write_text(yaml.safe_dump(b))
+    fr.write_text(yaml.safe_dump(r))
+    return fb, fr, {k: row[k] for k in spec['parameters']}
+
+
+def test_rows_carry_chi_square_consistency_and_verdicts(four):
+    d, rows, spec = four
+    assert len(rows) == 4
+    from hgb_model.studies import read_points
+    points = read_points()
+    for r in rows:
+        if r['status'] != 'ok':
+            assert 'BearingError' in r['status'], r['status']      # a film that cannot carry the rotor
+            continue
+        assert r['consistent'] == (r['chi_square'] <= limit(points, 3))
+        if r['consistent']:
+            assert not r['screened']
+            assert all(isinstance(r[f'conclusion_{c}'], bool) for c in ('i', 'ii', 'iii'))
+
+
+def test_a_consistent_row_is_what_the_commands_give_on_its_files(four, capsys):
+    """Its chi-square from hgb-model's own prediction on the files, its threshold c from
+    hgb-model stability on them."""
+    from hgb_model.studies import base_inputs, predict, read_points
+    from hgb_model.film import Bearing
+    d, rows, spec = four
+    ok = [r for r in rows if r['status'] == 'ok' and r['consistent']]
+    assert ok, 'the first four points hold a consistent one (points 1 and 3)'
+    r = ok[0]
+    fb, fr, point = _files(d, r, spec)
+    points = read_points()
+    _, rotor, source = base_inputs(fr, None)
+    grid = tuple(int(v) for v in spec['grid'].split('x'))
+    pred = predict(points, {}, Bearing.from_file(fb), rotor, source, grid, None, 'vertical',
+                   measured_mode=point['measured_mode'])
+    assert chi_square(points, [q[0] for q in pred], [q[1] for q in pred]) == pytest.approx(r['chi_square'], rel=1e-6)
+    code = model_main(['stability', '--bearing', str(fb), '--rotor', str(fr), '--strategy', 'c', '--speeds',
+                       spec['speeds'], '--grid', spec['grid'], '--json'])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    thr = out['threshold_speed_rpm']
+    assert (math.isnan(r['threshold_c_rpm']) if thr is None else r['threshold_c_rpm'] == pytest.approx(thr, rel=1e-6))
+
+
+def test_the_rows_are_those_of_the_committed_table(four):
+    """Reproducibility: the first four rows of the committed 512-point table (computed
+    on another run, in another order) are these."""
+    d, rows, spec = four
+    committed = {r['point']: r for r in read_results(TABLE)}
+    for r in rows:
+        c = committed[r['point']]
+        assert c['status'] == r['status']
+        for k, v in r.items():
+            if k in ('seconds', 'status') or isinstance(v, (str, bool)) or v is None:
+                assert k in ('seconds', 'status') or c[k] == v, k
+                continue
+            assert np.isnan(v) == np.isnan(c[k]) and (np.isnan(v) or c[k] == pytest.approx(v, rel=1e-9)), k
