@@ -89,3 +89,27 @@ def test_broyden_jacobian_is_exact_on_a_linear_model_and_finds_a_known_minimum()
     rosen = BroydenJacobian(lambda x: np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]]))
     res = least_squares(rosen.fun, np.array([-1.2, 1.0]), jac=rosen.jac, xtol=1e-12, ftol=1e-12, gtol=1e-12)
     assert np.allclose(res.x, [1.0, 1.0], atol=1e-6)
+
+
+def test_wilson_interval_and_a_measurements_region_in_closed_form():
+    from hgb_model.studies import read_points
+    from hgb_model.studies.verdicts import Measurement, measurement_effect, wilson
+    assert wilson(15, 30) == pytest.approx((0.3315, 0.6685), abs=1e-4)       # the textbook Wilson interval
+    assert wilson(0, 30)[1] == pytest.approx(0.1135, abs=1e-4)
+    points = read_points()
+    rows = [{'chi_square': 10.0, 'x': float(i), 'same': 1.0, 'conclusion_i': i % 2 == 0, 'conclusion_ii': False,
+             'conclusion_iii': True} for i in range(8)]
+    exact = measurement_effect(Measurement('exact', ('x',), (1e-6,), (0.0,), ''), rows, points, 3, 40000.0)
+    blind = measurement_effect(Measurement('blind', ('same',), (1.0,), (0.0,), ''), rows, points, 3, 40000.0)
+    assert exact['region_left'] == pytest.approx(1 / 8) and blind['region_left'] == 1.0
+    assert exact['decided']['i'] == 1.0 and blind['decided']['i'] == 0.0 == blind['decided_now']['i']
+    assert blind['decided']['iii'] == 1.0
+
+
+def test_measured_mode_is_an_option_of_the_commands_and_refuses_an_unknown_rule(capsys):
+    from hgb_model.cli import main
+    assert main(['calibrate', '--measured-mode', 'middle']) == 2
+    assert 'middle' in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(['report', '--help'])
+    assert exc.value.code == 0 and '--measured-mode' in capsys.readouterr().out

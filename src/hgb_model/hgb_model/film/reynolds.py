@@ -267,8 +267,9 @@ class Reynolds(FilmDynamics, Equilibrium):
         no throttle).  A bore that is not fed, or fed through a pipe law (``paper``,
         ``compressible``: the pipe restricts, the bore's exit is at the film's
         pressure), adds nothing."""
-        if getattr(self, '_Fm', None) is not None:
-            return self._Fm
+        cached: np.ndarray | None = getattr(self, '_Fm', None)
+        if cached is not None:
+            return cached
         n = self.g.n
         Fm = np.zeros((2, self.N))
         self._bore = np.zeros((2, n))                 # the bores' share of the film columns

@@ -272,13 +272,16 @@ def cmd_study(a) -> int:
 def cmd_verdicts(a) -> int:
     from .calibration import read_points
     from .engine import read_results
-    from .study import load_study
+    from .study import columns, load_study
     from .verdicts import format_summary, summarize
     study = load_study(a.study_file)
     if not Path(a.results).is_file():
         raise UsageError(f'{a.results}: no such results file (hgb-model study {a.study_file} --out DIR writes '
                          'DIR/results.parquet)')
     rows = read_results(a.results)
+    missing = sorted(set(columns(study)) - set(rows[0] if rows else columns(study)))
+    if missing:
+        raise UsageError(f'{a.results}: not the results of {a.study_file} (no column {", ".join(missing[:4])})')
     s = summarize(rows, study.parameters, read_points(), len(study.refit), study.speeds[1])
     if a.plots:
         from .study_plots import verdict_maps

@@ -119,7 +119,8 @@ def summarize(rows, parameters, points, fitted: int, top: float = 40000.0) -> di
         sens[s] = {p: float(spearmanr(_column(cons, p, top), y).statistic) if len(cons) > 2 and
                    np.ptp(_column(cons, p, top)) > 0 and np.ptp(y) > 0 else math.nan for p in num}
     out['sensitivity'] = sens
-    score = {p: float(np.nanmean([abs(sens[s][p]) for s in TABLE5])) for p in num}
+    score = {p: float(np.mean(v)) if (v := [abs(sens[s][p]) for s in TABLE5 if not math.isnan(sens[s][p])])
+             else 0.0 for p in num}
     out['influence'] = score
     # the maps' axes: the two continuous parameters of most influence (a two-valued one is said apart)
     cont = [p for p in num if len({r[p] for r in cons}) > 2]
