@@ -26,7 +26,7 @@ from .optimize import Objective, Optimum, optimize, schedule
 from .report import conclusions, write_report
 from .study import Study, StudyError, design_points, evaluate, load_study, row_files
 from .engine import ONE_THREAD, read_results, run_study
-from .verdicts import MEASUREMENTS, summarize
+from .verdicts import MEASUREMENTS, Measurement, measurement_effect, summarize, wilson
 from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
@@ -34,4 +34,4 @@ __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'c
            'conclusions', 'write_report', 'Study', 'StudyError', 'design_points', 'evaluate', 'load_study',
            'read_results', 'run_study', 'run_uncertainty', 'parameter_samples',
            'threshold_factor', 'bearing_data_with', 'rotor_data_with', 'SCALE', 'Sigma', 'chi_square', 'consistent',
-           'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'summarize', 'row_files']
+           'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'row_files']
