@@ -25,7 +25,7 @@ def four(tmp_path_factory):
     spec = yaml.safe_load(STUDY.read_text())
     assert spec['design']['sobol'] >= 500 and spec['refit'] == ['clearance', 'ball_stiffness', 'ball_damping']
     spec['design'] = {'sobol': 4, 'seed': spec['design']['seed']}
-    (d / 'four.yaml').write_text(yaml.safe_dump(spec))
+    (d / 'four.yaml').write_text(yaml.safe_dump(spec, sort_keys=False))     # the parameters' order is the design's
     assert model_main(['study', str(d / 'four.yaml'), '--out', str(d / 'out'), '--workers', '2', '--json']) == 0
     return d, read_results(d / 'out' / 'results.parquet'), spec
 

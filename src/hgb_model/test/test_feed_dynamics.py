@@ -145,7 +145,8 @@ def test_pocket_is_a_lumped_capacitance_on_the_orifice_node():
     V = 8e-9
     # the pocket open to the film: no throttle (the curtain at the earlier fit's C_d, which
     # carries the rotor on one orifice), the node's own pocket is tested below
-    bare = RIG.with_(discharge_coefficient=0.1923).with_orifices(pocket_volume=0.0, throttle_area=0.0)
+    bare = RIG.with_(discharge_coefficient=0.1923, pocket_polytropic_index=1.0).with_orifices(
+        pocket_volume=0.0, throttle_area=0.0, dead_volume=0.0)
     orifices = list(bare.orifices)
     orifices[1] = replace(orifices[1], pocket_volume=V)          # one pocket, at the fed orifice
     with_pocket = bare.with_(orifices=tuple(orifices))
