@@ -33,7 +33,8 @@ interpolation of P; P = 1 at both ends (Eq. 16), periodic in theta.
 
 Film force on the journal (Eqs. 17-18, with the sign that makes it the force on
 the journal): ``F = -int int (p - p_a) (cos theta, sin theta) R dtheta dz``, where
-over a throttled orifice's bore (area pi d^2 / 4) p is its pocket's pressure.
+over a fed orifice's bore (area pi d^2 / 4) p is the pressure upstream of its
+curtain (:meth:`Reynolds.force_matrix`).
 """
 from __future__ import annotations
 
