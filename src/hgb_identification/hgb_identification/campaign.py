@@ -383,7 +383,7 @@ def main(argv=None) -> int:
             res = analyse(a.dir, progress=not a.json, measured_mode=a.measured_mode)
         res['seconds'] = time.perf_counter() - t
         if a.json:
-            res['inputs'] = provenance('hgb-campaign', 'hgb_identification', command=a.command, **(
+            res['inputs'] = provenance('hgb-campaign', 'hgb_identification', command=a.command, measured_mode=a.measured_mode, **(
                 {'plan': path_record(a.plan), 'params': path_record(a.params) if a.params else 'ros2_ws/config/twin.yaml',
                  'attach': a.attach} if a.command == 'run' else {'bag': path_record(Path(a.dir) / 'bag')}))
             print(json.dumps(res, indent=2, default=float))
