@@ -106,8 +106,13 @@ def test_wilson_interval_and_a_measurements_region_in_closed_form():
     assert blind['decided']['iii'] == 1.0
 
 
-def test_measured_mode_is_an_option_of_the_commands_and_refuses_an_unknown_rule(capsys):
+def test_measured_mode_is_an_option_of_the_commands_and_refuses_an_unknown_rule(capsys, tmp_path):
     from hgb_model.cli import main
+    table = tmp_path / 'measured.csv'
+    table.write_text('pressure_pa,speed_rpm,frequency_hz,damping_factor\n400000,2000,111.9,0.12\n'
+                     '600000,2000,128.4,0.03\n800500,2000,136.6,0.02\n')
+    assert main(['calibrate', '--table', str(table), '--reference', 'paper-mre']) == 2
+    assert 'no mre_frequency_hz column' in capsys.readouterr().err
     assert main(['calibrate', '--measured-mode', 'middle']) == 2
     assert 'middle' in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:

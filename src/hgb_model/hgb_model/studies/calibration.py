@@ -32,7 +32,7 @@ from hgb_model.rotor import Rotor
 from hgb_model.rotor import RotorModel
 from hgb_model.rotor import GasBearing
 
-from .consistency import Sigma, chi_square
+from .consistency import Sigma, chi_square, reference_points
 from .jacobian import BroydenJacobian
 
 @dataclass(frozen=True)
@@ -233,10 +233,7 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
     predict at the starting values (the ``default_*`` columns; NaN without).
     ``give_up`` (n, c): stop after n evaluations if no sum of squared residuals so far
     is below c (a study's screen: ``screened`` in the result, the best point so far)."""
-    if reference != 'frequency_hz':
-        points = [{**p, 'frequency_hz': p[reference], 'damping_factor': p[reference.replace('frequency_hz',
-                                                                                         'damping_factor')]}
-                  for p in points]
+    points = reference_points(points, reference)
     n_residuals = len(points) + sum(np.isfinite(p.get('damping_factor', np.nan)) for p in points) \
         if damping_weight > 0 else len(points)
     if n_residuals <= len(names):

@@ -83,6 +83,21 @@ def chi_square(points, f, z, sigma: Sigma | None = None) -> float:
     return float(r @ r)
 
 
+def reference_points(points, reference: str = 'frequency_hz'):
+    """The points with the columns fitted to as ``frequency_hz`` and ``damping_factor``:
+    the measured ones, or ``mre_frequency_hz`` (and ``mre_damping_factor``), the paper's
+    own model's.  BearingError when a point lacks them."""
+    if reference == 'frequency_hz':
+        return points
+    from hgb_model.film import BearingError
+    damping = reference.replace('frequency_hz', 'damping_factor')
+    missing = [k for k, p in enumerate(points, start=1) if reference not in p]
+    if missing:
+        raise BearingError(f'the measured table has no {reference} column at point(s) {missing[:5]} '
+                           '(--reference paper-mre needs the paper\'s MRE columns, as paper_tables34.csv has)')
+    return [{**p, 'frequency_hz': p[reference], 'damping_factor': p.get(damping, np.nan)} for p in points]
+
+
 def residual_count(points) -> int:
     return len(points) + sum(np.isfinite(p.get('damping_factor', np.nan)) for p in points)
 
@@ -101,5 +116,5 @@ def consistent(points, chi_sq: float, fitted: int, level: float = LEVEL) -> bool
     return bool(np.isfinite(chi_sq) and chi_sq <= limit(points, fitted, level))
 
 
-__all__ = ['DAMPING_SIGMA', 'SCALE', 'LEVEL', 'Sigma', 'frequency_scatter', 'chi_square', 'limit', 'consistent',
+__all__ = ['reference_points', 'DAMPING_SIGMA', 'SCALE', 'LEVEL', 'Sigma', 'frequency_scatter', 'chi_square', 'limit', 'consistent',
            'residual_count']
