@@ -7,33 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .verdicts import numeric, sensitivity
+
+
 def consistent(rows) -> np.ndarray:
     """The rows consistent with Tables 3-4 (their ``consistent`` column:
     hgb_model.studies.consistency's chi-square)."""
     return np.array([r['status'] == 'ok' and r.get('consistent') is True for r in rows], bool)
-
-
-def numeric(rows, parameters) -> list[str]:
-    """The parameters with numbers for values (not the measured-mode rule)."""
-    return [p for p in parameters if all(not isinstance(r.get(p), str) for r in rows)]
-
-
-def sensitivity(rows, parameters, strategies) -> dict[str, dict[str, float]]:
-    """{threshold_S_rpm: {parameter: Spearman rho}} over the rows computed (stable: the range's top)."""
-    from scipy.stats import spearmanr
-    ok = [r for r in rows if r['status'] == 'ok']
-    parameters = numeric(ok, parameters)
-    out = {}
-    for s in strategies:
-        key = f'threshold_{s}_rpm'
-        y = np.array([r[key] for r in ok], float)
-        y = np.where(np.isnan(y), np.nanmax(y) * 1.05 if np.isfinite(y).any() else 0.0, y)
-        out[key] = {}
-        for p in parameters:
-            x = np.array([r[p] for r in ok], float)
-            rho = spearmanr(x, y).statistic if len(ok) > 2 and np.ptp(x) > 0 and np.ptp(y) > 0 else np.nan
-            out[key][p] = float(rho)
-    return out
 
 
 #: Units of the parameters a study varies most (the last part of the name).

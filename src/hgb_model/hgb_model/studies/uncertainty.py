@@ -24,6 +24,7 @@ import numpy as np
 from .calibration import PHYSICAL
 from .engine import read_results, run_study
 from .study import STRATEGIES, Study, StudyError
+from .verdicts import sensitivity as rank_correlations
 
 #: A calibration parameter's name in a study file.
 STUDY_NAME = {'clearance': 'clearance', 'discharge_coefficient': 'discharge_coefficient',
@@ -95,19 +96,11 @@ def _quantile(v: np.ndarray, q: float) -> float | None:
 
 def sensitivity(rows: list[dict], fit: dict, strategies=STRATEGIES) -> dict:
     """{strategy: {parameter: Spearman rho of its value with the threshold}}; a sample
-    stable in range counts as above every threshold found."""
-    from scipy.stats import spearmanr
-    out = {}
-    for s in strategies:
-        y = np.array([r[f'threshold_{s}_rpm'] for r in rows], float)
-        top = np.nanmax(y) * 1.05 if np.isfinite(y).any() else 0.0
-        y = np.where(np.isnan(y), top, y)
-        out[s] = {}
-        for k in fit['parameters']:
-            x = np.array([r[STUDY_NAME[k]] for r in rows], float)
-            ok = len(rows) >= 3 and np.ptp(x) > 0 and np.ptp(y) > 0
-            out[s][k] = float(spearmanr(x, y).statistic) if ok else None
-    return out
+    stable in range counts as above every threshold found (None where undefined)."""
+    names = {k: STUDY_NAME[k] for k in fit['parameters']}
+    rho = rank_correlations(rows, list(names.values()), strategies)
+    return {s: {k: (None if math.isnan(v := rho[f'threshold_{s}_rpm'][n]) else v) for k, n in names.items()}
+            for s in strategies}
 
 
 def summarise(rows: list[dict], fit: dict, strategies=STRATEGIES) -> dict:

@@ -64,8 +64,28 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     return (max(0.0, c - h), min(1.0, c + h))
 
 
-def _numeric(rows, parameters):
-    return [p for p in parameters if all(isinstance(r.get(p), (int, float)) for r in rows)]
+def numeric(rows, parameters) -> list[str]:
+    """The parameters with numbers for values (not the measured-mode rule)."""
+    return [p for p in parameters if all(not isinstance(r.get(p), str) for r in rows)]
+
+
+def sensitivity(rows, parameters, strategies) -> dict[str, dict[str, float]]:
+    """{threshold_S_rpm: {parameter: Spearman rho}} over the rows computed (a point
+    stable in range ranks above every threshold found; NaN where undefined)."""
+    from scipy.stats import spearmanr
+    ok = [r for r in rows if r['status'] == 'ok']
+    parameters = numeric(ok, parameters)
+    out = {}
+    for s in strategies:
+        key = f'threshold_{s}_rpm'
+        y = np.array([r[key] for r in ok], float)
+        y = np.where(np.isnan(y), np.nanmax(y) * 1.05 if np.isfinite(y).any() else 0.0, y)
+        out[key] = {}
+        for p in parameters:
+            x = np.array([r[p] for r in ok], float)
+            rho = spearmanr(x, y).statistic if len(ok) > 2 and np.ptp(x) > 0 and np.ptp(y) > 0 else np.nan
+            out[key][p] = float(rho)
+    return out
 
 
 def _column(rows, key, top):
@@ -87,7 +107,6 @@ def summarize(rows, parameters, points, fitted: int, top: float = 40000.0) -> di
     """The verdicts of a study's rows (:func:`hgb_model.studies.engine.read_results`);
     ``points`` the measured table the consistency was judged on, ``fitted`` the
     number of parameters refitted at each point, ``top`` the range's top (rpm)."""
-    from scipy.stats import spearmanr
     ok = [r for r in rows if r['status'] == 'ok']
     cons = [r for r in ok if r.get('consistent') is True]
     out: dict = {'points': len(rows), 'ok': len(ok), 'failed': len(rows) - len(ok),
@@ -112,12 +131,9 @@ def summarize(rows, parameters, points, fitted: int, top: float = 40000.0) -> di
         return out
     best = max(cons, key=lambda r: (sum(r[f'conclusion_{c}'] is True for c in CONCLUSIONS), -_distance(r, top)))
     out['nearest_paper'] = {**{k: best[k] for k in best if k != 'seconds'}, 'log_distance': _distance(best, top)}
-    num = _numeric(cons, parameters)
-    sens = {}
-    for s in TABLE5:
-        y = _column(cons, f'threshold_{s}_rpm', top)
-        sens[s] = {p: float(spearmanr(_column(cons, p, top), y).statistic) if len(cons) > 2 and
-                   np.ptp(_column(cons, p, top)) > 0 and np.ptp(y) > 0 else math.nan for p in num}
+    num = numeric(cons, parameters)
+    rho = sensitivity(cons, num, TABLE5)
+    sens = {s: rho[f'threshold_{s}_rpm'] for s in TABLE5}
     out['sensitivity'] = sens
     score = {p: float(np.mean(v)) if (v := [abs(sens[s][p]) for s in TABLE5 if not math.isnan(sens[s][p])])
              else 0.0 for p in num}
@@ -179,4 +195,4 @@ def format_summary(s: dict) -> str:
     return '\n'.join(lines)
 
 
-__all__ = ['Measurement', 'MEASUREMENTS', 'wilson', 'summarize', 'measurement_effect', 'format_summary']
+__all__ = ['Measurement', 'MEASUREMENTS', 'wilson', 'numeric', 'sensitivity', 'summarize', 'measurement_effect', 'format_summary']
