@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from .study import CATEGORICAL, Study, StudyError, columns, evaluate
+from .study import CATEGORICAL, Study, StudyError, columns, evaluate, is_flag
 
 #: BLAS pinned to one thread in each worker process: the cluster's parallelism is its workers.
 ONE_THREAD = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
@@ -27,10 +27,8 @@ ONE_THREAD = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM_THRE
 
 def _schema(study: Study):
     import pyarrow as pa
-    types = {'point': pa.int64(), 'status': pa.string(), 'consistent': pa.bool_(), 'screened': pa.bool_(),
-             **{name: pa.string() for name in CATEGORICAL}}
-    return pa.schema([(c, types.get(c, pa.bool_() if c.startswith('conclusion_') else pa.float64()))
-                      for c in columns(study)])
+    types = {'point': pa.int64(), 'status': pa.string(), **{name: pa.string() for name in CATEGORICAL}}
+    return pa.schema([(c, types.get(c, pa.bool_() if is_flag(c) else pa.float64())) for c in columns(study)])
 
 
 def _write(table, path: Path) -> None:
@@ -128,6 +126,6 @@ def read_results(path) -> list[dict]:
     rows = pq.read_table(path).to_pylist()
     for r in rows:
         for k, v in r.items():
-            if v is None and not (k.startswith('conclusion_') or k in ('status', 'consistent', 'screened') or k in CATEGORICAL):
+            if v is None and not (is_flag(k) or k == 'status' or k in CATEGORICAL):
                 r[k] = math.nan
     return rows

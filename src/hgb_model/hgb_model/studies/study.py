@@ -172,6 +172,11 @@ def load_study(path) -> Study:
                  lda, bearing_file, rotor_file, count, spec)
 
 
+def is_flag(column: str) -> bool:
+    """A yes/no column (None where not computed): the verdicts, ``consistent``, ``screened``."""
+    return column.startswith('conclusion_') or column in ('consistent', 'screened')
+
+
 def columns(study: Study) -> list[str]:
     """The results' columns, in order (the studies issue's results.parquet schema)."""
     return (['point'] + study.parameters + [f'refit.{n}' for n in study.refit]
@@ -197,7 +202,7 @@ def evaluate(study: Study, index: int, screen: bool = True) -> dict:
     except Exception as exc:  # noqa: BLE001 - a study's point never stops the study
         row['status'] = f'{type(exc).__name__}: {quote(str(exc), 200)}'
     for c in columns(study):
-        row.setdefault(c, None if c.startswith('conclusion') or c in ('consistent', 'screened') else math.nan)
+        row.setdefault(c, None if is_flag(c) else math.nan)
     row['seconds'] = time.perf_counter() - t0
     return row
 
@@ -260,4 +265,4 @@ def row_files(study: Study, row: dict) -> tuple[dict, dict]:
     return bearing_data_with(refit, b), rotor_data_with(refit, r)
 
 
-__all__ = ['row_files', 'MAX_POINTS', 'CATEGORICAL', 'Study', 'StudyError', 'load_study', 'design_points', 'apply', 'columns', 'evaluate']
+__all__ = ['row_files', 'is_flag', 'MAX_POINTS', 'CATEGORICAL', 'Study', 'StudyError', 'load_study', 'design_points', 'apply', 'columns', 'evaluate']
