@@ -207,13 +207,18 @@ def evaluate(study: Study, index: int, screen: bool = True) -> dict:
     return row
 
 
-def _evaluate(study: Study, point: dict[str, float], screen: bool = True) -> dict:
+def _point_files(study: Study, point: dict) -> tuple[dict, dict, str]:
+    """The study's bearing and rotor file mappings with a point's values, and the
+    rotor file's source."""
     bearing_data, _ = read_yaml(study.bearing, 'rig_bearing.yaml', StudyError)
     rotor_data, source = read_yaml(study.rotor, 'rig_rotor.yaml', StudyError)
-    b_data, r_data = apply(point, bearing_data, rotor_data)
+    return (*apply(point, bearing_data, rotor_data), source)
+
+
+def _evaluate(study: Study, point: dict[str, float], screen: bool = True) -> dict:
+    b_data, r_data, source = _point_files(study, point)
     bearing = Bearing.from_dict(b_data, str(study.bearing or 'rig_bearing.yaml'))
     out: dict[str, Any] = {}
-    values: dict[str, float] = {}
     points = read_points()
     rule = str(point.get('measured_mode', DEFAULT_MEASURED_MODE))
     if study.refit:
@@ -258,9 +263,7 @@ def _evaluate(study: Study, point: dict[str, float], screen: bool = True) -> dic
 def row_files(study: Study, row: dict) -> tuple[dict, dict]:
     """The bearing and rotor file mappings a study's row was computed on: the study's
     files with the row's values and its refitted ones (``refit.NAME``)."""
-    bearing_data, _ = read_yaml(study.bearing, 'rig_bearing.yaml', StudyError)
-    rotor_data, _ = read_yaml(study.rotor, 'rig_rotor.yaml', StudyError)
-    b, r = apply({k: row[k] for k in study.parameters}, bearing_data, rotor_data)
+    b, r, _ = _point_files(study, {k: row[k] for k in study.parameters})
     refit = {k: row[f'refit.{k}'] for k in study.refit}
     return bearing_data_with(refit, b), rotor_data_with(refit, r)
 
