@@ -34,7 +34,7 @@ interpolation of P; P = 1 at both ends (Eq. 16), periodic in theta.
 Film force on the journal (Eqs. 17-18, with the sign that makes it the force on
 the journal): ``F = -int int (p - p_a) (cos theta, sin theta) R dtheta dz``, where
 over a fed orifice's bore (area pi d^2 / 4) p is the pressure upstream of its
-curtain (:meth:`Reynolds.force_matrix`).
+curtain (:meth:`Reynolds._force_terms`).
 """
 from __future__ import annotations
 
@@ -138,6 +138,7 @@ class Reynolds(FilmDynamics, Equilibrium):
         # pocket volumes (every orifice's bore is there, fed or not) and throttle nodes
         self.pockets = Pockets(b, g, self.src, self.feed_law, self.model)
         self.N = self.pockets.N
+        self._Fm, self._bore, self._bore_fixed = self._force_terms()
 
     def feed_law(self, k: int, model: str | None = None):
         """The restrictor law (hgb_model.film.feeds) of orifice k."""
@@ -251,7 +252,6 @@ class Reynolds(FilmDynamics, Equilibrium):
         with the bores' pressures (:meth:`force_matrix`); given film pressures alone
         (no throttle nodes' pressures), a throttled bore is taken at the film's."""
         n = self.g.n
-        self.force_matrix()
         q = (P[:n] - 1.0) * self.area
         F = -np.array([q @ self.cos, q @ self.sin]) + self._bore @ P[:n] - self._bore_fixed
         if self.N > n:
@@ -260,35 +260,36 @@ class Reynolds(FilmDynamics, Equilibrium):
         return F
 
     def force_matrix(self) -> np.ndarray:
-        """d(force_nd)/dx, 2 x N.  Over an orifice's bore (area A = pi d^2 / 4) the
-        journal sees the pressure upstream of the curtain, p_b, in place of the film's
-        (which the cells carry with the orifice's weights w): the term
+        """d(force_nd)/dx, 2 x N (:meth:`_force_terms`)."""
+        return self._Fm
+
+    def _force_terms(self):
+        """d(force_nd)/dx (2 x N), the bores' share of its film columns (2 x n) and the
+        constant part of the bores' force (2,).  Over an orifice's bore (area A =
+        pi d^2 / 4) the journal sees the pressure upstream of the curtain, p_b, in place
+        of the film's (which the cells carry with the orifice's weights w): the term
         ``-(P_b - w.P) A / R^2 (cos theta_k, sin theta_k)``, P_b the throttled pocket's
         pressure, or the feed's P_s when the curtain alone restricts (``orifice`` law,
         no throttle).  A bore that is not fed, or fed through a pipe law (``paper``,
         ``compressible``: the pipe restricts, the bore's exit is at the film's
         pressure), adds nothing."""
-        cached: np.ndarray | None = getattr(self, '_Fm', None)
-        if cached is not None:
-            return cached
         n = self.g.n
         Fm = np.zeros((2, self.N))
-        self._bore = np.zeros((2, n))                 # the bores' share of the film columns
-        self._bore_fixed = np.zeros(2)                # the fixed bores' P_s terms
+        bore = np.zeros((2, n))
+        fixed = np.zeros(2)
         for k, cells, w, Ps in self.src:
             if self.model != 'orifice':
                 continue
             o = self.b.orifices[k]
             th = np.deg2rad(o.angle_deg)
             u = np.pi * o.diameter ** 2 / 4 / self.b.radius ** 2 * np.array([np.cos(th), np.sin(th)])
-            self._bore[:, cells] += np.outer(u, w)
+            bore[:, cells] += np.outer(u, w)
             if k in self.pockets.node_of:
                 Fm[:, n + self.pockets.node_of[k]] -= u
             else:
-                self._bore_fixed += u * Ps
-        Fm[:, :n] = -np.vstack([self.area * self.cos, self.area * self.sin]) + self._bore
-        self._Fm = Fm
-        return Fm
+                fixed += u * Ps
+        Fm[:, :n] = -np.vstack([self.area * self.cos, self.area * self.sin]) + bore
+        return Fm, bore, fixed
 
     # --- zeroth order (Eq. 14) ------------------------------------------------------
     def solve(self, eps: Vector, P0: np.ndarray | None = None, tol: float = 1e-10, max_iter: int = 60) -> StaticSolution:
