@@ -67,6 +67,9 @@ class Orifice:
     dead_volume: float = 0.0
 
 
+#: The bearing file's optional numeric keys (its required ones are Bearing.from_dict's).
+OPTIONAL_KEYS = ('temperature', 'gas_constant', 'discharge_coefficient', 'heat_capacity_ratio',
+                 'pocket_polytropic_index')
 #: The orifice's keys in a bearing file, required ones first.
 ORIFICE_KEYS = ('angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume', 'throttle_area',
                 'dead_volume')
@@ -136,8 +139,7 @@ class Bearing:
         missing = [k for k in required if k not in d]
         if missing:
             raise BearingError(f'{source or "bearing"}: missing field(s) ' + ', '.join(missing))
-        known = set(required) | {'orifices', 'temperature', 'gas_constant', 'discharge_coefficient',
-                                 'heat_capacity_ratio', 'pocket_polytropic_index', 'injection_model'}
+        known = set(required) | {'orifices', 'injection_model', *OPTIONAL_KEYS}
         unknown = sorted(set(d) - known)
         if unknown:
             raise BearingError(f'{source or "bearing"}: unknown field(s) ' + ', '.join(unknown))

@@ -49,7 +49,7 @@ import numpy as np
 from hgb_core.errors import ModelError
 from hgb_core.inputs import load_yaml, quote
 from hgb_model.files import read_yaml
-from hgb_model.film import ORIFICE_KEYS, Bearing, BearingError, BearingModel, feed_pressures, parse_grid, speed_range
+from hgb_model.film import OPTIONAL_KEYS, ORIFICE_KEYS, Bearing, BearingError, BearingModel, feed_pressures, parse_grid, speed_range
 from hgb_model.rotor import RotorError, Rotor, rig_system, threshold_fast
 
 from .calibration import PARAMETERS as CAL_PARAMETERS
@@ -106,8 +106,7 @@ def _check_name(name: str, bearing_data: dict) -> None:
             raise StudyError(f'unknown parameter {name} (an orifice key: {", ".join(ORIFICE_KEYS)}, or '
                              'orifices.axial_fraction)')
         return
-    if len(parts) == 1 and (name in known or name in {'temperature', 'gas_constant', 'discharge_coefficient',
-                                                      'heat_capacity_ratio', 'pocket_polytropic_index'}):
+    if len(parts) == 1 and (name in known or name in OPTIONAL_KEYS):
         return
     raise StudyError(f'unknown parameter {name} (a bearing-file key, orifices.KEY, orifices.N.KEY, rotor.KEY)')
 
