@@ -132,52 +132,6 @@ def test_paper_feed_law_warns_where_its_resistance_is_negative():
         4000.0, feed_pressures(RIG, 'd')).warnings == []
 
 
-def test_pocket_is_a_lumped_capacitance_on_the_orifice_node():
-    """The lumped-parameter model of a pocket: a capacitance C = V / (R_g T) on the
-    orifice's pressure node p_k = w . p.  With one pocket, Sherman-Morrison gives the
-    pocket's effect in closed form from the pocket-free film alone: the orifice
-    pressure lags as dp_V = dp_0 / (1 + s tau), tau = sigma V' g(s), g = w^T A_0^-1 w
-    the film's driving-point compliance at the node, and
-    Z_V = Z_0 + (p_a R^2 / C) alpha (w^T P_0) / (1 + alpha g) F A_0^-1 w, alpha = s sigma V'."""
-    import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
-    from dataclasses import replace
-    V = 8e-9
-    # the pocket open to the film: no throttle (the curtain at the earlier fit's C_d, which
-    # carries the rotor on one orifice), the node's own pocket is tested below
-    bare = RIG.with_(discharge_coefficient=0.1923, pocket_polytropic_index=1.0).with_orifices(
-        pocket_volume=0.0, throttle_area=0.0, dead_volume=0.0)
-    orifices = list(bare.orifices)
-    orifices[1] = replace(orifices[1], pocket_volume=V)          # one pocket, at the fed orifice
-    with_pocket = bare.with_(orifices=tuple(orifices))
-    feed = [101325.0, 600e3, 101325.0, 101325.0]
-    s = complex(-0.1, 1.0) * 2 * np.pi * 140.0
-    m0, mV = BearingModel(bare, GRID), BearingModel(with_pocket, GRID)
-    op = m0.operating_point(4000.0, feed, ())
-    rey0 = m0.reynolds(4000.0, feed)
-    P0, J, dRe, H0, G, Fm = rey0._first_order(op.solution)       # G = A P0 dH/de
-    A0 = (J + sp.diags(s * rey0.sigma * rey0.area * H0)).tocsc()
-    rhs = -(dRe + s * rey0.sigma * G)
-    lu = spla.splu(A0)
-    Pj = lu.solve(rhs.astype(complex))
-    cells, w = rey0.g.weights[1]
-    wv = np.zeros(rey0.g.n)
-    wv[cells] = w
-    x = lu.solve(wv.astype(complex))
-    alpha = s * rey0.sigma * V / (RIG.radius ** 2 * RIG.clearance)
-    scale = rey0.force_scale / RIG.clearance
-    Z0 = -(Fm @ Pj) * scale
-    Z_closed = Z0 + scale * np.outer(Fm @ x, alpha * (wv @ Pj) / (1 + alpha * (wv @ x)))
-    Z_model = mV.impedance(4000.0, feed, [s])[0]
-    assert np.allclose(mV.operating_point(4000.0, feed, ()).eccentricity, op.eccentricity, rtol=1e-9)
-    assert np.allclose(Z_model, Z_closed, rtol=1e-8, atol=1e-8 * np.abs(Z_closed).max()), (Z_model, Z_closed)
-    # the node's time constant at low frequency: V / (R_g T) over its driving-point conductance
-    g0 = wv @ spla.splu(J.tocsc()).solve(wv)
-    tau = rey0.sigma * V / (RIG.radius ** 2 * RIG.clearance) * g0
-    print(f'pocket {V * 1e9:.0f} mm^3 at 600 kPa: lumped time constant {tau * 1e3:.3f} ms')
-    assert 0 < tau < 0.1
-
-
 # -- a throttle in series with the curtain (Orifice.throttle_area) --------------------------
 
 def _throttled(area, cd=0.9):

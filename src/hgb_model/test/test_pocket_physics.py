@@ -11,6 +11,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from hgb_model.film import Bearing, BearingError, BearingModel, feed_pressures
+from test_feed_dynamics import _transient_vs_impedance
 
 RIG = Bearing.from_file()
 GRID = (24, 8)
@@ -36,13 +37,19 @@ def _closed_form(bare, k, V_eff):
     P0, J, dRe, H0, G, Fm = rey._first_order(op.solution)
     lu = spla.splu((J + sp.diags(S * rey.sigma * rey.area * H0)).tocsc())
     Pj = lu.solve((-(dRe + S * rey.sigma * G)).astype(complex))
-    cells, w = rey.g.weights[k]
-    wv = np.zeros(rey.g.n)
-    wv[cells] = w
+    wv = _node(rey, k)
     x = lu.solve(wv.astype(complex))
     alpha = S * rey.sigma * V_eff / (bare.radius ** 2 * bare.clearance)
     scale = rey.force_scale / bare.clearance
     return -(Fm @ Pj) * scale + scale * np.outer(Fm @ x, alpha * (wv @ Pj) / (1 + alpha * (wv @ x)))
+
+
+def _node(rey, k):
+    """Orifice k's node weights w over the film's cells (p_k = w . p)."""
+    cells, w = rey.g.weights[k]
+    wv = np.zeros(rey.g.n)
+    wv[cells] = w
+    return wv
 
 
 def _with(bare, k, **changes):
@@ -57,6 +64,31 @@ def _Z(bearing):
 
 def _close(a, b, rtol=1e-8):
     return np.allclose(a, b, rtol=rtol, atol=rtol * np.abs(b).max())
+
+
+def test_pocket_is_a_lumped_capacitance_on_the_orifice_node():
+    """The lumped-parameter model of a pocket: a capacitance C = V / (R_g T) on the
+    orifice's pressure node p_k = w . p.  With one pocket, Sherman-Morrison gives the
+    pocket's effect in closed form from the pocket-free film alone (:func:`_closed_form`):
+    the orifice pressure lags as dp_V = dp_0 / (1 + s tau), tau = sigma V' g(s),
+    g = w^T A_0^-1 w the film's driving-point compliance at the node.  The pocket open
+    to the film: no throttle (the node's own pocket is test_feed_dynamics')."""
+    bare = _bare()
+    V = 8e-9
+    with_pocket = _with(bare, 1, pocket_volume=V)               # one pocket, at the fed orifice
+    m0, mV = BearingModel(bare, GRID), BearingModel(with_pocket, GRID)
+    op = m0.operating_point(4000.0, FEED, ())
+    assert np.allclose(mV.operating_point(4000.0, FEED, ()).eccentricity, op.eccentricity, rtol=1e-9)
+    Z_closed = _closed_form(bare, 1, V)
+    Z_model = _Z(with_pocket)
+    assert np.allclose(Z_model, Z_closed, rtol=1e-8, atol=1e-8 * np.abs(Z_closed).max()), (Z_model, Z_closed)
+    # the node's time constant at low frequency: V / (R_g T) over its driving-point conductance
+    rey = m0.reynolds(4000.0, FEED)
+    J = rey._first_order(op.solution)[1]
+    wv = _node(rey, 1)
+    tau = rey.sigma * V / (RIG.radius ** 2 * RIG.clearance) * (wv @ spla.splu(J.tocsc()).solve(wv))
+    print(f'pocket {V * 1e9:.0f} mm^3 at 600 kPa: lumped time constant {tau * 1e3:.3f} ms')
+    assert 0 < tau < 0.1
 
 
 def test_dead_volume_is_a_capacitance_on_the_unfed_orifice_and_the_pocket_is_not():
@@ -88,7 +120,6 @@ def test_polytropic_index_of_the_throttled_pocket_in_time():
     """The throttle node's pocket, adiabatic: Z(s) against the nonlinear MRE integrated
     in time with the node's balance (V / (k R_g T) dp_m/dt), within 2 % over the
     fifth period; and Z(V, k) = Z(V / k, 1)."""
-    from test_feed_dynamics import _transient_vs_impedance
     b = RIG.with_(pocket_polytropic_index=1.4).with_orifices(pocket_volume=7e-9)
     w = 2 * np.pi * 150.0
     assert _transient_vs_impedance(b, feed_pressures(b, 'e'), complex(-0.05 * w, w), j=1) < 0.02
