@@ -39,6 +39,7 @@ from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
 
 from . import export
+from .campaign_driver import Driver
 from .campaign_report import analyse
 from .errors import CampaignError
 
@@ -176,91 +177,6 @@ def load_plan(path, supply_pa: float = 851325.0) -> list[Step]:
     return out
 
 
-# --- driving the graph -------------------------------------------------------------
-class Driver:
-    """Commands and watches a graph through its topics and parameter services."""
-
-    def __init__(self, domain_id: int, log=print, ros_args=()):
-        from hgb_core import interfaces as itf
-        from hgb_sensors.graph import Monitor
-        from hgb_ros.common import qos
-        from rcl_interfaces.srv import SetParameters
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import String
-        self.itf, self.log = itf, log
-        self.mon = Monitor(domain_id, ros_args)
-        n = self.mon.node
-        self.speed_rpm = None
-        n.create_subscription(JointState, itf.JOINT_STATE.name, self._on_joint, qos(itf.JOINT_STATE, True))
-        self.pub_step = n.create_publisher(String, itf.CAMPAIGN_STEP.name, qos(itf.CAMPAIGN_STEP))
-        self.params = n.create_client(SetParameters, '/sensor_node/set_parameters')
-        self._String = String
-
-    def _on_joint(self, msg):
-        speed = self.itf.rotor_speed_rpm(msg)
-        if speed is not None:
-            self.speed_rpm = speed
-
-    def spin(self, seconds):
-        self.mon.spin(seconds)
-
-    def wait(self, predicate, timeout, what: str):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return
-            self.spin(0.1)
-        raise CampaignError(f'timed out after {timeout:.0f} s waiting for {what}')
-
-    def mark(self, step_no: int, step: Step, event: str, **extra):
-        body = {'step': step_no, 'event': event, **step.to_dict(), **extra}
-        self.pub_step.publish(self._String(data=json.dumps(body)))
-        self.spin(0.05)
-
-    def set_sim(self, **values) -> bool:
-        """Set sensor_node parameters of the simulated rig; False where it has none (the rig)."""
-        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-        from rcl_interfaces.srv import SetParameters
-        if not self.params.wait_for_service(timeout_sec=2.0):
-            return False
-        ps = [Parameter(name=k, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(v)))
-              for k, v in values.items()]
-        fut = self.params.call_async(SetParameters.Request(parameters=ps))
-        end = time.monotonic() + 5.0
-        while not fut.done() and time.monotonic() < end:
-            self.spin(0.05)
-        return fut.done() and all(r.successful for r in fut.result().results)
-
-    def command(self, spec: str, pressures, timeout=20.0):
-        target = np.asarray(pressures, float)
-
-        def settled():
-            return self.mon.setpoint is not None and np.allclose(self.mon.setpoint, target, atol=1e3)
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.mon.send_command(spec)
-            try:
-                self.wait(settled, 1.0, '')
-                return
-            except CampaignError:
-                pass
-        raise CampaignError(f'the injection did not reach {spec} within {timeout:.0f} s (is injection_node active?)')
-
-    def sensor_value(self, key: str, default: str) -> str:
-        """A value of sensor_node's last /diagnostics status (default: none yet, or the rig's)."""
-        values = next((v for k, (_, _, v) in self.mon.status.items() if k.endswith('sensor_node')), {})
-        return values.get(key, default)
-
-    def sensor_up_to_date(self) -> bool:
-        """False while the twin backend runs on modes of an earlier operating point
-        (its ``twin_up_to_date`` diagnostic); other backends have no such lag."""
-        values = next((v for k, (_, _, v) in self.mon.status.items() if k.endswith('sensor_node')), {})
-        return values.get('twin_up_to_date', 'True') == 'True'
-
-    def close(self):
-        self.mon.close()
-
-
 def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=(),
                  measured_mode: str = 'nearest') -> dict:
     """Run a plan on the graph, record it, analyse the bag (its Tables 3-4 by ``measured_mode``)."""
@@ -290,7 +206,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
                           extra_args=['-p', f'out:={out / "bag"}'])
     drv = Driver(domain, ros_args=ros_args)
     done, aborted = 0, None
-    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    old = signal.signal(signal.SIGINT, lambda *_: setattr(drv, 'interrupted', True))
     t0 = time.monotonic()
     try:
         drv.wait(lambda: drv.speed_rpm is not None and drv.mon.setpoint is not None, 30,
