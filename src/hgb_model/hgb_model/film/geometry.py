@@ -67,7 +67,9 @@ class Orifice:
     dead_volume: float = 0.0
 
 
-#: The bearing file's optional numeric keys (its required ones are Bearing.from_dict's).
+#: The bearing file's required keys besides its orifices (all numbers).
+REQUIRED_KEYS = ('radius', 'length', 'clearance', 'viscosity', 'ambient_pressure', 'supply_pressure')
+#: The bearing file's optional numeric keys.
 OPTIONAL_KEYS = ('temperature', 'gas_constant', 'discharge_coefficient', 'heat_capacity_ratio',
                  'pocket_polytropic_index')
 #: The orifice's keys in a bearing file, required ones first.
@@ -97,9 +99,7 @@ class Bearing:
     source: str = ''
 
     def __post_init__(self):
-        for name in ('radius', 'length', 'clearance', 'viscosity', 'ambient_pressure', 'supply_pressure',
-                     'temperature', 'gas_constant', 'discharge_coefficient', 'heat_capacity_ratio',
-                     'pocket_polytropic_index'):
+        for name in REQUIRED_KEYS + OPTIONAL_KEYS:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise BearingError(f'bearing {name} must be a positive number, got {v!r}')
@@ -135,11 +135,10 @@ class Bearing:
     def from_dict(cls, d: dict, source: str = '') -> 'Bearing':
         if not isinstance(d, dict):
             raise BearingError(f'{source or "bearing"}: expected a mapping of bearing fields')
-        required = ('radius', 'length', 'clearance', 'viscosity', 'ambient_pressure', 'supply_pressure')
-        missing = [k for k in required if k not in d]
+        missing = [k for k in REQUIRED_KEYS if k not in d]
         if missing:
             raise BearingError(f'{source or "bearing"}: missing field(s) ' + ', '.join(missing))
-        known = set(required) | {'orifices', 'injection_model', *OPTIONAL_KEYS}
+        known = set(REQUIRED_KEYS) | {'orifices', 'injection_model', *OPTIONAL_KEYS}
         unknown = sorted(set(d) - known)
         if unknown:
             raise BearingError(f'{source or "bearing"}: unknown field(s) ' + ', '.join(unknown))
