@@ -32,7 +32,7 @@ from hgb_model.rotor import Rotor
 from hgb_model.rotor import RotorModel
 from hgb_model.rotor import GasBearing
 
-from .consistency import Sigma, chi_square, reference_points
+from .consistency import Sigma, chi_square, reference_points, residual_count
 from .jacobian import BroydenJacobian
 
 @dataclass(frozen=True)
@@ -234,8 +234,7 @@ def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), 
     ``give_up`` (n, c): stop after n evaluations if no sum of squared residuals so far
     is below c (a study's screen: ``screened`` in the result, the best point so far)."""
     points = reference_points(points, reference)
-    n_residuals = len(points) + sum(np.isfinite(p.get('damping_factor', np.nan)) for p in points) \
-        if damping_weight > 0 else len(points)
+    n_residuals = residual_count(points) if damping_weight > 0 else len(points)
     if n_residuals <= len(names):
         raise BearingError(f'{len(points)} measured points give {n_residuals} residuals for {len(names)} '
                            f'parameters ({", ".join(names)}): a fit needs more residuals than parameters '

@@ -99,6 +99,7 @@ def reference_points(points, reference: str = 'frequency_hz'):
 
 
 def residual_count(points) -> int:
+    """m: one residual per measured frequency and one per measured damping factor."""
     return len(points) + sum(np.isfinite(p.get('damping_factor', np.nan)) for p in points)
 
 
