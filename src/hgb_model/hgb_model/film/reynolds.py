@@ -277,9 +277,7 @@ class Reynolds(FilmDynamics, Equilibrium):
         Fm = np.zeros((2, self.N))
         bore = np.zeros((2, n))
         fixed = np.zeros(2)
-        for k, cells, w, Ps in self.src:
-            if self.model != 'orifice':
-                continue
+        for k, cells, w, Ps in self.src if self.model == 'orifice' else ():
             o = self.b.orifices[k]
             th = np.deg2rad(o.angle_deg)
             u = np.pi * o.diameter ** 2 / 4 / self.b.radius ** 2 * np.array([np.cos(th), np.sin(th)])

@@ -3,7 +3,6 @@ unbalance response (Bode and polar), the static deflection and the undamped crit
 speed map (matplotlib, Agg)."""
 from __future__ import annotations
 
-
 import matplotlib
 
 matplotlib.use('Agg')
