@@ -45,16 +45,16 @@ def main() -> int:
             Client(c) as client:
         shared = client.scatter(study, broadcast=True)
         full = client.gather([client.submit(evaluate, shared, r['point'], False) for r in screened])
-        pts = read_points()
-        near = [r for r in rows if r['status'] == 'ok' and r['chi_square'] <= 2 * limit(pts, len(study.refit))]
+        lim = limit(read_points(), len(study.refit))
+        near = [r for r in rows if r['status'] == 'ok' and r['chi_square'] <= 2 * lim]
         fine = client.gather([client.submit(_chi_square_on, study, r, a.grid) for r in near])
     out = {'screened': sum(r['screened'] is True for r in rows), 'checked': len(full),
            'consistent_after_full_refit': [f['point'] for f in full if f['consistent'] is True],
            'rows': [{'point': r['point'], 'measured_mode': r['measured_mode'], 'chi_square_screened': r['chi_square'],
                      'chi_square_full': f['chi_square'], 'status': f['status']} for r, f in zip(screened, full)],
-           'grid': a.grid, 'near': len(near), 'limit': limit(pts, len(study.refit)),
+           'grid': a.grid, 'near': len(near), 'limit': lim,
            'changed_side': [{'point': r['point'], 'chi_square': r['chi_square'], 'chi_square_fine': f}
-                            for r, f in zip(near, fine) if (r['chi_square'] <= limit(pts, 3)) != (f <= limit(pts, 3))],
+                            for r, f in zip(near, fine) if (r['chi_square'] <= lim) != (f <= lim)],
            'chi_square_ratio': [f / r['chi_square'] for r, f in zip(near, fine)],
            'seconds': time.perf_counter() - t0}
     if a.json:
