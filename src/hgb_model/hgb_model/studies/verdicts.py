@@ -69,6 +69,13 @@ def numeric(rows, parameters) -> list[str]:
     return [p for p in parameters if all(not isinstance(r.get(p), str) for r in rows)]
 
 
+def stable_as(thresholds, top: float) -> np.ndarray:
+    """Thresholds (rpm) with a point stable in range (NaN) at 1.05 x ``top``, the
+    range's top: above every threshold found."""
+    v = np.asarray(thresholds, float)
+    return np.where(np.isnan(v), 1.05 * top, v)
+
+
 def sensitivity(rows, parameters, strategies) -> dict[str, dict[str, float]]:
     """{threshold_S_rpm: {parameter: Spearman rho}} over the rows computed (a point
     stable in range ranks above every threshold found; NaN where undefined)."""
@@ -79,7 +86,7 @@ def sensitivity(rows, parameters, strategies) -> dict[str, dict[str, float]]:
     for s in strategies:
         key = f'threshold_{s}_rpm'
         y = np.array([r[key] for r in ok], float)
-        y = np.where(np.isnan(y), np.nanmax(y) * 1.05 if np.isfinite(y).any() else 0.0, y)
+        y = stable_as(y, np.nanmax(y) if np.isfinite(y).any() else 0.0)
         out[key] = {}
         for p in parameters:
             x = np.array([r[p] for r in ok], float)
@@ -90,17 +97,14 @@ def sensitivity(rows, parameters, strategies) -> dict[str, dict[str, float]]:
 
 def _column(rows, key, top):
     v = np.array([r.get(key, math.nan) for r in rows], float)
-    if key.startswith('threshold_'):
-        v = np.where(np.isnan(v), 1.05 * top, v)
-    return v
+    return stable_as(v, top) if key.startswith('threshold_') else v
 
 
 def _distance(row, top) -> float:
     """How far a point's thresholds are from Table 5 (rms of the log ratios; stable:
     1.05 x the range's top)."""
-    v = [row[f'threshold_{s}_rpm'] for s in TABLE5]
-    return float(np.sqrt(np.mean([math.log((1.05 * top if math.isnan(t) else t) / TABLE5[s]) ** 2
-                                  for s, t in zip(TABLE5, v)])))
+    v = stable_as([row[f'threshold_{s}_rpm'] for s in TABLE5], top)
+    return float(np.sqrt(np.mean(np.log(v / np.array([TABLE5[s] for s in TABLE5], float)) ** 2)))
 
 
 def summarize(rows, parameters, points, fitted: int, top: float = 40000.0) -> dict:
