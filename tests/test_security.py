@@ -105,10 +105,23 @@ def test_a_started_node_runs_with_localhost_discovery(domain_id):
     env = ros_env(INSTALL, domain_id, base=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET'))
     proc = start_node(INSTALL, 'hgb_identification', 'identification_node', env, [SIM_PARAMS])
     try:
-        environ = Path(f'/proc/{proc.pid}/environ').read_bytes().split(b'\0')
+        environ = _environ(proc)
     finally:
         stop_node(proc)
     assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in environ
+
+
+def _environ(proc, timeout=10.0):
+    """The started process's environment. Popen returns once the exec is past its point of
+    no return, which is before the kernel has laid out the new environment: /proc/PID/environ
+    reads empty for that instant, so it is read again until it is not (or the process ended)."""
+    import time
+    deadline = time.monotonic() + timeout
+    while True:
+        raw = Path(f'/proc/{proc.pid}/environ').read_bytes()
+        if raw or proc.poll() is not None or time.monotonic() > deadline:
+            return raw.split(b'\0')
+        time.sleep(0.01)
 
 
 # --- the documents against the DDS-Security and SROS2 schemas ----------------------------
