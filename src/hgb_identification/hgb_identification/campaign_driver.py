@@ -95,8 +95,7 @@ class Driver:
     def sensor_up_to_date(self) -> bool:
         """False while the twin backend runs on modes of an earlier operating point
         (its ``twin_up_to_date`` diagnostic); other backends have no such lag."""
-        values = next((v for k, (_, _, v) in self.mon.status.items() if k.endswith('sensor_node')), {})
-        return values.get('twin_up_to_date', 'True') == 'True'
+        return self.sensor_value('twin_up_to_date', 'True') == 'True'
 
     def close(self):
         self.mon.close()
