@@ -71,8 +71,9 @@ graph: setup
 typecheck: setup
 	$(BIN)/python -m mypy
 
+# the suite on an empty store of twin points (hgb_model.twin.store), so that every run computes them
 test: setup typecheck
-	$(BIN)/python -m pytest
+	HGB_CACHE_DIR=$$(mktemp -d) $(BIN)/python -m pytest
 
 # The ROS-free tests on the rig PC's stack: Python 3.12 (pyenv's, or python3.12 on PATH) with
 # Ubuntu 24.04's numpy, scipy and the oldest cp312 matplotlib (ros2_ws/ubuntu-noble.txt); the

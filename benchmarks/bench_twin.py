@@ -7,10 +7,16 @@ apart and the cubic between them, the last 25 s in touchdown), timed from the
 command's start (model set-up included; numba's compiled contact kernel loaded from
 its cache, as on every run after the first); with the interpolation's error against
 exact points between them.
+As a user runs it: ``hgb-twin`` in a new process each time (the interpreter's start
+and the imports included), median of ``--repeat``: its own ``seconds`` and the wall
+time, for the 60 s steady record and a 40 s run-up 10000 -> 12000 rpm through the
+strategy-a threshold (``--unbalance 0``), each with its modal points computed
+(``--no-cache``, every run as a first run) and read back from the point store (every
+run after the first with the same files).
 Node: sensor_node from the colcon install tree, backend twin, 10 kHz in blocks of
 200, its CPU time read from /proc over ``--seconds`` after the start-up.
 
-    python benchmarks/bench_twin.py [--seconds 20] [--json]
+    python benchmarks/bench_twin.py [--seconds 20] [--repeat 5] [--json]
 """
 import argparse
 import contextlib
@@ -25,18 +31,46 @@ from pathlib import Path
 import numpy as np
 
 from hgb_model.twin.cli import main as twin_main
+from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
 
 
-#: real-time factors the issue asks for (one core)
+#: real-time factors asked for: the kernel's (one core), and the command's end to end
+#: and by its own ``seconds`` (2 cores)
 TARGET = {'steady': 60, 'run_up': 20}
+COMMAND_TARGET = {'steady': {'wall': 30, 'own': 60}, 'run_up': {'wall': 20, 'own': 20}}
+COMMANDS = {'steady': ['--speed', '4000', '--strategy', 'b', '--duration', '60', '--fs', '10000', '--seed', '7'],
+            'run_up': ['--ramp', '10000:12000:50', '--strategy', 'a', '--duration', '40', '--unbalance', '0',
+                       '--seed', '7']}
+
+
+def as_a_user(tmp: Path, repeat: int) -> dict:
+    """hgb-twin as a subprocess: the medians of its own seconds and wall time, with the
+    points computed (--no-cache) and read from a store the first run filled."""
+    out = {}
+    exe = executable('hgb-twin')
+    env = {'HGB_CACHE_DIR': str(tmp / 'store')}
+    for k, argv in COMMANDS.items():
+        argv = [exe, *argv, '--out', str(tmp / f'{k}.npz'), '--json']
+        cold = timed(argv + ['--no-cache'], repeat, env)
+        timed(argv, 1, env)                                  # the first run fills the store
+        warm = timed(argv, repeat, env)
+        dur = cold['result']['duration_s']
+        out[k] = {'record_s': dur, **{f'{label}_{m}_s': r[f'{m}_s'] for label, r in (('computed', cold), ('stored', warm))
+                                      for m in ('own', 'wall')},
+                  'runs': {'computed': {'own': cold['own_all'], 'wall': cold['wall_all']},
+                           'stored': {'own': warm['own_all'], 'wall': warm['wall_all']}}}
+        for label in ('computed', 'stored'):
+            for m in ('own', 'wall'):
+                out[k][f'{label}_{m}_x'] = dur / out[k][f'{label}_{m}_s']
+    return out
 
 
 def offline(argv):
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        code = twin_main(argv + ['--json'])
+        code = twin_main(argv + ['--json', '--no-cache'])           # the kernel: its points computed
     assert code == 0
     r = json.loads(buf.getvalue())
     return {'record_s': r['duration_s'], 'wall_s': r['seconds'], 'times_real_time': r['duration_s'] / r['seconds'],
@@ -89,6 +123,7 @@ def node_cpu(seconds: float) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--seconds', type=float, default=20.0)
+    ap.add_argument('--repeat', type=int, default=5, help='runs of each command (median)')
     ap.add_argument('--json', action='store_true')
     a = ap.parse_args()
     tmp = Path(tempfile.mkdtemp())
@@ -101,7 +136,8 @@ def main():
                                            '--out', str(tmp / 'r.npz')])}
     finally:
         os.sched_setaffinity(0, cpus)
-    out = {**offline_runs, 'interpolation': interpolation_error(), 'node': node_cpu(a.seconds)}
+    commands = as_a_user(tmp, max(a.repeat, 1))
+    out = {**offline_runs, 'commands': commands, 'interpolation': interpolation_error(), 'node': node_cpu(a.seconds)}
     if a.json:
         print(json.dumps(out, indent=2))
         return
@@ -109,6 +145,13 @@ def main():
         r = out[k]
         print(f'hgb-twin {k:7s}: {r["record_s"]:.0f} s of 10 kHz record in {r["wall_s"]:.2f} s = '
               f'{r["times_real_time"]:.1f}x real time (target >= {TARGET[k]}x; {r["contact_s"]:.1f} s in touchdown)')
+    for k, c in out['commands'].items():
+        t = COMMAND_TARGET[k]
+        print(f'hgb-twin {k:7s} as a user ({c["record_s"]:.0f} s record, median of {a.repeat}): points computed: '
+              f'{c["computed_own_s"]:.2f} s own = {c["computed_own_x"]:.1f}x, {c["computed_wall_s"]:.2f} s wall = '
+              f'{c["computed_wall_x"]:.1f}x; points stored: {c["stored_own_s"]:.2f} s own = {c["stored_own_x"]:.1f}x, '
+              f'{c["stored_wall_s"]:.2f} s wall = {c["stored_wall_x"]:.1f}x (targets {t["own"]}x own, '
+              f'{t["wall"]}x wall)')
     e = out['interpolation']
     print(f'run-up modal model: {e["points"]} points {e["step_rpm"]:.0f} rpm apart; at {e["checked_speeds"]} speeds '
           f'between them the cubic is within {e["max_eigenvalue_error_per_s"]:.3f} 1/s of the exact eigenvalues '

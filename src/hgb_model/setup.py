@@ -23,7 +23,7 @@ setup(
         'console_scripts': [
             'model_node = hgb_model.model_node:main',
             'hgb-model = hgb_model.cli:main',
-            'hgb-twin = hgb_model.twin.cli:main',
+            'hgb-twin = hgb_model.twin.cli:run',
             'hgb-cfd = hgb_model.cfd.cli:main',
         ],
         'hgb_sensors.backends': [          # the twin backend of sensor_node (hgb_core.backend)

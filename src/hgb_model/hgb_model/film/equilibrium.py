@@ -56,7 +56,7 @@ class Equilibrium(_Host):
 
     def _coupled(self, start: StaticSolution, load_nd, fscale, tol, max_iter: int = 30):
         n = self.N
-        Fm = sp.csc_matrix(self.force_matrix())
+        Fm = np.asarray(self.force_matrix())
         rscale = self._row_scales()
         P, eps = start.state.copy(), start.eps.copy()
         total = start.iterations
@@ -71,10 +71,8 @@ class Equilibrium(_Host):
             if np.max(np.abs(r)) < tol:
                 sol = self._static(P, eps, True, total, float(np.max(np.abs(r[:n]))))
                 return sol
-            A = sp.bmat([[J, sp.csc_matrix(dRe)], [Fm, None]], format='csc')
-            d = spla.splu(A, permc_spec='MMD_AT_PLUS_A').solve(-np.r_[r[:n] * rscale, r[n:] * fscale])
+            dP, de = self.bordered_step(J, dRe, Fm, -r[:n] * rscale, -r[n:] * fscale)
             total += 1
-            dP, de = d[:n], d[n:]
             step = min(1.0, 0.25 / max(np.hypot(*de), 1e-300))
             m0 = np.linalg.norm(r)
             for _ in range(20):
@@ -88,6 +86,19 @@ class Equilibrium(_Host):
                 return None
             P, eps, r, J, dRe = Pn, en, rn, Jn, dRn
         return None
+
+    @staticmethod
+    def bordered_step(J, dRe, Fm, rhs_p, rhs_f):
+        """The Newton step of the bordered system ``[[J, dRe], [Fm, 0]] [dP; de] = [rhs_p;
+        rhs_f]`` by its Schur complement: one sparse LU of J (N x N) for the three right-hand
+        sides ``[rhs_p, dRe]``, then the 2 x 2 system ``(Fm J^-1 dRe) de = Fm J^-1 rhs_p -
+        rhs_f`` (the same solution as the bordered LU, whose dense force rows cost it three
+        times the fill)."""
+        X = spla.splu(sp.csc_matrix(J), permc_spec='MMD_AT_PLUS_A').solve(
+            np.column_stack([rhs_p, np.asarray(dRe, float)]))
+        x, Xe = X[:, 0], X[:, 1:]
+        de = np.linalg.solve(Fm @ Xe, Fm @ x - rhs_f)
+        return x - Xe @ de, de
 
     def _nested(self, sol: StaticSolution, load_nd, fscale, tol, max_iter: int = 40) -> StaticSolution:
         Fm = self.force_matrix()

@@ -27,7 +27,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import chi2
 
 #: The damping factor's standard deviation: the two-decimal rounding's bound.
 DAMPING_SIGMA = 0.005
@@ -109,6 +108,7 @@ def limit(points, fitted: int, level: float = LEVEL) -> float:
     dof = residual_count(points) - fitted
     if dof < 1:
         raise ValueError(f'{residual_count(points)} residuals for {fitted} fitted parameters: no degrees of freedom')
+    from scipy.stats import chi2                 # here: scipy.stats takes 0.6 s to import
     return float(chi2.ppf(level, dof))
 
 

@@ -19,7 +19,6 @@ from hgb_core.paper import CITATION, TABLE5
 from hgb_model.studies import calibration as cal
 from hgb_model.film import feed_pressures, inputs, parse_grid
 from hgb_model.rotor import threshold_fast
-from hgb_model.plots import campbell_plot, coefficients_over_speed, equilibrium_locus, stability_map
 
 STRATEGIES = ('a', 'b', 'c', 'd', 'e')
 
@@ -53,6 +52,7 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
         sync[s] = threshold_fast(smodel, thr_speeds[0], thr_speeds[-1], 4)[0]
         feed = feed_pressures(bm.bearing, s)
         sweeps[s] = [bm.operating_point(float(v), feed, (100.0,)) for v in speeds]
+    from hgb_model.plots import campbell_plot, coefficients_over_speed, equilibrium_locus, stability_map
     files = [equilibrium_locus(bm, sweeps, folder), coefficients_over_speed(sweeps, 100.0, folder),
              campbell_plot(campbell, speeds, folder / 'campbell.png', f'Campbell diagram ({label})'),
              stability_map(campbell, speeds, folder / 'stability_map.png', thresholds)]

@@ -4,6 +4,7 @@ the rotor-bearing model itself (ROS-free).
 * :mod:`.model`    modal points of the model, the twin's rig (signals, touchdown)
 * :mod:`.ramp`     the modal model between points over a ramp (a cubic), the threshold on it
 * :mod:`.contact`  the touchdown kernel (compiled by numba where installed)
+* :mod:`.store`    modal points kept on disk between runs, under the hash of their inputs
 * :mod:`.session`  the twin run block by block: speed holds and ramps, impacts, a modal-point worker
 * :mod:`.backend`  the ``twin`` backend of sensor_node (registered as the entry point
   ``hgb_sensors.backends: twin``; hgb_sensors never imports this package)
@@ -12,10 +13,12 @@ the rotor-bearing model itself (ROS-free).
 May import: hgb_core, ``hgb_model.film``, ``hgb_model.rotor``, ``hgb_model.files``.
 """
 from .contact import integrate
-from .model import GMM, ModalPoint, TwinConfig, TwinModel, TwinRig
+from .model import GMM, ModalPoint, TwinConfig, TwinModel, TwinRig, first_order_response
+from .store import PointStore, default_folder
 from .ramp import interpolate, threshold_along, windows
 from .session import SPEED_STEP, PointWorker, TwinSession
 from .backend import TwinSource
 
-__all__ = ['integrate', 'GMM', 'ModalPoint', 'TwinConfig', 'TwinModel', 'TwinRig', 'interpolate', 'threshold_along',
-           'windows', 'SPEED_STEP', 'PointWorker', 'TwinSession', 'TwinSource']
+__all__ = ['integrate', 'GMM', 'ModalPoint', 'TwinConfig', 'TwinModel', 'TwinRig', 'first_order_response',
+           'PointStore', 'default_folder', 'interpolate', 'threshold_along', 'windows', 'SPEED_STEP', 'PointWorker',
+           'TwinSession', 'TwinSource']

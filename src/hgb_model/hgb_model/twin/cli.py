@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -30,6 +31,7 @@ from hgb_model.rotor import RotorError
 from .model import TwinConfig, TwinModel
 from .ramp import threshold_along
 from .session import IMPULSE_NS, SPEED_STEP, TwinSession
+from .store import default_folder
 
 BLOCK = 200
 #: Over a ramp the modal model is updated every GEN_RPM rpm of it (its eigenvalues move
@@ -82,6 +84,10 @@ def build_parser() -> Parser:
                     help='probe noise, each channel (m rms; default %(default)s)')
     ap.add_argument('--seed', type=int, default=1, metavar='N')
     ap.add_argument('--out', required=True, metavar='FILE', help='.csv, .npz or a bag directory')
+    ap.add_argument('--no-cache', action='store_true',
+                    help='compute every modal point anew (default: points are kept between runs in '
+                         '$HGB_CACHE_DIR/twin or ~/.cache/hgb/twin, each under the hash of the code, files and '
+                         'settings it comes from; docs/twin.md)')
     ap.add_argument('--json', action='store_true')
     return ap
 
@@ -90,10 +96,24 @@ def main(argv=None) -> int:
     return guarded('hgb-twin', lambda: _main(argv), (BearingError, StrategyError, RotorError, ValueError))
 
 
+def run() -> None:
+    """The console script: :func:`main`, then out of the process without the
+    interpreter's teardown (0.2-0.4 s with numba's compiled kernel loaded, more than the
+    kernel's own work in a run-up) once its output is flushed; the record is closed
+    by then (written whole before ``main`` returns)."""
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 def _main(argv) -> int:
     a = build_parser().parse_args(argv)
     t0 = time.perf_counter()
     model = TwinModel(a.rotor, a.bearing)
+    folder = None if a.no_cache else default_folder()
+    if folder is not None:
+        model.use_store(folder)
     b = model.bm.bearing
     if a.pressures is not None:
         from hgb_model.film import numbers
@@ -158,6 +178,9 @@ def _main(argv) -> int:
               'contact_time_s': None if rig.first_contact_index is None else rig.first_contact_index / a.fs,
               'contact_samples': rig.contact_samples, 'saturated_samples': rig.saturated_samples,
               'max_orbit_m': rig.max_orbit, 'clearance_m': model.clearance, 'out': str(out),
+              'stored_points': None if model.store is None else {'folder': str(model.store.folder),
+                                                                 'read': model.store.hits,
+                                                                 'computed': model.store.misses},
               'inputs': provenance('hgb-twin', 'hgb_model', speed_rpm=a.speed, ramp=a.ramp, strategy=a.strategy,
                                    pressures=a.pressures, duration_s=a.duration, fs=a.fs, seed=a.seed,
                                    bearing=file_record(a.bearing, 'rig_bearing.yaml', BearingError),
@@ -237,4 +260,4 @@ def format_result(r: dict) -> str:
 
 
 if __name__ == '__main__':
-    raise SystemExit(main())
+    run()

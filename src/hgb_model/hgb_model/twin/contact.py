@@ -18,17 +18,25 @@ from __future__ import annotations
 
 import numpy as np
 
-try:                                    # an accelerator where installed, not a requirement
-    from numba import njit
-    COMPILED = True
-except Exception:                       # absent, or a build that does not load here: the same code as Python
-    COMPILED = False
-
-    def njit(*args, **kwargs):
-        return (lambda f: f) if not args or not callable(args[0]) else args[0]
+#: whether :func:`integrate` runs numba-compiled: None until its first call, which
+#: imports numba (about 0.45 s with the cache load: a record that never touches down
+#: does not pay it)
+COMPILED: bool | None = None
+_KERNEL = None
 
 
-@njit(cache=True, nogil=True)
+def _kernel():
+    global COMPILED, _KERNEL
+    if _KERNEL is None:
+        try:                                # an accelerator where installed, not a requirement
+            from numba import njit
+            _KERNEL = njit(cache=True, nogil=True)(_integrate_loops)
+            COMPILED = True
+        except Exception:                   # absent, or a build that does not load here: the same code as Python
+            _KERNEL, COMPILED = _integrate_loops, False
+    return _KERNEL
+
+
 def integrate(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps):
     """Integrate n samples in contact.
 
@@ -40,6 +48,11 @@ def integrate(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, 
     Returns etas (n, r) at each sample's end, the journal's radius (n,) m there, and
     whether the contact pushed in each sample (n,) bool.
     """
+    return _kernel()(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps)
+
+
+def _integrate_loops(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps):
+    """:func:`integrate` in plain loops (what numba compiles)."""
     n, r = amb.shape
     etas = np.empty((n, r), np.complex128)
     radius = np.empty(n)

@@ -38,15 +38,31 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.signal import lfilter
 
 from hgb_model.film import DEFAULT_GRID, BearingModel
 from hgb_core.modal import TWO_PI
-from hgb_model.rotor import analysis, rig_system
+from hgb_model.rotor import Mode, analysis, rig_system
 from .contact import integrate
 
 #: Unit of the unbalance parameter: g mm in kg m.
 GMM = analysis.GMM
+
+
+def first_order_response(log_a: np.ndarray, drive: np.ndarray, eta0: np.ndarray) -> np.ndarray:
+    """The modal states of a block: ``eta[k] = a eta[k-1] + drive[k]``, ``eta[-1] = eta0``,
+    ``a = e^{log_a}`` per mode (log_a (r,) complex, drive (n, r), eta0 (r,)).  By recursive
+    doubling: log2 n vectorised passes with the powers a^(2^j) only, never a negative
+    one, so as stable as the sample-by-sample recursion (and within 1e-13 of it)."""
+    a = np.exp(np.asarray(log_a, complex))
+    eta = np.array(drive, complex)
+    eta[0] += a * eta0
+    n = eta.shape[0]
+    shift = 1
+    while shift < n:
+        eta[shift:] += a * eta[:-shift]          # numpy buffers the overlap: the old values are read
+        a = a * a
+        shift *= 2
+    return eta
 
 
 @dataclass
@@ -129,7 +145,8 @@ class TwinModel:
     def __init__(self, rotor_file=None, bearing_file=None, n_modes: int = 6, f_max_hz: float = 1000.0,
                  grid=DEFAULT_GRID, injection_model: str | None = None, reduction: int = 12):
         self.bm = BearingModel.from_file(bearing_file, grid, injection_model)
-        self.rotor_file = rotor_file
+        self.rotor_file, self.bearing_file = rotor_file, bearing_file
+        self.store = None
         self.n_modes, self.f_max_hz, self.reduction = int(n_modes), float(f_max_hz), reduction
         self._systems: dict = {}
         self._points: dict = {}
@@ -141,6 +158,17 @@ class TwinModel:
         self.bearing_node = gas[0].node
         self.disc_node = r.discs[0].node if r.discs else 1
         self.clearance = self.bm.bearing.clearance
+
+    def use_store(self, folder) -> None:
+        """Keep the points on disk in ``folder`` (:class:`~hgb_model.twin.store.PointStore`),
+        under this model's files and settings."""
+        from hgb_model.files import file_record
+        from .store import PointStore
+        self.store = PointStore(folder, {
+            'rotor': file_record(self.rotor_file, 'rig_rotor.yaml')['sha256'],
+            'bearing': file_record(self.bearing_file, 'rig_bearing.yaml')['sha256'],
+            'grid': list(self.bm.grid_shape), 'injection_model': self.bm.injection_model,
+            'n_modes': self.n_modes, 'f_max_hz': self.f_max_hz, 'reduction': self.reduction})
 
     def key(self, speed_rpm, pressures) -> tuple:
         p = self.bm.bearing.ambient_pressure if pressures is None else pressures
@@ -157,7 +185,12 @@ class TwinModel:
     def point(self, speed_rpm: float, pressures=None) -> ModalPoint:
         key = self.key(speed_rpm, pressures)
         if key not in self._points:
-            self._points[key] = self._compute(*key)
+            point = self.store.load(*key, ModalPoint, Mode) if self.store is not None else None
+            if point is None:
+                point = self._compute(*key)
+                if self.store is not None:
+                    self.store.save(point)
+            self._points[key] = point
         return self._points[key]
 
     def cached(self, speed_rpm: float, pressures=None) -> ModalPoint | None:
@@ -303,9 +336,7 @@ class TwinRig:
         eta0 = self.eta + self._kick / a                         # an impulse: the states jump at sample 0
         self._kick[:] = 0
         drive = (F @ p.g_disc.T) * hold[None, :]                  # (n, r)
-        etas = np.empty((n, a.size), complex)
-        for r in range(a.size):
-            etas[:, r] = lfilter([1.0], [1.0, -a[r]], drive[:, r], zi=[a[r] * eta0[r]])[0]
+        etas = first_order_response(p.lam * T, drive, eta0)
         orbit = p.e0[None, :] + 2 * (etas @ p.bearing).real + u_bear
         radius = np.hypot(orbit[:, 0], orbit[:, 1])
         contact = bool(np.any(radius >= self.clearance))

@@ -1,0 +1,36 @@
+"""A command timed as a user runs it, for the benchmarks: a new process each run (the
+interpreter's start and every import included), its own ``seconds`` from its ``--json``
+and the wall time from the launch to its exit, median of ``repeat`` runs."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def executable(name: str) -> str:
+    """The installed console script beside this interpreter (.venv/bin/NAME)."""
+    here = Path(sys.executable).parent / name
+    return str(here) if here.exists() else (shutil.which(name) or name)
+
+
+def timed(argv: list[str], repeat: int = 5, env: dict | None = None) -> dict:
+    """``{own_s, wall_s, own_all, wall_all, result}``: the medians of the command's own
+    ``seconds`` and of its wall time over ``repeat`` runs, every run's figures, and the
+    last run's JSON."""
+    own, wall, result = [], [], None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        p = subprocess.run(argv, capture_output=True, text=True, env={**os.environ, **(env or {})})
+        wall.append(time.perf_counter() - t)
+        if p.returncode != 0:
+            raise RuntimeError(f'{" ".join(argv)} exited {p.returncode}: {p.stderr[-500:]}')
+        result = json.loads(p.stdout)
+        own.append(float(result['seconds']))
+    return {'own_s': statistics.median(own), 'wall_s': statistics.median(wall), 'own_all': own, 'wall_all': wall,
+            'result': result}
