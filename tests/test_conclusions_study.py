@@ -81,10 +81,11 @@ def test_a_consistent_row_is_what_the_commands_give_on_its_files(four, capsys):
 
 def test_the_rows_are_those_of_the_committed_table(four):
     """Reproducibility: the first four rows of the committed 512-point table (computed
-    on another run, in another order) are these, to 1e-7: a refitted point is defined to
-    its fit's tolerance, and round-off (the sparse LU's, the solver's order of
-    operations) moves where the fit stops within it (1.6e-8 seen between two runs of
-    the same code)."""
+    on another run, in another order) are these, to 1e-5: a refitted point is defined to
+    its fit's tolerance (the study's xtol and ftol are 1e-3), and round-off (the sparse
+    LU's, the order of a solve's operations) moves where the fit stops within it: 1.6e-8
+    between two runs of the same code, 1.4e-7 after the equilibrium's Newton step went
+    from the bordered LU to its Schur complement."""
     d, rows, spec = four
     committed = {r['point']: r for r in read_results(TABLE)}
     for r in rows:
@@ -94,4 +95,4 @@ def test_the_rows_are_those_of_the_committed_table(four):
             if k in ('seconds', 'status') or isinstance(v, (str, bool)) or v is None:
                 assert k in ('seconds', 'status') or c[k] == v, k
                 continue
-            assert np.isnan(v) == np.isnan(c[k]) and (np.isnan(v) or c[k] == pytest.approx(v, rel=1e-7)), k
+            assert np.isnan(v) == np.isnan(c[k]) and (np.isnan(v) or c[k] == pytest.approx(v, rel=1e-5)), k

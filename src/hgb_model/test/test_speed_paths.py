@@ -160,3 +160,22 @@ def test_the_console_script_flushes_its_output_and_keeps_its_exit_code(tmp_path)
     bad = subprocess.run([str(exe), '--speed', '3000', '--strategy', 'spiral', '--out', str(tmp_path / 'b.csv')],
                          capture_output=True, text=True, env={'HGB_CACHE_DIR': '', 'PATH': '/usr/bin:/bin'})
     assert bad.returncode == 2 and bad.stderr.count('\n') == 1 and 'spiral' in bad.stderr, bad.stderr
+
+
+def test_impedance_on_a_nearby_lu_is_the_direct_solve():
+    """Z(s) at a run of nearby complex s (as the complex-s fixed point asks for them),
+    each after the first by refinement on the first one's LU, against a direct sparse
+    solve of (J + s S) x = -(dRe + s G) at each."""
+    bm = BearingModel.from_file(None, (36, 12))
+    feed = feed_pressures(bm.bearing, 'b')
+    s0 = -20.0 + 2j * np.pi * 120.0
+    run = [s0, s0 * (1 + 1e-3), s0 * (1 - 2e-4) + 0.5, s0 * 1.04, 3 * s0]       # the last: far, a new LU
+    got = bm.impedance(5000.0, feed, run)
+    rey = bm._problem(5000.0, bm.operating_point(5000.0, feed, ()).feed)
+    sol = bm.operating_point(5000.0, feed, ()).solution
+    x0, J, dRe, H0, G, Fm = rey._first_order(sol)
+    S = rey.sigma * rey.storage(H0)
+    for s, Z in zip(run, got):
+        x = spla.spsolve((J + s * S).tocsc(), -(dRe + s * rey.sigma * G).astype(complex))
+        ref = -(Fm @ x) * rey.force_scale / bm.bearing.clearance
+        assert np.abs(Z - ref).max() < 1e-11 * np.abs(ref).max(), s

@@ -73,6 +73,13 @@ class ReducedImpedance:
         return Z.real.copy(), Z.imag / w
 
 
+#: iterative refinement on a nearby LU (:meth:`FilmDynamics._solve_near`): for s within
+#: this fraction of |s0|, at most this many steps, until a correction is below this of x
+REFINE_SPAN = 0.05
+REFINE_STEPS = 8
+REFINE_TOL = 1e-14
+
+
 def _lu(A):
     return spla.splu(A.tocsc(), permc_spec='MMD_AT_PLUS_A')
 
@@ -115,10 +122,30 @@ class FilmDynamics(_Host):
         if s == 0:
             Pj = _lu(J).solve(-dRe)
         else:
-            A = J + s * self.sigma * self.storage(H0)
-            rhs = -(dRe + s * self.sigma * G)
-            Pj = _lu(A).solve(rhs.astype(complex))
+            S = self.sigma * self.storage(H0)
+            Pj = self._solve_near(s, J, S, -(dRe + s * self.sigma * G).astype(complex), H0)
         return -(Fm @ Pj) * self.force_scale / self.b.clearance
+
+    def _solve_near(self, s: complex, J, S, rhs: np.ndarray, H0) -> np.ndarray:
+        """``(J + s S) x = rhs``.  The fixed points ask for Z at a run of nearby s about one
+        equilibrium: the LU at the first, s0, serves the next ones by iterative
+        refinement, ``x <- x + LU(s0)^-1 (rhs - (J + s S) x)``, which contracts by about
+        ``|s - s0| / |s0|`` a step; it is taken to round-off (a correction below
+        :data:`REFINE_TOL` of x), else, or where s is not near s0, a new LU is the anchor.
+        The result is the direct solve's to round-off (``test_speed_paths.py``)."""
+        A = (J + s * S).tocsc()
+        anchor = getattr(self, '_anchor', None)
+        if anchor is not None and anchor[0] is H0 and abs(s - anchor[1]) <= REFINE_SPAN * abs(anchor[1]):
+            lu = anchor[2]
+            x = lu.solve(rhs)
+            for _ in range(REFINE_STEPS):
+                dx = lu.solve(rhs - A @ x)
+                x += dx
+                if np.max(np.abs(dx)) <= REFINE_TOL * np.max(np.abs(x)):
+                    return x
+        lu = _lu(A)
+        self._anchor = (H0, s, lu)
+        return lu.solve(rhs)
 
     def coefficients(self, sol: StaticSolution, whirl_hz: Sequence[float]) -> list[Coefficients]:
         """K and D at each whirl frequency (Hz): Z(i w) = K + i w D, w = 2 pi f;
