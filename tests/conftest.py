@@ -1,19 +1,20 @@
 """Graph-level test fixtures: the colcon install tree, an own ROS domain per test,
 localhost-only discovery (no cross-talk between parallel runs or machines)."""
-import itertools
 import os
 
 import pytest
+from hgb_core.domains import claim
 
 from paths import INSTALL
-_counter = itertools.count()
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 
 @pytest.fixture
 def domain_id():
-    """A ROS domain of this test alone: 8 blocks of 25 by process id, one per test."""
-    return 1 + (os.getpid() % 8) * 25 + next(_counter) % 25
+    """A ROS domain of this test alone, claimed under a lock (hgb_core.domains: never
+    another run's, never the rig's), held by the nodes the test starts until they exit."""
+    with claim() as c:
+        yield c.domain
 
 
 @pytest.fixture(scope='session')

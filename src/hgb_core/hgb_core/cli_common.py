@@ -62,6 +62,15 @@ def end_progress() -> None:
         _PROGRESS['open'] = False
 
 
+def clip(text: str, n: int = 60) -> str:
+    """``text`` cut to at most n characters, saying how long it was."""
+    text = str(text)
+    if len(text) <= n:
+        return text
+    tail = f'... ({len(text)} chars)'
+    return text[:max(n - len(tail), 0)] + tail
+
+
 def guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseException]] = ()) -> int:
     """Run ``main()``; every failure becomes one line on stderr and exit code 2
     (Ctrl-C: one line and 130).  Python warnings (numpy's RuntimeWarnings, a library's

@@ -196,7 +196,8 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
         raise UsageError(f'--out {out} exists and is not empty')
     out.mkdir(parents=True, exist_ok=True)
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
-    domain = int(os.environ.get('ROS_DOMAIN_ID', '0')) if attach else 100 + os.getpid() % 100
+    from hgb_core.domains import claim as claim_domain
+    domain = int(os.environ.get('ROS_DOMAIN_ID', '0')) if attach else claim_domain().domain
     env = ros_env(install, domain)
     procs = {}
     if not attach:

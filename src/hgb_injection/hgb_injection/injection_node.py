@@ -33,11 +33,10 @@ from rcl_interfaces.msg import SetParametersResult
 from std_msgs.msg import Float64MultiArray, String
 
 from hgb_core import interfaces as itf
-from hgb_ros.common import (ERROR, OK, WARN, Param, Status, clip, declare, qos, run,
-                                    setpoint_message)
+from hgb_core.strategy import AMBIENT_PA
+from hgb_ros.common import ERROR, OK, WARN, Param, Status, clip, declare, qos, run, setpoint_message
 
-from .actuator import AmplifierDriver, Injection, PiezoMap, SimDriver
-from hgb_core.strategy import AMBIENT_PA, N_ORIFICES, StrategyError, check_pressures, resolve
+from .controller import ECHO, CalibrationError, InjectionController
 
 PARAMS = (
     Param('driver', 'sim', 'actuator driver: "sim" (simulated rig) or "daqmx" (NI-DAQmx analog outputs to the '
@@ -67,24 +66,20 @@ PARAMS = (
     Param('daqmx.volts_per_volt', 0.0833333, 'daqmx: DAQ output per piezo volt (1/amplifier gain)', 1e-4, 10.0,
           read_only=True),
 )
-#: Longest echo of a command in a message (characters).
-ECHO = 60
 #: How long the safe setpoint may take to be acknowledged by the subscribers (s).
 ACK_TIMEOUT = 0.5
 
 
 class InjectionNode(LifecycleNode):
+    """The node: parameters, topics, timers and /diagnostics around
+    :class:`~hgb_injection.controller.InjectionController`, which holds the policy."""
+
     def __init__(self):
         super().__init__('injection_node')
         self.p = declare(self, PARAMS)
+        self.ctl = InjectionController(self.p)
         self.status = Status(self, 'hgb_injection: injection_node')
-        self.injection = None
-        self.driver = None
         self.timer = None
-        self.refused = 0
-        self.state_label = 'unconfigured'
-        self.test = None                     # (orifice 1..4, piezo V) while calibrating
-        self.piezo = None
         self.pub_voltage = self.create_publisher(Float64MultiArray, itf.INJECTION_VOLTAGE.name,
                                                  qos(itf.INJECTION_VOLTAGE))
         # a plain publisher: the safe setpoint must go out in the inactive states too
@@ -104,94 +99,51 @@ class InjectionNode(LifecycleNode):
         if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
             self.trigger_activate()
 
-    @property
-    def active(self) -> bool:
-        return self.injection is not None and self.timer is not None
-
-    # --- what the actuators get -------------------------------------------------
-    def setpoints(self) -> np.ndarray:
-        """The setpoints the actuators are driven to (Pa, absolute): ambient unless active."""
-        if self.injection is None:
-            return np.full(N_ORIFICES, self.p['ambient_pressure'])
-        sp = np.array(self.injection.setpoint, float)
-        if self.test is not None:            # calibrating: what the table expects at the test voltage
-            sp[self.test[0] - 1] = float(self.piezo.pressure(self.test[1]))
-        return sp
-
-    def voltages(self) -> np.ndarray:
-        """The piezo voltages to write (V): the strategy's, or the calibration's test voltage."""
-        v = np.array(self.injection.voltages(), float)
-        if self.test is not None:
-            v[:] = self.injection.safe_voltage
-            v[self.test[0] - 1] = self.test[1]
-        return v
-
     def publish_setpoint(self) -> None:
-        sp = self.setpoints()
+        ctl = self.ctl
+        sp = ctl.setpoints()
         self.pub_setpoint.publish(setpoint_message(sp))
         self._last_published = tuple(round(v, 1) for v in sp)
         self._since_publish = 0.0
-        volts = self.driver.voltages if self.driver is not None else np.full(N_ORIFICES, self.p['safe_voltage'])
-        self.pub_voltage.publish(setpoint_message(np.nan_to_num(volts, nan=self.p['safe_voltage'])))
+        volts = ctl.written_voltages()
+        self.pub_voltage.publish(setpoint_message(volts))
         self._last_volts = tuple(np.round(volts, 3))
         self.status.values.update(setpoints_pa=[round(float(v)) for v in sp], voltages_v=[round(float(v), 2) for v in volts],
-                                  strategy=self.injection.strategy.name if self.active else 'none',
-                                  state=self.state_label, held_by=self.get_parameter('hold_by').value or '-',
-                                  test_voltage='-' if self.test is None else f'orifice {self.test[0]} at {self.test[1]:g} V')
+                                  strategy=ctl.strategy.name if ctl.active and ctl.strategy else 'none',
+                                  state=ctl.state, held_by=ctl.holder or '-',
+                                  test_voltage='-' if ctl.test is None else f'orifice {ctl.test[0]} at {ctl.test[1]:g} V')
 
     # --- lifecycle ------------------------------------------------------------
-    def _open_driver(self):
-        driver = {'hardware': 'daqmx'}.get(self.p['driver'], self.p['driver'])
-        if driver == 'sim':
-            return SimDriver()
-        if driver == 'daqmx':
-            from .daqmx_driver import DaqmxDriver
-            return AmplifierDriver(DaqmxDriver(self.p['daqmx.ao_channels'], self.p['daqmx.min_voltage'],
-                                               self.p['daqmx.max_voltage'],
-                                               self.p['safe_voltage'] * self.p['daqmx.volts_per_volt']),
-                                   self.p['daqmx.volts_per_volt'])
-        raise ValueError(f'driver {self.p["driver"]!r} unknown (sim, daqmx)')
-
     def on_configure(self, state):
         try:
-            driver = self._open_driver()
+            self.ctl.configure()
         except ImportError as exc:
             self.status.update(ERROR, f'driver {self.p["driver"]!r}: {exc.name or exc} is not installed '
                                       '(pip install nidaqmx on the rig PC); actuators not driven')
+            return TransitionCallbackReturn.FAILURE
+        except CalibrationError as exc:
+            self.status.update(ERROR, str(exc))
             return TransitionCallbackReturn.FAILURE
         except Exception as exc:  # noqa: BLE001 - no NI driver, no device, bad channels: say so, stay up
             self.status.update(ERROR, f'driver {self.p["driver"]!r} not opened: {type(exc).__name__}: '
                                       f'{" ".join(str(exc).split())}; actuators not driven')
             return TransitionCallbackReturn.FAILURE
-        try:
-            piezo = PiezoMap(self.p['piezo.table_pressure'], self.p['piezo.table_voltage'])
-        except ValueError as exc:
-            self.status.update(ERROR, f'piezo calibration: {exc}')
-            return TransitionCallbackReturn.FAILURE
-        self.piezo = piezo
-        self.injection = Injection(piezo, self.get_parameter('supply_pressure').value, self.p['ambient_pressure'],
-                                   self.get_parameter('slew_rate').value, self.get_parameter('safe_voltage').value)
-        self.driver = driver
-        self.driver.write(self.voltages())
-        self.state_label = 'inactive'
         self.status.update(OK, 'inactive: actuators safe', driver=self.p['driver'])
         self.publish_setpoint()
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state):
-        try:
-            self.injection.request(self.get_parameter('strategy').value)
-        except StrategyError as exc:
-            self.status.problem('command', WARN, f'initial strategy refused: {exc}; staying safe')
+        why = self.ctl.activate()
+        if why:
+            self.status.problem('command', WARN, why)
         self._start_timer()
-        self.state_label = 'active'
-        self.status.update(OK, f'active: strategy {self.injection.strategy.name}')
+        self.status.update(OK, f'active: strategy {self.ctl.strategy.name}')
         return super().on_activate(state)
 
     def _start_timer(self):
         if self.timer is not None:
             self.destroy_timer(self.timer)
-        self._dt = 1.0 / self.get_parameter('control_rate').value
+        self._dt = 1.0 / self.p['control_rate']
         self.timer = self.create_timer(self._dt, self.on_control)
 
     def on_deactivate(self, state):
@@ -200,8 +152,7 @@ class InjectionNode(LifecycleNode):
 
     def on_cleanup(self, state):
         self._stop_and_safe('unconfigured', 'unconfigured: actuators safe')
-        self._close_driver()
-        self.injection = None
+        self.ctl.cleanup()
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state):
@@ -215,24 +166,13 @@ class InjectionNode(LifecycleNode):
     def safe_state(self) -> None:
         """Actuators to their safe state (called by main() on SIGINT and SIGTERM)."""
         self._stop_and_safe('stopped', 'stopped: actuators safe')
-        self._close_driver()
-
-    def _close_driver(self) -> None:
-        close = getattr(self.driver, 'close', None)
-        if close is not None:
-            close()                                     # writes the safe voltages, releases the outputs
-        self.driver = None
+        self.ctl.close_driver()
 
     def _stop_and_safe(self, label: str, message: str) -> None:
-        self.test = None
         if self.timer is not None:
             self.destroy_timer(self.timer)
             self.timer = None
-        if self.injection is not None:
-            self.injection.safe()
-            if self.driver is not None:
-                self.driver.write(self.injection.voltages())
-        self.state_label = label
+        self.ctl.stop(label)
         self.status.update(OK, message)
         self.publish_setpoint()
         self.pub_setpoint.wait_for_all_acked(_duration(ACK_TIMEOUT))
@@ -241,83 +181,38 @@ class InjectionNode(LifecycleNode):
 
     # --- commands and parameters ----------------------------------------------
     def on_command(self, msg: String) -> None:
-        holder = self.get_parameter('hold_by').value
-        if holder:
-            why = f'held by {holder} (its guard tripped; reset it to release the injection)'
-            self.refused += 1
-            self.status.problem('command', WARN, f'command {clip(msg.data, ECHO)!r} refused: {why}')
-            self.status.values['refused_commands'] = self.refused
-            self._audit(clip(msg.data, ECHO), False, why)
-            return
-        self._request(msg.data)
+        self._report(msg.data, *self.ctl.command(msg.data))
 
     def on_parameters(self, params) -> SetParametersResult:
         for p in params:
-            ok, why = self._check_parameter(p.name, p.value)
+            ok, why = self.ctl.check_parameter(p.name, p.value)
             if not ok:
                 self.status.problem('parameter', WARN, f'parameter {p.name} not changed: {why}')
                 return SetParametersResult(successful=False, reason=why)
         for p in params:
-            self._apply_parameter(p.name, p.value)
+            self.p[p.name] = p.value
+            result = self.ctl.apply_parameter(p.name, p.value)
+            if result is not None:                        # a strategy request
+                self._report(p.value, *result)
+            if p.name == 'piezo.test_voltage':
+                k = int(p.value[0])
+                name = self.ctl.strategy.name if self.ctl.strategy else 'none'
+                self.status.update(OK, f'active: calibrating orifice {k} at {p.value[1]:g} V' if k else
+                                   f'active: strategy {name}')
+            elif p.name == 'control_rate' and self.timer is not None:
+                self._start_timer()
         return SetParametersResult(successful=True)
 
-    def _check_parameter(self, name, value) -> tuple[bool, str]:
-        if name == 'strategy':
-            try:
-                resolve(value, self.p['ambient_pressure'], self.get_parameter('supply_pressure').value)
-            except StrategyError as exc:
-                return False, f'strategy {clip(value, ECHO)!r} refused: {exc}'
-        if name == 'piezo.test_voltage':
-            return self._check_test(value)
-        if name == 'supply_pressure' and self.active:
-            try:
-                check_pressures(self.injection.strategy.pressures, self.injection.ambient, float(value))
-            except StrategyError as exc:
-                return False, (f'the strategy in force ({self.injection.strategy.name}) exceeds a supply of '
-                               f'{float(value):.0f} Pa ({exc}); command a lower strategy first')
-        return True, ''
-
-    def _check_test(self, value) -> tuple[bool, str]:
-        v = list(value)
-        if len(v) != 2 or not all(np.isfinite(x) for x in v) or v[0] not in (0, 1, 2, 3, 4):
-            return False, 'piezo.test_voltage wants [orifice 1..4 (0: off), piezo volts]'
-        if not v[0]:
-            return True, ''
-        holder = self.get_parameter('hold_by').value
-        if holder:
-            return False, f'held by {holder}: no calibration while the supervisor holds the injection'
-        if not self.active:
-            return False, f'node is {self.state_label}, not active: no calibration'
-        lo, hi = float(np.min(self.piezo.v)), float(np.max(self.piezo.v))
-        if not lo <= v[1] <= hi:
-            return False, f'test voltage {v[1]:g} V outside the piezo table\'s [{lo:g}, {hi:g}] V'
-        return True, ''
-
-    def _apply_parameter(self, name, value) -> None:
-        inj = self.injection
-        if name == 'piezo.test_voltage':
-            k = int(value[0])
-            self.test = (k, float(value[1])) if k else None
-            if k and inj is not None:
-                inj.request('none')                       # the strategy yields to the calibration
-            self.status.update(OK, f'active: calibrating orifice {k} at {value[1]:g} V' if k else
-                               f'active: strategy {inj.strategy.name if inj else "none"}')
-            return
-        if name == 'hold_by' and value:
-            self.test = None
-        if name == 'strategy' and self.active:
-            self._request(value)
-        elif name == 'supply_pressure' and inj is not None:
-            inj.supply = float(value)
-        elif name == 'slew_rate' and inj is not None:
-            inj.slew = float(value)
-        elif name == 'safe_voltage' and inj is not None and self.driver is not None:
-            inj.safe_voltage = float(value)
-            if isinstance(self.driver, AmplifierDriver):
-                self.driver.daq.safe = float(value) * self.driver.k
-            self.driver.write(self.voltages())
-        elif name == 'control_rate' and self.timer is not None:
-            self._start_timer()
+    def _report(self, spec, ok: bool, why: str) -> None:
+        """A request's outcome on /diagnostics and in the audit log."""
+        if ok:
+            self.status.clear_problem('command')
+            self.status.update(OK, f'active: strategy {clip(self.ctl.strategy.name, ECHO)}')
+        else:
+            self.status.problem('command', WARN, why if why.startswith('command') else
+                                f'command {clip(spec, ECHO)!r} refused: {why}')
+            self.status.values['refused_commands'] = self.ctl.refused
+        self._audit(clip(spec, ECHO), ok, why)
 
     def _audit(self, shown: str, ok: bool, why: str) -> None:
         """Who changed what: the command, the time, the result, and the participants
@@ -334,44 +229,18 @@ class InjectionNode(LifecycleNode):
         self.status.values.update(last_command=shown, last_command_result='accepted' if ok else 'refused',
                                   last_command_time=round(stamp, 3), command_publishers=who)
 
-    def _request(self, spec) -> tuple[bool, str]:
-        ok, why = self._apply_request(spec)
-        self._audit(clip(spec, ECHO), ok, why)
-        return ok, why
-
-    def _apply_request(self, spec) -> tuple[bool, str]:
-        shown = clip(spec, ECHO)
-        if not self.active or self.test is not None:
-            self.refused += 1
-            why = f'command {shown!r} refused: ' + (f'node is {self.state_label}, not active' if not self.active else
-                                                    f'calibrating orifice {self.test[0]} (hgb-piezo-map) until it ends')
-            self.status.problem('command', WARN, why)
-            self.status.values['refused_commands'] = self.refused
-            return False, why
-        try:
-            s = self.injection.request(spec)
-        except StrategyError as exc:
-            self.refused += 1
-            why = f'command {shown!r} refused: {exc}'
-            self.status.problem('command', WARN, why)
-            self.status.values['refused_commands'] = self.refused
-            return False, why
-        self.status.clear_problem('command')
-        self.status.update(OK, f'active: strategy {clip(s.name, ECHO)}')
-        return True, ''
-
     def on_control(self) -> None:
-        self.injection.step(self._dt)
-        self.driver.write(self.voltages())
+        ctl = self.ctl
+        ctl.step(self._dt)
         self._since_publish += self._dt
-        key = tuple(round(v, 1) for v in self.setpoints())
+        key = tuple(round(v, 1) for v in ctl.setpoints())
         if key != self._last_published or self._since_publish >= 1.0 or \
-                tuple(np.round(self.driver.voltages, 3)) != self._last_volts:
+                tuple(np.round(ctl.written_voltages(), 3)) != self._last_volts:
             self.publish_setpoint()
-        if self.test is not None:
+        if ctl.test is not None:
             return
-        if self.status.level == OK:
-            self.status.message = f'active: strategy {clip(self.injection.strategy.name, ECHO)}'
+        if self.status.level == OK and ctl.strategy is not None:
+            self.status.message = f'active: strategy {clip(ctl.strategy.name, ECHO)}'
 
 
 def _duration(seconds: float):

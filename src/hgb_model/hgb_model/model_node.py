@@ -60,7 +60,6 @@ class ModelNode(Node):
         self.create_subscription(PointCloud2, itf.IDENTIFIED_MODES.name, self.on_identified,
                                  qos(itf.IDENTIFIED_MODES, subscriber=True))
         self.predicted = None
-        self._rotors = {}
         self._seen, self._seen_since = None, 0.0
         self.create_subscription(JointState, itf.JOINT_STATE.name, self.on_joint,
                                  qos(itf.JOINT_STATE, subscriber=True))
@@ -72,8 +71,10 @@ class ModelNode(Node):
         self.model = None
         try:
             from hgb_model.film import BearingModel
+            from hgb_model.rotor import Predictor
             self.model = BearingModel.from_file(self.p['bearing_file'] or None, grid=self.p['grid'],
                                                 injection_model=self.p['injection_model'] or None)
+            self.predictor = Predictor(self.model, self.p['rotor_file'] or None)
         except Exception as exc:  # noqa: BLE001 - a bad file must not crash the node
             self.status.update(ERROR, f'bearing model not loaded: {exc}')
         else:
@@ -134,8 +135,7 @@ class ModelNode(Node):
                 return
         t = time.perf_counter()
         try:
-            result = self.model.operating_point(self.speed_rpm, feed,
-                                                self.p['whirl_frequencies'])
+            result = self.predictor.bearing(self.speed_rpm, feed, self.p['whirl_frequencies'])
         except Exception as exc:  # noqa: BLE001 - keep running, report
             self.status.update(WARN, f'prediction failed at {self.speed_rpm:.0f} rpm: {exc}')
             self.last_point = point
@@ -144,7 +144,7 @@ class ModelNode(Node):
         self.pub_coef.publish(make_cloud(self.types, coefficient_table(result), self.get_clock().now().nanoseconds,
                                          itf.FRAME_BEARING))
         try:
-            modes = self._rotor(result.feed).modes(self.speed_rpm, self.p['mode_count'])
+            modes = self.predictor.modes(self.speed_rpm, result.feed, self.p['mode_count'])
         except Exception as exc:  # noqa: BLE001 - keep running, report
             self.status.update(WARN, f'rotor modes failed at {self.speed_rpm:.0f} rpm: {exc}')
             return
@@ -157,16 +157,6 @@ class ModelNode(Node):
                            kxx=result.coefficients[0].K[0, 0], kyy=result.coefficients[0].K[1, 1],
                            predicted_hz=[round(m.frequency_hz, 2) for m in modes],
                            seconds_per_prediction=time.perf_counter() - t)
-
-    def _rotor(self, feed):
-        from hgb_model.rotor import rig_system
-        key = tuple(np.round(feed, 1))
-        if key not in self._rotors and len(self._rotors) >= 16:     # bounded: measured feeds vary
-            self._rotors.pop(next(iter(self._rotors)))
-        if key not in self._rotors:
-            self._rotors[key] = rig_system(self.p['rotor_file'] or None, pressures=list(feed),
-                                           bearing_model=self.model, reduction=12)[0]
-        return self._rotors[key]
 
     def on_identified(self, msg: PointCloud2) -> None:
         if not self.predicted:

@@ -22,6 +22,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from hgb_core import interfaces
+from hgb_core.cli_common import clip  # noqa: F401  (the nodes' echo of a bad input; one definition, in the core)
 from hgb_core.interfaces import Stream
 
 OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
@@ -153,15 +154,6 @@ class Status:
         st.values = [KeyValue(key=k, value=clip(_fmt(v), self.MAX_MESSAGE)) for k, v in self.values.items()]
         arr.status = [st]
         self.pub.publish(arr)
-
-
-def clip(text: str, n: int = 60) -> str:
-    """``text`` cut to at most n characters, saying how long it was."""
-    text = str(text)
-    if len(text) <= n:
-        return text
-    tail = f'... ({len(text)} chars)'
-    return text[:max(n - len(tail), 0)] + tail
 
 
 def _fmt(v) -> str:

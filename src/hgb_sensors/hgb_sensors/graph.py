@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
+from hgb_core.domains import claim as claim_domain, lock_fd
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args
 from hgb_core.provenance import path_record, provenance
 from .graph_report import format_report, verdict
@@ -122,8 +123,10 @@ def start_node(install: Path, package: str, exe: str, env: dict, params_files=()
         if f.exists():
             args += ['--params-file', str(f)]
     args += list(extra_args)
+    # a domain this process claimed (hgb_core.domains) stays claimed while the node lives
+    fd = lock_fd(int(env.get('ROS_DOMAIN_ID', '0')))
     return subprocess.Popen(args, env=env, stdout=log or subprocess.DEVNULL, stderr=subprocess.STDOUT,
-                            start_new_session=True)
+                            start_new_session=True, pass_fds=() if fd is None else (fd,))
 
 
 def stop_node(proc: subprocess.Popen, timeout: float = 5.0) -> tuple[int | None, float]:
@@ -259,7 +262,8 @@ def _main(argv, ros_args=()) -> int:
     ap.add_argument('--launch', default=str(root / 'ros2_ws' / 'launch' / 'rig.launch.py'),
                     help='launch file whose NODES are started')
     ap.add_argument('--domain-id', type=domain_id, default=None, metavar='0..232',
-                    help='ROS domain (default: from the process id)')
+                    help='ROS domain (default: a free one of 101..232, claimed under a lock: '
+                         'hgb_core.domains)')
     ap.add_argument('--command', type=parse_command, action='append', default=[],
                     metavar='SECONDS:STRATEGY', help='send an injection command at a time, e.g. 6:e')
     ap.add_argument('--log-dir', default=None, help='write each node\'s output to DIR/<node>.log')
@@ -275,7 +279,7 @@ def _main(argv, ros_args=()) -> int:
             raise UsageError(f'{what} {path} does not exist (run make setup first)')
     if not a.duration > 0:
         raise UsageError('--duration must be positive')
-    domain = a.domain_id if a.domain_id is not None else 100 + os.getpid() % 100
+    domain = a.domain_id if a.domain_id is not None else claim_domain().domain    # held until the nodes exit
     report = run_graph(Path(a.install), read_nodes(Path(a.launch)), [a.params], a.duration, domain,
                        sorted(a.command), a.log_dir, progress=not a.json, tolerance=a.tolerance,
                        dashboard=a.dashboard, ros_args=ros_args)

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hgb_core.lru import LRU
+
 from .geometry import Vector, RIG_LOAD, Bearing, BearingError, Grid, check_injection_model, feed_pressures, parse_grid
 from .perturbation import Coefficients, ReducedImpedance
 from .reynolds import Reynolds
@@ -96,6 +98,10 @@ class OperatingPoint:
 
 
 DEFAULT_GRID = (72, 24)
+#: the most solutions, coefficients and reduced films a BearingModel keeps (least recently used go)
+CACHE_ENTRIES = 2048
+#: the most Reynolds problems (operating points' set-ups) it keeps
+REYNOLDS_ENTRIES = 32
 
 
 class BearingModel:
@@ -111,9 +117,11 @@ class BearingModel:
         self._grids: dict = {}
         self.grid = self.grid_for(None)
         self.injection_model = injection_model
-        self._cache: dict = {}
-        self._warm: dict = {}
-        self._reynolds: dict = {}                # (speed, feed) -> Reynolds: its set-up is reused
+        # bounded (hgb_core.lru): a node following the rig's speed and pressures for hours
+        # holds at most these; a Reynolds problem is ~0.7 MB at 72x24, a solution ~20 kB
+        self._cache: LRU = LRU(CACHE_ENTRIES)
+        self._warm: LRU = LRU(64)                # (feed, load) -> {speed: equilibrium}, 64 speeds each
+        self._reynolds: LRU = LRU(REYNOLDS_ENTRIES)  # (speed, feed) -> Reynolds: its set-up is reused
 
     @classmethod
     def from_file(cls, path: str | Path | None = None, grid: tuple[int, int] = DEFAULT_GRID, injection_model: str | None = None) -> 'BearingModel':

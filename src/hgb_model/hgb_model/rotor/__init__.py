@@ -17,8 +17,8 @@ from .fe import BearingSupport, Disc, Element, Rotor, RotorError, constant_beari
 from .modes import Mode, RotorModel, eigen, eigenvectors, state_matrix, whirl_direction
 from . import analysis
 from .stability import FastThreshold, Threshold, max_real_part, threshold, threshold_fast
-from .system import COEFFICIENTS, GasBearing, rig_system
+from .system import COEFFICIENTS, GasBearing, Predictor, rig_system
 
 __all__ = ['BearingSupport', 'Disc', 'Element', 'Rotor', 'RotorError', 'constant_bearing', 'load_yaml', 'Mode',
            'RotorModel', 'eigen', 'eigenvectors', 'analysis', 'state_matrix', 'whirl_direction', 'FastThreshold', 'Threshold',
-           'max_real_part', 'threshold', 'threshold_fast', 'COEFFICIENTS', 'GasBearing', 'rig_system']
+           'max_real_part', 'threshold', 'threshold_fast', 'COEFFICIENTS', 'GasBearing', 'Predictor', 'rig_system']

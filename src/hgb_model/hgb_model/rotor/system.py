@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hgb_core.lru import LRU
 from hgb_model.film import RIG_LOAD, BearingModel, feed_pressures
 from .fe import Rotor
 from .modes import RotorModel
@@ -35,7 +36,7 @@ class GasBearing:
         self.load = load
         self.freqs = tuple(float(f) for f in np.linspace(0.0, f_max, max(int(n_freq), 2)))
         self.synchronous = coefficients == 'synchronous'
-        self._reduced: dict = {}
+        self._reduced: LRU = LRU(64)               # per speed: bounded (hgb_core.lru)
 
     def _f(self, speed_rpm, whirl_hz) -> float:
         return float(speed_rpm) / 60.0 if self.synchronous else abs(float(whirl_hz))
@@ -75,3 +76,29 @@ def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, 
         Rotor.from_dict(rotor_data, str(rotor_file or 'rotor'), gas_bearing=gas)
     used = any(b.kind == 'gas' for b in rotor.bearings)
     return RotorModel(rotor, reduction=reduction), gas if used else None
+
+
+class Predictor:
+    """What model_node predicts at an operating point: the gas bearing's K, D at the
+    whirl frequencies (Hz) and the rotor-bearing modes, on one bearing model, with a
+    rotor model per feed kept in a bounded cache (``rotors`` feeds; measured feeds vary)."""
+
+    def __init__(self, bearing_model: BearingModel, rotor_file=None, reduction: int | None = 12, rotors: int = 16):
+        self.model, self.rotor_file, self.reduction = bearing_model, rotor_file, reduction
+        self._rotors: LRU = LRU(rotors)
+
+    def rotor(self, feed) -> RotorModel:
+        key = tuple(np.round(feed, 1))
+        model = self._rotors.get(key)
+        if model is None:
+            model = rig_system(self.rotor_file, pressures=list(feed), bearing_model=self.model,
+                               reduction=self.reduction)[0]
+            self._rotors[key] = model
+        return model
+
+    def bearing(self, speed_rpm: float, feed, whirl_hz):
+        """The bearing's operating point (equilibrium, K and D at ``whirl_hz``)."""
+        return self.model.operating_point(speed_rpm, feed, whirl_hz)
+
+    def modes(self, speed_rpm: float, feed, count: int):
+        return self.rotor(feed).modes(speed_rpm, count)

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hgb_model.film import DEFAULT_GRID, BearingModel
+from hgb_core.lru import LRU
 from hgb_core.modal import TWO_PI
 from hgb_model.rotor import Mode, analysis, rig_system
 from .contact import integrate
@@ -148,8 +149,8 @@ class TwinModel:
         self.rotor_file, self.bearing_file = rotor_file, bearing_file
         self.store = None
         self.n_modes, self.f_max_hz, self.reduction = int(n_modes), float(f_max_hz), reduction
-        self._systems: dict = {}
-        self._points: dict = {}
+        self._systems: LRU = LRU(16)               # per feed pattern; bounded (hgb_core.lru)
+        self._points: LRU = LRU(256)               # per operating point
         model = self.system(None)
         r = model.rotor
         gas = [b for b in r.bearings if b.kind == 'gas']
@@ -184,14 +185,15 @@ class TwinModel:
 
     def point(self, speed_rpm: float, pressures=None) -> ModalPoint:
         key = self.key(speed_rpm, pressures)
-        if key not in self._points:
+        point = self._points.get(key)
+        if point is None:
             point = self.store.load(*key, ModalPoint, Mode) if self.store is not None else None
             if point is None:
                 point = self._compute(*key)
                 if self.store is not None:
                     self.store.save(point)
             self._points[key] = point
-        return self._points[key]
+        return point
 
     def cached(self, speed_rpm: float, pressures=None) -> ModalPoint | None:
         return self._points.get(self.key(speed_rpm, pressures))
