@@ -179,3 +179,18 @@ def test_impedance_on_a_nearby_lu_is_the_direct_solve():
         x = spla.spsolve((J + s * S).tocsc(), -(dRe + s * rey.sigma * G).astype(complex))
         ref = -(Fm @ x) * rey.force_scale / bm.bearing.clearance
         assert np.abs(Z - ref).max() < 1e-11 * np.abs(ref).max(), s
+
+
+def test_the_random_force_and_noise_are_drawn_chunk_by_chunk_force_then_noise():
+    """The twin's draws, taken several chunks at once, are the stream of one chunk's
+    force then its noise, chunk after chunk (what makes a record independent of its
+    blocks), for blocks shorter and longer than a chunk."""
+    from hgb_model.twin import TwinConfig, TwinRig
+    point = TwinModel(grid=(24, 8)).point(3000.0)
+    rig = TwinRig(TwinConfig(seed=11), point, 25e-6)
+    got_f, got_n = zip(*(rig._normal(n) for n in (1, 150, 49, 1000, 3, 797)))
+    got_f, got_n = np.concatenate(got_f), np.concatenate(got_n)
+    rng, c = np.random.default_rng(11), TwinRig.RNG_CHUNK
+    ref = [(rng.standard_normal((c, 2)), rng.standard_normal((c, 2))) for _ in range(-(-got_f.shape[0] // c))]
+    ref_f, ref_n = np.concatenate([f for f, _ in ref]), np.concatenate([n for _, n in ref])
+    assert np.array_equal(got_f, ref_f[:got_f.shape[0]]) and np.array_equal(got_n, ref_n[:got_n.shape[0]])

@@ -10,6 +10,9 @@ them for the same files), each with its visibility: its own peak in the probe
 spectrum over the noise and the other modes there (below about 1 no record shows
 it); for a ramp, the speed where it crosses the stability
 threshold, and the first touchdown of the journal.  Bad input: one line, exit 2.
+
+The modal points are kept between runs (docs/twin.md: a store under the hash of the
+code, files and settings they come from; ``--no-cache`` computes them anew).
 """
 from __future__ import annotations
 

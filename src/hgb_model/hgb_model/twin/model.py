@@ -304,10 +304,14 @@ class TwinRig:
 
     def _normal(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The next n samples' standard normal force and probe noise, (n, 2) each."""
-        while self._pending[0].shape[0] < n:
-            F = self.rng.standard_normal((self.RNG_CHUNK, 2))
-            N = self.rng.standard_normal((self.RNG_CHUNK, 2))
-            self._pending = (np.vstack([self._pending[0], F]), np.vstack([self._pending[1], N]))
+        short = n - self._pending[0].shape[0]
+        if short > 0:
+            # the chunks it takes, drawn at once: (chunk, force/noise, sample, axis) in C order is
+            # the stream of drawing each chunk's force, then its noise, one chunk after another
+            k = -(-short // self.RNG_CHUNK)
+            draw = self.rng.standard_normal((k, 2, self.RNG_CHUNK, 2))
+            self._pending = (np.concatenate([self._pending[0], draw[:, 0].reshape(-1, 2)]),
+                             np.concatenate([self._pending[1], draw[:, 1].reshape(-1, 2)]))
         F, N = self._pending
         self._pending = (F[n:], N[n:])
         return F[:n], N[:n]
