@@ -44,7 +44,7 @@ $(STAMPS)/deps: requirements.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	@touch $@
 
-# The four packages, editable, into .venv: command-line tools on PATH once .venv/bin is.
+# The seven packages, editable, into .venv: command-line tools on PATH once .venv/bin is.
 $(STAMPS)/pkgs: $(STAMPS)/deps $(SETUP_FILES)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
 	  $(foreach p,$(PKGS),-e src/$(p))

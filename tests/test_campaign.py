@@ -202,13 +202,19 @@ def test_ctrl_c_leaves_the_injection_safe_the_bag_closed_and_a_report(tmp_path, 
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     proc = subprocess.Popen([sys.executable, '-m', 'hgb_identification.campaign', 'run', str(plan), '--out', str(out)],
                             cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen = []
     try:
-        time.sleep(23.0)                         # start-up, step 1 (settle + 12 s dwell), into step 2
+        for line in proc.stderr:                 # start-up, step 1 (settle + 12 s dwell): until step 2 starts
+            seen.append(line)
+            if 'step 2/2' in line:
+                break
         proc.send_signal(signal.SIGINT)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
+    stderr = ''.join(seen) + stderr
+    assert any('step 2/2' in line for line in seen), stderr[-2000:]
     assert proc.returncode == 1, stderr[-2000:]
     r = BagReader(out / 'bag')
     events = [json.loads(m.msg.data) for m in r.messages([itf.CAMPAIGN_STEP.name])]

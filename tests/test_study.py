@@ -92,6 +92,9 @@ def test_a_running_cluster_gives_the_same_rows(two_by_two, tmp_path):
             procs.append(subprocess.Popen([dask_cli('dask'), 'worker', address, '--nthreads', '1', '--no-dashboard',
                                            '--host', '127.0.0.1'], env=env, stdout=subprocess.DEVNULL,
                                           stderr=subprocess.DEVNULL, start_new_session=True))
+        from distributed import Client
+        with Client(address, timeout='60s') as c:          # both workers in (under load they join late)
+            c.wait_for_workers(2, timeout=120)
         code = subprocess.run([sys.executable, '-m', 'hgb_model.cli', 'study', str(d / 'study.yaml'), '--out',
                                str(tmp_path / 'remote'), '--scheduler', address, '--json'], capture_output=True,
                               text=True, timeout=300)

@@ -1,5 +1,5 @@
 """Closed-loop injection on the simulated rig driven by the model (the twin): a run-up
-from 5000 rpm to 1.3x strategy a's threshold, starting with no injection, goes
+from 9000 rpm to 1.2x strategy a's threshold, starting with no injection, goes
 unstable (touchdown) with the supervisor off, stays bounded with the guard on, and
 the schedule alone keeps the least damping factor above its margin.  Damping factors
 are those of the four lowest modes, the rotor-bearing modes the injection acts on (the
@@ -21,6 +21,9 @@ MODES = 4                                # the rotor-bearing modes the injection
 TOP = 1.2 * THRESHOLD_A                  # below strategy c's threshold (13544 rpm), the guard's
 RATE = 200.0                             # rpm/s
 SCHEDULE_MARGIN = 0.005
+#: the run-ups start here, with no injection: 2000 rpm below strategy a's threshold and past
+#: the rotor's 7500 rpm critical speed (from 5000 rpm the first 20 s of each run-up only waited)
+START = 9000.0
 
 
 def status_of(mon, exe):
@@ -40,7 +43,7 @@ def set_speed(mon, rpm):
 def run_up(tmp_path, domain_id, mode, schedule_file=''):
     params = tmp_path / f'{mode.replace("+", "_")}.yaml'
     params.write_text(yaml.safe_dump({
-        'sensor_node': {'ros__parameters': {'backend': 'twin', 'sim.speed_rpm': 5000.0, 'twin.ramp_rpm_per_s': RATE,
+        'sensor_node': {'ros__parameters': {'backend': 'twin', 'sim.speed_rpm': START, 'twin.ramp_rpm_per_s': RATE,
                                             'twin.forcing': 0.02, 'sim.impact_period': 0.0}},
         'injection_node': {'ros__parameters': {'driver': 'sim', 'autostart': True, 'strategy': 'none'}},
         'identification_node': {'ros__parameters': {'window': 4.0, 'min_window': 3.0}},
@@ -57,7 +60,7 @@ def run_up(tmp_path, domain_id, mode, schedule_file=''):
             if status_of(mon, 'sensor_node')[0] is not None and status_of(mon, 'supervisor_node')[0] is not None:
                 break
         set_speed(mon, TOP)
-        for _ in range(int((TOP - 5000) / RATE * 10) + 150):
+        for _ in range(int((TOP - START) / RATE * 10) + 150):
             mon.spin(0.1)
             v = status_of(mon, 'sensor_node')[2]
             if v.get('damping_factors'):
@@ -99,7 +102,7 @@ def test_guard_keeps_the_run_up_bounded(tmp_path, domain_id):
 @pytest.fixture(scope='module')
 def schedule_file(tmp_path_factory):
     from hgb_model.studies import Objective, schedule
-    sch = schedule(Objective(count=MODES), np.arange(5000.0, 15001.0, 2500.0), (1, 2, 3, 4), hysteresis_rpm=250.0,
+    sch = schedule(Objective(count=MODES), np.arange(7500.0, 15001.0, 2500.0), (1, 2, 3, 4), hysteresis_rpm=250.0,
                    max_evaluations=6)
     path = tmp_path_factory.mktemp('schedule') / 'schedule.yaml'
     path.write_text(yaml.safe_dump({'schedule': sch}))

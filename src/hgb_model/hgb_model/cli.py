@@ -13,6 +13,9 @@
   hgb-model calibrate     fit uncertain parameters to measured frequencies and damping factors
   hgb-model optimize      injection pressures for the best stability (one speed, or a speed range)
   hgb-model schedule      the best pressures against speed, with hysteresis (for supervisor_node)
+  hgb-model study         a design study on Dask: many points of uncertain parameters, each refitted and judged
+  hgb-model verdicts      the paper's conclusions judged over a study's consistent points
+  hgb-model uncertainty   the thresholds' spread from the calibration's uncertainty (draws on Dask)
 
 SI units; pressures absolute (Pa); speeds in rpm; whirl frequencies in Hz.
 Bad input: a one-line error and exit code 2.

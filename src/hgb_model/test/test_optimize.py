@@ -43,7 +43,9 @@ def test_only_actuated_orifices_move(capsys):
 
 
 def test_schedule_bands_and_hysteresis(tmp_path, capsys):
-    obj = Objective()
+    # the bands' rules do not depend on the film's mesh: a coarse one (the optimum's value
+    # at the shipped 72x24 is test_optimum_at_15000_rpm_beats_the_paper_and_is_what_modes_computes's)
+    obj = Objective(grid=(36, 12))
     sch = schedule(obj, np.array([6000.0, 9000.0, 12000.0]), (2, 4), hysteresis_rpm=300.0, max_evaluations=8)
     bands = sch['bands']
     assert bands[0]['from_rpm'] == 6000.0 and bands[-1]['to_rpm'] == 12000.0
@@ -57,7 +59,7 @@ def test_schedule_bands_and_hysteresis(tmp_path, capsys):
     assert pressures_for(two, 9800.0, current_band=1) == 1         # down: within the hysteresis it stays
     assert pressures_for(two, 9600.0, current_band=1) == 0
     out = tmp_path / 's.yaml'
-    assert main(['schedule', '--speeds', '8000:8000:1000', '--out', str(out), '--json']) == 0
+    assert main(['schedule', '--speeds', '8000:8000:1000', '--grid', '24x8', '--out', str(out), '--json']) == 0
     capsys.readouterr()
     data = yaml.safe_load(out.read_text())['schedule']
     assert data['objective'] == 'damping' and data['bands'][0]['from_rpm'] == 8000.0

@@ -91,8 +91,12 @@ def run_study(study: Study, out, workers: int | None = None, scheduler: str | No
         from distributed import as_completed
         client, cluster, n_workers = _client(workers, scheduler)
         try:
-            if n_workers is None:
-                n_workers = len(client.scheduler_info().get('workers', {}))
+            if n_workers is None:                          # a running cluster: a worker, at least
+                try:
+                    client.wait_for_workers(1, timeout=60)
+                except TimeoutError:
+                    raise StudyError(f'the scheduler at {scheduler} has had no worker for 60 s '
+                                     '(start one: dask worker ADDRESS)') from None
             shared = client.scatter(study, broadcast=True)
             futures = [client.submit(evaluate, shared, i, key=f'hgb-study-{study.digest}-{i}') for i in todo]
             last_gather = time.monotonic()
@@ -110,6 +114,8 @@ def run_study(study: Study, out, workers: int | None = None, scheduler: str | No
                     progress(f'  points {done + skipped}/{len(study.points)}: {failed} failed, '
                              f'ETA {rate * (len(todo) - done):.0f} s')
         finally:
+            if scheduler:                                  # a running cluster's workers, as it ended
+                n_workers = len(client.scheduler_info().get('workers', {}))
             client.close()
             if cluster is not None:
                 cluster.close()
