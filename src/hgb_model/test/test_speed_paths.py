@@ -150,14 +150,15 @@ def test_a_twin_record_reads_its_points_back_and_is_the_same(tmp_path, monkeypat
 
 def test_the_console_script_flushes_its_output_and_keeps_its_exit_code(tmp_path):
     """hgb-twin leaves without the interpreter's teardown: its JSON and record are whole,
-    and its exit codes are main()'s."""
-    exe = Path(sys.executable).parent / 'hgb-twin'
-    ok = subprocess.run([str(exe), '--speed', '3000', '--duration', '2', '--out', str(tmp_path / 'r.csv'), '--json'],
+    and its exit codes are main()'s (the module run as a script: the console script's
+    ``run``, in any venv, with or without the console script installed)."""
+    exe = [sys.executable, '-m', 'hgb_model.twin.cli']
+    ok = subprocess.run([*exe, '--speed', '3000', '--duration', '2', '--out', str(tmp_path / 'r.csv'), '--json'],
                         capture_output=True, text=True, env={'HGB_CACHE_DIR': '', 'PATH': '/usr/bin:/bin'})
     assert ok.returncode == 0, ok.stderr
     assert json.loads(ok.stdout)['samples'] == 20000
     assert len((tmp_path / 'r.csv').read_text().splitlines()) == 20001
-    bad = subprocess.run([str(exe), '--speed', '3000', '--strategy', 'spiral', '--out', str(tmp_path / 'b.csv')],
+    bad = subprocess.run([*exe, '--speed', '3000', '--strategy', 'spiral', '--out', str(tmp_path / 'b.csv')],
                          capture_output=True, text=True, env={'HGB_CACHE_DIR': '', 'PATH': '/usr/bin:/bin'})
     assert bad.returncode == 2 and bad.stderr.count('\n') == 1 and 'spiral' in bad.stderr, bad.stderr
 
