@@ -91,30 +91,35 @@ def claim(first: int = FIRST, last: int = LAST, start: int | None = None) -> Dom
             continue
         path = folder / f'domain-{domain}.lock'
         try:
-            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+            fd = _try_lock(path)
         except OSError:
             continue
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
+        if fd is None:
             continue
         _HELD[domain] = fd
         return DomainClaim(domain, fd, path)
     raise CoreError(f'no free ROS domain in {first}..{last} (each is claimed by a running graph; locks in {folder})')
 
 
-def is_claimed(domain: int) -> bool:
-    """Whether a run holds ``domain`` now."""
-    path = _lock_dir() / f'domain-{domain}.lock'
-    try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-    except OSError:
-        return False
+def _try_lock(path: Path) -> int | None:
+    """The descriptor of ``path`` locked exclusively, or None when another holds it;
+    OSError when the file cannot be opened."""
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
-        return True
-    finally:
         os.close(fd)
+        return None
+    return fd
+
+
+def is_claimed(domain: int) -> bool:
+    """Whether a run holds ``domain`` now."""
+    try:
+        fd = _try_lock(_lock_dir() / f'domain-{domain}.lock')
+    except OSError:
+        return False
+    if fd is None:
+        return True
+    os.close(fd)
     return False

@@ -31,8 +31,6 @@ from .actuator import AmplifierDriver, Injection, PiezoMap, SimDriver
 
 #: Longest echo of a command in a message (characters).
 ECHO = 60
-#: The drivers by name ('hardware' is daqmx's old name).
-DRIVERS = ('sim', 'daqmx', 'hardware')
 
 
 class CalibrationError(InjectionError):
