@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 WS := ros2_ws
 STAMPS := .stamps
-PKGS := hgb_core hgb_ros hgb_sensors hgb_injection hgb_model hgb_identification hgb_dashboard
+PKGS := hgb_core hgb_ros hgb_sensors hgb_injection hgb_model hgb_identification hgb_dashboard hgb_bringup
 SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc' -not -path '*.egg-info*' 2>/dev/null)
 SETUP_FILES := $(foreach p,$(PKGS),src/$(p)/setup.py src/$(p)/setup.cfg src/$(p)/package.xml)
 # DDS isolation: localhost-only discovery everywhere the Makefile runs ROS.
@@ -44,14 +44,22 @@ $(STAMPS)/deps: requirements.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	@touch $@
 
-# The seven packages, editable, into .venv: command-line tools on PATH once .venv/bin is.
+# The eight packages, editable, into .venv: command-line tools on PATH once .venv/bin is.
 $(STAMPS)/pkgs: $(STAMPS)/deps $(SETUP_FILES)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
 	  $(foreach p,$(PKGS),-e src/$(p))
 	@touch $@
 
+# A package's layout changed (its setup.py, setup.cfg or package.xml: executables, data
+# files, the package list): colcon's build and install trees are built anew, so that no
+# executable or file a package no longer installs outlives it there.
+$(STAMPS)/layout: $(SETUP_FILES)
+	@mkdir -p $(STAMPS)
+	rm -rf $(WS)/build $(WS)/install
+	@touch $@
+
 # colcon build into ros2_ws/install: the tree `ros2 run` uses.
-$(STAMPS)/build: $(STAMPS)/deps $(SRC_FILES) $(WS)/colcon_defaults.yaml
+$(STAMPS)/build: $(STAMPS)/deps $(STAMPS)/layout $(SRC_FILES) $(WS)/colcon_defaults.yaml
 	cd $(WS) && source ../$(BIN)/activate && colcon build
 	@# the twin's touchdown kernel compiled into numba's cache beside the installed module, so
 	@# that sensor_node's first start does not spend seconds compiling it (docs/twin.md)
@@ -71,18 +79,21 @@ graph: setup
 typecheck: setup
 	$(BIN)/python -m mypy
 
-# the suite on an empty store of twin points (hgb_model.twin.store), so that every run computes them
+# the suite on an empty store of twin points (hgb_model.twin.store), so that every run computes them;
+# on TEST_WORKERS xdist workers (conftest.py: the graph tests one unit on one worker, first), the
+# 25 slowest tests listed at the end
+TEST_WORKERS ?= 2
 test: setup typecheck
-	HGB_CACHE_DIR=$$(mktemp -d) $(BIN)/python -m pytest
+	HGB_CACHE_DIR=$$(mktemp -d) $(BIN)/python -m pytest -n $(TEST_WORKERS) --durations=25
 
 # The ROS-free tests on the rig PC's stack: Python 3.12 (pyenv's, or python3.12 on PATH) with
 # Ubuntu 24.04's numpy, scipy and the oldest cp312 matplotlib (ros2_ws/ubuntu-noble.txt); the
 # test tools at requirements.txt's pins.  No ROS here: the rclpy wheels are cp311.
 PY312 ?= $(firstword $(wildcard $(HOME)/.pyenv/versions/3.12*/bin/python3.12) $(shell command -v python3.12 2>/dev/null))
 VENV312 := .venv312
-PY312_TOOLS := $(shell grep -E '^(pytest|pytest-timeout|hypothesis|pyyaml|rosbags|mcap|nidaqmx|wheel|numba|llvmlite)==' requirements.txt)
-PY312_PKGS := hgb_core hgb_sensors hgb_injection hgb_model hgb_identification
-PY312_TESTS := src/hgb_core/test src/hgb_identification/test src/hgb_model/test src/hgb_sensors/test \
+PY312_TOOLS := $(shell grep -E '^(pytest|pytest-timeout|pytest-xdist|execnet|hypothesis|pyyaml|rosbags|mcap|nidaqmx|wheel|numba|llvmlite)==' requirements.txt)
+PY312_PKGS := hgb_core hgb_sensors hgb_injection hgb_model hgb_identification hgb_bringup
+PY312_TESTS := src/hgb_core/test src/hgb_identification/test src/hgb_model/test src/hgb_sensors/test src/hgb_bringup/test \
   --ignore=src/hgb_core/test/test_probe_codec.py --ignore=src/hgb_core/test/test_codec_properties.py \
   --deselect=src/hgb_core/test/test_cli_guard.py::test_hgb_cfd_and_hgb_record_usage_errors_are_one_line \
   --deselect=src/hgb_sensors/test/test_daqmx.py::test_rig_yaml_opens_every_channel_on_the_reference_device
@@ -100,10 +111,10 @@ $(STAMPS)/py312: ros2_ws/ubuntu-noble.txt requirements.txt $(SETUP_FILES)
 test-py312: $(STAMPS)/py312
 	$(VENV312)/bin/python -c 'import sys, numpy, scipy, matplotlib; print("Python", sys.version.split()[0], \
 	  "numpy", numpy.__version__, "scipy", scipy.__version__, "matplotlib", matplotlib.__version__)'
-	MPLBACKEND=Agg $(VENV312)/bin/python -m pytest -p no:cacheprovider $(PY312_TESTS)
+	MPLBACKEND=Agg $(VENV312)/bin/python -m pytest -p no:cacheprovider -n $(TEST_WORKERS) $(PY312_TESTS)
 
 demo: setup
-	source $(BIN)/activate && hgb-graph --params $(WS)/config/twin.yaml --duration 24 --command 10:d --dashboard
+	source $(BIN)/activate && hgb-graph --params src/hgb_bringup/config/twin.yaml --duration 24 --command 10:d --dashboard
 
 # A rig PC's check (docs/hardware.md): imports, every tool's --help, every node up with rig.yaml,
 # nilsdev and the DAQ channels (RIG_CHECK_ARGS=--no-hardware without NI-DAQmx).

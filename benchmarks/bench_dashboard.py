@@ -27,10 +27,10 @@ sys.path.insert(0, str(HERE.parent / 'tests'))
 
 from procstat import cpu_seconds  # noqa: E402
 from paths import INSTALL, LAUNCH, ROOT  # noqa: E402
-from hgb_sensors.graph import read_nodes, ros_env, start_node, stop_node  # noqa: E402
+from hgb_bringup.graph import read_nodes, ros_env, start_node, stop_node  # noqa: E402
 from test_dashboard import browser, free_port, model, state, wait  # noqa: E402
 
-TWIN = ROOT / 'ros2_ws' / 'config' / 'twin.yaml'
+TWIN = ROOT / 'src' / 'hgb_bringup' / 'config' / 'twin.yaml'
 SAMPLER = '''
 const done = arguments[arguments.length - 1], secs = arguments[0];
 const src = Bokeh.documents[0].get_model_by_name('trace');

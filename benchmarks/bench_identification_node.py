@@ -9,14 +9,14 @@ the colcon install tree, lets them run, and reads each process's CPU time from
 """
 import argparse
 import json
-import os
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
-from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
+from hgb_core.domains import claim as claim_domain
+from hgb_bringup.graph import Monitor, repo_root, ros_env, start_node, stop_node
 
 
 def main():
@@ -30,7 +30,7 @@ def main():
     params.write_text('sensor_node:\n  ros__parameters:\n    backend: table\n    sample_rate: 20000.0\n'
                       '    block_size: 200\n    sim.impact_period: 0.0\n'
                       'identification_node:\n  ros__parameters:\n    window: 8.0\n    update_rate: 1.0\n')
-    domain = 150 + os.getpid() % 50
+    domain = claim_domain().domain              # a free domain under a lock (hgb_core.domains), held by the nodes
     env = ros_env(install, domain)
     mon = Monitor(domain)
     procs = {exe: start_node(install, pkg, exe, env, [params])

@@ -8,15 +8,15 @@ Prints the recorder's CPU share, the rates and the loss.
 """
 import argparse
 import json
-import os
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from hgb_sensors.bags import probe_continuity
+from hgb_core.domains import claim as claim_domain
+from hgb_core.bags import probe_continuity
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
-from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, repo_root, ros_env, start_node, stop_node
 
 
 def main():
@@ -30,7 +30,7 @@ def main():
     params = tmp / 'bench.yaml'
     params.write_text('sensor_node:\n  ros__parameters:\n    backend: table\n    sample_rate: 20000.0\n'
                       '    block_size: 200\n')
-    domain = 150 + os.getpid() % 50
+    domain = claim_domain().domain              # a free domain under a lock (hgb_core.domains), held by the nodes
     env = ros_env(install, domain)
     mon = Monitor(domain)
     sensor = start_node(install, 'hgb_sensors', 'sensor_node', env, [params])

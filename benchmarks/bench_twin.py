@@ -33,7 +33,8 @@ import numpy as np
 from hgb_model.twin.cli import main as twin_main
 from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
-from hgb_sensors.graph import Monitor, repo_root, ros_env, start_node, stop_node
+from hgb_core.domains import claim as claim_domain
+from hgb_bringup.graph import Monitor, repo_root, ros_env, start_node, stop_node
 
 
 #: real-time factors asked for: the kernel's (one core), and the command's end to end
@@ -104,7 +105,7 @@ def node_cpu(seconds: float) -> dict:
     params = Path(tempfile.mkdtemp()) / 'bench.yaml'
     params.write_text('sensor_node:\n  ros__parameters:\n    backend: twin\n    sample_rate: 10000.0\n'
                       '    block_size: 200\n    sim.speed_rpm: 4000.0\n')
-    domain = 150 + os.getpid() % 50
+    domain = claim_domain().domain              # a free domain under a lock (hgb_core.domains), held by the nodes
     mon = Monitor(domain)
     proc = start_node(install, 'hgb_sensors', 'sensor_node', ros_env(install, domain), [params])
     try:

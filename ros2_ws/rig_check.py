@@ -4,7 +4,7 @@ tool answers ``--help``, every node starts with ``rig.yaml`` and reports on
 DAQ channels of ``rig.yaml`` open on it (on the simulated device of
 ``rig_daq.nce`` before the real one is wired).
 
-    python3 ros2_ws/rig_check.py [--install ros2_ws/install] [--params ros2_ws/config/rig.yaml]
+    python3 ros2_ws/rig_check.py [--install ros2_ws/install] [--params src/hgb_bringup/config/rig.yaml]
                                  [--no-hardware] [--json]
 
 ``--no-hardware`` skips the two NI checks (a machine without NI-DAQmx, CI); without
@@ -57,7 +57,7 @@ def check_help(install: Path, env: dict) -> dict:
 
 
 def check_nodes(install: Path, params: Path, domain: int) -> dict:
-    from hgb_sensors.graph import Monitor, ros_env, start_node, stop_node
+    from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
     env = ros_env(install, domain)
     mon = Monitor(domain)
     nodes = [(pkg, exe.name) for pkg, exe in executables(install) if exe.name.endswith('_node')]
@@ -125,7 +125,7 @@ def check_daq(sensor: dict, injection: dict) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog='rig_check', description=__doc__.split('\n\n')[0])
     ap.add_argument('--install', default=str(ROOT / 'ros2_ws' / 'install'))
-    ap.add_argument('--params', default=str(ROOT / 'ros2_ws' / 'config' / 'rig.yaml'))
+    ap.add_argument('--params', default=str(ROOT / 'src' / 'hgb_bringup' / 'config' / 'rig.yaml'))
     ap.add_argument('--no-hardware', action='store_true', help='skip the NI checks (no NI-DAQmx here)')
     ap.add_argument('--domain-id', type=int, default=200 + os.getpid() % 30)
     ap.add_argument('--json', action='store_true')
@@ -134,7 +134,7 @@ def main(argv=None) -> int:
     if not (install / 'hgb_sensors').exists() or not params.exists():
         print(f'rig_check: error: no install tree at {install} or no {params} (colcon build first)', file=sys.stderr)
         return 2
-    from hgb_sensors.graph import ros_env
+    from hgb_bringup.graph import ros_env
     env = ros_env(install, a.domain_id)
     res = {}
     for name, fn in (('imports', check_imports), ('help', lambda: check_help(install, env)),

@@ -1,8 +1,11 @@
-"""Where the graph tests find the workspace."""
+"""Where the graph tests find the workspace and the application's files (hgb_bringup)."""
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = ROOT / 'ros2_ws' / 'install'
-LAUNCH = ROOT / 'ros2_ws' / 'launch' / 'rig.launch.py'
-SIM_PARAMS = ROOT / 'ros2_ws' / 'config' / 'sim.yaml'
-RIG_PARAMS = ROOT / 'ros2_ws' / 'config' / 'rig.yaml'
+BRINGUP = ROOT / 'src' / 'hgb_bringup'
+LAUNCH = BRINGUP / 'launch' / 'rig.launch.py'
+CONFIG = BRINGUP / 'config'
+SIM_PARAMS = CONFIG / 'sim.yaml'
+RIG_PARAMS = CONFIG / 'rig.yaml'
+TWIN_PARAMS = CONFIG / 'twin.yaml'

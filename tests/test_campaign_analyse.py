@@ -12,10 +12,10 @@ from rosbags.typesys import Stores, get_typestore
 
 from hgb_core import interfaces as itf
 from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
-from hgb_identification.campaign import main as campaign_main
-from hgb_identification.campaign_report import analyse
-from hgb_identification.errors import CampaignError
-from hgb_sensors.bags import BagFiles
+from hgb_bringup.campaign import main as campaign_main
+from hgb_bringup.campaign_report import analyse
+from hgb_bringup.errors import CampaignError
+from hgb_core.bags import BagFiles
 from hgb_sensors.simulator import Mode, RigSimulator
 
 FS, BLOCK = 5000.0, 250

@@ -3,6 +3,7 @@ code 2, never a traceback.  The cases are those a hostile user found, and the cl
 they stand for; the parsers of numbers, ranges, bands and grids are then checked
 with hypothesis over any text."""
 import os
+import subprocess
 
 import numpy as np
 import pytest
@@ -13,7 +14,9 @@ from hgb_model.film import MAX_GRID_CELLS, BearingError, parse_grid
 from hgb_model.cli import main as model_main
 from hgb_model.film import MAX_SPEEDS, numbers, speed_range
 from hgb_core.cli_common import UsageError, finite
-from hgb_sensors.graph import main as graph_main
+from hgb_bringup.graph import main as graph_main, ros_env
+
+from paths import INSTALL
 
 ROTOR = 'src/hgb_model/hgb_model/data/rig_rotor.yaml'
 
@@ -137,3 +140,22 @@ def test_parsers_accept_only_what_they_promise(t):
         assert np.isfinite(finite(t, 'v', 0.0))
     except Exception as exc:
         assert type(exc).__name__ == 'ArgumentTypeError'
+
+
+# hgb-dashboard's own command line (no graph: it exits before it joins one)
+def test_dashboard_cli_bad_input_and_help(domain_id):
+    exe = INSTALL / 'hgb_dashboard' / 'lib' / 'hgb_dashboard' / 'hgb-dashboard'
+    env = ros_env(INSTALL, domain_id)
+    out = subprocess.run([str(exe), '--help'], capture_output=True, text=True, env=env, timeout=60)
+    assert out.returncode == 0 and '--host' in out.stdout and '--ros-args' in out.stdout
+    for args, msg in ((['--port', '0'], '--port must be 1..65535'), (['--host', 'lab pc'], '--host wants an IP')):
+        out = subprocess.run([str(exe), *args], capture_output=True, text=True, env=env, timeout=60)
+        assert out.returncode == 2 and msg in out.stderr, out.stderr
+
+
+def test_dashboard_bad_ros_args_are_one_line_and_exit_2(domain_id):
+    exe = INSTALL / 'hgb_dashboard' / 'lib' / 'hgb_dashboard' / 'hgb-dashboard'
+    out = subprocess.run([str(exe), '--ros-args', '-p', 'port:=0'], capture_output=True, text=True,
+                         env=ros_env(INSTALL, domain_id), timeout=60)
+    assert out.returncode == 2 and out.stderr.startswith('hgb-dashboard: error:') and \
+        len(out.stderr.strip().splitlines()) == 1, out.stderr

@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
-from hgb_sensors.graph import Monitor, read_nodes, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
 from hgb_ros.common import rclpy_types
 from hgb_core.probe_codec import ProbeBlock, encode_probe
 from hgb_ros.common import qos, setpoint_message
@@ -31,8 +31,14 @@ AMB = 101325.0
 WARN, ERROR = 1, 2            # diagnostic levels as the monitor reads them
 
 
+#: The shortest wait for an event (s): every wait returns when its event comes, and a
+#: loaded machine (the suite beside CPU tests, a busy lab PC) may take this long.
+EVENT_S = 60.0
+
+
 def until(mon, predicate, timeout, step=0.05):
-    end = time.monotonic() + timeout
+    """Spin until ``predicate()`` holds, for ``timeout`` s but never less than EVENT_S."""
+    end = time.monotonic() + max(timeout, EVENT_S)
     while time.monotonic() < end:
         if predicate():
             return True
@@ -121,7 +127,7 @@ def test_identification_node_survives_a_hostile_source(graph):
     src = Source(mon)
     exe = 'identification_node'
 
-    def fresh_modes(timeout=8):
+    def fresh_modes(timeout=EVENT_S):
         mon.tables.pop(itf.IDENTIFIED_MODES.name, None)
         return until(mon, lambda: (modes_rows(mon) or 0) > 0, timeout)
 

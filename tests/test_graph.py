@@ -10,7 +10,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from hgb_core import interfaces as itf
-from hgb_sensors.graph import Monitor, main as graph_main, read_nodes, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, main as graph_main, read_nodes, ros_env, start_node, stop_node
 from hgb_core.probe_codec import Continuity, decode_probe, encode_probe, rosbags_types
 
 from paths import INSTALL, LAUNCH, SIM_PARAMS
@@ -115,7 +115,7 @@ def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
     """make demo's graph: the twin (the model drives the probes), strategy b then d at
     4000 rpm; the modes identified online are the model_node's predicted ones."""
     from paths import ROOT
-    code = graph_main(['--params', str(ROOT / 'ros2_ws' / 'config' / 'twin.yaml'), '--duration', '24',
+    code = graph_main(['--params', str(ROOT / 'src' / 'hgb_bringup' / 'config' / 'twin.yaml'), '--duration', '24',
                        '--domain-id', str(domain_id), '--command', '10:d', '--json'])
     report = json.loads(capsys.readouterr().out)
     assert code == 0, report
@@ -148,3 +148,51 @@ def test_a_graph_whose_source_never_started_is_not_ok(domain_id, capsys, tmp_pat
     assert 'sensor_node was at ERROR' in text and 'nosuch' in text and 'no probe block flowed' in text
     ident = report['nodes']['identification_node']['diagnostics']
     assert ident['level'] == 1 and 'no probe block' in ident['message'], ident
+
+
+def _graph_nodes(domain: int) -> list[int]:
+    """The pids of the installed nodes running in ``domain`` (from /proc: their environment)."""
+    import os
+    out = []
+    for d in os.listdir('/proc'):
+        if not d.isdigit():
+            continue
+        try:
+            cmd = open(f'/proc/{d}/cmdline', 'rb').read()
+            env = open(f'/proc/{d}/environ', 'rb').read().split(b'\0')
+            state = open(f'/proc/{d}/stat').read().rsplit(')', 1)[1].split()[0]
+        except OSError:
+            continue
+        if str(INSTALL).encode() in cmd and f'ROS_DOMAIN_ID={domain}'.encode() in env and state != 'Z':
+            out.append(int(d))
+    return out
+
+
+@pytest.mark.parametrize('sig', ['SIGTERM', 'SIGKILL'])
+def test_a_killed_launcher_leaves_no_node_running(sig, domain_id):
+    """hgb-graph sent SIGTERM stops its nodes as on Ctrl-C (exit 130); sent SIGKILL (no
+    cleanup possible), its nodes get SIGTERM from the kernel (PR_SET_PDEATHSIG) and exit:
+    none outlives its launcher."""
+    import signal
+    import subprocess
+    import time
+    proc = subprocess.Popen([str(INSTALL.parents[1] / '.venv' / 'bin' / 'hgb-graph'), '--params', str(SIM_PARAMS),
+                             '--duration', '600', '--domain-id', str(domain_id)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        for line in proc.stdout:
+            if 'the graph is up' in line:
+                break
+        nodes = _graph_nodes(domain_id)
+        assert len(nodes) == len(read_nodes(LAUNCH)), nodes
+        proc.send_signal(getattr(signal, sig))
+        proc.communicate(timeout=120)
+        if sig == 'SIGTERM':
+            assert proc.returncode == 130
+        end = time.monotonic() + 60
+        while _graph_nodes(domain_id) and time.monotonic() < end:
+            time.sleep(0.2)
+        assert not _graph_nodes(domain_id), f'nodes left running after {sig}: {_graph_nodes(domain_id)}'
+    finally:
+        if proc.poll() is None:
+            proc.kill()

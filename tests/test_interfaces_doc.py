@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from hgb_core import interfaces as itf
-from hgb_sensors.graph import read_nodes
+from hgb_bringup.graph import read_nodes
 
 from paths import LAUNCH, RIG_PARAMS, ROOT, SIM_PARAMS
 
@@ -80,12 +80,12 @@ def _node_params(path):
     return {node: body['ros__parameters'] for node, body in data.items()}
 
 
-@pytest.mark.parametrize('path', sorted(ROOT.glob('ros2_ws/config/*.yaml')) + sorted(ROOT.glob('src/*/config/*.yaml')),
+@pytest.mark.parametrize('path', sorted(ROOT.glob('src/*/config/*.yaml')),
                          ids=lambda p: str(Path(p).relative_to(ROOT)))
 def test_parameter_files_name_declared_parameters_with_valid_values(path):
     from types import SimpleNamespace
 
-    from hgb_sensors.graph import GRAPH_PARAMS
+    from hgb_bringup.graph import GRAPH_PARAMS
     modules = {exe: importlib.import_module(f'{pkg}.{exe}') for pkg, exe, _ in NODES + EXTRA_NODES}
     modules['hgb_graph'] = SimpleNamespace(PARAMS=GRAPH_PARAMS)      # hgb-graph's and the launch file's own
     for node, values in _node_params(path).items():

@@ -1,8 +1,9 @@
 """The layout's rules, held by parsing every import with ``ast`` (README, "Layout").
 
 * Packages import one way: hgb_core <- hgb_ros <- {hgb_sensors, hgb_injection,
-  hgb_model} <- {hgb_identification, hgb_dashboard}.  Packages of one layer never import
-  each other.
+  hgb_model} <- {hgb_identification, hgb_dashboard} <- hgb_bringup (the application:
+  graph runner, campaigns, launch file, graph parameter files).  Packages of one layer
+  never import each other.
 * Inside hgb_model: the helpers (files, plots) <- film <- {rotor, cfd} <- {twin,
   studies} <- {cli, model_node}; twin and studies never import each other.
 * No circle in the import graph, lazy (function-level) imports included.
@@ -26,7 +27,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / 'src'
 RANKS = {'hgb_core': 0, 'hgb_ros': 1, 'hgb_sensors': 2, 'hgb_injection': 2, 'hgb_model': 2,
-         'hgb_identification': 3, 'hgb_dashboard': 3}
+         'hgb_identification': 3, 'hgb_dashboard': 3, 'hgb_bringup': 4}
 #: hgb_model's units (a subpackage, or a top-level module) and their layer
 MODEL_RANKS = {'hgb_model.files': 0, 'hgb_model.plots': 0, 'hgb_model.film': 1, 'hgb_model.rotor': 2,
                'hgb_model.cfd': 2, 'hgb_model.twin': 3, 'hgb_model.studies': 3, 'hgb_model.cli': 4,
@@ -38,7 +39,17 @@ ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-y
           'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip', 'mcap': 'python3-mcap-pip',
           'nidaqmx': 'python3-nidaqmx-pip', 'distributed': 'python3-distributed-pip', 'pyarrow': 'python3-pyarrow-pip',
           'bokeh': 'python3-bokeh-pip', 'tornado': 'python3-tornado', 'numba': 'python3-numba'}
-ROS_PREFIXES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces')
+ROS_PREFIXES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'launch', 'ament_index')
+#: files outside a package's Python package whose imports its package.xml declares too
+EXTRA_FILES = {'hgb_bringup': ('launch/rig.launch.py',)}
+
+
+def launched() -> set[str]:
+    """The packages hgb_bringup starts as executables (its launch file's nodes; hgb-graph's
+    dashboard; the campaign's recorder): run-time dependencies its package.xml declares."""
+    from hgb_bringup.graph import read_nodes
+    return {pkg for pkg, _, _ in read_nodes(SRC / 'hgb_bringup' / 'launch' / 'rig.launch.py')} | \
+        {'hgb_dashboard', 'hgb_sensors'}
 ROS_SUFFIXES = ('_msgs', '_srvs', '_interfaces')
 
 
@@ -249,9 +260,9 @@ def declared(pkg: str) -> set[str]:
 @pytest.mark.parametrize('pkg', sorted(RANKS))
 def test_package_xml_declares_exactly_what_the_package_imports(pkg):
     needed, unknown = set(), []
-    for name, path in modules().items():
-        if name.split('.')[0] != pkg:
-            continue
+    files = [(name, path) for name, path in modules().items() if name.split('.')[0] == pkg]
+    files += [(f'{pkg}.launch', SRC / pkg / f) for f in EXTRA_FILES.get(pkg, ())]
+    for name, path in files:
         for mod, _, line in imports_of(path, name):
             top = mod.split('.')[0]
             if top == pkg or top in sys.stdlib_module_names or top == '__future__':
@@ -263,6 +274,8 @@ def test_package_xml_declares_exactly_what_the_package_imports(pkg):
             else:
                 unknown.append(f'{path.relative_to(ROOT)}:{line} {top}')
     assert not unknown, f'imports with no rosdep key in this test: {unknown}'
+    if pkg == 'hgb_bringup':
+        needed |= launched()
     have = declared(pkg)
     assert needed <= have, f'{pkg}/package.xml lacks {sorted(needed - have)}'
     assert have <= needed, f'{pkg}/package.xml declares {sorted(have - needed)}, which its code never imports'
@@ -307,3 +320,17 @@ def test_no_test_that_cannot_fail():
                     n.type is None or getattr(n.type, 'id', '') in ('Exception', 'BaseException', 'AssertionError')):
                 bad.append(f'{rel(p)}:{n.lineno} except: pass')
     assert not bad, '\n'.join(bad)
+
+
+@pytest.mark.parametrize('pkg', sorted(RANKS))
+def test_the_install_tree_holds_exactly_the_executables_setup_py_declares(pkg):
+    """colcon's install tree is derived from setup.py: an executable a package no longer
+    declares must not outlive it there (make setup rebuilds the trees when a setup file
+    changes)."""
+    import re
+    setup = (SRC / pkg / 'setup.py').read_text()
+    scripts = setup.split("'console_scripts'", 1)[1].split(']', 1)[0] if "'console_scripts'" in setup else ''
+    declared_exes = set(re.findall(r"'([\w-]+) = [\w.]+:\w+'", scripts))
+    lib = ROOT / 'ros2_ws' / 'install' / pkg / 'lib' / pkg
+    installed = {p.name for p in lib.iterdir()} if lib.is_dir() else set()
+    assert installed == declared_exes, f'{pkg}: installed {sorted(installed)}, setup.py {sorted(declared_exes)}'

@@ -7,7 +7,7 @@ import time
 import pytest
 from rcl_interfaces.srv import DescribeParameters
 
-from hgb_sensors.graph import Monitor, read_nodes, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
 
 from paths import LAUNCH, SIM_PARAMS
 

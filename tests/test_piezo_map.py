@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from hgb_injection.piezo_map import fit_map, main as piezo_main
-from hgb_sensors.graph import Monitor, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
 
 from paths import INSTALL, RIG_PARAMS
 

@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from hgb_identification.campaign import LIMITS, CampaignError, load_plan, main as campaign_main, supply_of
+from hgb_bringup.campaign import LIMITS, CampaignError, load_plan, main as campaign_main, supply_of
 
 BOMB = '''a: &a ["x", "x", "x", "x", "x", "x", "x", "x", "x"]
 b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]
@@ -48,7 +48,7 @@ def test_the_shipped_plans_are_within_the_limits():
     from pathlib import Path
     root = Path(__file__).resolve().parents[1]
     for f in sorted((root / 'campaigns').glob('*.yaml')):
-        assert load_plan(f, supply_of(root / 'ros2_ws' / 'config' / 'twin.yaml'))
+        assert load_plan(f, supply_of(root / 'src' / 'hgb_bringup' / 'config' / 'twin.yaml'))
     assert LIMITS['rpm_per_s'][1] == 1e4              # sensor_node's twin.ramp_rpm_per_s range
 
 

@@ -18,7 +18,7 @@ def test_rig_check_without_hardware_passes_and_names_the_missing_driver():
     res = json.loads(out.stdout)
     assert res['imports']['modules'] > 90 and not res['imports']['failed']
     assert set(res['help']['tools']) >= {'hgb_model/hgb-model', 'hgb_identification/hgb-identify',
-                                         'hgb_identification/hgb-campaign', 'hgb_sensors/hgb-graph',
+                                         'hgb_bringup/hgb-campaign', 'hgb_bringup/hgb-graph',
                                          'hgb_sensors/hgb-record', 'hgb_dashboard/hgb-dashboard'}
     nodes = res['nodes']['nodes']
     assert set(nodes) >= {'sensor_node', 'injection_node', 'model_node', 'identification_node', 'recorder_node',

@@ -7,7 +7,7 @@ import time
 import pytest
 
 from hgb_core.cli_common import split_ros_args
-from hgb_sensors.graph import Monitor, ros_env
+from hgb_bringup.graph import Monitor, ros_env
 
 from paths import INSTALL, ROOT, SIM_PARAMS
 

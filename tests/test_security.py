@@ -10,7 +10,7 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from hgb_core import interfaces as itf
-from hgb_sensors.graph import discovery, main as graph_main, ros_env, start_node, stop_node
+from hgb_bringup.graph import discovery, main as graph_main, ros_env, start_node, stop_node
 
 from paths import INSTALL, ROOT, SIM_PARAMS
 

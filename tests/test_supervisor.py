@@ -12,7 +12,7 @@ import yaml
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 
-from hgb_sensors.graph import Monitor, read_nodes, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
 
 from paths import INSTALL, LAUNCH
 

@@ -48,7 +48,8 @@ def test_a_zero_width_distribution_collapses_onto_the_point(tmp_path, capsys):
     d, _ = calibration(tmp_path, {'clearance': 0.0, 'ball_stiffness': 0.0})
     o = run(capsys, 'uncertainty', '--samples', '3', '--calibration', str(d), '--grid', GRID, '--workers', '2',
             '--out', str(tmp_path / 'u'), '--json')
-    assert set(o) == {'samples', 'thresholds', 'conclusions', 'sensitivity'} and o['samples'] == 3
+    assert set(o) == {'samples', 'thresholds', 'conclusions', 'sensitivity', 'inputs'} and o['samples'] == 3
+    assert o['inputs']['command'] == 'uncertainty' and o['inputs']['samples'] == 3
     for s, q in o['thresholds'].items():
         assert q['p05'] == q['p50'] == q['p95'] == q['point'], (s, q)
     assert all(p in (0.0, 1.0) for p in o['conclusions'].values())

@@ -37,11 +37,12 @@ EXTRA_REQUESTS = {'campaign': ('sensor_node/set_parameters',),
                   'operator': tuple(f'{n}/{s}' for n in ('sensor_node', 'model_node', 'identification_node',
                                                          'supervisor_node') for s in PARAMETER_SERVICES)
                   + ('supervisor_node/reset',)}
-#: What hgb_sensors.graph.Monitor (hgb-graph's and the campaign runner's view of the
+#: What hgb_bringup.graph.Monitor (hgb-graph's and the campaign runner's view of the
 #: graph) and hgb-piezo-map subscribe to: granted to the operator and the campaign enclaves.
 MONITOR_TOPICS = tuple(s.name for s in (itf.DIAGNOSTICS, itf.PROBE, itf.JOINT_STATE, itf.INJECTION_SETPOINT,
                                         itf.MODEL_PREDICTION, itf.BEARING_COEFFICIENTS, itf.IDENTIFIED_MODES,
-                                        itf.COMPARISON, itf.INJECTION_VOLTAGE, *itf.ORIFICE_PRESSURE))
+                                        itf.COMPARISON, itf.INJECTION_VOLTAGE, itf.INJECTION_STATE, itf.SENSOR_READINESS,
+                                        *itf.ORIFICE_PRESSURE))
 #: Services a node offers besides its parameter services.
 OWN_SERVICES = {'supervisor_node': ('reset',)}
 

@@ -16,6 +16,7 @@
             <topic>hgb/comparison</topic>
             <topic>hgb/identification/modes</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/state</topic>
             <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/bearing_coefficients</topic>
             <topic>hgb/model/prediction</topic>
@@ -25,6 +26,7 @@
             <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/probe</topic>
             <topic>hgb/rotor/joint_state</topic>
+            <topic>hgb/sensor/readiness</topic>
             <topic>parameter_events</topic>
           </topics>
           <services reply="ALLOW">
@@ -68,6 +70,7 @@
             <topic>hgb/identification/modes</topic>
             <topic>hgb/injection/command</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/state</topic>
             <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/prediction</topic>
             <topic>hgb/pressure/orifice_1</topic>
@@ -122,6 +125,7 @@
           <topics publish="ALLOW">
             <topic>diagnostics</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/state</topic>
             <topic>hgb/injection/voltage</topic>
             <topic>injection_node/transition_event</topic>
             <topic>rosout</topic>
@@ -195,6 +199,7 @@
             <topic>hgb/comparison</topic>
             <topic>hgb/identification/modes</topic>
             <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/state</topic>
             <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/bearing_coefficients</topic>
             <topic>hgb/model/prediction</topic>
@@ -204,6 +209,7 @@
             <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/probe</topic>
             <topic>hgb/rotor/joint_state</topic>
+            <topic>hgb/sensor/readiness</topic>
             <topic>parameter_events</topic>
           </topics>
           <services reply="ALLOW">
@@ -271,6 +277,7 @@
           </topics>
           <topics subscribe="ALLOW">
             <topic>hgb/campaign/step</topic>
+            <topic>hgb/injection/state</topic>
             <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/prediction</topic>
             <topic>hgb/pressure/orifice_1</topic>
@@ -280,6 +287,7 @@
             <topic>hgb/pressure/supply</topic>
             <topic>hgb/probe</topic>
             <topic>hgb/rotor/joint_state</topic>
+            <topic>hgb/sensor/readiness</topic>
             <topic>parameter_events</topic>
           </topics>
           <services reply="ALLOW">
@@ -306,6 +314,7 @@
             <topic>hgb/pressure/supply</topic>
             <topic>hgb/probe</topic>
             <topic>hgb/rotor/joint_state</topic>
+            <topic>hgb/sensor/readiness</topic>
             <topic>rosout</topic>
             <topic>parameter_events</topic>
           </topics>

@@ -7,7 +7,9 @@
   <maintainer email="hgb-rig@example.org">HGB rig toolkit developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend version_gte="1.26">python3-numpy</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -9,7 +9,6 @@
 
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>hgb_core</exec_depend>
-  <exec_depend>hgb_model</exec_depend>
   <exec_depend>hgb_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

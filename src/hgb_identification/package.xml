@@ -8,13 +8,9 @@
   <license>Apache-2.0</license>
 
   <exec_depend>hgb_core</exec_depend>
-  <exec_depend>hgb_model</exec_depend>
   <exec_depend>hgb_ros</exec_depend>
-  <exec_depend>hgb_sensors</exec_depend>
-  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend version_gte="3.8">python3-matplotlib</exec_depend>
   <exec_depend version_gte="1.26">python3-numpy</exec_depend>
   <exec_depend version_gte="1.11">python3-scipy</exec_depend>

@@ -9,7 +9,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={PACKAGE: ['data/*', 'py.typed']},
+    package_data={PACKAGE: ['data/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
@@ -23,7 +23,6 @@ setup(
         'console_scripts': [
             'identification_node = hgb_identification.identification_node:main',
             'hgb-identify = hgb_identification.cli:main',
-            'hgb-campaign = hgb_identification.campaign:main',
         ],
     },
 )

@@ -7,7 +7,6 @@
   <maintainer email="hgb-rig@example.org">HGB rig toolkit developers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>hgb_core</exec_depend>
   <exec_depend>hgb_ros</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

@@ -17,7 +17,6 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend version_gte="1.26">python3-numpy</exec_depend>
   <exec_depend>python3-pyarrow-pip</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend version_gte="1.11">python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

@@ -3,23 +3,20 @@
 <package format="3">
   <name>hgb_sensors</name>
   <version>0.1.0</version>
-  <description>Probe, encoder and pressure acquisition for the hybrid gas bearing rig: sensor_node and its backends (simulated table, replay; the twin comes from hgb_model; NI-DAQmx), the recorder, bags, hgb-graph.</description>
+  <description>Probe, encoder and pressure acquisition for the hybrid gas bearing rig: sensor_node and its backends (simulated table, replay; the twin comes from hgb_model; NI-DAQmx), the recorder.</description>
   <maintainer email="hgb-rig@example.org">HGB rig toolkit developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>hgb_core</exec_depend>
   <exec_depend>hgb_ros</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-nidaqmx-pip</exec_depend>
   <exec_depend version_gte="1.26">python3-numpy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend version_gte="1.11">python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -9,7 +9,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={PACKAGE: ['data/*', 'py.typed']},
+    package_data={PACKAGE: ['data/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
@@ -18,12 +18,11 @@ setup(
     install_requires=['setuptools'],
     extras_require={'daqmx': ['nidaqmx>=1.7']},   # the rig PC: NI-DAQmx backends
     zip_safe=False,
-    description="Probe, encoder and pressure acquisition for the hybrid gas bearing rig: sensor_node and its backends (simulated table, replay; the twin comes from hgb_model; NI-DAQmx), the recorder, bags, hgb-graph.",
+    description="Probe, encoder and pressure acquisition for the hybrid gas bearing rig: sensor_node and its backends (simulated table, replay; the twin comes from hgb_model; NI-DAQmx), the recorder.",
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'sensor_node = hgb_sensors.sensor_node:main',
-            'hgb-graph = hgb_sensors.graph:main',
             'recorder_node = hgb_sensors.recorder_node:main',
             'hgb-record = hgb_sensors.recorder_node:cli',
         ],

@@ -66,6 +66,7 @@
             <topic>rt/hgb/comparison</topic>
             <topic>rt/hgb/identification/modes</topic>
             <topic>rt/hgb/injection/setpoint</topic>
+            <topic>rt/hgb/injection/state</topic>
             <topic>rt/hgb/injection/voltage</topic>
             <topic>rt/hgb/model/bearing_coefficients</topic>
             <topic>rt/hgb/model/prediction</topic>
@@ -75,6 +76,7 @@
             <topic>rt/hgb/pressure/orifice_4</topic>
             <topic>rt/hgb/probe</topic>
             <topic>rt/hgb/rotor/joint_state</topic>
+            <topic>rt/hgb/sensor/readiness</topic>
             <topic>rt/parameter_events</topic>
           </topics>
         </subscribe>

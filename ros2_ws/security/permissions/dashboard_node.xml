@@ -40,6 +40,7 @@
             <topic>rt/hgb/identification/modes</topic>
             <topic>rt/hgb/injection/command</topic>
             <topic>rt/hgb/injection/setpoint</topic>
+            <topic>rt/hgb/injection/state</topic>
             <topic>rt/hgb/injection/voltage</topic>
             <topic>rt/hgb/model/prediction</topic>
             <topic>rt/hgb/pressure/orifice_1</topic>

@@ -28,6 +28,7 @@
             <topic>rr/injection_node/set_parameters_atomicallyReply</topic>
             <topic>rt/diagnostics</topic>
             <topic>rt/hgb/injection/setpoint</topic>
+            <topic>rt/hgb/injection/state</topic>
             <topic>rt/hgb/injection/voltage</topic>
             <topic>rt/injection_node/transition_event</topic>
             <topic>rt/parameter_events</topic>

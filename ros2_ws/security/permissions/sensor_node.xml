@@ -29,6 +29,7 @@
             <topic>rt/hgb/pressure/supply</topic>
             <topic>rt/hgb/probe</topic>
             <topic>rt/hgb/rotor/joint_state</topic>
+            <topic>rt/hgb/sensor/readiness</topic>
             <topic>rt/parameter_events</topic>
             <topic>rt/rosout</topic>
           </topics>

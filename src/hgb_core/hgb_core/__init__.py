@@ -10,8 +10,9 @@
 * :mod:`.cli_common`   the command-line guard (one line and exit code 2 on bad input)
 * :mod:`.errors`       the base error type and one subclass per layer
 * :mod:`.backend`      the sensor-backend protocol and its entry-point registry
+* :mod:`.bags`         rosbag2 MCAP bags: read (damage tolerated and reported) and written
 
-May import: numpy only (and rosbags types handed to it by callers).  Never rclpy:
+May import: numpy, yaml, and rosbags and mcap (bags are files, not ROS).  Never rclpy:
 :mod:`hgb_ros` is its rclpy side.
 """
 from .errors import (CoreError, HgbError, IdentificationError, InjectionError, ModelError,

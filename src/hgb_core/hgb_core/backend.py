@@ -21,6 +21,13 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
+from .errors import CoreError
+from .state import SensorReadiness
+
+
+class UnknownBackend(CoreError, KeyError):
+    """No installed package registers a sensor backend of that name."""
+
 #: The entry-point group of the sensor backends.
 GROUP = 'hgb_sensors.backends'
 #: Older backend names, kept as aliases.
@@ -56,6 +63,10 @@ class SensorBackend(Protocol):
     def values(self) -> dict[str, Any]:
         """Backend-specific values for /diagnostics."""
 
+    def readiness(self) -> SensorReadiness:
+        """Whether the signals are those of the present operating point (the latched
+        ``/hgb/sensor/readiness``; ``backend`` is filled in by the node)."""
+
     def condition(self) -> str | None:
         """A state that lasts only while it lasts (e.g. the twin's touchdown), or None."""
 
@@ -84,6 +95,9 @@ class BackendBase:
 
     def values(self) -> dict[str, Any]:
         return {}
+
+    def readiness(self) -> SensorReadiness:
+        return SensorReadiness()
 
     def condition(self) -> str | None:
         return None
@@ -114,4 +128,4 @@ def load_backend(name: str) -> type:
     for ep in metadata.entry_points(group=GROUP):
         if ep.name == name:
             return ep.load()
-    raise KeyError(name)
+    raise UnknownBackend(name)

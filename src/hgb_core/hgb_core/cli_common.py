@@ -1,21 +1,39 @@
-"""The command-line contract every hgb tool shares: bad input is one line on
-stderr and exit code 2, never argparse's usage dump or a traceback.
+"""The command-line contract every hgb tool shares: a failure is one line on
+stderr, never argparse's usage dump or a traceback, and its exit code says which:
 
-``guarded(prog, main, expected)`` is the one guard: the tool's own errors
-(``expected``: UsageError and the libraries' input errors) print their message;
-anything else (a bug, an exhausted resource, an OS error writing a file) prints
-its type and message on one line too, so a user never sees a traceback and a
-script always gets exit code 2 for a run that did not produce its result.
+====  ==========================================================================
+0     done, and the result is good
+1     done, and the result failed its check (a graph run off tolerance, a
+      verdict against the paper) or the run was aborted (a campaign step)
+2     bad input: an :class:`~hgb_core.errors.HgbError` (every error the toolkit
+      raises on input), a file that cannot be read or written, out of memory
+3     a bug: any other exception; its traceback is written to a log file, and
+      the one line names that file
+130   interrupted: Ctrl-C, SIGTERM or SIGHUP (the cleanup runs: nodes stopped, bags closed)
+====  ==========================================================================
+
+``guarded(prog, main, expected)`` is the one guard (``expected``: further
+exception types to treat as bad input).
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import os
+import signal
 import sys
+import threading
+import time
+import traceback
 import warnings
+from pathlib import Path
 from typing import Callable, Sequence
 
-from .errors import CoreError
+from .errors import CoreError, HgbError
+
+#: The exit codes (the table above).
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_BUG, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class UsageError(CoreError):
@@ -72,10 +90,10 @@ def clip(text: str, n: int = 60) -> str:
 
 
 def guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseException]] = ()) -> int:
-    """Run ``main()``; every failure becomes one line on stderr and exit code 2
-    (Ctrl-C: one line and 130).  Python warnings (numpy's RuntimeWarnings, a library's
+    """Run ``main()``; every failure becomes one line on stderr and the exit code of
+    the module's table (bad input 2, a bug 3 with its traceback in a log, Ctrl-C 130).  Python warnings (numpy's RuntimeWarnings, a library's
     UserWarning) are caught and become one line at the end."""
-    with warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings(record=True) as caught, stops_as_interrupt():
         warnings.simplefilter('default')
         for quiet in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
             warnings.filterwarnings('ignore', category=quiet)      # the libraries' business, not the user's
@@ -88,8 +106,31 @@ def guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseExce
     return code
 
 
+#: The signals a tool takes as Ctrl-C: SIGTERM (systemd, ``kill``, a CI timeout,
+#: ``subprocess.terminate()``) and SIGHUP (its terminal closed).
+STOP_SIGNALS = ('SIGTERM', 'SIGHUP')
+
+
+@contextlib.contextmanager
+def stops_as_interrupt():
+    """While a tool runs (in the main thread), SIGTERM and SIGHUP raise KeyboardInterrupt as
+    Ctrl-C does, so that its cleanup runs (nodes stopped, actuators safe, bags closed) and
+    it exits 130; the handlers before are restored after."""
+    old = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in STOP_SIGNALS:
+            sig = getattr(signal, name, None)
+            if sig is not None:
+                old[sig] = signal.signal(sig, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
 def _guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseException]] = ()) -> int:
-    catch: tuple[type[BaseException], ...] = (UsageError, *expected)
+    catch: tuple[type[BaseException], ...] = (HgbError, *expected)
     try:
         return main()
     except catch as exc:
@@ -106,10 +147,39 @@ def _guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseExc
         end_progress()
         where = f' {exc.filename}' if getattr(exc, 'filename', None) else ''
         print(f'{prog}: error: cannot access{where}: {exc.strerror or one_line(exc)}', file=sys.stderr)
-    except Exception as exc:  # noqa: BLE001 - the contract: never a traceback
+    except Exception as exc:  # noqa: BLE001 - the contract: never a traceback on the terminal
         end_progress()
-        print(f'{prog}: error: {type(exc).__name__}: {one_line(exc)}', file=sys.stderr)
-    return 2
+        where = write_traceback(prog, exc)
+        print(f'{prog}: internal error (a bug; please report it with the log): {type(exc).__name__}: '
+              f'{one_line(exc)}; traceback in {where}', file=sys.stderr)
+        return EXIT_BUG
+    return EXIT_BAD_INPUT
+
+
+def log_dir() -> Path:
+    """Where the tools write a bug's traceback: ROS's log folder (``$ROS_LOG_DIR``, else
+    ``$ROS_HOME/log``, else ``~/.ros/log``)."""
+    if os.environ.get('ROS_LOG_DIR'):
+        return Path(os.environ['ROS_LOG_DIR'])
+    home = Path(os.environ['ROS_HOME']) if os.environ.get('ROS_HOME') else Path.home() / '.ros'
+    return home / 'log'
+
+
+def write_traceback(prog: str, exc: BaseException) -> str:
+    """Write ``exc``'s traceback to ``<log_dir>/<prog>-<time>-<pid>.traceback`` (the
+    temporary folder when that one is not writable); the path written, or a reason."""
+    text = ''.join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+    name = f'{prog}-{time.strftime("%Y%m%d-%H%M%S")}-{os.getpid()}.traceback'
+    import tempfile
+    for folder in (log_dir(), Path(tempfile.gettempdir())):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            path = folder / name
+            path.write_text(f'{prog} {" ".join(sys.argv[1:])}\n{text}')
+            return str(path)
+        except OSError:
+            continue
+    return '(no writable log folder)'
 
 
 def one_line(exc: BaseException | Warning | str, limit: int = 300) -> str:

@@ -7,10 +7,11 @@ derive from ``ValueError`` (bad input), as they always have, so code that caught
 
 =========================  ==========================================================
 ``CoreError``              the shared base: probe codec, setpoints, strategy grammar
-``SensorError``            acquisition and bags (hgb_sensors)
+``SensorError``            acquisition (hgb_sensors) and bags (hgb_core.bags)
 ``InjectionError``         the actuators (hgb_injection)
 ``ModelError``             the bearing, the rotor, the CFD case (hgb_model)
-``IdentificationError``    identification and campaigns (hgb_identification)
+``IdentificationError``    identification (hgb_identification)
+``BringupError``           the application: graph runs, campaigns (hgb_bringup)
 =========================  ==========================================================
 """
 from __future__ import annotations
@@ -37,4 +38,8 @@ class ModelError(HgbError):
 
 
 class IdentificationError(HgbError):
-    """Raised by hgb_identification: a record that cannot be identified, a campaign."""
+    """Raised by hgb_identification: a record that cannot be identified."""
+
+
+class BringupError(HgbError):
+    """Raised by hgb_bringup: a plan, a graph run, a campaign bag."""

@@ -97,6 +97,12 @@ INJECTION_VOLTAGE = Stream(
     '/hgb/injection/voltage', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
     'per-orifice piezo drive voltage written to the actuators, V, orifices 1..4',
     '', 'on change and 1 Hz', ('injection_node',), ('sensor_node', 'recorder_node', 'dashboard_node'))
+INJECTION_STATE = Stream(
+    '/hgb/injection/state', 'std_msgs/msg/String', 'latched', 1,
+    'JSON object (hgb_core.state.InjectionState): lifecycle, strategy (in force; "none": safe), held_by ("": '
+    'nobody), test_orifice (0: off), test_voltage (V), last_command, last_result ("", "accepted", "refused"), '
+    'last_reason, last_command_time (s since the epoch), refused (count)',
+    '', 'on change', ('injection_node',), ('recorder_node', 'dashboard_node', 'operator', 'campaign'))
 MODEL_PREDICTION = Stream(
     '/hgb/model/prediction', 'sensor_msgs/msg/PointCloud2', 'latched', 1,
     'table, a row per mode: frequency_hz, damped_frequency_hz (Hz), damping_factor (-), '
@@ -119,6 +125,11 @@ COMPARISON = Stream(
     'frequency_error, damping_model, damping_measured, damping_error (-, relative to the measurement), '
     'whirl (+1/-1)',
     FRAME_DISC, 'with each identified update', ('model_node',), ('operator',))
+SENSOR_READINESS = Stream(
+    '/hgb/sensor/readiness', 'std_msgs/msg/String', 'latched', 1,
+    'JSON object (hgb_core.state.SensorReadiness): backend, up_to_date (the signals are those of the present '
+    'operating point), prefetched (a run-up\'s modes ready), prefetch_to_rpm (rpm; 0: none), points_pending',
+    '', 'on change', ('sensor_node',), ('recorder_node', 'operator', 'campaign'))
 DIAGNOSTICS = Stream(
     '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 'diagnostics', 10,
     'status per node: level, message, key/values', '', '1 Hz',
@@ -134,7 +145,7 @@ CAMPAIGN_STEP = Stream(
 
 STREAMS: tuple[Stream, ...] = (
     PROBE, JOINT_STATE, SUPPLY_PRESSURE, *ORIFICE_PRESSURE, INJECTION_COMMAND,
-    INJECTION_SETPOINT, INJECTION_VOLTAGE, MODEL_PREDICTION, BEARING_COEFFICIENTS, IDENTIFIED_MODES,
-    COMPARISON, CAMPAIGN_STEP, DIAGNOSTICS)
+    INJECTION_SETPOINT, INJECTION_VOLTAGE, INJECTION_STATE, MODEL_PREDICTION, BEARING_COEFFICIENTS,
+    IDENTIFIED_MODES, COMPARISON, SENSOR_READINESS, CAMPAIGN_STEP, DIAGNOSTICS)
 #: What the recorder records by default: every stream of the graph.
 RECORDED = tuple(s.name for s in STREAMS)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from typing import Generic, TypeVar
+from .errors import CoreError
 
 K = TypeVar('K')
 V = TypeVar('V')
@@ -17,7 +18,7 @@ class LRU(OrderedDict, Generic[K, V]):
 
     def __init__(self, maxsize: int):
         if maxsize < 1:
-            raise ValueError(f'an LRU needs maxsize >= 1, got {maxsize}')
+            raise CoreError(f'an LRU needs maxsize >= 1, got {maxsize}')
         super().__init__()
         self.maxsize = int(maxsize)
 

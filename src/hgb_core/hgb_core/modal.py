@@ -13,6 +13,7 @@ from __future__ import annotations
 from numpy.typing import ArrayLike
 
 import numpy as np
+from .errors import CoreError
 
 TWO_PI = 2 * np.pi
 
@@ -66,10 +67,10 @@ def measured_mode(candidates, frequency_hz: float, rule: str = DEFAULT_MEASURED_
     ``hgb-model report``, the campaign report and model_node's comparison (an
     identified mode, whose whirl the probes see, is paired by the rule of its whirl)."""
     if rule not in MEASURED_MODES:
-        raise ValueError(f'unknown measured-mode rule {rule!r} (known: {", ".join(MEASURED_MODES)})')
+        raise CoreError(f'unknown measured-mode rule {rule!r} (known: {", ".join(MEASURED_MODES)})')
     pool = list(candidates)
     if not pool:
-        raise ValueError('no mode to compare the measurement with')
+        raise CoreError('no mode to compare the measurement with')
     def get(m, key):
         return m[key] if isinstance(m, dict) else getattr(m, key)
     if rule != 'nearest':

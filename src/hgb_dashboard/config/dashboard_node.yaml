@@ -8,4 +8,4 @@ dashboard_node:
     spectrogram_s: 300.0      # waterfall history (s)
     probe_stale_s: 1.0        # probe silence before the page says STALE (s)
     guard_damping: 0.02       # the supervisor's guard level until its /diagnostics give it (-)
-    bearing_file: ''          # clearance circle: the rig bearing of hgb_model
+    clearance: 0.0            # the orbit's clearance circle (m); 0: none (hgb-graph passes the rig bearing's)

@@ -29,11 +29,12 @@ from std_msgs.msg import Float64MultiArray, String
 from hgb_core import interfaces as itf
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, split_ros_args
 from hgb_core.probe_codec import CodecError, decode_probe, stamp_ns_of, table_columns
+from hgb_core.state import InjectionState, StateError, decode
 from hgb_ros.common import OK, WARN, Param, Status, clip, declare, qos
 from .server import DEFAULT_HOST, DEFAULT_PORT, LOOPBACK, make_server
 from .state import DashboardState, Limits
 
-PARAMS_DOC = 'parameters: ros2_ws/config and share/hgb_dashboard/config/dashboard_node.yaml'
+PARAMS_DOC = 'parameters: share/hgb_bringup/config and share/hgb_dashboard/config/dashboard_node.yaml'
 
 PARAMS = (
     Param('port', 5006, 'TCP port of the page (--port wins)', 1, 65535),
@@ -43,7 +44,8 @@ PARAMS = (
     Param('spectrogram_s', 300.0, 'waterfall history (s)', 10.0, 3600.0),
     Param('probe_stale_s', 1.0, 'probe silence after which the page says STALE (s)', 0.1, 60.0),
     Param('guard_damping', 0.02, "supervisor's guard level until its status gives it (-)", 0.0, 1.0),
-    Param('bearing_file', '', 'bearing YAML for the clearance circle (empty: the rig bearing of hgb_model)'),
+    Param('clearance', 0.0, "the bearing's radial clearance, drawn as a circle on the orbit (m; 0: no circle; "
+                            "hgb-graph passes the rig bearing's)", 0.0, 1e-3),
 )
 
 
@@ -59,7 +61,9 @@ class DashboardNode(Node):
                                     guard_damping=p['guard_damping'])
         self.server = None
         self.bad = 0
-        self.clearance_m = self._clearance()
+        self.clearance_m = p['clearance'] or None
+        if self.clearance_m is None:
+            self.get_logger().info('no clearance circle on the orbit (parameter clearance is 0)')
         sub = self.create_subscription
         sub(PointCloud2, itf.PROBE.name, self.on_probe, qos(itf.PROBE, True))
         sub(JointState, itf.JOINT_STATE.name, self.on_joint, qos(itf.JOINT_STATE, True))
@@ -75,18 +79,11 @@ class DashboardNode(Node):
         sub(DiagnosticArray, itf.DIAGNOSTICS.name, self.on_diagnostics, qos(itf.DIAGNOSTICS, True))
         sub(String, itf.INJECTION_COMMAND.name, lambda m: self._feed(self.state.set_command, m.data),
             qos(itf.INJECTION_COMMAND, True))
+        sub(String, itf.INJECTION_STATE.name, self.on_injection_state, qos(itf.INJECTION_STATE, True))
         sub(String, itf.CAMPAIGN_STEP.name, lambda m: self._feed(self.state.set_campaign, m.data),
             qos(itf.CAMPAIGN_STEP, True))
         self.status.update(WARN, 'starting: page not served yet')
         self.create_timer(1.0, self.on_timer)
-
-    def _clearance(self) -> float | None:
-        try:
-            from hgb_model.film import Bearing
-            return float(Bearing.from_file(self.p['bearing_file'] or None).clearance)
-        except Exception as exc:  # noqa: BLE001 - the view works without the circle
-            self.get_logger().warning(f'no clearance circle on the orbit: {exc}')
-            return None
 
     def _feed(self, fn, *args) -> None:
         fn(*args, time.monotonic())
@@ -123,6 +120,14 @@ class DashboardNode(Node):
             self.failed(exc)
             return
         self._feed(self.state.set_modes, kind, cols, stamp_ns_of(msg) * 1e-9)
+
+    def on_injection_state(self, msg: String) -> None:
+        try:
+            st = decode(msg.data, InjectionState)
+        except StateError as exc:
+            self.failed(exc)
+            return
+        self._feed(self.state.set_injection_state, st)
 
     def on_diagnostics(self, msg: DiagnosticArray) -> None:
         for s in msg.status:

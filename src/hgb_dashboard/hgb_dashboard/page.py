@@ -125,7 +125,8 @@ class Page:
         if clearance_m:
             c = clearance_m * UM
             th = np.linspace(0, 2 * np.pi, 181)
-            orbit.line(c * np.cos(th), c * np.sin(th), color='grey', line_dash='dashed',
+            circle = ColumnDataSource(data={'x': c * np.cos(th), 'y': c * np.sin(th)}, name='clearance')
+            orbit.line('x', 'y', source=circle, color='grey', line_dash='dashed',
                        legend_label=f'bearing clearance {c:.0f} µm')
         traces = figure(title='Probe signals', width=560, height=360, x_axis_type='datetime',
                         y_axis_label='displacement (µm)', name='trace_plot')

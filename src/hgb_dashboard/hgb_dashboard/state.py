@@ -143,7 +143,8 @@ class DashboardState:
         self.campbell_identified = Ring(L.history_points, 7)
         self.campbell_predicted = Ring(L.history_points, 7)
         self.health: dict[str, Health] = {}
-        self.injection = {'strategy': None, 'held_by': None, 'last_command': None, 'last_result': None}
+        self.injection = {'strategy': None, 'held_by': None, 'lifecycle': None, 'safe': None, 'last_command': None,
+                          'last_result': None}
         self.campaign: dict | None = None
         self.last_stamp: float | None = None
 
@@ -188,21 +189,22 @@ class DashboardState:
                               m.damping_std, m.whirl] for m in ms])
 
     def set_diagnostics(self, name: str, level: int, message: str, values: dict, now: float) -> None:
-        """One ``/diagnostics`` status; the injection node's carries the injection panel's state."""
+        """One ``/diagnostics`` status: a node's health (and the supervisor's guard level)."""
         node = name.split(': ')[-1]
         with self.lock:
             self.health[node] = Health(int(level), str(message), dict(values), now)
-            if node == 'injection_node':
-                v = values
-                self.injection.update(strategy=v.get('strategy', self.injection['strategy']),
-                                      held_by=v.get('held_by', self.injection['held_by']))
-                if 'last_command' in v:
-                    self.injection.update(last_command=v['last_command'], last_result=v.get('last_command_result'))
             if node == 'supervisor_node' and 'damping_margin' in values:
                 try:
                     self.guard_damping = float(values['damping_margin'])
                 except ValueError:
                     pass
+
+    def set_injection_state(self, st, now: float) -> None:
+        """The injection node's latched state (:class:`hgb_core.state.InjectionState`)."""
+        with self.lock:
+            result = st.last_result + (f' ({st.last_reason})' if st.last_reason else '')
+            self.injection.update(strategy=st.strategy, held_by=st.held_by or '-', lifecycle=st.lifecycle,
+                                  safe=st.safe, last_command=st.last_command or None, last_result=result or None)
 
     def set_command(self, spec: str, now: float) -> None:
         """A command seen on the injection topic (its result comes with the injection's status)."""
@@ -278,11 +280,7 @@ class DashboardState:
                 'stale': stale,
                 'identified': [m.as_dict(True) for m in self.identified],
                 'predicted': [m.as_dict(False) for m in self.predicted],
-                'injection': {'strategy': self.injection['strategy'],
-                              'setpoints_pa': self.setpoints_pa,
-                              'held_by': self.injection['held_by'],
-                              'last_command': self.injection['last_command'],
-                              'last_result': self.injection['last_result']},
+                'injection': {**self.injection, 'setpoints_pa': self.setpoints_pa},
                 'health': {node: {'level': self.level_of(node, now), 'message': h.message}
                            for node, h in sorted(self.health.items())},
                 'probe': {'sample_rate_hz': self.fs, 'last_sample_stamp': self.last_stamp,

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from hgb_core.state import InjectionState, decode
 from hgb_dashboard.state import DashboardState, Limits, Ring, modes_of
 
 
@@ -56,16 +57,17 @@ def test_snapshot_contract_levels_and_stale_nodes():
     st.set_modes('identified', {'frequency_hz': np.array([100.0, np.nan]), 'damping_factor': np.array([0.04, 1.0]),
                                 'whirl': np.array([-1.0, 1.0]), 'frequency_std_hz': np.array([0.2, 0.0]),
                                 'damping_std': np.array([0.001, 0.0])}, 1.0, 0.0)
-    st.set_diagnostics('hgb_injection: injection_node', 0, 'active',
-                       {'strategy': 'b', 'held_by': '-', 'last_command': 'e', 'last_command_result': 'accepted'}, 0.0)
+    st.set_diagnostics('hgb_injection: injection_node', 0, 'active', {}, 0.0)
+    st.set_injection_state(decode('{"lifecycle": "active", "strategy": "b", "last_command": "e", '
+                                  '"last_result": "accepted"}', InjectionState), 0.0)
     st.set_diagnostics('hgb_model: model_node', 1, 'slow', {}, -10.0)
     snap = json.loads(json.dumps(st.snapshot(1.0, 123.0)))
     assert set(snap) >= {'stamp', 'speed_rpm', 'stale', 'identified', 'predicted', 'injection', 'health'}
     assert snap['identified'] == [{'frequency_hz': 100.0, 'damping_factor': 0.04, 'whirl': 'backward',
                                    'frequency_std_hz': 0.2, 'damping_std': 0.001}]
     assert snap['predicted'] == [{'frequency_hz': 101.0, 'damping_factor': 0.05, 'whirl': 'backward'}]
-    assert snap['injection'] == {'strategy': 'b', 'setpoints_pa': [4e5] * 4, 'held_by': '-',
-                                 'last_command': 'e', 'last_result': 'accepted'}
+    assert snap['injection'] == {'strategy': 'b', 'setpoints_pa': [4e5] * 4, 'held_by': '-', 'lifecycle': 'active',
+                                 'safe': False, 'last_command': 'e', 'last_result': 'accepted'}
     assert snap['health'] == {'injection_node': {'level': 'OK', 'message': 'active'},
                               'model_node': {'level': 'STALE', 'message': 'slow'}}
     assert snap['stale'] is True and snap['speed_rpm'] == 4000.0          # no probe block ever

@@ -1,6 +1,6 @@
 """Probe records from files: CSV (t,x,y), NPZ (t, x, y) and rosbag2 bags (directory or
 .mcap) of the probe topic, split at gaps (ROS-free; bags read with
-:class:`hgb_sensors.bags.BagReader`, which reads a damaged or cut bag up to the
+:class:`hgb_core.bags.BagReader`, which reads a damaged or cut bag up to the
 damage and says what was lost)."""
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
-from hgb_sensors.bags import BagError, BagReader
+from hgb_core.bags import BagError, BagReader
 from hgb_core.probe_codec import CodecError, decode_probe
 
 from .identify import IdentificationError
@@ -42,7 +42,7 @@ def is_bag(path: Path) -> bool:
 def load(path: str, fs: float | None = None, topic: str = itf.PROBE.name, span: tuple[float, float] | None = None,
          relative: bool = True) -> tuple[list[Record], list[Gap], dict | None]:
     """Records of a file, split at gaps (never bridged), the gaps found, and for a bag
-    what the reader found (:class:`hgb_sensors.bags.BagDamage` as a dict; None otherwise).
+    what the reader found (:class:`hgb_core.bags.BagDamage` as a dict; None otherwise).
     ``span`` (T0, T1): only the samples in [T0, T1), s from the first sample (``relative``)
     or since the epoch."""
     p = Path(path)

@@ -19,7 +19,7 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 
-from .campaign_report import step_event, windows
+from .steps import step_event, windows
 from .identify import IdentificationError
 
 SPEED_SPLIT_RPM = 100.0
@@ -48,7 +48,7 @@ class Context:
 
     def steps(self) -> dict[int, tuple[dict, int, int | None]]:
         """Per step number: (its dwell event, dwell start, end log time in ns; None: the bag's end),
-        as the campaign analysis takes them (:func:`hgb_identification.campaign_report.windows`)."""
+        as the campaign analysis takes them (:func:`hgb_identification.steps.windows`)."""
         return windows(self.events)
 
     def operating_points(self, t0_s: float | None = None, t1_s: float | None = None) -> list[str]:
@@ -77,7 +77,7 @@ class Context:
 
 def bag_context(path: Path) -> Context:
     """The step events, speeds and setpoints of a bag (empty for a bag without them)."""
-    from hgb_sensors.bags import BagError, BagReader
+    from hgb_core.bags import BagError, BagReader
     ctx = Context()
     speeds = []
     try:

@@ -13,6 +13,7 @@ from hgb_core import interfaces as itf
 from hgb_core.probe_codec import encode_probe, rosbags_types, split_blocks
 
 from groundtruth import record, system
+from twostep import two_step_bag
 
 FS = 10000.0
 
@@ -150,49 +151,6 @@ def test_bad_input_exit_2(make, args, message, signal, tmp_path, capsys):
     assert len(err.splitlines()) == 1 and message in err and 'Traceback' not in err
 
 
-def two_step_bag(path, with_events=True):
-    """A campaign bag of two steps: 20 s of the system at 100/120 Hz (step 1, 4000 rpm,
-    strategy c), then 20 s at 150/170 Hz (step 2, 8000 rpm, strategy e); step events
-    as the campaign runner publishes them, speeds and setpoints beside the probes."""
-    import json as _json
-    store = get_typestore(Stores.ROS2_JAZZY)
-    types = rosbags_types(store)
-    String = store.types['std_msgs/msg/String']
-    JointState = store.types['sensor_msgs/msg/JointState']
-    Header = store.types['std_msgs/msg/Header']
-    Time = store.types['builtin_interfaces/msg/Time']
-    t0 = 1_765_000_000 * 10**9
-    parts = []
-    for k, (fb, ff) in enumerate(((100.0, 120.0), (150.0, 170.0))):
-        x, y, truth = record(*system(fb, ff, 0.03), FS, 20, 21 + k)
-        parts.append((x, y, truth))
-    x = np.concatenate([parts[0][0], parts[1][0]])
-    y = np.concatenate([parts[0][1], parts[1][1]])
-    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
-        probe = w.add_connection(itf.PROBE.name, 'sensor_msgs/msg/PointCloud2', typestore=store)
-        step = w.add_connection(itf.CAMPAIGN_STEP.name, 'std_msgs/msg/String', typestore=store)
-        joint = w.add_connection(itf.JOINT_STATE.name, 'sensor_msgs/msg/JointState', typestore=store)
-        msgs = []
-        for b in split_blocks(x, y, FS, 500, stamp_ns=t0):
-            msgs.append((b.stamp_ns, probe, store.serialize_cdr(encode_probe(b, types), probe.msgtype)))
-        for k, (rpm, strat) in enumerate(((4000.0, 'c'), (8000.0, 'e'))):
-            start = t0 + k * 20 * 10**9
-            for ev, at in (('dwell', start), ('done', start + 20 * 10**9 - 1)):
-                if with_events:
-                    text = _json.dumps({'step': k + 1, 'label': f'{strat} at {rpm:.0f}', 'event': ev,
-                                        'speed_rpm': rpm, 'strategy': strat})
-                    msgs.append((at, step, store.serialize_cdr(String(data=text), step.msgtype)))
-            for j in range(20):
-                t = start + j * 10**9
-                js = JointState(header=Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id=''),
-                                name=['rotor'], position=np.zeros(1), velocity=np.array([rpm * np.pi / 30]),
-                                effort=np.zeros(0))
-                msgs.append((t, joint, store.serialize_cdr(js, joint.msgtype)))
-        for t, c, raw in sorted(msgs, key=lambda m: m[0]):
-            w.write(c, t, raw)
-    return parts[0][2], parts[1][2]
-
-
 def test_step_and_window_identify_one_operating_point_and_a_mixed_record_warns(tmp_path, capsys):
     truth1, truth2 = two_step_bag(tmp_path / 'camp')
     code, o = run(capsys, str(tmp_path / 'camp'))
@@ -225,34 +183,3 @@ def test_step_and_window_bad_input(args, message, tmp_path, capsys):
     two_step_bag(tmp_path / 'camp')
     code = main([str(tmp_path / 'camp'), *args])
     assert code == 2 and message in capsys.readouterr().err
-
-
-@pytest.mark.parametrize('fmt', ['mat', 'csv'])
-def test_campaign_export_writes_each_step_with_its_samples_and_metadata(fmt, tmp_path, capsys):
-    """hgb-campaign export on the two-step bag: one file per step holding exactly that
-    step's probe samples (bit for bit, against the bag's own blocks), the speed held at
-    each sample, and the step's metadata."""
-    from hgb_identification.campaign import main as campaign_main
-    two_step_bag(tmp_path / 'camp' / 'bag')
-    assert campaign_main(['export', str(tmp_path / 'camp'), '--format', fmt, '--json']) == 0
-    res = json.loads(capsys.readouterr().out)
-    assert [f['step'] for f in res['files']] == [1, 2]
-    from hgb_core.probe_codec import decode_probe
-    from hgb_sensors.bags import BagReader
-    blocks = [decode_probe(m.msg) for m in BagReader(tmp_path / 'camp' / 'bag').messages([itf.PROBE.name])]
-    x_all = np.concatenate([b.x for b in blocks])
-    for f, (rpm, strat) in zip(res['files'], ((4000.0, 'c'), (8000.0, 'e'))):
-        if fmt == 'mat':
-            from scipy.io import loadmat
-            d = loadmat(f['path'], squeeze_me=True)
-            x, speed = d['x'], d['speed_rpm']
-            meta = {k: d['meta'][k].item() for k in d['meta'].dtype.names}
-        else:
-            lines = open(f['path']).read().splitlines()
-            meta = dict(ln[2:].split(': ', 1) for ln in lines if ln.startswith('# '))
-            rows = np.genfromtxt(f['path'], delimiter=',', names=True, skip_header=len(meta))
-            x, speed = rows['x'], rows['speed_rpm']
-        k = f['step'] - 1
-        assert x.size == 200000 and np.array_equal(x, x_all[k * 200000:(k + 1) * 200000])
-        assert np.allclose(speed, rpm) and str(meta['strategy']) == strat and int(meta['step']) == f['step']
-    assert campaign_main(['export', str(tmp_path / 'nowhere'), '--format', 'csv']) == 2

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgb_core.strategy import AMBIENT_PA, N_ORIFICES, Strategy, StrategyError, check_pressures, resolve
+from hgb_core.errors import InjectionError
 
 
 class PiezoMap:
@@ -22,9 +23,9 @@ class PiezoMap:
         self.p = np.asarray(pressures_pa, float)
         self.v = np.asarray(voltages_v, float)
         if self.p.size < 2 or self.p.size != self.v.size:
-            raise ValueError('piezo calibration needs >= 2 (pressure, voltage) pairs of equal length')
+            raise InjectionError('piezo calibration needs >= 2 (pressure, voltage) pairs of equal length')
         if np.any(np.diff(self.p) <= 0):
-            raise ValueError('piezo calibration pressures must increase strictly')
+            raise InjectionError('piezo calibration pressures must increase strictly')
 
     def __call__(self, pressure_pa) -> np.ndarray:
         return np.interp(pressure_pa, self.p, self.v)

@@ -104,7 +104,7 @@ class InjectionController:
                 from .daqmx_driver import DaqmxDriver as make
             return AmplifierDriver(make(self.params['daqmx.ao_channels'], self.params['daqmx.min_voltage'],
                                         self.params['daqmx.max_voltage'], float(self.params['safe_voltage']) * k), k)
-        raise ValueError(f'driver {self.params["driver"]!r} unknown (sim, daqmx)')
+        raise InjectionError(f'driver {self.params["driver"]!r} unknown (sim, daqmx)')
 
     def configure(self) -> None:
         """Open the driver and make the actuators safe.  Raises :class:`CalibrationError`

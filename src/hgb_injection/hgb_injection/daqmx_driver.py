@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgb_core.strategy import N_ORIFICES
+from hgb_core.errors import InjectionError
 
 
 class DaqmxDriver:
@@ -23,10 +24,10 @@ class DaqmxDriver:
             import nidaqmx as module                    # the optional extra: pip install nidaqmx
         channels = [str(c) for c in channels]
         if len(channels) != N_ORIFICES or not all(channels):
-            raise ValueError(f'daqmx.ao_channels needs {N_ORIFICES} analog outputs (orifices 1..{N_ORIFICES}), '
+            raise InjectionError(f'daqmx.ao_channels needs {N_ORIFICES} analog outputs (orifices 1..{N_ORIFICES}), '
                              f'got {channels}')
         if not (min_voltage < max_voltage and min_voltage <= safe_voltage <= max_voltage):
-            raise ValueError(f'need daqmx.min_voltage < daqmx.max_voltage with the safe voltage {safe_voltage:g} V '
+            raise InjectionError(f'need daqmx.min_voltage < daqmx.max_voltage with the safe voltage {safe_voltage:g} V '
                              f'inside, got [{min_voltage:g}, {max_voltage:g}] V')
         self.lo, self.hi, self.safe = float(min_voltage), float(max_voltage), float(safe_voltage)
         self.task = module.Task()

@@ -33,6 +33,7 @@ from rcl_interfaces.msg import SetParametersResult
 from std_msgs.msg import Float64MultiArray, String
 
 from hgb_core import interfaces as itf
+from hgb_core.state import InjectionState, encode
 from hgb_core.strategy import AMBIENT_PA
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, clip, declare, qos, run, setpoint_message
 
@@ -85,6 +86,9 @@ class InjectionNode(LifecycleNode):
         # a plain publisher: the safe setpoint must go out in the inactive states too
         self.pub_setpoint = self.create_publisher(Float64MultiArray, itf.INJECTION_SETPOINT.name,
                                                   qos(itf.INJECTION_SETPOINT))
+        self.pub_state = self.create_publisher(String, itf.INJECTION_STATE.name, qos(itf.INJECTION_STATE))
+        self._state_text = ''
+        self._last = ('', '', '', 0.0)              # the last command: (echo, result, reason, time)
         self.create_subscription(String, itf.INJECTION_COMMAND.name, self.on_command,
                                  qos(itf.INJECTION_COMMAND, subscriber=True))
         self.add_on_set_parameters_callback(self.on_parameters)
@@ -112,6 +116,20 @@ class InjectionNode(LifecycleNode):
                                   strategy=ctl.strategy.name if ctl.active and ctl.strategy else 'none',
                                   state=ctl.state, held_by=ctl.holder or '-',
                                   test_voltage='-' if ctl.test is None else f'orifice {ctl.test[0]} at {ctl.test[1]:g} V')
+        self.publish_state()
+
+    def publish_state(self) -> None:
+        """The injection's state on its latched topic, when it changed."""
+        ctl = self.ctl
+        shown, result, reason, stamp = self._last
+        text = encode(InjectionState(
+            lifecycle=ctl.state, strategy=ctl.strategy.name if ctl.active and ctl.strategy else 'none',
+            held_by=ctl.holder, test_orifice=0 if ctl.test is None else int(ctl.test[0]),
+            test_voltage=0.0 if ctl.test is None else float(ctl.test[1]), last_command=shown, last_result=result,
+            last_reason=reason, last_command_time=stamp, refused=ctl.refused))
+        if text != self._state_text:
+            self._state_text = text
+            self.pub_state.publish(String(data=text))
 
     # --- lifecycle ------------------------------------------------------------
     def on_configure(self, state):
@@ -201,6 +219,7 @@ class InjectionNode(LifecycleNode):
                                    f'active: strategy {name}')
             elif p.name == 'control_rate' and self.timer is not None:
                 self._start_timer()
+        self.publish_state()
         return SetParametersResult(successful=True)
 
     def _report(self, spec, ok: bool, why: str) -> None:
@@ -228,6 +247,8 @@ class InjectionNode(LifecycleNode):
             self.get_logger().warning(line)
         self.status.values.update(last_command=shown, last_command_result='accepted' if ok else 'refused',
                                   last_command_time=round(stamp, 3), command_publishers=who)
+        self._last = (shown, 'accepted' if ok else 'refused', '' if ok else clip(why, ECHO), round(stamp, 3))
+        self.publish_state()
 
     def on_control(self) -> None:
         ctl = self.ctl

@@ -2,7 +2,7 @@
 injection node's calibration table.
 
     hgb-piezo-map --orifice 2 --voltages 0:120:10 [--settle 1.0] [--dwell 2.0]
-                  [--supply-limit 851325] [--write ros2_ws/config/rig.yaml] [--plot DIR] [--json]
+                  [--supply-limit 851325] [--write src/hgb_bringup/config/rig.yaml] [--plot DIR] [--json]
                   [--domain-id N] [--ros-args ...]
 
 With injection_node active and not held, it steps the orifice's piezo voltage
@@ -28,6 +28,9 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args
+from hgb_core import interfaces as itf
+from hgb_core.provenance import provenance
+from hgb_core.state import InjectionState, StateError, decode
 
 TABLE_POINTS = 25          # the node interpolates linearly: 25 rows keep that within 0.3 % of a smooth map
 
@@ -89,16 +92,15 @@ def write_tables(path: Path, table_pressure, table_voltage) -> None:
 
 
 class Session:
-    """The tool's view of the graph: the orifice's pressure, the injection node's status,
-    and its parameter service (own rclpy context)."""
+    """The tool's view of the graph: the orifice's pressure, the injection node's state
+    (its latched ``/hgb/injection/state``), and its parameter service (own rclpy context)."""
 
     def __init__(self, orifice: int, domain_id: int | None, ros_args=()):
         import rclpy
-        from diagnostic_msgs.msg import DiagnosticArray
         from rcl_interfaces.srv import SetParameters
         from sensor_msgs.msg import FluidPressure
+        from std_msgs.msg import String
 
-        from hgb_core import interfaces as itf
         from hgb_ros.common import own_context, qos
         self.rclpy = rclpy
         self.ctx = own_context('hgb-piezo-map', ros_args, domain_id)
@@ -106,18 +108,19 @@ class Session:
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)
         self.samples: list[tuple[float, float]] = []
-        self.injection: dict | None = None
+        self.injection: InjectionState | None = None
         s = itf.ORIFICE_PRESSURE[orifice - 1]
         self.node.create_subscription(FluidPressure, s.name,
                                       lambda m: self.samples.append((time.monotonic(), float(m.fluid_pressure))),
                                       qos(s, True))
-        self.node.create_subscription(DiagnosticArray, itf.DIAGNOSTICS.name, self._diag, qos(itf.DIAGNOSTICS, True))
+        self.node.create_subscription(String, itf.INJECTION_STATE.name, self._state, qos(itf.INJECTION_STATE, True))
         self.params = self.node.create_client(SetParameters, '/injection_node/set_parameters')
 
-    def _diag(self, msg) -> None:
-        for st in msg.status:
-            if st.name.endswith('injection_node'):
-                self.injection = {'message': st.message, **{k.key: k.value for k in st.values}}
+    def _state(self, msg) -> None:
+        try:
+            self.injection = decode(msg.data, InjectionState)
+        except StateError:
+            pass                                    # not the documented state: as if none came
 
     def spin(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -156,9 +159,8 @@ def measure(ses: Session, orifice: int, volts: np.ndarray, settle: float, dwell:
         t0 = time.monotonic()
         ses.spin(dwell)
         vals = np.array([p for t, p in ses.samples if t >= t0])
-        inj = ses.injection or {}
-        if inj.get('held_by', '-') not in ('-', ''):
-            return points, f'the injection is held by {inj["held_by"]}: stopped at {v:g} V'
+        if ses.injection is not None and ses.injection.held_by:
+            return points, f'the injection is held by {ses.injection.held_by}: stopped at {v:g} V'
         if vals.size == 0:
             return points, f'no /hgb/pressure/orifice_{orifice} reading at {v:g} V (is its transducer wired?)'
         points.append((float(v), float(vals.mean()), float(vals.std())))
@@ -193,17 +195,19 @@ def _main(argv, ros) -> int:
     ses = Session(a.orifice, a.domain_id, ros)
     try:
         end = time.monotonic() + 20.0                  # a node just started may still be configuring
-        while ((ses.injection or {}).get('state') != 'active' or not ses.samples) and time.monotonic() < end:
+        while (ses.injection is None or ses.injection.lifecycle != 'active' or not ses.samples) and \
+                time.monotonic() < end:
             ses.spin(0.1)                               # ... and the transducer's first reading
         if ses.injection is None:
-            raise UsageError('no injection_node status on /diagnostics: is the node running in this domain?')
+            raise UsageError(f'no injection_node state on {itf.INJECTION_STATE.name}: is the node running in this '
+                             'domain?')
         if not ses.samples:
             raise UsageError(f'no /hgb/pressure/orifice_{a.orifice} reading: is its transducer wired '
                              '(sensor_node\'s daqmx.pressure_channels)?')
-        if ses.injection.get('state') != 'active':
-            raise UsageError(f'injection_node is {ses.injection.get("state", "?")}, not active: activate it first')
-        if ses.injection.get('held_by', '-') not in ('-', ''):
-            raise UsageError(f'the injection is held by {ses.injection["held_by"]}: reset the supervisor first')
+        if ses.injection.lifecycle != 'active':
+            raise UsageError(f'injection_node is {ses.injection.lifecycle}, not active: activate it first')
+        if ses.injection.held_by:
+            raise UsageError(f'the injection is held by {ses.injection.held_by}: reset the supervisor first')
         say = None if a.json else (lambda i, n, v, p: print(f'  step {i}/{n}: {v:6.1f} V -> {p:9.0f} Pa', flush=True))
         try:
             points, stopped = measure(ses, a.orifice, a.voltages, a.settle, a.dwell, a.supply_limit, say)
@@ -220,6 +224,9 @@ def _main(argv, ros) -> int:
         write_tables(Path(a.write), fit['table_pressure'], fit['table_voltage'])
         out['written'] = a.write
     if a.json:
+        out['inputs'] = provenance('hgb-piezo-map', 'hgb_injection', orifice=a.orifice,
+                                   voltages=[float(v) for v in a.voltages], settle_s=a.settle, dwell_s=a.dwell,
+                                   supply_limit_pa=a.supply_limit, write=a.write)
         print(json.dumps(out, indent=2))
     else:
         print(f'orifice {a.orifice}: {len(points)} points' + (f' ({stopped})' if stopped else '') +

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from hgb_core.schedule import pressures_for
+from hgb_core.errors import InjectionError
 
 MODES = ('off', 'schedule', 'guard', 'schedule+guard')
 
@@ -80,11 +81,11 @@ class Supervisor:
 
     def __post_init__(self):
         if self.mode not in MODES:
-            raise ValueError(f'mode {self.mode!r} unknown (known: {", ".join(MODES)})')
+            raise InjectionError(f'mode {self.mode!r} unknown (known: {", ".join(MODES)})')
         if 'schedule' in self.mode and not (self.schedule and self.schedule.get('bands')):
-            raise ValueError(f'mode {self.mode} needs a schedule (schedule_file from hgb-model schedule)')
+            raise InjectionError(f'mode {self.mode} needs a schedule (schedule_file from hgb-model schedule)')
         if 'guard' in self.mode and self.schedule is None and self.guard_pressures is None:
-            raise ValueError('mode guard needs a schedule or guard_strategy for its most stable pressures')
+            raise InjectionError('mode guard needs a schedule or guard_strategy for its most stable pressures')
 
     def _command(self, spec: str, why: str) -> str | None:
         if spec == self.last_command:

@@ -1,4 +1,4 @@
-"""rclpy glue shared by the four nodes: QoS of each stream, declared parameters,
+"""rclpy glue shared by the nodes: QoS of each stream, declared parameters,
 ``/diagnostics`` status and a main() that shuts down cleanly on SIGINT.
 
 Only this module and the ``*_node`` modules import rclpy.

@@ -3,13 +3,13 @@ PyPI ROS that has no ``ros2 bag record`` (``ros2 run hgb_sensors recorder_node
 --ros-args -p out:=DIR``).
 
 Messages are taken serialized (``raw=True``: no decode, no re-encode) and written
-with rosbags (:class:`hgb_sensors.bags.BagFiles`: Jazzy typestore,
+with rosbags (:class:`hgb_core.bags.BagFiles`: Jazzy typestore,
 ``metadata.yaml``); each topic's connection is made at its first message with the
 QoS its publishers offer, read from the graph, so that ``ros2 bag play``
 reproduces them.  ``split_size_mb`` / ``split_duration`` start a new file of the
 same bag; SIGINT and SIGTERM close the bag cleanly.  A bag cut short (power loss,
 ``kill -9``) is readable up to its last complete chunk by
-:class:`hgb_sensors.bags.BagReader`, which reports what was lost.  The probe
+:class:`hgb_core.bags.BagReader`, which reports what was lost.  The probe
 stream's continuity is checked as it is recorded (``lost_probe_samples``).
 
     hgb-record --out DIR [--topics T1,T2] [--duration S] [--json]
@@ -32,7 +32,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import PointCloud2
 
 from hgb_core import interfaces as itf
-from .bags import BagFiles
+from hgb_core.bags import BagFiles
 from hgb_core.cli_common import (ROS_ARGS_HELP, Parser, UsageError, end_progress, finite_type, guarded, progress_line,
                                  split_ros_args)
 from hgb_core.provenance import provenance

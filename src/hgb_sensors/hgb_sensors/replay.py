@@ -1,5 +1,5 @@
 """The ``replay`` backend of sensor_node: a recorded bag played back as the rig
-(ROS-free; read with :class:`hgb_sensors.bags.BagReader`, damage tolerated).
+(ROS-free; read with :class:`hgb_core.bags.BagReader`, damage tolerated).
 
 The probe samples are served in their recorded order with their recorded
 ``index`` (a gap in the recording stays a gap), at the recorded sample rate
@@ -14,8 +14,9 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 from hgb_core.backend import BackendBase
-from .bags import BagReader
+from hgb_core.bags import BagReader
 from hgb_core.probe_codec import CodecError, decode_probe
+from hgb_core.errors import SensorError
 
 
 class ReplaySource(BackendBase):
@@ -27,7 +28,7 @@ class ReplaySource(BackendBase):
 
     def __init__(self, path: str, rate: float = 1.0, loop: bool = False):
         if not path:
-            raise ValueError('replay.bag is empty: name the bag to replay')
+            raise SensorError('replay.bag is empty: name the bag to replay')
         reader = BagReader(path)
         blocks, joints, press = [], [], {}
         orifice = {s.name: k for k, s in enumerate(itf.ORIFICE_PRESSURE)}
@@ -44,7 +45,7 @@ class ReplaySource(BackendBase):
             else:
                 press.setdefault(orifice[m.topic], []).append((m.log_time_ns * 1e-9, float(m.msg.fluid_pressure)))
         if not blocks:
-            raise ValueError(f'{path}: no readable probe blocks ({reader.damage.summary()})')
+            raise SensorError(f'{path}: no readable probe blocks ({reader.damage.summary()})')
         # in recorded order: a bag of two records (the source restarted, index back to 0)
         # is served as recorded, never interleaved by index
         blocks.sort(key=lambda b: (b.stamp_ns, b.first_index))

@@ -25,11 +25,13 @@ the speed is ``sim.speed_rpm``, reached at ``twin.ramp_rpm_per_s`` by the twin (
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
-from std_msgs.msg import Float64MultiArray, Header
+from std_msgs.msg import Float64MultiArray, Header, String
 
 from hgb_core import interfaces as itf
 from hgb_ros.common import rclpy_types
@@ -37,6 +39,7 @@ from hgb_core.probe_codec import ProbeBlock, encode_probe
 from hgb_ros.common import ERROR, OK, WARN, Param, RateMeter, Status, declare, qos, run
 from hgb_core.setpoints import PressureError, check_pressures
 from hgb_core.backend import ALIASES, backend_names, load_backend
+from hgb_core.state import encode
 
 from .simulator import PressureLag
 
@@ -123,6 +126,8 @@ class SensorNode(Node):
         self.pub_supply = self.create_publisher(FluidPressure, itf.SUPPLY_PRESSURE.name,
                                                 qos(itf.SUPPLY_PRESSURE))
         self.pub_orifice = [self.create_publisher(FluidPressure, s.name, qos(s)) for s in itf.ORIFICE_PRESSURE]
+        self.pub_ready = self.create_publisher(String, itf.SENSOR_READINESS.name, qos(itf.SENSOR_READINESS))
+        self._ready_text = ''
         self.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint,
                                  qos(itf.INJECTION_SETPOINT, subscriber=True))
         self.voltages = None                     # piezo V per orifice, for the simulated valves
@@ -164,6 +169,7 @@ class SensorNode(Node):
         self.create_timer(period / 2, self.on_probe_timer)
         self.create_timer(0.02, self.on_joint_timer)
         self.create_timer(0.1, self.on_pressure_timer)
+        self.create_timer(0.1, self.on_readiness_timer)
         self.create_timer(1.0, self.on_status_timer)
         self.add_on_set_parameters_callback(self.on_parameters)
         what = 'rig acquisition running' if backend == 'daqmx' else 'simulated rig running'
@@ -258,6 +264,13 @@ class SensorNode(Node):
             if not np.isfinite(v):
                 continue                                # a transducer not wired: nothing measured
             pub.publish(FluidPressure(header=_hdr(stamp, f'orifice_{k}'), fluid_pressure=float(v), variance=0.0))
+
+    def on_readiness_timer(self) -> None:
+        """The backend's readiness on its latched topic, when it changed."""
+        text = encode(replace(self.source.readiness(), backend=self.backend))
+        if text != self._ready_text:
+            self._ready_text = text
+            self.pub_ready.publish(String(data=text))
 
     def on_status_timer(self) -> None:
         for key, level, message in self.source.problems():

@@ -20,6 +20,7 @@ from scipy.interpolate import RegularGridInterpolator
 from scipy.signal import lfilter
 
 from hgb_core.backend import BackendBase
+from hgb_core.errors import SensorError
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class RigSimulator:
                  unbalance_2x: float = 0.0, noise_std: float = 0.0, speed_rpm: float = 0.0,
                  encoder_counts: int = 1024, seed: int | None = None):
         if not fs > 0:
-            raise ValueError(f'sample rate must be positive, got {fs}')
+            raise SensorError(f'sample rate must be positive, got {fs}')
         self.fs = float(fs)
         self.rng = np.random.default_rng(seed)
         self.unbalance_1x = unbalance_1x
@@ -120,7 +121,7 @@ class ModeTable:
         pairs = {(a, b) for a, b in zip(p, s)}
         if not (p.size == s.size == f.size == z.size == pu.size * su.size == len(pairs)) \
                 or pu.size < 2 or su.size < 2:
-            raise ValueError('mode table must be a full grid of pressure x speed, '
+            raise SensorError('mode table must be a full grid of pressure x speed, '
                              f'got {p.size} rows for {pu.size} pressures x {su.size} speeds')
         grid_f = np.empty((pu.size, su.size))
         grid_z = np.empty_like(grid_f)

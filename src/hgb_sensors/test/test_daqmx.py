@@ -143,7 +143,7 @@ def test_real_nidaqmx_without_the_driver_fails_cleanly():
 
 
 def test_rig_yaml_opens_every_channel_on_the_reference_device():
-    """ros2_ws/config/rig.yaml on the simulated device of ros2_ws/config/rig_daq.nce (the
+    """src/hgb_bringup/config/rig.yaml on the simulated device of src/hgb_bringup/config/rig_daq.nce (the
     reference PCIe-6363): every analog input, the counter on the AI clock and the four
     analog outputs open with their ranges, as NI-DAQmx would check them; the former
     +-24 V probe range is refused by the same check."""
@@ -156,11 +156,11 @@ def test_rig_yaml_opens_every_channel_on_the_reference_device():
     from hgb_injection.injection_node import PARAMS as INJ_PARAMS
     from paths import ROOT
     nce = configparser.ConfigParser()
-    nce.read(ROOT / 'ros2_ws' / 'config' / 'rig_daq.nce')
+    nce.read(ROOT / 'src' / 'hgb_bringup' / 'config' / 'rig_daq.nce')
     (section,) = [s for s in nce.sections() if s.startswith('DAQmxDevice ')]
     name, product = section.split(' ', 1)[1], nce[section]['ProductType']
     assert nce[section]['DevIsSimulated'] == '1'
-    rig = yaml.safe_load((ROOT / 'ros2_ws' / 'config' / 'rig.yaml').read_text())
+    rig = yaml.safe_load((ROOT / 'src' / 'hgb_bringup' / 'config' / 'rig.yaml').read_text())
     p = {q.name: q.default for q in PARAMS} | rig['sensor_node']['ros__parameters']
     assert p['backend'] == 'daqmx' and p['daqmx.device'] == name
     dev = FakeDevice(product=product, name=name)

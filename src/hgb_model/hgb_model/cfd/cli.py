@@ -4,9 +4,9 @@
                 [--turbulence MODEL] --out DIR
   hgb-cfd run   DIR [--processes N] [--max-iterations N] [--json]
   hgb-cfd force DIR [--bearing FILE] [--json]
-  hgb-cfd table2 [--turbulence MODEL] [--cells N] [--processes N] [--work DIR] [--json]
+  hgb-cfd table2 [--turbulence MODEL] [--cells N] [--processes N] [--out DIR] [--json]
   hgb-cfd mesh-study --pressure PA [--speed RPM] [--turbulence MODEL] [--cells N] [--ratio R]
-                [--work DIR] [--json]
+                [--out DIR] [--json]
 
 MODEL: kEpsilon (default: the paper's model), laminar, LaunderSharmaKE, realizableKE,
 RNGkEpsilon, kOmegaSST (docs/cfd.md: the near-wall treatment and why).
@@ -77,7 +77,7 @@ def _parser() -> Parser:
     t.add_argument('--turbulence', default=tm.DEFAULT, choices=list(tm.MODELS), metavar='MODEL',
                    help=f'laminar or a RANS model (default {tm.DEFAULT})')
     t.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')
-    t.add_argument('--work', metavar='DIR', help='keep the six cases here (default: a temporary directory)')
+    t.add_argument('--out', '--work', dest='work', metavar='DIR', help='keep the six cases here (default: a temporary directory)')
     t.add_argument('--max-iterations', type=int, default=20000, metavar='N', help='iteration cap per case (default 20000)')
     t.add_argument('--json', action='store_true')
     m = sub.add_parser('mesh-study', help='three meshes refined by a constant ratio: observed order and GCI '
@@ -91,7 +91,7 @@ def _parser() -> Parser:
                    help='refinement ratio of every cell count (default %(default)s)')
     m.add_argument('--processes', type=int, default=3, metavar='N', help='meshes run side by side (default 3)')
     m.add_argument('--max-iterations', type=int, default=20000, metavar='N')
-    m.add_argument('--work', metavar='DIR', help='keep the three cases here (default: a temporary directory)')
+    m.add_argument('--out', '--work', dest='work', metavar='DIR', help='keep the three cases here (default: a temporary directory)')
     m.add_argument('--json', action='store_true')
     return p
 

@@ -153,7 +153,7 @@ class Bearing:
             try:
                 extra = set(o) - set(ORIFICE_KEYS)
                 if extra:
-                    raise ValueError('unknown field(s) ' + ', '.join(sorted(extra)))
+                    raise ModelError('unknown field(s) ' + ', '.join(sorted(extra)))
                 orifices.append(Orifice(*(float(o[key]) for key in ORIFICE_KEYS[:3]),
                                         *(float(o.get(key, 0.0)) for key in ORIFICE_KEYS[3:])))
             except (KeyError, TypeError, ValueError) as exc:

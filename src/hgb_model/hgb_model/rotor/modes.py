@@ -19,6 +19,7 @@ from hgb_core.modal import EigenvalueMode, whirl
 from hgb_core.modal import TWO_PI
 
 from .fe import Rotor
+from hgb_core.errors import ModelError
 
 #: the fixed point's tolerance on the bearings' approximations (Hz): their first stage
 APPROX_TOL_HZ = 1e-4
@@ -242,7 +243,7 @@ class RotorModel:
             return out
         at_s = exact and complex_s and any(b.impedance is not None for b in self.rotor.bearings)
         if left and not at_s:
-            raise ValueError('left eigenvectors come from the complex stage: a bearing with an impedance, '
+            raise ModelError('left eigenvectors come from the complex stage: a bearing with an impedance, '
                              'exact and complex_s')
         # approximations first; then the exact real-frequency fixed point, or, with the
         # impedance at complex s, straight to that (the real-frequency one adds nothing)

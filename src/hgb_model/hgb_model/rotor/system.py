@@ -8,6 +8,7 @@ from hgb_core.lru import LRU
 from hgb_model.film import RIG_LOAD, BearingModel, feed_pressures
 from .fe import Rotor
 from .modes import RotorModel
+from hgb_core.errors import ModelError
 
 
 #: how the rotor sees the gas bearing: at each mode's own whirl frequency (exact), or
@@ -30,7 +31,7 @@ class GasBearing:
     def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 3,
                  coefficients: str = 'whirl'):
         if coefficients not in COEFFICIENTS:
-            raise ValueError(f'coefficients must be one of {", ".join(COEFFICIENTS)}, got {coefficients!r}')
+            raise ModelError(f'coefficients must be one of {", ".join(COEFFICIENTS)}, got {coefficients!r}')
         self.model = model
         self.feed = np.asarray(feed, float)
         self.load = load

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import yaml
 from hgb_core.cli_common import UsageError, add_measured_mode, end_progress, finite_type, progress_line, writable_dir
+from hgb_core.provenance import path_record, provenance
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
 
 from . import calibration as cal
@@ -52,7 +53,7 @@ def add_commands(sub) -> None:
                    help='weigh each residual by its measurement\'s standard deviation (the consistency '
                         'chi-square of hgb_model.studies.consistency) instead of relative frequency and damping '
                         'errors')
-    k.add_argument('--write', metavar='DIR', help='write the calibrated bearing.yaml and rotor.yaml into DIR')
+    k.add_argument('--out', '--write', dest='write', metavar='DIR', help='write the calibrated bearing.yaml and rotor.yaml into DIR')
     k.add_argument('--json', action='store_true')
 
     _add_optimize_commands(sub)
@@ -70,14 +71,14 @@ def add_commands(sub) -> None:
     v.add_argument('study_file', metavar='STUDY.yaml')
     v.add_argument('results', metavar='RESULTS.parquet', help='the study\'s results (hgb-model study --out DIR: '
                                                               'DIR/results.parquet)')
-    v.add_argument('--plots', metavar='DIR', help='also write the threshold maps over the two most influential '
+    v.add_argument('--plot', '--plots', dest='plots', metavar='DIR', help='also write the threshold maps over the two most influential '
                                                   'parameters (PNG) into DIR')
     v.add_argument('--json', action='store_true')
     u = sub.add_parser('uncertainty', help='the calibration\'s uncertainty carried into thresholds a-e and the '
                                            'paper\'s conclusions (on Dask)')
     u.add_argument('--samples', type=int, default=200, metavar='N', help='draws of the parameters (default 200)')
     u.add_argument('--seed', type=int, default=1, metavar='S')
-    u.add_argument('--calibration', metavar='DIR', help='a folder of hgb-model calibrate --write (bearing.yaml, '
+    u.add_argument('--calibration', metavar='DIR', help='a folder of hgb-model calibrate --out (bearing.yaml, '
                                                         'rotor.yaml, fit.json); default: the shipped fit')
     u.add_argument('--grid', default='48x16', metavar='NTHETAxNZ', help='Reynolds grid (default %(default)s, '
                                                                         'the calibration\'s)')
@@ -260,8 +261,10 @@ def cmd_study(a) -> int:
     summary['plots'] = write_plots(read_results(summary['results']), study.parameters, study.strategies,
                                    Path(a.out) / 'plots')
     if a.json:
-        print(json.dumps({k: summary[k] for k in ('points', 'done', 'failed', 'skipped', 'seconds', 'workers',
-                                                  'results')}, indent=2))
+        print(json.dumps({**{k: summary[k] for k in ('points', 'done', 'failed', 'skipped', 'seconds', 'workers',
+                                                     'results')},
+                          'inputs': provenance('hgb-model', 'hgb_model', command='study', study=path_record(a.study_file),
+                                               workers=a.workers, scheduler=a.scheduler)}, indent=2))
     else:
         print(f'{summary["points"]} points: {summary["done"]} computed, {summary["skipped"]} already in {a.out}, '
               f'{summary["failed"]} failed, {summary["seconds"]:.1f} s on {summary["workers"] or "no"} workers')
@@ -285,8 +288,11 @@ def cmd_verdicts(a) -> int:
     s = summarize(rows, study.parameters, read_points(), len(study.refit), study.speeds[1])
     if a.plots:
         from .study_plots import verdict_maps
-        writable_dir(a.plots, '--plots')
+        writable_dir(a.plots, '--plot')
         s['plots'] = verdict_maps(rows, s, a.plots)
+    if a.json:
+        s['inputs'] = provenance('hgb-model', 'hgb_model', command='verdicts', study=path_record(a.study_file),
+                                 results=path_record(a.results))
     print(json.dumps(s, indent=1, default=float) if a.json else format_summary(s))
     return 0
 
@@ -302,7 +308,10 @@ def cmd_uncertainty(a) -> int:
                           (float(sp[0]), float(sp[-1])), progress=None if a.json else progress_line)
     end_progress()
     if a.json:
-        print(json.dumps({k: res[k] for k in ('samples', 'thresholds', 'conclusions', 'sensitivity')}, indent=2))
+        print(json.dumps({**{k: res[k] for k in ('samples', 'thresholds', 'conclusions', 'sensitivity')},
+                          'inputs': provenance('hgb-model', 'hgb_model', command='uncertainty', samples=a.samples,
+                                               seed=a.seed, calibration=path_record(a.calibration) if a.calibration
+                                               else None, grid=a.grid, speeds=a.speeds)}, indent=2))
         return 0
     print(f'{res["samples"]} samples of {res["calibration"]} ({res["failed"]} failed), grid {res["grid"]}, '
           f'{res["seconds"]:.0f} s')

@@ -27,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from hgb_core.errors import ModelError
 
 #: The damping factor's standard deviation: the two-decimal rounding's bound.
 DAMPING_SIGMA = 0.005
@@ -50,7 +51,7 @@ def frequency_scatter(points) -> float:
             if abs((b[0] - a[0]) - (c[0] - b[0])) < 1e-6 * max(1.0, c[0]):
                 d2.append((a[1] - 2 * b[1] + c[1]) ** 2)
     if not d2:
-        raise ValueError('no three equally spaced speeds at one pressure: the frequency scatter is unknown')
+        raise ModelError('no three equally spaced speeds at one pressure: the frequency scatter is unknown')
     return float(np.sqrt(np.mean(d2) / 6))
 
 
@@ -107,7 +108,7 @@ def limit(points, fitted: int, level: float = LEVEL) -> float:
     of freedom (m residuals, p = ``fitted`` parameters fitted to them)."""
     dof = residual_count(points) - fitted
     if dof < 1:
-        raise ValueError(f'{residual_count(points)} residuals for {fitted} fitted parameters: no degrees of freedom')
+        raise ModelError(f'{residual_count(points)} residuals for {fitted} fitted parameters: no degrees of freedom')
     from scipy.stats import chi2                 # here: scipy.stats takes 0.6 s to import
     return float(chi2.ppf(level, dof))
 

@@ -21,6 +21,7 @@ from scipy.optimize import minimize
 
 from hgb_model.film import DEFAULT_GRID, BearingModel, feed_pressures
 from hgb_model.rotor import rig_system, threshold_fast
+from hgb_core.errors import ModelError
 
 PAPER = ('a', 'b', 'c', 'd', 'e')
 
@@ -95,7 +96,7 @@ def optimize(obj: Objective, objective: str, speed=None, speeds=None, orifices=(
     n = len(obj.bm.bearing.orifices)
     act = [k - 1 for k in orifices]
     if not act or any(not 0 <= k < n for k in act) or len(set(act)) != len(act):
-        raise ValueError(f'--orifices must name distinct orifices 1..{n}, got {list(orifices)}')
+        raise ModelError(f'--orifices must name distinct orifices 1..{n}, got {list(orifices)}')
     amb, sup = obj.ambient, obj.supply
 
     def value(p):

@@ -8,7 +8,7 @@ The distribution: ``calibrate`` fits the logarithms of its parameters, and its
 covariance is theirs (1-sigma of a parameter / its value); the samples are the
 multivariate normal of the log-parameters with that covariance, truncated to the
 parameters' physical bounds (:data:`~hgb_model.studies.calibration.PHYSICAL`) by
-drawing again.  The files of the calibration (``calibrate --write DIR``: bearing.yaml,
+drawing again.  The files of the calibration (``calibrate --out DIR``: bearing.yaml,
 rotor.yaml, fit.json) carry the point estimate; the shipped default's fit is
 ``hgb_model/data/rig_fit.json`` beside the shipped files.
 """
@@ -42,7 +42,7 @@ def read_fit(folder) -> tuple[dict, str | None, str | None]:
         return fit, None, None
     d = Path(folder)
     if not (d / 'fit.json').exists():
-        raise StudyError(f'{folder} holds no fit.json: give a folder written by hgb-model calibrate --write')
+        raise StudyError(f'{folder} holds no fit.json: give a folder written by hgb-model calibrate --out')
     try:
         fit = json.loads((d / 'fit.json').read_text())
     except ValueError as exc:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 from hgb_core.backend import BackendBase
+from hgb_core.state import SensorReadiness
 
 from .contact import warm_up
 from .model import TwinConfig, TwinModel
@@ -29,6 +30,7 @@ class TwinSource(BackendBase):
         self.ambient = ambient
         self.worker = PointWorker(self.model, max_pending=64)
         self._prefetch: list = []
+        self._prefetch_to = 0.0
         self.config = TwinConfig(fs=fs, unbalance_gmm=p['twin.unbalance_gmm'], harmonic_2x_m=p['twin.harmonic_2x'],
                                  forcing=p['twin.forcing'], noise_m=p['sim.noise_std'],
                                  probe_range_m=p['twin.probe_range'], encoder_counts=p['sim.encoder_counts'],
@@ -80,6 +82,7 @@ class TwinSource(BackendBase):
         if s.rig.speed_rpm > to_rpm:
             grid = grid[::-1]
         self._prefetch = [(float(v), s.pressures) for v in grid]
+        self._prefetch_to = float(to_rpm)
         for v in reversed(self._prefetch):
             self.worker.get(*v)
 
@@ -110,6 +113,10 @@ class TwinSource(BackendBase):
                 'max_orbit_um': round(rig.max_orbit * 1e6, 2), 'clearance_um': round(self.model.clearance * 1e6, 2),
                 'points_pending': self.worker.pending, 'twin_up_to_date': self.session.up_to_date,
                 'twin_prefetched': self.prefetched}
+
+    def readiness(self) -> SensorReadiness:
+        return SensorReadiness(up_to_date=bool(self.session.up_to_date), prefetched=self.prefetched,
+                               prefetch_to_rpm=self._prefetch_to, points_pending=int(self.worker.pending))
 
     def condition(self) -> str | None:
         """What is not right now (not a fault to hold): the modes lag the operating point."""

@@ -212,19 +212,21 @@ def write(out: Path, t, cols, fs: float) -> None:
 
 
 def write_bag(path: Path, cols, fs: float) -> None:
-    """A rosbag2 MCAP bag of the graph's topics: probe blocks through the codec, joint state."""
+    """A rosbag2 MCAP bag of the graph's topics, written as the recorder writes them
+    (:class:`hgb_core.bags.BagFiles`): probe blocks through the codec, joint state."""
     from hgb_core import interfaces as itf
+    from hgb_core.bags import BagFiles
     from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
     if path.exists():
         raise UsageError(f'--out {path} exists (a bag is written into a new directory)')
-    store = get_typestore(Stores.ROS2_JAZZY)
+    bag = BagFiles(path)
+    store = bag.store
     types = rosbags_types(store)
     T = store.types
-    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
-        probe = w.add_connection(itf.PROBE.name, 'sensor_msgs/msg/PointCloud2', typestore=store)
-        joint = w.add_connection(itf.JOINT_STATE.name, 'sensor_msgs/msg/JointState', typestore=store)
+    probe, joint = 'sensor_msgs/msg/PointCloud2', 'sensor_msgs/msg/JointState'
+    bag.add_topic(itf.PROBE.name, probe)
+    bag.add_topic(itf.JOINT_STATE.name, joint)
+    try:
         n = cols['x'].size
         angle = cols['angle']
         for s in range(0, n, BLOCK):
@@ -234,14 +236,16 @@ def write_bag(path: Path, cols, fs: float) -> None:
             stamp = int(round(s * 1e9 / fs))
             a = None if np.isnan(angle[s]) else angle[s:e]
             b = ProbeBlock(stamp, fs, s, cols['x'][s:e], cols['y'][s:e], a)
-            w.write(probe, stamp, store.serialize_cdr(encode_probe(b, types), probe.msgtype))
+            bag.write(itf.PROBE.name, stamp, store.serialize_cdr(encode_probe(b, types), probe))
             sec, ns = divmod(stamp, 1_000_000_000)
-            js = T['sensor_msgs/msg/JointState'](
+            js = T[joint](
                 header=T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](sec=sec, nanosec=ns),
                                                 frame_id=itf.FRAME_BEARING),
                 name=[itf.ROTOR_JOINT], position=np.array([0.0 if a is None else a[0]]),
                 velocity=np.array([cols['speed_rpm'][s] * 2 * np.pi / 60]), effort=np.array([], float))
-            w.write(joint, stamp, store.serialize_cdr(js, joint.msgtype))
+            bag.write(itf.JOINT_STATE.name, stamp, store.serialize_cdr(js, joint))
+    finally:
+        bag.close()
 
 
 def format_result(r: dict) -> str:

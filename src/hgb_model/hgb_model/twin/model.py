@@ -44,6 +44,7 @@ from hgb_core.lru import LRU
 from hgb_core.modal import TWO_PI
 from hgb_model.rotor import Mode, analysis, rig_system
 from .contact import integrate
+from hgb_core.errors import ModelError
 
 #: Unit of the unbalance parameter: g mm in kg m.
 GMM = analysis.GMM
@@ -155,7 +156,7 @@ class TwinModel:
         r = model.rotor
         gas = [b for b in r.bearings if b.kind == 'gas']
         if not gas:
-            raise ValueError('the twin needs a rotor with a gas bearing (type: gas)')
+            raise ModelError('the twin needs a rotor with a gas bearing (type: gas)')
         self.bearing_node = gas[0].node
         self.disc_node = r.discs[0].node if r.discs else 1
         self.clearance = self.bm.bearing.clearance
@@ -271,7 +272,7 @@ class TwinRig:
         self.c = config
         self.fs = float(config.fs)
         if not self.fs > 0:
-            raise ValueError(f'sample rate must be positive, got {config.fs}')
+            raise ModelError(f'sample rate must be positive, got {config.fs}')
         self.rng = np.random.default_rng(config.seed)
         # the impacts' directions from a stream of their own: the force and noise stay the
         # same whether or not (and wherever) impacts are fired

@@ -1,5 +1,5 @@
 """The analysis of a campaign bag (``hgb-campaign analyse``): the bag alone, read with
-:class:`hgb_sensors.bags.BagReader` (damage tolerated and reported), gives the steps
+:class:`hgb_core.bags.BagReader` (damage tolerated and reported), gives the steps
 (from ``/hgb/campaign/step``), each step's dwell record, its identified modes beside
 the model's, the onset of instability of the ramps, the paper's Tables 3-4 where a
 step matches one of its points, and the plots."""
@@ -14,10 +14,11 @@ import numpy as np
 from hgb_core.inputs import quote
 from hgb_core.modal import DEFAULT_MEASURED_MODE
 from hgb_core.modal import measured_mode as measured_mode_of
+from hgb_core.errors import IdentificationError
 from hgb_core.strategy import StrategyError
+from hgb_identification.steps import step_event, windows
 
 from .errors import CampaignError
-from .identify import IdentificationError
 
 STEP_COLUMNS = ('step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode', 'frequency_hz',
                 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl', 'model_frequency_hz',
@@ -26,14 +27,12 @@ THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'model_thre
                      'note')
 #: The shortest dwell analysed (s): an identification needs many periods of the modes.
 MIN_DWELL_S = 1.0
-#: The step events the runner writes, and the fields each needs.
-EVENTS = {'settling', 'dwell', 'done', 'aborted'}
 BAND = (20.0, 400.0)
 
 
 def read_bag(bag: Path):
     from hgb_core import interfaces as itf
-    from hgb_sensors.bags import BagReader
+    from hgb_core.bags import BagReader
     from hgb_core.probe_codec import CodecError, decode_probe
 
     if not bag.exists():
@@ -52,34 +51,6 @@ def read_bag(bag: Path):
             st = m.msg.header.stamp
             joints.append((st.sec + 1e-9 * st.nanosec, m.log_time_ns, v * 30 / np.pi))
     return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3))
-
-
-def step_event(msg) -> dict:
-    """A step event, or ``{'malformed': reason}`` (never an exception: one bad event
-    is one failed step, the rest of the campaign is still analysed)."""
-    try:
-        e = json.loads(msg.data)
-    except (ValueError, TypeError, AttributeError) as exc:
-        return {'malformed': f'step event is not JSON text ({type(exc).__name__})'}
-    if not isinstance(e, dict):
-        return {'malformed': f'step event is a JSON {type(e).__name__}, not an object'}
-    step = e.get('step')
-    if isinstance(step, bool) or not isinstance(step, int) or step < 1:
-        return {'malformed': f'step event without a step number ({quote(step)})'}
-    if e.get('event') not in EVENTS:
-        return {'malformed': f'step {step}: unknown event {quote(e.get("event"))}', 'step': step}
-    return e
-
-
-def windows(events):
-    """Per step: (step number, its event dict, dwell start and end log times; end None: bag end)."""
-    out = {}
-    for k, (t, e) in enumerate(events):
-        if e.get('event') == 'dwell':
-            end = next((t2 for t2, e2 in events[k + 1:] if e2.get('step') == e['step'] or e2.get('event') in
-                        ('settling', 'aborted')), None)
-            out[e['step']] = (e, t, end)
-    return out
 
 
 def longest_record(blocks):
@@ -186,8 +157,8 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
 def _analyse_step(step, label, e, sel, base, pressures, joints, models, report, rows, thresholds, failures,
                   runups) -> None:
     """One step's rows (or failure), from its dwell's probe blocks."""
-    from .identify import identify
-    from .onset import instability_onset
+    from hgb_identification.identify import identify
+    from hgb_identification.onset import instability_onset
     x, y, angle, t, fs, parts = longest_record(sel)
     if x.size < MIN_DWELL_S * fs:
         failures.append({'step': step, 'label': label, 'reason': f'only {x.size / fs:.3g} s of probe data: '
@@ -227,7 +198,7 @@ def _analyse_step(step, label, e, sel, base, pressures, joints, models, report, 
         rows.append(_failed({**base, 'speed_rpm': speed}, e))
         return
     if res.ssi is not None:
-        from .plots import stabilisation_diagram
+        from hgb_identification.plots import stabilisation_diagram
         stabilisation_diagram(res, str(report / f'step_{step}'), BAND)
     predicted = models.modes(pressures, speed)
     for j, m in enumerate(res.modes, start=1):

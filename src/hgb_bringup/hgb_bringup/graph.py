@@ -4,18 +4,15 @@ time, watch it, stop it, and report (``make demo``; the graph tests).
 The PyPI ROS has no ``ros2 launch``, so this runner starts the executables that
 ``ros2 run`` would start (``install/<pkg>/lib/<pkg>/<exe>``), with the parameter
 files the launch file gives them.  The node list is read from
-``ros2_ws/launch/rig.launch.py`` (its ``NODES``), so the two cannot drift apart.
+the launch file, ``share/hgb_bringup/launch/rig.launch.py`` (its ``NODES``), so the two
+cannot drift apart.
 DDS traffic stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) in
 its own domain.
 """
 from __future__ import annotations
 
 import argparse
-import ast
 import json
-import os
-import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -23,30 +20,19 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
-from hgb_core.domains import claim as claim_domain, lock_fd
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args
+from hgb_core.domains import claim as claim_domain
 from hgb_core.provenance import path_record, provenance
-from .graph_report import format_report, verdict
 from hgb_ros.common import Param
 
-
-def repo_root() -> Path:
-    """The checkout this package was installed from (or the current directory)."""
-    here = Path(__file__).resolve()
-    for p in [Path.cwd(), *here.parents]:
-        if (p / 'ros2_ws' / 'launch' / 'rig.launch.py').exists():
-            return p
-    return Path.cwd()
+from . import paths
+from .graph_report import format_report, verdict
+from .launching import executable, read_nodes, ros_env, start_node, stop_node  # noqa: F401 - the runner's API
 
 
-def read_nodes(launch_file: Path) -> list[tuple[str, str, bool]]:
-    """The ``NODES`` tuple of a launch file, read without executing it."""
-    tree = ast.parse(Path(launch_file).read_text())
-    for node in tree.body:
-        if isinstance(node, ast.Assign) and any(getattr(t, 'id', None) == 'NODES' for t in node.targets):
-            return [tuple(x) for x in ast.literal_eval(node.value)]
-    raise ValueError(f'{launch_file}: no NODES tuple')
-
+#: The longest wait for the graph to come up before its ``--duration`` starts (s): every
+#: node's first status and a probe block (a loaded machine takes longer to start them).
+STARTUP_S = 120.0
 
 #: The graph runner's and the launch file's own settings: the ``hgb_graph`` section of a
 #: graph parameter file (not a node; ros__parameters for the uniform file format).
@@ -84,65 +70,6 @@ def discovery(params_files=()) -> tuple[str, list[str], str]:
     return rng, peers, msg
 
 
-def ros_env(install: Path, domain_id: int, base: dict | None = None, discovery_range: str = 'LOCALHOST',
-            static_peers=()) -> dict:
-    """The environment ``source install/setup.bash`` gives, plus DDS isolation
-    (LOCALHOST unless a wider range is passed: the caller's environment never widens it)."""
-    env = dict(os.environ if base is None else base)
-    install = Path(install).resolve()
-    pkgs = sorted(p for p in install.iterdir() if (p / 'share' / 'ament_index').exists() or
-                  (p / 'share' / p.name / 'package.xml').exists())
-    py = f'python{sys.version_info.major}.{sys.version_info.minor}'
-    sites = [str(p / 'lib' / py / 'site-packages') for p in pkgs]
-    env['PYTHONPATH'] = os.pathsep.join(sites + [env['PYTHONPATH']] if env.get('PYTHONPATH') else sites)
-    prefixes = [str(p) for p in pkgs]
-    if env.get('AMENT_PREFIX_PATH'):
-        prefixes.append(env['AMENT_PREFIX_PATH'])
-    env['AMENT_PREFIX_PATH'] = os.pathsep.join(prefixes)
-    env['ROS_DOMAIN_ID'] = str(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = discovery_range
-    if static_peers:
-        env['ROS_STATIC_PEERS'] = ';'.join(static_peers)
-    else:
-        env.pop('ROS_STATIC_PEERS', None)
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
-
-
-def executable(install: Path, package: str, exe: str) -> Path:
-    """Where ``ros2 run <package> <exe>`` finds the executable."""
-    return Path(install) / package / 'lib' / package / exe
-
-
-def start_node(install: Path, package: str, exe: str, env: dict, params_files=(), log=None,
-               extra_args=()) -> subprocess.Popen:
-    """Start one installed executable with its package defaults and the given parameter files."""
-    files = [Path(install) / package / 'share' / package / 'config' / f'{exe}.yaml', *map(Path, params_files)]
-    args = [str(executable(install, package, exe)), '--ros-args']
-    for f in files:
-        if f.exists():
-            args += ['--params-file', str(f)]
-    args += list(extra_args)
-    # a domain this process claimed (hgb_core.domains) stays claimed while the node lives
-    fd = lock_fd(int(env.get('ROS_DOMAIN_ID', '0')))
-    return subprocess.Popen(args, env=env, stdout=log or subprocess.DEVNULL, stderr=subprocess.STDOUT,
-                            start_new_session=True, pass_fds=() if fd is None else (fd,))
-
-
-def stop_node(proc: subprocess.Popen, timeout: float = 5.0) -> tuple[int | None, float]:
-    """SIGINT, then wait; returns (exit code or None if it had to be killed, seconds taken)."""
-    t = time.monotonic()
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-    try:
-        proc.wait(timeout)
-        return proc.returncode, time.monotonic() - t
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-        return None, time.monotonic() - t
-
-
 class Monitor:
     """In-process observer of the graph (its own rclpy context)."""
 
@@ -153,6 +80,7 @@ class Monitor:
         from std_msgs.msg import Float64MultiArray, String
 
         from hgb_core.probe_codec import CodecError, Continuity, decode_probe, table_columns
+        from hgb_core.state import InjectionState, SensorReadiness, StateError, decode
         from hgb_ros.common import own_context, qos
         self.rclpy = rclpy
         # ros_args: the tool's --ros-args (an enclave, remaps); the domain is the graph's
@@ -169,6 +97,10 @@ class Monitor:
         self.keep_samples = False
         self.tables: dict[str, dict] = {}
         self.setpoint = None
+        #: the latched state topics, decoded (None until the first; a malformed one is counted)
+        self.injection_state: InjectionState | None = None
+        self.readiness: SensorReadiness | None = None
+        self.bad_states = 0
 
         def on_diag(msg):
             for s in msg.status:
@@ -190,7 +122,19 @@ class Monitor:
         def table(name):
             return lambda msg: self.tables.__setitem__(name, {k: np.array(v) for k, v in table_columns(msg).items()})
 
+        def state(attr, kind):
+            def on_state(msg):
+                try:
+                    setattr(self, attr, decode(msg.data, kind))
+                except StateError:
+                    self.bad_states += 1
+            return on_state
+
         n = self.node
+        n.create_subscription(String, itf.INJECTION_STATE.name, state('injection_state', InjectionState),
+                              qos(itf.INJECTION_STATE, True))
+        n.create_subscription(String, itf.SENSOR_READINESS.name, state('readiness', SensorReadiness),
+                              qos(itf.SENSOR_READINESS, True))
         n.create_subscription(DiagnosticArray, itf.DIAGNOSTICS.name, on_diag, qos(itf.DIAGNOSTICS, True))
         n.create_subscription(PointCloud2, itf.PROBE.name, on_probe, qos(itf.PROBE, True))
         for s in (itf.MODEL_PREDICTION, itf.BEARING_COEFFICIENTS, itf.IDENTIFIED_MODES, itf.COMPARISON):
@@ -212,6 +156,12 @@ class Monitor:
         self.executor.shutdown()
         self.node.destroy_node()
         self.rclpy.try_shutdown(context=self.ctx)
+
+
+def rig_clearance() -> float:
+    """The rig bearing's radial clearance (m, its YAML in hgb_model): the dashboard's circle."""
+    from hgb_model.film import Bearing
+    return float(Bearing.from_file(None).clearance)
 
 
 def domain_id(text: str) -> int:
@@ -250,23 +200,24 @@ def main(argv=None) -> int:
 
 
 def _main(argv, ros_args=()) -> int:
-    root = repo_root()
     ap = Parser(prog='hgb-graph', description=__doc__.split('\n\n')[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                 epilog=ROS_ARGS_HELP + ' They apply to the runner\'s own view of the graph, not to the nodes.')
-    ap.add_argument('--params', default=str(root / 'ros2_ws' / 'config' / 'sim.yaml'),
-                    help='graph parameter file (default: ros2_ws/config/sim.yaml)')
+    ap.add_argument('--params', default=str(paths.config('sim.yaml')),
+                    help='graph parameter file (default: share/hgb_bringup/config/sim.yaml)')
     ap.add_argument('--duration', type=finite_type('--duration', 0.0, 86400.0), default=12.0,
-                    help='seconds to run the graph (default 12)')
-    ap.add_argument('--install', default=str(root / 'ros2_ws' / 'install'), help='colcon install tree')
-    ap.add_argument('--launch', default=str(root / 'ros2_ws' / 'launch' / 'rig.launch.py'),
+                    help='seconds to watch the graph once it is up, every node reporting (default 12); '
+                         '--command times count from then too')
+    ap.add_argument('--install', default=str(paths.install_tree()), help='colcon install tree')
+    ap.add_argument('--launch', default=str(paths.launch_file()),
                     help='launch file whose NODES are started')
     ap.add_argument('--domain-id', type=domain_id, default=None, metavar='0..232',
                     help='ROS domain (default: a free one of 101..232, claimed under a lock: '
                          'hgb_core.domains)')
     ap.add_argument('--command', type=parse_command, action='append', default=[],
                     metavar='SECONDS:STRATEGY', help='send an injection command at a time, e.g. 6:e')
-    ap.add_argument('--log-dir', default=None, help='write each node\'s output to DIR/<node>.log')
+    ap.add_argument('--out', '--log-dir', dest='log_dir', default=None, metavar='DIR',
+                    help='write each node\'s output to DIR/<node>.log (--log-dir: its old name)')
     ap.add_argument('--tolerance', type=finite_type('--tolerance', 0.0, 1.0), default=0.05, metavar='FRAC',
                     help='largest model-vs-identified frequency error of a good run (default 0.05: 5%%)')
     ap.add_argument('--dashboard', type=port_number, nargs='?', const=5006, default=None, metavar='PORT',
@@ -284,7 +235,7 @@ def _main(argv, ros_args=()) -> int:
                        sorted(a.command), a.log_dir, progress=not a.json, tolerance=a.tolerance,
                        dashboard=a.dashboard, ros_args=ros_args)
     if a.json:
-        report['inputs'] = provenance('hgb-graph', 'hgb_sensors', params=path_record(a.params),
+        report['inputs'] = provenance('hgb-graph', 'hgb_bringup', params=path_record(a.params),
                                       duration_s=a.duration, commands=[list(c) for c in sorted(a.command)],
                                       tolerance=a.tolerance)
         print(json.dumps(report, indent=2))
@@ -296,8 +247,10 @@ def _main(argv, ros_args=()) -> int:
 def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),
               log_dir=None, progress=False, tolerance: float = 0.05, dashboard: int | None = None,
               ros_args=()) -> dict:
-    """Start the nodes, watch for ``duration`` s (sending the timed commands), stop them;
-    with ``dashboard`` (a port) the live view runs beside them (not part of the report)."""
+    """Start the nodes, wait until the graph is up (every node's status on /diagnostics
+    and a probe block, or a node at ERROR; at most :data:`STARTUP_S`), watch it for ``duration`` s from then
+    (sending the timed commands, their times counted from then too), stop them; with
+    ``dashboard`` (a port) the live view runs beside them (not part of the report)."""
     rng, peers, disc = discovery(params_files)
     env = ros_env(install, domain, discovery_range=rng, static_peers=peers)
     if progress:
@@ -308,6 +261,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
     mon = Monitor(domain, ros_args)
     t0 = time.monotonic()
     running_setpoint, running_tables, running_status = None, {}, {}
+    startup = 0.0
     try:
         for package, exe, _ in nodes:
             log = open(Path(log_dir) / f'{exe}.log', 'wb') if log_dir else None
@@ -317,9 +271,21 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
             log = open(Path(log_dir) / 'dashboard_node.log', 'wb') if log_dir else None
             logs.append(log)
             extra['dashboard_node'] = start_node(install, 'hgb_dashboard', 'dashboard_node', env, params_files, log,
-                                                 ['-p', f'port:={dashboard}'])
+                                                 ['-p', f'port:={dashboard}', '-p', f'clearance:={rig_clearance()!r}'])
             print(f'dashboard at http://127.0.0.1:{dashboard}/ (open it in a browser while the graph runs)',
                   file=sys.stderr if not progress else sys.stdout, flush=True)
+        def up():
+            """Every node reported, and the probes stream (or a node is at ERROR: a graph
+            that will not stream, which watching longer does not mend)."""
+            reported = [v for k, v in mon.status.items() if any(k.endswith(exe) for exe in procs)]
+            return len(reported) >= len(procs) and (mon.probe_blocks > 0 or any(v[0] >= 2 for v in reported))
+        while not up() and time.monotonic() - t0 < STARTUP_S and all(p.poll() is None for p in procs.values()):
+            mon.spin(0.1)
+        startup = time.monotonic() - t0
+        if progress:
+            print(f'[{startup:5.1f} s] the graph is ' + ('up' if up() else f'not up after {startup:.0f} s') +
+                  f'; watching it {duration:g} s', flush=True)
+        t0 = time.monotonic()
         pending = list(commands)
         last_print = 0.0
         while (now := time.monotonic() - t0) < duration:
@@ -342,7 +308,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
                 log.close()
     names = {exe: next((k for k in mon.status if k.endswith(exe)), None) for exe in procs}
     report = {
-        'duration_s': duration, 'domain_id': domain, 'discovery': {'range': rng, 'static_peers': peers,
+        'duration_s': duration, 'startup_s': round(startup, 3), 'domain_id': domain, 'discovery': {'range': rng, 'static_peers': peers,
                                                                   'message': disc},
         'nodes': {exe: {'exit_code': exits[exe][0], 'stop_seconds': round(exits[exe][1], 3),
                         'diagnostics': None if names[exe] is None else

@@ -1,5 +1,5 @@
 """The campaign runner's hold on the graph: commands and watches it through its topics
-and parameter services (``hgb-campaign run``, :mod:`hgb_identification.campaign`)."""
+and parameter services (``hgb-campaign run``, :mod:`hgb_bringup.campaign`)."""
 from __future__ import annotations
 
 import json
@@ -15,7 +15,7 @@ class Driver:
 
     def __init__(self, domain_id: int, log=print, ros_args=()):
         from hgb_core import interfaces as itf
-        from hgb_sensors.graph import Monitor
+        from .graph import Monitor
         from hgb_ros.common import qos
         from rcl_interfaces.srv import SetParameters
         from sensor_msgs.msg import JointState
@@ -87,15 +87,16 @@ class Driver:
                 pass
         raise CampaignError(f'the injection did not reach {spec} within {timeout:.0f} s (is injection_node active?)')
 
-    def sensor_value(self, key: str, default: str) -> str:
-        """A value of sensor_node's last /diagnostics status (default: none yet, or the rig's)."""
-        values = next((v for k, (_, _, v) in self.mon.status.items() if k.endswith('sensor_node')), {})
-        return values.get(key, default)
-
     def sensor_up_to_date(self) -> bool:
-        """False while the twin backend runs on modes of an earlier operating point
-        (its ``twin_up_to_date`` diagnostic); other backends have no such lag."""
-        return self.sensor_value('twin_up_to_date', 'True') == 'True'
+        """sensor_node's signals are those of the present operating point (its latched
+        readiness: false while the twin runs on the modes of an earlier point)."""
+        r = self.mon.readiness
+        return r is not None and r.up_to_date
+
+    def prefetched(self, to_rpm: float) -> bool:
+        """The modes along a run-up to ``to_rpm`` are ready (the readiness of that request)."""
+        r = self.mon.readiness
+        return r is not None and abs(r.prefetch_to_rpm - to_rpm) < 0.5 and r.prefetched
 
     def close(self):
         self.mon.close()

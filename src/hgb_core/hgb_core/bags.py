@@ -29,7 +29,7 @@ import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
 from hgb_core.errors import SensorError
 
@@ -241,7 +241,7 @@ class BagFiles:
         self.metadata: list[dict] = []
         self.topics: dict[str, tuple[str, tuple]] = {}      # topic -> (msgtype, offered QoS)
         self.counts: dict[str, int] = {}
-        self.writer = None
+        self.writer: Any = None                              # rosbags.rosbag2.Writer of the open split
         self._open()
 
     def _open(self):

@@ -1,8 +1,8 @@
 """The whole hgb graph on the rig PC.
 
     source /opt/ros/jazzy/setup.bash && source ros2_ws/install/setup.bash
-    ros2 launch ros2_ws/launch/rig.launch.py                       # the rig (hardware backends)
-    ros2 launch ros2_ws/launch/rig.launch.py params_file:=ros2_ws/config/sim.yaml
+    ros2 launch hgb_bringup rig.launch.py                          # the rig (hardware backends)
+    ros2 launch hgb_bringup rig.launch.py params_file:=$(ros2 pkg prefix hgb_bringup)/share/hgb_bringup/config/sim.yaml
 
 Each node gets its package's parameter file (share/<pkg>/config/<exe>.yaml)
 and then the graph's ``params_file`` (later files win).
@@ -21,8 +21,6 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, SetEnvironmentVariable
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
-
-HERE = os.path.dirname(os.path.abspath(__file__))
 
 #: (package, executable, is a lifecycle node)
 NODES = (
@@ -71,7 +69,7 @@ def _nodes(context):
 
 def generate_launch_description():
     actions = [DeclareLaunchArgument(
-        'params_file', default_value=os.path.join(HERE, '..', 'config', 'rig.yaml'),
+        'params_file', default_value=os.path.join(get_package_share_directory('hgb_bringup'), 'config', 'rig.yaml'),
         description='graph parameter file (rig.yaml, sim.yaml or twin.yaml)'),
         OpaqueFunction(function=_nodes)]
     return LaunchDescription(actions)

@@ -14,7 +14,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from hgb_core import interfaces as itf
-from hgb_sensors.bags import BagError, BagReader
+from hgb_core.bags import BagError, BagReader
 from hgb_core.probe_codec import CodecError, ProbeBlock, decode_probe, encode_probe, rosbags_types
 
 FS, BLOCK = 10000.0, 200
@@ -177,7 +177,7 @@ def test_split_bag_is_one_bag_in_several_files(tmp_path):
     """BagFiles splits by size: several .mcap files, one merged metadata.yaml; the
     project's reader and rosbags' AnyReader both read every message once, in order."""
     from rosbags.highlevel import AnyReader
-    from hgb_sensors.bags import BagFiles
+    from hgb_core.bags import BagFiles
     types = rosbags_types(STORE)
     bag = BagFiles(tmp_path / 'split', split_bytes=2_000_000)
     bag.add_topic(itf.PROBE.name, MSGTYPE)

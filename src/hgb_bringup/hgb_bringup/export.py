@@ -18,8 +18,9 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 from hgb_core.cli_common import UsageError
+from hgb_core.provenance import path_record, provenance
+from hgb_identification.steps import step_event, windows
 
-from .campaign_report import step_event, windows
 from .errors import CampaignError
 
 FORMATS = ('mat', 'csv')
@@ -36,6 +37,8 @@ def add_parser(sub) -> None:
 def command(a) -> int:
     res = export(a.dir, a.format, a.out)
     if a.json:
+        res['inputs'] = provenance('hgb-campaign', 'hgb_bringup', command='export', format=a.format,
+                                   bag=path_record(Path(a.dir) / 'bag'))
         print(json.dumps(res, indent=2))
     else:
         for f in res['files']:
@@ -45,7 +48,7 @@ def command(a) -> int:
 
 def _read(bag: Path):
     from hgb_core.probe_codec import CodecError, decode_probe
-    from hgb_sensors.bags import BagError, BagReader
+    from hgb_core.bags import BagError, BagReader
     topics = [itf.CAMPAIGN_STEP.name, itf.PROBE.name, itf.JOINT_STATE.name, itf.INJECTION_SETPOINT.name,
               *(s.name for s in itf.ORIFICE_PRESSURE)]
     events, blocks, speed, setp, press = [], [], [], [], {k: [] for k in range(itf.N_ORIFICES)}

@@ -5,7 +5,7 @@
     hgb-campaign export DIR --format mat|csv [--out DIR] [--json]   # one file per step (export.py)
 
 ``run`` starts the graph (as hgb-graph does; default parameters: the digital
-twin, ``ros2_ws/config/twin.yaml``) or, with ``--attach``, drives a running one
+twin, ``share/hgb_bringup/config/twin.yaml``) or, with ``--attach``, drives a running one
 (the rig, in the current ROS domain), and records everything into one bag
 (DIR/bag, ``recorder_node``).  For each step of the plan it commands the
 injection, sets the speed (the simulated rig's ``sim.speed_rpm``; on the rig it
@@ -34,11 +34,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, add_measured_mode, guarded, split_ros_args
+from hgb_core.cli_common import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ROS_ARGS_HELP, Parser, UsageError,
+                                 add_measured_mode, guarded, split_ros_args)
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
 
-from . import export
+from . import export, paths
 from .campaign_driver import Driver
 from .campaign_report import analyse
 from .errors import CampaignError
@@ -177,6 +178,10 @@ def load_plan(path, supply_pa: float = 851325.0) -> list[Step]:
     return out
 
 
+#: The abort reason of a campaign stopped by Ctrl-C (exit code 130).
+INTERRUPTED = 'interrupted (Ctrl-C)'
+
+
 def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=(),
                  measured_mode: str = 'nearest') -> dict:
     """Run a plan on the graph, record it, analyse the bag (its Tables 3-4 by ``measured_mode``)."""
@@ -184,10 +189,9 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
     import signal
 
     from hgb_core.strategy import AMBIENT_PA, resolve
-    from hgb_sensors.graph import read_nodes, repo_root, ros_env, start_node, stop_node
-    root = repo_root()
-    install = root / 'ros2_ws' / 'install'
-    params = params or str(root / 'ros2_ws' / 'config' / 'twin.yaml')
+    from .graph import read_nodes, ros_env, start_node, stop_node
+    install = paths.install_tree()
+    params = params or str(paths.config('twin.yaml'))
     if not Path(params).exists():
         raise UsageError(f'--params {params} does not exist')
     steps = load_plan(plan_path, supply_of(params))        # the plan and the parameters checked first
@@ -201,7 +205,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
     env = ros_env(install, domain)
     procs = {}
     if not attach:
-        for package, exe, _ in read_nodes(root / 'ros2_ws' / 'launch' / 'rig.launch.py'):
+        for package, exe, _ in read_nodes(paths.launch_file()):
             procs[exe] = start_node(install, package, exe, env, [params])
     recorder = start_node(install, 'hgb_sensors', 'recorder_node', env, [],
                           extra_args=['-p', f'out:={out / "bag"}'])
@@ -231,9 +235,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             dwell = st.dwell_s
             if st.ramp and drv.set_sim(**{'twin.prefetch_to_rpm': st.ramp['to']}):
                 # the twin computes the run-up's modal points first, as the rig has them at once
-                drv.spin(1.2)                              # a fresh status, not the one from before
-                drv.wait(lambda: drv.sensor_value('twin_prefetched', 'True') == 'True', 180,
-                         'the simulated rig\'s modes along the run-up')
+                drv.wait(lambda: drv.prefetched(st.ramp['to']), 180, 'the simulated rig\'s modes along the run-up')
             if st.ramp:
                 dwell = abs(st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s']
                 if not drv.set_sim(**{'twin.ramp_rpm_per_s': st.ramp['rpm_per_s'], 'sim.speed_rpm': st.ramp['to']}):
@@ -247,7 +249,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
                 drv.set_sim(**{'sim.impact_period': 0.0})
             done = k
     except KeyboardInterrupt:
-        aborted = 'interrupted (Ctrl-C)'
+        aborted = INTERRUPTED
     except CampaignError as exc:
         aborted = str(exc)
     finally:
@@ -267,6 +269,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
         + '; analysing the bag')
     result = analyse(out, progress=progress, measured_mode=measured_mode)
     result['aborted'] = aborted
+    result['interrupted'] = aborted == INTERRUPTED
     return result
 
 
@@ -282,7 +285,7 @@ def main(argv=None) -> int:
         r.add_argument('plan', metavar='PLAN.yaml')
         r.add_argument('--out', required=True, metavar='DIR')
         r.add_argument('--attach', action='store_true', help='drive the running graph (the rig) in this ROS domain')
-        r.add_argument('--params', metavar='FILE', help='graph parameters (default ros2_ws/config/twin.yaml)')
+        r.add_argument('--params', metavar='FILE', help='graph parameters (default share/hgb_bringup/config/twin.yaml)')
         r.add_argument('--json', action='store_true')
         add_measured_mode(r)
         a_ = sub.add_parser('analyse', help='the report again, from the campaign bag alone')
@@ -300,8 +303,8 @@ def main(argv=None) -> int:
             res = analyse(a.dir, progress=not a.json, measured_mode=a.measured_mode)
         res['seconds'] = time.perf_counter() - t
         if a.json:
-            res['inputs'] = provenance('hgb-campaign', 'hgb_identification', command=a.command, measured_mode=a.measured_mode, **(
-                {'plan': path_record(a.plan), 'params': path_record(a.params) if a.params else 'ros2_ws/config/twin.yaml',
+            res['inputs'] = provenance('hgb-campaign', 'hgb_bringup', command=a.command, measured_mode=a.measured_mode, **(
+                {'plan': path_record(a.plan), 'params': path_record(a.params or paths.config('twin.yaml')),
                  'attach': a.attach} if a.command == 'run' else {'bag': path_record(Path(a.dir) / 'bag')}))
             print(json.dumps(res, indent=2, default=float))
         else:
@@ -309,7 +312,9 @@ def main(argv=None) -> int:
                   f'{res["seconds"]:.1f} s)')
             for f in res.get('failures', []):
                 print(f'  step {f["step"]} {f["label"]}: {f["reason"]}')
-        return 0 if not res.get('aborted') else 1
+        if res.get('aborted'):                     # the report of the steps done is written either way
+            return EXIT_INTERRUPTED if res.get('interrupted') else EXIT_FAILED
+        return EXIT_OK
     return guarded('hgb-campaign', go, (CampaignError,))
 
 

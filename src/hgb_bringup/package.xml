@@ -1,0 +1,35 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>hgb_bringup</name>
+  <version>0.1.0</version>
+  <description>The rig application: the launch file and the graph parameter files (rig, sim, twin), the graph runner hgb-graph and its report, campaigns (hgb-campaign: run, analyse, export).</description>
+  <maintainer email="hgb-rig@example.org">HGB rig toolkit developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>hgb_core</exec_depend>
+  <exec_depend>hgb_ros</exec_depend>
+  <exec_depend>hgb_sensors</exec_depend>
+  <exec_depend>hgb_injection</exec_depend>
+  <exec_depend>hgb_model</exec_depend>
+  <exec_depend>hgb_identification</exec_depend>
+  <exec_depend>hgb_dashboard</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend version_gte="3.8">python3-matplotlib</exec_depend>
+  <exec_depend version_gte="1.26">python3-numpy</exec_depend>
+  <exec_depend version_gte="1.11">python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
