@@ -5,7 +5,6 @@ reconfigured or fed hostile commands.  Each node keeps running, says what is
 wrong on /diagnostics (and keeps saying it), and never shows stale or unsafe
 state as good."""
 import signal
-import time
 
 import numpy as np
 import pytest
@@ -24,37 +23,12 @@ from hgb_ros.common import qos, setpoint_message
 from hgb_sensors.simulator import Mode, RigSimulator
 
 from paths import LAUNCH, SIM_PARAMS
+from waits import EVENT_S, repeat_until, until
 
 PACKAGES = {exe: pkg for pkg, exe, _ in read_nodes(LAUNCH)}
 FS, BLOCK = 10000.0, 200
 AMB = 101325.0
 WARN, ERROR = 1, 2            # diagnostic levels as the monitor reads them
-
-
-#: The shortest wait for an event (s): every wait returns when its event comes, and a
-#: loaded machine (the suite beside CPU tests, a busy lab PC) may take this long.
-EVENT_S = 60.0
-
-
-def until(mon, predicate, timeout, step=0.05):
-    """Spin until ``predicate()`` holds, for ``timeout`` s but never less than EVENT_S."""
-    end = time.monotonic() + max(timeout, EVENT_S)
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        mon.spin(step)
-    return predicate()
-
-
-def repeat_until(mon, action, predicate, timeout, every=0.5):
-    """Do ``action`` every ``every`` s until ``predicate`` holds (a message sent before
-    discovery matched the subscriber is lost)."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        action()
-        if until(mon, predicate, every):
-            return True
-    return predicate()
 
 
 def status_of(mon, exe):

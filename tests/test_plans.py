@@ -2,7 +2,6 @@
 starts: times up to their stated bounds, ramp rates the twin can follow, pressures
 up to the supply, booleans not taken as numbers, bounded input (no YAML alias
 bomb, no huge file), and a malformed --params file is refused at once."""
-import time
 
 import pytest
 
@@ -52,25 +51,35 @@ def test_the_shipped_plans_are_within_the_limits():
     assert LIMITS['rpm_per_s'][1] == 1e4              # sensor_node's twin.ramp_rpm_per_s range
 
 
-def test_a_yaml_bomb_and_a_huge_file_are_refused_at_once(tmp_path):
+def test_a_yaml_bomb_and_a_huge_file_are_refused_at_once(tmp_path, monkeypatch):
+    """At once, held structurally (no clock): the bomb's aliases are never expanded (no
+    YAML node is constructed), the huge file is never parsed."""
+    import hgb_core.inputs as inputs
+
+    def reached(*args, **kwargs):
+        raise AssertionError('refused, but only after the YAML was constructed')
+    monkeypatch.setattr(inputs._NoAliases, 'construct_document', reached)
     p = tmp_path / 'bomb.yaml'
     p.write_text(BOMB)
-    t = time.monotonic()
     with pytest.raises(CampaignError, match='alias'):
         load_plan(p)
+    monkeypatch.setattr(inputs, 'parse_yaml', reached)
     big = tmp_path / 'big.yaml'
     big.write_text('steps:\n' + '  - {speed_rpm: 4000, strategy: b}\n' * 40000)
     with pytest.raises(CampaignError, match='more than the limit'):
         load_plan(big)
-    assert time.monotonic() - t < 5.0
 
 
-def test_a_malformed_params_file_is_refused_before_the_graph_starts(tmp_path, capsys):
+def test_a_malformed_params_file_is_refused_before_the_graph_starts(tmp_path, capsys, monkeypatch):
+    import hgb_bringup.graph as graph
+
+    def reached(*args, **kwargs):
+        raise AssertionError('refused, but only after a node was started')
+    monkeypatch.setattr(graph, 'start_node', reached)
     params = tmp_path / 'params.yaml'
     params.write_text('sensor_node: [not, a, mapping\n')
-    t = time.monotonic()
     code = campaign_main(['run', str(plan(tmp_path, '{speed_rpm: 4000, strategy: b}')), '--out',
                           str(tmp_path / 'out'), '--params', str(params)])
-    assert code == 2 and time.monotonic() - t < 5.0
+    assert code == 2
     assert 'not valid YAML' in capsys.readouterr().err
     assert not (tmp_path / 'out').exists()                  # nothing was started or written

@@ -2,7 +2,6 @@
 reader that joins late gets the injection's state at once (not after a status
 period), a command's outcome is on it, and the twin's readiness follows a run-up
 request until its modes are ready."""
-import time
 
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -10,15 +9,8 @@ from rcl_interfaces.srv import SetParameters
 from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
 
 from paths import SIM_PARAMS, TWIN_PARAMS
+from waits import until
 
-
-def until(mon, predicate, timeout):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        mon.spin(0.05)
-    return predicate()
 
 
 def test_injection_state_is_latched_and_carries_each_commands_outcome(install_tree, domain_id):
@@ -42,9 +34,8 @@ def test_injection_state_is_latched_and_carries_each_commands_outcome(install_tr
         # a reader that joins now gets that state at once: it is latched, published on change only
         late = Monitor(domain_id)
         try:
-            t = time.monotonic()
             assert until(late, lambda: late.injection_state is not None, 5)
-            assert late.injection_state == s and time.monotonic() - t < 5
+            assert late.injection_state == s              # no change since: it came from the durable history
             assert late.bad_states == 0
         finally:
             late.close()

@@ -24,10 +24,21 @@ radius: *f
 
 
 @pytest.fixture
-def quick():
-    t = time.monotonic()
+def quick(monkeypatch):
+    """Refused at once, held structurally (no clock: the machine may be loaded): the
+    model's work never starts, neither a Reynolds film, nor the FE rotor's matrices, nor
+    the twin's model."""
+    from hgb_model.film import Reynolds
+    from hgb_model.twin import TwinModel
+
+    def reached(what):
+        def fail(*args, **kwargs):
+            raise AssertionError(f'refused, but only after the {what} was reached')
+        return fail
+    monkeypatch.setattr(Reynolds, '__init__', reached('Reynolds solver'))
+    monkeypatch.setattr(Rotor, 'matrices', reached('FE rotor assembly'))
+    monkeypatch.setattr(TwinModel, '__init__', reached('twin model'))
     yield
-    assert time.monotonic() - t < 5.0, 'refused, but not at once'
 
 
 def test_a_yaml_bomb_is_refused_in_the_bearing_and_the_rotor_file(tmp_path, quick):

@@ -113,16 +113,6 @@ def run() -> None:
 def _main(argv) -> int:
     a = build_parser().parse_args(argv)
     t0 = time.perf_counter()
-    model = TwinModel(a.rotor, a.bearing)
-    folder = None if a.no_cache else default_folder()
-    if folder is not None:
-        model.use_store(folder)
-    b = model.bm.bearing
-    if a.pressures is not None:
-        from hgb_model.film import numbers
-        pressures = feed_pressures(b, pressures=numbers(a.pressures, len(b.orifices), '--pressures'))
-    else:
-        pressures = feed_pressures(b, a.strategy)
     if a.ramp:
         start, stop, rate = a.ramp
         duration = a.duration or abs(stop - start) / rate
@@ -142,6 +132,16 @@ def _main(argv) -> int:
         writable_file(a.out, '--out')
     else:
         writable_dir(str(out.parent), '--out')
+    model = TwinModel(a.rotor, a.bearing)                 # the inputs above checked first: nothing computed
+    folder = None if a.no_cache else default_folder()
+    if folder is not None:
+        model.use_store(folder)
+    b = model.bm.bearing
+    if a.pressures is not None:
+        from hgb_model.film import numbers
+        pressures = feed_pressures(b, pressures=numbers(a.pressures, len(b.orifices), '--pressures'))
+    else:
+        pressures = feed_pressures(b, a.strategy)
     progress = None if a.json else _progress
     threshold = None
     if rate > 0:
