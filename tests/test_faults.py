@@ -195,10 +195,14 @@ def test_injection_node_publishes_its_safe_state_and_guards_its_parameters(graph
     e = [AMB, 800.5e3, AMB, 800.5e3]
     assert repeat_until(mon, lambda: mon.send_command('e'), lambda: mon.setpoint == pytest.approx(e), 10), \
         mon.setpoint
-    # who changed what: the command, its result, the publishers of the command topic
-    assert until(mon, lambda: status_of(mon, exe)[2].get('last_command') == 'e', 3)
+    # who changed what: the command, its result, the publishers of the command topic (by name
+    # once discovery has told the node the monitor's; until then DDS says _NODE_NAME_UNKNOWN_:
+    # the same command again, which changes nothing, until the audit names it)
+    assert repeat_until(mon, lambda: mon.send_command('e'),
+                        lambda: 'hgb_graph_monitor' in status_of(mon, exe)[2].get('command_publishers', ''), 60,
+                        every=1.5), status_of(mon, exe)
     vals = status_of(mon, exe)[2]
-    assert vals['last_command_result'] == 'accepted' and 'hgb_graph_monitor' in vals['command_publishers']
+    assert vals['last_command'] == 'e' and vals['last_command_result'] == 'accepted'
     # a lower supply limit than the strategy in force: refused, saying why; e stays driven
     r = _set(mon, exe, 'supply_pressure', 200000.0)
     assert not r.successful and 'strategy in force' in r.reason

@@ -179,7 +179,7 @@ def load_plan(path, supply_pa: float = 851325.0) -> list[Step]:
 
 
 #: The abort reason of a campaign stopped by Ctrl-C (exit code 130).
-INTERRUPTED = 'interrupted (Ctrl-C)'
+INTERRUPTED = 'interrupted (Ctrl-C, SIGTERM or SIGHUP)'
 
 
 def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=(),
@@ -211,7 +211,9 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
                           extra_args=['-p', f'out:={out / "bag"}'])
     drv = Driver(domain, ros_args=ros_args)
     done, aborted = 0, None
-    old = signal.signal(signal.SIGINT, lambda *_: setattr(drv, 'interrupted', True))
+    # Ctrl-C, SIGTERM and SIGHUP stop the campaign between callbacks (Driver.spin raises it)
+    stops = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    old = {sig: signal.signal(sig, lambda *_: setattr(drv, 'interrupted', True)) for sig in stops}
     t0 = time.monotonic()
     try:
         drv.wait(lambda: drv.speed_rpm is not None and drv.mon.setpoint is not None, 30,
@@ -253,7 +255,8 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
     except CampaignError as exc:
         aborted = str(exc)
     finally:
-        signal.signal(signal.SIGINT, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
         try:
             if done < len(steps):
                 drv.mark(done + 1, steps[min(done, len(steps) - 1)], 'aborted', reason=aborted or '',

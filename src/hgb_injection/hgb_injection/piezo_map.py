@@ -147,6 +147,11 @@ class Session:
         self.rclpy.try_shutdown(context=self.ctx)
 
 
+#: The longest wait past a step's dwell for the transducer's first reading (s): it publishes
+#: at 10 Hz, and a busy PC delays it.
+READING_WAIT_S = 5.0
+
+
 def measure(ses: Session, orifice: int, volts: np.ndarray, settle: float, dwell: float, supply_limit: float,
             progress=None) -> tuple[list[tuple[float, float, float]], str | None]:
     """(V, mean p, std p) per step, and why it stopped early (None: every step done)."""
@@ -158,6 +163,9 @@ def measure(ses: Session, orifice: int, volts: np.ndarray, settle: float, dwell:
         ses.spin(settle)
         t0 = time.monotonic()
         ses.spin(dwell)
+        end = time.monotonic() + READING_WAIT_S        # a dwell shorter than the readings' period (or late ones)
+        while not any(t >= t0 for t, _ in ses.samples) and time.monotonic() < end:
+            ses.spin(0.05)
         vals = np.array([p for t, p in ses.samples if t >= t0])
         if ses.injection is not None and ses.injection.held_by:
             return points, f'the injection is held by {ses.injection.held_by}: stopped at {v:g} V'
