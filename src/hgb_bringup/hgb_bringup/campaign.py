@@ -34,8 +34,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ROS_ARGS_HELP, Parser, UsageError,
-                                 add_measured_mode, guarded, split_ros_args)
+from hgb_core.cli_common import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ROS_ARGS_HELP, STOP_SIGNALS, Parser,
+                                 UsageError, add_measured_mode, guarded, split_ros_args)
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
 
@@ -212,7 +212,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
     drv = Driver(domain, ros_args=ros_args)
     done, aborted = 0, None
     # Ctrl-C, SIGTERM and SIGHUP stop the campaign between callbacks (Driver.spin raises it)
-    stops = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    stops = (signal.SIGINT, *(getattr(signal, name) for name in STOP_SIGNALS if hasattr(signal, name)))
     old = {sig: signal.signal(sig, lambda *_: setattr(drv, 'interrupted', True)) for sig in stops}
     t0 = time.monotonic()
     try:
@@ -318,7 +318,7 @@ def main(argv=None) -> int:
         if res.get('aborted'):                     # the report of the steps done is written either way
             return EXIT_INTERRUPTED if res.get('interrupted') else EXIT_FAILED
         return EXIT_OK
-    return guarded('hgb-campaign', go, (CampaignError,))
+    return guarded('hgb-campaign', go)
 
 
 if __name__ == '__main__':

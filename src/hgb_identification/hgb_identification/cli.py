@@ -23,7 +23,7 @@ from hgb_core import interfaces as itf
 from hgb_core.provenance import path_record, provenance
 from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
 
-from .identify import METHODS, IdentificationError, identify
+from .identify import METHODS, identify
 from .records import is_bag, load
 from .selection import bag_context, step_span, window_arg
 
@@ -57,7 +57,7 @@ def build_parser() -> Parser:
 
 
 def main(argv=None) -> int:
-    return guarded('hgb-identify', lambda: _main(argv), (IdentificationError,))
+    return guarded('hgb-identify', lambda: _main(argv))
 
 
 def _main(argv) -> int:

@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 
 from hgb_core.cli_common import Parser, guarded, writable_dir, writable_file
-from hgb_core.errors import HgbError
 
 from .film import cli as film_cli
 from .rotor import cli as rotor_cli
@@ -62,7 +61,7 @@ def main(argv=None) -> int:
             if value:
                 (writable_file if kind == 'file' else writable_dir)(value, '--' + option)
         return COMMANDS[a.command](a)
-    return guarded('hgb-model', run, (HgbError,))
+    return guarded('hgb-model', run)
 
 
 if __name__ == '__main__':

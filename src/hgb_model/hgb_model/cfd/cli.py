@@ -30,9 +30,9 @@ from hgb_core.cli_common import Parser, finite_type, guarded
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 from hgb_core.provenance import path_record, provenance
 from hgb_model.film import numbers
-from hgb_model.film import Bearing, BearingError
+from hgb_model.film import Bearing
 from . import turbulence as tm
-from .case import DEFAULT_CELLS, SEED_TABLE1, CaseError, CaseSpec, Counts, write_case
+from .case import DEFAULT_CELLS, SEED_TABLE1, CaseSpec, Counts, write_case
 from .results import force_report, solve_cases
 from .run import RunError, run_case
 
@@ -305,7 +305,7 @@ def _main(argv) -> int:
 
 
 def main(argv=None) -> int:
-    return guarded('hgb-cfd', lambda: _main(argv), (CaseError, BearingError, ValueError))
+    return guarded('hgb-cfd', lambda: _main(argv), (ValueError,))
 
 
 if __name__ == '__main__':

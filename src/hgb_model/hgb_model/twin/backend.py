@@ -104,6 +104,7 @@ class TwinSource(BackendBase):
             s.next_impact = s.rig.index / self.config.fs + value if value > 0 else np.inf
 
     def values(self) -> dict:
+        ready = self.readiness()                     # the diagnostics say what the readiness topic says
         cur = self.session.current
         rig = self.session.rig
         return {'mode_frequencies_hz': [round(float(abs(l)) / (2 * np.pi), 2) for l in cur.lam],
@@ -111,8 +112,8 @@ class TwinSource(BackendBase):
                 'twin_speed_rpm': cur.speed_rpm, 'twin_pressures_pa': [round(v) for v in cur.pressures],
                 'contact_samples': rig.contact_samples, 'saturated_samples': rig.saturated_samples,
                 'max_orbit_um': round(rig.max_orbit * 1e6, 2), 'clearance_um': round(self.model.clearance * 1e6, 2),
-                'points_pending': self.worker.pending, 'twin_up_to_date': self.session.up_to_date,
-                'twin_prefetched': self.prefetched}
+                'points_pending': ready.points_pending, 'twin_up_to_date': ready.up_to_date,
+                'twin_prefetched': ready.prefetched}
 
     def readiness(self) -> SensorReadiness:
         return SensorReadiness(up_to_date=bool(self.session.up_to_date), prefetched=self.prefetched,

@@ -24,13 +24,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hgb_core.strategy import StrategyError
 from hgb_core.cli_common import Parser, UsageError, end_progress, finite_type, guarded, progress_line, writable_dir, writable_file
 from hgb_core.provenance import provenance
 from hgb_model.files import file_record
 
 from hgb_model.film import BearingError, feed_pressures
-from hgb_model.rotor import RotorError
 from .model import TwinConfig, TwinModel
 from .ramp import threshold_along
 from .session import IMPULSE_NS, SPEED_STEP, TwinSession
@@ -96,7 +94,7 @@ def build_parser() -> Parser:
 
 
 def main(argv=None) -> int:
-    return guarded('hgb-twin', lambda: _main(argv), (BearingError, StrategyError, RotorError, ValueError))
+    return guarded('hgb-twin', lambda: _main(argv), (ValueError,))
 
 
 def run() -> None:
