@@ -85,7 +85,9 @@ def test_run_up_cubic_matches_exact_points_between_its_knots(twin):
         j = [int(np.argmin(np.abs(q.lam - v))) for v in e.lam]
         assert np.abs(q.lam[j] - e.lam).max() < 0.1                      # 1/s (16 mHz)
         assert np.abs(q.unb_disc - e.unb_disc).max() < 0.01 * np.abs(e.unb_disc).max()
-        assert np.abs(q.disc[j] - e.disc).max() < 1e-3 * np.abs(e.disc).max()
+        # each eigenvector up to its arbitrary phase (the cubic's shapes take the nearest knot's)
+        dot = np.sum(np.conj(e.disc) * q.disc[j], axis=1)
+        assert np.abs(q.disc[j] - e.disc * (dot / np.abs(dot))[:, None]).max() < 1e-3 * np.abs(e.disc).max()
 
 
 def test_record_is_the_same_whatever_its_blocks(twin):
@@ -100,3 +102,24 @@ def test_record_is_the_same_whatever_its_blocks(twin):
         out.append(x)
     np.testing.assert_allclose(out[0], out[1], rtol=0, atol=1e-15)
     assert np.abs(np.diff(out[0])).max() > 0
+
+
+def test_run_up_cubic_keeps_each_modes_coupling_where_its_phase_rule_flips(twin):
+    """Strategy c, 13750-17500 rpm: the 385 Hz mode's disc motion is nearly planar and
+    the points' phase rule turns its eigenvector by pi between 15000 and 16250 rpm.
+    What the contact sees of a mode is the product of its shape and participation at
+    the bearing (independent of the eigenvector's arbitrary factor): between the knots
+    it must be the exact point's (before the phases were aligned it was up to 7x off,
+    and a c run-up's touchdown diverged to 1e139 m)."""
+    m, _ = twin
+    p = feed_pressures(m.bm.bearing, 'c')
+    knots = [m.point(s, p) for s in np.arange(13750.0, 17501.0, SPEED_STEP)]
+    flips = [np.sign(np.real(np.vdot(a.bearing[4], b.bearing[4]))) for a, b in zip(knots, knots[1:])]
+    assert -1 in flips, 'the case must hold a phase flip between knots'
+    for s, w in windows(knots, [15625.0, 16000.0]):
+        q, e = interpolate(w, s), m.point(s, p)
+        j = [int(np.argmin(np.abs(q.lam - v))) for v in e.lam]
+        got = np.einsum('ri,rj->rij', q.bearing[j], q.g_bearing[j])
+        want = np.einsum('ri,rj->rij', e.bearing, e.g_bearing)
+        err = np.abs(got - want).max(axis=(1, 2)) / np.abs(want).max(axis=(1, 2))
+        assert err.max() < 0.01, (s, err)

@@ -32,7 +32,7 @@ def interpolate(points: list[ModalPoint], speed_rpm: float, lam_only: bool = Fal
         if key not in ref.memo:
             ref.memo[key] = np.argmin(np.abs(p.lam[None, :] - ref.lam[:, None]), axis=1) if p.lam.size else []
         m, st = p.stacked()
-        modal = modal + w * m[ref.memo[key]]
+        modal = modal + w * _aligned(m[ref.memo[key]], ref.stacked()[0])
         static = static + w * st
     if lam_only:
         return replace(ref, speed_rpm=float(speed_rpm), lam=modal[:, 0], memo={})
@@ -40,6 +40,23 @@ def interpolate(points: list[ModalPoint], speed_rpm: float, lam_only: bool = Fal
                   g_disc=modal[:, 5:7], g_bearing=modal[:, 7:9], e0=static[4:6].real, memo={})
     md, mb = out.modal_unbalance()            # the 1x response: its modal part exact, the rest interpolated
     out.unb_disc, out.unb_bearing = md + static[0:2], mb + static[2:4]
+    return out
+
+
+def _aligned(m: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Per-mode fields ``m`` ((r, 9), as :meth:`ModalPoint.stacked`) with each mode's
+    eigenvector phase turned to match ``ref``'s mode: an eigenvector is defined up to a
+    complex factor beta (shape beta phi, participation g / beta), and where a mode's
+    disc motion is nearly planar the point's own phase rule can flip it by pi between
+    points.  Interpolating such shapes gives a mode whose products phi g are not the
+    modes' (a contact force coupled to it as to a far stiffer or softer mode); aligned,
+    the shapes are smooth in speed and each product phi g unchanged."""
+    shapes, ref_shapes = m[:, 1:5], ref[:, 1:5]
+    dot = np.sum(np.conj(shapes) * ref_shapes, axis=1)
+    beta = np.where(np.abs(dot) > 0, dot / np.where(np.abs(dot) > 0, np.abs(dot), 1.0), 1.0)
+    out = m.copy()
+    out[:, 1:5] *= beta[:, None]
+    out[:, 5:9] /= beta[:, None]
     return out
 
 
