@@ -180,3 +180,21 @@ def test_impacts_of_the_default_impulse_are_found_and_identified(tmp_path, capsy
     found = [m['frequency_hz'] for m in got['modes']]
     for f in truth:
         assert min(abs(g / f - 1) for g in found) < 0.02, (truth, found)
+
+
+def test_strategy_c_run_up_touches_down_bounded_and_its_onset_is_found(tmp_path, capsys):
+    """Strategy c past its threshold (15578 rpm): the orbit stays bounded by the touchdown
+    (it diverged to 1e139 m when the run-up's cubic mixed eigenvector phases), and the
+    onset detector finds a forward whirl touching down within 3 % of the threshold."""
+    rec = tmp_path / 'c.npz'
+    twin = run_json(capsys, twin_main, ['--ramp', '14500:16500:100', '--strategy', 'c', '--forcing', '0.005',
+                                        '--seed', '3', '--out', str(rec), '--json'])
+    assert twin['max_orbit_m'] < 1.3 * twin['clearance_m']
+    d = np.load(rec)
+    assert np.all(np.isfinite(d['x'])) and np.all(np.isfinite(d['y']))
+    onset = instability_onset(d['x'], d['y'], float(d['fs']), d['speed_rpm'], d['angle'],
+                              touchdown_times_s=[twin['contact_time_s']])
+    assert onset.kind == 'touchdown' and onset.whirl == 'forward'
+    assert abs(onset.speed_rpm / twin['threshold_speed_rpm'] - 1) < 0.03
+    slowest = min(twin['modes'], key=lambda m: m['damping_factor'])
+    assert onset.whirl_hz == pytest.approx(slowest['frequency_hz'], rel=0.05)

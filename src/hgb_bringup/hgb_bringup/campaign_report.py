@@ -23,8 +23,10 @@ from .errors import CampaignError
 STEP_COLUMNS = ('step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode', 'frequency_hz',
                 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl', 'model_frequency_hz',
                 'model_damping_factor', 'method', 'impacts_found')
-THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'model_threshold_rpm', 'model_range_rpm',
-                     'note')
+THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'onset_sigma_rpm', 'onset_kind', 'whirl_hz',
+                     'whirl', 'growth_rate_per_s', 'model_threshold_rpm', 'model_range_rpm', 'note')
+#: The onset's fields in a thresholds row (hgb_identification.onset.Onset.to_dict's names).
+ONSET_FIELDS = ('onset_speed_rpm', 'onset_sigma_rpm', 'onset_kind', 'whirl_hz', 'whirl', 'growth_rate_per_s')
 #: The shortest dwell analysed (s): an identification needs many periods of the modes.
 MIN_DWELL_S = 1.0
 BAND = (20.0, 400.0)
@@ -38,8 +40,18 @@ def read_bag(bag: Path):
     if not bag.exists():
         raise CampaignError(f'{bag}: no campaign bag')
     reader = BagReader(bag)
-    events, blocks, joints = [], [], []
-    for m in reader.messages([itf.CAMPAIGN_STEP.name, itf.PROBE.name, itf.JOINT_STATE.name]):
+    events, blocks, joints, touchdowns = [], [], [], []
+    contacts = None
+    for m in reader.messages([itf.CAMPAIGN_STEP.name, itf.PROBE.name, itf.JOINT_STATE.name, itf.DIAGNOSTICS.name]):
+        if m.topic == itf.DIAGNOSTICS.name:
+            # the acquisition's touchdown count (the twin's contact_samples): a rise is a touchdown
+            for st in m.msg.status:
+                n = next((kv.value for kv in st.values if kv.key == 'contact_samples'), None)
+                if n is not None and n.isdigit():
+                    if contacts is not None and int(n) > contacts:
+                        touchdowns.append(m.log_time_ns * 1e-9)
+                    contacts = int(n)
+            continue
         if m.topic == itf.CAMPAIGN_STEP.name:
             events.append((m.log_time_ns, step_event(m.msg)))
         elif m.topic == itf.PROBE.name:
@@ -50,7 +62,7 @@ def read_bag(bag: Path):
         elif (v := itf.rotor_velocity(m.msg)) is not None:
             st = m.msg.header.stamp
             joints.append((st.sec + 1e-9 * st.nanosec, m.log_time_ns, v * 30 / np.pi))
-    return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3))
+    return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3)), touchdowns
 
 
 def longest_record(blocks):
@@ -99,7 +111,7 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
     out = Path(out)
     bag = out / 'bag'
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
-    damage, events, blocks, joints = read_bag(bag)
+    damage, events, blocks, joints, touchdowns = read_bag(bag)
     malformed = [e for _, e in events if 'malformed' in e]
     events = [(t, e) for t, e in events if 'malformed' not in e]
     if not events and not malformed:
@@ -129,8 +141,8 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
             rows.append(_failed(base, e))
             continue
         try:
-            _analyse_step(step, label, e, sel, base, pressures, joints, models, report, rows, thresholds,
-                          failures, runups)
+            _analyse_step(step, label, e, sel, base, pressures, (joints, touchdowns), models, report, rows,
+                          thresholds, failures, runups)
         except (CampaignError, IdentificationError, ValueError, KeyError, TypeError, np.linalg.LinAlgError) as exc:
             failures.append({'step': step, 'label': label, 'reason': f'not analysed: {type(exc).__name__}: '
                                                                     f'{quote(str(exc), 200)}'})
@@ -154,11 +166,13 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
             'bag_damage': damage.to_dict(), 'report': str(report / 'report.md')}
 
 
-def _analyse_step(step, label, e, sel, base, pressures, joints, models, report, rows, thresholds, failures,
+def _analyse_step(step, label, e, sel, base, pressures, context, models, report, rows, thresholds, failures,
                   runups) -> None:
-    """One step's rows (or failure), from its dwell's probe blocks."""
+    """One step's rows (or failure), from its dwell's probe blocks; ``context``: the bag's
+    joint states and the times (s) the acquisition reported a touchdown."""
     from hgb_identification.identify import identify
     from hgb_identification.onset import instability_onset
+    joints, touchdowns = context
     x, y, angle, t, fs, parts = longest_record(sel)
     if x.size < MIN_DWELL_S * fs:
         failures.append({'step': step, 'label': label, 'reason': f'only {x.size / fs:.3g} s of probe data: '
@@ -176,13 +190,15 @@ def _analyse_step(step, label, e, sel, base, pressures, joints, models, report, 
         if hi <= lo:
             # the onset of instability is defined on a run-up: neither it nor "stable" is a result here
             reason = f'a run-down ({lo:.0f} to {hi:.0f} rpm): the onset is analysed on run-ups only'
-            thresholds.append({**row, 'onset_speed_rpm': None, 'model_threshold_rpm': None, 'note': reason})
+            thresholds.append({**row, **dict.fromkeys(ONSET_FIELDS), 'model_threshold_rpm': None, 'note': reason})
             failures.append({'step': step, 'label': label, 'reason': reason})
             return
-        onset = instability_onset(x, y, fs, speed_t, angle)
+        onset = instability_onset(x, y, fs, speed_t, angle, touchdown_times_s=[s - t[0] for s in touchdowns
+                                                                               if t[0] <= s <= t[-1]])
         model_thr = models.threshold(pressures, lo, hi)
-        thresholds.append({**row, 'onset_speed_rpm': onset.speed_rpm, 'model_threshold_rpm': model_thr,
-                           'note': ('' if onset.speed_rpm is not None else 'no onset in the ramp')
+        found = onset.to_dict()
+        thresholds.append({**row, **{k: found[k] for k in ONSET_FIELDS}, 'model_threshold_rpm': model_thr,
+                           'note': (onset.note if onset.speed_rpm is not None else 'no onset in the ramp')
                            + ('' if model_thr is not None else f'; model stable over {lo:.0f}-{hi:.0f} rpm')})
         runups.append((step, label, onset, model_thr))
         return
@@ -202,8 +218,7 @@ def _analyse_step(step, label, e, sel, base, pressures, joints, models, report, 
         stabilisation_diagram(res, str(report / f'step_{step}'), BAND)
     predicted = models.modes(pressures, speed)
     for j, m in enumerate(res.modes, start=1):
-        same = [p for p in predicted if p.whirl == m.whirl] or predicted
-        p = min(same, key=lambda p: abs(p.frequency_hz - m.frequency_hz))
+        p = measured_mode_of(predicted, m.frequency_hz, m.whirl)        # the one rule: the model's mode of its whirl
         rows.append({**base, 'speed_rpm': speed, 'mode': j, 'frequency_hz': m.frequency_hz,
                      'frequency_std_hz': m.frequency_std_hz, 'damping_factor': m.damping_factor,
                      'damping_std': m.damping_std, 'whirl': m.whirl, 'model_frequency_hz': p.frequency_hz,
@@ -264,11 +279,14 @@ def _plots(report: Path, rows, runups) -> list[str]:
         fig, ax = plt.subplots(figsize=(8, 4))
         ax.semilogy(onset.speeds_rpm, onset.level * 1e6)
         if onset.speed_rpm:
-            ax.axvline(onset.speed_rpm, color='r', ls='--', label=f'onset {onset.speed_rpm:.0f} rpm')
+            ax.axvspan(onset.speed_rpm - onset.sigma_rpm, onset.speed_rpm + onset.sigma_rpm, color='r', alpha=0.15)
+            ax.axvline(onset.speed_rpm, color='r', ls='--', label=f'onset {onset.speed_rpm:.0f} +- '
+                       f'{onset.sigma_rpm:.0f} rpm ({onset.kind.replace("_", " ")}, {onset.whirl} whirl at '
+                       f'{onset.whirl_hz:.1f} Hz)')
         if thr:
             ax.axvline(thr, color='k', ls=':', label=f'model threshold {thr:.0f} rpm')
         ax.set_xlabel('speed (rpm)')
-        ax.set_ylabel('sub-synchronous rms (um)')
+        ax.set_ylabel('sub-synchronous whirl amplitude (um)')
         ax.set_title(f'step {step}: {label}')
         ax.legend()
         fig.tight_layout()
@@ -332,13 +350,20 @@ def _markdown(path, rows, thresholds, failures, damage, plots, measured_mode=DEF
                          f'{r["damping_factor"]:.4f} | {r["model_damping_factor"]:.4f} | '
                          f'{float(p["damping_factor"]):.4f} | {float(p["mre_damping_factor"]):.4f} |')
     if thresholds:
-        lines += ['', '## Run-ups: onset of instability', '', '| step | label | strategy | onset (rpm) | model '
-                  'threshold (rpm) |', '|---|---|---|---|---|']
+        lines += ['', '## Run-ups: onset of instability', '', 'The onset: the sub-synchronous whirl tracked at its '
+                  'own frequency steps up and holds (hgb_identification.onset); its sigma is the time the whirl is '
+                  'marginal about it, times the ramp\'s rate.', '',
+                  '| step | label | strategy | onset (rpm) | kind | whirl | growth rate (1/s) | model '
+                  'threshold (rpm) |', '|---|---|---|---|---|---|---|---|']
         for t in thresholds:
-            onset = _fmt(t['onset_speed_rpm']) or ('not analysed' if 'run-down' in t.get('note', '') else 'none')
+            onset = (f'{t["onset_speed_rpm"]:.0f} +- {t["onset_sigma_rpm"]:.0f}' if t['onset_speed_rpm'] is not None
+                     else 'not analysed' if 'run-down' in t.get('note', '') else 'none')
+            whirl = f'{t["whirl"]} {t["whirl_hz"]:.1f} Hz' if t.get('whirl_hz') else ''
+            rate = _fmt(t.get('growth_rate_per_s')) or ''
             model = _fmt(t['model_threshold_rpm']) or ('not computed' if 'run-down' in t.get('note', '')
                                                       else f'stable over {t["model_range_rpm"]}')
-            lines.append(f'| {t["step"]} | {t["label"]} | {t["strategy"]} | {onset} | {model} |')
+            lines.append(f'| {t["step"]} | {t["label"]} | {t["strategy"]} | {onset} | '
+                         f'{(t.get("onset_kind") or "").replace("_", " ")} | {whirl} | {rate} | {model} |')
     if plots:
         lines += ['', '## Plots', ''] + [f'![{p}]({p})' for p in plots]
     Path(path).write_text('\n'.join(lines) + '\n')
