@@ -198,3 +198,41 @@ def test_strategy_c_run_up_touches_down_bounded_and_its_onset_is_found(tmp_path,
     assert abs(onset.speed_rpm / twin['threshold_speed_rpm'] - 1) < 0.03
     slowest = min(twin['modes'], key=lambda m: m['damping_factor'])
     assert onset.whirl_hz == pytest.approx(slowest['frequency_hz'], rel=0.05)
+
+
+@pytest.mark.parametrize('seed', [1, 2, 3])
+def test_impacts_on_an_anisotropic_film_give_each_mode_once(tmp_path, capsys, seed):
+    """e@4000: a film whose two whirls are 20 % apart (114.1 Hz backward, 136.9 Hz
+    forward, elliptical orbits), impacts every 2 s over the default ambient force:
+    two modes, each within 1 % of the twin's frequency and 25 % of its damping, of the
+    right whirl; the decays' cross-check finds each mode once as well, within 2 %
+    (fitting x + i y found each twice, a forward and a backward pole)."""
+    rec = tmp_path / 'e.npz'
+    twin = run_json(capsys, twin_main, ['--speed', '4000', '--strategy', 'e', '--duration', '15', '--impacts', '2.0',
+                                        '--seed', str(seed), '--out', str(rec), '--json'])
+    truth = [m for m in twin['modes'] if m['frequency_hz'] < 200]
+    got = run_json(capsys, identify_main, [str(rec), '--json'])
+    assert got['impacts'] >= 5 and not got['warnings']
+    for found in (got['modes'], got['decay_modes']):
+        assert len(found) == len(truth) == 2, found
+        for m, t in zip(sorted(found, key=lambda m: m['frequency_hz']), truth):
+            assert m['whirl'] == t['whirl']
+            # the cross-check's 114 Hz mode (damping 0.093) scatters by ~1.5 % over seven decays
+            assert abs(m['frequency_hz'] / t['frequency_hz'] - 1) < 0.02
+    for m, t in zip(got['modes'], truth):                  # the estimate (SSI-cov): to the issue's limits
+        assert abs(m['frequency_hz'] / t['frequency_hz'] - 1) < 0.01
+        assert abs(m['damping_factor'] / t['damping_factor'] - 1) < 0.25, (m, t)
+
+
+def test_a_record_past_the_threshold_is_never_a_damped_mode(tmp_path, capsys):
+    """The run-up past strategy a's threshold (the issue's case: 'decay', 28 impacts,
+    damping 0.0046, no warning): no damped mode, the cause named, no impact found
+    in a whirl that has no quiet level before its jumps."""
+    rec = tmp_path / 'a.npz'
+    run_json(capsys, twin_main, ['--ramp', '10000:12000:100', '--strategy', 'a', '--out', str(rec), '--json'])
+    got = run_json(capsys, identify_main, [str(rec), '--json'])
+    assert all(m['damping_factor'] < 0 for m in got['modes'])
+    assert any(w.startswith('speed ramps') for w in got['warnings']), got['warnings']
+    assert got['impacts'] == 0
+    held = run_json(capsys, identify_main, [str(rec), '--window', '15:20', '--json'])   # the limit cycle
+    assert all(m['damping_factor'] < 0 for m in held['modes']) and held['warnings']

@@ -45,7 +45,8 @@ def build_parser() -> Parser:
     ap.add_argument('--speed', type=finite_type('--speed', 0.0), metavar='RPM',
                     help='running speed, when the record has no encoder angle')
     ap.add_argument('--method', default='auto', choices=METHODS,
-                    help='ssi (ambient), decay (impacts) or auto: decay when impacts are found (default)')
+                    help='ssi, decay (impacts) or auto: ssi, with the decays as a cross-check where impacts are '
+                         'found (default)')
     ap.add_argument('--band', type=band, default=(20.0, 400.0), metavar='LO:HI', help='Hz (default 20:400)')
     ap.add_argument('--topic', default=itf.PROBE.name, help='probe topic in a bag (default %(default)s)')
     sel = ap.add_mutually_exclusive_group()
@@ -77,6 +78,7 @@ def _main(argv) -> int:
         warnings_.append('the record spans several operating points: ' + ', '.join(spans) +
                          '; identify one with --step N or --window T0:T1')
     res = identify(rec.x, rec.y, rec.fs, a.speed, rec.angle, a.method, a.band)
+    warnings_ += res.warnings
     out = res.to_dict()
     out['record'] = {'samples': int(rec.x.size), 'sample_rate_hz': rec.fs, 'start_s': rec.t0,
                      'duration_s': rec.x.size / rec.fs, 'parts': len(records), 'load_seconds': load_s}
@@ -123,7 +125,12 @@ def format_result(o: dict) -> str:
         lines.append(f'  {m["frequency_hz"]:10.3f} {m["frequency_std_hz"]:6.3f} {m["damped_frequency_hz"]:9.3f} '
                      f'{m["damping_factor"]:8.4f} {m["damping_std"]:7.4f}  {m["whirl"]}')
     if not o['modes']:
-        lines.append('  no mode found in the band')
+        lines.append('  no mode found in the band' if not o.get('refused_modes') else
+                     '  no mode reported: the window is not one stationary operating point (see the warnings); '
+                     'its damped poles, refused: ' + ', '.join(f'{m["frequency_hz"]:.2f} Hz' for m in o['refused_modes']))
+    if o.get('decay_modes'):
+        lines.append(f'  free decays of {o["impacts"]} impacts (cross-check): ' + ', '.join(
+            f'{m["frequency_hz"]:.2f} Hz {m["damping_factor"]:.4f} {m["whirl"]}' for m in o['decay_modes']))
     if o.get('log_decrement_damping'):
         lines.append(f'  log-decrement cross-check (dominant mode): damping {np.nanmean(o["log_decrement_damping"]):.4f}')
     lines.append(f'  {o["seconds"]:.3f} s' + (f'; plots: {", ".join(o["plots"])}' if o.get('plots') else ''))

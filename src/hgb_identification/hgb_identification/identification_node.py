@@ -14,7 +14,10 @@ Never stale or false modes as good: when no probe block came for ``stale_after``
 seconds, when the window is clipped, out of range or flat-lined
 (:mod:`hgb_identification.quality`), or when an update cannot identify, the
 node publishes an empty modes table (the latched topic then says "no current
-estimate") and WARNs naming the reason.  Malformed blocks are dropped with a
+estimate") and WARNs naming the reason.  A window that is not one stationary
+operating point (a speed ramp, a growing or unsteady response:
+:mod:`hgb_identification.stationarity`) publishes only the growing modes its SSI
+found (negative damping), never a damped one, and WARNs naming the cause.  Malformed blocks are dropped with a
 WARN naming the problem; every WARN stays on /diagnostics for 10 s after it
 was last seen.
 """
@@ -166,10 +169,16 @@ class IdentificationNode(Node):
                 else:
                     self.last = res
                     excluded, n_modes = res.excluded_harmonics_hz, len(res.modes)
-                    self.pub_modes.publish(make_cloud(self.types, modes_table(res.modes, x.size / fs),
-                                                      self.window.end_stamp_ns, itf.FRAME_DISC))
-                    self.published = True
+                    if res.modes:               # a non-stationary window keeps only its growing modes
+                        self.pub_modes.publish(make_cloud(self.types, modes_table(res.modes, x.size / fs),
+                                                          self.window.end_stamp_ns, itf.FRAME_DISC))
+                        self.published = True
+                    else:
+                        self.withdraw()
                     msg += f'; {n_modes} modes identified'
+                    if res.warnings:            # growing, ramping or unsteady: never shown as damped modes
+                        level = WARN
+                        msg += f' (damped poles of {len(res.refused)} refused): ' + '; '.join(res.warnings)
             else:
                 self.withdraw()         # a new record is filling: the old one's modes are not current
         self.status.update(level, msg, window_fill=self.window.fill, window_samples=x.size,

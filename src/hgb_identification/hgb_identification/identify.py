@@ -4,10 +4,21 @@ point the CLI and the node share.
 Steps: detrend; synchronous harmonics (1x, 2x) removed by order tracking when the
 shaft phase is known (encoder angle, or a given speed), else found in the data
 as narrow spectral lines in a 1 : 2 ratio; anti-alias filter and decimation to
-the band; then SSI-cov (ambient excitation) or matrix-pencil fits of free decays
-(impacts), or ``auto``: decays where at least two impacts are found, SSI
-otherwise.  Poles at k x running speed with near-zero damping are excluded:
-they are what is left of the harmonics, not modes.
+the band; then SSI-cov, or matrix-pencil fits of free decays (impacts), or
+``auto``: SSI-cov, with the decays fitted beside it as a cross-check where at least
+two impacts are found.  SSI-cov needs a white input, not an ambient one: impacts at
+distinct times are uncorrelated at its lags (milliseconds), so a record with
+impacts and the ambient force is one for it, and its estimate does not take the
+ambient response that goes on during a decay for a slower decay (on the twin at
+e@4000, eight seeds: damping within 10 % against the decays' 21-39 %).  Poles at
+k x running speed with near-zero damping are excluded: they are what is left of
+the harmonics, not modes.
+
+Every window is tested for stationarity (:mod:`.stationarity`: the speed's span,
+the amplitude's trend); one that fails, or whose SSI finds a growing mode, reports
+only its growing modes (negative damping), with a warning naming the cause, and
+its damped poles as ``refused``: never a damped mode from a growing or ramping
+window.  (With impacts the amplitude varies by design: only the speed's test.)
 """
 from __future__ import annotations
 
@@ -15,12 +26,14 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from hgb_core.modal import TWO_PI
 
 from hgb_identification import decay as dk
 from .preprocess import (decimate, decimation_factor, detrend, estimate_line, remove_harmonics, running_speed_hz,
                          shaft_phase)
 from hgb_core.errors import IdentificationError  # noqa: F401  (the layer's error: input that cannot be identified)
 from .ssi import IdentifiedMode, SSIResult, clusters, dominant_lines, ssi_cov
+from . import stationarity
 
 METHODS = ('auto', 'ssi', 'decay')
 
@@ -38,9 +51,16 @@ class Result:
     decays: list[list] = field(default_factory=list)
     log_decrement: list[float] = field(default_factory=list)
     z: np.ndarray | None = None
+    stationarity: stationarity.Stationarity | None = None
+    warnings: list[str] = field(default_factory=list)
+    refused: list[IdentifiedMode] = field(default_factory=list)     # damped modes of a non-stationary window
+    decay_modes: list[IdentifiedMode] = field(default_factory=list)  # auto: the decays' cross-check
 
     def to_dict(self) -> dict:
-        return {'modes': [m.to_dict() for m in self.modes], 'method': self.method,
+        return {'modes': [m.to_dict() for m in self.modes], 'method': self.method, 'warnings': self.warnings,
+                'refused_modes': [m.to_dict() for m in self.refused],
+                'decay_modes': [m.to_dict() for m in self.decay_modes],
+                'stationarity': None if self.stationarity is None else self.stationarity.to_dict(),
                 'excluded_harmonics_hz': self.excluded_harmonics_hz, 'running_speed_hz': self.running_speed_hz,
                 'sample_rate_used_hz': self.fs_used, 'impacts': len(self.impacts),
                 'log_decrement_damping': self.log_decrement, 'seconds': self.seconds}
@@ -71,6 +91,7 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
     phase = shaft_phase(X.shape[0], fs, speed_rpm, angle, fit_step=q)
     f_run = None
     excluded = []
+    measured_phase = phase if angle is not None and np.all(np.isfinite(angle)) else None   # the speed's test
     if phase is None:
         f_run, phase = _speed_from_lines(X, fs, band)
     else:
@@ -83,20 +104,35 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
         excluded = [k * f_run for k in harmonics if k * f_run < fs / 2]
     Xd, fsd, _ = decimate(X, fs, hi)
     z = Xd[:, 0] + 1j * Xd[:, 1]
+    st = stationarity.check(Xd, fsd, None if measured_phase is None else measured_phase[::q][:Xd.shape[0]])
 
     def veto(f, zeta):
         return any(abs(f - h) < max(0.005 * h, 0.5) and zeta < 0.01 for h in excluded)
 
     impacts = dk.detect_impacts(z, fsd) if method in ('auto', 'decay') else []
-    use = method if method != 'auto' else ('decay' if len(impacts) >= 2 else 'ssi')
-    res = Result([], use, excluded, f_run, fsd, z=z, impacts=impacts)
+    use = 'ssi' if method == 'auto' else method
+    res = Result([], use, excluded, f_run, fsd, z=z, impacts=impacts, stationarity=st)
+    if use == 'decay' and not impacts:
+        raise IdentificationError('no impacts found in the record (method decay)')
+    if len(impacts) >= 2 or use == 'decay':
+        decay_modes, res.decays, res.log_decrement = _decays(z, fsd, impacts, band, veto)
+        if use == 'decay':
+            res.modes = decay_modes
+        else:
+            res.decay_modes = decay_modes
     if use == 'ssi':
         res.ssi = ssi_cov(Xd, fsd, block_rows=block_rows, max_order=max_order, band=band, excluded=veto)
         res.modes = res.ssi.modes
-    else:
-        if not impacts:
-            raise IdentificationError('no impacts found in the record (method decay)')
-        res.modes, res.decays, res.log_decrement = _decays(z, fsd, impacts, band, veto)
+    # impacts make the level vary by design: then only the speed's test applies
+    res.warnings = [w for w in st.warnings if not impacts or w.startswith('speed')]
+    for m in res.modes:
+        if m.damping_factor < 0:
+            res.warnings.append(f'growing response: the mode at {m.frequency_hz:.2f} Hz has damping '
+                                f'{m.damping_factor:.4f} (it grows at {-m.damping_factor * TWO_PI * m.frequency_hz:.2f} 1/s)')
+    if res.warnings:
+        # a window that is not one stationary operating point: no damped mode is reported from it
+        res.refused = [m for m in res.modes if m.damping_factor >= 0]
+        res.modes = [m for m in res.modes if m.damping_factor < 0]
     res.seconds = time.perf_counter() - t0
     return res
 
@@ -118,24 +154,69 @@ def _speed_from_lines(X, fs, band):
     return f1, 2 * np.pi * f1 * t
 
 
+def decay_modes(poles, n_impacts: int, rel: float = 0.02, k_sigma: float = 2.5) -> list[dict]:
+    """The decays' poles (forward and backward parts, see :mod:`.decay`) grouped into
+    physical modes: each whirl's parts clustered by frequency (single linkage within
+    ``rel``), a cluster found in at least half the impacts (and two) kept; then a
+    forward and a backward cluster are one elliptical mode's two parts where their
+    median frequency and damping agree within ``k_sigma`` of their combined standard
+    errors over the impacts (plus 0.5 % and 10 %): two modes of opposite whirl stay
+    two where their eigenvalues differ beyond their scatter.  Per mode: its parts'
+    poles (``forward``, ``backward``: lists, one possibly empty)."""
+    def stats(g):
+        f = np.array([p.frequency_hz for p in g])
+        z = np.array([p.damping_factor for p in g])
+        n = len(g)
+        se = (lambda v: float(v.std(ddof=1) / np.sqrt(n)) if n > 1 else float('inf'))
+        return float(np.median(f)), se(f), float(np.median(z)), se(z)
+    kept = [g for g in clusters(poles, rel, lambda p: p.whirl) if len(g) >= max(2, n_impacts // 2)]
+    fwd = [g for g in kept if g[0].whirl == 'forward']
+    bwd = [g for g in kept if g[0].whirl == 'backward']
+    out = []
+    for g in sorted(fwd, key=len, reverse=True):
+        f, sf, z, sz = stats(g)
+        best = None
+        for k, h in enumerate(bwd):
+            f2, sf2, z2, sz2 = stats(h)
+            if (abs(f - f2) < k_sigma * np.hypot(sf, sf2) + 0.005 * f
+                    and abs(z - z2) < k_sigma * np.hypot(sz, sz2) + 0.1 * z
+                    and (best is None or abs(f - f2) < best[1])):
+                best = (k, abs(f - f2))
+        out.append({'forward': g, 'backward': bwd.pop(best[0]) if best else []})
+    out += [{'forward': [], 'backward': h} for h in bwd]
+    return out
+
+
+def _wmedian(v: np.ndarray, w: np.ndarray) -> float:
+    """The weighted median of v (weights w >= 0)."""
+    order = np.argsort(v)
+    c = np.cumsum(w[order])
+    return float(v[order][np.searchsorted(c, 0.5 * c[-1])])
+
+
 def _decays(z, fs, impacts, band, veto):
     per = []
     for s in impacts:
         poles = [p for p in dk.fit_decay(z, fs, s, band=band) if not veto(p.frequency_hz, p.damping_factor)]
         per.append(poles)
     modes = []
-    for g in clusters([p for ps in per for p in ps], 0.02, lambda p: p.whirl):
-        if len(g) < max(2, len(impacts) // 2):
-            continue
+    for parts in decay_modes([p for ps in per for p in ps], len(impacts)):
+        g = parts['forward'] + parts['backward']
+        # one eigenvalue: the parts' estimates weighted by their power (the stronger part is the better fit)
+        w = np.array([p.amplitude ** 2 for p in g])
         f = np.array([p.frequency_hz for p in g])
         zt = np.array([p.damping_factor for p in g])
-        fd = np.array([abs(p.damped_frequency_hz) for p in g])
-        n, whirl = len(g), g[0].whirl
-        shape = np.array([1.0, -1j if whirl == 'forward' else 1j])
-        modes.append(IdentifiedMode(float(np.median(f)), float(np.median(fd)), float(np.median(zt)), whirl,
-                                    float(f.std(ddof=1) / np.sqrt(n)) if n > 1 else float('nan'),
-                                    float(zt.std(ddof=1) / np.sqrt(n)) if n > 1 else float('nan'),
-                                    shape, 0, n))
+        fd = np.array([p.damped_frequency_hz for p in g])
+        n = max(len(parts['forward']), len(parts['backward']))
+        fwd_power = sum(p.amplitude ** 2 for p in parts['forward'])
+        sense = float((2 * fwd_power - w.sum()) / w.sum())
+        top = lambda ps: max(ps, key=lambda p: p.amplitude).shape if ps else np.zeros(2, complex)  # noqa: E731
+        shape = top(parts['forward']) + top(parts['backward'])          # (u, v) of the two strongest parts
+        modes.append(IdentifiedMode(_wmedian(f, w), _wmedian(fd, w), _wmedian(zt, w),
+                                    'forward' if sense >= 0 else 'backward',
+                                    float(f.std(ddof=1) / np.sqrt(n)) if len(g) > 1 else float('nan'),
+                                    float(zt.std(ddof=1) / np.sqrt(n)) if len(g) > 1 else float('nan'),
+                                    shape / np.linalg.norm(shape), 0, n, sense))
     modes.sort(key=lambda m: m.frequency_hz)
     logdec = []
     if modes:

@@ -68,8 +68,8 @@ def decay_plot(res, folder, length_s: float = 0.4) -> str:
         ax.plot(t * 1e3, seg.real * 1e6, color='0.3', lw=0.8, label='x (measured)')
         if poles:
             lam = np.array([p.eigenvalue for p in poles])
-            B = np.exp(np.outer(t, lam))
-            a, *_ = np.linalg.lstsq(B, seg, rcond=None)
+            B = np.exp(np.outer(t, np.concatenate([lam, np.conj(lam)])))      # each mode a real oscillation
+            a, *_ = np.linalg.lstsq(B, seg.real.astype(complex), rcond=None)
             ax.plot(t * 1e3, (B @ a).real * 1e6, color='tab:red', lw=0.8, ls='--', label='fit')
         ax.set_ylabel('x (um)')
         ax.legend(fontsize=7, loc='upper right')

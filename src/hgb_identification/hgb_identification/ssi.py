@@ -13,7 +13,7 @@ x + i y response turns from +x towards +y).
 
 Physical poles are those stable across model orders (frequency within 1%,
 damping within 10% + 0.005, MAC above 0.95 against a pole of the next lower order) with
-damping inside [zeta_min, zeta_max]; stable poles are clustered by frequency and
+|damping| inside [zeta_min, zeta_max] (a negative damping is a growing mode, reported as such); stable poles are clustered by frequency and
 a cluster that holds at least ``min_fraction`` of the orders is a mode.  Its
 estimate is the median over the cluster's poles (all its model orders) of the
 frequency, damped frequency, damping factor and whirl sense; its uncertainty is the block
@@ -154,14 +154,14 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
     for n in orders:
         cur = poles_at_order(U, S, n, l, fs, Vt)
         for p in cur:
-            ok = zeta_bounds[0] <= p.damping_factor <= zeta_bounds[1]
+            ok = zeta_bounds[0] <= abs(p.damping_factor) <= zeta_bounds[1]      # growing poles too
             if band:
                 ok &= band[0] <= p.frequency_hz <= band[1]
             if not ok:
                 continue
             for q in prev:
                 if (abs(q.frequency_hz - p.frequency_hz) < 0.01 * p.frequency_hz
-                        and abs(q.damping_factor - p.damping_factor) < 0.1 * p.damping_factor + 0.005
+                        and abs(q.damping_factor - p.damping_factor) < 0.1 * abs(p.damping_factor) + 0.005
                         and mac(q.shape, p.shape) > 0.95):
                     p.stable = True
                     break

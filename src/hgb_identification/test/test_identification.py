@@ -56,13 +56,21 @@ def test_order_tracking_with_encoder_angle_and_drifting_speed():
     x, y, truth = record(A, B, FS, 60, 7, harmonic_rpm=None)
     t = np.arange(x.size) / FS
     amp = np.std(x)
-    rpm = 6300.0 + 300.0 * t / t[-1]                        # 105 -> 110 Hz over the record
-    phase = 2 * np.pi * np.cumsum(rpm / 60) / FS
-    x = x + 3 * amp * np.cos(phase) + amp * np.cos(2 * phase)
-    y = y + 3 * amp * np.sin(phase) + amp * np.sin(2 * phase)
     counts = 1024
-    angle = np.floor(np.mod(phase, 2 * np.pi) / (2 * np.pi / counts)) * (2 * np.pi / counts)
-    check(identify(x, y, FS, angle=angle, method='ssi'), truth)
+    for drift in (120.0, 300.0):
+        rpm = 6300.0 + drift * t / t[-1]                   # 105 -> 107 (110) Hz over the record
+        phase = 2 * np.pi * np.cumsum(rpm / 60) / FS
+        xs = x + 3 * amp * np.cos(phase) + amp * np.cos(2 * phase)
+        ys = y + 3 * amp * np.sin(phase) + amp * np.sin(2 * phase)
+        angle = np.floor(np.mod(phase, 2 * np.pi) / (2 * np.pi / counts)) * (2 * np.pi / counts)
+        res = identify(xs, ys, FS, angle=angle, method='ssi')
+        if drift < 126.0:                                   # within 2 % of the speed: one operating point
+            check(res, truth)
+        else:                                               # a drift that moves a gas film's modes: refused
+            assert not res.modes and len(res.refused) == 2
+            # the quarters' mean speeds, 6300 + 300 (1/8 .. 7/8)
+            assert len(res.warnings) == 1 and res.warnings[0].startswith('speed ramps'), res.warnings
+            assert np.allclose(res.stationarity.speeds_rpm, 6300.0 + 300.0 * np.array([1, 3, 5, 7]) / 8, atol=2.0)
 
 
 @pytest.mark.parametrize('zeta', [0.02, 0.15])
@@ -73,7 +81,12 @@ def test_free_decays_after_impacts(zeta, seed):
     x, y, truth = record(A, B, FS, 12, seed, harmonic_rpm=6000.0, impacts=impacts, impact_velocity=3000.0,
                          ambient=0.05)
     res = identify(x, y, FS, speed_rpm=6000.0, method='auto')
-    assert res.method == 'decay' and len(res.impacts) == len(impacts)
+    # auto: SSI-cov over the record (the impacts a white input to it), the decays as its cross-check
+    assert res.method == 'ssi' and len(res.impacts) == len(impacts)
+    check(res, truth)
+    check(type(res)(res.decay_modes, 'decay', [], None, res.fs_used), truth)
+    res = identify(x, y, FS, speed_rpm=6000.0, method='decay')
+    assert res.method == 'decay' and not res.decay_modes
     check(res, truth)
     # the logarithmic decrement agrees roughly (two modes beat in |z|)
     assert np.nanmedian(res.log_decrement) == pytest.approx(zeta, rel=0.25)
@@ -91,3 +104,38 @@ def test_bad_records_are_named(kwargs, message):
     y = np.random.default_rng(1).standard_normal(x.size)
     with pytest.raises(IdentificationError, match=message):
         identify(x, y, FS, **kwargs)
+
+
+def impacts_record(modes, seconds=8.0, period=1.0, seed=4, noise=2e-8):
+    """x, y of free decays every ``period`` s of the given modes, each (f_hz, zeta, u, v):
+    per impact a random complex modal amplitude c, z = c (u + i v) e^{lambda t} +
+    conj(c) conj(u - i v) e^{conj(lambda) t} (the real x, y of shape (u, v))."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * FS)
+    t = np.arange(n) / FS
+    z = np.zeros(n, complex)
+    for t0 in np.arange(0.5, seconds - 0.5, period):
+        k0 = int(t0 * FS)
+        tau = t[k0:] - t[k0]
+        for f, zeta, u, v in modes:
+            w = 2 * np.pi * f
+            lam = -zeta * w + 1j * w * np.sqrt(1 - zeta ** 2)
+            c = 1e-5 * (rng.standard_normal() + 1j * rng.standard_normal())
+            z[k0:] += c * (u + 1j * v) * np.exp(lam * tau) + np.conj(c * (u - 1j * v)) * np.exp(np.conj(lam) * tau)
+    z += noise * (rng.standard_normal(n) + 1j * rng.standard_normal(n))
+    return z.real, z.imag
+
+
+def test_an_elliptical_mode_is_one_mode_and_close_circular_modes_of_opposite_whirl_two():
+    from hgb_core.modal import whirl_sense
+    # one ellipse (axes 1 : 0.35, tilted): both its whirl parts in z, a single physical mode
+    u, v = 1.0, -0.35j * np.exp(0.4j)                     # u + i v the larger: a forward ellipse
+    x, y = impacts_record([(114.0, 0.06, u, v)])
+    res = identify(x, y, FS, speed_rpm=0.0, method='decay')
+    (m,) = res.modes
+    assert m.frequency_hz == pytest.approx(114.0, rel=0.005) and m.damping_factor == pytest.approx(0.06, rel=0.1)
+    assert m.whirl == 'forward' and m.whirl_sense == pytest.approx(whirl_sense(u, v), abs=0.05)
+    # two circular modes 5 % apart, of opposite whirls and their own damping: two modes
+    x, y = impacts_record([(119.4, 0.07, 1.0, -1j), (125.2, 0.045, 1.0, 1j)])     # (1, -i): forward
+    res = identify(x, y, FS, speed_rpm=0.0, method='decay')
+    assert [(round(m.frequency_hz), m.whirl) for m in res.modes] == [(119, 'forward'), (125, 'backward')]

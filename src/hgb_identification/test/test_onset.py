@@ -2,10 +2,13 @@
 whose real part rises linearly through zero at a known time as the speed ramps
 (``d eta / dt = (sigma(t) + i omega) eta + white force``, exact per sample), its
 amplitude bounded by a saturation (a limit cycle) or not (growth to the record's
-end), forward or backward; and a record whose mode stays damped (no onset)."""
+end), forward or backward; and a record whose mode stays damped (no onset).  And
+hgb-identify's identification of such records: never a damped mode from a growing
+or ramping window."""
 import numpy as np
 import pytest
 
+from hgb_identification.identify import identify
 from hgb_identification.onset import KINDS, instability_onset
 
 FS = 2000.0
@@ -13,7 +16,7 @@ RATE = 100.0                      # rpm/s
 
 
 def runup(t_on=11.0, kappa=1.5, f_hz=78.0, seconds=20.0, a_max=25e-6, whirl=+1, sigma_floor=-6.0, seed=0,
-          unbalance=3e-6):
+          unbalance=3e-6, rate=RATE):
     """x, y (m), speed (rpm), angle (rad) of a 10000 rpm + RATE t run-up whose mode's
     real part is ``max(kappa (t - t_on), sigma_floor)`` (1/s): zero at ``t_on``."""
     rng = np.random.default_rng(seed)
@@ -30,7 +33,7 @@ def runup(t_on=11.0, kappa=1.5, f_hz=78.0, seconds=20.0, a_max=25e-6, whirl=+1, 
             e *= a_max / abs(e)                              # the nonlinearity bounding the whirl
         eta[k] = e
     z = eta if whirl > 0 else np.conj(eta)
-    speed = 10000.0 + RATE * t
+    speed = 10000.0 + rate * t
     phase = 2 * np.pi * np.cumsum(speed / 60) / FS
     z = z + unbalance * np.exp(1j * phase)                   # the 1x line the detector removes
     noise = 5e-8 * rng.standard_normal((2, n))
@@ -77,3 +80,18 @@ def test_a_mode_that_stays_damped_gives_no_onset(seed):
     x, y, speed, angle = runup(t_on=20.0 + 0.5 / 1.5, seed=seed)
     o = instability_onset(x, y, FS, speed, angle)
     assert o.kind == 'none' and o.speed_rpm is None and o.sigma_rpm is None
+
+
+@pytest.mark.parametrize('case', ['held speed', 'run-up'])
+def test_identify_never_reports_a_damped_mode_for_a_growing_response(case):
+    """A mode growing at 0.8 1/s (damping -0.0016) throughout at a held speed, and a
+    run-up through the threshold: whatever the SSI finds, no positive damping is
+    reported, and a warning names the cause."""
+    if case == 'held speed':
+        x, y, speed, angle = runup(kappa=0.0, sigma_floor=0.8, seconds=8.0, a_max=None, rate=0.0)
+    else:
+        x, y, speed, angle = runup(t_on=4.0, seconds=8.0, a_max=None)
+    res = identify(x, y, FS, angle=angle, method='auto')
+    assert all(m.damping_factor < 0 for m in res.modes), [m.to_dict() for m in res.modes]
+    assert res.warnings and any(w.startswith(('growing response', 'speed ramps')) for w in res.warnings)
+    assert res.method == 'ssi' and not res.impacts
