@@ -41,22 +41,27 @@ class CampaignBag:
         self.bag.write(itf.CAMPAIGN_STEP.name, self.t_ns, bytes(STORE.serialize_cdr(msg, STRING)))
         self.t_ns += 1000
 
-    def probe(self, seconds: float) -> None:
-        for _ in range(int(round(seconds * FS / BLOCK))):
+    def probe(self, seconds: float, record=None) -> None:
+        """``seconds`` of probe blocks: the simulated rig's, or ``record``'s (x, y, angle at FS)."""
+        for k in range(int(round(seconds * FS / BLOCK))):
             first = self.sim.index
-            x, y, angle = self.sim.step(BLOCK)
+            if record is None:
+                x, y, angle = self.sim.step(BLOCK)
+            else:
+                x, y, angle = (v[k * BLOCK:(k + 1) * BLOCK] for v in record)
+                self.sim.index += BLOCK
             b = ProbeBlock(self.t_ns, FS, first, x, y, angle)
             self.bag.write(itf.PROBE.name, self.t_ns, bytes(STORE.serialize_cdr(encode_probe(b, self.types), CLOUD)))
             self.t_ns += int(BLOCK / FS * 1e9)
 
-    def step(self, k, label, strategy='b', seconds=12.0, **extra) -> None:
+    def step(self, k, label, strategy='b', seconds=12.0, record=None, **extra) -> None:
         body = {'step': k, 'label': label, 'strategy': strategy, 'settle_s': 0.0, 'dwell_s': seconds,
                 'impacts': 0.0, **extra}
         if 'ramp' not in extra:
             body['speed_rpm'] = 4000.0
         self.event({**body, 'event': 'settling'})
         self.event({**body, 'event': 'dwell', 'dwell_s': seconds})
-        self.probe(seconds)
+        self.probe(seconds, record)
         self.event({**body, 'event': 'done'})
 
     def close(self):
@@ -120,3 +125,27 @@ def test_a_bag_without_steps_says_so_and_exits_2(tmp_path, capsys):
         analyse(tmp_path / 'camp')
     assert campaign_main(['analyse', str(tmp_path / 'camp')]) == 2
     assert 'no campaign step events' in capsys.readouterr().err
+
+
+def test_impacts_at_e4000_pair_each_identified_mode_with_the_models_own(tmp_path, capsys):
+    """The issue's e@4000 with impacts on the twin (its truth: the model's modes at the
+    same point, 114.1 Hz backward and 136.9 Hz forward): steps.csv has two modes, each
+    beside the model's mode of its whirl (hgb_core.modal.measured_mode), within 1 %;
+    the report once paired 113.04 forward with 136.93 and 136.72 backward with 114.13."""
+    import numpy as np
+    from hgb_model.twin.cli import main as twin_main
+    rec = tmp_path / 'e.npz'
+    assert twin_main(['--speed', '4000', '--strategy', 'e', '--duration', '15', '--impacts', '2.0', '--fs', str(FS),
+                      '--seed', '5', '--out', str(rec), '--json']) == 0
+    capsys.readouterr()
+    d = np.load(rec)
+    c = CampaignBag(tmp_path / 'camp' / 'bag')
+    c.step(1, 'e@4000', strategy='e', seconds=15.0, record=(d['x'], d['y'], d['angle']), impacts=2.0)
+    c.close()
+    analyse(tmp_path / 'camp')
+    got = sorted(rows(tmp_path / 'camp' / 'report' / 'steps.csv'), key=lambda r: float(r['frequency_hz']))
+    assert [r['whirl'] for r in got] == ['backward', 'forward'], got
+    for r, model in zip(got, (114.13, 136.93)):
+        assert float(r['model_frequency_hz']) == pytest.approx(model, rel=2e-3)
+        assert float(r['frequency_hz']) == pytest.approx(float(r['model_frequency_hz']), rel=0.01)
+        assert int(r['impacts_found']) >= 5
