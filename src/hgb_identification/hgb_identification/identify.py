@@ -104,14 +104,13 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
         excluded = [k * f_run for k in harmonics if k * f_run < fs / 2]
     Xd, fsd, _ = decimate(X, fs, hi)
     z = Xd[:, 0] + 1j * Xd[:, 1]
-    st = stationarity.check(Xd, fsd, None if measured_phase is None else measured_phase[::q][:Xd.shape[0]])
 
     def veto(f, zeta):
         return any(abs(f - h) < max(0.005 * h, 0.5) and zeta < 0.01 for h in excluded)
 
     impacts = dk.detect_impacts(z, fsd) if method in ('auto', 'decay') else []
     use = 'ssi' if method == 'auto' else method
-    res = Result([], use, excluded, f_run, fsd, z=z, impacts=impacts, stationarity=st)
+    res = Result([], use, excluded, f_run, fsd, z=z, impacts=impacts)
     if use == 'decay' and not impacts:
         raise IdentificationError('no impacts found in the record (method decay)')
     if len(impacts) >= 2 or use == 'decay':
@@ -123,6 +122,11 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
     if use == 'ssi':
         res.ssi = ssi_cov(Xd, fsd, block_rows=block_rows, max_order=max_order, band=band, excluded=veto)
         res.modes = res.ssi.modes
+    # the amplitude's test at the scatter of the slowest damped mode found
+    damped = [m for m in res.modes if m.damping_factor > 0]
+    tau = max((1 / (m.damping_factor * TWO_PI * m.frequency_hz) for m in damped), default=0.0)
+    res.stationarity = st = stationarity.check(Xd, fsd, None if measured_phase is None else
+                                               measured_phase[::q][:Xd.shape[0]], tau_s=tau)
     # impacts make the level vary by design: then only the speed's test applies
     res.warnings = [w for w in st.warnings if not impacts or w.startswith('speed')]
     for m in res.modes:

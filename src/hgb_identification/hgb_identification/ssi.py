@@ -20,10 +20,20 @@ frequency, damped frequency, damping factor and whirl sense; its uncertainty is 
 jackknife: the record is cut into ``n_blocks`` blocks, and the identification at
 that order is repeated with each block's covariance left out.  A cluster that
 carries less than ``min_contribution`` of the output covariance is noise fitted at
-a few orders, not a mode: pole r's share of R_1 = C G is
+a few orders, unless the record's blocks agree on it: pole r's share of R_1 = C G is
 ``|| (C psi_r) (psi^-1 G)_r ||_F / || R_1 ||_F`` (G the last block column of the
 controllability matrix S^1/2 V^T).  On the simulated rig real modes carry 0.37-0.6
-of it, the noise clusters that pass the stability checks 0.003-0.015.  A nearly
+of it, the noise clusters that pass the stability checks 0.003-0.015.  But the share
+is relative to the strongest mode, not to the noise: on displacement probes the first
+mode dominates, and a second mode 30 dB under it and 15 dB over the noise carries
+1e-4-1e-3 (ROSS-made records, ``benchmarks/bench_identification_ross.py``).  So a
+cluster under ``min_contribution`` (down to ``min_share``) is kept where the
+jackknife's deviations of its frequency and damping are under ``max_jackknife`` x its
+half-power half-bandwidth (zeta f) and x its damping: a mode the data determine
+better than its own bandwidth (the ROSS records' weak modes: at most 0.3; the
+simulated rig's noise clusters: 1.1 and more).  A growing mode (negative damping)
+must carry ``min_contribution``: it dominates the record it grows in, and the SSI's
+noise poles past a few orders are as often growing as damped.  A nearly
 planar mode's poles fall on either side of the whirl split from order to order:
 :func:`merge_planar` joins its two clusters, and its whirl is the sign of the
 median whirl sense (hgb_core.modal.whirl_sense) of its poles.
@@ -130,7 +140,8 @@ class SSIResult:
 
 def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: int = 30,
             band: tuple[float, float] | None = None, zeta_bounds=(0.002, 0.4), min_fraction: float = 0.4,
-            n_blocks: int = 10, excluded=None, min_contribution: float = 0.02) -> SSIResult:
+            n_blocks: int = 10, excluded=None, min_contribution: float = 0.02, min_share: float = 1e-4,
+            max_jackknife: float = 0.8) -> SSIResult:
     """Identify modes from outputs y (N x l, zero-mean) sampled at fs.
 
     ``block_rows`` (i) sets the lags used (2i - 1); default: a quarter period of
@@ -190,9 +201,15 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
         support = len({p.order for p in cluster})
         if support < min_fraction * len(orders):
             continue
-        if np.median([p.contribution for p in cluster]) < min_contribution:
+        share = float(np.median([p.contribution for p in cluster]))
+        if share < min_share:
             continue                                # noise fitted at a few orders
-        kept.append((cluster, mode_of(cluster)))
+        mode = mode_of(cluster)
+        if mode.damping_factor < 0 and share < min_contribution:
+            continue                                # a growing mode dominates the record it grows in
+        if share < min_contribution and not _determined(mode, max_jackknife):
+            continue                                # a weak cluster the blocks do not agree on
+        kept.append((cluster, mode))
     # one mode that the frequency gaps cut in two: neighbours of one whirl whose
     # frequencies differ by less than twice their combined jackknife deviation (a
     # heavily damped mode's poles scatter over the model orders by more than 1 %)
@@ -210,6 +227,17 @@ def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: 
     modes = [m for _, m in kept]
     modes.sort(key=lambda m: m.frequency_hz)
     return SSIResult(modes, diagram, orders, fs)
+
+
+def _determined(mode: IdentifiedMode, max_jackknife: float) -> bool:
+    """Whether the record's blocks agree on a mode: its jackknife deviations of frequency
+    and damping under ``max_jackknife`` x its half-power half-bandwidth (zeta f) and x its
+    damping (a mode known better than its own bandwidth; a noise cluster's pole moves
+    by more from block to block)."""
+    z = abs(mode.damping_factor)
+    return bool(np.isfinite(mode.frequency_std_hz) and np.isfinite(mode.damping_std) and z > 0
+                and mode.frequency_std_hz < max_jackknife * z * mode.frequency_hz
+                and mode.damping_std < max_jackknife * z)
 
 
 def clusters(poles, rel: float = 0.01, direction=lambda p: whirl_of(p.shape)) -> list[list]:

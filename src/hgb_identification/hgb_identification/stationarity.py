@@ -14,10 +14,13 @@ Two tests per window, each a warning naming the cause:
   a span over :data:`SPEED_SPAN_RPM` (or :data:`SPEED_SPAN_REL` of the speed, the
   larger) is "speed ramps LO-HI rpm in the window";
 - **amplitude**: the rms of the (harmonic-free, band-limited) response in each
-  part; a largest-to-smallest ratio over :data:`AMPLITUDE_RATIO` is "amplitude not
-  stationary" (a stationary narrow-band response's rms over a part of many
-  correlation times scatters by some 10-30 %), and "growing response" where it
-  rises part after part.
+  part; a largest-to-smallest ratio over ``AMPLITUDE_RATIO x exp(2.5 sqrt(tau / T))``
+  is "amplitude not stationary", and "growing response" where it rises part after
+  part.  A stationary narrow-band response's mean square over a part of length T
+  scatters by ``sqrt(tau / T)`` (relative standard deviation, T >> tau, tau = 1 /
+  (zeta omega) its slowest mode's correlation time), its rms by half that: the limit
+  widens by 2.5 such deviations either way (a mode of damping 0.0013 at 14 Hz in
+  15 s parts: tau / T = 0.58, the limit 13x).
 """
 from __future__ import annotations
 
@@ -51,9 +54,11 @@ class Stationarity:
                 'warnings': self.warnings}
 
 
-def check(X: np.ndarray, fs: float, phase: np.ndarray | None = None, parts: int = 4) -> Stationarity:
+def check(X: np.ndarray, fs: float, phase: np.ndarray | None = None, parts: int = 4, tau_s: float = 0.0
+          ) -> Stationarity:
     """The two tests on a window X (N x 2, harmonics removed, band-limited) sampled at
-    fs; ``phase`` (rad, unwrapped, at fs) when the shaft's angle is known."""
+    fs; ``phase`` (rad, unwrapped, at fs) when the shaft's angle is known; ``tau_s``
+    the response's correlation time (s; 0: short against the parts)."""
     X = np.asarray(X, float)
     n = X.shape[0] // parts
     out = Stationarity()
@@ -68,7 +73,8 @@ def check(X: np.ndarray, fs: float, phase: np.ndarray | None = None, parts: int 
             out.warnings.append(f'speed ramps {lo:.0f}-{hi:.0f} rpm in the window')
     rms = np.sqrt((X[:parts * n].reshape(parts, n, -1) ** 2).sum(axis=2).mean(axis=1))
     out.rms_m = [float(v) for v in rms]
-    if rms.min() > 0 and rms.max() / rms.min() > AMPLITUDE_RATIO:
+    limit = AMPLITUDE_RATIO * np.exp(2.5 * np.sqrt(max(tau_s, 0.0) * fs / n))
+    if rms.min() > 0 and rms.max() / rms.min() > limit:
         ratio = rms.max() / rms.min()
         if np.all(np.diff(rms) > 0):
             out.warnings.append(f'growing response: the rms rises {rms[-1] / rms[0]:.1f}x part after part over '
