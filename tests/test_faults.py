@@ -1,5 +1,5 @@
 """Fault injection through the topics, against the installed executables: a source
-that restarts, jumps, stops, clips or flat-lines, malformed blocks, a NaN
+that restarts, jumps, stops, clips, flat-lines or grows, malformed blocks, a NaN
 speed; setpoints out of range; an injection node deactivated, terminated,
 reconfigured or fed hostile commands.  Each node keeps running, says what is
 wrong on /diagnostics (and keeps saying it), and never shows stale or unsafe
@@ -165,6 +165,17 @@ def test_identification_node_survives_a_hostile_source(graph):
         assert status_of(mon, exe)[0] == WARN
     src.send(4.5, index=src.index)
     assert fresh_modes(), 'no modes after malformed blocks'
+
+    # a response growing at 0.6 1/s (the envelope of a whirl past its threshold): never a
+    # damped mode; WARN names the cause, the table is withdrawn
+    start_index = src.index
+
+    def growing(x, y):
+        g = np.exp(0.6 * (src.index - start_index) / FS)
+        return g * x, g * y
+    src.send(4.5, transform=growing)
+    assert until(mon, lambda: 'growing response' in status_of(mon, exe)[1], 4), status_of(mon, exe)
+    assert status_of(mon, exe)[0] == WARN and modes_rows(mon) == 0
 
 
 def _set(mon, node, name, value):

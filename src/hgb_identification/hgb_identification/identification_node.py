@@ -15,9 +15,10 @@ seconds, when the window is clipped, out of range or flat-lined
 (:mod:`hgb_identification.quality`), or when an update cannot identify, the
 node publishes an empty modes table (the latched topic then says "no current
 estimate") and WARNs naming the reason.  A window that is not one stationary
-operating point (a speed ramp, a growing or unsteady response:
-:mod:`hgb_identification.stationarity`) publishes only the growing modes its SSI
-found (negative damping), never a damped one, and WARNs naming the cause.  Malformed blocks are dropped with a
+operating point WARNs naming the cause (:mod:`hgb_identification.stationarity`);
+where the response grows or is unsteady it publishes only the growing modes its
+SSI found (negative damping), never a damped one; a speed ramp's modes are
+published (averages over the ramp: the supervisor's guard watches them fall).  Malformed blocks are dropped with a
 WARN naming the problem; every WARN stays on /diagnostics for 10 s after it
 was last seen.
 """
@@ -176,9 +177,10 @@ class IdentificationNode(Node):
                     else:
                         self.withdraw()
                     msg += f'; {n_modes} modes identified'
-                    if res.warnings:            # growing, ramping or unsteady: never shown as damped modes
+                    if res.warnings:            # ramping, growing or unsteady: said; growing: no damped mode
                         level = WARN
-                        msg += f' (damped poles of {len(res.refused)} refused): ' + '; '.join(res.warnings)
+                        msg += (f' ({len(res.refused)} damped refused)' if res.refused else '') + ': ' + \
+                            '; '.join(res.warnings)
             else:
                 self.withdraw()         # a new record is filling: the old one's modes are not current
         self.status.update(level, msg, window_fill=self.window.fill, window_samples=x.size,

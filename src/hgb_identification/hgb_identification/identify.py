@@ -15,10 +15,13 @@ k x running speed with near-zero damping are excluded: they are what is left of
 the harmonics, not modes.
 
 Every window is tested for stationarity (:mod:`.stationarity`: the speed's span,
-the amplitude's trend); one that fails, or whose SSI finds a growing mode, reports
-only its growing modes (negative damping), with a warning naming the cause, and
-its damped poles as ``refused``: never a damped mode from a growing or ramping
-window.  (With impacts the amplitude varies by design: only the speed's test.)
+the amplitude's trend), each failure a warning naming it.  One whose amplitude
+grows or is unsteady, or whose SSI finds a growing mode, reports only its growing
+modes (negative damping) and its damped poles as ``refused``: never a damped mode
+from a growing response.  A speed ramp alone is reported with its warning (the
+modes averaged over the ramp's speeds: a guard on a run-up needs them as the
+damping falls).  (With impacts the amplitude varies by design: only the speed's
+test.)
 """
 from __future__ import annotations
 
@@ -133,8 +136,10 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
         if m.damping_factor < 0:
             res.warnings.append(f'growing response: the mode at {m.frequency_hz:.2f} Hz has damping '
                                 f'{m.damping_factor:.4f} (it grows at {-m.damping_factor * TWO_PI * m.frequency_hz:.2f} 1/s)')
-    if res.warnings:
-        # a window that is not one stationary operating point: no damped mode is reported from it
+    if any(not w.startswith('speed') for w in res.warnings):
+        # a growing or unsteady response: no damped mode is reported from it.  (A speed ramp alone
+        # is reported, with its warning: its modes are averages over the ramp's speeds, and a
+        # guard watching a run-up needs them as the damping falls.)
         res.refused = [m for m in res.modes if m.damping_factor >= 0]
         res.modes = [m for m in res.modes if m.damping_factor < 0]
     res.seconds = time.perf_counter() - t0

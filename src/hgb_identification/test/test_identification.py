@@ -64,10 +64,10 @@ def test_order_tracking_with_encoder_angle_and_drifting_speed():
         ys = y + 3 * amp * np.sin(phase) + amp * np.sin(2 * phase)
         angle = np.floor(np.mod(phase, 2 * np.pi) / (2 * np.pi / counts)) * (2 * np.pi / counts)
         res = identify(xs, ys, FS, angle=angle, method='ssi')
+        check(res, truth)
         if drift < 126.0:                                   # within 2 % of the speed: one operating point
-            check(res, truth)
-        else:                                               # a drift that moves a gas film's modes: refused
-            assert not res.modes and len(res.refused) == 2
+            assert not res.warnings
+        else:                                               # a drift that would move a gas film's modes: said
             # the quarters' mean speeds, 6300 + 300 (1/8 .. 7/8)
             assert len(res.warnings) == 1 and res.warnings[0].startswith('speed ramps'), res.warnings
             assert np.allclose(res.stationarity.speeds_rpm, 6300.0 + 300.0 * np.array([1, 3, 5, 7]) / 8, atol=2.0)
