@@ -25,6 +25,7 @@ class DecayPole(EigenvalueMode):
     eigenvalue: complex          # continuous, 1/s, Im > 0
     amplitude: float             # |(u, v)| at the start of the segment (m)
     shape: np.ndarray = None     # (u, v): complex amplitudes of e^{lambda t} in x and y (m)
+    impact: int = -1             # the impact (index among the record's) whose decay it is of
 
     @property
     def whirl(self) -> str:

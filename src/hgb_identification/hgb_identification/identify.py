@@ -205,8 +205,10 @@ def _wmedian(v: np.ndarray, w: np.ndarray) -> float:
 
 def _decays(z, fs, impacts, band, veto):
     per = []
-    for s in impacts:
+    for k, s in enumerate(impacts):
         poles = [p for p in dk.fit_decay(z, fs, s, band=band) if not veto(p.frequency_hz, p.damping_factor)]
+        for p in poles:
+            p.impact = k
         per.append(poles)
     modes = []
     for parts in decay_modes([p for ps in per for p in ps], len(impacts)):
@@ -219,8 +221,9 @@ def _decays(z, fs, impacts, band, veto):
         n = max(len(parts['forward']), len(parts['backward']))
         fwd_power = sum(p.amplitude ** 2 for p in parts['forward'])
         sense = float((2 * fwd_power - w.sum()) / w.sum())
-        top = lambda ps: max(ps, key=lambda p: p.amplitude).shape if ps else np.zeros(2, complex)  # noqa: E731
-        shape = top(parts['forward']) + top(parts['backward'])          # (u, v) of the two strongest parts
+        # its shape (u, v): the two parts of one decay (their relative phase is the mode's), the strongest
+        best = max({p.impact for p in g}, key=lambda k: sum(p.amplitude for p in g if p.impact == k))
+        shape = sum(p.shape for p in g if p.impact == best)
         modes.append(IdentifiedMode(_wmedian(f, w), _wmedian(fd, w), _wmedian(zt, w),
                                     'forward' if sense >= 0 else 'backward',
                                     float(f.std(ddof=1) / np.sqrt(n)) if len(g) > 1 else float('nan'),

@@ -148,9 +148,9 @@ def instability_onset(x, y, fs: float, speed_rpm, angle=None, band_low: float = 
         if k - rest.start >= hold:
             trend = np.polyval(np.polyfit(times[rest], L[rest], 1), times[rest])
             if np.std(L[rest] - trend) < steady:
-                return _classify(out, g0, i, g1, True, pre, frame_s, touchdown_times_s, touchdown_orbit_m, sense)
+                return _classify(out, g0, i, g1, True, frame_s, touchdown_times_s, touchdown_orbit_m, sense)
         elif L[-1] - L[g0] >= np.log(growth) and _monotone(L[g0:], steady):
-            return _classify(out, g0, i, k - 1, False, pre, frame_s, touchdown_times_s, touchdown_orbit_m, sense)
+            return _classify(out, g0, i, k - 1, False, frame_s, touchdown_times_s, touchdown_orbit_m, sense)
     return out
 
 
@@ -159,9 +159,10 @@ def _monotone(L: np.ndarray, tol: float) -> bool:
     return bool(np.all(np.maximum.accumulate(L) - L <= tol))
 
 
-def _classify(out: Onset, g0: int, i: int, g1: int, plateau: bool, pre: float, frame_s: float, touchdown_times_s,
+def _classify(out: Onset, g0: int, i: int, g1: int, plateau: bool, frame_s: float, touchdown_times_s,
               touchdown_orbit_m, sense) -> Onset:
-    """Fill ``out`` for a growth from frame g0 to g1, ending in a plateau or not."""
+    """Fill ``out`` for an event at frame i, its growth from frame g0 to g1, ending in a
+    plateau or not."""
     times, speeds, amp, freq = out.times_s, out.speeds_rpm, out.level, out.whirl_track_hz
     k = amp.size
     L = np.log(np.maximum(amp, 1e-30))
