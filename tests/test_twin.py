@@ -230,9 +230,12 @@ def test_a_record_past_the_threshold_is_never_a_damped_mode(tmp_path, capsys):
     in a whirl that has no quiet level before its jumps."""
     rec = tmp_path / 'a.npz'
     run_json(capsys, twin_main, ['--ramp', '10000:12000:100', '--strategy', 'a', '--out', str(rec), '--json'])
-    got = run_json(capsys, identify_main, [str(rec), '--json'])
+    assert identify_main([str(rec), '--json']) in (0, 1)                   # 1: nothing identified (all refused)
+    got = json.loads(capsys.readouterr().out)
     assert all(m['damping_factor'] < 0 for m in got['modes'])
     assert any(w.startswith('speed ramps') for w in got['warnings']), got['warnings']
     assert got['impacts'] == 0
-    held = run_json(capsys, identify_main, [str(rec), '--window', '15:20', '--json'])   # the limit cycle
-    assert all(m['damping_factor'] < 0 for m in held['modes']) and held['warnings']
+    # the limit cycle at the top: an undamped line, no mode; exit 1 (nothing identified), the ramp said
+    assert identify_main([str(rec), '--window', '15:20', '--json']) == 1
+    held = json.loads(capsys.readouterr().out)
+    assert not held['modes'] and any(w.startswith('speed ramps') for w in held['warnings'])

@@ -7,7 +7,11 @@ A record with gaps is split at them (never bridged); the longest part is
 identified and the gaps are reported.  ``--step N`` identifies one step of a
 campaign bag (its dwell), ``--window T0:T1`` one time window; a record that spans
 several operating points (campaign steps, speeds, setpoints) is identified only
-with a warning naming them.  Bad input: one-line error, exit code 2.
+with a warning naming them, as is a window that is not one stationary operating
+point (a speed ramp; a growing or unsteady response reports no damped mode).
+``--no-rotor`` (``--speed 0``): no rotor turning, no synchronous harmonics looked
+for.  Exit codes: 0 modes found, 1 none found or all refused (the warnings say
+why, and name the strongest peaks outside the band), 2 bad input.
 """
 from __future__ import annotations
 
@@ -21,7 +25,7 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 from hgb_core.provenance import path_record, provenance
-from hgb_core.cli_common import Parser, UsageError, finite_type, guarded
+from hgb_core.cli_common import EXIT_FAILED, EXIT_OK, Parser, UsageError, finite_type, guarded
 
 from .identify import METHODS, identify
 from .records import is_bag, load
@@ -43,7 +47,10 @@ def build_parser() -> Parser:
     ap.add_argument('input', metavar='INPUT')
     ap.add_argument('--fs', type=finite_type('--fs', 1e-300), help='sample rate (Hz); default: from the data')
     ap.add_argument('--speed', type=finite_type('--speed', 0.0), metavar='RPM',
-                    help='running speed, when the record has no encoder angle')
+                    help='running speed, when the record has no encoder angle (0: no rotor turning, as --no-rotor)')
+    ap.add_argument('--no-rotor', action='store_true',
+                    help='no rotor turning in the record (a structure, a rotor at rest): no synchronous harmonics '
+                         'are looked for or removed (the same as --speed 0)')
     ap.add_argument('--method', default='auto', choices=METHODS,
                     help='ssi, decay (impacts) or auto: ssi, with the decays as a cross-check where impacts are '
                          'found (default)')
@@ -63,6 +70,10 @@ def main(argv=None) -> int:
 
 def _main(argv) -> int:
     a = build_parser().parse_args(argv)
+    if a.no_rotor:
+        if a.speed not in (None, 0.0):
+            raise UsageError(f'--no-rotor with --speed {a.speed:g}: a rotor turning or not (give one)')
+        a.speed = 0.0
     t0 = time.perf_counter()
     p = Path(a.input)
     ctx = bag_context(p) if is_bag(p) and p.exists() else None
@@ -106,7 +117,7 @@ def _main(argv) -> int:
         print(json.dumps(out, indent=2))
     else:
         print(format_result(out))
-    return 0
+    return EXIT_OK if res.modes else EXIT_FAILED           # nothing found (or all refused): a failed identification
 
 
 def format_result(o: dict) -> str:

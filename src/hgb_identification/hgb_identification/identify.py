@@ -91,12 +91,21 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
                                   f'{need / fs:.2f} s (50 periods of {lo:g} Hz)')
     X = np.column_stack([detrend(x), detrend(y)])
     q = decimation_factor(fs, hi)
-    phase = shaft_phase(X.shape[0], fs, speed_rpm, angle, fit_step=q)
+    no_rotor = speed_rpm == 0 and (angle is None or not np.all(np.isfinite(angle)))
+    phase = None if no_rotor else shaft_phase(X.shape[0], fs, speed_rpm, angle, fit_step=q)
     f_run = None
     excluded = []
+    notes = []
     measured_phase = phase if angle is not None and np.all(np.isfinite(angle)) else None   # the speed's test
-    if phase is None:
-        f_run, phase = _speed_from_lines(X, fs, band)
+    if no_rotor:
+        pass                                    # speed 0, no angle: no rotor, no harmonics to remove
+    elif phase is None:
+        f_run, phase, pair = _speed_from_lines(X, fs, band)
+        if f_run is not None:
+            notes.append(f'running speed {f_run * 60:.1f} rpm found in the data ' +
+                         ('(two spectral lines at a 2:1 ratio)' if pair else '(the strongest spectral line)') +
+                         ', with no encoder angle and no speed given: its lines were removed; a record with no '
+                         'rotor turning needs --no-rotor (--speed 0)')
     else:
         f_run = running_speed_hz(phase[::q], fs / q)
     if phase is not None:
@@ -132,6 +141,8 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
                                                measured_phase[::q][:Xd.shape[0]], tau_s=tau)
     # impacts make the level vary by design: then only the speed's test applies
     res.warnings = [w for w in st.warnings if not impacts or w.startswith('speed')]
+    if not res.modes:
+        notes += _outside(X, fs, band)
     for m in res.modes:
         if m.damping_factor < 0:
             res.warnings.append(f'growing response: the mode at {m.frequency_hz:.2f} Hz has damping '
@@ -142,25 +153,44 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
         # guard watching a run-up needs them as the damping falls.)
         res.refused = [m for m in res.modes if m.damping_factor >= 0]
         res.modes = [m for m in res.modes if m.damping_factor < 0]
+    res.warnings += notes
     res.seconds = time.perf_counter() - t0
     return res
 
 
+def _outside(X: np.ndarray, fs: float, band, n: int = 3) -> list[str]:
+    """Where no mode was found in the band: the ``n`` strongest peaks of the record's
+    spectrum (X: harmonic-free, at fs) outside it, named in a warning (empty where
+    there are none)."""
+    from scipy.signal import find_peaks, welch
+    nper = min(X.shape[0], 1 << int(np.log2(max(X.shape[0] // 8, 256))))
+    f, P = welch(X, fs, nperseg=nper, axis=0, detrend=False)
+    P = P.sum(axis=1)
+    peaks, _ = find_peaks(P, prominence=0.1 * P.max())
+    out = [k for k in peaks if f[k] > 0 and not band[0] <= f[k] <= band[1]]
+    out = sorted(out, key=lambda k: -P[k])[:n]
+    if not out:
+        return []
+    return [f'no mode found in {band[0]:g}-{band[1]:g} Hz; the record\'s strongest peaks outside it lie at '
+            + ', '.join(f'{f[k]:.2f}' for k in sorted(out)) + ' Hz (widen --band to identify them)']
+
+
 def _speed_from_lines(X, fs, band):
     """Running speed from the data: the strongest narrow line whose double is also a
-    line (or the strongest line), refined to sub-bin precision; None if no line."""
+    line (or the strongest line), refined to sub-bin precision; None if no line.  And
+    whether it came from such a 2:1 pair."""
     lines = dominant_lines(X, fs, n_lines=6)
     if not lines:
-        return None, None
-    f1 = lines[0]
+        return None, None, False
+    f1, pair = lines[0], False
     for f in lines:
         if any(abs(g - 2 * f) < 0.01 * f for g in lines) and f < band[1] * 2:
-            f1 = f
+            f1, pair = f, True
             break
     z = X[:, 0] + 1j * X[:, 1]
     f1, _ = estimate_line(z if np.abs(z).any() else X[:, 0], fs, f1, 2 * fs / len(z))
     t = np.arange(X.shape[0]) / fs
-    return f1, 2 * np.pi * f1 * t
+    return f1, 2 * np.pi * f1 * t, pair
 
 
 def decay_modes(poles, n_impacts: int, rel: float = 0.02, k_sigma: float = 2.5) -> list[dict]:

@@ -183,3 +183,30 @@ def test_step_and_window_bad_input(args, message, tmp_path, capsys):
     two_step_bag(tmp_path / 'camp')
     code = main([str(tmp_path / 'camp'), *args])
     assert code == 2 and message in capsys.readouterr().err
+
+
+def test_a_structure_with_no_rotor_and_its_modes_below_the_band(tmp_path, capsys):
+    """Two modes at 2.6 and 5.26 Hz (about 2:1, as pyOMA2's 5-DOF example's first two),
+    no rotor: by default a "running speed" is taken from the 2:1 lines and said so, no
+    mode is found in 20-400 Hz, the peaks outside it are named, exit 1; with
+    --no-rotor and the band around them, both modes, no warning, exit 0."""
+    fs = 200.0
+    A, B = system(2.6, 5.26, 0.02)
+    x, y, truth = record(A, B, fs, 120, 5)
+    path = tmp_path / 'structure.csv'
+    write_csv(path, x, y, fs=fs)
+    assert main([str(path), '--band', '20:80', '--json']) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert not out['modes']
+    text = ' | '.join(out['warnings'])
+    assert 'found in the data' in text and '--no-rotor' in text, text       # the "running speed" it took
+    (note,) = [w for w in out['warnings'] if w.startswith('no mode found in 20-80 Hz')]
+    named = [float(v) for v in note.split('lie at ')[1].split(' Hz')[0].split(', ')]
+    assert all(any(abs(f / t[0] - 1) < 0.03 for f in named) for t in truth), (named, truth)
+    assert main([str(path), '--no-rotor', '--band', '1:20', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out['running_speed_hz'] is None and not out['excluded_harmonics_hz'] and not out['warnings']
+    got = sorted(m['frequency_hz'] for m in out['modes'])
+    assert got == pytest.approx([t[0] for t in truth], rel=0.01)
+    assert main([str(path), '--no-rotor', '--speed', '3000']) == 2
+    assert 'a rotor turning or not' in capsys.readouterr().err
