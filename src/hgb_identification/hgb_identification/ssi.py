@@ -13,8 +13,9 @@ x + i y response turns from +x towards +y).
 
 Physical poles are those stable across model orders (frequency within 1%,
 damping within 10% + 0.005, MAC above 0.95 against a pole of the next lower order) with
-|damping| inside [zeta_min, zeta_max] (a negative damping is a growing mode, reported as such); stable poles are clustered by frequency and
-a cluster that holds at least ``min_fraction`` of the orders is a mode.  Its
+|damping| inside [zeta_min, zeta_max] (a negative damping is a growing mode, reported
+as such); stable poles are clustered by frequency and a cluster that holds at least
+``min_fraction`` of the orders is a mode.  Its
 estimate is the median over the cluster's poles (all its model orders) of the
 frequency, damped frequency, damping factor and whirl sense; its uncertainty is the block
 jackknife: the record is cut into ``n_blocks`` blocks, and the identification at
