@@ -28,6 +28,7 @@ import numpy as np  # noqa: E402
 from hgb_model.film import BearingModel  # noqa: E402
 from hgb_model.rotor import BearingSupport, Rotor, constant_bearing  # noqa: E402
 from hgb_model.rotor import RotorModel  # noqa: E402
+from peers import peer_venv  # noqa: E402  (benchmarks/peers.py)
 
 HERE = Path(__file__).resolve().parent
 ROSS_VENV = HERE / '.venv-ross'
@@ -103,12 +104,7 @@ print(json.dumps({'seconds': min(times), 'all_seconds': times, 'wd': wd.tolist()
 
 
 def ensure_ross() -> Path:
-    py = ROSS_VENV / 'bin' / 'python'
-    if not py.exists():
-        print('making the ROSS venv (benchmarks/.venv-ross) ...', file=sys.stderr, flush=True)
-        subprocess.run([sys.executable, '-m', 'venv', str(ROSS_VENV)], check=True)
-        subprocess.run([str(py), '-m', 'pip', 'install', '--quiet', 'ross-rotordynamics', 'plotly<6'], check=True)
-    return py
+    return peer_venv(ROSS_VENV, ['ross-rotordynamics', 'plotly<6'])
 
 
 def rig_rotor_fixed_bearings() -> Rotor:

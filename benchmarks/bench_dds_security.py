@@ -20,6 +20,8 @@ import sys
 import time
 from pathlib import Path
 
+from peers import peer_venv  # noqa: E402  (benchmarks/peers.py)
+
 HERE = Path(__file__).resolve().parent
 VENV = HERE / '.venv-crypto'
 CRYPTO_PIN = 'cryptography==50.0.2'
@@ -60,11 +62,7 @@ def timed(size: int, seconds: float) -> dict:
 
 
 def venv_python() -> Path:
-    py = VENV / 'bin' / 'python'
-    if not py.exists():
-        subprocess.run([sys.executable, '-m', 'venv', str(VENV)], check=True)
-        subprocess.run([str(py), '-m', 'pip', 'install', '-q', '--disable-pip-version-check', CRYPTO_PIN], check=True)
-    return py
+    return peer_venv(VENV, [CRYPTO_PIN])
 
 
 def main():

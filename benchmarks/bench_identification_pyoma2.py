@@ -26,7 +26,6 @@ import contextlib
 import io
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -39,6 +38,7 @@ import numpy as np  # noqa: E402
 
 from hgb_identification.cli import main as identify_main  # noqa: E402
 from hgb_model.twin.cli import main as twin_main  # noqa: E402
+from peers import peer_venv, python312  # noqa: E402  (benchmarks/peers.py)
 
 HERE = Path(__file__).resolve().parent
 VENV = HERE / '.venv-pyoma2'
@@ -86,24 +86,8 @@ for line in sys.stdin:
 '''
 
 
-def python312() -> str:
-    cands = sorted(Path.home().glob('.pyenv/versions/3.1[2-9]*/bin/python3')) + \
-        [Path(p) for p in (shutil.which('python3.12'), shutil.which('python3.13')) if p]
-    for p in cands:
-        # a pyenv shim exists even where that version is not selected: run it to be sure
-        if subprocess.run([str(p), '-c', 'import sys; assert sys.version_info >= (3, 12)'],
-                          capture_output=True).returncode == 0:
-            return str(p)
-    raise SystemExit('pyOMA2 needs Python >= 3.12: none found (python3.12 on PATH or in pyenv)')
-
-
 def ensure_pyoma() -> Path:
-    py = VENV / 'bin' / 'python'
-    if not py.exists():
-        print('making the pyOMA2 venv (benchmarks/.venv-pyoma2) ...', file=sys.stderr, flush=True)
-        subprocess.run([python312(), '-m', 'venv', str(VENV)], check=True)
-        subprocess.run([str(py), '-m', 'pip', 'install', '--quiet', 'pyoma-2'], check=True)
-    return py
+    return peer_venv(VENV, ['pyoma-2'], python312())
 
 
 def run_json(main, argv) -> dict:

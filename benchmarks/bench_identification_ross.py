@@ -42,9 +42,9 @@ import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from bench_identification_pyoma2 import ensure_pyoma, python312  # noqa: E402
+from peers import peer_venv, python312  # noqa: E402  (benchmarks/peers.py)
 
-VENV_ROSS, VENV_KOMA = HERE / '.venv-ross', HERE / '.venv-koma'
+VENV_ROSS, VENV_PYOMA, VENV_KOMA = HERE / '.venv-ross', HERE / '.venv-pyoma2', HERE / '.venv-koma'
 MATCH = 0.02
 N_CASES = 10
 
@@ -97,15 +97,6 @@ for line in sys.stdin:
 '''
 
 
-def ensure(venv: Path, python: str, packages: list[str]) -> Path:
-    py = venv / 'bin' / 'python'
-    if not py.exists():
-        print(f'making {venv.name} ({" ".join(packages)}) ...', file=sys.stderr, flush=True)
-        subprocess.run([python, '-m', 'venv', str(venv)], check=True)
-        subprocess.run([str(py), '-m', 'pip', 'install', '--quiet', *packages], check=True)
-    return py
-
-
 def records(cases: list[int]) -> Path:
     """The ROSS-made records, made where the current ross_cases.py has not made them."""
     script = HERE / 'ross_cases.py'
@@ -113,7 +104,7 @@ def records(cases: list[int]) -> Path:
     folder = HERE / '.cache' / 'ross' / key
     missing = [k for k in cases if not (folder / f'case_{k}.npz').exists()]
     if missing:
-        py = ensure(VENV_ROSS, sys.executable, ['ross-rotordynamics', 'plotly<6'])
+        py = peer_venv(VENV_ROSS, ['ross-rotordynamics', 'plotly<6'])
         print(f'making {len(missing)} ROSS records in {folder} (about 20 s each) ...', file=sys.stderr, flush=True)
         subprocess.run([str(py), str(script), str(folder), '--cases', ','.join(map(str, missing))], check=True,
                        stdout=subprocess.DEVNULL)
@@ -159,8 +150,8 @@ def main() -> int:
     a = ap.parse_args()
     cases = [int(v) for v in a.cases.split(',')]
     folder = records(cases)
-    py_pyoma = ensure_pyoma()
-    py_koma = ensure(VENV_KOMA, python312(), ['koma-python'])
+    py_pyoma = peer_venv(VENV_PYOMA, ['pyoma-2'], python312())
+    py_koma = peer_venv(VENV_KOMA, ['koma-python'], python312())
     peers = {name: subprocess.Popen([str(py), '-c', PEER, name], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                     text=True) for name, py in (('pyoma2', py_pyoma), ('koma', py_koma))}
     rows = []
