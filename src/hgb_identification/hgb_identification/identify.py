@@ -91,12 +91,13 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
                                   f'{need / fs:.2f} s (50 periods of {lo:g} Hz)')
     X = np.column_stack([detrend(x), detrend(y)])
     q = decimation_factor(fs, hi)
-    no_rotor = speed_rpm == 0 and (angle is None or not np.all(np.isfinite(angle)))
+    has_angle = angle is not None and bool(np.all(np.isfinite(angle)))
+    no_rotor = speed_rpm == 0 and not has_angle
     phase = None if no_rotor else shaft_phase(X.shape[0], fs, speed_rpm, angle, fit_step=q)
     f_run = None
     excluded = []
     notes = []
-    measured_phase = phase if angle is not None and np.all(np.isfinite(angle)) else None   # the speed's test
+    measured_phase = phase if has_angle else None                # the speed's stationarity test
     if no_rotor:
         pass                                    # speed 0, no angle: no rotor, no harmonics to remove
     elif phase is None:

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hgb_core.modal import TWO_PI
+from .preprocess import running_speed_hz
 
 SPEED_SPAN_RPM = 100.0
 SPEED_SPAN_REL = 0.02
@@ -65,9 +65,7 @@ def check(X: np.ndarray, fs: float, phase: np.ndarray | None = None, parts: int 
     if n < 2:
         return out
     if phase is not None:
-        tc = np.arange(n) - (n - 1) / 2.0
-        out.speeds_rpm = [float(np.dot(tc, phase[k * n:(k + 1) * n]) / np.dot(tc, tc) * fs / TWO_PI * 60)
-                          for k in range(parts)]
+        out.speeds_rpm = [60 * running_speed_hz(phase[k * n:(k + 1) * n], fs) for k in range(parts)]
         lo, hi = min(out.speeds_rpm), max(out.speeds_rpm)
         if hi - lo > max(SPEED_SPAN_RPM, SPEED_SPAN_REL * abs(hi)):
             out.warnings.append(f'speed ramps {lo:.0f}-{hi:.0f} rpm in the window')
