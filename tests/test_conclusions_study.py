@@ -85,7 +85,9 @@ def test_the_rows_are_those_of_the_committed_table(four):
     its fit's tolerance (the study's xtol and ftol are 1e-3), and round-off (the sparse
     LU's, the order of a solve's operations) moves where the fit stops within it: 1.6e-8
     between two runs of the same code, 1.4e-7 after the equilibrium's Newton step went
-    from the bordered LU to its Schur complement."""
+    from the bordered LU to its Schur complement.  A threshold is defined to Brent's
+    1 rpm: where the scan brackets its crossing differently (it halves its step near zero
+    since the table was made) it lands within that."""
     d, rows, spec = four
     committed = {r['point']: r for r in read_results(TABLE)}
     for r in rows:
@@ -95,4 +97,5 @@ def test_the_rows_are_those_of_the_committed_table(four):
             if k in ('seconds', 'status') or isinstance(v, (str, bool)) or v is None:
                 assert k in ('seconds', 'status') or c[k] == v, k
                 continue
-            assert np.isnan(v) == np.isnan(c[k]) and (np.isnan(v) or c[k] == pytest.approx(v, rel=1e-5)), k
+            near = pytest.approx(v, abs=2.0) if k.startswith('threshold_') else pytest.approx(v, rel=1e-5)
+            assert np.isnan(v) == np.isnan(c[k]) and (np.isnan(v) or c[k] == near), k

@@ -53,10 +53,11 @@ def test_a_zero_width_distribution_collapses_onto_the_point(tmp_path, capsys):
     for s, q in o['thresholds'].items():
         assert q['p05'] == q['p50'] == q['p95'] == q['point'], (s, q)
     assert all(p in (0.0, 1.0) for p in o['conclusions'].values())
-    # the point is what hgb-model stability gives on the calibration's files
+    # the point is what hgb-model stability gives on the calibration's files, to Brent's 1 rpm
+    # (their films' tables differ, so their scans bracket the crossing apart)
     st = run(capsys, 'stability', '--bearing', str(d / 'bearing.yaml'), '--rotor', str(d / 'rotor.yaml'),
              '--strategy', 'a', '--grid', GRID, '--json')
-    assert o['thresholds']['a']['point'] == pytest.approx(st['threshold_speed_rpm'], rel=1e-6)
+    assert o['thresholds']['a']['point'] == pytest.approx(st['threshold_speed_rpm'], abs=2.0)
 
 
 def test_with_a_narrow_distribution_the_point_lies_in_its_interval(tmp_path, capsys):

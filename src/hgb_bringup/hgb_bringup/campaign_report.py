@@ -88,6 +88,7 @@ class Models:
 
     def __init__(self):
         self._systems = {}
+        self._thresholds = {}
 
     def system(self, pressures):
         from hgb_model.rotor import rig_system
@@ -99,11 +100,14 @@ class Models:
     def modes(self, pressures, speed):
         return self.system(pressures).modes(float(speed), 6)
 
-    def threshold(self, pressures, lo, hi):
-        from hgb_model.rotor import threshold
-        speeds = np.arange(lo, hi + 1e-9, 500.0)
-        thr = threshold(self.system(pressures), speeds, 6).speed_rpm
-        return thr
+    def threshold(self, pressures):
+        """The model's threshold (rpm, or None) as ``hgb-model stability`` finds it: over
+        the one range (hgb_model.rotor.THRESHOLD_RANGE_RPM), whatever the ramp's."""
+        from hgb_model.rotor import THRESHOLD_RANGE_RPM, threshold_fast
+        key = tuple(np.round(pressures, 1))
+        if key not in self._thresholds:
+            self._thresholds[key] = threshold_fast(self.system(pressures), *THRESHOLD_RANGE_RPM).speed_rpm
+        return self._thresholds[key]
 
 
 def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> dict:
@@ -186,7 +190,9 @@ def _analyse_step(step, label, e, sel, base, pressures, context, models, report,
     if 'ramp' in e:
         r = e['ramp']
         lo, hi = float(r['from']), float(r['to'])
-        row = {'step': step, 'label': label, 'strategy': e['strategy'], 'model_range_rpm': f'{lo:.0f}-{hi:.0f}'}
+        from hgb_model.rotor import THRESHOLD_RANGE_RPM
+        row = {'step': step, 'label': label, 'strategy': e['strategy'],
+               'model_range_rpm': '{:.0f}-{:.0f}'.format(*THRESHOLD_RANGE_RPM)}
         if hi <= lo:
             # the onset of instability is defined on a run-up: neither it nor "stable" is a result here
             reason = f'a run-down ({lo:.0f} to {hi:.0f} rpm): the onset is analysed on run-ups only'
@@ -195,11 +201,14 @@ def _analyse_step(step, label, e, sel, base, pressures, context, models, report,
             return
         onset = instability_onset(x, y, fs, speed_t, angle, touchdown_times_s=[s - t[0] for s in touchdowns
                                                                                if t[0] <= s <= t[-1]])
-        model_thr = models.threshold(pressures, lo, hi)
+        model_thr = models.threshold(pressures)
         found = onset.to_dict()
+        outside = model_thr is not None and not lo <= model_thr <= hi
         thresholds.append({**row, **{k: found[k] for k in ONSET_FIELDS}, 'model_threshold_rpm': model_thr,
                            'note': (onset.note if onset.speed_rpm is not None else 'no onset in the ramp')
-                           + ('' if model_thr is not None else f'; model stable over {lo:.0f}-{hi:.0f} rpm')})
+                           + (f'; model stable over {row["model_range_rpm"]} rpm' if model_thr is None else
+                              f'; the model\'s threshold lies outside the ramp ({lo:.0f}-{hi:.0f} rpm)' if outside
+                              else '')})
         runups.append((step, label, onset, model_thr))
         return
     speed = float(np.mean(speed_t))

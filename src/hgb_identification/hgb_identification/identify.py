@@ -142,6 +142,15 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
                                                measured_phase[::q][:Xd.shape[0]], tau_s=tau)
     # impacts make the level vary by design: then only the speed's test applies
     res.warnings = [w for w in st.warnings if not impacts or w.startswith('speed')]
+    if not impacts and not any(m.damping_factor < 0 for m in res.modes):
+        # the least damped pole is a limit cycle's line, if any; with none (SSI keeps no pole of a
+        # pure sinusoid) the steadiest line is named alone, its window in four parts
+        line = min(damped, key=lambda m: m.damping_factor, default=None)
+        span = z.size / fsd / (4 * stationarity.LIMIT_CYCLE_SPAN)
+        cycle = stationarity.limit_cycle(z, fsd, band, span if line is None else
+                                         1 / (line.damping_factor * TWO_PI * line.frequency_hz))
+        if cycle:
+            res.warnings.append(cycle)
     if not res.modes:
         notes += _outside(X, fs, band)
     for m in res.modes:

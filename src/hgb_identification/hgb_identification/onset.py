@@ -63,7 +63,7 @@ class Onset:
     whirl_track_hz: np.ndarray = field(default_factory=lambda: np.empty(0))   # signed: + forward (Hz)
     kind: str = 'none'
     sigma_rpm: float | None = None
-    whirl_hz: float | None = None  # the whirl's frequency past the onset (Hz)
+    whirl_hz: float | None = None  # the whirl's frequency as it grows past the onset (Hz)
     whirl: str | None = None       # 'forward' or 'backward'
     growth_rate_per_s: float | None = None       # mean exponential growth rate of the growth phase (1/s)
     growth_rate_std_per_s: float | None = None
@@ -178,8 +178,11 @@ def _classify(out: Onset, g0: int, i: int, g1: int, plateau: bool, frame_s: floa
     else:
         out.growth_rate_per_s = float((L[g1] - L[g0]) / max(times[g1] - times[g0], frame_s))
     past = slice(g1, k) if plateau else slice(max(g1 - 3, g0), k)
-    out.whirl_hz = float(np.median(np.abs(freq[past])))
-    out.whirl = 'forward' if np.median(sense[past]) >= 0 else 'backward'
+    # the whirl as it grows, above the noise (the growth's upper half): the unstable mode's; on
+    # a touchdown plateau the contact stiffens it (c on the twin: 122.6 Hz against the mode's 114.8)
+    grow = slice((g0 + g1) // 2, g1 + 1) if g1 - g0 >= 2 else past
+    out.whirl_hz = float(np.median(np.abs(freq[grow])))
+    out.whirl = 'forward' if np.median(sense[grow]) >= 0 else 'backward'
     out.amplitude_m = float(np.median(amp[past]))
     if not plateau:
         out.kind, out.note = 'growth', 'the record ends still growing'

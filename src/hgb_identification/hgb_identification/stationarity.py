@@ -21,6 +21,18 @@ Two tests per window, each a warning naming the cause:
   (zeta omega) its slowest mode's correlation time), its rms by half that: the limit
   widens by 2.5 such deviations either way (a mode of damping 0.0013 at 14 Hz in
   15 s parts: tau / T = 0.58, the limit 13x).
+
+And one test of the strongest line (:func:`limit_cycle`): a rotor past its threshold
+whirls in a limit cycle (the film's nonlinearity or the touchdown bounds the orbit),
+a sinusoid of steady amplitude that SSI fits as a pole of damping near zero, with its
+harmonics.  A damped mode driven by a random force has a Rayleigh envelope (the
+one-sided narrow-band part of a Gaussian process), whose coefficient of variation is
+sqrt(4 / pi - 1) = 0.52; a limit cycle's is the noise's and the drift's, a few
+percent.  Below :data:`LIMIT_CYCLE_CV`, over a part of the window at least
+:data:`LIMIT_CYCLE_SPAN` correlation times of the line long (enough independent looks at
+a Rayleigh envelope that it cannot come out so steady: over 12 correlation times the
+coefficient's 1 % quantile in 60 simulated forced records was 0.28, its least 0.27; over
+8 it was 0.22 and 0.17), the window is "limit cycle".
 """
 from __future__ import annotations
 
@@ -33,6 +45,13 @@ from .preprocess import running_speed_hz
 SPEED_SPAN_RPM = 100.0
 SPEED_SPAN_REL = 0.02
 AMPLITUDE_RATIO = 2.0
+#: a forced damped mode's envelope varies by sqrt(4 / pi - 1) = 0.52 of its mean (Rayleigh):
+#: below this, the strongest line is a self-sustained oscillation
+LIMIT_CYCLE_CV = 0.15
+#: ... judged only over this many correlation times of the line, 1 / (zeta omega)
+LIMIT_CYCLE_SPAN = 12.0
+#: the line's band: this fraction of its frequency either way (a whirl drifts with the speed)
+LIMIT_CYCLE_BAND = 0.08
 
 
 @dataclass
@@ -80,3 +99,46 @@ def check(X: np.ndarray, fs: float, phase: np.ndarray | None = None, parts: int 
         else:
             out.warnings.append(f'amplitude not stationary: the rms of its {parts} parts spans {ratio:.1f}x')
     return out
+
+
+def limit_cycle(z: np.ndarray, fs: float, band: tuple[float, float], tau_s: float, parts: int = 4) -> str | None:
+    """The limit-cycle test (module text) on z = x + i y (harmonic-free, at fs), in each
+    of up to ``parts`` parts of the window that span :data:`LIMIT_CYCLE_SPAN`
+    correlation times ``tau_s`` (s, the line's, from its identified damping): the
+    strongest line of the part's full spectrum within ``band`` (Hz), its one-sided
+    component within :data:`LIMIT_CYCLE_BAND` of it, and that component's envelope (a
+    run-up past the threshold locks into its limit cycle in its last part).  A warning
+    naming the steadiest such line, or None."""
+    z = np.asarray(z, complex)
+    if not np.isfinite(tau_s) or tau_s <= 0:
+        return None
+    k = min(int(parts), int(z.size / fs / (LIMIT_CYCLE_SPAN * tau_s)))
+    found = [_line_envelope(piece, fs, band) for piece in np.array_split(z, k)] if k >= 1 else []
+    found = [f for f in found if f is not None]
+    if not found:
+        return None
+    f0, amplitude, cv = min(found, key=lambda f: f[2])
+    if cv >= LIMIT_CYCLE_CV:
+        return None
+    return (f'limit cycle: a self-sustained {"forward" if f0 > 0 else "backward"} whirl at {abs(f0):.2f} Hz, '
+            f'{2 * amplitude * 1e6:.1f} um peak to peak, its envelope steady to {100 * cv:.0f} % where a damped '
+            f'mode\'s under a random force varies by 52 %: an undamped line, not a linear mode')
+
+
+def _line_envelope(z: np.ndarray, fs: float, band) -> tuple[float, float, float] | None:
+    """The strongest line of z's full spectrum in ``band``: its signed frequency (Hz), its
+    one-sided component's mean envelope (m) and the envelope's coefficient of variation
+    (its first and last tenth left out: the band-pass's edges)."""
+    n = z.size
+    if n < 64:
+        return None
+    f = np.fft.fftfreq(n, 1 / fs)
+    inside = (np.abs(f) >= band[0]) & (np.abs(f) <= band[1])
+    if not inside.any():
+        return None
+    Z = np.fft.fft(z)
+    f0 = f[inside][np.argmax(np.abs(np.fft.fft(z * np.hanning(n))[inside]))]
+    keep = np.abs(f - f0) <= max(LIMIT_CYCLE_BAND * abs(f0), 2 * fs / n)
+    env = np.abs(np.fft.ifft(np.where(keep, Z, 0.0)))[n // 10:n - n // 10]
+    mean = env.mean()
+    return (float(f0), float(mean), float(env.std() / mean)) if mean > 0 else None

@@ -105,15 +105,20 @@ def test_record_is_the_same_whatever_its_blocks(twin):
 
 
 def test_run_up_cubic_keeps_each_modes_coupling_where_its_phase_rule_flips(twin):
-    """Strategy c, 13750-17500 rpm: the 385 Hz mode's disc motion is nearly planar and
-    the points' phase rule turns its eigenvector by pi between 15000 and 16250 rpm.
-    What the contact sees of a mode is the product of its shape and participation at
-    the bearing (independent of the eigenvector's arbitrary factor): between the knots
-    it must be the exact point's (before the phases were aligned it was up to 7x off,
-    and a c run-up's touchdown diverged to 1e139 m)."""
+    """Strategy c, 13750-17500 rpm.  A mode's eigenvector has an arbitrary factor: the
+    points' phase rule turned the nearly planar 385 Hz mode's by pi between two knots
+    (on the paper's 4 kg load; where it does depends on the model's numbers), so the
+    case is made for every mode: each knot's eigenvectors are turned by pi at 16250 rpm
+    (shape times -1, participation times -1: the point is the same).  What the contact
+    sees of a mode is the product of its shape and participation at the bearing: between
+    the knots it must be the exact point's (before the phases were aligned it was up to
+    7x off, and a c run-up's touchdown diverged to 1e139 m)."""
+    from dataclasses import replace
     m, _ = twin
     p = feed_pressures(m.bm.bearing, 'c')
     knots = [m.point(s, p) for s in np.arange(13750.0, 17501.0, SPEED_STEP)]
+    knots = [replace(k, disc=-k.disc, bearing=-k.bearing, g_disc=-k.g_disc, g_bearing=-k.g_bearing, memo={})
+             if k.speed_rpm == 16250.0 else k for k in knots]
     flips = [np.sign(np.real(np.vdot(a.bearing[4], b.bearing[4]))) for a, b in zip(knots, knots[1:])]
     assert -1 in flips, 'the case must hold a phase flip between knots'
     for s, w in windows(knots, [15625.0, 16000.0]):

@@ -11,7 +11,7 @@ from hgb_model.film import MAX_RPM, add_bearing_args, inputs, feed_pressures, mo
 
 from . import analysis as an
 from . import cli_analysis
-from .stability import threshold, threshold_fast
+from .stability import THRESHOLD_MODES, THRESHOLD_SPEEDS, threshold, threshold_fast
 from .system import COEFFICIENTS, rig_system
 
 
@@ -58,10 +58,15 @@ def add_commands(sub) -> None:
     c.add_argument('--plot', metavar='FILE.png')
     s = sub.add_parser('stability', help='stability threshold speed for a strategy')
     add_system_args(s, False, coefficients=True)
-    s.add_argument('--speeds', default='2000:40000:250', metavar='START:STOP:STEP',
-                   help='speed range (rpm; default %(default)s); with --exhaustive every STEP is evaluated, '
-                        'else a 9-speed scan and Brent\'s method find the same threshold in ~12 evaluations')
+    s.add_argument('--speeds', default=THRESHOLD_SPEEDS, metavar='START:STOP:STEP',
+                   help='speed range (rpm; default %(default)s, the one range of stability, report, the study '
+                        'and the campaign report); with --exhaustive every STEP is evaluated, else a scan and '
+                        'Brent\'s method find the same threshold in ~10-20 evaluations')
     s.add_argument('--exhaustive', action='store_true', help='evaluate every speed of the grid')
+    s.add_argument('--scan', type=int, default=9, metavar='N',
+                   help='speeds of the coarse scan (default %(default)s; more looks closer for a narrow unstable '
+                        'window; the scan halves its step by itself where the largest real part nears zero)')
+    s.set_defaults(count=THRESHOLD_MODES)
     s.add_argument('--json', action='store_true')
     cli_analysis.add_commands(sub, add_system_args)
 
@@ -158,6 +163,8 @@ def cmd_stability(a) -> int:
     speeds = speed_range(a.speeds)
     if speeds.size < 2:
         raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speed; a threshold needs at least 2 to bracket it')
+    if a.scan < 2:
+        raise UsageError(f'--scan {a.scan}: the scan needs at least 2 speeds')
     model = _system(a)
     t = time.perf_counter()
     progress = None if a.json else _progress('speeds')
@@ -165,8 +172,8 @@ def cmd_stability(a) -> int:
         thr, mode, reals = threshold(model, speeds, a.count, progress=progress)
         evaluations = len(speeds)
     else:
-        thr, mode, speeds, reals, evaluations = threshold_fast(model, speeds[0], speeds[-1], a.count,
-                                                                     progress=progress)
+        thr, mode, speeds, reals, evaluations = threshold_fast(model, speeds[0], speeds[-1], a.count, a.scan,
+                                                               progress=progress)
     out = {'threshold_speed_rpm': thr, 'unstable_mode': None if mode is None else mode.to_dict(),
            'speeds': np.asarray(speeds).tolist(), 'max_real_part': np.asarray(reals).tolist(),
            'strategy': a.strategy or a.pressures or 'none', 'coefficients': a.coefficients,

@@ -2,7 +2,16 @@
 mode's real part crosses zero, by an exhaustive speed grid and Brent's method, or
 by a coarse scan on the bearings' approximations and Brent's method on the exact
 coefficients (ROS-free).  Functions of a :class:`~hgb_model.rotor.modes.RotorModel`
-(they use its ``modes``)."""
+(they use its ``modes``).
+
+What is examined, in one place (``hgb-model stability``, ``report``, the study, the
+optimiser and the campaign report use these): every oscillating mode below
+:data:`THRESHOLD_BELOW_HZ`, at least :data:`THRESHOLD_MODES` of them; the speeds of
+:data:`THRESHOLD_SPEEDS`.  Real eigenvalues (a static divergence) are not examined
+yet: on the conclusions study's points with large dead volumes the film's impedance
+at real s gives positive real roots of 1000-1500 1/s that no oscillating mode shows,
+unexplained so far (docs/closed_loop.md).
+"""
 from __future__ import annotations
 
 from typing import Callable, NamedTuple
@@ -13,6 +22,20 @@ from scipy.optimize import brentq
 from .modes import Mode, RotorModel, whirl_direction
 
 Progress = Callable[[int, int], None]
+
+#: The threshold's one search range (rpm, START:STOP:STEP; the scan uses its ends,
+#: ``--exhaustive`` every STEP): the rig's design range.
+THRESHOLD_SPEEDS = '2000:40000:250'
+THRESHOLD_RANGE_RPM = (2000.0, 40000.0)
+#: Modes examined at each speed: every one below this damped frequency (Hz) ...
+THRESHOLD_BELOW_HZ = 1500.0
+#: ... and at least this many.
+THRESHOLD_MODES = 10
+#: The scan halves an interval whose larger end's largest real part lies within this
+#: of zero (1/s; a 100 Hz mode at damping factor 0.016) ...
+DENSE_MARGIN = 10.0
+#: ... down to this step (rpm): a narrow unstable window is looked for where one could be.
+DENSE_STEP_RPM = 1000.0
 
 
 class Threshold(NamedTuple):
@@ -41,19 +64,32 @@ class FastThreshold(NamedTuple):
 PRUNE_MARGIN = (5.0, 0.2)
 
 
-def max_real_part(model: RotorModel, speed_rpm: float, count: int = 8, exact: bool = True,
+def examined_modes(model: RotorModel, speed_rpm: float, count: int = THRESHOLD_MODES, exact: bool = True
+                   ) -> list[Mode]:
+    """The oscillating modes a threshold examines at a speed: the lowest ``count`` and
+    every other below :data:`THRESHOLD_BELOW_HZ`."""
+    least = n = max(int(count), 1)
+    while True:
+        ms = model.modes(speed_rpm, n, exact=exact, complex_s=False)
+        if len(ms) < n or ms[-1].damped_frequency_hz >= THRESHOLD_BELOW_HZ:
+            break
+        n *= 2
+    return [m for i, m in enumerate(ms) if i < least or m.damped_frequency_hz < THRESHOLD_BELOW_HZ]
+
+
+def max_real_part(model: RotorModel, speed_rpm: float, count: int = THRESHOLD_MODES, exact: bool = True,
                   prune: bool = True) -> tuple[float, Mode]:
-    """The largest real part (1/s) and its mode.  On the real-frequency fixed point:
+    """The largest real part (1/s) of the examined modes (:func:`examined_modes`) and
+    its mode.  On the real-frequency fixed point:
     it vanishes where the complex-s one does (both are exact at Re lambda = 0), so
     the stability threshold is the same at a fraction of the cost.  ``prune``: the
     exact fixed point only for the modes whose approximated real part lies within
     :data:`PRUNE_MARGIN` of the largest (the approximations' error in Re lambda is
     far below it; ``prune=False`` refines every mode, the reference)."""
     if not (exact and prune) or not model.frequency_dependent:
-        ms = model.modes(speed_rpm, count, exact=exact, complex_s=False)
-        m = max(ms, key=lambda m: m.eigenvalue.real)
+        m = max(examined_modes(model, speed_rpm, count, exact), key=lambda m: m.eigenvalue.real)
         return m.eigenvalue.real, m
-    approx = model.modes(speed_rpm, count, exact=False, complex_s=False)
+    approx = examined_modes(model, speed_rpm, count, exact=False)
     top = max(m.eigenvalue.real for m in approx)
     floor = top - (PRUNE_MARGIN[0] + PRUNE_MARGIN[1] * abs(top))
     best = None
@@ -61,13 +97,42 @@ def max_real_part(model: RotorModel, speed_rpm: float, count: int = 8, exact: bo
         if m.eigenvalue.real < floor:
             continue
         lam, shape, it = model._fixed_point(speed_rpm, m.eigenvalue, None, False, 1e-6, 50)
-        if best is None or lam.real > best[0]:
-            full = model.full_shape(shape)
-            best = (lam.real, Mode(lam, full, whirl_direction(full), it))
+        full = model.full_shape(shape)
+        cand = Mode(lam, full, whirl_direction(full), it)
+        if best is None or cand.eigenvalue.real > best[0]:
+            best = (cand.eigenvalue.real, cand)
     return best
 
 
-def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int = 6, n_scan: int = 9,
+def _scan(real_at: Callable[[float], tuple[float, float]], lo: float, hi: float, n_scan: int,
+          progress: Progress | None):
+    """The coarse scan: ``n_scan`` speeds from ``lo`` to ``hi``; ``real_at(v)`` gives the
+    largest real part of the examined modes and of those below
+    :data:`THRESHOLD_BELOW_HZ`.  An interval is halved down to :data:`DENSE_STEP_RPM`
+    where the second lies within :data:`DENSE_MARGIN` of zero at its larger end (the
+    shaft's high modes, 3.7 kHz at damping factor 1e-4, sit at a constant -1.8 1/s
+    above the film's range and would refine every interval); the scan stops at the
+    first speed with a positive real part.  Returns the scanned speeds, their largest
+    real parts and the speeds not reached."""
+    grid = np.linspace(lo, hi, max(int(n_scan), 2))
+    speeds, found = [float(grid[0])], [real_at(float(grid[0]))]
+    pending = [float(v) for v in grid[:0:-1]]         # a stack: the next speed on top
+    while pending and found[-1][0] <= 0:
+        b = pending[-1]
+        rb = real_at(b)
+        near = max(found[-1][1], rb[1]) > -DENSE_MARGIN
+        if rb[0] <= 0 and near and b - speeds[-1] >= 2 * DENSE_STEP_RPM - 1e-9:
+            pending.append(0.5 * (speeds[-1] + b))
+            continue
+        pending.pop()
+        speeds.append(b)
+        found.append(rb)
+        if progress:
+            progress(len(speeds), len(speeds) + len(pending))
+    return speeds, np.array([r[0] for r in found]), pending[::-1]
+
+
+def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int = THRESHOLD_MODES, n_scan: int = 9,
                xtol_rpm: float = 1.0, progress: Progress | None = None) -> FastThreshold:
     """The same threshold as :func:`threshold` on a fine grid, with few evaluations:
     a coarse scan of the largest real part on the bearings' approximations
@@ -75,9 +140,9 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
     the exact coefficients, then Brent's method on the exact ones.  An unstable
     window narrower than the scan step can be missed (the fine sweep would find
     it)."""
-    speeds = np.linspace(lo_rpm, hi_rpm, max(int(n_scan), 2))
     calls = [0]
     done: dict[float, tuple[float, Mode]] = {}          # exact evaluations: Brent revisits its ends
+    scanned: dict[float, tuple] = {}                     # approximated ones: the scan revisits its ends
 
     def exact(v):
         v = float(v)
@@ -86,28 +151,29 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
             done[v] = max_real_part(model, v, count)
         return done[v][0]
 
+    def approximate(v):
+        if v not in scanned:
+            calls[0] += 1
+            ms = examined_modes(model, v, count, exact=False)
+            band = [m.eigenvalue.real for m in ms if m.damped_frequency_hz < THRESHOLD_BELOW_HZ]
+            scanned[v] = (max(m.eigenvalue.real for m in ms), max(band, default=-np.inf))
+        return scanned[v]
+
     def unstable_mode(v):
         # the mode of the exact evaluation nearest v on the unstable side (Brent's last bracket
         # end; every caller has evaluated one there)
         up = [u for u, (r, _) in done.items() if r > 0]
         return done[min(up, key=lambda u: abs(u - v))][1]
-    reals = []
-    for i, v in enumerate(speeds):
-        reals.append(max_real_part(model, float(v), count, exact=False)[0])
-        calls[0] += 1
-        if progress:
-            progress(i + 1, len(speeds))
-        if reals[-1] > 0:
-            break
-    reals = np.array(reals)
+    scan, reals, rest = _scan(approximate, lo_rpm, hi_rpm, n_scan, progress)
+    speeds = scan + rest
     k = len(reals) - 1
     if reals[k] <= 0:
         if exact(speeds[-1]) <= 0:
-            return FastThreshold(None, None, speeds[:len(reals)], reals, calls[0])
+            return FastThreshold(None, None, np.array(scan), reals, calls[0])
         k = len(speeds) - 1
     if k == 0:
         if exact(speeds[0]) > 0:
-            return FastThreshold(float(speeds[0]), unstable_mode(speeds[0]), speeds[:1], reals, calls[0])
+            return FastThreshold(float(speeds[0]), unstable_mode(speeds[0]), np.array(scan[:1]), reals, calls[0])
         k = 1
     a, b = speeds[k - 1], speeds[k]
     fa, fb = exact(a), exact(b)
@@ -117,19 +183,19 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
         a = speeds[k - 1]
         fa = exact(a)
     if fa > 0:
-        return FastThreshold(float(a), unstable_mode(a), speeds[:len(reals)], reals, calls[0])
+        return FastThreshold(float(a), unstable_mode(a), np.array(scan), reals, calls[0])
     while fb <= 0 and k < len(speeds) - 1:     # ... or too low
         k += 1
         a, fa = b, fb
         b = speeds[k]
         fb = exact(b)
     if fb <= 0:
-        return FastThreshold(None, None, speeds[:len(reals)], reals, calls[0])
+        return FastThreshold(None, None, np.array(scan), reals, calls[0])
     s = brentq(exact, a, b, xtol=xtol_rpm)
-    return FastThreshold(float(s), unstable_mode(s), speeds[:len(reals)], reals, calls[0])
+    return FastThreshold(float(s), unstable_mode(s), np.array(scan), reals, calls[0])
 
 
-def threshold(model: RotorModel, speeds_rpm, count: int = 8, xtol_rpm: float = 1.0,
+def threshold(model: RotorModel, speeds_rpm, count: int = THRESHOLD_MODES, xtol_rpm: float = 1.0,
               progress: Progress | None = None, prune: bool = True) -> Threshold:
     """Lowest speed where a mode's real part crosses zero: bracketed on the speed
     grid, then located by Brent's method (``prune=False``: every mode refined

@@ -25,7 +25,11 @@ class GasBearing:
     ``approx`` evaluates a reduced model of the film built once per speed, exact in
     value and first two derivatives at ``n_freq`` whirl frequencies spread over
     0..``f_max`` (Hz; :meth:`~hgb_model.film.BearingModel.reduced_impedance`), for the
-    first stage of the eigenvalue iteration and for scans.
+    first stage of the eigenvalue iteration and for scans.  Above ``f_max`` too: it
+    extrapolates well (on the rig at 20000 rpm, f_max 2 kHz: 1e-8 of K and 2e-7 of D
+    at 3.7 kHz, 2e-6 and 5e-5 at 15 kHz; src/hgb_model/test/test_stability_search.py),
+    and the shaft's high modes a threshold examines would otherwise cost a full film
+    solution per fixed-point step.
     """
 
     def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 3,
@@ -55,8 +59,6 @@ class GasBearing:
 
     def approx(self, speed_rpm: float, whirl_hz: float):
         f = self._f(speed_rpm, whirl_hz)
-        if f > self.freqs[-1]:
-            return self(speed_rpm, f)
         key = round(float(speed_rpm), 6)
         if key not in self._reduced:
             self._reduced[key] = self.model.reduced_impedance(speed_rpm, self.feed, self.freqs, self.load)

@@ -10,6 +10,7 @@ import yaml
 from hgb_core.cli_common import UsageError, add_measured_mode, end_progress, finite_type, progress_line, writable_dir
 from hgb_core.provenance import path_record, provenance
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
+from hgb_model.rotor import THRESHOLD_SPEEDS
 
 from . import calibration as cal
 from .consistency import Sigma
@@ -24,7 +25,8 @@ def add_commands(sub) -> None:
     r.add_argument('--rotor', metavar='FILE')
     add_bearing_args(r)
     r.add_argument('--speeds', default='4000:20000:1000', help='speed grid of Figs. 16-19 (rpm)')
-    r.add_argument('--threshold-speeds', default='2000:30000:1000', help='bracketing grid of Table 5 (rpm)')
+    r.add_argument('--threshold-speeds', default=THRESHOLD_SPEEDS,
+                   help='the threshold\'s search range (rpm; default %(default)s, hgb-model stability\'s)')
     r.add_argument('--pattern', default='vertical', choices=('vertical', 'horizontal', 'all'),
                    help='orifices fed in the Tables 3-4 experiments (default: the two mounted actuators, '
                         'vertical)')
@@ -82,7 +84,7 @@ def add_commands(sub) -> None:
                                                         'rotor.yaml, fit.json); default: the shipped fit')
     u.add_argument('--grid', default='48x16', metavar='NTHETAxNZ', help='Reynolds grid (default %(default)s, '
                                                                         'the calibration\'s)')
-    u.add_argument('--speeds', default='2000:40000:250', metavar='START:STOP:STEP',
+    u.add_argument('--speeds', default=THRESHOLD_SPEEDS, metavar='START:STOP:STEP',
                    help='the thresholds\' search range (default %(default)s)')
     g = u.add_mutually_exclusive_group()
     g.add_argument('--workers', type=int, metavar='N')

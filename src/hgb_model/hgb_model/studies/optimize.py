@@ -20,7 +20,7 @@ from scipy.optimize import minimize
 
 
 from hgb_model.film import DEFAULT_GRID, BearingModel, feed_pressures
-from hgb_model.rotor import rig_system, threshold_fast
+from hgb_model.rotor import THRESHOLD_MODES, rig_system, threshold_fast
 from hgb_core.errors import ModelError
 
 PAPER = ('a', 'b', 'c', 'd', 'e')
@@ -47,7 +47,7 @@ class Objective:
     """Stability of the rig at given feed pressures; evaluations counted and cached."""
 
     def __init__(self, rotor_file=None, bearing_file=None, grid=DEFAULT_GRID, injection_model=None,
-                 count: int = 6, reduction: int | None = 12):
+                 count: int = THRESHOLD_MODES, reduction: int | None = 12):
         self.bm = BearingModel.from_file(bearing_file, grid, injection_model)
         self.rotor_file, self.count, self.reduction = rotor_file, int(count), reduction
         self.evaluations = 0

@@ -45,11 +45,11 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
         _say(f'[{label}] strategy {s} ({i}/5): Campbell over {len(speeds)} speeds, threshold search')
         model, bm = cal.build(values, bearing, rotor_data, source, grid, a.injection_model, s, f_max=1500.0)
         campbell[s] = model.campbell(speeds, 4, progress=_progress_bar())
-        thr, mode, *_ = threshold_fast(model, thr_speeds[0], thr_speeds[-1], 4, progress=_progress_bar())
+        thr, mode, *_ = threshold_fast(model, thr_speeds[0], thr_speeds[-1], progress=_progress_bar())
         thresholds[s], unstable[s] = thr, mode
         smodel, _ = cal.build(values, bearing, rotor_data, source, grid, a.injection_model, s, f_max=1500.0,
                               coefficients='synchronous', bearing_model=bm)
-        sync[s] = threshold_fast(smodel, thr_speeds[0], thr_speeds[-1], 4)[0]
+        sync[s] = threshold_fast(smodel, thr_speeds[0], thr_speeds[-1])[0]
         feed = feed_pressures(bm.bearing, s)
         sweeps[s] = [bm.operating_point(float(v), feed, (100.0,)) for v in speeds]
     from hgb_model.plots import campbell_plot, coefficients_over_speed, equilibrium_locus, stability_map

@@ -50,7 +50,7 @@ from hgb_core.errors import ModelError
 from hgb_core.inputs import load_yaml, quote
 from hgb_model.files import read_yaml
 from hgb_model.film import OPTIONAL_KEYS, ORIFICE_KEYS, Bearing, BearingError, BearingModel, feed_pressures, parse_grid, speed_range
-from hgb_model.rotor import RotorError, Rotor, rig_system, threshold_fast
+from hgb_model.rotor import THRESHOLD_MODES, THRESHOLD_SPEEDS, RotorError, Rotor, rig_system, threshold_fast
 
 from .calibration import PARAMETERS as CAL_PARAMETERS
 from .calibration import bearing_data_with, bearing_with, calibrate, predict, read_points, rotor_data_with
@@ -84,7 +84,7 @@ class Study:
     least_damping_at: float | None = None
     bearing: str | None = None
     rotor: str | None = None
-    count: int = 6
+    count: int = THRESHOLD_MODES
     spec: dict = field(default_factory=dict)
 
     @property
@@ -131,7 +131,7 @@ def load_study(path) -> Study:
     if not isinstance(strategies, list) or not strategies or not set(strategies) <= set(STRATEGIES):
         raise StudyError(f'{path}: strategies must be a list of the paper\'s a-e, got {quote(strategies)}')
     try:
-        sp = speed_range(str(data.get('speeds', '2000:40000:250')))
+        sp = speed_range(str(data.get('speeds', THRESHOLD_SPEEDS)))
     except Exception as exc:  # noqa: BLE001 - the speed parser's own one-line message
         raise StudyError(f'{path}: speeds: {exc}') from None
     if sp.size < 2:
@@ -161,7 +161,7 @@ def load_study(path) -> Study:
                 Rotor.from_dict(r, 'rotor', gas_bearing=lambda s, f: (np.eye(2), np.eye(2)))
             except (BearingError, RotorError) as exc:
                 raise StudyError(f'{path}: {name} = {v if isinstance(v, str) else format(v, "g")}: {exc}') from None
-    count = data.get('count', 6)
+    count = data.get('count', THRESHOLD_MODES)
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 20:
         raise StudyError(f'{path}: count must be an integer 1..20')
     spec = {'parameters': list(params), 'points': points, 'grid': grid, 'strategies': strategies,

@@ -20,6 +20,7 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
+from hgb_model.rotor import THRESHOLD_RANGE_RPM
 
 from .calibration import PHYSICAL
 from .engine import read_results, run_study
@@ -123,7 +124,7 @@ def summarise(rows: list[dict], fit: dict, strategies=STRATEGIES) -> dict:
 
 
 def run_uncertainty(n: int, seed: int, calibration, out, workers=None, scheduler=None, grid=(48, 16),
-                    speeds=(2000.0, 40000.0), progress=None) -> dict:
+                    speeds=THRESHOLD_RANGE_RPM, progress=None) -> dict:
     if not 1 <= n <= MAX_SAMPLES:
         raise StudyError(f'--samples must be 1..{MAX_SAMPLES}')
     fit, bearing, rotor = read_fit(calibration)
