@@ -239,3 +239,4 @@ def test_a_record_past_the_threshold_is_never_a_damped_mode(tmp_path, capsys):
     assert identify_main([str(rec), '--window', '15:20', '--json']) == 1
     held = json.loads(capsys.readouterr().out)
     assert not held['modes'] and any(w.startswith('speed ramps') for w in held['warnings'])
+    assert any(w.startswith('limit cycle: a self-sustained forward whirl') for w in held['warnings']), held['warnings']
