@@ -67,7 +67,7 @@ MODEL_CASES = [
     (['bearing', '--grid', '3000x1000'], f'limit of {MAX_GRID_CELLS}'),
     (['modes', ROTOR, '--speed', '-6000'], 'below 0'),
     (['modes', ROTOR, '--speed', 'inf'], 'not a finite'),
-    (['campbell', ROTOR, '--speeds', '0:20000:500'], 'no load capacity'),
+    (['campbell', ROTOR, '--speeds', '0:0:1', '--json'], 'no speed of --speeds 0:0:1 can be computed'),
     (['campbell', ROTOR, '--speeds', '0:80000:1'], f'limit of {MAX_SPEEDS}'),
     (['stability', '--speeds', '5000:5000:100'], 'at least 2'),
     (['stability', '--speeds', '0:nan:100'], 'not finite'),

@@ -99,3 +99,40 @@ def test_the_rows_are_those_of_the_committed_table(four):
                 continue
             near = pytest.approx(v, abs=2.0) if k.startswith('threshold_') else pytest.approx(v, rel=1e-5)
             assert np.isnan(v) == np.isnan(c[k]) and (np.isnan(v) or c[k] == near), k
+
+
+def _stamped(path: Path, table, digest: str, points: int) -> Path:
+    import pyarrow.parquet as pq
+    from hgb_model.studies import IDENTITY
+    meta = None if digest is None else {IDENTITY[0]: digest.encode(), IDENTITY[1]: str(points).encode()}
+    pq.write_table(table.replace_schema_metadata(meta), path)
+    return path
+
+
+def test_verdicts_are_drawn_only_from_the_study_that_made_them(four, tmp_path, capsys):
+    """The committed table carries its study's digest and gives verdicts with it; with the
+    4-point cut of the same study, an unstamped copy, a table of 0 rows or a study that
+    lacks strategies, verdicts exit 2 naming why (they printed 512-point verdicts, or
+    P = nan, with exit 0)."""
+    import pyarrow.parquet as pq
+    from hgb_model.studies import load_study, results_identity
+    d, rows, spec = four
+    study = load_study(STUDY)
+    assert results_identity(TABLE) == (study.digest, 512)
+    assert results_identity(d / 'out' / 'results.parquet') == (load_study(d / 'four.yaml').digest, 4)
+    assert model_main(['verdicts', str(STUDY), str(TABLE), '--json']) == 0
+    assert json.loads(capsys.readouterr().out)['points'] == 512
+    table = pq.read_table(TABLE)
+
+    def refused(study_file, results, why):
+        assert model_main(['verdicts', str(study_file), str(results)]) == 2
+        err = capsys.readouterr().err
+        assert why in err and 'Traceback' not in err, err
+    refused(d / 'four.yaml', TABLE, 'the results of another study')
+    refused(STUDY, _stamped(tmp_path / 'plain.parquet', table, None, 0), 'carries no study identity')
+    refused(STUDY, _stamped(tmp_path / 'empty.parquet', table.slice(0, 0), study.digest, 512), '0 rows')
+    lacking = dict(spec, strategies=['a', 'c'])
+    (tmp_path / 'ac.yaml').write_text(yaml.safe_dump(lacking, sort_keys=False))
+    ac = load_study(tmp_path / 'ac.yaml')
+    refused(tmp_path / 'ac.yaml', _stamped(tmp_path / 'ac.parquet', pq.read_table(d / 'out' / 'results.parquet'),
+                                           ac.digest, 4), 'lacks b, d, e')

@@ -72,6 +72,7 @@ def test_schedule_with_a_confidence_reaches_past_the_next_speed_by_the_threshold
     from hgb_model.studies import threshold_factor
     d = tmp_path / 'unc'
     d.mkdir()
+    (d / 'uncertainty.json').write_text('{}')              # the mark of an uncertainty run's folder
     (d / 'threshold_ratios.json').write_text(json.dumps(
         {'samples': 20, 'ratios': {'a': sorted([0.80 + 0.02 * k for k in range(20)]),
                                    'b': sorted([0.95 + 0.005 * k for k in range(20)])}}))
@@ -89,3 +90,28 @@ def test_schedule_with_a_confidence_reaches_past_the_next_speed_by_the_threshold
         Spy.asked = []
         schedule(Spy(grid=(24, 8)), np.array([6000.0, 9000.0]), (2, 4), max_evaluations=4, threshold_factor=f)
         assert (6000.0, (9000.0 + 500.0) / f) in Spy.asked, Spy.asked
+
+
+def test_the_confidence_factor_comes_only_from_an_uncertainty_runs_positive_ratios(tmp_path, capsys):
+    """A design study's folder (results.parquet, no uncertainty.json) gave factor 1.0 and
+    got a ratios file written into it; ratios <= 0 gave a factor of -2 in the schedule;
+    no ratio at all gave 1.0.  Each is refused, naming the file (exit 2 from schedule)."""
+    from hgb_model.studies import StudyError, threshold_factor
+    study = tmp_path / 'study'
+    study.mkdir()
+    (study / 'results.parquet').write_bytes(b'PAR1')
+    with pytest.raises(StudyError, match='not an hgb-model uncertainty folder'):
+        threshold_factor(0.95, study)
+    assert not (study / 'threshold_ratios.json').exists()
+    unc = tmp_path / 'unc'
+    unc.mkdir()
+    (unc / 'uncertainty.json').write_text('{}')
+    for ratios, why in (({'a': [-2.0, 0.9]}, 'finite and > 0'), ({'a': [], 'b': []}, 'no threshold ratio'),
+                        ([1, 2], 'not a ratios file')):
+        (unc / 'threshold_ratios.json').write_text(json.dumps({'samples': 2, 'ratios': ratios}))
+        with pytest.raises(StudyError, match=why):
+            threshold_factor(0.95, unc)
+    (unc / 'threshold_ratios.json').write_text(json.dumps({'samples': 2, 'ratios': {'a': [-2.0, 0.9]}}))
+    assert main(['schedule', '--speeds', '8000:8000:1000', '--grid', '24x8', '--confidence', '0.95',
+                 '--uncertainty', str(unc), '--out', str(tmp_path / 's.yaml')]) == 2
+    assert 'finite and > 0' in capsys.readouterr().err and not (tmp_path / 's.yaml').exists()

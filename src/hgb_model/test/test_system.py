@@ -202,3 +202,19 @@ def test_conclusions_on_the_papers_table5_and_on_a_reversed_one():
     # stable in the range searched counts as above every threshold found
     assert conclusions({'a': None, 'b': 15305, 'c': None, 'd': 9452, 'e': 11530}) == \
         {'i': False, 'ii': True, 'iii': True}
+
+
+def test_campbell_marks_a_speed_the_film_cannot_carry_and_goes_on(capsys):
+    """With no injection the film carries nothing at 0 rpm: that speed is a row marked
+    'not computed' with the reason, the others are the modes the model gives there (the
+    run went on); a range of such speeds alone is a usage error (exit 2)."""
+    assert main(['campbell', '--speeds', '0:2000:1000', '--grid', '24x8', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [f['speed_rpm'] for f in out['not_computed']] == [0.0]
+    assert 'no load capacity' in out['not_computed'][0]['reason'] and out['modes'][0] == []
+    model, _ = rig_system(None, grid='24x8', reduction=12)
+    for v, got in zip((1000.0, 2000.0), out['modes'][1:]):
+        want = [m.frequency_hz for m in model.modes(v, 6)]
+        assert [m['frequency_hz'] for m in got] == pytest.approx(want, rel=1e-9)
+    assert main(['campbell', '--speeds', '0:0:1', '--grid', '24x8']) == 2
+    assert 'no speed of --speeds 0:0:1 can be computed' in capsys.readouterr().err

@@ -132,8 +132,11 @@ def cmd_campbell(a) -> int:
     model = _system(a)
     speeds = speed_range(a.speeds)
     t = time.perf_counter()
-    res = model.campbell(speeds, a.count, progress=None if a.json else _progress('speeds'))
+    failed: list = []
+    res = model.campbell(speeds, a.count, progress=None if a.json else _progress('speeds'), failures=failed)
     seconds = time.perf_counter() - t
+    if len(failed) == len(speeds):
+        raise UsageError(f'no speed of --speeds {a.speeds} can be computed: {failed[0]["reason"]}')
     tracks = an.track_modes(res)
     crit = an.critical_speeds(speeds, tracks, (1, 2))
     out = {'speeds_rpm': speeds.tolist(), 'modes': [[m.to_dict() for m in ms] for ms in res],
@@ -141,7 +144,7 @@ def cmd_campbell(a) -> int:
                                                m.damped_frequency_hz, 'damping_factor': m.damping_factor,
                                                'log_decrement': an.log_decrement(m), 'whirl': m.whirl}
                        for m in tr.modes] for tr in tracks],
-           'critical_speeds': crit, 'seconds': seconds}
+           'critical_speeds': crit, 'not_computed': failed, 'seconds': seconds}
     if a.plot:
         from .figures import campbell_tracked
         out['plot'] = campbell_tracked(speeds, tracks, crit, a.plot)
@@ -151,8 +154,10 @@ def cmd_campbell(a) -> int:
     else:
         print(f'{len(speeds)} speeds x {a.count} modes in {seconds:.2f} s, {len(tracks)} modes tracked'
               + (f'; plot {out["plot"]}' if a.plot else ''))
+        why = {f['speed_rpm']: f['reason'] for f in failed}
         for v, ms in zip(speeds, res):
-            print(f'{v:8.0f} rpm  ' + '  '.join(f'{m.frequency_hz:7.2f} Hz {m.whirl[0]}' for m in ms))
+            print(f'{v:8.0f} rpm  ' + ('  '.join(f'{m.frequency_hz:7.2f} Hz {m.whirl[0]}' for m in ms) if ms else
+                                       f'not computed: {why.get(float(v), "")}'))
         print('critical speeds (1x, 2x crossings of the damped frequencies): ' +
               (', '.join(f'{c["speed_rpm"]:.0f} rpm ({c["order"]}x, {c["whirl"]}, track {c["mode"]})' for c in crit)
                or f'none in {speeds[0]:.0f}-{speeds[-1]:.0f} rpm'))

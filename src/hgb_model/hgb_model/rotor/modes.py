@@ -20,6 +20,7 @@ from hgb_core.modal import TWO_PI
 
 from .fe import Rotor
 from hgb_core.errors import ModelError
+from hgb_model.film import BearingError
 
 #: the fixed point's tolerance on the bearings' approximations (Hz): their first stage
 APPROX_TOL_HZ = 1e-4
@@ -325,10 +326,19 @@ class RotorModel:
             return np.linalg.solve(Z, F)
         return self.basis @ np.linalg.solve(Z, self.basis.T @ F)
 
-    def campbell(self, speeds_rpm, count: int = 8, progress=None) -> list[list[Mode]]:
+    def campbell(self, speeds_rpm, count: int = 8, progress=None, failures: list | None = None) -> list[list[Mode]]:
+        """The modes at each speed.  ``failures``: a list that collects, instead of the
+        run ending, each speed the bearings cannot be computed at (a film that cannot
+        carry the rotor there) as ``{speed_rpm, reason}``, its modes an empty list."""
         res = []
         for i, s in enumerate(speeds_rpm):
-            res.append(self.modes(float(s), count))
+            try:
+                res.append(self.modes(float(s), count))
+            except (BearingError, ModelError) as exc:
+                if failures is None:
+                    raise
+                failures.append({'speed_rpm': float(s), 'reason': str(exc)})
+                res.append([])
             if progress:
                 progress(i + 1, len(speeds_rpm))
         return res

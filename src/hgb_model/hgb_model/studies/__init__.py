@@ -25,13 +25,13 @@ from .jacobian import BroydenJacobian
 from .optimize import Objective, Optimum, optimize, schedule
 from .report import conclusions, write_report
 from .study import Study, StudyError, design_points, evaluate, load_study, row_files
-from .engine import ONE_THREAD, read_results, run_study
+from .engine import IDENTITY, ONE_THREAD, read_results, results_identity, run_study
 from .verdicts import MEASUREMENTS, Measurement, measurement_effect, summarize, wilson
 from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
            'predict', 'read_points', 'write_calibrated', 'Objective', 'Optimum', 'optimize', 'schedule',
            'conclusions', 'write_report', 'Study', 'StudyError', 'design_points', 'evaluate', 'load_study',
-           'read_results', 'run_study', 'run_uncertainty', 'parameter_samples',
+           'read_results', 'results_identity', 'IDENTITY', 'run_study', 'run_uncertainty', 'parameter_samples',
            'threshold_factor', 'bearing_data_with', 'rotor_data_with', 'SCALE', 'Sigma', 'chi_square', 'consistent',
            'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'row_files']

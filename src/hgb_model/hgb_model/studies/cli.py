@@ -276,18 +276,18 @@ def cmd_study(a) -> int:
 
 def cmd_verdicts(a) -> int:
     from .calibration import read_points
-    from .engine import read_results
-    from .study import columns, load_study
+    from .study import load_study
     from .verdicts import format_summary, summarize
     study = load_study(a.study_file)
     if not Path(a.results).is_file():
         raise UsageError(f'{a.results}: no such results file (hgb-model study {a.study_file} --out DIR writes '
                          'DIR/results.parquet)')
-    rows = read_results(a.results)
-    missing = sorted(set(columns(study)) - set(rows[0] if rows else columns(study)))
-    if missing:
-        raise UsageError(f'{a.results}: not the results of {a.study_file} (no column {", ".join(missing[:4])})')
+    rows = _verdict_rows(a, study)
     s = summarize(rows, study.parameters, read_points(), len(study.refit), study.speeds[1])
+    if not s['consistent']:
+        raise UsageError(f'{a.results}: no point of the study is consistent with Tables 3-4 ({s["ok"]} of '
+                         f'{s["points"]} computed{"; it refits nothing" if not study.refit else ""}): the verdicts '
+                         'are drawn on the consistent points, and there are none')
     if a.plots:
         from .study_plots import verdict_maps
         writable_dir(a.plots, '--plot')
@@ -297,6 +297,31 @@ def cmd_verdicts(a) -> int:
                                  results=path_record(a.results))
     print(json.dumps(s, indent=1, default=float) if a.json else format_summary(s))
     return 0
+
+
+def _verdict_rows(a, study) -> list[dict]:
+    """The rows verdicts may be drawn from: those of this study (its digest stamped in the
+    file), all its points, and a study that has every strategy the conclusions compare;
+    UsageError naming what is wrong otherwise."""
+    from .engine import read_results, results_identity
+    from .study import STRATEGIES as strategies
+    digest, _ = results_identity(a.results)
+    if digest is None:
+        raise UsageError(f'{a.results}: carries no study identity (not written by hgb-model study, or before it '
+                         f'stamped its results): run hgb-model study {a.study_file} --out DIR (it resumes from '
+                         'DIR/parts and stamps DIR/results.parquet)')
+    if digest != study.digest:
+        raise UsageError(f'{a.results}: the results of another study (digest {digest}; {a.study_file} is '
+                         f'{study.digest}): verdicts are drawn only from the study that made them')
+    rows = read_results(a.results)
+    if len(rows) != len(study.points):
+        raise UsageError(f'{a.results}: {len(rows)} rows for the study\'s {len(study.points)} points: an unfinished '
+                         f'study (hgb-model study {a.study_file} --out DIR resumes it)')
+    lacking = [s for s in strategies if s not in study.strategies]
+    if lacking:
+        raise UsageError(f'{a.study_file}: the conclusions compare strategies {", ".join(strategies)}; the study '
+                         f'lacks {", ".join(lacking)}')
+    return rows
 
 
 def cmd_uncertainty(a) -> int:

@@ -23,6 +23,9 @@ from .study import CATEGORICAL, Study, StudyError, columns, evaluate, is_flag
 
 #: BLAS pinned to one thread in each worker process: the cluster's parallelism is its workers.
 ONE_THREAD = {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1', 'MKL_NUM_THREADS': '1'}
+#: results.parquet's metadata that ties it to the study that made it: the study's digest
+#: (:attr:`Study.digest`, of its file's content) and its number of points
+IDENTITY = (b'hgb.study_digest', b'hgb.study_points')
 
 
 def _schema(study: Study):
@@ -51,7 +54,8 @@ def gather(study: Study, out: Path) -> int:
     parts = sorted((out / 'parts').glob('*.parquet'))
     tables = [pq.read_table(p, schema=_schema(study)) for p in parts]
     table = pa.concat_tables(tables) if tables else _schema(study).empty_table()
-    table = table.sort_by('point')
+    table = table.sort_by('point').replace_schema_metadata({IDENTITY[0]: study.digest.encode(),
+                                                           IDENTITY[1]: str(len(study.points)).encode()})
     _write(table, out / 'results.parquet')
     return table.num_rows
 
@@ -124,6 +128,15 @@ def run_study(study: Study, out, workers: int | None = None, scheduler: str | No
         raise StudyError(f'{out}: {rows} rows for {len(study.points)} points')
     return {'points': len(study.points), 'done': done, 'failed': failed, 'skipped': skipped,
             'seconds': time.perf_counter() - t0, 'workers': n_workers, 'results': str(out / 'results.parquet')}
+
+
+def results_identity(path) -> tuple[str | None, int | None]:
+    """(study digest, points) a results.parquet was stamped with by :func:`gather`;
+    (None, None) for a file written before results were stamped, or not by a study."""
+    import pyarrow.parquet as pq
+    meta = pq.read_schema(path).metadata or {}
+    digest, points = meta.get(IDENTITY[0]), meta.get(IDENTITY[1])
+    return (digest.decode() if digest else None), (int(points) if points and points.isdigit() else None)
 
 
 def read_results(path) -> list[dict]:

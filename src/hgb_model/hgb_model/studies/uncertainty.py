@@ -171,11 +171,24 @@ def threshold_factor(confidence: float, folder=None) -> tuple[float, dict]:
         data = json.loads(resources.files('hgb_model').joinpath('data/rig_threshold_ratios.json').read_text())
     else:
         path = Path(folder) / 'threshold_ratios.json'
+        if not (Path(folder) / 'uncertainty.json').exists():
+            # a design study's folder has results.parquet too: its rows are no draws of the calibration
+            raise StudyError(f'{folder}: not an hgb-model uncertainty folder (no uncertainty.json)')
         if not path.exists():
-            if not (Path(folder) / 'results.parquet').exists():
-                raise StudyError(f'{folder}: no results of hgb-model uncertainty there')
             write_ratios(folder)
-        data = json.loads(path.read_text())
+        try:
+            data = json.loads(path.read_text())
+            ratios = {str(s): np.array(r, float) for s, r in data['ratios'].items()}
+        except (ValueError, TypeError, KeyError, AttributeError):
+            raise StudyError(f'{path}: not a ratios file of hgb-model uncertainty (delete it: it is written '
+                             'again from results.parquet)') from None
+        bad = [s for s, x in ratios.items() if not (np.all(np.isfinite(x)) and np.all(x > 0))]
+        if bad:
+            raise StudyError(f'{path}: ratios must be finite and > 0 (strategy {", ".join(bad)})')
+        if not any(x.size for x in ratios.values()):
+            raise StudyError(f'{path}: no threshold ratio for any strategy (every draw failed or was stable): '
+                             'no factor follows from it')
+        data = {**data, 'ratios': ratios}
     per = {}
     for s, r in data['ratios'].items():
         x = np.array(r, float)
