@@ -41,7 +41,7 @@ def test_gas_bearing_modes_are_evaluated_at_their_own_whirl_frequency(rig_b):
 
 
 def test_threshold_is_a_root_of_the_largest_real_part():
-    model, _ = rig_system(strategy='a', grid=(48, 16))
+    model, _ = rig_system(strategy='a', grid=(48, 16), reduction=12)      # the root property holds on any model
     thr, mode, reals = threshold(model, np.arange(4000.0, 20001.0, 4000.0), 4, xtol_rpm=0.5)
     assert thr is not None and 4000 < thr < 20000
     below, _ = max_real_part(model, thr - 5.0, 4)
