@@ -14,8 +14,8 @@ temperature: 293.15      # K; isothermal film (the paper, Eq. 7)
 gas_constant: 287.06     # J/(kg K); air
 discharge_coefficient: 0.70  # -; the curtain's, from hgb-cfd table2 with k-epsilon (docs/cfd.md: 0.68-0.72 at 4-8 bar)
 heat_capacity_ratio: 1.4     # -; air, orifice model only
-pocket_polytropic_index: 1.4 # -; the pockets' gas is adiabatic at the first mode's 110-140 Hz: a 1 mm
-                             # radius bore's slowest thermal mode decays in 8 ms (hgb_model.film.pockets)
+pocket_polytropic_index: 1.4 # -; the adiabatic bound: throughflow sets a fed pocket's index, about 1.17 at
+                             # the first mode (docs/model.md, "Polytropic index n"; not modelled yet)
 # The feed (hgb_model.film.feeds, hgb_model.film.pockets): each orifice is the piezo pin's
 # throttle (its annular gap, an isentropic nozzle of effective area throttle_area,
 # m^2, calibrated to Tables 3-4 with C_d fixed at the CFD's), then the pocket of gas

@@ -25,9 +25,11 @@ Two arrangements, as the rig's orifice may have them:
 
 n is the bearing's ``pocket_polytropic_index``: the gas of a volume V at pressure p
 holds m = p V / (R_g T) when isothermal (n = 1); compressed as p / rho^n = const it
-stores dm/dt = V / (n R_g T) dp/dt, n = k when adiabatic.  A 2 mm bore's slowest
-thermal mode decays in r^2 / (2.405^2 alpha) = 8 ms (air, alpha = 2.2e-5 m^2/s), about
-one period at 130 Hz: its gas is closer to adiabatic than isothermal there.
+stores dm/dt = V / (n R_g T) dp/dt, n = k when adiabatic.  One constant n is an
+approximation (docs/model.md, "Polytropic index n"): a closed bore's conduction time
+at 2.6-4.8 bar is 20-38 ms, and a fed pocket's gas is replaced every 0.15-0.17 ms, so
+throughflow sets its index (a well-mixed energy balance: about 1.17 for 3 mm^3 at
+130 Hz); the shipped 1.4 is the adiabatic bound.
 
 The film's rows get ``-w_kc S_c`` (a source); the node's residual is outflow minus
 inflow, like the cells'.
