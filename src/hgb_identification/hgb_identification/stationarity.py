@@ -122,7 +122,8 @@ def limit_cycle(z: np.ndarray, fs: float, band: tuple[float, float], tau_s: floa
         return None
     return (f'limit cycle: a self-sustained {"forward" if f0 > 0 else "backward"} whirl at {abs(f0):.2f} Hz, '
             f'{2 * amplitude * 1e6:.1f} um peak to peak, its envelope steady to {100 * cv:.0f} % where a damped '
-            f'mode\'s under a random force varies by 52 %: an undamped line, not a linear mode')
+            f'mode\'s under a random force varies by 52 %: an undamped line, not a linear mode (or a steady '
+            f'forced line the harmonics\' removal missed)')
 
 
 def _line_envelope(z: np.ndarray, fs: float, band) -> tuple[float, float, float] | None:

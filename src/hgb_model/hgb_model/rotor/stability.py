@@ -109,8 +109,8 @@ def _scan(real_at: Callable[[float], tuple[float, float]], lo: float, hi: float,
     """The coarse scan: ``n_scan`` speeds from ``lo`` to ``hi``; ``real_at(v)`` gives the
     largest real part of the examined modes and of those below
     :data:`THRESHOLD_BELOW_HZ`.  An interval is halved down to :data:`DENSE_STEP_RPM`
-    where the second lies within :data:`DENSE_MARGIN` of zero at its larger end (the
-    shaft's high modes, 3.7 kHz at damping factor 1e-4, sit at a constant -1.8 1/s
+    where the latter lies within :data:`DENSE_MARGIN` of zero at either end (not the
+    former: the shaft's high modes, 3.7 kHz at damping factor 1e-4, sit at a constant -1.8 1/s
     above the film's range and would refine every interval); the scan stops at the
     first speed with a positive real part.  Returns the scanned speeds, their largest
     real parts and the speeds not reached."""
@@ -137,9 +137,11 @@ def threshold_fast(model: RotorModel, lo_rpm: float, hi_rpm: float, count: int =
     """The same threshold as :func:`threshold` on a fine grid, with few evaluations:
     a coarse scan of the largest real part on the bearings' approximations
     (``n_scan`` speeds), the first sign change checked and, if need be, moved on
-    the exact coefficients, then Brent's method on the exact ones.  An unstable
-    window narrower than the scan step can be missed (the fine sweep would find
-    it)."""
+    the exact coefficients, then Brent's method on the exact ones.  Where the scan
+    comes within :data:`DENSE_MARGIN` of zero its step is halved down to
+    :data:`DENSE_STEP_RPM` (:func:`_scan`); an unstable window narrower than that, or
+    one the scan sees only further from zero, can still be missed (a larger
+    ``n_scan``, or the exhaustive sweep, looks closer)."""
     calls = [0]
     done: dict[float, tuple[float, Mode]] = {}          # exact evaluations: Brent revisits its ends
     scanned: dict[float, tuple] = {}                     # approximated ones: the scan revisits its ends
