@@ -68,12 +68,13 @@ def examined_modes(model: RotorModel, speed_rpm: float, count: int = THRESHOLD_M
                    ) -> list[Mode]:
     """The oscillating modes a threshold examines at a speed: the lowest ``count`` and
     every other below :data:`THRESHOLD_BELOW_HZ`."""
-    least = n = max(int(count), 1)
+    least = max(int(count), 1)
+    n = least + 2                 # two spare: on the rig the tenth lies near 1500 Hz at some speeds
     while True:
         ms = model.modes(speed_rpm, n, exact=exact, complex_s=False)
         if len(ms) < n or ms[-1].damped_frequency_hz >= THRESHOLD_BELOW_HZ:
             break
-        n *= 2
+        n += max(4, n // 2)
     return [m for i, m in enumerate(ms) if i < least or m.damped_frequency_hz < THRESHOLD_BELOW_HZ]
 
 
