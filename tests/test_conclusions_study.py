@@ -129,6 +129,8 @@ def test_verdicts_are_drawn_only_from_the_study_that_made_them(four, tmp_path, c
         err = capsys.readouterr().err
         assert why in err and 'Traceback' not in err, err
     refused(d / 'four.yaml', TABLE, 'the results of another study')
+    (tmp_path / 'cut.parquet').write_bytes(TABLE.read_bytes()[:5000])            # a truncated copy
+    refused(STUDY, tmp_path / 'cut.parquet', 'not a results file of hgb-model study')
     refused(STUDY, _stamped(tmp_path / 'plain.parquet', table, None, 0), 'carries no study identity')
     refused(STUDY, _stamped(tmp_path / 'empty.parquet', table.slice(0, 0), study.digest, 512), '0 rows')
     lacking = dict(spec, strategies=['a', 'c'])

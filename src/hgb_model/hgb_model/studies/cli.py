@@ -305,7 +305,10 @@ def _verdict_rows(a, study) -> list[dict]:
     UsageError naming what is wrong otherwise."""
     from .engine import read_results, results_identity
     from .study import STRATEGIES as strategies
-    digest, _ = results_identity(a.results)
+    try:
+        digest, _ = results_identity(a.results)
+    except (OSError, ValueError) as exc:                # pyarrow's ArrowInvalid is a ValueError
+        raise UsageError(f'{a.results}: not a results file of hgb-model study ({str(exc)[:120]})') from None
     if digest is None:
         raise UsageError(f'{a.results}: carries no study identity (not written by hgb-model study, or before it '
                          f'stamped its results): run hgb-model study {a.study_file} --out DIR (it resumes from '
