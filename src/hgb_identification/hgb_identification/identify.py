@@ -35,7 +35,7 @@ from hgb_identification import decay as dk
 from .preprocess import (decimate, decimation_factor, detrend, estimate_line, remove_harmonics, running_speed_hz,
                          shaft_phase)
 from hgb_core.errors import IdentificationError  # noqa: F401  (the layer's error: input that cannot be identified)
-from .ssi import IdentifiedMode, SSIResult, clusters, dominant_lines, ssi_cov
+from .ssi import IdentifiedMode, SSIResult, averaged_spectrum, clusters, dominant_lines, ssi_cov
 from . import stationarity
 
 METHODS = ('auto', 'ssi', 'decay')
@@ -137,7 +137,7 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
         res.modes = res.ssi.modes
     # the amplitude's test at the scatter of the slowest damped mode found
     damped = [m for m in res.modes if m.damping_factor > 0]
-    tau = max((1 / (m.damping_factor * TWO_PI * m.frequency_hz) for m in damped), default=0.0)
+    tau = max((_correlation_time(m) for m in damped), default=0.0)
     res.stationarity = st = stationarity.check(Xd, fsd, None if measured_phase is None else
                                                measured_phase[::q][:Xd.shape[0]], tau_s=tau)
     # impacts make the level vary by design: then only the speed's test applies
@@ -147,8 +147,7 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
         # pure sinusoid) the steadiest line is named alone, its window in four parts
         line = min(damped, key=lambda m: m.damping_factor, default=None)
         span = z.size / fsd / (4 * stationarity.LIMIT_CYCLE_SPAN)
-        cycle = stationarity.limit_cycle(z, fsd, band, span if line is None else
-                                         1 / (line.damping_factor * TWO_PI * line.frequency_hz))
+        cycle = stationarity.limit_cycle(z, fsd, band, span if line is None else _correlation_time(line))
         if cycle:
             res.warnings.append(cycle)
     if not res.modes:
@@ -168,14 +167,17 @@ def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method
     return res
 
 
+def _correlation_time(m) -> float:
+    """A damped mode's correlation time 1 / (zeta omega) (s)."""
+    return 1 / (m.damping_factor * TWO_PI * m.frequency_hz)
+
+
 def _outside(X: np.ndarray, fs: float, band, n: int = 3) -> list[str]:
     """Where no mode was found in the band: the ``n`` strongest peaks of the record's
     spectrum (X: harmonic-free, at fs) outside it, named in a warning (empty where
     there are none)."""
-    from scipy.signal import find_peaks, welch
-    nper = min(X.shape[0], 1 << int(np.log2(max(X.shape[0] // 8, 256))))
-    f, P = welch(X, fs, nperseg=nper, axis=0, detrend=False)
-    P = P.sum(axis=1)
+    from scipy.signal import find_peaks
+    f, P = averaged_spectrum(X, fs)
     peaks, _ = find_peaks(P, prominence=0.1 * P.max())
     out = [k for k in peaks if f[k] > 0 and not band[0] <= f[k] <= band[1]]
     out = sorted(out, key=lambda k: -P[k])[:n]

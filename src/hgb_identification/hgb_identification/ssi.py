@@ -315,15 +315,22 @@ def _jackknife(Rb: np.ndarray, i: int, rep: Pole, fs: float, l: int, replicates=
         float(np.sqrt((k - 1) / k * np.sum((z - z.mean()) ** 2)))
 
 
+def averaged_spectrum(y: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """Welch's averaged periodogram of a record (N, or N x channels, summed over them):
+    Hann segments of about an eighth of it (a power of two, 256 at least), not detrended
+    per segment (the records reaching here are detrended already: a third of the cost)."""
+    from scipy.signal import welch
+    nper = min(len(y), 1 << int(np.log2(max(len(y) // 8, 256))))
+    f, P = welch(y, fs, nperseg=nper, axis=0, window='hann', detrend=False)
+    return f, (P.sum(axis=1) if P.ndim > 1 else P)
+
+
 def dominant_lines(y: np.ndarray, fs: float, n_lines: int = 4, min_ratio: float = 30.0) -> list[float]:
     """Frequencies (Hz) of narrow spectral lines: peaks of the averaged periodogram that
     stand ``min_ratio`` above the local median and are no wider than the resolution;
     refined by parabolic interpolation of the log spectrum."""
-    from scipy.signal import find_peaks, welch
-    nper = min(len(y), 1 << int(np.log2(max(len(y) // 8, 256))))
-    # the records reaching here are detrended already: no per-segment detrend (a third of the cost)
-    f, P = welch(y, fs, nperseg=nper, axis=0, window='hann', detrend=False)
-    P = P.sum(axis=1) if P.ndim > 1 else P
+    from scipy.signal import find_peaks
+    f, P = averaged_spectrum(y, fs)
     med = _running_median(P, 31)
     peaks, _ = find_peaks(P, height=min_ratio * med)
     lines = []
