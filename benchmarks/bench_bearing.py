@@ -16,7 +16,7 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 
-from hgb_model.film import DEFAULT_GRID, RIG_LOAD, BearingModel, feed_pressures  # noqa: E402
+from hgb_model.film import DEFAULT_GRID, PAPER_LOAD, BearingModel, feed_pressures  # noqa: E402
 
 
 def best(fn, repeat=7):
@@ -32,12 +32,12 @@ def measure(grid, strategy='b', speed=10000.0):
     model = BearingModel.from_file(grid=grid)
     feed = feed_pressures(model.bearing, strategy)
     rey = model.reynolds(speed, feed)
-    sol = rey.equilibrium(RIG_LOAD)
+    sol = rey.equilibrium(PAPER_LOAD)
     eps = sol.eps
     out = {
         'grid': f'{grid[0]}x{grid[1]}', 'unknowns': grid[0] * grid[1],
         'static_solve_s': best(lambda: rey.solve(eps)),
-        'equilibrium_s': best(lambda: model.reynolds(speed, feed).equilibrium(RIG_LOAD)),
+        'equilibrium_s': best(lambda: model.reynolds(speed, feed).equilibrium(PAPER_LOAD)),
         'coefficients_one_frequency_s': best(lambda: rey.coefficients(sol, [100.0])),
     }
     out['equilibrium_plus_coefficients_s'] = best(

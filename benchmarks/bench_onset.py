@@ -30,7 +30,7 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 import numpy as np  # noqa: E402
 
 #: strategy -> (ramp past the threshold, ramp ending below it), FROM:TO:RPM_PER_S
-RAMPS = {'a': ('10000:12000:100', '8500:10700:100'),
+RAMPS = {'a': ('9000:11000:100', '7500:9700:100'),
          'c': ('14500:16500:100', '13000:15200:100'),
          'e': ('33000:36000:100', '31000:34000:100')}
 FORCINGS = (0.0005, 0.005, 0.05)

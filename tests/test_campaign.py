@@ -177,7 +177,7 @@ def test_ramp_step_finds_the_onset_near_the_models_threshold(tmp_path, capsys, m
     detected from the growth of the sub-synchronous response beside the model's threshold."""
     monkeypatch.chdir(ROOT)
     plan = tmp_path / 'ramp.yaml'
-    plan.write_text('steps:\n  - {label: a run-up, ramp: {from: 9800, to: 11800, rpm_per_s: 150}, strategy: a, '
+    plan.write_text('steps:\n  - {label: a run-up, ramp: {from: 9200, to: 11400, rpm_per_s: 150}, strategy: a, '
                     'settle_s: 1}\n')
     params = tmp_path / 'quiet.yaml'
     # ambient forcing under the probe noise: the level before the onset is the noise's

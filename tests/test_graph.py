@@ -40,11 +40,13 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     assert forward == pytest.approx(137.5, abs=0.05)       # table: 800.5 kPa, 4000 rpm
     # the model node's K, D are the library's at the operating point it reports
     from hgb_model.film import BearingModel
+    from hgb_model.rotor import gas_bearing_load, load_yaml
     coef = report['tables'][itf.BEARING_COEFFICIENTS.name]
     feed = [coef[f'feed_{k}'][0] for k in range(1, 5)]
     assert feed == pytest.approx([101325.0, 800.5e3, 101325.0, 800.5e3])     # the settled setpoints
     assert coef['speed_rpm'][0] == pytest.approx(4000.0)
-    op = BearingModel.from_file().operating_point(coef['speed_rpm'][0], feed, coef['whirl_frequency_hz'])
+    load = gas_bearing_load(*load_yaml(None, 'rig_rotor.yaml'))          # the film carries the rotor's reaction
+    op = BearingModel.from_file().operating_point(coef['speed_rpm'][0], feed, coef['whirl_frequency_hz'], load)
     for i, c in enumerate(op.coefficients):
         assert [coef[k][i] for k in ('kxx', 'kxy', 'kyx', 'kyy')] == pytest.approx(c.K.ravel(), rel=1e-6)
         assert [coef[k][i] for k in ('dxx', 'dxy', 'dyx', 'dyy')] == pytest.approx(c.D.ravel(), rel=1e-6)

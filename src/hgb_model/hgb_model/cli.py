@@ -42,10 +42,16 @@ COMMANDS: dict = {}
 def build_parser() -> Parser:
     ap = Parser(prog='hgb-model', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest='command', parser_class=Parser)
+    ap.set_defaults(rig_load=_rig_load)          # the film commands' load: the rig rotor's statics
     for part in PARTS:
         part.add_commands(sub)
         COMMANDS.update(part.COMMANDS)
     return ap
+
+
+def _rig_load():
+    from .rotor import gas_bearing_load, load_yaml
+    return gas_bearing_load(*load_yaml(None, 'rig_rotor.yaml'))
 
 
 def main(argv=None) -> int:

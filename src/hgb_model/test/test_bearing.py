@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from hgb_model.film import OrificeFeed
-from hgb_model.film import (RIG_LOAD, Bearing, BearingError, BearingModel, Grid, Orifice, Reynolds,
+from hgb_model.film import (PAPER_LOAD, Bearing, BearingError, BearingModel, Grid, Orifice, Reynolds,
                                feed_pressures)
 
 RIG = Bearing.from_file()
@@ -169,7 +169,7 @@ def test_equilibrium_balances_the_load():
     for strategy in ('a', 'b', 'c', 'd', 'e'):
         op = m.operating_point(12000, strategy=strategy)
         assert op.converged
-        assert np.allclose(op.force, -np.array(RIG_LOAD), atol=1e-6)
+        assert np.allclose(op.force, -np.array(PAPER_LOAD), atol=1e-6)
         assert 0 < op.eccentricity_ratio < 1
     # higher injection pressure: the journal sits closer to the centre (paper, Fig. 16)
     e = {s: m.operating_point(12000, strategy=s).eccentricity_ratio for s in 'abd'}

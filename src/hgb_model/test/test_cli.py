@@ -9,6 +9,7 @@ import pytest
 
 from hgb_core.paper import TABLE2
 from hgb_model.cli import main
+from hgb_model.rotor import gas_bearing_load, load_yaml
 
 KEYS = {'speed_rpm', 'bearing_number', 'eccentricity', 'eccentricity_ratio', 'attitude_angle_deg', 'force',
         'mass_flow', 'coefficients', 'grid', 'converged', 'seconds'}
@@ -27,7 +28,9 @@ def test_json_contract(capsys):
     assert o['converged'] and o['grid'] == '72x24' and o['seconds'] > 0
     assert [c['whirl_frequency_hz'] for c in o['coefficients']] == [0.0, 50.0, 100.0]
     assert np.array(o['coefficients'][0]['K']).shape == (2, 2)
-    assert o['force'] == pytest.approx([0.0, 4 * 9.80665], abs=1e-6)      # balances 4 kg
+    # the film balances the rig rotor's static reaction at the gas bearing (its moment balance:
+    # test_bearing_load.py), not the paper's 4 kg
+    assert o['force'] == pytest.approx([-v for v in gas_bearing_load(*load_yaml(None, 'rig_rotor.yaml'))], abs=1e-6)
     assert {'injected', 'outflow'} <= set(o['mass_flow'])
     assert o['mass_flow']['injected'] == pytest.approx(sum(o['mass_flow']['injected_per_orifice']))
     assert o['mass_flow']['outflow'] == pytest.approx(o['mass_flow']['injected'], rel=1e-6)

@@ -85,7 +85,7 @@ def test_complex_s_modes_are_eigenvalues_of_the_system_at_their_own_s(rig_c):
         lam = m.eigenvalue
         M, C, K = model.system_at(4000.0, lam)
         # the bearing term there is the film's own Z(lambda)
-        assert np.allclose(gas.impedance(4000.0, lam), gas.model.impedance(4000.0, gas.feed, [lam])[0])
+        assert np.allclose(gas.impedance(4000.0, lam), gas.model.impedance(4000.0, gas.feed, [lam], gas.load)[0])
         # and lambda solves det(M l^2 + C l + K) = 0: smallest singular value ~ 0
         sv = np.linalg.svd(M * lam ** 2 + C * lam + K, compute_uv=False)
         assert sv[-1] < 1e-6 * sv[0], (lam, sv[-1] / sv[0])
@@ -117,7 +117,7 @@ def test_complex_s_agrees_with_the_real_frequency_iteration_at_small_damping(str
 def test_synchronous_coefficients_are_those_at_the_spin_frequency():
     model, gas = rig_system(strategy='e', grid=(36, 12), reduction=12, coefficients='synchronous')
     K, D = gas(6000.0, 333.0)
-    c = gas.model.operating_point(6000.0, gas.feed, (100.0,)).coefficients[0]     # 6000 rpm = 100 Hz
+    c = gas.model.operating_point(6000.0, gas.feed, (100.0,), gas.load).coefficients[0]     # 6000 rpm = 100 Hz
     assert np.allclose(K, c.K) and np.allclose(D, c.D)
 
 

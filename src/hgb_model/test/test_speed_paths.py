@@ -14,7 +14,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.signal import lfilter
 
-from hgb_model.film import RIG_LOAD, BearingModel, feed_pressures
+from hgb_model.film import PAPER_LOAD, BearingModel, feed_pressures
 from hgb_model.twin import PointStore, TwinModel, first_order_response
 
 #: a lightly damped, a well damped, a growing and a high mode (1/s), sampled at 10 kHz
@@ -48,7 +48,7 @@ def test_schur_step_is_the_bordered_lu_step(strategy):
     sol = rey.solve(np.array([0.1, -0.3]))
     R, J, dRe, *_ = rey.assemble(sol.state, sol.eps, jacobian=True)
     Fm = np.asarray(rey.force_matrix())
-    rhs_p, rhs_f = -R, -(rey.force_nd(sol.state) + np.asarray(RIG_LOAD) / rey.force_scale)
+    rhs_p, rhs_f = -R, -(rey.force_nd(sol.state) + np.asarray(PAPER_LOAD) / rey.force_scale)
     A = sp.bmat([[J, sp.csc_matrix(dRe)], [sp.csc_matrix(Fm), None]], format='csc')
     ref = spla.splu(A).solve(np.r_[rhs_p, rhs_f])
     dP, de = rey.bordered_step(J, dRe, Fm, rhs_p, rhs_f)

@@ -6,7 +6,7 @@
 # fits the open ones to measured natural frequencies and damping factors.
 radius: 0.020            # m; Oe40 mm shaft at the bearing (the paper, section 2.1)
 length: 0.040            # m; chosen: L/D = 1, usual for gas journal bearings
-clearance: 24.23e-6      # m; calibrated (Tables 3-4, docs/fidelity.md): C/R = 1.21e-3
+clearance: 24.21e-6      # m; calibrated (Tables 3-4, docs/fidelity.md): C/R = 1.21e-3
 viscosity: 1.82e-5       # Pa s; air at 20 degC
 ambient_pressure: 101325.0   # Pa
 supply_pressure: 851325.0    # Pa; 7.5 bar gauge + ambient (the paper, section 2.2.1)
@@ -29,7 +29,7 @@ injection_model: orifice
 # Orifice k at (k - 1) x 90 deg from +x (horizontal) towards +y (vertical, up):
 # 2 and 4 are the vertical pair; chosen at mid-length.
 orifices:
-  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}
-  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}
-  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}
-  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.09e-8, dead_volume: 3.0e-9}
+  - {angle_deg: 0.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.79e-8, dead_volume: 3.0e-9}
+  - {angle_deg: 90.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.79e-8, dead_volume: 3.0e-9}
+  - {angle_deg: 180.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.79e-8, dead_volume: 3.0e-9}
+  - {angle_deg: 270.0, axial_position: 0.020, diameter: 0.002, pocket_volume: 3.0e-9, throttle_area: 6.79e-8, dead_volume: 3.0e-9}

@@ -17,7 +17,7 @@ Modules, in import order (each imports only those above it):
 
 May import: hgb_core, ``hgb_model.files`` and ``hgb_model.plots``.
 """
-from .geometry import (GRAVITY, INJECTION_MODELS, MAX_GRID_CELLS, OPTIONAL_KEYS, ORIFICE_KEYS, RIG_LOAD, Bearing, BearingError, Grid,
+from .geometry import (GRAVITY, INJECTION_MODELS, MAX_GRID_CELLS, OPTIONAL_KEYS, ORIFICE_KEYS, PAPER_LOAD, Bearing, BearingError, Grid,
                        Orifice, feed_pressures, parse_grid)
 from .feeds import Feed, OrificeFeed, make_feed
 from .perturbation import Coefficients
@@ -28,7 +28,7 @@ from .bearing import DEFAULT_GRID, BearingModel, OperatingPoint
 from .args import (MAX_RPM, MAX_SPEEDS, add_bearing_args, bearing_from_args, inputs, model_from_args, numbers,
                    speed_range)
 
-__all__ = ['GRAVITY', 'INJECTION_MODELS', 'MAX_GRID_CELLS', 'OPTIONAL_KEYS', 'ORIFICE_KEYS', 'RIG_LOAD', 'Bearing', 'BearingError', 'Grid', 'Orifice',
+__all__ = ['GRAVITY', 'INJECTION_MODELS', 'MAX_GRID_CELLS', 'OPTIONAL_KEYS', 'ORIFICE_KEYS', 'PAPER_LOAD', 'Bearing', 'BearingError', 'Grid', 'Orifice',
            'feed_pressures', 'parse_grid', 'Feed', 'OrificeFeed', 'make_feed', 'Coefficients', 'Reynolds',
            'StaticSolution', 'Assembly', 'NodeTerms', 'FilmProblem', 'DEFAULT_GRID', 'BearingModel', 'OperatingPoint', 'MAX_RPM', 'MAX_SPEEDS',
            'add_bearing_args', 'bearing_from_args', 'inputs', 'model_from_args', 'numbers', 'speed_range']

@@ -27,7 +27,7 @@ import numpy as np
 
 from hgb_core.lru import LRU
 
-from .geometry import Vector, RIG_LOAD, Bearing, BearingError, Grid, check_injection_model, feed_pressures, parse_grid
+from .geometry import Vector, PAPER_LOAD, Bearing, BearingError, Grid, check_injection_model, feed_pressures, parse_grid
 from .perturbation import Coefficients, ReducedImpedance
 from .reynolds import Reynolds
 from .solution import StaticSolution
@@ -139,7 +139,7 @@ class BearingModel:
     def reynolds(self, speed_rpm: float, feed: Vector | None = None) -> Reynolds:
         return Reynolds(self.bearing, self.grid_for(feed), speed_rpm, feed, self.injection_model)
 
-    def operating_point(self, speed_rpm: float, feed: Vector | None = None, whirl_hz: Sequence[float] = (0.0,), load: Vector = RIG_LOAD,
+    def operating_point(self, speed_rpm: float, feed: Vector | None = None, whirl_hz: Sequence[float] = (0.0,), load: Vector = PAPER_LOAD,
                         eccentricity: Vector | None = None, strategy: str | None = None) -> OperatingPoint:
         """Equilibrium under ``load`` (N, on the journal) or the fixed ``eccentricity`` (m),
         with K, D at the whirl frequencies (Hz).  ``feed``: per-orifice pressures (Pa,
@@ -186,7 +186,7 @@ class BearingModel:
                             injection_model=self.injection_model)
         return op
 
-    def impedance(self, speed_rpm: float, feed: Vector | None, s_values: Sequence[complex], load: Vector = RIG_LOAD) -> list[np.ndarray]:
+    def impedance(self, speed_rpm: float, feed: Vector | None, s_values: Sequence[complex], load: Vector = PAPER_LOAD) -> list[np.ndarray]:
         """Z(s) (N/m, complex 2 x 2) at complex frequencies s (1/s) about the equilibrium
         under ``load`` at this speed and feed: ``f = -Z(s) e`` for e(t) = e^{s t}."""
         op = self.operating_point(speed_rpm, feed, (), load)
@@ -195,7 +195,7 @@ class BearingModel:
         return self._problem(speed_rpm, op.feed).impedance(op.solution, s_values)
 
     def reduced_impedance(self, speed_rpm: float, feed: Vector | None, whirl_hz: Sequence[float],
-                          load: Vector = RIG_LOAD) -> ReducedImpedance:
+                          load: Vector = PAPER_LOAD) -> ReducedImpedance:
         """Z(s) about the equilibrium under ``load`` as a reduced model with expansion
         frequencies ``whirl_hz`` (Hz; :meth:`FilmDynamics.reduced`), built once per point."""
         op = self.operating_point(speed_rpm, feed, (), load)

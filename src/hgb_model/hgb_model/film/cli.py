@@ -13,7 +13,7 @@ from hgb_core.paper import PAPER_LEVELS, TABLE2
 
 from .args import MAX_RPM, add_bearing_args, inputs, model_from_args, numbers, speed_range
 from .bearing import BearingModel
-from .geometry import Vector, RIG_LOAD, Bearing, feed_pressures
+from .geometry import Vector, PAPER_LOAD, Bearing, feed_pressures
 
 
 def add_commands(sub: Any) -> None:
@@ -29,7 +29,8 @@ def add_commands(sub: Any) -> None:
     g.add_argument('--pressures', metavar='P1,P2,P3,P4', help='per-orifice feed pressures (Pa, absolute)')
     g2 = b.add_mutually_exclusive_group()
     g2.add_argument('--load', metavar='FX,FY',
-                    help='static load on the journal (N; default 0,-39.23: 4 kg under gravity)')
+                    help='static load on the journal (N; default: the rig rotor\'s static reaction at the gas '
+                         'bearing, 0,-35.67)')
     g2.add_argument('--eccentricity', metavar='EX,EY', help='fixed journal centre (m, bearing frame)')
     b.add_argument('--whirl-frequency', type=finite_type('--whirl-frequency', 0.0, 1e6), action='extend', nargs='+', metavar='HZ',
                    help='whirl frequencies of K, D (Hz; may repeat; default 0)')
@@ -57,7 +58,7 @@ def cmd_bearing(a: argparse.Namespace) -> int:
     else:
         feed = feed_pressures(b, a.strategy or 'none')
         label = a.strategy or 'none'
-    load = RIG_LOAD if a.load is None else tuple(numbers(a.load, 2, '--load'))
+    load = rig_load(a) if a.load is None else tuple(numbers(a.load, 2, '--load'))
     ecc = None if a.eccentricity is None else numbers(a.eccentricity, 2, '--eccentricity')
     whirl = a.whirl_frequency or [0.0]
     if any(w < 0 for w in whirl):
@@ -119,23 +120,33 @@ def cmd_bearing_plot(a: argparse.Namespace) -> int:
     speeds = speed_range(a.speeds)
     feed = feed_pressures(model.bearing, a.strategy)
     t = time.perf_counter()
-    files = [pressure_field(model, model.operating_point(a.speed, feed), a.out)]
-    sweep = sweep_strategies(model, speeds, ('a', 'b', 'c', 'd', 'e'), a.whirl_frequency, progress=True)
+    load = rig_load(a)
+    files = [pressure_field(model, model.operating_point(a.speed, feed, (0.0,), load), a.out)]
+    sweep = sweep_strategies(model, speeds, ('a', 'b', 'c', 'd', 'e'), a.whirl_frequency, load, progress=True)
     files.append(equilibrium_locus(model, sweep, a.out))
     files.append(coefficients_over_speed(sweep, a.whirl_frequency, a.out))
     print(f'wrote {", ".join(files)} in {time.perf_counter() - t:.1f} s')
     return 0
 
 
-def sweep_strategies(model: BearingModel, speeds: Vector, strategies: Sequence[str], whirl_hz: float, progress: bool = False) -> dict:
-    """Operating points over speed for each strategy: {name: [OperatingPoint, ...]}."""
+def rig_load(a: argparse.Namespace) -> Vector:
+    """The film's load for a command without a rotor (N, x and y): the rig rotor's static
+    reaction at the gas bearing, which hgb-model's parser supplies as ``a.rig_load()``
+    (the rotor layer computes it); the paper's 4 kg for a caller that does not."""
+    supply = getattr(a, 'rig_load', None)
+    return supply() if callable(supply) else PAPER_LOAD
+
+
+def sweep_strategies(model: BearingModel, speeds: Vector, strategies: Sequence[str], whirl_hz: float,
+                     load: Vector = PAPER_LOAD, progress: bool = False) -> dict:
+    """Operating points over speed for each strategy under ``load`` (N): {name: [OperatingPoint, ...]}."""
     out: dict = {}
     total, done = len(speeds) * len(strategies), 0
     for s in strategies:
         feed = feed_pressures(model.bearing, s)
         out[s] = []
         for v in speeds:
-            out[s].append(model.operating_point(float(v), feed, (whirl_hz,)))
+            out[s].append(model.operating_point(float(v), feed, (whirl_hz,), load))
             done += 1
             if progress:
                 progress_line(f'  {done}/{total} operating points')

@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .geometry import Vector, RIG_LOAD, BearingError
+from .geometry import Vector, PAPER_LOAD, BearingError
 from .solution import StaticSolution
 
 
@@ -25,7 +25,7 @@ class Equilibrium(_Host):
     """Journal position under load for a Reynolds problem: a part of a class that is
     a :class:`~hgb_model.film.problem.FilmProblem` (what it uses of it)."""
 
-    def equilibrium(self, load: Vector = RIG_LOAD, eps0: Vector | None = None, P0: np.ndarray | None = None, tol: float = 1e-8) -> StaticSolution:
+    def equilibrium(self, load: Vector = PAPER_LOAD, eps0: Vector | None = None, P0: np.ndarray | None = None, tol: float = 1e-8) -> StaticSolution:
         """Journal position where the film force balances the static load (N) on the journal.
 
         Newton's method on pressure and position together (the bordered system

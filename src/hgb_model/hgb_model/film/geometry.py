@@ -29,8 +29,11 @@ Vector = Union[Sequence[float], np.ndarray]
 GRAVITY = 9.80665
 #: The most orifices a bearing file may list (the rig has 4).
 MAX_ORIFICES = 64
-#: The rig's static load on the gas bearing: 4 kg of shaft and disc (the paper, section 4.4), N.
-RIG_LOAD = (0.0, -4.0 * GRAVITY)
+#: The paper's stated static load on the gas bearing, 4 kg (section 4.4), N: the film's own
+#: default, for a bearing on its own.  It exceeds the rig rotor's whole weight (34.7 N);
+#: every model with a rotor loads the film with the rotor's static reaction at the gas
+#: bearing instead (hgb_model.rotor.gas_bearing_load: 35.7 N on the shipped rotor).
+PAPER_LOAD = (0.0, -4.0 * GRAVITY)
 #: The feed laws (hgb_model.film.feeds), the rig's first.
 INJECTION_MODELS = ('orifice', 'compressible', 'paper')
 

@@ -16,6 +16,7 @@ May import: hgb_core, ``hgb_model.film`` and the helpers ``hgb_model.files``, ``
 from .fe import BearingSupport, Disc, Element, Rotor, RotorError, constant_bearing, load_yaml
 from .modes import Mode, RotorModel, eigen, eigenvectors, state_matrix, whirl_direction
 from . import analysis
+from .analysis import gas_bearing_load
 from .stability import (THRESHOLD_BELOW_HZ, THRESHOLD_MODES, THRESHOLD_RANGE_RPM, THRESHOLD_SPEEDS, FastThreshold, Threshold,
                         examined_modes, max_real_part, threshold, threshold_fast)
 from .system import COEFFICIENTS, GasBearing, Predictor, rig_system
@@ -23,4 +24,4 @@ from .system import COEFFICIENTS, GasBearing, Predictor, rig_system
 __all__ = ['BearingSupport', 'Disc', 'Element', 'Rotor', 'RotorError', 'constant_bearing', 'load_yaml', 'Mode',
            'RotorModel', 'eigen', 'eigenvectors', 'analysis', 'state_matrix', 'whirl_direction', 'FastThreshold', 'Threshold',
            'max_real_part', 'threshold', 'threshold_fast', 'THRESHOLD_BELOW_HZ', 'THRESHOLD_MODES',
-           'THRESHOLD_RANGE_RPM', 'THRESHOLD_SPEEDS', 'examined_modes', 'COEFFICIENTS', 'GasBearing', 'Predictor', 'rig_system']
+           'THRESHOLD_RANGE_RPM', 'THRESHOLD_SPEEDS', 'examined_modes', 'gas_bearing_load', 'COEFFICIENTS', 'GasBearing', 'Predictor', 'rig_system']

@@ -18,6 +18,7 @@ from scipy.optimize import linear_sum_assignment
 
 from hgb_core.modal import TWO_PI
 from hgb_model.film import GRAVITY
+from .fe import Rotor, RotorError
 from .modes import Mode, RotorModel
 
 #: Unit of unbalances: g mm in kg m (the twin's and the commands').
@@ -254,6 +255,27 @@ def static_deflection(model: RotorModel, speed_rpm: float) -> dict:
         i = 4 * (b.node - 1)
         reactions.append({'node': b.node, 'kind': b.kind, 'force_n': (-(Kc @ q[i:i + 2])).tolist()})
     return {'x': q[0::4], 'y': q[1::4], 'weight_n': float(-F.sum()), 'reactions': reactions}
+
+
+def gas_bearing_load(rotor_data: dict, source: str = '') -> tuple[float, float]:
+    """The load the rotor of a rotor-file mapping puts on its ``type: gas`` bearing (N,
+    x and y; gravity along -y): minus that bearing's static reaction under the rotor's
+    weight (:func:`static_deflection`), the one definition every model with a rotor
+    loads the film with.  On two bearings the reactions are statics alone (moment
+    balance), whatever the bearings' stiffness, so the gas bearing stands in as a stiff
+    spring; on more they are those of stiff supports.  (0, 0) without a gas bearing."""
+    def stiff(speed_rpm, whirl_hz):
+        return np.eye(2) * 1e9, np.zeros((2, 2))
+    rotor = Rotor.from_dict(rotor_data, source, gas_bearing=stiff)
+    if not any(b.kind == 'gas' for b in rotor.bearings):
+        return 0.0, 0.0
+    try:
+        reactions = static_deflection(RotorModel(rotor), 0.0)['reactions']
+    except np.linalg.LinAlgError:
+        raise RotorError(f'{source or "rotor"}: its bearings do not hold the rotor up (no static equilibrium '
+                         'under its weight: the load on the gas bearing is undefined)') from None
+    gas = next(r['force_n'] for r in reactions if r['kind'] == 'gas')
+    return -float(gas[0]), -float(gas[1])
 
 
 # --- undamped critical speed map ---------------------------------------------------------------

@@ -162,11 +162,9 @@ def cmd_static(a) -> int:
     jn = _journal(model.rotor)
     journal = None
     if gas is not None:
-        # the film under the load the FE puts on it (its K at that equilibrium), twice
-        for _ in range(2):
-            load = [-v for v in next(r['force_n'] for r in res['reactions'] if r['kind'] == 'gas')]
-            gas.load = tuple(load)
-            res = an.static_deflection(model, a.speed)
+        # the film carries the rotor's static reaction (gas_bearing_load, rig_system's load:
+        # statics alone on two bearings, so the deflection's own reaction is the same)
+        load = list(gas.load)
         op = bm.operating_point(a.speed, gas.feed, (0.0,), tuple(load))
         e = np.asarray(op.eccentricity, float)
         journal = {'node': jn, 'load_n': load, 'eccentricity_m': e.tolist(),
@@ -215,7 +213,7 @@ def cmd_ucs(a) -> int:
         for name in names:
             pressures = numbers(name, len(bm.bearing.orifices), '--pressures') if name == a.pressures else None
             feed = feed_pressures(bm.bearing, None if pressures is not None else name, pressures)
-            kk = [bm.operating_point(float(s), feed, (float(s) / 60,)).coefficients[0].K for s in speeds]
+            kk = [bm.operating_point(float(s), feed, (float(s) / 60,), gas.load).coefficients[0].K for s in speeds]
             curves[str(name)] = {'speeds_rpm': speeds.tolist(), 'kxx': [float(v[0, 0]) for v in kk],
                                  'kyy': [float(v[1, 1]) for v in kk],
                                  'k': [float((v[0, 0] + v[1, 1]) / 2) for v in kk]}

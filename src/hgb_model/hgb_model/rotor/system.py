@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from hgb_core.lru import LRU
-from hgb_model.film import RIG_LOAD, BearingModel, feed_pressures
-from .fe import Rotor
+from hgb_model.film import BearingModel, feed_pressures
+from .analysis import gas_bearing_load
+from .fe import Rotor, load_yaml
 from .modes import RotorModel
 from hgb_core.errors import ModelError
 
@@ -32,7 +33,7 @@ class GasBearing:
     solution per fixed-point step.
     """
 
-    def __init__(self, model: BearingModel, feed, load=RIG_LOAD, f_max: float = 2000.0, n_freq: int = 3,
+    def __init__(self, model: BearingModel, feed, load, f_max: float = 2000.0, n_freq: int = 3,
                  coefficients: str = 'whirl'):
         if coefficients not in COEFFICIENTS:
             raise ModelError(f'coefficients must be one of {", ".join(COEFFICIENTS)}, got {coefficients!r}')
@@ -66,17 +67,24 @@ class GasBearing:
 
 
 def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, pressures=None,
-               grid=None, injection_model: str | None = None, load=RIG_LOAD,
+               grid=None, injection_model: str | None = None, load=None,
                bearing_model: BearingModel | None = None, reduction: int | None = None,
                coefficients: str = 'whirl', rotor_data: dict | None = None) -> tuple[RotorModel, GasBearing | None]:
     """The rotor of ``rotor_file`` (default: the rig; or the rotor-file mapping
     ``rotor_data``) with its ``type: gas`` bearing modelled by the MRE bearing of
-    ``bearing_file`` at the strategy or pressures."""
+    ``bearing_file`` at the strategy or pressures, loaded with the rotor's static
+    reaction there (:func:`~hgb_model.rotor.analysis.gas_bearing_load`; ``load``, N, x
+    and y, overrides it)."""
     from hgb_model.film import DEFAULT_GRID
     bm = bearing_model or BearingModel.from_file(bearing_file, grid or DEFAULT_GRID, injection_model)
+    if rotor_data is None:
+        rotor_data, source = load_yaml(rotor_file, 'rig_rotor.yaml')
+    else:
+        source = str(rotor_file or 'rotor')
+    if load is None:
+        load = gas_bearing_load(rotor_data, source)
     gas = GasBearing(bm, feed_pressures(bm.bearing, strategy, pressures), load, coefficients=coefficients)
-    rotor = Rotor.from_file(rotor_file, gas_bearing=gas) if rotor_data is None else \
-        Rotor.from_dict(rotor_data, str(rotor_file or 'rotor'), gas_bearing=gas)
+    rotor = Rotor.from_dict(rotor_data, source, gas_bearing=gas)
     used = any(b.kind == 'gas' for b in rotor.bearings)
     return RotorModel(rotor, reduction=reduction), gas if used else None
 
@@ -88,6 +96,8 @@ class Predictor:
 
     def __init__(self, bearing_model: BearingModel, rotor_file=None, reduction: int | None = 12, rotors: int = 16):
         self.model, self.rotor_file, self.reduction = bearing_model, rotor_file, reduction
+        #: the film's load (N, x and y): the rotor's static reaction at the gas bearing
+        self.load = gas_bearing_load(*load_yaml(rotor_file, 'rig_rotor.yaml'))
         self._rotors: LRU = LRU(rotors)
 
     def rotor(self, feed) -> RotorModel:
@@ -95,13 +105,13 @@ class Predictor:
         model = self._rotors.get(key)
         if model is None:
             model = rig_system(self.rotor_file, pressures=list(feed), bearing_model=self.model,
-                               reduction=self.reduction)[0]
+                               reduction=self.reduction, load=self.load)[0]
             self._rotors[key] = model
         return model
 
     def bearing(self, speed_rpm: float, feed, whirl_hz):
         """The bearing's operating point (equilibrium, K and D at ``whirl_hz``)."""
-        return self.model.operating_point(speed_rpm, feed, whirl_hz)
+        return self.model.operating_point(speed_rpm, feed, whirl_hz, self.load)
 
     def modes(self, speed_rpm: float, feed, count: int):
         return self.rotor(feed).modes(speed_rpm, count)

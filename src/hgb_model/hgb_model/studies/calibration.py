@@ -28,9 +28,7 @@ from hgb_core.modal import measured_mode as pick_mode
 from hgb_model.film import Bearing, BearingError, BearingModel, feed_pressures
 from hgb_core.provenance import sha256_text
 from hgb_model.files import FIT_TAG, file_record, read_text
-from hgb_model.rotor import Rotor
-from hgb_model.rotor import RotorModel
-from hgb_model.rotor import GasBearing
+from hgb_model.rotor import GasBearing, Rotor, RotorModel, gas_bearing_load
 
 from .consistency import Sigma, chi_square, reference_points, residual_count
 from .jacobian import BroydenJacobian
@@ -121,8 +119,10 @@ def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, i
     """The rotor-bearing model with parameter values applied; returns (RotorModel, BearingModel)."""
     b = bearing_with(values, bearing)
     bm = bearing_model or BearingModel(b, grid, injection_model)
-    gas = GasBearing(bm, feed_pressures(b, feed_spec), f_max=f_max, n_freq=n_freq, coefficients=coefficients)
-    rotor = Rotor.from_dict(rotor_data_with(values, rotor_data), source, gas_bearing=gas)
+    data = rotor_data_with(values, rotor_data)
+    gas = GasBearing(bm, feed_pressures(b, feed_spec), gas_bearing_load(data, source), f_max=f_max, n_freq=n_freq,
+                     coefficients=coefficients)
+    rotor = Rotor.from_dict(data, source, gas_bearing=gas)
     return RotorModel(rotor, reduction=reduction), bm
 
 

@@ -18,7 +18,7 @@ from hgb_core.paper import CITATION, TABLE5
 
 from hgb_model.studies import calibration as cal
 from hgb_model.film import feed_pressures, inputs, parse_grid
-from hgb_model.rotor import threshold_fast
+from hgb_model.rotor import gas_bearing_load, threshold_fast
 
 STRATEGIES = ('a', 'b', 'c', 'd', 'e')
 
@@ -51,7 +51,8 @@ def run_configuration(label, values, a, out: Path, points) -> dict:
                               coefficients='synchronous', bearing_model=bm)
         sync[s] = threshold_fast(smodel, thr_speeds[0], thr_speeds[-1])[0]
         feed = feed_pressures(bm.bearing, s)
-        sweeps[s] = [bm.operating_point(float(v), feed, (100.0,)) for v in speeds]
+        load = gas_bearing_load(cal.rotor_data_with(values, rotor_data), source)
+        sweeps[s] = [bm.operating_point(float(v), feed, (100.0,), load) for v in speeds]
     from hgb_model.plots import campbell_plot, coefficients_over_speed, equilibrium_locus, stability_map
     files = [equilibrium_locus(bm, sweeps, folder), coefficients_over_speed(sweeps, 100.0, folder),
              campbell_plot(campbell, speeds, folder / 'campbell.png', f'Campbell diagram ({label})'),

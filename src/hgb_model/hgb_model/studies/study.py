@@ -50,7 +50,8 @@ from hgb_core.errors import ModelError
 from hgb_core.inputs import load_yaml, quote
 from hgb_model.files import read_yaml
 from hgb_model.film import OPTIONAL_KEYS, ORIFICE_KEYS, Bearing, BearingError, BearingModel, feed_pressures, parse_grid, speed_range
-from hgb_model.rotor import THRESHOLD_MODES, THRESHOLD_SPEEDS, RotorError, Rotor, rig_system, threshold_fast
+from hgb_model.rotor import (THRESHOLD_MODES, THRESHOLD_SPEEDS, RotorError, Rotor, gas_bearing_load, rig_system,
+                             threshold_fast)
 
 from .calibration import PARAMETERS as CAL_PARAMETERS
 from .calibration import bearing_data_with, bearing_with, calibrate, predict, read_points, rotor_data_with
@@ -237,8 +238,9 @@ def _evaluate(study: Study, point: dict[str, float], screen: bool = True) -> dic
     out['chi_square'] = chi_square(points, [q[0] for q in pred], [q[1] for q in pred])
     out['consistent'] = consistent(points, out['chi_square'], len(study.refit))
     bm = BearingModel(bearing, study.grid, None)
+    load = gas_bearing_load(r_data, source)
     for label, feed_pa, speed in TAPS:
-        op = bm.operating_point(speed, feed_pressures(bearing, f'vertical@{feed_pa}'), ())
+        op = bm.operating_point(speed, feed_pressures(bearing, f'vertical@{feed_pa}'), (), load)
         out[f'pocket_pressure_pa_{label}'] = float(op.pocket_pressure[1])
         out[f'injector_flow_kg_s_{label}'] = float(op.mass_flow_injected[1])
     if out.get('screened'):

@@ -42,7 +42,7 @@ import numpy as np
 from hgb_model.film import DEFAULT_GRID, BearingModel
 from hgb_core.lru import LRU
 from hgb_core.modal import TWO_PI
-from hgb_model.rotor import Mode, analysis, rig_system
+from hgb_model.rotor import Mode, analysis, gas_bearing_load, load_yaml, rig_system
 from .contact import integrate
 from hgb_core.errors import ModelError
 
@@ -148,6 +148,8 @@ class TwinModel:
                  grid=DEFAULT_GRID, injection_model: str | None = None, reduction: int = 12):
         self.bm = BearingModel.from_file(bearing_file, grid, injection_model)
         self.rotor_file, self.bearing_file = rotor_file, bearing_file
+        #: the film's load (N, x and y): the rotor's static reaction at the gas bearing
+        self.load = gas_bearing_load(*load_yaml(rotor_file, 'rig_rotor.yaml'))
         self.store = None
         self.n_modes, self.f_max_hz, self.reduction = int(n_modes), float(f_max_hz), reduction
         self._systems: LRU = LRU(16)               # per feed pattern; bounded (hgb_core.lru)
@@ -170,7 +172,8 @@ class TwinModel:
             'rotor': file_record(self.rotor_file, 'rig_rotor.yaml')['sha256'],
             'bearing': file_record(self.bearing_file, 'rig_bearing.yaml')['sha256'],
             'grid': list(self.bm.grid_shape), 'injection_model': self.bm.injection_model,
-            'n_modes': self.n_modes, 'f_max_hz': self.f_max_hz, 'reduction': self.reduction})
+            'n_modes': self.n_modes, 'f_max_hz': self.f_max_hz, 'reduction': self.reduction,
+            'load_n': [round(v, 9) for v in self.load]})
 
     def key(self, speed_rpm, pressures) -> tuple:
         p = self.bm.bearing.ambient_pressure if pressures is None else pressures
@@ -181,7 +184,7 @@ class TwinModel:
         k = self.key(0.0, pressures)[1]
         if k not in self._systems:
             self._systems[k] = rig_system(self.rotor_file, pressures=list(k), bearing_model=self.bm,
-                                          reduction=self.reduction)[0]
+                                          reduction=self.reduction, load=self.load)[0]
         return self._systems[k]
 
     def point(self, speed_rpm: float, pressures=None) -> ModalPoint:
@@ -229,7 +232,7 @@ class TwinModel:
             unb_disc, unb_bearing = X[di:di + 2], X[bi:bi + 2]
         else:
             unb_disc = unb_bearing = np.zeros(2, complex)
-        op = self.bm.operating_point(speed_rpm, pressures, (0.0,))
+        op = self.bm.operating_point(speed_rpm, pressures, (0.0,), self.load)
         return ModalPoint(speed_rpm, tuple(pressures), lam, disc, bearing, g_disc, g_bearing,
                           np.asarray(unb_disc), np.asarray(unb_bearing), np.asarray(op.eccentricity, float),
                           modes)
