@@ -60,7 +60,7 @@ $(STAMPS)/layout: $(SETUP_FILES)
 
 # colcon build into ros2_ws/install: the tree `ros2 run` uses.
 $(STAMPS)/build: $(STAMPS)/deps $(STAMPS)/layout $(SRC_FILES) $(WS)/colcon_defaults.yaml
-	cd $(WS) && source ../$(BIN)/activate && colcon build
+	cd $(WS) && source ../$(BIN)/activate && python -m colcon build
 	@# the twin's touchdown kernel compiled into numba's cache beside the installed module, so
 	@# that sensor_node's first start does not spend seconds compiling it (docs/twin.md)
 	PYTHONPATH=$$(ls -d $(WS)/install/hgb_model/lib/python3*/site-packages):$$PYTHONPATH $(BIN)/python -c \
@@ -116,10 +116,12 @@ test-py312: $(STAMPS)/py312
 demo: setup
 	source $(BIN)/activate && hgb-graph --params src/hgb_bringup/config/twin.yaml --duration 24 --command 10:d --dashboard
 
-# A rig PC's check (docs/hardware.md): imports, every tool's --help, every node up with rig.yaml,
-# nilsdev and the DAQ channels (RIG_CHECK_ARGS=--no-hardware without NI-DAQmx).
-rig-check: setup
-	source $(BIN)/activate && python ros2_ws/rig_check.py $(RIG_CHECK_ARGS)
+# A rig PC's check (docs/hardware.md), the installed tool `ros2 run hgb_bringup rig_check`: imports,
+# each executable's interpreter, every tool's --help, every node up with rig.yaml below ERROR,
+# nilsdev and the DAQ channels (RIG_CHECK_ARGS='--no-hardware --expect-error sensor_node' without
+# NI-DAQmx).  It needs only the built workspace (`make build` here, colcon on the rig PC).
+rig-check:
+	source $(WS)/install/setup.bash && $(WS)/install/hgb_bringup/lib/hgb_bringup/rig_check $(RIG_CHECK_ARGS)
 
 benchmark: setup
 	source $(BIN)/activate && for b in benchmarks/bench_*.py; do python $$b || exit 1; done
