@@ -11,7 +11,6 @@ parameters:
   length_to_diameter: {range: [0.75, 1.25]}                       # L / D
   orifices.axial_fraction: {values: [0.5, 0.3]}                   # centred, or 0.2 L off-centre
   orifices.dead_volume: {range: [0.0, 1.0e-6]}                    # m^3 at the unfed orifices: 0 to 1 cm^3
-  pocket_polytropic_index: {range: [1.0, 1.4]}                    # isothermal .. adiabatic
   measured_mode: {values: [nearest, forward, backward]}           # which member of the split pair was measured
 refit: [clearance, ball_stiffness, ball_damping]
 strategies: [a, b, c, d, e]

@@ -1,5 +1,6 @@
 """The feed volumes' physics the conclusions study varies: the dead volume at an
-orifice that is not fed, the pockets' polytropic index, the pocket's pressure on
+orifice that is not fed, the closed volumes' polytropic index, the throttled
+pocket's energy balance in time, the pocket's pressure on
 its bore in the journal force.  References: the lumped capacitance on the orifice
 node in closed form (Sherman-Morrison from the volume-free film), the finite
 differences of the static force, the nonlinear time integration."""
@@ -34,7 +35,7 @@ def _closed_form(bare, k, V_eff):
     m0 = BearingModel(bare, GRID)
     op = m0.operating_point(4000.0, FEED, ())
     rey = m0.reynolds(4000.0, FEED)
-    P0, J, dRe, H0, G, Fm = rey._first_order(op.solution)
+    P0, J, dRe, H0, G, Fm, _ = rey._first_order(op.solution)
     lu = spla.splu((J + sp.diags(S * rey.sigma * rey.area * H0)).tocsc())
     Pj = lu.solve((-(dRe + S * rey.sigma * G)).astype(complex))
     wv = _node(rey, k)
@@ -116,17 +117,17 @@ def test_polytropic_index_stores_v_over_n(n):
     assert _close(_Z(_with(polytropic, 2, dead_volume=25 * V)), _closed_form(bare, 2, 25 * V / n))
 
 
-def test_polytropic_index_of_the_throttled_pocket_in_time():
-    """The throttle node's pocket, adiabatic: Z(s) against the nonlinear MRE integrated
-    in time with the node's balance (V / (k R_g T) dp_m/dt), within 2 % over the
-    fifth period; and Z(V, k) = Z(V / k, 1)."""
-    b = RIG.with_(pocket_polytropic_index=1.4).with_orifices(pocket_volume=7e-9)
+def test_throttled_pocket_energy_balance_in_time():
+    """The throttle node's pocket with its temperature state (hgb_model.film.pockets):
+    Z(s) against the nonlinear MRE integrated in time with the pocket's nonlinear mass
+    and energy balances, within 2 % over the fifth period; the polytropic index, which
+    is the closed volumes' only, changes nothing there."""
+    b = RIG.with_orifices(pocket_volume=7e-9)
     w = 2 * np.pi * 150.0
     assert _transient_vs_impedance(b, feed_pressures(b, 'e'), complex(-0.05 * w, w), j=1) < 0.02
     s = [complex(-0.05 * w, w)]
-    Za = BearingModel(b, GRID).impedance(4000.0, feed_pressures(b, 'e'), s)[0]
-    iso = b.with_(pocket_polytropic_index=1.0).with_orifices(pocket_volume=5e-9, dead_volume=3e-9 / 1.4)
-    assert _close(Za, BearingModel(iso, GRID).impedance(4000.0, feed_pressures(b, 'e'), s)[0])
+    Z = BearingModel(b, GRID).impedance(4000.0, feed_pressures(b, 'e'), s)[0]
+    assert _close(Z, BearingModel(b.with_(pocket_polytropic_index=1.0), GRID).impedance(4000.0, feed_pressures(b, 'e'), s)[0])
 
 
 def test_polytropic_index_outside_isothermal_to_adiabatic_is_refused():

@@ -174,8 +174,7 @@ def test_impedance_on_a_nearby_lu_is_the_direct_solve():
     got = bm.impedance(5000.0, feed, run)
     rey = bm._problem(5000.0, bm.operating_point(5000.0, feed, ()).feed)
     sol = bm.operating_point(5000.0, feed, ()).solution
-    x0, J, dRe, H0, G, Fm = rey._first_order(sol)
-    S = rey.sigma * rey.storage(H0)
+    x0, J, dRe, H0, G, Fm, S = rey._first_order(sol)
     for s, Z in zip(run, got):
         x = spla.spsolve((J + s * S).tocsc(), -(dRe + s * rey.sigma * G).astype(complex))
         ref = -(Fm @ x) * rey.force_scale / bm.bearing.clearance

@@ -31,6 +31,6 @@ discs:
   - {node: 2, mass: 1.5, Ip: 3.765750e-03, Id: 1.902867e-03}
 bearings:
   - {node: 7, type: gas}    # the hybrid gas bearing (hgb_model.film.bearing, data/rig_bearing.yaml)
-  # ball bearing: the paper gives no stiffness; 3.41e6 N/m and 765 N s/m: calibrated with the gas bearing
-  # (docs/fidelity.md: +-8% and +-29%), a small ball bearing in a compliant housing.
-  - {node: 15, kxx: 3.41e+6, kxy: 0.0, kyx: 0.0, kyy: 3.41e+6, cxx: 765.0, cxy: 0.0, cyx: 0.0, cyy: 765.0}
+  # ball bearing: the paper gives no stiffness; 3.34e6 N/m and 802 N s/m: calibrated with the gas bearing
+  # (docs/fidelity.md: +-8% and +-27%), a small ball bearing in a compliant housing.
+  - {node: 15, kxx: 3.34e+6, kxy: 0.0, kyx: 0.0, kyy: 3.34e+6, cxx: 802.0, cxy: 0.0, cyx: 0.0, cyy: 802.0}

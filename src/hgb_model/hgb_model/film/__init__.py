@@ -22,6 +22,7 @@ from .geometry import (GRAVITY, INJECTION_MODELS, MAX_GRID_CELLS, OPTIONAL_KEYS,
 from .feeds import Feed, OrificeFeed, make_feed
 from .perturbation import Coefficients
 from .solution import Assembly, NodeTerms, StaticSolution
+from .pockets import conduction_index
 from .problem import FilmProblem
 from .reynolds import Reynolds
 from .bearing import DEFAULT_GRID, BearingModel, OperatingPoint
@@ -30,5 +31,5 @@ from .args import (MAX_RPM, MAX_SPEEDS, add_bearing_args, bearing_from_args, inp
 
 __all__ = ['GRAVITY', 'INJECTION_MODELS', 'MAX_GRID_CELLS', 'OPTIONAL_KEYS', 'ORIFICE_KEYS', 'PAPER_LOAD', 'Bearing', 'BearingError', 'Grid', 'Orifice',
            'feed_pressures', 'parse_grid', 'Feed', 'OrificeFeed', 'make_feed', 'Coefficients', 'Reynolds',
-           'StaticSolution', 'Assembly', 'NodeTerms', 'FilmProblem', 'DEFAULT_GRID', 'BearingModel', 'OperatingPoint', 'MAX_RPM', 'MAX_SPEEDS',
+           'StaticSolution', 'Assembly', 'NodeTerms', 'conduction_index', 'FilmProblem', 'DEFAULT_GRID', 'BearingModel', 'OperatingPoint', 'MAX_RPM', 'MAX_SPEEDS',
            'add_bearing_args', 'bearing_from_args', 'inputs', 'model_from_args', 'numbers', 'speed_range']

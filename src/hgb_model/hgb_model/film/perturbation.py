@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 
@@ -96,17 +97,25 @@ class FilmDynamics(_Host):
 
     def _first_order(self, sol):
         """The perturbation's matrices about ``sol``, kept for the last solution (the
-        complex-s iteration asks for Z at many s about one equilibrium)."""
+        complex-s iteration asks for Z at many s about one equilibrium): the state x0,
+        J = dR/dx, dR/deps, H0, the squeeze term G, the force matrix and the storage S
+        (times sigma), with the throttled pockets' temperatures after the pressures
+        (hgb_model.film.pockets, :meth:`~hgb_model.film.pockets.Pockets.augment`)."""
         last = getattr(self, '_first_order_of', None)
         if last is not None and last[0] is sol:
             return last[1]
         x0, eps = sol.state, sol.eps
         _, J, dRe, *_ = self.assemble(x0, eps)
         H0 = self.film(eps, self.cell_theta)
+        n, N, m = self.g.n, self.N, self.pockets.m
+        terms = self.pockets.node_terms(x0[:n], H0, x0[n:N])
+        J, S = self.pockets.augment(J, (self.sigma * self.storage(H0)).tocsc(), terms, x0[n:N], self.sigma)
         # the squeeze term's right-hand side, A P0 dH/de (the pockets' rows: none)
-        G = np.zeros((self.N, 2))
-        G[:self.g.n] = (self.area * x0[:self.g.n])[:, None] * np.vstack([-self.cos, -self.sin]).T
-        pieces = (x0, J, dRe, H0, G, self.force_matrix())
+        G = np.zeros((N + m, 2))
+        G[:n] = (self.area * x0[:n])[:, None] * np.vstack([-self.cos, -self.sin]).T
+        dRe = np.vstack([dRe, np.zeros((m, 2))])
+        Fm = np.hstack([self.force_matrix(), np.zeros((2, m))])
+        pieces = (x0, J, dRe, H0, G, Fm, S)
         self._first_order_of = (sol, pieces)
         return pieces
 
@@ -118,11 +127,10 @@ class FilmDynamics(_Host):
             out.append(self._impedance(complex(s), *pieces))
         return out
 
-    def _impedance(self, s, x0, J, dRe, H0, G, Fm):
+    def _impedance(self, s, x0, J, dRe, H0, G, Fm, S):
         if s == 0:
             Pj = _lu(J).solve(-dRe)
         else:
-            S = self.sigma * self.storage(H0)
             Pj = self._solve_near(s, J, S, -(dRe + s * self.sigma * G).astype(complex), H0)
         return -(Fm @ Pj) * self.force_scale / self.b.clearance
 
@@ -167,8 +175,7 @@ class FilmDynamics(_Host):
         those derivatives there (moment matching), and between them is far closer than a
         spline through Z (1e-5 relative or better over 0-2 kHz at 72x24, where an 11-point
         spline errs by 1e-3 to 1e-1); a cheap first stage, not a result."""
-        x0, J, dRe, H0, G, Fm = self._first_order(sol)
-        S = (self.sigma * self.storage(H0)).tocsc()
+        x0, J, dRe, H0, G, Fm, S = self._first_order(sol)
         Gs = self.sigma * G
         cols = []
         for f in np.atleast_1d(np.asarray(whirl_hz, float)):
@@ -188,47 +195,80 @@ class FilmDynamics(_Host):
         return ReducedImpedance(V.T @ (J @ V), V.T @ (S @ V), V.T @ dRe, V.T @ Gs, Fm @ V,
                                 self.force_scale / self.b.clearance)
 
-    def _damping_limit(self, x0, J, dRe, H0, G, Fm) -> np.ndarray:
+    def _damping_limit(self, x0, J, dRe, H0, G, Fm, S) -> np.ndarray:
         """D at w -> 0: the first order in s of the perturbation equations,
-        J x1 = -(sigma (diag(A H0) + V_p) x0' + sigma A P0 dH), x0' = J^-1 (-dRe)."""
+        J x1 = -(S x0' + sigma A P0 dH), x0' = J^-1 (-dRe), S = sigma (diag(A H0) + V_p)."""
         lu = _lu(J)
         Pq = lu.solve(-dRe)
-        P1 = lu.solve(-(self.sigma * (self.storage(H0) @ Pq) + self.sigma * G))
+        P1 = lu.solve(-(S @ Pq + self.sigma * G))
         return -(Fm @ P1) * self.force_scale / self.b.clearance
 
     def transient(self, eps_of_t: Callable[[float], Vector], t_end: float, dt: float, sol0: StaticSolution | None = None):
         """Time integration of the nonlinear MRE with its pocket volumes (second-order
         backward differences, the first step backward Euler) for a prescribed journal
         motion eps(t) (e / C); returns the times (s) and film forces (N).  An
-        independent check of Z(i w): no linearisation, no frequency domain."""
+        independent check of Z(i w): no linearisation, no frequency domain.  The
+        throttled pockets carry their temperature ratio T / T_s (hgb_model.film.pockets),
+        in the nonlinear balances: the node's mass C P_m / (T / T_s), its energy C P_m / k,
+        the curtain's flow as 1 / sqrt(T / T_s)."""
         eps = np.asarray(eps_of_t(0.0), float)
-        P = (sol0.state if sol0 is not None else self.solve(eps).state).copy()
+        n, N, m = self.g.n, self.N, self.pockets.m
+        y = np.r_[(sol0.state if sol0 is not None else self.solve(eps).state), np.ones(m)]
+        c, kappa = self.pockets.capacity, self.b.heat_capacity_ratio
 
-        def mass(x: np.ndarray, H: np.ndarray):                                 # gas held per cell and pocket node (/ sigma)
-            return self.storage(H) @ x
-        m_prev = None
-        m_now = mass(P, self.film(eps, self.cell_theta))
-        times, forces = [0.0], [self.force_nd(P) * self.force_scale]
+        def held(y: np.ndarray, H: np.ndarray):            # gas (and pocket energy) held, / sigma
+            q = self.storage(H) @ y[:N]
+            q[n:] /= y[N:]
+            return np.r_[q, c * y[n:N] / kappa]
+
+        def system(y: np.ndarray, eps_n, H, a0: float):
+            R, J, *_ = self.assemble(y[:N], eps_n)
+            J = J + self.sigma * a0 * self.storage(H)
+            if not m:
+                return R, J
+            Th = y[N:]
+            r = 1.0 / np.sqrt(Th)
+            Re = np.zeros(m)
+            rows: list = []
+            cols: list = []
+            vals: list = []
+            for i, t in enumerate(self.pockets.node_terms(y[:n], H, y[n:N])):
+                out = float(np.sum(t.source))
+                R[t.cells] += t.source * (1 - r[i])
+                R[n + i] += out * (r[i] - 1)
+                Re[i] = out / r[i] - t.throttle_flow
+                node, th, sa0c = n + i, N + i, self.sigma * a0 * c[i]
+                rows += [t.cells, [node, node, th, th], np.full(t.cells.size, th)]
+                cols += [np.full(t.cells.size, th), [node, th, th, node], t.cells]
+                vals += [0.5 * t.source * r[i] ** 3,
+                         [sa0c * (1 / Th[i] - 1), -0.5 * out * r[i] ** 3 - sa0c * y[node] / Th[i] ** 2,
+                          0.5 * out * r[i], t.residual_Pm + sa0c / kappa], t.source_P / r[i]]
+            cat = np.concatenate
+            J = sp.block_diag([J, sp.csc_matrix((m, m))], format='csc') + sp.csc_matrix(
+                (cat(vals), (cat(rows), cat(cols))), shape=(N + m, N + m))
+            return np.r_[R, Re], J
+
+        q_prev = None
+        q_now = held(y, self.film(eps, self.cell_theta))
+        times, forces = [0.0], [self.force_nd(y[:N]) * self.force_scale]
         steps = int(round(t_end / dt))
         for k in range(1, steps + 1):
             t = k * dt
             eps_n = np.asarray(eps_of_t(t), float)
             H = self.film(eps_n, self.cell_theta)
-            if m_prev is None:
-                a0, hist = 1.0 / dt, m_now / dt
+            if q_prev is None:
+                a0, hist = 1.0 / dt, q_now / dt
             else:
-                a0, hist = 1.5 / dt, (2.0 * m_now - 0.5 * m_prev) / dt
-            Pn = P.copy()
+                a0, hist = 1.5 / dt, (2.0 * q_now - 0.5 * q_prev) / dt
+            yn = y.copy()
             for _ in range(30):
-                R, J, *_ = self.assemble(Pn, eps_n)
-                R = R + self.sigma * (a0 * mass(Pn, H) - hist)
-                J = J + self.sigma * a0 * self.storage(H)
-                d = _lu(J).solve(-R)
-                Pn += d
+                R, J = system(yn, eps_n, H, a0)
+                d = _lu(J).solve(-(R + self.sigma * (a0 * held(yn, H) - hist)))
+                yn += d
                 if np.max(np.abs(d)) < 1e-13:
                     break
-            m_prev, m_now = m_now, mass(Pn, H)
-            P = Pn
+            q_prev, q_now = q_now, held(yn, H)
+            y = yn
             times.append(t)
-            forces.append(self.force_nd(P) * self.force_scale)
+            forces.append(self.force_nd(y[:N]) * self.force_scale)
         return np.array(times), np.array(forces)

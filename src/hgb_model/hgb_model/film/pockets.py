@@ -23,13 +23,24 @@ Two arrangements, as the rig's orifice may have them:
   flow is the curtain's; in motion the pocket's pressure lags the film, and the
   curtain's flow with it.
 
-n is the bearing's ``pocket_polytropic_index``: the gas of a volume V at pressure p
-holds m = p V / (R_g T) when isothermal (n = 1); compressed as p / rho^n = const it
-stores dm/dt = V / (n R_g T) dp/dt, n = k when adiabatic.  One constant n is an
-approximation (docs/model.md, "Polytropic index n"): a closed bore's conduction time
-at 2.6-4.8 bar is 20-38 ms, and a fed pocket's gas is replaced every 0.15-0.17 ms, so
-throughflow sets its index (a well-mixed energy balance: about 1.17 for 3 mm^3 at
-130 Hz); the shipped 1.4 is the adiabatic bound.
+The throttled pocket's gas is replaced every 0.1-0.2 ms by its throughflow, so its
+temperature T = T_s (1 + theta) is a state of its own (:meth:`Pockets.augment`): a
+well-mixed pocket with adiabatic walls, fed at the supply's T_s through the throttle
+and emptied at T through the curtain (whose flow goes as p / sqrt(T)).  Its mass
+m = p V / (R_g T) and its energy (c_v m T = p V / (k - 1)) balance as::
+
+    d(p V / (R_g T)) / dt = mdot_in - mdot_out
+    V / (k R_g) dp/dt = T_s mdot_in - T mdot_out
+
+At steady state T = T_s.  Linearised, theta obeys tau_r dtheta/dt + theta =
+tau_r (k - 1) / k dp'/dt / p_0 with the residence time tau_r = m_0 / mdot_0, and the
+pocket stores as ``V / (n_eff R_g T) dp/dt`` with 1 / n_eff(s) = 1/k + ((k - 1)/(2k)) /
+(1 + s tau_r): adiabatic well above 1 / (2 pi tau_r), about 1.17 below it.
+
+The volumes without throughflow (a dead volume, the bore of an unthrottled
+orifice) keep one polytropic index n, the bearing's ``pocket_polytropic_index``: p /
+rho^n constant stores ``V / (n R_g T) dp/dt``; :func:`conduction_index` gives a closed
+bore's, set by conduction to its wall.
 
 The film's rows get ``-w_kc S_c`` (a source); the node's residual is outflow minus
 inflow, like the cells'.
@@ -39,6 +50,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import brentq
+from scipy.special import jve
 
 from .solution import NodeTerms
 
@@ -62,8 +74,11 @@ class Pockets:
         self.flow_scale = np.array([feed_law(k).scale(Ps) for k, *_, Ps in self.nodes])
         self.m = len(self.nodes)
         self.N = self.n + self.m
-        # gas stored per unit dP/dt: V / (n R_g T) dp/dt, n the polytropic index
-        scale = 1.0 / (bearing.radius ** 2 * bearing.clearance * bearing.pocket_polytropic_index)
+        # gas stored per unit dP/dt: V / (R_g T) dp/dt at the throttle node (its temperature
+        # is a state, :meth:`augment`), V / (n R_g T) elsewhere, n the polytropic index
+        scale = 1.0 / (bearing.radius ** 2 * bearing.clearance)
+        #: each throttle node's isothermal capacity V / (R_g T), nondimensional (times sigma)
+        self.capacity = np.zeros(self.m)
         fed = {k for k, *_ in src}
         rows: list = []
         cols: list = []
@@ -74,13 +89,14 @@ class Pockets:
                 continue
             if k in self.node_of:
                 i = self.n + self.node_of[k]
+                self.capacity[self.node_of[k]] = V * scale
                 rows.append([i])
                 cols.append([i])
                 vals.append([V * scale])
             else:
                 rows.append(np.repeat(cells, cells.size))
                 cols.append(np.tile(cells, cells.size))
-                vals.append(np.outer(w, w).ravel() * V * scale)
+                vals.append(np.outer(w, w).ravel() * V * scale / bearing.pocket_polytropic_index)
         cat = (lambda x: np.concatenate(x)) if rows else (lambda x: np.zeros(0))
         #: gas stored per unit dP/dt by the pockets (nondimensional, times sigma), N x N
         self.storage = sp.csc_matrix((cat(vals), (cat(rows).astype(int), cat(cols).astype(int))),
@@ -129,3 +145,57 @@ class Pockets:
         film = sp.csc_matrix((J_film.data, J_film.indices, np.r_[J_film.indptr, np.full(N - n, J_film.nnz)]),
                              shape=(N, N))
         return film + sp.csc_matrix((cat(vals), (cat(rows), cat(cols))), shape=(N, N))
+
+    def augment(self, J, S, terms: list[NodeTerms], Pm: np.ndarray, sigma: float):
+        """The perturbation's J and S (N x N, S times sigma) with each throttle node's
+        temperature theta_i = T' / T_s after them, (N + m) x (N + m) (the module's energy
+        balance, linearised about T = T_s): the node's mass row stores C (dp' - p_0 dtheta),
+        the curtain's flow falls as theta / 2 in the node's and its cells' rows, and
+        theta's row is mdot_0 theta + C p_0 dtheta/dt - C (k - 1) / k dp'/dt = 0."""
+        if not self.m:
+            return J, S
+        n, N, m = self.n, self.N, self.m
+        kappa = self.b.heat_capacity_ratio
+        jr: list = []
+        jc: list = []
+        jv_: list = []
+        sr: list = []
+        sc: list = []
+        sv: list = []
+        for i, t in enumerate(terms):
+            node, th, c = n + i, N + i, sigma * self.capacity[i]
+            jr += [t.cells, [node], [th]]
+            jc += [np.full(t.cells.size, th), [th], [th]]
+            jv_ += [0.5 * t.source, [-0.5 * float(np.sum(t.source))], [t.throttle_flow]]
+            sr += [[node], [th], [th]]
+            sc += [[th], [th], [node]]
+            sv += [[-c * Pm[i]], [c * Pm[i]], [-c * (kappa - 1) / kappa]]
+        cat = np.concatenate
+        pad = lambda A: sp.block_diag([A, sp.csc_matrix((m, m))], format='csc')  # noqa: E731
+        Ja = pad(J) + sp.csc_matrix((cat(jv_), (cat(jr), cat(jc))), shape=(N + m, N + m))
+        Sa = pad(S) + sp.csc_matrix((cat(sv), (cat(sr), cat(sc))), shape=(N + m, N + m))
+        return Ja.tocsc(), Sa.tocsc()
+
+
+#: the frequency (Hz) and pressure (Pa) at which :func:`conduction_index` gives the
+#: shipped closed volumes' index: the rig's first modes, the unfed bores' 2.6-4.8 bar
+THERMAL_REFERENCE_HZ = 130.0
+THERMAL_REFERENCE_PA = 3.5e5
+
+
+def conduction_index(bore_diameter: float, pressure: float, frequency_hz: float = THERMAL_REFERENCE_HZ,
+                     temperature: float = 293.15, gas_constant: float = 287.06, kappa: float = 1.4,
+                     conductivity: float = 0.0257) -> float:
+    """The polytropic index of gas in a closed cylindrical bore (diameter, m) whose wall
+    holds its temperature, oscillating at a frequency (Hz) about a pressure (Pa): the
+    thermal relaxation of a tube (Zwikker and Kosten), 1 / n = [1 + (k - 1) G(z)] / k,
+    G = 2 J1(z) / (z J0(z)), z = r sqrt(-i w / alpha), alpha = lambda / (rho c_p) the
+    gas's diffusivity (conductivity lambda in W/(m K)); the real part of 1 / n (the
+    storage; the imaginary part, a small loss, is left out).  1 isothermal (narrow,
+    slow), k adiabatic (wide, fast)."""
+    rho = pressure / (gas_constant * temperature)
+    cp = kappa * gas_constant / (kappa - 1)
+    alpha = conductivity / (rho * cp)
+    z = bore_diameter / 2 * np.sqrt(-1j * 2 * np.pi * frequency_hz / alpha)
+    G = 2 * jve(1, z) / (z * jve(0, z))            # the scaled Bessel functions: no overflow at large z
+    return float(1.0 / np.real((1 + (kappa - 1) * G) / kappa))
