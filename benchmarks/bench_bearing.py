@@ -1,4 +1,4 @@
-"""Benchmark of the MRE gas bearing model (issue: performance of hgb_model.film.bearing).
+"""Benchmark of the MRE gas bearing model (the performance of hgb_model.film.bearing).
 
 Times, on one core, at the default grid and at 4x the unknowns (2x each way):
 the static solve at a fixed journal position, the equilibrium search under the

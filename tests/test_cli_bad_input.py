@@ -99,6 +99,8 @@ def test_calibration_table_with_nan(tmp_path, capsys):
     (['--duration', 'x'], "malformed --duration"),
     (['--domain-id', '999'], 'integer 0..232'),
     (['--command', 'soon:e'], 'SECONDS:STRATEGY'),
+    (['--command', '2:ee'], "unknown strategy 'ee'"),
+    (['--command', '2:e@400000'], "takes no pressure"),
     (['--bogus'], 'unrecognized arguments'),
     (['--params', '/nonexistent.yaml'], 'does not exist'),
 ])

@@ -21,9 +21,10 @@ def test_graph_runs_and_follows_commands(domain_id, capsys):
     # model's backward mode lies 12 % below it at 800.5 kPa: a known gap of the simulator,
     # so the model-vs-identified tolerance is widened to see the refused command alone
     code = graph_main(['--duration', '19', '--domain-id', str(domain_id), '--command', '5:e',
-                       '--command', '6:spiral', '--tolerance', '0.2', '--json'])
+                       '--command', '6:vertical@2000000', '--tolerance', '0.2', '--json'])
     report = json.loads(capsys.readouterr().out)
-    # the refused command (spiral) makes the run a failure, and is its only one
+    # the refused command (20 bar, above the node's supply; the grammar is checked before
+    # the start) makes the run a failure, and is its only one
     assert code == 1 and report['failures'] == ['injection_node refused 1 command(s)'], report['failures']
     for exe, node in report['nodes'].items():
         assert node['exit_code'] == 0, (exe, node)                  # stopped by its own shutdown, not killed

@@ -1,6 +1,6 @@
 """One threshold per strategy: ``hgb-model stability``, ``hgb-model report`` and the
 campaign report search the same range with the same modes, and give the same speed
-on the shipped files (issue 36: e was "stable" to 30000 rpm in the report and 34504 rpm
+on the shipped files (e was once "stable" to 30000 rpm in the report and 34504 rpm
 in ``stability``)."""
 import json
 

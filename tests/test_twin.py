@@ -183,7 +183,7 @@ def test_impacts_of_the_default_impulse_are_found_and_identified(tmp_path, capsy
 
 
 def test_strategy_c_run_up_touches_down_bounded_and_its_onset_is_found(tmp_path, capsys):
-    """Strategy c past its threshold (15623 rpm): the orbit stays bounded by the touchdown
+    """Strategy c past its threshold (15177 rpm): the orbit stays bounded by the touchdown
     (it diverged to 1e139 m when the run-up's cubic mixed eigenvector phases; bounded, it
     presses 6-8 um into the twin's 1e8 N/m contact, 1.25-1.35 clearances), and the
     onset detector finds a forward whirl touching down within 3 % of the threshold."""

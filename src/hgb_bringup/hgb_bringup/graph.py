@@ -23,6 +23,7 @@ from hgb_core import interfaces as itf
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args
 from hgb_core.domains import claim as claim_domain
 from hgb_core.provenance import path_record, provenance
+from hgb_core.strategy import StrategyError, resolve
 from hgb_ros.common import Param
 
 from . import paths
@@ -185,13 +186,19 @@ def port_number(text: str) -> int:
 
 
 def parse_command(text: str) -> tuple[float, str]:
+    """SECONDS:STRATEGY, the strategy checked by the injection's own grammar before
+    any node starts (hgb_core.strategy; the supply limit is the node's to check)."""
     t, sep, spec = text.partition(':')
     try:
         if not (sep and np.isfinite(float(t)) and float(t) >= 0):
             raise ValueError
-        return float(t), spec
     except ValueError:
         raise argparse.ArgumentTypeError(f'--command wants SECONDS:STRATEGY, got {text!r}') from None
+    try:
+        resolve(spec)
+    except StrategyError as exc:
+        raise argparse.ArgumentTypeError(f'--command {text!r}: {exc}') from None
+    return float(t), spec
 
 
 def main(argv=None) -> int:
