@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'hgb-graph = hgb_bringup.graph:main',
             'hgb-campaign = hgb_bringup.campaign:main',
+            'hgb-runup = hgb_bringup.runup:main',
             'rig_check = hgb_bringup.rig_check:main',
         ],
     },

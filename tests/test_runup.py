@@ -1,0 +1,75 @@
+"""hgb-runup on a twin run-up through the first critical (strategy b, 5 g mm at the disc,
+encoder angle 0): the critical speed, its amplification factor and the fitted unbalance
+against the model's steady-state unbalance response (hgb-model unbalance: a frequency-
+domain solution, where the twin integrates in time with the random forcing, the noise and
+the encoder's quantisation); the contract's files and JSON; bad input is exit 2."""
+import json
+
+import numpy as np
+import pytest
+
+from hgb_bringup.runup import main as runup_main
+from hgb_model.cli import main as model_main
+from hgb_model.twin.cli import main as twin_main
+
+
+@pytest.fixture(scope='module')
+def runup_record(tmp_path_factory):
+    rec = tmp_path_factory.mktemp('runup') / 'b.npz'
+    assert twin_main(['--ramp', '1000:9000:200', '--strategy', 'b', '--unbalance', '5', '--seed', '3',
+                      '--out', str(rec)]) == 0
+    return rec
+
+
+def run_json(capsys, main, argv):
+    code = main(argv)
+    out = capsys.readouterr().out
+    assert code == 0, out
+    return json.loads(out)
+
+
+def test_critical_speed_and_unbalance_against_the_model(runup_record, tmp_path, capsys):
+    got = run_json(capsys, runup_main, [str(runup_record), '--out', str(tmp_path), '--slow-roll', '1200',
+                                        '--operating', '9000:12000', '--compare-model', 'b', '--plot', '--json'])
+    model = run_json(capsys, model_main, ['unbalance', '--strategy', 'b', '--speeds', '6000:9000:10',
+                                          '--unbalance', '5@2', '--operating', '9000:12000', '--json'])
+    assert len(got['critical_speeds']) == 1 and len(model['peaks']) == 1
+    c, m = got['critical_speeds'][0], model['peaks'][0]
+    assert abs(c['speed_rpm'] / m['speed_rpm'] - 1) < 0.005
+    assert abs(c['amplitude_m'] / m['amplitude_m'] - 1) < 0.06
+    assert abs(c['amplification_factor'] / m['amplification_factor'] - 1) < 0.15
+    assert all(60 < d < 120 for d in c['phase_change_deg'])        # about 90 deg for one mode
+    assert c['separation_margin'] == pytest.approx((9000 - c['speed_rpm']) / 9000)
+    fit = got['model']
+    assert abs(fit['unbalance_g_mm'] / 5 - 1) < 0.03
+    assert min(fit['unbalance_angle_deg'], 360 - fit['unbalance_angle_deg']) < 3
+    assert fit['rms_misfit_m'] < 0.1 * fit['rms_measured_m']
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ['runup_bode.png', 'runup_cascade.png', 'runup_centreline.png', 'runup_polar.png',
+                     'runup_vectors.csv']
+    table = np.genfromtxt(tmp_path / 'runup_vectors.csv', delimiter=',', names=True)
+    assert table.size == got['windows'] and np.all(np.diff(table['time_s']) > 0)
+    assert got['inputs']['slow_roll_rpm'] == 1200
+    # the cascade's modal peaks: the ~124 Hz pair the forcing excites, forward and backward
+    fwd = [p['frequency_hz'] for p in got['cascade']['non_synchronous_peaks'] if 100 < p['frequency_hz'] < 150]
+    assert len(fwd) > 20
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['--slow-roll', '20000'], 'spans'),
+    (['--slow-roll-band', '20000:21000'], 'no window'),
+    (['--step', '2'], '--step needs a campaign bag'),
+    (['--compare-model', 'q'], 'compare-model'),
+    (['--orders', '2', '--operating', '1:2'], 'include order 1'),
+])
+def test_bad_input_is_exit_2(runup_record, tmp_path, capsys, argv, message):
+    assert runup_main([str(runup_record), '--out', str(tmp_path), *argv]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_record_without_angle_is_refused(tmp_path, capsys):
+    rec = tmp_path / 'noangle.csv'
+    t = np.arange(2000) / 1000
+    np.savetxt(rec, np.column_stack([t, np.sin(t), np.cos(t)]), delimiter=',', header='t,x,y', comments='')
+    assert runup_main([str(rec), '--out', str(tmp_path / 'o')]) == 2
+    assert 'no encoder angle' in capsys.readouterr().err
