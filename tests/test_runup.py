@@ -73,3 +73,58 @@ def test_a_record_without_angle_is_refused(tmp_path, capsys):
     np.savetxt(rec, np.column_stack([t, np.sin(t), np.cos(t)]), delimiter=',', header='t,x,y', comments='')
     assert runup_main([str(rec), '--out', str(tmp_path / 'o')]) == 2
     assert 'no encoder angle' in capsys.readouterr().err
+
+
+def polar_sum(*parts):
+    """(g mm, deg) of the vector sum of (g mm, deg) unbalances."""
+    z = sum(m * np.exp(1j * np.radians(a)) for m, a in parts)
+    return abs(z), float(np.degrees(np.angle(z)))
+
+
+def twin_run(capsys, folder, name, gmm, deg):
+    rec = folder / f'{name}.npz'
+    assert twin_main(['--ramp', '5000:9000:400', '--strategy', 'b', '--unbalance', f'{gmm:.6f}',
+                      '--unbalance-angle', f'{deg:.6f}', '--seed', str(len(name)), '--out', str(rec)]) == 0
+    capsys.readouterr()
+    return str(rec)
+
+
+def test_single_plane_balance_of_the_twin(tmp_path, capsys):
+    """5 g mm at 30 deg, a trial of 3 g mm at 120 deg (the trial run: the vector sum): the
+    correction is the unbalance's opposite, 5 g mm at 210 deg; a run with it fitted (what is
+    left: the correction's error) measures what was predicted."""
+    from hgb_bringup.balance import main as balance_main
+    ref = twin_run(capsys, tmp_path, 'ref', 5.0, 30.0)
+    trial = twin_run(capsys, tmp_path, 'trial', *polar_sum((5.0, 30.0), (3.0, 120.0)))
+    got = run_json(capsys, balance_main, [ref, trial, '--trial', '3@120,1', '--speeds', '6000:8500', '--json'])
+    c = got['correction'][0]
+    assert abs(c['mass'] / 5 - 1) < 0.03 and abs(c['angle_deg'] - 210) < 2
+    # what the least squares cannot remove: the runs' noise (each vector's, about 1 um at the critical)
+    assert got['predicted_residual_rms_m'] < 0.25 * got['reference_rms_m']
+    left = polar_sum((5.0, 30.0), (c['mass'], c['angle_deg']))
+    check = twin_run(capsys, tmp_path, 'verify', *left)
+    got = run_json(capsys, balance_main, [ref, trial, '--trial', '3@120,1', '--speeds', '6000:8500', '--verify',
+                                          check, '--json'])
+    assert got['verify']['reduction'] > 0.9
+    # both the verify run and the prediction are at the runs' noise: the same size, not the same vectors
+    assert 0.3 < got['verify']['measured_rms_m'] / got['verify']['predicted_rms_m'] < 3
+    assert balance_main([ref, trial, '--trial', '3@120,2', '--speed', '7000']) == 2      # plane 2 without plane 1
+    assert balance_main([ref, trial, '--trial', '3@120,1', '--speed', '20000']) == 2     # no window there
+    capsys.readouterr()
+
+
+def test_two_plane_correction_is_exact_for_a_linear_rotor():
+    """Two planes, two probes, 20 speeds, a known influence matrix: the correction is minus
+    the unbalance and the residual vanishes; two parallel planes are flagged by the condition."""
+    from hgb_identification import balance as bal
+    rng = np.random.default_rng(5)
+    H = rng.normal(size=(40, 2)) + 1j * rng.normal(size=(40, 2))
+    W = np.array([2.0 * np.exp(0.3j), 1.2 * np.exp(-2.0j)])
+    V0 = (H @ W).reshape(20, 2)
+    T = [1.0 * np.exp(1j), 0.5 * np.exp(2j)]
+    trials = [V0 + (H[:, p] * T[p]).reshape(20, 2) for p in range(2)]
+    Hm = bal.influence(V0, trials, T)
+    Wc, resid, cond = bal.correction(V0, Hm)
+    assert np.allclose(Wc, -W) and np.abs(resid).max() < 1e-12 and cond < 10
+    par = np.column_stack([H[:, 0], H[:, 0] * (1 + 1e-4)])
+    assert bal.correction((par @ W).reshape(20, 2), par)[2] > 1e3

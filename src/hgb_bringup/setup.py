@@ -25,6 +25,7 @@ setup(
             'hgb-graph = hgb_bringup.graph:main',
             'hgb-campaign = hgb_bringup.campaign:main',
             'hgb-runup = hgb_bringup.runup:main',
+            'hgb-balance = hgb_bringup.balance:main',
             'rig_check = hgb_bringup.rig_check:main',
         ],
     },

@@ -102,13 +102,7 @@ def _main(argv) -> int:
     if 1 not in a.orders and (a.compare_model or a.operating):
         raise UsageError('--compare-model and --operating judge the 1X: include order 1 in --orders')
     t0 = time.perf_counter()
-    p = Path(a.input)
-    ctx = bag_context(p) if is_bag(p) and p.exists() else None
-    if a.step is not None and ctx is None:
-        raise UsageError('--step needs a campaign bag (a CSV or .npz has no steps: use --window)')
-    span, relative = (step_span(ctx, a.step), False) if a.step is not None else (a.window, True)
-    kw = {} if a.topic is None else {'topic': a.topic}
-    records, gaps, _ = load(a.input, None, span=span, relative=relative, **kw)
+    records, gaps = read_record(a.input, a.step, a.window, a.topic)
     rec = max(records, key=lambda r: r.x.size)
     raw = order.track(rec.x, rec.y, rec.angle, rec.fs, a.orders, a.revolutions)
     out = analyse(raw, a)
@@ -138,6 +132,25 @@ def _main(argv) -> int:
         print(f'hgb-runup: WARN: {w}', file=sys.stderr)
     print(json.dumps(out, indent=2) if a.json else format_result(out))
     return EXIT_OK
+
+
+def read_record(path: str, step: int | None = None, window=None, topic: str | None = None):
+    """The records (split at gaps) and gaps of a file, one campaign step or window of it."""
+    p = Path(path)
+    ctx = bag_context(p) if is_bag(p) and p.exists() else None
+    if step is not None and ctx is None:
+        raise UsageError('--step needs a campaign bag (a CSV or .npz has no steps: use --window)')
+    span, relative = (step_span(ctx, step), False) if step is not None else (window, True)
+    kw = {} if topic is None else {'topic': topic}
+    records, gaps, _ = load(path, None, span=span, relative=relative, **kw)
+    return records, gaps
+
+
+def track_file(path: str, revolutions: int = order.REVOLUTIONS) -> order.OrderTrack:
+    """The 1X track of a whole record (its longest gap-free part)."""
+    records, _ = read_record(path)
+    rec = max(records, key=lambda r: r.x.size)
+    return order.track(rec.x, rec.y, rec.angle, rec.fs, (1,), revolutions)
 
 
 def analyse(raw: order.OrderTrack, a) -> dict:

@@ -75,6 +75,9 @@ def build_parser() -> Parser:
     ap.add_argument('--fs', type=finite_type('--fs', 1000.0, 100000.0), default=10000.0, metavar='HZ')
     ap.add_argument('--unbalance', type=finite_type('--unbalance', 0.0, 1e4), default=TwinConfig.unbalance_gmm,
                     metavar='GMM', help='unbalance at the disc (g mm; default %(default)s)')
+    ap.add_argument('--unbalance-angle', type=finite_type('--unbalance-angle', -360.0, 360.0), default=0.0,
+                    metavar='DEG', help='its angle from the encoder\'s zero, in the direction of rotation (deg; '
+                    'default 0): a balancing run\'s trial mass is a second run at the vector sum')
     ap.add_argument('--forcing', type=finite_type('--forcing', 0.0, 1e3), default=TwinConfig.forcing,
                     metavar='N_PER_SQRT_HZ', help='ambient force at the disc, each axis (default %(default)s)')
     ap.add_argument('--impacts', type=finite_type('--impacts', 0.0, 3600.0), default=0.0, metavar='PERIOD_S',
@@ -150,7 +153,8 @@ def _main(argv) -> int:
             print(f'modal points over {grid[0]:.0f}-{grid[-1]:.0f} rpm ...', file=sys.stderr)
         pts = model.along(grid, pressures, progress)
         threshold = threshold_along(pts if stop >= start else pts[::-1])
-    config = TwinConfig(fs=a.fs, unbalance_gmm=a.unbalance, forcing=a.forcing, noise_m=a.noise, seed=a.seed)
+    config = TwinConfig(fs=a.fs, unbalance_gmm=a.unbalance, unbalance_angle_deg=a.unbalance_angle, forcing=a.forcing,
+                        noise_m=a.noise, seed=a.seed)
     session = TwinSession(model, config, start, pressures, rate, stop, a.impacts, a.impulse)
     truth = session.current.modes
     with np.errstate(divide='ignore', invalid='ignore'):
@@ -184,6 +188,7 @@ def _main(argv) -> int:
                                                                  'computed': model.store.misses},
               'inputs': provenance('hgb-twin', 'hgb_model', speed_rpm=a.speed, ramp=a.ramp, strategy=a.strategy,
                                    pressures=a.pressures, duration_s=a.duration, fs=a.fs, seed=a.seed,
+                                   unbalance_gmm=a.unbalance, unbalance_angle_deg=a.unbalance_angle,
                                    bearing=file_record(a.bearing, 'rig_bearing.yaml', BearingError),
                                    rotor=file_record(a.rotor, 'rig_rotor.yaml', BearingError))}
     if a.json:

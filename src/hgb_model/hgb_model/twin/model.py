@@ -252,6 +252,7 @@ class TwinConfig:
 
     fs: float = 10000.0
     unbalance_gmm: float = 2.0           # at the disc (g mm): ~1 um at the probes at 4000-9000 rpm
+    unbalance_angle_deg: float = 0.0     # its angle from the encoder's zero, in the direction of rotation
     harmonic_2x_m: float = 0.2e-6        # 2x response amplitude at the probes (m)
     forcing: float = 0.05                # ambient force at the disc, each axis (N / sqrt(Hz), one-sided)
     noise_m: float = 0.1e-6              # probe noise, each channel (m rms)
@@ -339,7 +340,7 @@ class TwinRig:
         sigma = c.forcing * np.sqrt(self.fs / 2)                 # per-sample force of the white PSD (N)
         F, noise = self._normal(n)
         F = sigma * F
-        U = c.unbalance_gmm * GMM
+        U = c.unbalance_gmm * GMM * np.exp(1j * np.radians(c.unbalance_angle_deg))
         unb = np.exp(1j * phi)
         u_disc = (U * p.unb_disc[None, :] * unb[:, None]).real
         u_bear = (U * p.unb_bearing[None, :] * unb[:, None]).real
