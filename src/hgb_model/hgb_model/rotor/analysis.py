@@ -16,6 +16,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import linear_sum_assignment
 
+from hgb_core.criticals import orbit_axes, peaks, required_margin, separation_margin  # noqa: F401 - the model's API
 from hgb_core.modal import TWO_PI
 from hgb_model.film import GRAVITY
 from .fe import Rotor, RotorError
@@ -169,67 +170,6 @@ def unbalance_sweep(model: RotorModel, speeds_rpm, unbalances: list[Unbalance], 
         if progress:
             progress(i + 1, len(speeds_rpm))
     return np.array(out)
-
-
-def orbit_axes(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Semi-major and semi-minor axes (m) of the 1x orbit ``Re((X_x, X_y) e^{i w t})``."""
-    X = np.atleast_2d(X)
-    fwd, bwd = np.abs(X[..., 0] - 1j * X[..., 1]) / 2, np.abs(X[..., 0] + 1j * X[..., 1]) / 2
-    return fwd + bwd, np.abs(fwd - bwd)
-
-
-def peaks(speeds_rpm, amplitude) -> list[dict]:
-    """Local maxima of an amplitude over speed with the half-power (0.707) points
-    either side and the amplification factor ``AF = N_c / (N_2 - N_1)`` (API 684;
-    None where a side's half-power point is outside the sweep)."""
-    sp, a = np.asarray(speeds_rpm, float), np.asarray(amplitude, float)
-    out = []
-    for k in range(1, sp.size - 1):
-        if not (a[k] > a[k - 1] and a[k] >= a[k + 1]):
-            continue
-        # the peak refined by the parabola through three points
-        den = a[k - 1] - 2 * a[k] + a[k + 1]
-        d = 0.5 * (a[k - 1] - a[k + 1]) / den if den != 0 else 0.0
-        nc = sp[k] + d * (sp[k + 1] - sp[k])
-        peak = a[k] - 0.25 * (a[k - 1] - a[k + 1]) * d
-        half = peak / np.sqrt(2)
-        n1 = n2 = None
-        for j in range(k, 0, -1):
-            if a[j - 1] <= half:
-                n1 = sp[j - 1] + (sp[j] - sp[j - 1]) * (half - a[j - 1]) / (a[j] - a[j - 1])
-                break
-        for j in range(k, sp.size - 1):
-            if a[j + 1] <= half:
-                n2 = sp[j] + (sp[j + 1] - sp[j]) * (a[j] - half) / (a[j] - a[j + 1])
-                break
-        af = nc / (n2 - n1) if n1 is not None and n2 is not None and n2 > n1 else None
-        out.append({'speed_rpm': float(nc), 'amplitude_m': float(peak), 'half_power_rpm': [n1, n2],
-                    'amplification_factor': af})
-    return out
-
-
-def separation_margin(nc: float, operating: tuple[float, float] | None) -> float | None:
-    """The critical's distance from the operating speed range (fraction of the nearer
-    end; 0 inside it; API 684); None without a range."""
-    if operating is None:
-        return None
-    lo, hi = operating
-    if lo <= nc <= hi:
-        return 0.0
-    return float((lo - nc) / lo) if nc < lo else float((nc - hi) / hi)
-
-
-def required_margin(af: float | None, below: bool) -> float | None:
-    """API 684's required separation margin (fraction) for a critical of amplification
-    factor ``af`` below (``below``) or above the operating range: none for AF < 2.5,
-    else ``0.17 (1 - 1 / (AF - 1.5))`` below and ``0.10 + 0.17 (1 - 1 / (AF - 1.5))``
-    above; None without an AF."""
-    if af is None:
-        return None
-    if af < 2.5:
-        return 0.0
-    base = 0.17 * (1 - 1 / (af - 1.5))
-    return float(base if below else 0.10 + base)
 
 
 # --- static deflection ---------------------------------------------------------------------

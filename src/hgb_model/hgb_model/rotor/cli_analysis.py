@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 from hgb_core.cli_common import UsageError
+from hgb_core.criticals import judge
 from hgb_model.film import feed_pressures, inputs, model_from_args, numbers, speed_range
 
 from . import analysis as an
@@ -120,11 +121,7 @@ def cmd_unbalance(a) -> int:
     major_p, _ = an.orbit_axes(Xp)
     major_j, _ = an.orbit_axes(Xj)
     C = bm.bearing.clearance
-    pk = an.peaks(speeds, major_p)
-    for p in pk:
-        p['separation_margin'] = an.separation_margin(p['speed_rpm'], operating)
-        below = operating is not None and p['speed_rpm'] < operating[0]
-        p['required_margin'] = an.required_margin(p['amplification_factor'], below) if operating else None
+    pk = [judge(p, operating) for p in an.peaks(speeds, major_p)]
     out = {'speeds_rpm': speeds.tolist(),
            'unbalances': [{'node': u.node, 'g_mm': u.kgm / GMM, 'phase_deg': float(np.degrees(u.phase))} for u in ubs],
            'probe': {'node': probe, 'x': _amp_phase(Xp[:, 0]), 'y': _amp_phase(Xp[:, 1]), 'major_m': major_p.tolist()},
