@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded
+from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded, interval_type
 from hgb_core.provenance import path_record, provenance
 from hgb_identification import order
 from hgb_identification.records import is_bag, load
@@ -35,15 +35,7 @@ MODEL_SPEEDS = 80
 
 
 def rpm_range(what: str):
-    def parse(text: str) -> tuple[float, float]:
-        try:
-            lo, hi = (float(v) for v in text.split(':'))
-        except ValueError:
-            raise argparse.ArgumentTypeError(f'malformed {what} {text!r} (LO:HI in rpm)') from None
-        if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
-            raise argparse.ArgumentTypeError(f'{what} {text!r}: need finite 0 <= LO < HI (rpm)')
-        return lo, hi
-    return parse
+    return interval_type(what, 'rpm')
 
 
 def orders_arg(text: str) -> tuple[int, ...]:

@@ -210,6 +210,24 @@ def finite_type(what: str, lo: float | None = None, hi: float | None = None):
     return parse
 
 
+def interval_type(what: str, unit: str, lo_open: bool = False, names: tuple[str, str] = ('LO', 'HI')):
+    """``type=`` for argparse: ``LO:HI`` (finite, ``0 <= LO < HI``; ``0 < LO`` with
+    ``lo_open``) as a tuple of floats; ``unit`` and ``names`` say them in the messages."""
+    a, b = names
+
+    def parse(text: str) -> tuple[float, float]:
+        try:
+            lo, hi = (float(v) for v in text.split(':'))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'malformed {what} {text!r} ({a}:{b} in {unit})') from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and (lo > 0 if lo_open else lo >= 0) and lo < hi):
+            raise argparse.ArgumentTypeError(f'{what} {text!r}: need finite {"0 <" if lo_open else "0 <="} {a} < {b} '
+                                             f'({unit})')
+        return lo, hi
+    parse.__name__ = what
+    return parse
+
+
 def writable_file(path: str, option: str) -> str:
     """Check, before any work, that a tool can write ``path`` (its folder exists or can
     be made, and a file can be created there); UsageError naming ``option`` otherwise."""

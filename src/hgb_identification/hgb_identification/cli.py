@@ -25,21 +25,15 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 from hgb_core.provenance import path_record, provenance
-from hgb_core.cli_common import EXIT_FAILED, EXIT_OK, Parser, UsageError, finite_type, guarded
+from hgb_core.cli_common import EXIT_FAILED, EXIT_OK, Parser, UsageError, finite_type, guarded, interval_type
 
 from .identify import METHODS, identify
 from .records import is_bag, load
 from .selection import bag_context, step_span, window_arg
 
 
-def band(text: str) -> tuple[float, float]:
-    try:
-        lo, hi = (float(v) for v in text.split(':'))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'malformed band {text!r} (LO:HI in Hz)') from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise argparse.ArgumentTypeError(f'band {text!r}: need finite 0 < LO < HI (Hz)')
-    return lo, hi
+#: ``--band LO:HI`` (Hz).
+band = interval_type('band', 'Hz', lo_open=True)
 
 
 def build_parser() -> Parser:

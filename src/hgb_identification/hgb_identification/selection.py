@@ -11,13 +11,13 @@ recorded beside the probes, split where the speed moves by more than
 """
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from hgb_core import interfaces as itf
+from hgb_core.cli_common import interval_type
 
 from .steps import step_event, windows
 from .identify import IdentificationError
@@ -26,15 +26,8 @@ SPEED_SPLIT_RPM = 100.0
 PRESSURE_SPLIT_PA = 5000.0
 
 
-def window_arg(text: str) -> tuple[float, float]:
-    """``T0:T1`` (s from the record's first sample) for ``--window``."""
-    try:
-        lo, hi = (float(v) for v in text.split(':'))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'malformed window {text!r} (T0:T1 in s from the record\'s start)') from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
-        raise argparse.ArgumentTypeError(f'window {text!r}: need finite 0 <= T0 < T1 (s)')
-    return lo, hi
+#: ``--window T0:T1`` (s from the record's first sample).
+window_arg = interval_type('window', "s from the record's start", names=('T0', 'T1'))
 
 
 @dataclass
