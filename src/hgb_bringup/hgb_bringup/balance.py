@@ -46,7 +46,7 @@ def build_parser() -> Parser:
     ap.add_argument('--trial', type=trial_arg, action='append', required=True, metavar='MASS@ANGLE,PLANE',
                     help='the trial of each trial run, in order')
     sel = ap.add_mutually_exclusive_group(required=True)
-    sel.add_argument('--speed', type=positive_rpm, metavar='RPM', help='balance at one speed')
+    sel.add_argument('--speed', type=positive_rpm('--speed'), metavar='RPM', help='balance at one speed')
     sel.add_argument('--speeds', type=rpm_range('--speeds'), metavar='LO:HI', help='least squares over a band')
     ap.add_argument('--verify', metavar='RUN', help='a run with the correction fitted: measured against predicted')
     ap.add_argument('--json', action='store_true', help='print one JSON object')

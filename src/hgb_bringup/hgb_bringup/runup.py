@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded, interval_type
+from hgb_core.cli_common import EXIT_OK, Parser, UsageError, finite_type, guarded, interval_type
 from hgb_core.provenance import path_record, provenance
 from hgb_identification import order
 from hgb_identification.records import is_bag, load
@@ -48,14 +48,9 @@ def orders_arg(text: str) -> tuple[int, ...]:
     return ks
 
 
-def positive_rpm(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        v = float('nan')
-    if not (np.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f'--slow-roll {text!r}: need a positive speed (rpm)')
-    return v
+def positive_rpm(what: str):
+    """``type=`` for a speed (rpm, at least 1)."""
+    return finite_type(what, 1.0, 1e6)
 
 
 def build_parser() -> Parser:
@@ -66,7 +61,7 @@ def build_parser() -> Parser:
     sel.add_argument('--window', type=window_arg, metavar='T0:T1', help='s from the record\'s first sample')
     ap.add_argument('--out', required=True, metavar='DIR', help='where the vectors (CSV) and plots go')
     sr = ap.add_mutually_exclusive_group()
-    sr.add_argument('--slow-roll', type=positive_rpm, metavar='RPM', help='slow-roll speed: its vectors are '
+    sr.add_argument('--slow-roll', type=positive_rpm('--slow-roll'), metavar='RPM', help='slow-roll speed: its vectors are '
                     'subtracted (runout compensation)')
     sr.add_argument('--slow-roll-band', type=rpm_range('--slow-roll-band'), metavar='LO:HI',
                     help='slow-roll band: the mean of its vectors is subtracted')
