@@ -1,5 +1,5 @@
-"""The conclusions study of docs/fidelity.md, four points of the very study file
-(docs/study/conclusions.yaml, its Sobol design cut to its first 4 points): each row
+"""The conclusions study of docs/fidelity.md, eight points of the very study file
+(docs/study/conclusions.yaml, its Sobol design cut to its first 8 points): each row
 is what the commands give on files carrying its values (the refitted clearance and
 ball bearing included), its ``consistent`` is its chi-square against the 95 % limit,
 and the rows are those of the committed table (docs/study/conclusions.parquet)."""
@@ -20,29 +20,29 @@ TABLE = ROOT / 'docs' / 'study' / 'conclusions.parquet'
 
 
 @pytest.fixture(scope='module')
-def four(tmp_path_factory):
+def cut(tmp_path_factory):
     d = tmp_path_factory.mktemp('conclusions')
     spec = yaml.safe_load(STUDY.read_text())
     assert spec['design']['sobol'] >= 500 and spec['refit'] == ['clearance', 'ball_stiffness', 'ball_damping']
-    spec['design'] = {'sobol': 4, 'seed': spec['design']['seed']}
-    (d / 'four.yaml').write_text(yaml.safe_dump(spec, sort_keys=False))     # the parameters' order is the design's
-    assert model_main(['study', str(d / 'four.yaml'), '--out', str(d / 'out'), '--workers', '2', '--json']) == 0
+    spec['design'] = {'sobol': 8, 'seed': spec['design']['seed']}
+    (d / 'cut.yaml').write_text(yaml.safe_dump(spec, sort_keys=False))     # the parameters' order is the design's
+    assert model_main(['study', str(d / 'cut.yaml'), '--out', str(d / 'out'), '--workers', '2', '--json']) == 0
     return d, read_results(d / 'out' / 'results.parquet'), spec
 
 
 def _files(d: Path, row: dict, spec: dict):
     """The shipped bearing and rotor files carrying a row's values and refit."""
     from hgb_model.studies import load_study, row_files
-    b, r = row_files(load_study(d / 'four.yaml'), row)
+    b, r = row_files(load_study(d / 'cut.yaml'), row)
     fb, fr = d / f'bearing_{row["point"]}.yaml', d / f'rotor_{row["point"]}.yaml'
     fb.write_text(yaml.safe_dump(b))
     fr.write_text(yaml.safe_dump(r))
     return fb, fr, {k: row[k] for k in spec['parameters']}
 
 
-def test_rows_carry_chi_square_consistency_and_verdicts(four):
-    d, rows, spec = four
-    assert len(rows) == 4
+def test_rows_carry_chi_square_consistency_and_verdicts(cut):
+    d, rows, spec = cut
+    assert len(rows) == 8
     from hgb_model.studies import read_points
     points = read_points()
     for r in rows:
@@ -55,14 +55,14 @@ def test_rows_carry_chi_square_consistency_and_verdicts(four):
             assert all(isinstance(r[f'conclusion_{c}'], bool) for c in ('i', 'ii', 'iii'))
 
 
-def test_a_consistent_row_is_what_the_commands_give_on_its_files(four, capsys):
+def test_a_consistent_row_is_what_the_commands_give_on_its_files(cut, capsys):
     """Its chi-square from hgb-model's own prediction on the files, its threshold c from
     hgb-model stability on them."""
     from hgb_model.studies import base_inputs, predict, read_points
     from hgb_model.film import Bearing
-    d, rows, spec = four
+    d, rows, spec = cut
     ok = [r for r in rows if r['status'] == 'ok' and r['consistent']]
-    assert ok, 'the first four points hold a consistent one (points 1 and 3)'
+    assert ok, 'the first eight points hold a consistent one (point 7)'
     r = ok[0]
     fb, fr, point = _files(d, r, spec)
     points = read_points()
@@ -79,8 +79,8 @@ def test_a_consistent_row_is_what_the_commands_give_on_its_files(four, capsys):
     assert (math.isnan(r['threshold_c_rpm']) if thr is None else r['threshold_c_rpm'] == pytest.approx(thr, rel=1e-6))
 
 
-def test_the_rows_are_those_of_the_committed_table(four):
-    """Reproducibility: the first four rows of the committed 512-point table (computed
+def test_the_rows_are_those_of_the_committed_table(cut):
+    """Reproducibility: the first eight rows of the committed 512-point table (computed
     on another run, in another order) are these, to 1e-5: a refitted point is defined to
     its fit's tolerance (the study's xtol and ftol are 1e-3), and round-off (the sparse
     LU's, the order of a solve's operations) moves where the fit stops within it: 1.6e-8
@@ -88,7 +88,7 @@ def test_the_rows_are_those_of_the_committed_table(four):
     from the bordered LU to its Schur complement.  A threshold is defined to Brent's
     1 rpm: where the scan brackets its crossing differently (it halves its step near zero
     since the table was made) it lands within that."""
-    d, rows, spec = four
+    d, rows, spec = cut
     committed = {r['point']: r for r in read_results(TABLE)}
     for r in rows:
         c = committed[r['point']]
@@ -109,17 +109,17 @@ def _stamped(path: Path, table, digest: str, points: int) -> Path:
     return path
 
 
-def test_verdicts_are_drawn_only_from_the_study_that_made_them(four, tmp_path, capsys):
+def test_verdicts_are_drawn_only_from_the_study_that_made_them(cut, tmp_path, capsys):
     """The committed table carries its study's digest and gives verdicts with it; with the
-    4-point cut of the same study, an unstamped copy, a table of 0 rows or a study that
+    8-point cut of the same study, an unstamped copy, a table of 0 rows or a study that
     lacks strategies, verdicts exit 2 naming why (they printed 512-point verdicts, or
     P = nan, with exit 0)."""
     import pyarrow.parquet as pq
     from hgb_model.studies import load_study, results_identity
-    d, rows, spec = four
+    d, rows, spec = cut
     study = load_study(STUDY)
     assert results_identity(TABLE) == (study.digest, 512)
-    assert results_identity(d / 'out' / 'results.parquet') == (load_study(d / 'four.yaml').digest, 4)
+    assert results_identity(d / 'out' / 'results.parquet') == (load_study(d / 'cut.yaml').digest, 8)
     assert model_main(['verdicts', str(STUDY), str(TABLE), '--json']) == 0
     assert json.loads(capsys.readouterr().out)['points'] == 512
     table = pq.read_table(TABLE)
@@ -128,7 +128,7 @@ def test_verdicts_are_drawn_only_from_the_study_that_made_them(four, tmp_path, c
         assert model_main(['verdicts', str(study_file), str(results)]) == 2
         err = capsys.readouterr().err
         assert why in err and 'Traceback' not in err, err
-    refused(d / 'four.yaml', TABLE, 'the results of another study')
+    refused(d / 'cut.yaml', TABLE, 'the results of another study')
     (tmp_path / 'cut.parquet').write_bytes(TABLE.read_bytes()[:5000])            # a truncated copy
     refused(STUDY, tmp_path / 'cut.parquet', 'not a results file of hgb-model study')
     refused(STUDY, _stamped(tmp_path / 'plain.parquet', table, None, 0), 'carries no study identity')
@@ -137,4 +137,4 @@ def test_verdicts_are_drawn_only_from_the_study_that_made_them(four, tmp_path, c
     (tmp_path / 'ac.yaml').write_text(yaml.safe_dump(lacking, sort_keys=False))
     ac = load_study(tmp_path / 'ac.yaml')
     refused(tmp_path / 'ac.yaml', _stamped(tmp_path / 'ac.parquet', pq.read_table(d / 'out' / 'results.parquet'),
-                                           ac.digest, 4), 'lacks b, d, e')
+                                           ac.digest, 8), 'lacks b, d, e')
