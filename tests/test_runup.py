@@ -13,11 +13,14 @@ from hgb_model.cli import main as model_main
 from hgb_model.twin.cli import main as twin_main
 
 
+RUNOUT, RUNOUT_DEG = 3e-6, 40.0         # the twin's 1x runout at the probes (m pk, deg)
+
+
 @pytest.fixture(scope='module')
 def runup_record(tmp_path_factory):
     rec = tmp_path_factory.mktemp('runup') / 'b.npz'
     assert twin_main(['--ramp', '1000:9000:200', '--strategy', 'b', '--unbalance', '5', '--seed', '3',
-                      '--out', str(rec)]) == 0
+                      '--runout', str(RUNOUT), '--runout-angle', str(RUNOUT_DEG), '--out', str(rec)]) == 0
     return rec
 
 
@@ -29,11 +32,39 @@ def run_json(capsys, main, argv):
 
 
 def test_critical_speed_and_unbalance_against_the_model(runup_record, tmp_path, capsys):
-    got = run_json(capsys, runup_main, [str(runup_record), '--out', str(tmp_path), '--slow-roll', '1200',
+    got = run_json(capsys, runup_main, [str(runup_record), '--out', str(tmp_path), '--slow-roll-band', '1000:1500',
                                         '--operating', '9000:12000', '--compare-model', 'b', '--plot', '--json'])
-    model = run_json(capsys, model_main, ['unbalance', '--strategy', 'b', '--speeds', '6000:9000:10',
+    model = run_json(capsys, model_main, ['unbalance', '--strategy', 'b', '--speeds', '1000:9000:10',
                                           '--unbalance', '5@2', '--operating', '9000:12000', '--json'])
     assert len(got['critical_speeds']) == 1 and len(model['peaks']) == 1
+    sp = np.array(model['speeds_rpm'])
+    Xm = {q: np.array(model['probe'][q]['amplitude_m']) * np.exp(1j * np.radians(model['probe'][q]['phase_deg']))
+          for q in 'xy'}
+    at = lambda q, rpm: np.interp(rpm, sp, Xm[q].real) + 1j * np.interp(rpm, sp, Xm[q].imag)   # noqa: E731
+    slow = got['slow_roll']
+    v = got['vectors']
+    speeds = np.array(v['speed_rpm'])
+    band = (speeds >= 1000) & (speeds <= 1500)
+    assert slow['windows'] == band.sum()
+    for q in 'xy':
+        # the runout: the slow-roll vector less the unbalance's response there, within 5 % of its size
+        sr = slow['vectors']['1X'][q]
+        share = np.mean(at(q, speeds[band]))                    # the unbalance's response over the band
+        est = sr['amplitude_m'] * np.exp(-1j * np.radians(sr['lag_deg'])) - share
+        truth = RUNOUT * np.exp(1j * np.radians(RUNOUT_DEG - (90 if q == 'y' else 0)))
+        assert abs(est - truth) < 0.05 * RUNOUT, (q, est, truth)
+        # Bode away from the peak (outside twice the half-power band) where the 1X stands 20 sigma over its
+        # noise: within 5 %, 5 deg
+        c = v[f'1X_{q}']['compensated']
+        X = np.array(c['amplitude_m']) * np.exp(-1j * np.radians(c['lag_deg'])) + share
+        n1, n2 = got['critical_speeds'][0]['half_power_rpm']
+        far = (np.abs(speeds - 0.5 * (n1 + n2)) > (n2 - n1)) & (np.abs(X) > 20 * np.array(c['sigma_m']))
+        assert far.sum() > 50
+        ratio = X[far] / at(q, speeds[far])
+        amp, deg = np.abs(ratio) - 1, np.degrees(np.angle(ratio))
+        # the curve within 5 % and 5 deg (rms over the windows; each window's noise is up to 1/20 of it)
+        assert np.sqrt(np.mean(amp ** 2)) < 0.05 and np.sqrt(np.mean(deg ** 2)) < 5, (q, amp, deg)
+        assert np.max(np.abs(amp)) < 0.15 and np.max(np.abs(deg)) < 10
     c, m = got['critical_speeds'][0], model['peaks'][0]
     assert abs(c['speed_rpm'] / m['speed_rpm'] - 1) < 0.005
     assert abs(c['amplitude_m'] / m['amplitude_m'] - 1) < 0.06
@@ -49,7 +80,7 @@ def test_critical_speed_and_unbalance_against_the_model(runup_record, tmp_path, 
                      'runup_vectors.csv']
     table = np.genfromtxt(tmp_path / 'runup_vectors.csv', delimiter=',', names=True)
     assert table.size == got['windows'] and np.all(np.diff(table['time_s']) > 0)
-    assert got['inputs']['slow_roll_rpm'] == 1200
+    assert got['inputs']['slow_roll_band_rpm'] == [1000, 1500]
     # the cascade's modal peaks: the ~124 Hz pair the forcing excites, forward and backward
     fwd = [p['frequency_hz'] for p in got['cascade']['non_synchronous_peaks'] if 100 < p['frequency_hz'] < 150]
     assert len(fwd) > 20

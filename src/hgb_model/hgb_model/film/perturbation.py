@@ -106,6 +106,7 @@ class FilmDynamics(_Host):
             return last[1]
         x0, eps = sol.state, sol.eps
         _, J, dRe, *_ = self.assemble(x0, eps)
+        assert J is not None and dRe is not None          # a Jacobian was asked for
         H0 = self.film(eps, self.cell_theta)
         n, N, m = self.g.n, self.N, self.pockets.m
         terms = self.pockets.node_terms(x0[:n], H0, x0[n:N])

@@ -5,13 +5,16 @@ parts, the equilibrium (:mod:`.equilibrium`) and the perturbation
 from __future__ import annotations
 
 
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 import scipy.sparse as sp
 
 from .geometry import Vector, Bearing, Grid
 from .solution import Assembly, StaticSolution
+
+if TYPE_CHECKING:
+    from .pockets import Pockets
 
 
 @runtime_checkable
@@ -31,6 +34,7 @@ class FilmProblem(Protocol):
     cell_theta: np.ndarray       # cell centre angles (rad)
     cos: np.ndarray
     sin: np.ndarray
+    pockets: Pockets             # the throttle nodes' volumes and the fed pockets' energy balances
 
     def assemble(self, x: np.ndarray, eps: Vector, jacobian: bool = True) -> Assembly: ...
 

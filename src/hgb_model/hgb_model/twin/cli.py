@@ -86,6 +86,10 @@ def build_parser() -> Parser:
                     help='the impulse of each impact (N s; default %(default)s, an impact hammer)')
     ap.add_argument('--noise', type=finite_type('--noise', 0.0, 1e-3), default=TwinConfig.noise_m, metavar='M',
                     help='probe noise, each channel (m rms; default %(default)s)')
+    ap.add_argument('--runout', type=finite_type('--runout', 0.0, 1e-3), default=0.0, metavar='M',
+                    help='1x runout at the probes (m pk; default 0): what a slow roll measures')
+    ap.add_argument('--runout-angle', type=finite_type('--runout-angle', -360.0, 360.0), default=0.0, metavar='DEG',
+                    help='its angle from the encoder\'s zero, in the direction of rotation (default 0)')
     ap.add_argument('--seed', type=int, default=1, metavar='N')
     ap.add_argument('--out', required=True, metavar='FILE', help='.csv, .npz or a bag directory')
     ap.add_argument('--no-cache', action='store_true',
@@ -154,7 +158,7 @@ def _main(argv) -> int:
         pts = model.along(grid, pressures, progress)
         threshold = threshold_along(pts if stop >= start else pts[::-1])
     config = TwinConfig(fs=a.fs, unbalance_gmm=a.unbalance, unbalance_angle_deg=a.unbalance_angle, forcing=a.forcing,
-                        noise_m=a.noise, seed=a.seed)
+                        noise_m=a.noise, seed=a.seed, runout_m=a.runout, runout_angle_deg=a.runout_angle)
     session = TwinSession(model, config, start, pressures, rate, stop, a.impacts, a.impulse)
     truth = session.current.modes
     with np.errstate(divide='ignore', invalid='ignore'):
@@ -189,6 +193,7 @@ def _main(argv) -> int:
               'inputs': provenance('hgb-twin', 'hgb_model', speed_rpm=a.speed, ramp=a.ramp, strategy=a.strategy,
                                    pressures=a.pressures, duration_s=a.duration, fs=a.fs, seed=a.seed,
                                    unbalance_gmm=a.unbalance, unbalance_angle_deg=a.unbalance_angle,
+                                   runout_m=a.runout, runout_angle_deg=a.runout_angle,
                                    bearing=file_record(a.bearing, 'rig_bearing.yaml', BearingError),
                                    rotor=file_record(a.rotor, 'rig_rotor.yaml', BearingError))}
     if a.json:

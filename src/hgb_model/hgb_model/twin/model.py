@@ -254,6 +254,8 @@ class TwinConfig:
     unbalance_gmm: float = 2.0           # at the disc (g mm): ~1 um at the probes at 4000-9000 rpm
     unbalance_angle_deg: float = 0.0     # its angle from the encoder's zero, in the direction of rotation
     harmonic_2x_m: float = 0.2e-6        # 2x response amplitude at the probes (m)
+    runout_m: float = 0.0                # 1x runout at the probes (m): the shaft's surface, seen at any speed
+    runout_angle_deg: float = 0.0        # its angle from the encoder's zero, in the direction of rotation
     forcing: float = 0.05                # ambient force at the disc, each axis (N / sqrt(Hz), one-sided)
     noise_m: float = 0.1e-6              # probe noise, each channel (m rms)
     probe_range_m: float = 1.0e-3        # probes clip at +- this (m)
@@ -362,6 +364,10 @@ class TwinRig:
         z = 2 * (etas @ p.disc).real + u_disc
         z[:, 0] += c.harmonic_2x_m * np.cos(2 * phi)
         z[:, 1] += c.harmonic_2x_m * np.sin(2 * phi)
+        if c.runout_m:                       # the y probe, 90 deg on, sees the surface 90 deg of rotation later
+            ro = np.radians(c.runout_angle_deg)
+            z[:, 0] += c.runout_m * np.cos(phi + ro)
+            z[:, 1] += c.runout_m * np.sin(phi + ro)
         z += c.noise_m * noise
         clipped = np.abs(z) >= c.probe_range_m
         self.saturated_samples += int(clipped.any(axis=1).sum())
