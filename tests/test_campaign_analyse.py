@@ -129,7 +129,8 @@ def test_a_bag_without_steps_says_so_and_exits_2(tmp_path, capsys):
 
 def test_impacts_at_e4000_pair_each_identified_mode_with_the_models_own(tmp_path, capsys):
     """The issue's e@4000 with impacts on the twin (its truth: the model's modes at the
-    same point, 114.1 Hz backward and 136.9 Hz forward): steps.csv has two modes, each
+    same point, `hgb-model modes --strategy e --speed 4000`: 115.8 Hz backward and 136.9 Hz
+    forward): steps.csv has two modes, each
     beside the model's mode of its whirl (hgb_core.modal.measured_mode), within 1 %;
     the report once paired 113.04 forward with 136.93 and 136.72 backward with 114.13."""
     import numpy as np
@@ -145,7 +146,7 @@ def test_impacts_at_e4000_pair_each_identified_mode_with_the_models_own(tmp_path
     analyse(tmp_path / 'camp')
     got = sorted(rows(tmp_path / 'camp' / 'report' / 'steps.csv'), key=lambda r: float(r['frequency_hz']))
     assert [r['whirl'] for r in got] == ['backward', 'forward'], got
-    for r, model in zip(got, (114.13, 136.93)):
+    for r, model in zip(got, (115.80, 136.92)):
         assert float(r['model_frequency_hz']) == pytest.approx(model, rel=2e-3)
         assert float(r['frequency_hz']) == pytest.approx(float(r['model_frequency_hz']), rel=0.01)
         assert int(r['impacts_found']) >= 5

@@ -16,9 +16,9 @@ from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_nod
 
 from paths import INSTALL, LAUNCH
 
-THRESHOLD_A = 10853.0                    # hgb-model stability --strategy a (docs/fidelity.md)
+THRESHOLD_A = 10161.0                    # hgb-model stability --strategy a (docs/fidelity.md)
 MODES = 4                                # the rotor-bearing modes the injection acts on (below ~600 Hz)
-TOP = 1.2 * THRESHOLD_A                  # below strategy c's threshold (13544 rpm), the guard's
+TOP = 1.2 * THRESHOLD_A                  # below strategy c's threshold (15177 rpm), the guard's
 RATE = 200.0                             # rpm/s
 SCHEDULE_MARGIN = 0.005
 #: the run-ups start here, with no injection: 2000 rpm below strategy a's threshold and past

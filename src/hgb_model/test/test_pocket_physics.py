@@ -120,14 +120,17 @@ def test_polytropic_index_stores_v_over_n(n):
 def test_throttled_pocket_energy_balance_in_time():
     """The throttle node's pocket with its temperature state (hgb_model.film.pockets):
     Z(s) against the nonlinear MRE integrated in time with the pocket's nonlinear mass
-    and energy balances, within 2 % over the fifth period; the polytropic index, which
-    is the closed volumes' only, changes nothing there."""
+    and energy balances, within 2 % over the fifth period; the polytropic index is the
+    closed volumes' only: with every orifice fed (b) it changes nothing, with two unfed
+    (e) their pockets take it and Z moves."""
     b = RIG.with_orifices(pocket_volume=7e-9)
     w = 2 * np.pi * 150.0
     assert _transient_vs_impedance(b, feed_pressures(b, 'e'), complex(-0.05 * w, w), j=1) < 0.02
     s = [complex(-0.05 * w, w)]
-    Z = BearingModel(b, GRID).impedance(4000.0, feed_pressures(b, 'e'), s)[0]
-    assert _close(Z, BearingModel(b.with_(pocket_polytropic_index=1.0), GRID).impedance(4000.0, feed_pressures(b, 'e'), s)[0])
+    iso = b.with_(pocket_polytropic_index=1.0)
+    for strategy, same in (('b', True), ('e', False)):
+        Z = BearingModel(b, GRID).impedance(4000.0, feed_pressures(b, strategy), s)[0]
+        assert _close(Z, BearingModel(iso, GRID).impedance(4000.0, feed_pressures(iso, strategy), s)[0]) == same, strategy
 
 
 def test_polytropic_index_outside_isothermal_to_adiabatic_is_refused():
