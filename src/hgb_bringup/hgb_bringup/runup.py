@@ -93,6 +93,9 @@ def _main(argv) -> int:
     rec = max(records, key=lambda r: r.x.size)
     raw = order.track(rec.x, rec.y, rec.angle, rec.fs, a.orders, a.revolutions)
     out = analyse(raw, a)
+    if len(records) > 1:
+        out['warnings'].append(f'the record has {len(gaps)} gap(s): its longest part ({rec.x.size / rec.fs:.1f} s) '
+                               'is analysed')
     f, A, speeds = order.full_spectrum(rec.x, rec.y, rec.angle, rec.fs)
     peaks = order.non_synchronous_peaks(f, A, speeds, a.orders)
     out['record'] = {'samples': int(rec.x.size), 'sample_rate_hz': rec.fs, 'duration_s': rec.x.size / rec.fs,
