@@ -106,7 +106,8 @@ def test_the_confidence_factor_comes_only_from_an_uncertainty_runs_positive_rati
     unc = tmp_path / 'unc'
     unc.mkdir()
     (unc / 'uncertainty.json').write_text('{}')
-    for ratios, why in (({'a': [-2.0, 0.9]}, 'finite and > 0'), ({'a': [], 'b': []}, 'no threshold ratio'),
+    for ratios, why in (({'a': [-2.0, 0.9]}, 'numbers > 0'), ({'a': [float('nan'), 0.9]}, 'numbers > 0'),
+                        ({'a': [], 'b': []}, 'no threshold ratio'),
                         ([1, 2], 'not a ratios file')):
         (unc / 'threshold_ratios.json').write_text(json.dumps({'samples': 2, 'ratios': ratios}))
         with pytest.raises(StudyError, match=why):
@@ -114,4 +115,7 @@ def test_the_confidence_factor_comes_only_from_an_uncertainty_runs_positive_rati
     (unc / 'threshold_ratios.json').write_text(json.dumps({'samples': 2, 'ratios': {'a': [-2.0, 0.9]}}))
     assert main(['schedule', '--speeds', '8000:8000:1000', '--grid', '24x8', '--confidence', '0.95',
                  '--uncertainty', str(unc), '--out', str(tmp_path / 's.yaml')]) == 2
-    assert 'finite and > 0' in capsys.readouterr().err and not (tmp_path / 's.yaml').exists()
+    assert 'numbers > 0' in capsys.readouterr().err and not (tmp_path / 's.yaml').exists()
+    # a draw stable in range is a ratio of inf (as hgb-model uncertainty writes it): taken, not refused
+    (unc / 'threshold_ratios.json').write_text(json.dumps({'samples': 3, 'ratios': {'a': [0.9, 1.0, float('inf')]}}))
+    assert threshold_factor(0.5, unc)[0] == pytest.approx(1.0) and threshold_factor(0.9, unc)[0] == 0.9

@@ -182,9 +182,11 @@ def threshold_factor(confidence: float, folder=None) -> tuple[float, dict]:
         except (ValueError, TypeError, KeyError, AttributeError):
             raise StudyError(f'{path}: not a ratios file of hgb-model uncertainty (delete it: it is written '
                              'again from results.parquet)') from None
-        bad = [s for s, x in ratios.items() if not (np.all(np.isfinite(x)) and np.all(x > 0))]
+        # inf is a draw stable in the search range (ratios() writes it so); NaN or <= 0 is no ratio
+        bad = [s for s, x in ratios.items() if not (np.all(~np.isnan(x)) and np.all(x > 0))]
         if bad:
-            raise StudyError(f'{path}: ratios must be finite and > 0 (strategy {", ".join(bad)})')
+            raise StudyError(f'{path}: ratios must be numbers > 0 or inf, a draw stable in range '
+                             f'(strategy {", ".join(bad)})')
         if not any(x.size for x in ratios.values()):
             raise StudyError(f'{path}: no threshold ratio for any strategy (every draw failed or was stable): '
                              'no factor follows from it')
