@@ -175,19 +175,20 @@ def analyse(raw: order.OrderTrack, a) -> dict:
 
 
 def _vector(X, sigma) -> dict:
-    return {'amplitude_m': float(abs(X)), 'lag_deg': float(order.lag_deg(X)), 'sigma_m': float(sigma)}
+    """A vector (or, for arrays, a series of them) as amplitude, lag and noise for JSON."""
+    lag = order.lag_deg(X)
+    if np.ndim(X):
+        return {'amplitude_m': np.abs(X).tolist(), 'lag_deg': lag.tolist(), 'sigma_m': np.asarray(sigma).tolist()}
+    return {'amplitude_m': float(abs(X)), 'lag_deg': float(lag), 'sigma_m': float(sigma)}
 
 
 def _vectors(raw, comp) -> dict:
     out = {'time_s': raw.time_s.tolist(), 'speed_rpm': raw.speed_rpm.tolist()}
     for j, k in enumerate(raw.orders):
         for i, q in enumerate('xy'):
-            e = {'amplitude_m': np.abs(raw.X[:, j, i]).tolist(), 'lag_deg': order.lag_deg(raw.X[:, j, i]).tolist(),
-                 'sigma_m': raw.sigma[:, j, i].tolist()}
+            e = _vector(raw.X[:, j, i], raw.sigma[:, j, i])
             if comp is not None:
-                e['compensated'] = {'amplitude_m': np.abs(comp.X[:, j, i]).tolist(),
-                                    'lag_deg': order.lag_deg(comp.X[:, j, i]).tolist(),
-                                    'sigma_m': comp.sigma[:, j, i].tolist()}
+                e['compensated'] = _vector(comp.X[:, j, i], comp.sigma[:, j, i])
             out[f'{k}X_{q}'] = e
     return out
 
@@ -229,9 +230,7 @@ def fit_model(tr: order.OrderTrack, strategy: str) -> dict:
     j = tr.orders.index(1)
     grid = np.linspace(tr.speed_rpm.min(), tr.speed_rpm.max(), MODEL_SPEEDS)
     Xg = np.array([model.unbalance_response(float(s), node, 1.0)[i:i + 2] for s in grid])     # per kg m
-    Xm = np.column_stack([np.interp(tr.speed_rpm, grid, Xg[:, q].real) + 1j * np.interp(tr.speed_rpm, grid,
-                                                                                          Xg[:, q].imag)
-                          for q in range(2)])
+    Xm = order.interp_vectors(tr.speed_rpm, grid, Xg)
     meas = tr.X[:, j, :]
     U = complex(np.sum(np.conj(Xm) * meas) / np.sum(np.abs(Xm) ** 2))
     resid = meas - U * Xm

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .identify import IdentificationError
-from .order import OrderTrack
+from .order import OrderTrack, interp_vectors
 
 
 def vectors_at(tr: OrderTrack, speeds_rpm: np.ndarray, tolerance: float = 0.01) -> np.ndarray:
@@ -30,8 +30,7 @@ def vectors_at(tr: OrderTrack, speeds_rpm: np.ndarray, tolerance: float = 0.01) 
     if bad.size:
         raise IdentificationError(f'a run spans {sp.min():.0f}-{sp.max():.0f} rpm: no window near '
                                   f'{speeds_rpm[bad[0]]:.0f} rpm')
-    return np.column_stack([np.interp(speeds_rpm, sp, s.X[:, j, q].real) +
-                            1j * np.interp(speeds_rpm, sp, s.X[:, j, q].imag) for q in range(s.X.shape[2])])
+    return interp_vectors(speeds_rpm, sp, s.X[:, j, :])
 
 
 def band_speeds(tr: OrderTrack, band: tuple[float, float] | None, speed: float | None) -> np.ndarray:

@@ -192,6 +192,13 @@ def critical_speeds(tr: OrderTrack, order: int = 1, operating: tuple[float, floa
     return out
 
 
+def interp_vectors(speeds_rpm, sp, X: np.ndarray) -> np.ndarray:
+    """Complex vectors ``X`` (speed, column) given at increasing speeds ``sp``, linearly
+    interpolated (real and imaginary parts) at ``speeds_rpm``: (len(speeds_rpm), column)."""
+    return np.column_stack([np.interp(speeds_rpm, sp, X[:, q].real) + 1j * np.interp(speeds_rpm, sp, X[:, q].imag)
+                            for q in range(X.shape[1])])
+
+
 def lag_deg(X) -> np.ndarray:
     """Phase lag (degrees, 0-360) of vectors in the module's convention."""
     return np.mod(-np.degrees(np.angle(X)), 360.0)
