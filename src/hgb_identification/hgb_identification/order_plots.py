@@ -11,16 +11,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .order import lag_deg  # noqa: E402
-from .plots import _folder  # noqa: E402
+from .plots import save  # noqa: E402
 
 PROBES = ('x', 'y')
-
-
-def _finish(fig, path) -> str:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
 
 
 def _shade(ax, operating):
@@ -75,7 +68,7 @@ def bode(raw, comp, criticals, operating, folder, title, model=None) -> str:
         a1.legend(fontsize=7)
         a2.legend(fontsize=7)
         a1.set_title(f'{title}: {k}X', fontsize=9)
-    return _finish(fig, _folder(folder) / 'runup_bode.png')
+    return save(fig, folder, 'runup_bode.png')
 
 
 def polar(comp, folder, title) -> str:
@@ -97,7 +90,7 @@ def polar(comp, folder, title) -> str:
         ax.set_ylabel('Im X (um)')
         ax.set_title(f'{title}: {tr.orders[j]}X polar, probe {PROBES[q]} (rpm marked)', fontsize=9)
         ax.grid(alpha=0.3)
-    return _finish(fig, _folder(folder) / 'runup_polar.png')
+    return save(fig, folder, 'runup_polar.png')
 
 
 def centreline(tr, clearance, folder, title) -> str:
@@ -123,7 +116,7 @@ def centreline(tr, clearance, folder, title) -> str:
     a2.set_ylabel('y (um)')
     a2.grid(alpha=0.3)
     a1.set_title(f'{title}: shaft centreline at the probes', fontsize=9)
-    return _finish(fig, _folder(folder) / 'runup_centreline.png')
+    return save(fig, folder, 'runup_centreline.png')
 
 
 def cascade(f, A, speeds, peaks, folder, title, fmax=None) -> str:
@@ -150,4 +143,4 @@ def cascade(f, A, speeds, peaks, folder, title, fmax=None) -> str:
     ax.set_ylabel('speed (rpm)')
     ax.set_title(f'{title}: full-spectrum cascade of x + i y', fontsize=9)
     ax.legend(fontsize=7, loc='upper left')
-    return _finish(fig, _folder(folder) / 'runup_cascade.png')
+    return save(fig, folder, 'runup_cascade.png')

@@ -19,6 +19,15 @@ def _folder(d) -> Path:
     return p
 
 
+def save(fig, folder, name: str) -> str:
+    """Lay out, write FOLDER/NAME (PNG, 110 dpi; the folder made) and close a figure."""
+    fig.tight_layout()
+    path = _folder(folder) / name
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
 def stabilisation_diagram(res, folder, band) -> str:
     z = res.z
     fs = res.fs_used
@@ -50,11 +59,7 @@ def stabilisation_diagram(res, folder, band) -> str:
     ax.set_xlabel('frequency (Hz): forward whirl > 0, backward < 0')
     ax.set_title(f'{res.method}: stabilisation diagram (green: stable poles) over the spectrum; '
                  'dotted: harmonics removed', fontsize=9)
-    fig.tight_layout()
-    path = _folder(folder) / 'stabilisation_diagram.png'
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return save(fig, folder, 'stabilisation_diagram.png')
 
 
 def decay_plot(res, folder, length_s: float = 0.4) -> str:
@@ -75,8 +80,4 @@ def decay_plot(res, folder, length_s: float = 0.4) -> str:
         ax.legend(fontsize=7, loc='upper right')
     axes[-1, 0].set_xlabel('time after the impact (ms)')
     fig.suptitle('free decays and their matrix-pencil fits', fontsize=10)
-    fig.tight_layout()
-    path = _folder(folder) / 'decays.png'
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return save(fig, folder, 'decays.png')
