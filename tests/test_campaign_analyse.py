@@ -1,9 +1,11 @@
 """``hgb-campaign analyse`` on campaign bags with bad items: one bad step event, a step
 with another message type on the step topic, an unknown strategy, a step with too
-little data, a run-down, a bag with no steps at all.  Each bad item is one failed
-step with its reason; every good step is still identified and written; nothing is
-reported as a physical answer ("stable", "none") where nothing was computed.
-Ground truth: bags written here from the simulated rig, two modes of known frequency."""
+little data, a bag with no steps at all.  Each bad item is one failed step with its
+reason; every good step is still identified and written; nothing is reported as a
+physical answer ("stable", "none") where nothing was computed (a coast-down's onset).
+Ground truth: bags written here from the simulated rig, two modes of known frequency;
+a coast-down through a one-mode rotor's critical in closed form (its 1X in the report
+and the export)."""
 import csv
 import json
 
@@ -82,7 +84,7 @@ def bad_campaign(tmp_path_factory):
     c.event('not json at all')
     c.step(3, 'spiral', strategy='spiral')                      # an unknown strategy
     c.step(4, 'a blink', seconds=0.1)                           # 0.1 s of data
-    c.step(5, 'run-down', strategy='a', seconds=3.0, ramp={'from': 12500.0, 'to': 8000.0, 'rpm_per_s': 1500.0})
+    c.step(5, 'coast-down', strategy='a', seconds=3.0, ramp={'from': 12500.0, 'to': 8000.0, 'rpm_per_s': 1500.0})
     c.step(6, 'good e@4000', strategy='e')
     c.close()
     return out, analyse(out)
@@ -105,13 +107,14 @@ def test_each_bad_item_is_a_failure_with_its_reason(bad_campaign):
     by_step = {f['step']: f['reason'] for f in res['failures']}
     assert 'unknown strategy' in by_step[3]
     assert '0.1 s of probe data' in by_step[4] and 'too short' in by_step[4]
-    assert 'run-down' in by_step[5]
+    assert 5 not in by_step                     # a coast-down is a step of its own kind, not a failure
 
 
 def test_nothing_computed_is_never_a_physical_answer(bad_campaign):
     out, res = bad_campaign
     (t,) = res['thresholds']
-    assert t['onset_speed_rpm'] is None and t['model_threshold_rpm'] is None and 'run-down' in t['note']
+    assert t['onset_speed_rpm'] is None and t['model_threshold_rpm'] is None
+    assert 'coast-down' in t['note'] and 'onset analysed on run-ups only' in t['note']
     md = (out / 'report' / 'report.md').read_text()
     line = next(ln for ln in md.splitlines() if ln.startswith('| 5 |'))
     assert 'stable' not in line and 'not analysed' in line and 'not computed' in line
@@ -150,3 +153,64 @@ def test_impacts_at_e4000_pair_each_identified_mode_with_the_models_own(tmp_path
         assert float(r['model_frequency_hz']) == pytest.approx(model, rel=2e-3)
         assert float(r['frequency_hz']) == pytest.approx(float(r['model_frequency_hz']), rel=0.01)
         assert int(r['impacts_found']) >= 5
+
+
+FN, ZETA = 100.0, 0.05          # Hz, -: the one mode of the coast-down's rotor (critical 6000 rpm)
+
+
+def sdof_coast_down(lo_rpm, hi_rpm, seconds, amp=20e-6, lag_y=90.0):
+    """x, y, angle at FS of a circular one-mode rotor's 1X through its critical while the
+    speed falls from hi to lo (mass unbalance at angle 0: x = Re(H e^{i phi}), y lags x by
+    ``lag_y``), with the speeds and H per sample."""
+    import numpy as np
+    n = int(seconds * FS)
+    rpm = hi_rpm + (lo_rpm - hi_rpm) * np.arange(n) / n
+    phi = 2 * np.pi * np.cumsum(rpm / 60) / FS
+    r = rpm / 60 / FN
+    H = amp * r ** 2 / (1 - r ** 2 + 2j * ZETA * r)
+    return ((H * np.exp(1j * phi)).real, (H * np.exp(1j * (phi - np.radians(lag_y)))).real,
+            np.mod(phi, 2 * np.pi)), rpm, H
+
+
+def test_a_coast_down_gives_its_1x_critical_and_the_export_its_vectors(tmp_path, capsys):
+    """A plan's coast-down (9000 to 3000 rpm): the report's ramps carry the 1X critical
+    speed (closed form: 6000 / sqrt(1 - 2 zeta^2) = 6015 rpm, AF 1 / (2 zeta) = 10), no
+    onset; the export's per-step vectors are the closed form's 1X (amplitude, lag)."""
+    import numpy as np
+    from scipy.io import loadmat
+    rec, rpm, H = sdof_coast_down(3000.0, 9000.0, 60.0)
+    c = CampaignBag(tmp_path / 'camp' / 'bag')
+    c.step(1, 'coast-down b', strategy='b', seconds=60.0, record=rec,
+           ramp={'from': 9000.0, 'to': 3000.0, 'rpm_per_s': 100.0})
+    c.close()
+    res = analyse(tmp_path / 'camp')
+    assert res['failures'] == []
+    (ramp,) = res['ramps']
+    assert ramp['direction'] == 'coast-down' and len(ramp['critical_speeds']) == 1
+    crit = ramp['critical_speeds'][0]
+    assert crit['speed_rpm'] == pytest.approx(60 * FN / np.sqrt(1 - 2 * ZETA ** 2), abs=20)
+    assert crit['amplification_factor'] == pytest.approx(1 / (2 * ZETA), rel=0.05)
+    (t,) = res['thresholds']
+    assert t['onset_speed_rpm'] is None and 'onset analysed on run-ups only' in t['note']
+    md = (tmp_path / 'camp' / 'report' / 'report.md').read_text()
+    assert '## Ramps: 1X critical speeds' in md and f'| {crit["speed_rpm"]:.0f} |' in md
+    for fmt in ('csv', 'mat'):
+        assert campaign_main(['export', str(tmp_path / 'camp'), '--format', fmt, '--out', str(tmp_path / fmt),
+                              '--json']) == 0
+        (f,) = json.loads(capsys.readouterr().out)['files']
+        if fmt == 'csv':
+            with open(f['orders_path']) as fh:
+                table = list(csv.DictReader(ln for ln in fh if not ln.startswith('#')))
+            cols = {k: np.array([float(r[k]) for r in table]) for k in table[0]}
+        else:
+            o = loadmat(f['path'], squeeze_me=True)['orders']
+            cols = {k.removeprefix('order'): o[k].item() for k in o.dtype.names}
+        assert f['order_windows'] == cols['speed_rpm'].size > 100
+        # the truth at each window's speed (the closed form's H; a window spans about 0.2 s of the ramp)
+        Ht = np.interp(cols['speed_rpm'], rpm[::-1], H.real[::-1]) + 1j * np.interp(cols['speed_rpm'], rpm[::-1],
+                                                                                     H.imag[::-1])
+        X = cols['1X_x_amplitude_m'] * np.exp(-1j * np.radians(cols['1X_x_lag_deg']))
+        assert np.max(np.abs(X - Ht)) < 0.01 * np.abs(H).max()
+        Y = cols['1X_y_amplitude_m'] * np.exp(-1j * np.radians(cols['1X_y_lag_deg']))
+        assert np.max(np.abs(Y - Ht * np.exp(-1j * np.pi / 2))) < 0.01 * np.abs(H).max()
+        assert np.all(cols['2X_x_amplitude_m'] < 1e-3 * np.abs(H).max())

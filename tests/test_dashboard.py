@@ -158,8 +158,29 @@ def test_page_shows_the_twins_modes_as_the_model_predicts_them(rig, tmp_path):
     urls = driver.execute_script("return performance.getEntriesByType('resource').map(e => e.name)")
     assert urls and all(u.startswith(f'http://127.0.0.1:{port}/') or u.startswith(f'ws://127.0.0.1:{port}/')
                         for u in urls), urls
+    # the 1X panel at the twin's speed against the model's steady unbalance response there (the twin's
+    # 2 g mm at the disc, angle 0, strategy b: RotorModel.unbalance_response, a frequency-domain solution)
+    def points():
+        d = model(driver, 'order_1x') or {}
+        return d if len(d.get('x_um') or []) >= 16 else None
+    o = wait(points, EVENT_S, 'the 1X panel\'s points')
+    assert all(abs(v - 4000.0) < 40 for v in o['speed_rpm'])
+    from hgb_model.rotor import rig_system
+    rotor, _ = rig_system(None, strategy='b', reduction=12)
+    node = rotor.rotor.discs[0].node
+    Xm = rotor.unbalance_response(4000.0, node, 2e-6)[4 * (node - 1):4 * (node - 1) + 2] * 1e6      # um pk
+    for q, truth in zip('xy', Xm):
+        pts = np.array(o[f'{q}_um']) * np.exp(-1j * np.radians(o[f'{q}_lag_deg']))
+        got = pts.mean()
+        # the points' mean within 4 of its standard errors (the twin's random response: about 0.15 um a
+        # window at 4000 rpm, so 0.04 um on 16 points) or 10 %, whichever is wider
+        err = np.std(pts) / np.sqrt(pts.size)
+        assert abs(got - truth) < max(4 * err, 0.1 * abs(truth)), (q, got, truth, err)
+    full = model(driver, 'full_spectrum')
+    assert len(full['db']) == 1001 and sum(1 for v in full['db'] if v is not None and v == v) > 900
     # /state.json says the same as the page
     s = state(port)
+    assert s['order_1x']['speed_rpm'] == pytest.approx(4000.0, abs=40)
     assert s['stale'] is False and abs(s['speed_rpm'] - 4000.0) < 1.0
     assert {k: v['level'] for k, v in s['health'].items()}['model_node'] == 'OK'
 

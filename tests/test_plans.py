@@ -31,7 +31,7 @@ def plan(tmp_path, step: str):
     ('{ramp: {from: 8000, to: 9000, rpm_per_s: 1.0e9}, strategy: a}', 'rpm_per_s 1e+09 is outside'),
     ('{ramp: {from: 8000, to: 20000, rpm_per_s: 1.5}, strategy: a}', 'ramp duration'),
     ('{speed_rpm: 1e9, strategy: b}', 'speed_rpm 1e+09 is outside'),
-    ('{ramp: {from: 12500, to: 8000, rpm_per_s: 100}, strategy: a}', 'a ramp runs up'),
+    ('{ramp: {from: 8000, to: 8000, rpm_per_s: 100}, strategy: a}', 'not from 8000 to the same speed'),
     ('{speed_rpm: 4000, pressures: [101325, 900000, 101325, 900000]}', 'above the supply'),
     ('{speed_rpm: 4000, strategy: b, impacts: 1.0e6}', 'impacts 1e+06 is outside'),
     ('{speed_rpm: true, strategy: b}', 'speed_rpm must be a number, got True'),

@@ -11,7 +11,7 @@ twin, ``share/hgb_bringup/config/twin.yaml``) or, with ``--attach``, drives a ru
 injection, sets the speed (the simulated rig's ``sim.speed_rpm``; on the rig it
 tells the operator what to set and waits for the measured speed), waits until
 the setpoints and the speed have settled, then ``settle_s`` more, and dwells
-``dwell_s`` (a ramp: for as long as it takes), marking each event on
+``dwell_s`` (a ramp, up or down: for as long as it takes), marking each event on
 ``/hgb/campaign/step``.  Ctrl-C commands ``none`` (actuators safe), closes the bag
 and reports the steps completed.  ``analyse`` redoes the analysis from the bag
 alone; both write DIR/report/ (steps.csv, thresholds.csv, report.md, PNGs).
@@ -21,6 +21,7 @@ A plan (YAML)::
     steps:
       - {label: b@4000, speed_rpm: 4000, strategy: b, settle_s: 2, dwell_s: 20}
       - {label: runup a, ramp: {from: 10000, to: 13500, rpm_per_s: 100}, strategy: a, settle_s: 2}
+      - {label: coast-down b, ramp: {from: 9000, to: 3000, rpm_per_s: 100}, strategy: b}
       - {label: custom, speed_rpm: 5000, pressures: [101325, 500000, 101325, 300000], dwell_s: 30,
          impacts: 2.0}
 """
@@ -164,10 +165,10 @@ def load_plan(path, supply_pa: float = 851325.0) -> list[Step]:
                 raise CampaignError(f'{where}: ramp needs from, to, rpm_per_s')
             st.ramp = {'from': _number(r['from'], 'speed_rpm', where), 'to': _number(r['to'], 'speed_rpm', where),
                        'rpm_per_s': _number(r['rpm_per_s'], 'rpm_per_s', where)}
-            if st.ramp['to'] <= st.ramp['from']:
-                raise CampaignError(f'{where}: a ramp runs up (from {st.ramp["from"]:g} < to {st.ramp["to"]:g} rpm): '
-                                    'the onset of instability is found on a run-up')
-            _number((st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s'], 'ramp_s', where + ' (ramp duration)')
+            if st.ramp['to'] == st.ramp['from']:
+                raise CampaignError(f'{where}: a ramp runs up (from < to) or coasts down (from > to), not from '
+                                    f'{st.ramp["from"]:g} to the same speed (a dwell: speed_rpm)')
+            _number(abs(st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s'], 'ramp_s', where + ' (ramp duration)')
         else:
             st.speed_rpm = _number(s['speed_rpm'], 'speed_rpm', where)
         try:

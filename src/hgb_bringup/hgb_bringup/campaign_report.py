@@ -29,6 +29,8 @@ THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'onset_sigm
 ONSET_FIELDS = ('onset_speed_rpm', 'onset_sigma_rpm', 'onset_kind', 'whirl_hz', 'whirl', 'growth_rate_per_s')
 #: The shortest dwell analysed (s): an identification needs many periods of the modes.
 MIN_DWELL_S = 1.0
+#: A ramp from a higher to a lower speed: its 1X analysed, its onset not.
+COAST_DOWN = 'a coast-down'
 BAND = (20.0, 400.0)
 
 
@@ -124,7 +126,7 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
     report = out / 'report'
     report.mkdir(parents=True, exist_ok=True)
     models = Models()
-    rows, thresholds, failures, runups = [], [], [], []
+    rows, thresholds, failures, runups, ramps = [], [], [], [], []
     wins = windows(events)
     aborted = [e for _, e in events if e.get('event') == 'aborted']
     for e in malformed:
@@ -146,7 +148,7 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
             continue
         try:
             _analyse_step(step, label, e, sel, base, pressures, (joints, touchdowns), models, report, rows,
-                          thresholds, failures, runups)
+                          thresholds, failures, (runups, ramps))
         except (CampaignError, IdentificationError, ValueError, KeyError, TypeError, np.linalg.LinAlgError) as exc:
             failures.append({'step': step, 'label': label, 'reason': f'not analysed: {type(exc).__name__}: '
                                                                     f'{quote(str(exc), 200)}'})
@@ -165,15 +167,18 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
     _write_csv(report / 'steps.csv', STEP_COLUMNS, rows)
     _write_csv(report / 'thresholds.csv', THRESHOLD_COLUMNS, thresholds)
     plots = _plots(report, rows, runups)
-    _markdown(report / 'report.md', rows, thresholds, failures, damage, plots, measured_mode)
-    return {'bag': str(bag), 'steps': rows, 'thresholds': thresholds, 'failures': failures,
+    _markdown(report / 'report.md', rows, thresholds, failures, damage, plots, measured_mode, ramps)
+    return {'bag': str(bag), 'steps': rows, 'thresholds': thresholds, 'ramps': ramps, 'failures': failures,
             'bag_damage': damage.to_dict(), 'report': str(report / 'report.md')}
 
 
 def _analyse_step(step, label, e, sel, base, pressures, context, models, report, rows, thresholds, failures,
-                  runups) -> None:
+                  ramp_lists) -> None:
     """One step's rows (or failure), from its dwell's probe blocks; ``context``: the bag's
-    joint states and the times (s) the acquisition reported a touchdown."""
+    joint states and the times (s) the acquisition reported a touchdown; ``ramp_lists``:
+    the run-ups' onsets (for their plots) and every ramp's 1X critical speeds."""
+    from .campaign_orders import ramp_criticals
+    runups, ramps = ramp_lists
     from hgb_identification.identify import identify
     from hgb_identification.onset import instability_onset
     joints, touchdowns = context
@@ -193,11 +198,11 @@ def _analyse_step(step, label, e, sel, base, pressures, context, models, report,
         from hgb_model.rotor import THRESHOLD_RANGE_RPM
         row = {'step': step, 'label': label, 'strategy': e['strategy'],
                'model_range_rpm': '{:.0f}-{:.0f}'.format(*THRESHOLD_RANGE_RPM)}
+        ramps.append(ramp_criticals(step, label, 'run-up' if hi > lo else 'coast-down', x, y, angle, fs))
         if hi <= lo:
             # the onset of instability is defined on a run-up: neither it nor "stable" is a result here
-            reason = f'a run-down ({lo:.0f} to {hi:.0f} rpm): the onset is analysed on run-ups only'
-            thresholds.append({**row, **dict.fromkeys(ONSET_FIELDS), 'model_threshold_rpm': None, 'note': reason})
-            failures.append({'step': step, 'label': label, 'reason': reason})
+            thresholds.append({**row, **dict.fromkeys(ONSET_FIELDS), 'model_threshold_rpm': None,
+                               'note': f'{COAST_DOWN} ({lo:.0f} to {hi:.0f} rpm): onset analysed on run-ups only'})
             return
         onset = instability_onset(x, y, fs, speed_t, angle, touchdown_times_s=[s - t[0] for s in touchdowns
                                                                                if t[0] <= s <= t[-1]])
@@ -313,7 +318,8 @@ def _paper_points():
     return list(csv.DictReader(lines))
 
 
-def _markdown(path, rows, thresholds, failures, damage, plots, measured_mode=DEFAULT_MEASURED_MODE):
+def _markdown(path, rows, thresholds, failures, damage, plots, measured_mode=DEFAULT_MEASURED_MODE, ramps=()):
+    from .campaign_orders import markdown as ramps_markdown
     from hgb_core.strategy import AMBIENT_PA
     lines = ['# Campaign report', '', f'Bag: {damage.summary()}.', '', '## Steps', '',
              '| step | label | speed (rpm) | feed (kPa abs) | mode | f (Hz) | +- | damping | +- | whirl | '
@@ -366,13 +372,14 @@ def _markdown(path, rows, thresholds, failures, damage, plots, measured_mode=DEF
                   'threshold (rpm) |', '|---|---|---|---|---|---|---|---|']
         for t in thresholds:
             onset = (f'{t["onset_speed_rpm"]:.0f} +- {t["onset_sigma_rpm"]:.0f}' if t['onset_speed_rpm'] is not None
-                     else 'not analysed' if 'run-down' in t.get('note', '') else 'none')
+                     else 'not analysed' if COAST_DOWN in t.get('note', '') else 'none')
             whirl = f'{t["whirl"]} {t["whirl_hz"]:.1f} Hz' if t.get('whirl_hz') else ''
             rate = _fmt(t.get('growth_rate_per_s')) or ''
-            model = _fmt(t['model_threshold_rpm']) or ('not computed' if 'run-down' in t.get('note', '')
+            model = _fmt(t['model_threshold_rpm']) or ('not computed' if COAST_DOWN in t.get('note', '')
                                                       else f'stable over {t["model_range_rpm"]}')
             lines.append(f'| {t["step"]} | {t["label"]} | {t["strategy"]} | {onset} | '
                          f'{(t.get("onset_kind") or "").replace("_", " ")} | {whirl} | {rate} | {model} |')
+    lines += ramps_markdown(ramps)
     if plots:
         lines += ['', '## Plots', ''] + [f'![{p}]({p})' for p in plots]
     Path(path).write_text('\n'.join(lines) + '\n')

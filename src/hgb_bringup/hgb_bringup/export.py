@@ -7,6 +7,15 @@ Columns (SI units, pressures Pa absolute): ``t`` (s since the epoch), ``x``, ``y
 first, and for a transducer not wired).  The step's metadata (its number, label,
 strategy, speed or ramp, dwell start and end, the bag) is the file's header (CSV:
 ``# key: value`` lines) or the ``meta`` struct (MAT, ``scipy.io.savemat``).
+
+The step's 1X and 2X vectors against speed (order tracking on the encoder angle over the
+step's longest gap-free part, 16-revolution windows: :mod:`hgb_bringup.campaign_orders`,
+the columns of ``hgb-runup``'s runup_vectors.csv: ``time_s`` (s from the part's first
+sample), ``speed_rpm``, ``mean_x_m``, ``mean_y_m``, ``{1,2}X_{x,y}_amplitude_m`` (m pk),
+``_lag_deg`` (degrees of lag from the keyphasor), ``_sigma_m`` (m)) are the ``orders``
+struct (MAT, whose field names begin with a letter: ``order1X_x_amplitude_m``...) or
+``step_NN_orders.csv``; a step without an encoder angle has none, and
+its metadata's ``orders`` says why.
 """
 from __future__ import annotations
 
@@ -21,6 +30,8 @@ from hgb_core.cli_common import UsageError
 from hgb_core.provenance import path_record, provenance
 from hgb_identification.steps import step_event, windows
 
+from . import campaign_orders
+from .campaign_report import longest_record
 from .errors import CampaignError
 
 FORMATS = ('mat', 'csv')
@@ -42,7 +53,8 @@ def command(a) -> int:
         print(json.dumps(res, indent=2))
     else:
         for f in res['files']:
-            print(f'step {f["step"]}: {f["path"]} ({f["samples"]} samples, {f["seconds"]:.1f} s)')
+            print(f'step {f["step"]}: {f["path"]} ({f["samples"]} samples, {f["seconds"]:.1f} s; '
+                  f'{f["order_windows"]} order windows)')
     return 0
 
 
@@ -124,17 +136,32 @@ def export(directory, fmt: str = 'mat', out=None) -> dict:
                 'dwell_start_s': lo, 'dwell_end_s': float(hi) if np.isfinite(hi) else float(t[-1]),
                 'sample_rate_hz': sel[0].fs, 'bag': str(bag), 'units': 't s, x y m, angle rad, speed rpm, '
                                                                       'pressures Pa absolute'}
+        x, y, angle, _, fs, _ = longest_record(sel)
+        tr, why = campaign_orders.step_track(x, y, angle, fs)
+        orders = {} if tr is None else tr.columns()
+        meta['orders'] = why or f'orders {",".join(map(str, tr.orders))} in {tr.speed_rpm.size} windows'
         path = out / f'step_{step:02d}.{fmt}'
+        entry = {'step': step, 'path': str(path), 'samples': int(t.size), 'seconds': float(t[-1] - t[0]),
+                 'order_windows': 0 if tr is None else int(tr.speed_rpm.size)}
         if fmt == 'mat':
             from scipy.io import savemat
-            savemat(path, {**cols, 'meta': {k: ('' if v is None else v) for k, v in meta.items()}},
-                    do_compression=True, oned_as='column')
+            savemat(path, {**cols, 'meta': {k: ('' if v is None else v) for k, v in meta.items()},
+                           **({'orders': {('order' + k if k[0].isdigit() else k): v for k, v in orders.items()}}
+                              if orders else {})}, do_compression=True, oned_as='column')
         else:
-            with open(path, 'w', newline='') as f:
-                for k, v in meta.items():
-                    f.write(f'# {k}: {v}\n')
-                w = csv.writer(f)
-                w.writerow(list(cols))
-                w.writerows(zip(*(np.char.mod('%.17g', c) for c in cols.values())))
-        files.append({'step': step, 'path': str(path), 'samples': int(t.size), 'seconds': float(t[-1] - t[0])})
+            write_csv(path, meta, cols, '%.17g')
+            if orders:
+                entry['orders_path'] = str(write_csv(out / f'step_{step:02d}_orders.csv', meta, orders, '%.9g'))
+        files.append(entry)
     return {'dir': str(out), 'format': fmt, 'files': files}
+
+
+def write_csv(path: Path, meta: dict, cols: dict, fmt: str) -> Path:
+    """A table of named columns, ``meta`` as ``# key: value`` lines above it."""
+    with open(path, 'w', newline='') as f:
+        for k, v in meta.items():
+            f.write(f'# {k}: {v}\n')
+        w = csv.writer(f)
+        w.writerow(list(cols))
+        w.writerows(zip(*(np.char.mod(fmt, c) for c in cols.values())))
+    return path

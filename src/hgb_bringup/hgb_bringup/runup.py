@@ -16,7 +16,6 @@ runup_cascade.png.  Exit codes: 0 done, 2 bad input.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 import time
@@ -194,24 +193,9 @@ def _vectors(raw, comp) -> dict:
 
 
 def write_vectors(path: Path, raw, comp) -> str:
-    with open(path, 'w', newline='') as fh:
-        w = csv.writer(fh)
-        head = ['time_s', 'speed_rpm', 'mean_x_m', 'mean_y_m']
-        for k in raw.orders:
-            for q in 'xy':
-                head += [f'{k}X_{q}_amplitude_m', f'{k}X_{q}_lag_deg', f'{k}X_{q}_sigma_m']
-                if comp is not None:
-                    head += [f'{k}X_{q}_comp_amplitude_m', f'{k}X_{q}_comp_lag_deg']
-        w.writerow(head)
-        for n in range(raw.speed_rpm.size):
-            row = [raw.time_s[n], raw.speed_rpm[n], raw.mean[n, 0], raw.mean[n, 1]]
-            for j in range(len(raw.orders)):
-                for i in range(2):
-                    row += [abs(raw.X[n, j, i]), float(order.lag_deg(raw.X[n, j, i])), raw.sigma[n, j, i]]
-                    if comp is not None:
-                        row += [abs(comp.X[n, j, i]), float(order.lag_deg(comp.X[n, j, i]))]
-            w.writerow([f'{v:.9g}' for v in row])
-    return str(path)
+    """The vectors per window (:meth:`OrderTrack.columns`; compensated ones tagged ``_comp``)."""
+    from .export import write_csv
+    return str(write_csv(path, {}, raw.columns() | ({} if comp is None else comp.columns('_comp')), '%.9g'))
 
 
 def fit_model(tr: order.OrderTrack, strategy: str) -> dict:

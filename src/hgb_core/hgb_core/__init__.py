@@ -3,6 +3,7 @@
 * :mod:`.interfaces`   the graph's topic names, message types, units, frames, rates and QoS classes
 * :mod:`.probe_codec`  the probe block's PointCloud2 layout, encoded and decoded (rclpy or rosbags types)
 * :mod:`.modal`        modal conventions: natural frequency, damping factor, whirl sense of an eigenvalue
+* :mod:`.orders`       the 1X/2X vectors of one window of revolutions (the lab's phase-lag convention)
 * :mod:`.setpoints`    per-orifice pressure checks
 * :mod:`.strategy`     the injection strategy grammar (the paper's a-e and the patterns)
 * :mod:`.schedule`     the injection schedule's bands (written by hgb-model, read by the supervisor)

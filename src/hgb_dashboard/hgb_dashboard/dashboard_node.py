@@ -85,8 +85,8 @@ class DashboardNode(Node):
         self.status.update(WARN, 'starting: page not served yet')
         self.create_timer(1.0, self.on_timer)
 
-    def _feed(self, fn, *args) -> None:
-        fn(*args, time.monotonic())
+    def _feed(self, fn, *args, **kw) -> None:
+        fn(*args, now=time.monotonic(), **kw)
 
     def failed(self, exc: Exception) -> None:
         self.bad += 1
@@ -98,7 +98,7 @@ class DashboardNode(Node):
         except CodecError as exc:
             self.failed(exc)
             return
-        self._feed(self.state.add_probe, b.stamp_ns * 1e-9, b.fs, b.x, b.y)
+        self._feed(self.state.add_probe, b.stamp_ns * 1e-9, b.fs, b.x, b.y, angle=b.angle)
 
     def on_joint(self, msg: JointState) -> None:
         v = itf.rotor_speed_rpm(msg)

@@ -7,9 +7,11 @@ Every model a test or another tool reads has a ``name`` (``Bokeh.documents[0]
 .get_model_by_name(NAME)`` in the browser): the sources ``trace``, ``orbit``,
 ``spectrum``, ``identified``, ``predicted``, ``campbell_identified``,
 ``campbell_predicted``, ``damping_identified``, ``damping_predicted``,
-``injection_table``, ``health`` and ``waterfall``, and the texts ``probe_status``,
-``injection``, ``margin``, ``health_table`` and ``injection_html`` (the two tables as
-HTML).
+``injection_table``, ``health``, ``waterfall``, ``order_1x`` (the live 1X and 2X
+against speed: amplitude µm pk and lag in degrees per probe) and ``full_spectrum``
+(x + i y, forward at positive frequencies), and the texts ``probe_status``,
+``injection``, ``margin``, ``orders_status``, ``health_table`` and ``injection_html``
+(the two tables as HTML).
 """
 from __future__ import annotations
 
@@ -22,8 +24,9 @@ import numpy as np
 from bokeh.layouts import column, row
 from bokeh.models import ColumnDataSource, Div, Range1d, Span, Whisker
 from bokeh.plotting import figure
+from hgb_core.orders import lag_deg
 
-from .state import SPECTRUM_MAX_HZ, DashboardState
+from .state import ORDER_REVOLUTIONS, SPECTRUM_MAX_HZ, DashboardState
 
 #: colours of the whirl directions and of the /diagnostics levels
 WHIRL_COLOUR = {1: '#1f77b4', -1: '#d62728'}
@@ -54,18 +57,24 @@ def html_table(data: dict, columns) -> str:
 
 
 class Shared:
-    """Work done once for all sessions: the spectrum, at most every ``period`` s."""
+    """Work done once for all sessions, at most every ``period`` s: the spectrum and the
+    full spectrum (and with them the waterfall's and the 1X history's new points)."""
 
     def __init__(self, state: DashboardState, clock: Callable[[], float] = time.monotonic, period: float = 0.2):
         self.state, self.clock, self.period = state, clock, period
-        self._spectrum: tuple[float, tuple[np.ndarray, np.ndarray]] | None = None
+        self._spectra: tuple[float, tuple] | None = None
+
+    def spectra(self) -> tuple:
+        """((f, PSD x + y), (f, full spectrum of x + i y)) of the last second."""
+        now = self.clock()
+        if self._spectra is None or now - self._spectra[0] >= self.period:
+            self.state.update_waterfall(now)
+            self.state.update_orders(now)
+            self._spectra = (now, (self.state.spectrum(1.0), self.state.full_spectrum(1.0)))
+        return self._spectra[1]
 
     def spectrum(self) -> tuple[np.ndarray, np.ndarray]:
-        now = self.clock()
-        if self._spectrum is None or now - self._spectrum[0] >= self.period:
-            self.state.update_waterfall(now)
-            self._spectrum = (now, self.state.spectrum(1.0))
-        return self._spectrum[1]
+        return self.spectra()[0]
 
 
 def _db(psd: np.ndarray) -> np.ndarray:
@@ -90,6 +99,7 @@ class Page:
         self.fields = {}
         self._slow = 0
         self._histories = (-1, -1)
+        self._orders_total = -1
         self._build(clearance_m)
         doc.title = 'hgb rig'
         doc.add_periodic_callback(self.update, int(1000 / update_hz))
@@ -108,6 +118,9 @@ class Page:
             'damping_identified': {'t_ms': [], 'zeta': [], 'lo': [], 'hi': [], 'colour': []},
             'damping_predicted': {'t_ms': [], 'zeta': [], 'colour': []},
             'orders': {'speed_rpm': [], 'f1': [], 'f2': []},
+            'order_1x': {'speed_rpm': [], 'x_um': [], 'y_um': [], 'x_lag_deg': [], 'y_lag_deg': [], 'x2_um': [],
+                         'y2_um': []},
+            'full_spectrum': {'f': [], 'db': []},
             'injection_table': {'orifice': [1, 2, 3, 4], 'setpoint_kpa': [math.nan] * 4,
                                 'measured_kpa': [math.nan] * 4, 'voltage_v': [math.nan] * 4},
             'health': {'node': [], 'level': [], 'message': [], 'colour': []},
@@ -118,6 +131,7 @@ class Page:
         self.status = Div(text='waiting for the probe stream', name='probe_status', styles={'font-size': '16px'})
         self.injection = Div(text='injection: no status yet', name='injection')
         self.margin = Div(text='', name='margin')
+        self.orders_status = Div(text='', name='orders_status')
 
         orbit = figure(title='Orbit at the disc (last 0.2 s)', width=360, height=360, match_aspect=True,
                        x_axis_label='x (µm)', y_axis_label='y (µm)', name='orbit_plot')
@@ -164,12 +178,31 @@ class Page:
                       x_axis_label='frequency (Hz)', y_axis_label='time (s, 0 = now)', name='waterfall_plot')
         fall.image(image='image', x='x', y='y', dw='dw', dh='dh', source=src['waterfall'], palette='Viridis256')
 
+        amp = figure(title=f'1X and 2X against speed (last {ORDER_REVOLUTIONS} revolutions)', width=560, height=300,
+                     x_axis_label='speed (rpm)', y_axis_label='amplitude (µm pk)', name='order_amplitude_plot')
+        for col, colour, dash, name in (('x_um', '#1f77b4', 'solid', '1X x'), ('y_um', '#ff7f0e', 'solid', '1X y'),
+                                        ('x2_um', '#1f77b4', 'dotted', '2X x'), ('y2_um', '#ff7f0e', 'dotted', '2X y')):
+            amp.scatter('speed_rpm', col, source=src['order_1x'], color=colour, size=3, legend_label=name)
+        lag = figure(title='1X phase lag from the keyphasor', width=560, height=300, x_range=amp.x_range,
+                     y_range=Range1d(0, 360), x_axis_label='speed (rpm)', y_axis_label='lag (deg)',
+                     name='order_phase_plot')
+        lag.scatter('speed_rpm', 'x_lag_deg', source=src['order_1x'], color='#1f77b4', size=3, legend_label='x')
+        lag.scatter('speed_rpm', 'y_lag_deg', source=src['order_1x'], color='#ff7f0e', size=3, legend_label='y')
+        full = figure(title='Full spectrum (x + i y: forward > 0, backward < 0)', width=560, height=300,
+                      x_range=Range1d(-SPECTRUM_MAX_HZ / 2, SPECTRUM_MAX_HZ / 2), x_axis_label='frequency (Hz)',
+                      y_axis_label='PSD (dB re 1 µm²/Hz)', name='full_spectrum_plot')
+        full.line('f', 'db', source=src['full_spectrum'])
+        self.full_spans = {k: Span(location=math.nan, dimension='height', line_dash='dashed', line_color='black')
+                           for k in ('1x', '-1x')}
+        for s in self.full_spans.values():
+            full.add_layout(s)
+
         # the tables are HTML in a Div (their sources keep the values for tools and tests)
         health = Div(text='', name='health_table', width=900)
         inj = Div(text='', name='injection_html', width=360)
         self.tables_html = {'health': health, 'injection_table': inj}
         self.doc.add_root(column(
-            self.status, row(orbit, traces, spec), row(camp, damp, fall),
+            self.status, row(orbit, traces, spec), row(camp, damp, fall), self.orders_status, row(amp, lag, full),
             row(column(Div(text='<b>Injection</b>'), self.injection, inj),
                 column(Div(text='<b>Health</b>'), self.margin, health))))
         for name in self.tables_html:           # their sources drawn by no glyph: in the document all the same
@@ -215,8 +248,10 @@ class Page:
         self._text(self.status, text)
 
     def _spectrum(self) -> None:
-        f, p = self.shared.spectrum()
+        (f, p), (fz, pz) = self.shared.spectra()
         self.src['spectrum'].data = {'f': f, 'db': _db(p)}
+        self.src['full_spectrum'].data = {'f': fz, 'db': _db(pz)}
+        self._orders()
         img = self.state.waterfall.last(self.state.waterfall.capacity)
         L = self.state.limits
         if img.shape[0] >= 2:
@@ -263,6 +298,26 @@ class Page:
         self._set('health', {'node': list(h), 'level': [v['level'] for v in h.values()],
                              'message': [v['message'] for v in h.values()],
                              'colour': [LEVEL_COLOUR[v['level']] for v in h.values()]})
+
+    def _orders(self) -> None:
+        """The 1X/2X panel from the history (resent only when it grew); its status line."""
+        st = self.state
+        total = st.orders.total
+        if total != self._orders_total:
+            self._orders_total = total
+            _, sp, X = st.order_vectors()
+            self.src['order_1x'].data = {'speed_rpm': sp, 'x_um': np.abs(X[:, 0, 0]) * UM,
+                                         'y_um': np.abs(X[:, 0, 1]) * UM,
+                                         'x_lag_deg': lag_deg(X[:, 0, 0]), 'y_lag_deg': lag_deg(X[:, 0, 1]),
+                                         'x2_um': np.abs(X[:, 1, 0]) * UM, 'y2_um': np.abs(X[:, 1, 1]) * UM}
+        now = self.clock()
+        v = st.order_1x(now)
+        self._text(self.orders_status, f'<b>1X</b>: {st.orders_note or "no point yet"}' if v is None else
+                   f'<b>1X</b> at {v["speed_rpm"]:.0f} rpm: x {v["x"]["amplitude_m"] * UM:.2f} µm pk, lag '
+                   f'{v["x"]["lag_deg"]:.0f} deg; y {v["y"]["amplitude_m"] * UM:.2f} µm pk, lag {v["y"]["lag_deg"]:.0f} deg')
+        speed = None if st.stale('speed', now) else st.speed_rpm
+        self.full_spans['1x'].location = math.nan if speed is None else speed / 60
+        self.full_spans['-1x'].location = math.nan if speed is None else -speed / 60
 
     def _set(self, name: str, data: dict) -> None:
         """A small table's new data, sent only when it changed (each send is a message to the browser)."""

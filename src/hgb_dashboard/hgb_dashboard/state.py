@@ -1,8 +1,10 @@
-"""What the dashboard shows, ROS-free: bounded ring buffers of the probe signals,
-the latest speed, setpoints and pressures, the identified and predicted modes
-accumulated for the Campbell diagram and the damping history, each node's
-``/diagnostics`` status, and when each input was last seen (stale inputs are
-marked, never shown as good).
+"""What the dashboard shows, ROS-free: bounded ring buffers of the probe signals (and
+the encoder angle), the latest speed, setpoints and pressures, the identified and
+predicted modes accumulated for the Campbell diagram and the damping history, the 1X
+and 2X vectors against speed (:func:`hgb_core.orders.window_vectors` on the last
+:data:`ORDER_REVOLUTIONS` revolutions), the full spectrum of x + i y (forward whirl at
+positive, backward at negative frequencies), each node's ``/diagnostics`` status, and
+when each input was last seen (stale inputs are marked, never shown as good).
 
 Every buffer is sized in seconds (or in points for the session histories) when
 the state is made, so memory stays bounded whatever the session's length.  All
@@ -20,13 +22,19 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
+from hgb_core.errors import IdentificationError
 from hgb_core.interfaces import N_ORIFICES
+from hgb_core.modal import TWO_PI
+from hgb_core.orders import lag_deg, unwrap_angle, window_vectors
 
 #: ``/diagnostics`` levels by their byte value, and STALE for a status not renewed in time
 LEVELS = ('OK', 'WARN', 'ERROR', 'STALE')
 #: the spectrum's band (Hz) and resolution (Hz) on the page
 SPECTRUM_MAX_HZ = 1000.0
 SPECTRUM_RESOLUTION_HZ = 2.0
+#: revolutions of the live 1X/2X window (hgb-runup's default), and the orders shown
+ORDER_REVOLUTIONS = 16
+ORDERS = (1, 2)
 
 
 class Ring:
@@ -114,6 +122,7 @@ class Limits:
     spectrogram_s: float = 300.0          # waterfall history (s)
     spectrogram_step_s: float = 2.0       # one waterfall row per step (s)
     history_points: int = 20000           # Campbell / damping points kept per kind
+    order_step_s: float = 0.5             # one 1X/2X point per step (s)
 
 
 @dataclass
@@ -127,11 +136,15 @@ class DashboardState:
     def __post_init__(self):
         L = self.limits
         self.lock = threading.Lock()
-        self.probe = Ring(int(self.fs_max * L.trace_s), 3)              # t (s, ROS time), x, y (m)
+        self.probe = Ring(int(self.fs_max * L.trace_s), 4)      # t (s, ROS time), x, y (m), angle (rad; NaN: none)
         self.fs: float | None = None
         self.freqs = np.arange(0.0, SPECTRUM_MAX_HZ + 1e-9, SPECTRUM_RESOLUTION_HZ)
         self.waterfall = Ring(int(L.spectrogram_s / L.spectrogram_step_s), self.freqs.size + 1)
         self._last_row = -math.inf
+        # 1X/2X history: t (s, ROS time), speed (rpm), then per order and probe x, y the vector's re, im (m pk)
+        self.orders = Ring(L.history_points, 2 + 4 * len(ORDERS))
+        self._last_order = -math.inf
+        self.orders_note = 'no encoder angle yet'
         self.seen: dict[str, float] = {}
         self.speed_rpm: float | None = None
         self.setpoints_pa: list[float] | None = None
@@ -149,11 +162,14 @@ class DashboardState:
         self.last_stamp: float | None = None
 
     # --- inputs (the node's callbacks) ------------------------------------------------
-    def add_probe(self, stamp_s: float, fs: float, x: np.ndarray, y: np.ndarray, now: float) -> None:
-        """A probe block: first sample at ``stamp_s`` (s), rate ``fs`` (Hz), x, y (m)."""
+    def add_probe(self, stamp_s: float, fs: float, x: np.ndarray, y: np.ndarray, now: float,
+                  angle: np.ndarray | None = None) -> None:
+        """A probe block: first sample at ``stamp_s`` (s), rate ``fs`` (Hz), x, y (m), the
+        encoder angle (rad, or None)."""
         t = stamp_s + np.arange(np.size(x)) / fs
+        a = np.full(t.size, np.nan) if angle is None else angle
         with self.lock:
-            self.probe.append(np.column_stack([t, x, y]))
+            self.probe.append(np.column_stack([t, x, y, a]))
             self.fs = float(fs)
             self.last_stamp = float(t[-1])
             self.seen['probe'] = now
@@ -264,6 +280,59 @@ class DashboardState:
             self.waterfall.append(np.r_[self.last_stamp or 0.0, p][None, :])
         return True
 
+    def full_spectrum(self, seconds: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """The full spectrum: the PSD of x + i y (m^2/Hz) on -1..1 kHz by Welch's method over
+        the last ``seconds`` at :data:`SPECTRUM_RESOLUTION_HZ`; a forward whirl at +f, a
+        backward one at -f; NaN if too few samples."""
+        rows = self.samples(seconds)
+        fs = self.fs
+        n = int(fs / SPECTRUM_RESOLUTION_HZ) if fs else 0
+        f = np.r_[-self.freqs[:0:-1], self.freqs]
+        if not fs or rows.shape[0] < n or n < 8:
+            return f, np.full(f.size, np.nan)
+        fz, pz = signal.welch(rows[:, 1] + 1j * rows[:, 2], fs, nperseg=n, detrend='constant', return_onesided=False)
+        k = np.argsort(fz)
+        return f, np.interp(f, fz[k], pz[k])
+
+    def update_orders(self, now: float) -> bool:
+        """A 1X/2X point every ``order_step_s`` from the last :data:`ORDER_REVOLUTIONS`
+        revolutions (True when one was added; :attr:`orders_note` says why not)."""
+        if now - self._last_order < self.limits.order_step_s or self.stale('probe', now):
+            return False
+        self._last_order = now
+        rows = self.samples(self.limits.trace_s)
+        ok = np.isfinite(rows[:, 3])
+        if not ok.any():
+            self.orders_note = 'no encoder angle in the probe blocks'
+            return False
+        bad = np.flatnonzero(~ok)
+        if bad.size:                                   # the samples since the angle was last missing
+            rows = rows[bad[-1] + 1:]
+        try:
+            phi = unwrap_angle(rows[:, 3])
+        except IdentificationError as exc:
+            self.orders_note = str(exc)
+            return False
+        turns = (phi[-1] - phi) / TWO_PI
+        i0 = int(np.searchsorted(-turns, -ORDER_REVOLUTIONS))     # the first sample within the last revolutions
+        fs = self.fs or self.fs_max
+        if turns[0] < ORDER_REVOLUTIONS or rows.shape[0] - i0 < 8 * max(ORDERS) * ORDER_REVOLUTIONS:
+            self.orders_note = f'fewer than {ORDER_REVOLUTIONS} revolutions in the last {rows.shape[0] / fs:.1f} s'
+            return False
+        w = rows[i0:]
+        tc, speed, X, _ = window_vectors(w[:, 0], phi[i0:], w[:, 1], w[:, 2], ORDERS)
+        with self.lock:
+            self.orders.append(np.r_[tc, speed, np.stack([X.real, X.imag], axis=-1).ravel()][None, :])
+        self.orders_note = ''
+        return True
+
+    def order_vectors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The 1X/2X history: times (s), speeds (rpm), vectors (point, order, probe; complex m pk)."""
+        with self.lock:
+            h = self.orders.last(self.orders.capacity)
+        v = h[:, 2:].reshape(-1, len(ORDERS), 2, 2)
+        return h[:, 0], h[:, 1], v[..., 0] + 1j * v[..., 1]
+
     def margin(self) -> float | None:
         """The least identified damping factor minus the supervisor's guard level (-)."""
         with self.lock:
@@ -291,7 +360,27 @@ class DashboardState:
                                  for k, p in enumerate(self.pressures_pa, start=1)],
                 'guard_damping': self.guard_damping,
                 'campaign': self.campaign,
+                'order_1x': self._order_1x(stale),
             }
+
+    def order_1x(self, now: float) -> dict | None:
+        """The latest 1X vectors, as ``/state.json``'s ``order_1x`` has them."""
+        with self.lock:
+            return self._order_1x(self.stale('probe', now))
+
+    def _order_1x(self, stale: bool) -> dict | None:
+        """The latest 1X vectors (m pk, degrees of lag from the keyphasor) for the snapshot;
+        None when the probes are stale or no point was made in the last three steps."""
+        if stale or self.orders.total == 0 or self.last_stamp is None:
+            return None
+        h = self.orders.last(1)[0]
+        if self.last_stamp - h[0] > 3 * self.limits.order_step_s + ORDER_REVOLUTIONS * 60 / max(h[1], 1.0):
+            return None
+        X = h[2:6].reshape(2, 2)                       # order 1: probe x, y; re, im
+        v = X[:, 0] + 1j * X[:, 1]
+        return {'speed_rpm': float(h[1]), **{q: {'amplitude_m': float(abs(v[i])),
+                                                 'lag_deg': float(lag_deg(v[i]))}
+                                             for i, q in enumerate('xy')}}
 
 
 __all__ = ['DashboardState', 'LEVELS', 'Limits', 'Mode', 'Ring', 'modes_of']

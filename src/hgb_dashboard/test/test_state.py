@@ -32,7 +32,7 @@ def test_memory_is_bounded_over_a_long_session():
         if k == 10:
             sizes = (st.probe.data.nbytes, st.campbell_identified.data.nbytes)
     assert (st.probe.data.nbytes, st.campbell_identified.data.nbytes) == sizes
-    assert st.probe.data.shape == (40000, 3) and st.campbell_identified.total == 4000
+    assert st.probe.data.shape == (40000, 4) and st.campbell_identified.total == 4000
 
 
 def test_spectrum_peaks_at_a_known_sine_and_staleness_follows_the_clock():
@@ -103,3 +103,101 @@ def test_the_page_builds_and_streams_only_new_samples():
     clock[0] = 5.0
     page.update()
     assert 'STALE' in page.status.text
+
+
+def _runup_blocks(fs, seconds, lo_rpm, hi_rpm, H, block=0.05, angle=True, seed=0):
+    """Probe blocks of a run-up: a 1X ``H(rpm)`` (x = Re(H e^{i phi}), y lagging x by 90
+    deg), a 1 um 2X, a forward whirl of 3 um at 120 Hz and 0.2 um noise."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * fs)
+    t = np.arange(n) / fs
+    rpm = lo_rpm + (hi_rpm - lo_rpm) * t / seconds
+    phi = 2 * np.pi * np.cumsum(rpm / 60) / fs
+    h = H(rpm)
+    w = 2 * np.pi * 120.0 * t
+    x = (h * np.exp(1j * phi)).real + 1e-6 * np.cos(2 * phi) + 3e-6 * np.cos(w) + 2e-7 * rng.standard_normal(n)
+    y = (-1j * h * np.exp(1j * phi)).real + 1e-6 * np.sin(2 * phi) + 3e-6 * np.sin(w) + 2e-7 * rng.standard_normal(n)
+    m = int(block * fs)
+    for k in range(0, n, m):
+        yield t[k], x[k:k + m], y[k:k + m], np.mod(phi[k:k + m], 2 * np.pi) if angle else None
+
+
+def test_live_1x_follows_a_known_vector_through_a_run_up():
+    """The 1X panel's points against the 1X the record was made with (a vector that grows
+    and turns with speed), the 2X against its 1 um, with a forward whirl and noise beside."""
+    fs = 10000.0
+    H = lambda rpm: 10e-6 * (rpm / 6000) ** 2 * np.exp(-1j * np.radians(30 + 0.02 * (rpm - 3000)))   # noqa: E731
+    st = DashboardState(fs_max=fs)
+    for t0, x, y, a in _runup_blocks(fs, 8.0, 3000.0, 6000.0, H):
+        st.add_probe(t0, fs, x, y, now=t0, angle=a)
+        st.update_orders(now=t0)
+    t, sp, X = st.order_vectors()
+    assert 14 <= t.size <= 16                          # one point every 0.5 s of the 8 s
+    assert np.all(np.diff(sp) > 0) and sp[0] > 3000 and sp[-1] < 6000
+    truth = H(sp)
+    assert np.max(np.abs(X[:, 0, 0] - truth)) < 0.01 * np.abs(truth).max()
+    assert np.max(np.abs(X[:, 0, 1] + 1j * truth)) < 0.01 * np.abs(truth).max()
+    # the 2X, where it is not on the 120 Hz whirl (2X = 120 Hz at 3600 rpm: a 16-revolution window resolves
+    # about 4 Hz there, and a whirl on an order is in its vector, as on any analyser)
+    apart = np.abs(sp / 30 - 120.0) > 15.0
+    assert apart.sum() >= 10 and np.all(np.abs(np.abs(X[apart, 1, :]) - 1e-6) < 0.05e-6)
+    v = st.order_1x(now=8.0)
+    assert v['speed_rpm'] == pytest.approx(sp[-1])
+    assert v['x']['amplitude_m'] == pytest.approx(abs(truth[-1]), rel=0.01)
+    assert v['x']['lag_deg'] == pytest.approx(30 + 0.02 * (sp[-1] - 3000), abs=1.0)
+    assert st.order_1x(now=10.0) is None              # the probes stale: no 1X shown as current
+
+
+def test_live_1x_says_why_there_is_none():
+    fs = 10000.0
+    st = DashboardState(fs_max=fs)
+    for t0, x, y, a in _runup_blocks(fs, 2.0, 3000.0, 3000.0, lambda r: 1e-6 + 0 * r, angle=False):
+        st.add_probe(t0, fs, x, y, now=t0, angle=a)
+        st.update_orders(now=t0)
+    assert st.orders.total == 0 and 'no encoder angle' in st.orders_note and st.order_1x(2.0) is None
+    st = DashboardState(fs_max=fs)                    # 300 rpm: 10 revolutions in the 2 s held
+    for t0, x, y, a in _runup_blocks(fs, 3.0, 300.0, 300.0, lambda r: 1e-6 + 0 * r):
+        st.add_probe(t0, fs, x, y, now=t0, angle=a)
+        st.update_orders(now=t0)
+    assert st.orders.total == 0 and 'fewer than 16 revolutions' in st.orders_note
+
+
+@pytest.mark.parametrize('sense', [+1, -1])
+def test_full_spectrum_puts_a_forward_whirl_at_plus_f_and_a_backward_at_minus_f(sense):
+    fs, f0, a = 10000.0, 137.0, 1e-6
+    st = DashboardState()
+    t = np.arange(int(fs * 2)) / fs
+    st.add_probe(0.0, fs, a * np.cos(2 * np.pi * f0 * t), sense * a * np.sin(2 * np.pi * f0 * t), now=0.0)
+    f, p = st.full_spectrum(1.0)
+    assert f[0] == -1000.0 and f[-1] == 1000.0
+    assert abs(f[np.nanargmax(p)] - sense * f0) <= 2.0
+    mirror = np.interp(-sense * f0, f, p)
+    assert mirror < 1e-3 * np.nanmax(p)                 # the other sense holds nothing
+    # Parseval: the PSD integrates to the mean square of x + i y (a^2)
+    assert np.trapezoid(p, f) == pytest.approx(a ** 2, rel=0.05)
+
+
+def test_the_page_draws_the_1x_panel_and_the_full_spectrum():
+    """Headless: the page's 1X source holds the state's points (µm, lag), its status line
+    the latest 1X, the full spectrum 1001 bins from -1 to 1 kHz."""
+    from bokeh.document import Document
+    from hgb_dashboard.page import Page, Shared
+    fs = 10000.0
+    clock = [0.0]
+    st = DashboardState(fs_max=fs)
+    page = Page(Document(), st, Shared(st, lambda: clock[0], period=0.0), 1e-5, clock=lambda: clock[0])
+    H = lambda rpm: 5e-6 * np.exp(-1j * np.radians(45.0)) + 0 * rpm          # noqa: E731
+    for t0, x, y, a in _runup_blocks(fs, 4.0, 4000.0, 4000.0, H):
+        clock[0] = t0
+        st.add_probe(t0, fs, x, y, now=t0, angle=a)
+        st.set_speed(4000.0, now=t0)
+        for _ in range(4):                             # the spectra every 4th update
+            page.update()
+    src = page.src['order_1x'].data
+    assert len(src['x_um']) == st.orders.total >= 6
+    assert np.allclose(src['x_um'], 5.0, rtol=0.02) and np.allclose(src['x_lag_deg'], 45.0, atol=1.0)
+    assert np.allclose(src['y_lag_deg'], 135.0, atol=1.0)                  # y lags x by 90 deg
+    assert '1X</b> at 4000 rpm: x 5.0' in page.orders_status.text
+    full = page.src['full_spectrum'].data
+    assert len(full['f']) == 1001 and full['f'][0] == -1000.0
+    assert page.full_spans['1x'].location == pytest.approx(4000 / 60)

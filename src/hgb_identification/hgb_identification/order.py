@@ -2,20 +2,18 @@
 (ROS-free): the 1X and 2X vectors against speed, their noise, slow-roll compensation,
 the shaft's centreline and the full spectrum over speed.
 
-Conventions (as machinery-diagnostics systems state them):
+Conventions (as machinery-diagnostics systems state them; the window's equation is
+:mod:`hgb_core.orders`, shared with the dashboard's live 1X):
 
 - the shaft angle ``phi`` (rad) grows with rotation from the keyphasor mark (the
   encoder's zero); order k's vector is ``X_k`` with ``x(t) = Re(X_k e^{i k phi(t)})``,
   so an unbalance at angle 0 gives the model's ``X`` (:meth:`RotorModel.unbalance_response`);
 - amplitude ``|X_k|`` in m pk; phase as a lag, ``-arg X_k`` in degrees 0-360: the
   angle the shaft turns from the keyphasor mark to the probe's positive peak;
-- per window of ``revolutions`` whole revolutions, the samples are fitted by least
-  squares, weighted by a Hann taper (the noise of a mode a few Hz from the order leaks in
-  little), to ``a0 + a1 tau + sum_k Re((X_k + X'_k tau) e^{i k phi})``, ``tau`` the time
-  from the window's centre over its length (the angle as measured: exact for any speed
-  change within the window; the vectors' change across it fitted, so that a sweep
-  through a critical neither biases ``X_k`` at the centre nor leaks into the noise);
-  ``a0`` is the centreline;
+- per window of ``revolutions`` whole revolutions, a Hann-weighted least-squares fit of
+  the vectors and their change across the window (:func:`hgb_core.orders.window_vectors`:
+  a sweep through a critical neither biases ``X_k`` at the centre nor leaks into the
+  noise); its constant is the centreline;
 - the vectors' noise: from the scatter of independent windows about a straight trend
   (:func:`scatter`), so that it holds whatever the residual's spectrum near the order
   (a mode a few Hz away included), where a noise from the residual's level near the order
@@ -31,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hgb_core.criticals import half_power, judge, orbit_axes
+from hgb_core.orders import lag_deg, unwrap_angle, window_vectors
 from hgb_core.modal import TWO_PI
 
 from .identify import IdentificationError
@@ -62,21 +61,23 @@ class OrderTrack:
         k = np.argsort(self.speed_rpm, kind='stable')
         return OrderTrack(self.time_s[k], self.speed_rpm[k], self.orders, self.X[k], self.sigma[k], self.mean[k])
 
+    def columns(self, tag: str = '') -> dict:
+        """The track as named columns, one row per window (s, rpm, m; per order and probe
+        the amplitude m pk, the lag in degrees and the noise m): ``{k}X_{q}{tag}_amplitude_m``,
+        ``..._lag_deg``, ``..._sigma_m``; the time, speed and centreline only untagged."""
+        cols = {} if tag else {'time_s': self.time_s, 'speed_rpm': self.speed_rpm, 'mean_x_m': self.mean[:, 0],
+                               'mean_y_m': self.mean[:, 1]}
+        for j, k in enumerate(self.orders):
+            for i, q in enumerate('xy'):
+                cols[f'{k}X_{q}{tag}_amplitude_m'] = np.abs(self.X[:, j, i])
+                cols[f'{k}X_{q}{tag}_lag_deg'] = lag_deg(self.X[:, j, i])
+                cols[f'{k}X_{q}{tag}_sigma_m'] = self.sigma[:, j, i]
+        return cols
+
     def compensated(self, slow_roll: np.ndarray, slow_roll_sigma: np.ndarray) -> 'OrderTrack':
         """The vectors less ``slow_roll`` (order, probe), its noise added in quadrature."""
         return OrderTrack(self.time_s, self.speed_rpm, self.orders, self.X - slow_roll[None],
                           np.hypot(self.sigma, slow_roll_sigma[None]), self.mean)
-
-
-def unwrap_angle(angle: np.ndarray) -> np.ndarray:
-    """The encoder angle (rad, wrapped to [0, 2 pi)) as a continuous shaft angle; refused
-    where it does not advance monotonically (a reversal, or too few samples per revolution)."""
-    phi = np.unwrap(np.asarray(angle, float))
-    d = np.diff(phi)
-    if d.size and np.mean(d < 0) > 0.01:
-        raise IdentificationError('the encoder angle does not advance with time (a reverse rotation, or fewer '
-                                  'than 2 samples per revolution): no order tracking')
-    return phi
 
 
 def track(x, y, angle, fs: float, orders=(1, 2), revolutions: int = REVOLUTIONS, hop: float = HOP) -> OrderTrack:
@@ -98,7 +99,7 @@ def track(x, y, angle, fs: float, orders=(1, 2), revolutions: int = REVOLUTIONS,
         m = i1 - i0
         if m < MIN_SAMPLES_PER_REV * max(orders) * revolutions / 2 or m < 2 + 4 * len(orders) + 8:
             continue
-        rows.append(_fit(t[i0:i1], phi[i0:i1], x[i0:i1], y[i0:i1], orders))
+        rows.append(window_vectors(t[i0:i1], phi[i0:i1], x[i0:i1], y[i0:i1], orders))
     if not rows:
         raise IdentificationError(f'the record holds no window of {revolutions} whole revolutions with at least '
                                   f'{MIN_SAMPLES_PER_REV} samples per revolution per order '
@@ -125,24 +126,6 @@ def scatter(X: np.ndarray, apart: int) -> np.ndarray:
     d[:a], d[n - a:] = d[a], d[n - a - 1]
     ms = uniform_filter1d(np.abs(d) ** 2 / 2, min(SCATTER_WINDOWS, n), axis=0, mode='nearest')
     return np.sqrt(ms / 6)
-
-
-def _fit(t, phi, x, y, orders):
-    tc = 0.5 * (t[0] + t[-1])
-    tau = (t - tc) / (t[-1] - t[0])
-    cols = [np.ones_like(t), tau]
-    for k in orders:
-        c, s = np.cos(k * phi), np.sin(k * phi)
-        cols += [c, s, tau * c, tau * s]
-    A = np.column_stack(cols)
-    data = np.column_stack([x, y])
-    m = t.size
-    w = np.hanning(m)                                # a tapered fit: the noise's leakage from a mode nearby is small
-    sw = np.sqrt(w)[:, None]
-    coef, *_ = np.linalg.lstsq(A * sw, data * sw, rcond=None)
-    speed = np.polyfit(t - tc, phi, 1)[0] * 60 / TWO_PI
-    X = np.array([coef[2 + 4 * j] - 1j * coef[3 + 4 * j] for j in range(len(orders))])     # (order, probe)
-    return tc, speed, X, coef[0]
 
 
 def slow_roll_vector(tr: OrderTrack, rpm: float | None = None, band: tuple[float, float] | None = None
@@ -197,11 +180,6 @@ def interp_vectors(speeds_rpm, sp, X: np.ndarray) -> np.ndarray:
     interpolated (real and imaginary parts) at ``speeds_rpm``: (len(speeds_rpm), column)."""
     return np.column_stack([np.interp(speeds_rpm, sp, X[:, q].real) + 1j * np.interp(speeds_rpm, sp, X[:, q].imag)
                             for q in range(X.shape[1])])
-
-
-def lag_deg(X) -> np.ndarray:
-    """Phase lag (degrees, 0-360) of vectors in the module's convention."""
-    return np.mod(-np.degrees(np.angle(X)), 360.0)
 
 
 def full_spectrum(x, y, angle, fs: float, nperseg: int | None = None):
