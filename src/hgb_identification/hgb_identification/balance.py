@@ -19,18 +19,34 @@ from .order import OrderTrack, interp_vectors
 
 
 def vectors_at(tr: OrderTrack, speeds_rpm: np.ndarray, tolerance: float = 0.01) -> np.ndarray:
-    """A track's 1X vectors (speed, probe) at the given speeds: interpolated in speed
-    (real and imaginary parts) over the windows of the track, refused where a speed is
-    more than ``tolerance`` (fraction) from every window."""
+    """A track's 1X vectors (speed, probe) at the given speeds: per speed, the windows
+    within ``tolerance`` (fraction) of it, fitted by a straight line in speed (real and
+    imaginary parts; their mean where they span less than a tenth of that band, as a
+    dwell's windows do), so that every window near a speed averages its noise away and a
+    run-up's slope is not a bias; where fewer than 3 windows are near, interpolated
+    between the nearest.  Refused where a speed is more than ``tolerance`` from every window."""
     s = tr.sorted_by_speed()
     j = s.orders.index(1)
-    sp = s.speed_rpm
-    gap = np.min(np.abs(sp[None, :] - np.asarray(speeds_rpm, float)[:, None]), axis=1)
-    bad = np.nonzero(gap > tolerance * np.asarray(speeds_rpm))[0]
+    sp, X = s.speed_rpm, s.X[:, j, :]
+    speeds_rpm = np.asarray(speeds_rpm, float)
+    gap = np.min(np.abs(sp[None, :] - speeds_rpm[:, None]), axis=1)
+    bad = np.nonzero(gap > tolerance * speeds_rpm)[0]
     if bad.size:
         raise IdentificationError(f'a run spans {sp.min():.0f}-{sp.max():.0f} rpm: no window near '
                                   f'{speeds_rpm[bad[0]]:.0f} rpm')
-    return interp_vectors(speeds_rpm, sp, s.X[:, j, :])
+    out = interp_vectors(speeds_rpm, sp, X)
+    for i, v in enumerate(speeds_rpm):
+        h = tolerance * v
+        near = np.abs(sp - v) <= h
+        if near.sum() < 3:
+            continue
+        if np.ptp(sp[near]) < 0.1 * h:
+            out[i] = X[near].mean(axis=0)
+        else:
+            A = np.column_stack([np.ones(near.sum()), sp[near] - v])
+            coef, *_ = np.linalg.lstsq(A, X[near], rcond=None)
+            out[i] = coef[0]
+    return out
 
 
 def band_speeds(tr: OrderTrack, band: tuple[float, float] | None, speed: float | None) -> np.ndarray:

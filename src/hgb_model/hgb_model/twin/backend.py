@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 from hgb_core.backend import BackendBase
+from hgb_core.errors import ModelError
 from hgb_core.state import SensorReadiness
 
 from .contact import warm_up
@@ -42,6 +43,7 @@ class TwinSource(BackendBase):
                                    p['sim.impact_period'], p['twin.impulse'], points=self.worker.get)
         self.touched = False
         self._contacts = 0
+        self.fault: str | None = None               # the twin's model failed (a diverged touchdown)
         self._saturated = 0
 
     index = property(lambda self: self.session.rig.index)
@@ -66,8 +68,14 @@ class TwinSource(BackendBase):
         s.target = float(speed_rpm)
         if s.ramp == 0:
             s.rig.speed_rpm = float(speed_rpm)
+        if self.fault:
+            return None                             # the twin has failed: no more samples (the stream goes stale)
         first = s.rig.index
-        x, y, angle, _, touched = s.step(n)
+        try:
+            x, y, angle, _, touched = s.step(n)
+        except ModelError as exc:
+            self.fault = str(exc)
+            return None
         self.touched = touched
         return first, x, y, angle
 
@@ -140,6 +148,8 @@ class TwinSource(BackendBase):
             out.append(('saturation', 'error', f'probes saturated in {rig.saturated_samples} samples '
                                               f'(range +-{self.config.probe_range_m * 1e3:g} mm)'))
         self._saturated = rig.saturated_samples
+        if self.fault:
+            out.append(('model', 'error', f'the twin stopped: {self.fault}'))
         if self.worker.last_error:
             out.append(('model', 'warn', f'twin model point failed: {self.worker.last_error}'))
         return out

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 from hgb_core.cli_common import Parser, UsageError, end_progress, finite_type, guarded, progress_line, writable_dir, writable_file
+from hgb_core.errors import ModelError
 from hgb_core.provenance import provenance
 from hgb_model.files import file_record
 
@@ -60,6 +61,19 @@ def ramp(text: str) -> tuple[float, float, float]:
     return a, b, r
 
 
+def plane_unbalance(text: str) -> tuple[float, float, int]:
+    """``--unbalance-at GMM@DEG,NODE``: an unbalance (g mm) at an angle (deg) on a rotor node."""
+    try:
+        mass, rest = text.split('@')
+        angle, node = rest.split(',')
+        m, d, n = float(mass), float(angle), int(node)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'malformed --unbalance-at {text!r} (GMM@DEG,NODE, e.g. 3@90,18)') from None
+    if not (np.isfinite(m) and 0 <= m <= 1e4 and np.isfinite(d) and n >= 1):
+        raise argparse.ArgumentTypeError(f'--unbalance-at {text!r}: need 0 <= GMM <= 1e4, a finite angle, NODE >= 1')
+    return m, d, n
+
+
 def build_parser() -> Parser:
     ap = Parser(prog='hgb-twin', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--rotor', metavar='FILE', help='rotor file (default: the rig)')
@@ -78,6 +92,9 @@ def build_parser() -> Parser:
     ap.add_argument('--unbalance-angle', type=finite_type('--unbalance-angle', -360.0, 360.0), default=0.0,
                     metavar='DEG', help='its angle from the encoder\'s zero, in the direction of rotation (deg; '
                     'default 0): a balancing run\'s trial mass is a second run at the vector sum')
+    ap.add_argument('--unbalance-at', type=plane_unbalance, action='append', default=[], metavar='GMM@DEG,NODE',
+                    help='an unbalance in another plane: g mm at DEG on the rotor\'s node NODE (repeatable; a '
+                    'second disc\'s node for two-plane balancing)')
     ap.add_argument('--forcing', type=finite_type('--forcing', 0.0, 1e3), default=TwinConfig.forcing,
                     metavar='N_PER_SQRT_HZ', help='ambient force at the disc, each axis (default %(default)s)')
     ap.add_argument('--impacts', type=finite_type('--impacts', 0.0, 3600.0), default=0.0, metavar='PERIOD_S',
@@ -137,7 +154,11 @@ def _main(argv) -> int:
         writable_file(a.out, '--out')
     else:
         writable_dir(str(out.parent), '--out')
-    model = TwinModel(a.rotor, a.bearing)                 # the inputs above checked first: nothing computed
+    planes = [n for _, _, n in a.unbalance_at]
+    try:                                                  # the inputs above checked first: nothing computed
+        model = TwinModel(a.rotor, a.bearing, planes=planes)
+    except ModelError as exc:
+        raise UsageError(f'--unbalance-at: {exc}') from None
     folder = None if a.no_cache else default_folder()
     if folder is not None:
         model.use_store(folder)
@@ -158,7 +179,8 @@ def _main(argv) -> int:
         pts = model.along(grid, pressures, progress)
         threshold = threshold_along(pts if stop >= start else pts[::-1])
     config = TwinConfig(fs=a.fs, unbalance_gmm=a.unbalance, unbalance_angle_deg=a.unbalance_angle, forcing=a.forcing,
-                        noise_m=a.noise, seed=a.seed, runout_m=a.runout, runout_angle_deg=a.runout_angle)
+                        noise_m=a.noise, seed=a.seed, runout_m=a.runout, runout_angle_deg=a.runout_angle,
+                        plane_unbalances=tuple((m, d) for m, d, _ in a.unbalance_at))
     session = TwinSession(model, config, start, pressures, rate, stop, a.impacts, a.impulse)
     truth = session.current.modes
     with np.errstate(divide='ignore', invalid='ignore'):
@@ -193,6 +215,7 @@ def _main(argv) -> int:
               'inputs': provenance('hgb-twin', 'hgb_model', speed_rpm=a.speed, ramp=a.ramp, strategy=a.strategy,
                                    pressures=a.pressures, duration_s=a.duration, fs=a.fs, seed=a.seed,
                                    unbalance_gmm=a.unbalance, unbalance_angle_deg=a.unbalance_angle,
+                                   unbalance_at=[{'gmm': m, 'angle_deg': d, 'node': n} for m, d, n in a.unbalance_at],
                                    runout_m=a.runout, runout_angle_deg=a.runout_angle,
                                    bearing=file_record(a.bearing, 'rig_bearing.yaml', BearingError),
                                    rotor=file_record(a.rotor, 'rig_rotor.yaml', BearingError))}

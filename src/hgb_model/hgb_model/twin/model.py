@@ -44,10 +44,14 @@ from hgb_core.lru import LRU
 from hgb_core.modal import TWO_PI
 from hgb_model.rotor import Mode, analysis, gas_bearing_load, load_yaml, rig_system
 from .contact import integrate
+from .point import ModalPoint
 from hgb_core.errors import ModelError
 
 #: Unit of the unbalance parameter: g mm in kg m.
 GMM = analysis.GMM
+#: A journal orbit this many clearances out: the touchdown integration has diverged
+#: (in contact the orbit stays within a few percent of the clearance)
+DIVERGED = 10.0
 
 
 def first_order_response(log_a: np.ndarray, drive: np.ndarray, eta0: np.ndarray) -> np.ndarray:
@@ -67,85 +71,16 @@ def first_order_response(log_a: np.ndarray, drive: np.ndarray, eta0: np.ndarray)
     return eta
 
 
-@dataclass
-class ModalPoint:
-    """The twin's modal model at one operating point (speed, feed pressures)."""
-
-    speed_rpm: float
-    pressures: tuple[float, ...]
-    lam: np.ndarray            # (r,) eigenvalues (1/s)
-    disc: np.ndarray           # (r, 2) shape at the disc, x and y (m per unit modal coordinate)
-    bearing: np.ndarray        # (r, 2) shape at the gas bearing
-    g_disc: np.ndarray         # (r, 2) participation of a force at the disc, x and y
-    g_bearing: np.ndarray      # (r, 2) participation of a force at the gas bearing
-    unb_disc: np.ndarray       # (2,) 1x response at the disc per kg m of unbalance (complex)
-    unb_bearing: np.ndarray    # (2,) 1x response at the gas bearing per kg m
-    e0: np.ndarray             # (2,) static journal centre (m)
-    modes: list = field(default_factory=list)      # the rotor Modes (hgb_model.rotor.modes.Mode)
-    #: :func:`interpolate`'s own: this point's fields stacked, and its mode matches to others
-    memo: dict = field(default_factory=dict, repr=False, compare=False)
-
-    def modal_unbalance(self) -> tuple[np.ndarray, np.ndarray]:
-        """The 1x response per kg m of unbalance at the disc (x, y at the disc and at the
-        gas bearing, complex, m per kg m) that this point's modes alone give: the force
-        ``Re(F e^{i Omega t})``, ``F = Omega^2 (1, -i)``, through
-        ``X = sum_r phi_r (g_r . F) / (i Omega - lambda_r) + conj(phi_r) (conj(g_r) . F) / (i Omega - conj(lambda_r))``."""
-        w = TWO_PI * self.speed_rpm / 60
-        F = w ** 2 * np.array([1.0, -1j])
-        a = (self.g_disc @ F) / (1j * w - self.lam)
-        b = (np.conj(self.g_disc) @ F) / (1j * w - np.conj(self.lam))
-        return a @ self.disc + b @ np.conj(self.disc), a @ self.bearing + b @ np.conj(self.bearing)
-
-    def stacked(self) -> tuple[np.ndarray, np.ndarray]:
-        """The per-mode fields as one (r, 9) complex array (lam, disc, bearing, g_disc,
-        g_bearing) and the per-point ones as one (6,): the 1x response less its modal
-        part (:meth:`modal_unbalance`; smooth in speed where the response itself peaks
-        at a critical speed) at the disc and the bearing, and e0."""
-        if 'stacked' not in self.memo:
-            md, mb = self.modal_unbalance()
-            self.memo['stacked'] = (np.column_stack([self.lam, self.disc, self.bearing, self.g_disc,
-                                                     self.g_bearing]).astype(complex),
-                                    np.concatenate([self.unb_disc - md, self.unb_bearing - mb,
-                                                    self.e0]).astype(complex))
-        return self.memo['stacked']
-
-    def probe_psd(self, freqs_hz, forcing: float, modes=None) -> np.ndarray:
-        """One-sided PSD (m^2/Hz) of the disc's x and y, shape (len(freqs_hz), 2), under
-        the ambient force at the disc (white, ``forcing`` N/sqrt(Hz) one-sided per axis),
-        from the modes listed in ``modes`` (default all): the transfer from F to x is
-        ``sum_r phi_rx g_r / (i w - lambda_r) + conj(phi_rx g_r) / (i w - conj(lambda_r))``."""
-        w = TWO_PI * np.atleast_1d(np.asarray(freqs_hz, float))[:, None]
-        out = np.zeros((w.shape[0], 2))
-        for ch in range(2):
-            T = np.zeros((w.shape[0], 2), complex)
-            for r in (range(self.lam.size) if modes is None else modes):
-                a = self.disc[r, ch] * self.g_disc[r]
-                T += a / (1j * w - self.lam[r]) + np.conj(a) / (1j * w - np.conj(self.lam[r]))
-            out[:, ch] = forcing ** 2 * np.sum(np.abs(T) ** 2, axis=1)
-        return out
-
-    def visibility(self, forcing: float, noise_m: float, fs: float) -> np.ndarray:
-        """Per mode, how far its peak stands out of the probe spectrum: its own PSD at
-        its frequency over the probe noise's (``2 noise_m^2 / fs``) plus the other
-        modes' there, the larger of x and y.  Below about 1 no record shows it."""
-        out = np.zeros(self.lam.size)
-        for r in range(self.lam.size):
-            f = abs(self.lam[r].imag) / TWO_PI
-            own = self.probe_psd([f], forcing, [r])[0]
-            rest = self.probe_psd([f], forcing, [q for q in range(self.lam.size) if q != r])[0]
-            out[r] = float(np.max(own / (2 * noise_m ** 2 / fs + rest)))
-        return out
-
-
 class TwinModel:
     """Modal points of the rig's rotor-bearing model from its files (the twin's truth).
 
     ``n_modes`` modes below ``f_max_hz`` are simulated (the higher ones are above any
-    identification band).  Points are cached per (speed, pressures).
+    identification band).  ``planes``: rotor nodes (1-based) that carry an unbalance
+    besides the disc (the probes' node).  Points are cached per (speed, pressures).
     """
 
     def __init__(self, rotor_file=None, bearing_file=None, n_modes: int = 6, f_max_hz: float = 1000.0,
-                 grid=DEFAULT_GRID, injection_model: str | None = None, reduction: int = 12):
+                 grid=DEFAULT_GRID, injection_model: str | None = None, reduction: int = 12, planes=()):
         self.bm = BearingModel.from_file(bearing_file, grid, injection_model)
         self.rotor_file, self.bearing_file = rotor_file, bearing_file
         #: the film's load (N, x and y): the rotor's static reaction at the gas bearing
@@ -161,6 +96,11 @@ class TwinModel:
             raise ModelError('the twin needs a rotor with a gas bearing (type: gas)')
         self.bearing_node = gas[0].node
         self.disc_node = r.discs[0].node if r.discs else 1
+        self.planes = tuple(int(n) for n in planes)
+        bad = [n for n in self.planes if not 1 <= n <= r.n_nodes or n == self.disc_node]
+        if bad or len(set(self.planes)) < len(self.planes):
+            raise ModelError(f'unbalance planes {list(self.planes)}: each a node 1..{r.n_nodes} of the rotor, once, '
+                             f'other than the disc\'s ({self.disc_node}: the default plane)')
         self.clearance = self.bm.bearing.clearance
 
     def use_store(self, folder) -> None:
@@ -173,6 +113,7 @@ class TwinModel:
             'bearing': file_record(self.bearing_file, 'rig_bearing.yaml')['sha256'],
             'grid': list(self.bm.grid_shape), 'injection_model': self.bm.injection_model,
             'n_modes': self.n_modes, 'f_max_hz': self.f_max_hz, 'reduction': self.reduction,
+            **({'planes': list(self.planes)} if self.planes else {}),
             'load_n': [round(v, 9) for v in self.load]})
 
     def key(self, speed_rpm, pressures) -> tuple:
@@ -214,6 +155,8 @@ class TwinModel:
         lam = np.array([m.eigenvalue for m in modes], complex)
         disc, bearing = np.zeros((r, 2), complex), np.zeros((r, 2), complex)
         g_disc, g_bearing = np.zeros((r, 2), complex), np.zeros((r, 2), complex)
+        P = len(self.planes)
+        g_planes, unb_planes = np.zeros((r, P, 2), complex), np.zeros((P, 4), complex)
         for j, m in enumerate(modes):
             # the right and left eigenvectors of the state matrix the mode's eigenvalue is of
             shape, left = m.shape, m.left
@@ -227,15 +170,19 @@ class TwinModel:
             Bq = left[n:] @ model.Minv @ Q.T                    # participation of a force on each DOF
             g_disc[j] = Bq[di], Bq[di + 1]
             g_bearing[j] = Bq[bi], Bq[bi + 1]
+            for k, node in enumerate(self.planes):
+                g_planes[j, k] = Bq[dof(node)], Bq[dof(node) + 1]
+        unb_disc = unb_bearing = np.zeros(2, complex)
         if speed_rpm > 0:
             X = model.unbalance_response(speed_rpm, self.disc_node, 1.0)
             unb_disc, unb_bearing = X[di:di + 2], X[bi:bi + 2]
-        else:
-            unb_disc = unb_bearing = np.zeros(2, complex)
+            for k, node in enumerate(self.planes):
+                X = model.unbalance_response(speed_rpm, node, 1.0)
+                unb_planes[k] = X[di], X[di + 1], X[bi], X[bi + 1]
         op = self.bm.operating_point(speed_rpm, pressures, (0.0,), self.load)
         return ModalPoint(speed_rpm, tuple(pressures), lam, disc, bearing, g_disc, g_bearing,
                           np.asarray(unb_disc), np.asarray(unb_bearing), np.asarray(op.eccentricity, float),
-                          modes)
+                          modes, g_planes=g_planes, unb_planes=unb_planes)
 
     def along(self, speeds, pressures, progress=None) -> list[ModalPoint]:
         out = []
@@ -253,6 +200,8 @@ class TwinConfig:
     fs: float = 10000.0
     unbalance_gmm: float = 2.0           # at the disc (g mm): ~1 um at the probes at 4000-9000 rpm
     unbalance_angle_deg: float = 0.0     # its angle from the encoder's zero, in the direction of rotation
+    #: unbalances in the model's other planes (TwinModel.planes, in its order): (g mm, deg) each
+    plane_unbalances: tuple = ()
     harmonic_2x_m: float = 0.2e-6        # 2x response amplitude at the probes (m)
     runout_m: float = 0.0                # 1x runout at the probes (m): the shaft's surface, seen at any speed
     runout_angle_deg: float = 0.0        # its angle from the encoder's zero, in the direction of rotation
@@ -344,8 +293,15 @@ class TwinRig:
         F = sigma * F
         U = c.unbalance_gmm * GMM * np.exp(1j * np.radians(c.unbalance_angle_deg))
         unb = np.exp(1j * phi)
-        u_disc = (U * p.unb_disc[None, :] * unb[:, None]).real
-        u_bear = (U * p.unb_bearing[None, :] * unb[:, None]).real
+        Xd, Xb = U * p.unb_disc, U * p.unb_bearing              # the 1x per sample's e^{i phi}
+        if len(c.plane_unbalances) != p.unb_planes.shape[0]:
+            raise ModelError(f'{len(c.plane_unbalances)} plane unbalances for a model of {p.unb_planes.shape[0]} '
+                             'other planes')
+        for (gmm, deg), X in zip(c.plane_unbalances, p.unb_planes):
+            Uk = gmm * GMM * np.exp(1j * np.radians(deg))
+            Xd, Xb = Xd + Uk * X[:2], Xb + Uk * X[2:]
+        u_disc = (Xd[None, :] * unb[:, None]).real
+        u_bear = (Xb[None, :] * unb[:, None]).real
         eta0 = self.eta + self._kick / a                         # an impulse: the states jump at sample 0
         self._kick[:] = 0
         drive = (F @ p.g_disc.T) * hold[None, :]                  # (n, r)
@@ -359,6 +315,13 @@ class TwinRig:
             if self.first_contact_index is None and touched.any():
                 self.first_contact_index = self.index + int(np.argmax(touched))
             contact = bool(touched.any())
+        if not (np.all(np.isfinite(etas)) and np.all(radius < DIVERGED * self.clearance)):
+            bad = int(np.argmax(~np.isfinite(radius) | (radius >= DIVERGED * self.clearance)))
+            raise ModelError(f'the twin\'s touchdown integration diverged at {(self.index + bad) / self.fs:.3f} s '
+                             f'({self.speed_rpm:.0f} rpm): the 1x response at the bearing, '
+                             f'{np.hypot(*np.abs(Xb)) * 1e6:.1f} um, pushes the journal into the '
+                             f'{self.clearance * 1e6:.1f} um clearance beyond what its contact model (a stiff penalty '
+                             'on the truncated modes) holds; lower the unbalance (docs/twin.md, limits)')
         self.eta = etas[-1].copy()
         self.max_orbit = max(self.max_orbit, float(radius.max()))
         z = 2 * (etas @ p.disc).real + u_disc

@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .model import ModalPoint
+from .point import ModalPoint
 
 
 def interpolate(points: list[ModalPoint], speed_rpm: float, lam_only: bool = False) -> ModalPoint:
@@ -36,15 +36,11 @@ def interpolate(points: list[ModalPoint], speed_rpm: float, lam_only: bool = Fal
         static = static + w * st
     if lam_only:
         return replace(ref, speed_rpm=float(speed_rpm), lam=modal[:, 0], memo={})
-    out = replace(ref, speed_rpm=float(speed_rpm), lam=modal[:, 0], disc=modal[:, 1:3], bearing=modal[:, 3:5],
-                  g_disc=modal[:, 5:7], g_bearing=modal[:, 7:9], e0=static[4:6].real, memo={})
-    md, mb = out.modal_unbalance()            # the 1x response: its modal part exact, the rest interpolated
-    out.unb_disc, out.unb_bearing = md + static[0:2], mb + static[2:4]
-    return out
+    return ref.with_stacked(speed_rpm, modal, static)   # the 1x responses: modal part exact, the rest interpolated
 
 
 def _aligned(m: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Per-mode fields ``m`` ((r, 9), as :meth:`ModalPoint.stacked`) with each mode's
+    """Per-mode fields ``m`` ((r, 9 + 2P), as :meth:`ModalPoint.stacked`) with each mode's
     eigenvector phase turned to match ``ref``'s mode: an eigenvector is defined up to a
     complex factor beta (shape beta phi, participation g / beta), and where a mode's
     disc motion is nearly planar the point's own phase rule can flip it by pi between
@@ -56,7 +52,7 @@ def _aligned(m: np.ndarray, ref: np.ndarray) -> np.ndarray:
     beta = np.where(np.abs(dot) > 0, dot / np.where(np.abs(dot) > 0, np.abs(dot), 1.0), 1.0)
     out = m.copy()
     out[:, 1:5] *= beta[:, None]
-    out[:, 5:9] /= beta[:, None]
+    out[:, 5:] /= beta[:, None]                     # every participation: g_disc, g_bearing, the planes'
     return out
 
 

@@ -30,7 +30,7 @@ from hgb_core.modal import EigenvalueMode
 CACHE_ENV = 'HGB_CACHE_DIR'
 #: the most points kept; past it the least recently written go
 MAX_ENTRIES = 2000
-_ARRAYS = ('lam', 'disc', 'bearing', 'g_disc', 'g_bearing', 'unb_disc', 'unb_bearing', 'e0')
+_ARRAYS = ('lam', 'disc', 'bearing', 'g_disc', 'g_bearing', 'unb_disc', 'unb_bearing', 'e0', 'g_planes', 'unb_planes')
 
 
 def default_folder() -> Path | None:
