@@ -110,3 +110,42 @@ def test_a_touchdown_beyond_the_contact_model_is_refused_not_written_as_nan(tmp_
 def test_bad_planes_are_exit_2(tmp_path, capsys, argv, message):
     assert twin_main(['--speed', '4000', '--duration', '1', '--out', str(tmp_path / 'r.npz'), *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_the_twin_backend_stops_publishing_with_an_error_where_the_twin_diverges():
+    """sensor_node's twin backend at 30 g mm in a run-up through the critical (strategy b):
+    once the touchdown integration diverges, no block is served (the probe stream goes
+    stale: the supervisor's guard acts on it), /diagnostics has the cause at ERROR, and no
+    sample served before it was anything but finite."""
+    import time
+    from hgb_core.strategy import AMBIENT_PA, resolve
+    from hgb_model.twin import TwinSource
+    from hgb_sensors.sensor_node import PARAMS
+    p = {q.name: q.default for q in PARAMS}
+    p.update({'twin.unbalance_gmm': 30.0, 'sim.speed_rpm': 3000.0, 'twin.ramp_rpm_per_s': 400.0})
+    src = TwinSource.create(p, 10000.0, AMBIENT_PA)
+    b = resolve('b', AMBIENT_PA).pressures
+    try:
+        end = time.monotonic() + 120
+        # at 3000 rpm until the feed has reached b's pressures and the twin runs on their point
+        while time.monotonic() < end and not (src.readiness().up_to_date and
+                                              np.allclose(src.session.current.pressures, b, atol=1.0)):
+            assert src.block(200, b, 3000.0) is not None
+            time.sleep(0.01)
+        src.apply('twin.prefetch_to_rpm', 9000.0)
+        while not src.prefetched and time.monotonic() < end:
+            time.sleep(0.05)
+        served = 0
+        for _ in range(2000):                             # up to 40 s at 400 rpm/s towards 9000 rpm
+            out = src.block(200, b, 9000.0)
+            if out is None:
+                break
+            assert np.all(np.isfinite(out[1])) and np.all(np.isfinite(out[2]))
+            served += 1
+        assert out is None and served > 0
+        assert src.block(200, b, 9000.0) is None                            # it stays stopped
+        problems = {k: (level, msg) for k, level, msg in src.problems()}
+        assert problems['model'][0] == 'error' and 'the twin stopped' in problems['model'][1]
+        assert 'diverged' in problems['model'][1]
+    finally:
+        src.close()
