@@ -12,7 +12,7 @@ Two kinds of case, each seed a random unbalance (amount uniform, angle uniform):
   (9000 rpm) and ``hgb-balance REF TRIAL --trial M@A,1 --speed 9000``;
 - **two planes**, ``docs/runup/two_disc_rotor.yaml`` (the rig's rotor with a 1 kg disc
   at node 18, strategy b): 1-2.5 g mm at each disc; 2 g mm trials; run-ups
-  5000-9300 rpm at 200 rpm/s and ``hgb-balance REF T1 T2 --trial ... --speeds 5500:9200``
+  5000-9300 rpm at 50 rpm/s ($BENCH_BALANCE_RAMP) and ``hgb-balance REF T1 T2 --trial ... --speeds 5500:9200``
   (the probes are at one disc: two planes need the band, where the two discs' influences
   differ in shape).
 
@@ -43,7 +43,7 @@ TWO_DISC = ROOT / 'docs' / 'runup' / 'two_disc_rotor.yaml'
 OPERATING_RPM = 9000.0
 SECOND_PLANE_NODE = 18
 TARGET = 0.9
-RAMP = os.environ.get('BENCH_BALANCE_RAMP', '5000:9300:100')
+RAMP = os.environ.get('BENCH_BALANCE_RAMP', '5000:9300:50')
 KINDS = {1: {'amount': (1.0, 4.0), 'trial': 3.0}, 2: {'amount': (1.0, 2.5), 'trial': 2.0}}
 
 

@@ -26,7 +26,7 @@ def twin(capsys, folder, name, U, seed, two_disc=False, dwell=True):
     out = folder / f'{name}.npz'
     argv = ['--strategy', 'b', '--unbalance', f'{abs(U[0]):.9f}', '--unbalance-angle',
             f'{np.degrees(np.angle(U[0])):.9f}', '--seed', str(seed), '--out', str(out), '--json']
-    argv += ['--speed', str(OPERATING), '--duration', '10'] if dwell else ['--ramp', '5000:9300:100']
+    argv += ['--speed', str(OPERATING), '--duration', '10'] if dwell else ['--ramp', '5000:9300:50']
     if two_disc:
         argv += ['--rotor', TWO_DISC, '--unbalance-at', f'{abs(U[1]):.9f}@{np.degrees(np.angle(U[1])):.9f},18']
     assert twin_main(argv) == 0
