@@ -1,4 +1,4 @@
-"""Balancing on the twin with random unbalances (issue 39): one plane at the operating
+"""Balancing on the twin with random unbalances: one plane at the operating
 speed, and two planes on a two-disc rotor file (docs/runup/two_disc_rotor.yaml) over a
 run-up band; the twin's unbalance in a second plane against the model's steady-state
 response (hgb-model unbalance, a frequency-domain solution with both unbalances); and a

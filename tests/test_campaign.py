@@ -153,7 +153,9 @@ def test_replayed_bag_identifies_as_hgb_identify(tmp_path, domain_id, capsys):
     try:
         end = time.monotonic() + 120                     # a wait for the events below, long for a loaded machine
         online = None
-        while time.monotonic() < end and not (online is not None and mon.probe_blocks > 1200):
+        # the first identification published after 1000 blocks (the 8 s window full many times over); the
+        # replay's 30 s are 1200 blocks, so the wait ends with that table, not at the deadline
+        while time.monotonic() < end and online is None:
             mon.spin(0.2)
             t = mon.tables.get(itf.IDENTIFIED_MODES.name)
             if t is not None and len(t['frequency_hz']) and mon.probe_blocks > 1000:
