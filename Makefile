@@ -80,9 +80,11 @@ typecheck: setup
 	$(BIN)/python -m mypy
 
 # the suite on an empty store of twin points (hgb_model.twin.store), so that every run computes them;
-# on TEST_WORKERS xdist workers (conftest.py: the graph tests one unit on one worker, first), the
-# 25 slowest tests listed at the end
-TEST_WORKERS ?= 2
+# on TEST_WORKERS xdist workers (conftest.py: the graph tests two units, first, each on one worker;
+# they wait on real-time traffic, about half a core each, so a third worker runs the CPU tests
+# beside them: 389 s against 631 s on -n 2 with one graph unit, 2 quiet cores), the 25 slowest
+# tests listed at the end
+TEST_WORKERS ?= 3
 test: setup typecheck
 	HGB_CACHE_DIR=$$(mktemp -d) $(BIN)/python -m pytest -n $(TEST_WORKERS) --durations=25
 
