@@ -214,3 +214,24 @@ def test_a_coast_down_gives_its_1x_critical_and_the_export_its_vectors(tmp_path,
         Y = cols['1X_y_amplitude_m'] * np.exp(-1j * np.radians(cols['1X_y_lag_deg']))
         assert np.max(np.abs(Y - Ht * np.exp(-1j * np.pi / 2))) < 0.01 * np.abs(H).max()
         assert np.all(cols['2X_x_amplitude_m'] < 1e-3 * np.abs(H).max())
+
+
+def test_export_names_samples_lost_in_a_step_and_an_unwritable_folder(tmp_path, capsys):
+    """Two blocks missing inside step 1's record (a dropped chunk): its damage says so
+    (they were dropped silently); an --out that cannot be made: one line, exit 2."""
+    c = CampaignBag(tmp_path / 'camp' / 'bag')
+    body = {'step': 1, 'label': 'b@4000', 'strategy': 'b', 'speed_rpm': 4000.0, 'dwell_s': 4.0}
+    c.event({**body, 'event': 'dwell'})
+    c.probe(2.0)
+    c.sim.step(2 * BLOCK)                      # two blocks generated, never written
+    c.probe(2.0)
+    c.event({**body, 'event': 'done'})
+    c.close()
+    assert campaign_main(['export', str(tmp_path / 'camp'), '--format', 'csv', '--json']) == 0
+    (f,) = json.loads(capsys.readouterr().out)['files']
+    assert f['damage'] == [f'{2 * BLOCK} samples lost in 1 gap(s) of the record']
+    blocker = tmp_path / 'a_file'              # --out under a plain file: no folder can be made there, root or not
+    blocker.write_text('')
+    assert campaign_main(['export', str(tmp_path / 'camp'), '--format', 'mat', '--out', str(blocker / 'x')]) == 2
+    err = capsys.readouterr().err
+    assert 'a_file' in err and len(err.strip().splitlines()) == 1, err

@@ -16,11 +16,17 @@ sample), ``speed_rpm``, ``mean_x_m``, ``mean_y_m``, ``{1,2}X_{x,y}_amplitude_m``
 struct (MAT, whose field names begin with a letter: ``order1X_x_amplitude_m``...) or
 ``step_NN_orders.csv``; a step without an encoder angle has none, and
 its metadata's ``orders`` says why.
+
+Damage is reported, never hidden: the bag's (``hgb_core.bags``: cut, unreadable chunks)
+in ``bag_damage``, and per step in its ``damage`` (JSON, and the metadata's ``damage``):
+a dwell the bag ends inside ("the dwell cut short: 6.0 of its 20.0 s"), samples lost in
+gaps of the block sequence.  ``--strict`` refuses a damaged bag (exit 2) before writing.
 """
 from __future__ import annotations
 
 import csv
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -42,19 +48,25 @@ def add_parser(sub) -> None:
     e.add_argument('dir', metavar='DIR', help='a campaign directory (its bag/)')
     e.add_argument('--format', choices=FORMATS, default='mat')
     e.add_argument('--out', metavar='DIR', help='where the files go (default DIR/export)')
+    e.add_argument('--strict', action='store_true', help='refuse a damaged bag (cut, lost samples) instead of '
+                   'exporting what it holds with the damage reported')
     e.add_argument('--json', action='store_true')
 
 
 def command(a) -> int:
-    res = export(a.dir, a.format, a.out)
+    res = export(a.dir, a.format, a.out, a.strict)
     if a.json:
         res['inputs'] = provenance('hgb-campaign', 'hgb_bringup', command='export', format=a.format,
                                    bag=path_record(Path(a.dir) / 'bag'))
         print(json.dumps(res, indent=2))
     else:
+        if not res['bag_damage']['intact']:
+            print(f'hgb-campaign: WARN: the bag is damaged: {res["bag_damage_summary"]}', file=sys.stderr)
         for f in res['files']:
             print(f'step {f["step"]}: {f["path"]} ({f["samples"]} samples, {f["seconds"]:.1f} s; '
                   f'{f["order_windows"]} order windows)')
+            for d in f['damage']:
+                print(f'hgb-campaign: WARN: step {f["step"]}: {d}', file=sys.stderr)
     return 0
 
 
@@ -65,7 +77,8 @@ def _read(bag: Path):
               *(s.name for s in itf.ORIFICE_PRESSURE)]
     events, blocks, speed, setp, press = [], [], [], [], {k: [] for k in range(itf.N_ORIFICES)}
     try:
-        for m in BagReader(bag).messages(topics):
+        reader = BagReader(bag)
+        for m in reader.messages(topics):
             t = m.log_time_ns * 1e-9
             if m.topic == itf.CAMPAIGN_STEP.name:
                 e = step_event(m.msg)                  # as the analysis reads it; malformed: no step to export
@@ -86,7 +99,24 @@ def _read(bag: Path):
                 press[int(m.topic.rsplit('_', 1)[1]) - 1].append((t, float(m.msg.fluid_pressure)))
     except BagError as exc:
         raise CampaignError(str(exc)) from None
-    return events, blocks, speed, setp, press
+    return events, blocks, speed, setp, press, reader.damage
+
+
+def step_damage(e: dict, end, sel: list) -> list[str]:
+    """What a step's record lacks: a dwell the bag ends inside (``end`` None: no event
+    after it), samples lost in gaps of its blocks' sample numbers."""
+    out = []
+    have = sum(b.n for b in sel) / sel[0].fs
+    want = e.get('dwell_s')
+    if end is None and isinstance(want, (int, float)) and not isinstance(want, bool):
+        if have < 0.98 * want:
+            out.append(f'the dwell cut short: {have:.1f} of its {float(want):.1f} s (the bag ends inside it)')
+    elif end is None:
+        out.append(f'the dwell cut short: the bag ends inside it ({have:.1f} s held; no event after it)')
+    gaps = [b.first_index - a.next_index for a, b in zip(sel, sel[1:]) if b.first_index > a.next_index]
+    if gaps:
+        out.append(f'{sum(gaps)} samples lost in {len(gaps)} gap(s) of the record')
+    return out
 
 
 def _held(times: np.ndarray, series, width: int) -> np.ndarray:
@@ -101,27 +131,36 @@ def _held(times: np.ndarray, series, width: int) -> np.ndarray:
     return out
 
 
-def export(directory, fmt: str = 'mat', out=None) -> dict:
-    """Write one file per step of the campaign in ``directory``; returns what was written."""
+def export(directory, fmt: str = 'mat', out=None, strict: bool = False) -> dict:
+    """Write one file per step of the campaign in ``directory``; returns what was written
+    (and the damage: the bag's, each step's); ``strict``: refuse a damaged bag."""
     if fmt not in FORMATS:
         raise UsageError(f'--format must be one of {", ".join(FORMATS)}, got {fmt!r}')
     directory = Path(directory)
     bag = directory / 'bag'
     if not bag.exists():
         raise CampaignError(f'{bag}: no campaign bag (hgb-campaign run writes DIR/bag)')
-    events, blocks, speed, setp, press = _read(bag)
+    events, blocks, speed, setp, press, damage = _read(bag)
     if not events:
         raise CampaignError(f'{bag}: no campaign step events: not a campaign bag (hgb-identify --window T0:T1 '
                             'selects a part of a plain record)')
-    out = Path(out) if out else directory / 'export'
-    out.mkdir(parents=True, exist_ok=True)
     blocks.sort(key=lambda b: b.first_index)
-    files = []
+    steps = []
     for step, (e, start, end) in sorted(windows(events).items()):
         lo, hi = start * 1e-9, np.inf if end is None else end * 1e-9
         sel = [b for b in blocks if lo <= b.stamp_ns * 1e-9 < hi]
-        if not sel:
-            continue
+        if sel:
+            steps.append((step, e, lo, hi, sel, step_damage(e, end, sel)))
+    if strict and (not damage.intact or any(d for *_, d in steps)):
+        raise CampaignError(f'{bag}: damaged (--strict): ' + '; '.join(
+            ([] if damage.intact else [damage.summary()]) + [f'step {s}: {", ".join(d)}' for s, *_, d in steps if d]))
+    out = Path(out) if out else directory / 'export'
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f'--out {out}: {exc.strerror or exc}') from None
+    files = []
+    for step, e, lo, hi, sel, hurt in steps:
         t = np.concatenate([b.stamp_ns * 1e-9 + np.arange(b.n) / b.fs for b in sel])
         cols = {'t': t, 'x': np.concatenate([b.x for b in sel]), 'y': np.concatenate([b.y for b in sel]),
                 'angle': np.concatenate([b.angle if b.angle is not None else np.full(b.n, np.nan) for b in sel]),
@@ -134,26 +173,35 @@ def export(directory, fmt: str = 'mat', out=None) -> dict:
         meta = {'step': step, 'label': str(e.get('label', '')), 'strategy': str(e.get('strategy', '')),
                 'speed_rpm': e.get('speed_rpm', float('nan')), 'ramp': json.dumps(e.get('ramp')),
                 'dwell_start_s': lo, 'dwell_end_s': float(hi) if np.isfinite(hi) else float(t[-1]),
-                'sample_rate_hz': sel[0].fs, 'bag': str(bag), 'units': 't s, x y m, angle rad, speed rpm, '
-                                                                      'pressures Pa absolute'}
+                'sample_rate_hz': sel[0].fs, 'bag': str(bag), 'damage': '; '.join(hurt) or 'none',
+                'units': 't s, x y m, angle rad, speed rpm, pressures Pa absolute'}
         x, y, angle, _, fs, _ = longest_record(sel)
         tr, why = campaign_orders.step_track(x, y, angle, fs)
         orders = {} if tr is None else tr.columns()
         meta['orders'] = why or f'orders {",".join(map(str, tr.orders))} in {tr.speed_rpm.size} windows'
         path = out / f'step_{step:02d}.{fmt}'
         entry = {'step': step, 'path': str(path), 'samples': int(t.size), 'seconds': float(t[-1] - t[0]),
-                 'order_windows': 0 if tr is None else int(tr.speed_rpm.size)}
-        if fmt == 'mat':
-            from scipy.io import savemat
-            savemat(path, {**cols, 'meta': {k: ('' if v is None else v) for k, v in meta.items()},
-                           **({'orders': {('order' + k if k[0].isdigit() else k): v for k, v in orders.items()}}
-                              if orders else {})}, do_compression=True, oned_as='column')
-        else:
-            write_csv(path, meta, cols, '%.17g')
-            if orders:
-                entry['orders_path'] = str(write_csv(out / f'step_{step:02d}_orders.csv', meta, orders, '%.9g'))
+                 'order_windows': 0 if tr is None else int(tr.speed_rpm.size), 'damage': hurt}
+        try:
+            _write(path, fmt, cols, meta, orders, entry, out, step)
+        except OSError as exc:
+            raise UsageError(f'cannot write {path}: {exc.strerror or exc}') from None
         files.append(entry)
-    return {'dir': str(out), 'format': fmt, 'files': files}
+    return {'dir': str(out), 'format': fmt, 'files': files, 'bag_damage': damage.to_dict(),
+            'bag_damage_summary': damage.summary()}
+
+
+def _write(path: Path, fmt: str, cols: dict, meta: dict, orders: dict, entry: dict, out: Path, step: int) -> None:
+    """One step's file (and, as CSV, its orders' file, named in ``entry``)."""
+    if fmt == 'mat':
+        from scipy.io import savemat
+        savemat(path, {**cols, 'meta': {k: ('' if v is None else v) for k, v in meta.items()},
+                       **({'orders': {('order' + k if k[0].isdigit() else k): v for k, v in orders.items()}}
+                          if orders else {})}, do_compression=True, oned_as='column')
+    else:
+        write_csv(path, meta, cols, '%.17g')
+        if orders:
+            entry['orders_path'] = str(write_csv(out / f'step_{step:02d}_orders.csv', meta, orders, '%.9g'))
 
 
 def write_csv(path: Path, meta: dict, cols: dict, fmt: str) -> Path:

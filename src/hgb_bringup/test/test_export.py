@@ -38,3 +38,32 @@ def test_campaign_export_writes_each_step_with_its_samples_and_metadata(fmt, tmp
         assert x.size == 200000 and np.array_equal(x, x_all[k * 200000:(k + 1) * 200000])
         assert np.allclose(speed, rpm) and str(meta['strategy']) == strat and int(meta['step']) == f['step']
     assert campaign_main(['export', str(tmp_path / 'nowhere'), '--format', 'csv']) == 2
+
+
+def test_export_of_a_cut_bag_reports_the_damage_and_strict_refuses_it(tmp_path, capsys):
+    """The two-step bag cut at 70 % of its bytes (a recorder killed in step 2): step 2 is
+    exported as what the bag holds, with "the dwell cut short" in its damage and the
+    bag's cut in bag_damage (it was exported as a shorter dwell with no word of it);
+    --strict refuses it, exit 2, and writes nothing."""
+    from hgb_bringup.campaign import main as campaign_main
+    bag = tmp_path / 'camp' / 'bag'
+    two_step_bag(bag)
+    (mcap,) = bag.glob('*.mcap')
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:int(0.7 * len(data))])
+    assert campaign_main(['export', str(tmp_path / 'camp'), '--format', 'csv', '--json']) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res['bag_damage']['intact'] is False
+    by_step = {f['step']: f for f in res['files']}
+    assert by_step[1]['damage'] == []
+    (cut,) = by_step[2]['damage']
+    assert 'the dwell cut short' in cut and f'of its {20.0:.1f} s' in cut
+    assert by_step[2]['seconds'] < 0.9 * 20.0
+    meta = dict(ln[2:].split(': ', 1) for ln in open(by_step[2]['path']) if ln.startswith('# '))
+    assert 'the dwell cut short' in meta['damage']
+    assert campaign_main(['export', str(tmp_path / 'camp'), '--format', 'csv']) == 0
+    assert 'WARN: step 2: the dwell cut short' in capsys.readouterr().err
+    out = tmp_path / 'strict'
+    assert campaign_main(['export', str(tmp_path / 'camp'), '--format', 'mat', '--strict', '--out', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert 'damaged (--strict)' in err and 'step 2: the dwell cut short' in err and not out.exists()

@@ -42,7 +42,7 @@ def two_step_bag(path, with_events=True):
             for ev, at in (('dwell', start), ('done', start + 20 * 10**9 - 1)):
                 if with_events:
                     text = _json.dumps({'step': k + 1, 'label': f'{strat} at {rpm:.0f}', 'event': ev,
-                                        'speed_rpm': rpm, 'strategy': strat})
+                                        'speed_rpm': rpm, 'strategy': strat, 'dwell_s': 20.0})
                     msgs.append((at, step, store.serialize_cdr(String(data=text), step.msgtype)))
             for j in range(20):
                 t = start + j * 10**9
