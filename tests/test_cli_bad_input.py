@@ -150,7 +150,10 @@ def test_dashboard_cli_bad_input_and_help(domain_id):
     env = ros_env(INSTALL, domain_id)
     out = subprocess.run([str(exe), '--help'], capture_output=True, text=True, env=env, timeout=60)
     assert out.returncode == 0 and '--host' in out.stdout and '--ros-args' in out.stdout
-    for args, msg in ((['--port', '0'], '--port must be 1..65535'), (['--host', 'lab pc'], '--host wants an IP')):
+    for args, msg in ((['--port', '0'], '--port must be 1..65535'), (['--host', 'lab pc'], '--host wants an IP'),
+                      (['--host', '0.0.0.0'], '--host 0.0.0.0: every interface'),
+                      (['--host', '::'], '--host ::: every interface'),
+                      (['--ros-args', '-p', 'host:=lab'], 'parameter host wants an IP')):
         out = subprocess.run([str(exe), *args], capture_output=True, text=True, env=env, timeout=60)
         assert out.returncode == 2 and msg in out.stderr, out.stderr
 

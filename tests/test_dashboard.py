@@ -68,12 +68,19 @@ def wait(predicate, timeout: float, what: str):
     raise AssertionError(f'{what} not within {timeout} s (last: {last!r})')
 
 
-def ws_upgrade(host: str, port: int, origin: str) -> int:
-    """The HTTP status of a WebSocket upgrade to the session endpoint from a page of ``origin``."""
+def ws_upgrade(host: str, port: int, origin: str, host_header: str | None = None) -> int:
+    """The HTTP status of a WebSocket upgrade to the session endpoint from a page of ``origin``
+    (``host_header``: the Host the request names, default ``host:port``)."""
+    return http_status(host, port, '/ws', host_header, {
+        'Origin': origin, 'Upgrade': 'websocket', 'Connection': 'Upgrade', 'Sec-WebSocket-Version': '13',
+        'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ=='})
+
+
+def http_status(host: str, port: int, path: str, host_header: str | None = None, headers=None) -> int:
+    """The status of a GET of ``path`` with the given Host header."""
     import http.client
     c = http.client.HTTPConnection(host, port, timeout=3)
-    c.request('GET', '/ws', headers={'Origin': origin, 'Upgrade': 'websocket', 'Connection': 'Upgrade',
-                                     'Sec-WebSocket-Version': '13', 'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ=='})
+    c.request('GET', path, headers={**(headers or {}), **({'Host': host_header} if host_header else {})})
     code = c.getresponse().status
     c.close()
     return code
@@ -226,6 +233,14 @@ def test_server_listens_on_loopback_only(rig):
     # a page of another origin may not open the session's WebSocket (this origin gets past that check)
     assert ws_upgrade('127.0.0.1', port, 'http://lab-pc.example:5006') == 403
     assert ws_upgrade('127.0.0.1', port, f'http://127.0.0.1:{port}') != 403
+    # DNS rebinding: another site's name pointed at this address; its page's requests name that Host
+    # (and an Origin equal to it, which Tornado's origin check lets through): refused before any handler
+    evil = f'rebind.attacker.example:{port}'
+    for path in ('/state.json', '/', '/static/js/bokeh.min.js'):
+        assert http_status('127.0.0.1', port, path, evil) == 403, path
+    assert ws_upgrade('127.0.0.1', port, f'http://{evil}', evil) == 403
+    for name in ('127.0.0.1', 'localhost'):
+        assert http_status('127.0.0.1', port, '/state.json', f'{name}:{port}') == 200, name
 
 
 def test_stopped_probe_stream_is_marked_stale(rig):

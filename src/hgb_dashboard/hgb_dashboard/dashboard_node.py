@@ -160,12 +160,24 @@ def parse(argv) -> tuple[argparse.Namespace, list[str]]:
     a = ap.parse_args(own)
     if a.port is not None and not 1 <= a.port <= 65535:
         raise UsageError(f'--port must be 1..65535, got {a.port}')
-    if a.host is not None and a.host not in LOOPBACK:
-        try:
-            ipaddress.ip_address(a.host)
-        except ValueError:
-            raise UsageError(f'--host wants an IP address of this machine, got {a.host!r}') from None
+    if a.host is not None:
+        check_address(a.host, '--host')
     return a, ros
+
+
+def check_address(host: str, what: str) -> None:
+    """An address to serve on: loopback's names, or one IP address of this machine (not
+    0.0.0.0 or ::, every interface: the server answers only requests whose Host names the
+    one address it serves)."""
+    if host in LOOPBACK:
+        return
+    try:
+        ip = ipaddress.ip_address(host)
+    except ValueError:
+        raise UsageError(f'{what} wants an IP address of this machine, got {host!r}') from None
+    if ip.is_unspecified:
+        raise UsageError(f'{what} {host}: every interface; give the one address the page is opened on (the '
+                         'server answers only requests that name it)')
 
 
 def main(argv=None) -> int:
@@ -188,8 +200,15 @@ def main(argv=None) -> int:
         return 2
     host = a.host or node.p['host']
     port = a.port or node.p['port']
+    try:
+        check_address(host, 'parameter host')
+    except UsageError as exc:
+        print(f'hgb-dashboard: error: {exc}', file=sys.stderr)
+        node.destroy_node()
+        rclpy.try_shutdown()
+        return 2
     state = node.state
-    url = f'http://{host}:{port}/'
+    url = f'http://[{host}]:{port}/' if ':' in host else f'http://{host}:{port}/'
     loop = IOLoop.current()
     try:
         server = make_server(state, host, port, node.clearance_m, node.p['update_rate'], io_loop=loop)

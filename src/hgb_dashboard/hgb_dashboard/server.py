@@ -1,7 +1,14 @@
 """The dashboard's web server (ROS-free): a Bokeh server with the page at ``/`` and
 ``GET /state.json``, bound to 127.0.0.1 unless told otherwise, BokehJS served by
 itself (no CDN: the rig network needs no internet and the page loads nothing from
-elsewhere)."""
+elsewhere).
+
+Every request's ``Host`` must name the address served (on loopback: 127.0.0.1,
+localhost or [::1]) with its port, or it is answered 403 before any handler runs: a
+page of another site whose name an attacker has pointed at this address (DNS
+rebinding) reaches neither the page, nor ``/state.json``, nor the session's WebSocket
+(Tornado's origin check lets an Origin equal to the Host through, whatever the Host).
+"""
 from __future__ import annotations
 
 import json
@@ -13,7 +20,7 @@ from typing import Callable
 from bokeh.application import Application
 from bokeh.application.handlers.function import FunctionHandler
 from bokeh.server.server import Server
-from tornado.web import RequestHandler
+from tornado.web import ErrorHandler, RequestHandler
 
 from .page import Page, Shared
 from .state import DashboardState
@@ -53,6 +60,25 @@ def origins(host: str, port: int) -> list[str]:
     return [f'{host}:{port}']
 
 
+def allowed_hosts(host: str, port: int) -> frozenset[str]:
+    """The ``Host`` header values a request may carry: the address served (on loopback
+    its names), with the port, IPv6 in brackets."""
+    names = ('127.0.0.1', 'localhost', '::1') if host in LOOPBACK else (host,)
+    return frozenset(f'[{n}]:{port}' if ':' in n else f'{n}:{port}' for n in names)
+
+
+def check_host(app, hosts: frozenset[str]) -> None:
+    """Answer 403 to every request of ``app`` (a tornado Application) whose Host is not in
+    ``hosts``, before its handler is found (pages, static files, JSON, WebSocket alike)."""
+    find = app.find_handler
+
+    def find_handler(request, **kwargs):
+        if request.headers.get('Host', '').lower() not in hosts:
+            return app.get_handler_delegate(request, ErrorHandler, {'status_code': 403})
+        return find(request, **kwargs)
+    app.find_handler = find_handler
+
+
 def make_server(state: DashboardState, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
                 clearance_m: float | None = None, update_hz: float = 10.0, io_loop=None,
                 clock: Callable[[], float] = time.monotonic) -> Server:
@@ -63,6 +89,8 @@ def make_server(state: DashboardState, host: str = DEFAULT_HOST, port: int = DEF
     def session(doc):
         Page(doc, state, shared, clearance_m, update_hz, clock)
     kw = {} if io_loop is None else {'io_loop': io_loop}
-    return Server({'/': Application(FunctionHandler(session))}, address=host, port=port,
-                  allow_websocket_origin=origins(host, port), num_procs=1,
-                  extra_patterns=[(r'/state\.json', StateHandler, {'state': state, 'clock': clock})], **kw)
+    server = Server({'/': Application(FunctionHandler(session))}, address=host, port=port,
+                    allow_websocket_origin=origins(host, port), num_procs=1,
+                    extra_patterns=[(r'/state\.json', StateHandler, {'state': state, 'clock': clock})], **kw)
+    check_host(server._tornado, allowed_hosts(host, port))       # Bokeh's tornado Application
+    return server
