@@ -89,6 +89,19 @@ def test_bearing_file_with_orifices_not_a_list(tmp_path, capsys):
     one_line_exit_2(capsys, model_main, ['bearing', '--bearing', str(f)], 'orifices must be a list')
 
 
+@pytest.mark.parametrize('field, value', [('viscosity', '1.0e+300'), ('clearance', '1.0e-300'), ('radius', '1.0e+300'),
+                                          ('viscosity', 'true')])
+def test_bearing_file_with_absurd_numbers(tmp_path, capsys, field, value):
+    """Legal YAML numbers no gas bearing has: one line naming the field (a viscosity of
+    1e300 made the film's factor singular: an internal error with a traceback)."""
+    from importlib import resources
+    import yaml
+    b = yaml.safe_load(resources.files('hgb_model').joinpath('data/rig_bearing.yaml').read_text())
+    f = tmp_path / 'b.yaml'
+    f.write_text(yaml.safe_dump({**b, field: yaml.safe_load(value)}))
+    one_line_exit_2(capsys, model_main, ['bearing', '--bearing', str(f), '--strategy', 'b'], f'bearing {field}')
+
+
 def test_calibration_table_with_nan(tmp_path, capsys):
     f = tmp_path / 't.csv'
     f.write_text('pressure_pa,speed_rpm,frequency_hz,damping_factor\n400000,2000,nan,0.1\n')

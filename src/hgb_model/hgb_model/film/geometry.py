@@ -75,6 +75,13 @@ REQUIRED_KEYS = ('radius', 'length', 'clearance', 'viscosity', 'ambient_pressure
 #: The bearing file's optional numeric keys.
 OPTIONAL_KEYS = ('temperature', 'gas_constant', 'discharge_coefficient', 'heat_capacity_ratio',
                  'pocket_polytropic_index')
+#: The physical range of each number of a bearing file (SI): a gas journal bearing of this
+#: model (its solvers fail, or answer nonsense, far outside; e.g. a viscosity of 1e300
+#: made the film's factor singular; a discharge coefficient up to 20: what a fit to a CFD flow may need)
+BOUNDS = {'radius': (1e-4, 1.0), 'length': (1e-4, 2.0), 'clearance': (1e-7, 1e-3), 'viscosity': (1e-7, 1e-2),
+          'ambient_pressure': (1e3, 1e7), 'supply_pressure': (1e3, 1e8), 'temperature': (20.0, 2000.0),
+          'gas_constant': (10.0, 1e4), 'discharge_coefficient': (1e-3, 20.0), 'heat_capacity_ratio': (1.0, 2.0),
+          'pocket_polytropic_index': (1.0, 2.0)}
 #: The orifice's keys in a bearing file, required ones first.
 ORIFICE_KEYS = ('angle_deg', 'axial_position', 'diameter', 'feed_length', 'pocket_volume', 'throttle_area',
                 'dead_volume')
@@ -104,8 +111,11 @@ class Bearing:
     def __post_init__(self):
         for name in REQUIRED_KEYS + OPTIONAL_KEYS:
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) and v > 0):
                 raise BearingError(f'bearing {name} must be a positive number, got {v!r}')
+            lo, hi = BOUNDS[name]
+            if not lo <= v <= hi:
+                raise BearingError(f'bearing {name} {v:g} is outside its physical range {lo:g}..{hi:g} (SI units)')
         if self.supply_pressure < self.ambient_pressure:
             raise BearingError('bearing supply_pressure is below ambient_pressure (both absolute Pa)')
         if self.clearance >= self.radius:
