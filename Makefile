@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export COLCON_DEFAULTS_FILE := $(CURDIR)/$(WS)/colcon_defaults.yaml
 export MPLBACKEND ?= Agg
 
-.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck rig-check test-py312
+.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck lint rig-check test-py312
 
 setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam chromium
 
@@ -79,13 +79,17 @@ graph: setup
 typecheck: setup
 	$(BIN)/python -m mypy
 
+# ruff over every Python file of the project (ruff.toml)
+lint: setup
+	$(BIN)/python -m ruff check .
+
 # the suite on an empty store of twin points (hgb_model.twin.store), so that every run computes them;
 # on TEST_WORKERS xdist workers (conftest.py: the graph tests two units, first, each on one worker;
 # they wait on real-time traffic, about half a core each, so a third worker runs the CPU tests
 # beside them: 389 s against 631 s on -n 2 with one graph unit, 2 quiet cores), the 25 slowest
 # tests listed at the end
 TEST_WORKERS ?= 3
-test: setup typecheck
+test: setup typecheck lint
 	HGB_CACHE_DIR=$$(mktemp -d) $(BIN)/python -m pytest -n $(TEST_WORKERS) --durations=25
 
 # The ROS-free tests on the rig PC's stack: Python 3.12 (pyenv's, or python3.12 on PATH) with

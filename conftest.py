@@ -10,7 +10,6 @@ the rest of two cores with the CPU tests.  The units are xdist's scopes (a LoadS
 whose node ids no longer take the suffix they are carried in.  Without ``-n`` the order
 is the only change: the graph tests first.
 """
-import pytest
 
 #: test modules that start nodes of the graph (they share the machine's DDS and wait on events), in two
 #: units of about 240 s each on a quiet 2-core machine (--durations)

@@ -6,7 +6,6 @@ step matches one of its points, and the plots."""
 from __future__ import annotations
 
 import csv
-import json
 import sys
 from pathlib import Path
 

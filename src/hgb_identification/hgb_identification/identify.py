@@ -218,7 +218,8 @@ def decay_modes(poles, n_impacts: int, rel: float = 0.02, k_sigma: float = 2.5) 
         f = np.array([p.frequency_hz for p in g])
         z = np.array([p.damping_factor for p in g])
         n = len(g)
-        se = (lambda v: float(v.std(ddof=1) / np.sqrt(n)) if n > 1 else float('inf'))
+        def se(v):
+            return float(v.std(ddof=1) / np.sqrt(n)) if n > 1 else float('inf')
         return float(np.median(f)), se(f), float(np.median(z)), se(z)
     kept = [g for g in clusters(poles, rel, lambda p: p.whirl) if len(g) >= max(2, n_impacts // 2)]
     fwd = [g for g in kept if g[0].whirl == 'forward']

@@ -3,7 +3,6 @@ file, a rotor of thousands of elements, a table with an impossible speed, a CFD 
 at 1e300 Pa, an unwritable output, a record of no samples: each is refused at once
 with one line and exit code 2, before any computation; calibrate refuses a fit
 with fewer residuals than parameters, and damping factors given as percentages."""
-import time
 
 import pytest
 
