@@ -180,9 +180,10 @@ class Page:
 
         amp = figure(title=f'1X and 2X against speed (last {ORDER_REVOLUTIONS} revolutions)', width=560, height=300,
                      x_axis_label='speed (rpm)', y_axis_label='amplitude (µm pk)', name='order_amplitude_plot')
-        for col, colour, dash, name in (('x_um', '#1f77b4', 'solid', '1X x'), ('y_um', '#ff7f0e', 'solid', '1X y'),
-                                        ('x2_um', '#1f77b4', 'dotted', '2X x'), ('y2_um', '#ff7f0e', 'dotted', '2X y')):
-            amp.scatter('speed_rpm', col, source=src['order_1x'], color=colour, size=3, legend_label=name)
+        for col, colour, marker, name in (('x_um', '#1f77b4', 'circle', '1X x'), ('y_um', '#ff7f0e', 'circle', '1X y'),
+                                          ('x2_um', '#1f77b4', 'triangle', '2X x'),
+                                          ('y2_um', '#ff7f0e', 'triangle', '2X y')):
+            amp.scatter('speed_rpm', col, source=src['order_1x'], color=colour, marker=marker, size=4, legend_label=name)
         lag = figure(title='1X phase lag from the keyphasor', width=560, height=300, x_range=amp.x_range,
                      y_range=Range1d(0, 360), x_axis_label='speed (rpm)', y_axis_label='lag (deg)',
                      name='order_phase_plot')
@@ -312,7 +313,8 @@ class Page:
                                          'x2_um': np.abs(X[:, 1, 0]) * UM, 'y2_um': np.abs(X[:, 1, 1]) * UM}
         now = self.clock()
         v = st.order_1x(now)
-        self._text(self.orders_status, f'<b>1X</b>: {st.orders_note or "no point yet"}' if v is None else
+        why = 'probe STALE' if st.stale('probe', now) else st.orders_note or 'no point yet'
+        self._text(self.orders_status, f'<b>1X</b>: {why}' if v is None else
                    f'<b>1X</b> at {v["speed_rpm"]:.0f} rpm: x {v["x"]["amplitude_m"] * UM:.2f} µm pk, lag '
                    f'{v["x"]["lag_deg"]:.0f} deg; y {v["y"]["amplitude_m"] * UM:.2f} µm pk, lag {v["y"]["lag_deg"]:.0f} deg')
         speed = None if st.stale('speed', now) else st.speed_rpm
