@@ -1,7 +1,7 @@
 """The analysis of a campaign bag (``hgb-campaign analyse``): the bag alone, read with
 :class:`hgb_core.bags.BagReader` (damage tolerated and reported), gives the steps
 (from ``/hgb/campaign/step``), each step's dwell record, its identified modes beside
-the model's, the onset of instability of the ramps, the paper's Tables 3-4 where a
+the model's, the onset of instability of the run-ups and every ramp's 1X critical speeds, the paper's Tables 3-4 where a
 step matches one of its points, and the plots."""
 from __future__ import annotations
 
