@@ -22,13 +22,10 @@ before`` (target at least 0.9).  Printed: per kind the rate of cases that reach 
 its 95 % Wilson interval, the median and smallest reduction, the correction's error
 relative to the unbalance (median, largest) and any twin run that touched down.
 """
-import argparse
 import contextlib
 import io
 import json
-import logging
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -37,6 +34,7 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
+from dask_cases import parser, run_cases  # noqa: E402  (benchmarks/dask_cases.py)
 
 ROOT = Path(__file__).resolve().parents[1]
 TWO_DISC = ROOT / 'docs' / 'runup' / 'two_disc_rotor.yaml'
@@ -111,27 +109,13 @@ def case(planes: int, seed: int) -> dict:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('--seeds', type=int, default=20)
-    ap.add_argument('--workers', type=int, default=2)
-    ap.add_argument('--json', action='store_true')
-    a = ap.parse_args()
-    from distributed import Client, LocalCluster
+    a = parser(__doc__, 20).parse_args()
     from hgb_model.studies import wilson
     t0 = time.perf_counter()
     for planes in KINDS:              # the modal points once, into the twin's store, before the workers read it
         case(planes, 0)
     cases = [(p, s) for p in KINDS for s in range(1, a.seeds + 1)]
-    with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-        futures = client.map(lambda c: case(*c), cases, pure=False)
-        rows = []
-        for k, fut in enumerate(futures):
-            rows.append(fut.result())
-            if not a.json:
-                print(f'\r{k + 1}/{len(cases)} cases', end='', file=sys.stderr, flush=True)
-    if not a.json:
-        print(file=sys.stderr)
+    rows = run_cases(case, cases, a.workers, not a.json)
     summary = {}
     for planes in KINDS:
         sel = [r for r in rows if r['planes'] == planes and 'reduction' in r]

@@ -13,13 +13,10 @@ forcing the hits (onset within 3 % of the threshold), misses (none found or
 farther), the median and largest error, the kinds; then the false onsets of the
 sub-threshold run-ups.
 """
-import argparse
 import contextlib
 import io
 import json
-import logging
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -28,6 +25,7 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
+from dask_cases import parser, run_cases  # noqa: E402  (benchmarks/dask_cases.py)
 
 #: strategy -> (ramp past the threshold, ramp ending below it), FROM:TO:RPM_PER_S
 RAMPS = {'a': ('9000:11000:100', '7500:9700:100'),
@@ -84,12 +82,7 @@ def table(rows: list[dict]) -> list[str]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('--seeds', type=int, default=10)
-    ap.add_argument('--workers', type=int, default=2)
-    ap.add_argument('--json', action='store_true')
-    a = ap.parse_args()
-    from distributed import Client, LocalCluster
+    a = parser(__doc__, 10).parse_args()
     t0 = time.perf_counter()
     # the modal points first, once per ramp (kept in the twin's store for the workers)
     for s, ramps in RAMPS.items():
@@ -97,16 +90,7 @@ def main() -> int:
             case(s, ramp, 0.0, 0)
     cases = [(s, RAMPS[s][0], f, seed) for s in RAMPS for f in FORCINGS for seed in range(1, a.seeds + 1)]
     cases += [(s, RAMPS[s][1], f, seed) for s in RAMPS for f in FORCINGS for seed in (1, 2)]
-    with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-        futures = client.map(lambda c: case(*c), cases, pure=False)
-        rows = []
-        for k, fut in enumerate(futures):
-            rows.append(fut.result())
-            if not a.json:
-                print(f'\r{k + 1}/{len(cases)} cases', end='', file=sys.stderr, flush=True)
-    if not a.json:
-        print(file=sys.stderr)
+    rows = run_cases(case, cases, a.workers, not a.json)
     supra = [r for r in rows if r['ramp'] == RAMPS[r['strategy']][0]]
     sub = [r for r in rows if r['ramp'] == RAMPS[r['strategy']][1]]
     hits = sum(1 for r in supra if r.get('onset_speed_rpm') and abs(r['onset_speed_rpm'] / r['threshold_rpm'] - 1)

@@ -20,30 +20,23 @@ import time
 
 import numpy as np
 
-from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded
+from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded, mass_at_angle_type
 from hgb_core.provenance import path_record, provenance
 from hgb_identification import balance as bal
 
 from .runup import positive_rpm, rpm_range, track_file
 
 
-def trial_arg(text: str) -> tuple[float, float, int]:
-    try:
-        mass, rest = text.split('@')
-        angle, plane = rest.split(',')
-        m, a, p = float(mass), float(angle), int(plane)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'malformed --trial {text!r} (MASS@ANGLE,PLANE, e.g. 2@90,1)') from None
-    if not (np.isfinite(m) and m > 0 and np.isfinite(a) and p in (1, 2)):
-        raise argparse.ArgumentTypeError(f'--trial {text!r}: need MASS > 0, a finite angle (deg), plane 1 or 2')
-    return m, a, p
+#: ``--trial MASS@ANGLE,PLANE``: a trial mass (> 0) at an angle in plane 1 or 2
+TRIAL = mass_at_angle_type('--trial', 'PLANE (1 or 2)', '2@90,1', hi=1e9, where_ok=lambda p: p in (1, 2),
+                           positive=True)
 
 
 def build_parser() -> Parser:
     ap = Parser(prog='hgb-balance', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('reference', metavar='REFERENCE_BAG')
     ap.add_argument('trials', metavar='TRIAL_BAG', nargs='+', help='one trial run per plane (1 or 2)')
-    ap.add_argument('--trial', type=trial_arg, action='append', required=True, metavar='MASS@ANGLE,PLANE',
+    ap.add_argument('--trial', type=TRIAL, action='append', required=True, metavar='MASS@ANGLE,PLANE',
                     help='the trial of each trial run, in order')
     sel = ap.add_mutually_exclusive_group(required=True)
     sel.add_argument('--speed', type=positive_rpm('--speed'), metavar='RPM', help='balance at one speed')

@@ -210,6 +210,27 @@ def finite_type(what: str, lo: float | None = None, hi: float | None = None):
     return parse
 
 
+def mass_at_angle_type(what: str, where: str, example: str, hi: float = 1e4, where_ok=lambda n: n >= 1,
+                       positive: bool = False):
+    """``type=`` for argparse: ``MASS@DEG,N`` (an unbalance or a trial mass at an angle in
+    degrees on a plane or node ``where``) as (mass, angle, N): the mass finite in [0, hi]
+    ((0, hi] when ``positive``), the angle finite, N an integer that ``where_ok`` accepts."""
+    def parse(text: str) -> tuple[float, float, int]:
+        try:
+            mass, rest = text.split('@')
+            angle, n = rest.split(',')
+            m, d, k = float(mass), float(angle), int(n)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'malformed {what} {text!r} (MASS@DEG,{where}, e.g. {example})') from None
+        if not (math.isfinite(m) and (m > 0 if positive else m >= 0) and m <= hi and math.isfinite(d)
+                and where_ok(k)):
+            raise argparse.ArgumentTypeError(f'{what} {text!r}: need {"0 <" if positive else "0 <="} MASS <= {hi:g}, '
+                                             f'a finite angle (deg) and a valid {where}')
+        return m, d, k
+    parse.__name__ = what
+    return parse
+
+
 def interval_type(what: str, unit: str, lo_open: bool = False, names: tuple[str, str] = ('LO', 'HI')):
     """``type=`` for argparse: ``LO:HI`` (finite, ``0 <= LO < HI``; ``0 < LO`` with
     ``lo_open``) as a tuple of floats; ``unit`` and ``names`` say them in the messages."""

@@ -24,7 +24,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import Parser, UsageError, end_progress, finite_type, guarded, progress_line, writable_dir, writable_file
+from hgb_core.cli_common import (Parser, UsageError, end_progress, finite_type, guarded, mass_at_angle_type,
+                                 progress_line, writable_dir, writable_file)
 from hgb_core.errors import ModelError
 from hgb_core.provenance import provenance
 from hgb_model.files import file_record
@@ -61,19 +62,6 @@ def ramp(text: str) -> tuple[float, float, float]:
     return a, b, r
 
 
-def plane_unbalance(text: str) -> tuple[float, float, int]:
-    """``--unbalance-at GMM@DEG,NODE``: an unbalance (g mm) at an angle (deg) on a rotor node."""
-    try:
-        mass, rest = text.split('@')
-        angle, node = rest.split(',')
-        m, d, n = float(mass), float(angle), int(node)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'malformed --unbalance-at {text!r} (GMM@DEG,NODE, e.g. 3@90,18)') from None
-    if not (np.isfinite(m) and 0 <= m <= 1e4 and np.isfinite(d) and n >= 1):
-        raise argparse.ArgumentTypeError(f'--unbalance-at {text!r}: need 0 <= GMM <= 1e4, a finite angle, NODE >= 1')
-    return m, d, n
-
-
 def build_parser() -> Parser:
     ap = Parser(prog='hgb-twin', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--rotor', metavar='FILE', help='rotor file (default: the rig)')
@@ -92,7 +80,8 @@ def build_parser() -> Parser:
     ap.add_argument('--unbalance-angle', type=finite_type('--unbalance-angle', -360.0, 360.0), default=0.0,
                     metavar='DEG', help='its angle from the encoder\'s zero, in the direction of rotation (deg; '
                     'default 0): a balancing run\'s trial mass is a second run at the vector sum')
-    ap.add_argument('--unbalance-at', type=plane_unbalance, action='append', default=[], metavar='GMM@DEG,NODE',
+    ap.add_argument('--unbalance-at', type=mass_at_angle_type('--unbalance-at', 'NODE', '3@90,18'), action='append',
+                    default=[], metavar='GMM@DEG,NODE',
                     help='an unbalance in another plane: g mm at DEG on the rotor\'s node NODE (repeatable; a '
                     'second disc\'s node for two-plane balancing)')
     ap.add_argument('--forcing', type=finite_type('--forcing', 0.0, 1e3), default=TwinConfig.forcing,
