@@ -15,8 +15,8 @@ ORDERS = (1, 2)
 
 
 def step_track(x, y, angle, fs: float):
-    """The step's order track (:class:`hgb_identification.order.OrderTrack`), or ``(None,
-    reason)`` where the record has no encoder angle or too few revolutions."""
+    """``(track, None)``: the step's order track (:class:`hgb_identification.order.OrderTrack`),
+    or ``(None, reason)`` where the record has no encoder angle or too few revolutions."""
     if angle is None or not np.all(np.isfinite(angle)):
         return None, 'no encoder angle in the record'
     try:
