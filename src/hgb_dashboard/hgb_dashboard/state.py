@@ -330,8 +330,7 @@ class DashboardState:
         """The 1X/2X history: times (s), speeds (rpm), vectors (point, order, probe; complex m pk)."""
         with self.lock:
             h = self.orders.last(self.orders.capacity)
-        v = h[:, 2:].reshape(-1, len(ORDERS), 2, 2)
-        return h[:, 0], h[:, 1], v[..., 0] + 1j * v[..., 1]
+        return h[:, 0], h[:, 1], _vectors(h)
 
     def margin(self) -> float | None:
         """The least identified damping factor minus the supervisor's guard level (-)."""
@@ -376,11 +375,17 @@ class DashboardState:
         h = self.orders.last(1)[0]
         if self.last_stamp - h[0] > 3 * self.limits.order_step_s + ORDER_REVOLUTIONS * 60 / max(h[1], 1.0):
             return None
-        X = h[2:6].reshape(2, 2)                       # order 1: probe x, y; re, im
-        v = X[:, 0] + 1j * X[:, 1]
+        v = _vectors(h[None, :])[0, ORDERS.index(1)]          # the 1X, probes x and y
         return {'speed_rpm': float(h[1]), **{q: {'amplitude_m': float(abs(v[i])),
                                                  'lag_deg': float(lag_deg(v[i]))}
                                              for i, q in enumerate('xy')}}
+
+
+def _vectors(rows: np.ndarray) -> np.ndarray:
+    """The vectors (row, order, probe; complex m pk) of 1X/2X history rows (t, speed, then per
+    order and probe the re and im parts, as :meth:`DashboardState.update_orders` packs them)."""
+    v = rows[:, 2:].reshape(-1, len(ORDERS), 2, 2)
+    return v[..., 0] + 1j * v[..., 1]
 
 
 __all__ = ['DashboardState', 'LEVELS', 'Limits', 'Mode', 'Ring', 'modes_of']

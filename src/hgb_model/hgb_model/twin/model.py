@@ -245,6 +245,9 @@ class TwinRig:
         self.set_point(point, point.speed_rpm if speed_rpm is None else speed_rpm)
 
     def set_point(self, point: ModalPoint, speed_rpm: float, accel_rpm_per_s: float = 0.0) -> None:
+        if len(self.c.plane_unbalances) != point.unb_planes.shape[0]:
+            raise ModelError(f'{len(self.c.plane_unbalances)} plane unbalances for a model of '
+                             f'{point.unb_planes.shape[0]} other planes')
         if point.lam.size != self.eta.size:
             eta = np.zeros(point.lam.size, complex)
             k = min(eta.size, self.eta.size)
@@ -294,9 +297,6 @@ class TwinRig:
         U = c.unbalance_gmm * GMM * np.exp(1j * np.radians(c.unbalance_angle_deg))
         unb = np.exp(1j * phi)
         Xd, Xb = U * p.unb_disc, U * p.unb_bearing              # the 1x per sample's e^{i phi}
-        if len(c.plane_unbalances) != p.unb_planes.shape[0]:
-            raise ModelError(f'{len(c.plane_unbalances)} plane unbalances for a model of {p.unb_planes.shape[0]} '
-                             'other planes')
         for (gmm, deg), X in zip(c.plane_unbalances, p.unb_planes):
             Uk = gmm * GMM * np.exp(1j * np.radians(deg))
             Xd, Xb = Xd + Uk * X[:2], Xb + Uk * X[2:]
