@@ -13,7 +13,7 @@ from hgb_core.paper import TABLE2
 from hgb_model.cfd import cli
 from hgb_model.cfd import T_LIMITS, CaseError, CaseSpec, Counts, read_spec, write_case
 from hgb_model.cfd import cfd_values, mre_values
-from hgb_model.cfd import INSTALL_HINT, available, celik, internal_field
+from hgb_model.cfd import INSTALL_HINT, available, celik, internal_field, transition_reynolds
 from hgb_model.film import Bearing
 
 CONTRACT = {'force_n', 'mass_flow_in', 'mass_flow_out', 'converged', 'iterations', 'mre_force_n', 'mre_mass_flow'}
@@ -197,3 +197,47 @@ def test_a_solver_failure_is_reported_not_hidden(tmp_path, capsys):
     assert not res['converged'] and 'div(phi,h)' in res['failed']
     assert res['temperature_range'] == [None, None]          # no solution written: none claimed
     assert json.loads((case / 'run.json').read_text())['failed'] == res['failed']
+
+
+def test_eddy_viscosity_is_reported_per_region_of_the_mesh(solved):
+    """run.json's nu_t / nu per region: the film's cells are the planform's times the
+    cells across the film, the bore's the O-grid's times the cells up the bore (the
+    mesh's own counts), the curtain a part of the film; each region's largest ratio
+    is nut rho / mu of one of its cells (the fields as written)."""
+    run = json.loads((solved / 'run.json').read_text())
+    spec = read_spec(solved)
+    eddy = run['eddy_viscosity_ratio']
+    n = spec.counts
+    assert eddy['film']['cells'] == n.planform * n.ny and eddy['bore']['cells'] == n.disk * n.nb
+    assert 0 < eddy['curtain']['cells'] < eddy['film']['cells']
+    t = solved / str(run['iterations'])
+    ratio = internal_field(t / 'nut') * internal_field(t / 'rho') / spec.viscosity
+    assert max(e['max'] for e in eddy.values()) == pytest.approx(ratio.max(), rel=1e-9)
+    for e in eddy.values():
+        assert 0 <= e['mean'] <= e['max']
+
+
+def test_transition_onset_correlation_is_continuous_and_falls_with_intensity():
+    """Langtry and Menter's Re_theta_t(Tu): its two branches meet at Tu = 1.3 % (to
+    0.2 %), and it falls as the free stream's turbulence rises (a jet of 5 %:
+    about 120, transition almost at once)."""
+    below, above = transition_reynolds(0.013 - 1e-9), transition_reynolds(0.013 + 1e-9)
+    assert above == pytest.approx(below, rel=2e-3)
+    values = [transition_reynolds(t) for t in (0.002, 0.01, 0.013, 0.03, 0.05, 0.1)]
+    assert all(a > b for a, b in zip(values, values[1:]))
+    assert 100 < transition_reynolds(0.05) < 140
+
+
+def test_transition_model_case_has_its_two_fields(tmp_path):
+    """kOmegaSSTLM writes the intermittency (1 at the inlet) and Re_theta_t (the
+    correlation at the inlet's intensity), solves and relaxes them, and does not
+    require the intermittency to stay positive."""
+    from hgb_model.cfd import TURBULENCE_MODELS
+    assert 'kOmegaSSTLM' in TURBULENCE_MODELS
+    b = Bearing.from_file(None)
+    s = CaseSpec.from_bearing(b, 4e5, 5000, (0.0, 0.0), 600, turbulence='kOmegaSSTLM')
+    case = write_case(s, tmp_path / 'lm')
+    gamma = (case / '0' / 'gammaInt').read_text()
+    assert 'uniform 1' in gamma and 'zeroGradient' in gamma
+    assert 'ReThetat' in (case / 'system' / 'fvSolution').read_text()
+    assert 'div(phi,gammaInt)' in (case / 'system' / 'fvSchemes').read_text()

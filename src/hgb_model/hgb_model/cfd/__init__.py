@@ -23,9 +23,10 @@ from .mesh import CaseError, Counts
 from .run import INSTALL_HINT, RunError, RunResult, available, internal_field, read_run, run_case
 from .results import cfd_values, fitted_discharge_coefficient, force_report, mre_values
 from .gci import celik, mesh_study
-from .turbulence import DEFAULT as DEFAULT_TURBULENCE, MODELS as TURBULENCE_MODELS
+from .turbulence import DEFAULT as DEFAULT_TURBULENCE, MODELS as TURBULENCE_MODELS, gap_eddy_viscosity, \
+    transition_reynolds
 
 __all__ = ['DEFAULT_CELLS', 'T_LIMITS', 'CaseSpec', 'from_bearing_file', 'read_spec', 'write_case', 'CaseError',
            'Counts', 'INSTALL_HINT', 'RunError', 'RunResult', 'available', 'internal_field', 'read_run', 'run_case',
            'cfd_values', 'fitted_discharge_coefficient', 'force_report', 'mre_values', 'celik', 'mesh_study',
-           'DEFAULT_TURBULENCE', 'TURBULENCE_MODELS']
+           'DEFAULT_TURBULENCE', 'TURBULENCE_MODELS', 'gap_eddy_viscosity', 'transition_reynolds']

@@ -4,12 +4,13 @@
                 [--turbulence MODEL] --out DIR
   hgb-cfd run   DIR [--processes N] [--max-iterations N] [--json]
   hgb-cfd force DIR [--bearing FILE] [--json]
-  hgb-cfd table2 [--turbulence MODEL] [--cells N] [--processes N] [--out DIR] [--json]
+  hgb-cfd table2 [--turbulence MODEL[,MODEL...]] [--cells N] [--processes N] [--out DIR] [--json]
   hgb-cfd mesh-study --pressure PA [--speed RPM] [--turbulence MODEL] [--cells N] [--ratio R]
                 [--out DIR] [--json]
 
 MODEL: kEpsilon (default: the paper's model), laminar, LaunderSharmaKE, realizableKE,
-RNGkEpsilon, kOmegaSST (docs/cfd.md: the near-wall treatment and why).
+RNGkEpsilon, kOmegaSST, kOmegaSSTLM (transitional) (docs/cfd.md: the near-wall
+treatment and why).  table2 with several models runs each and compares their C_d.
 
 Exit codes: 0 done (``run``: converged), 1 a run that did not converge or failed,
 2 bad input or OpenFOAM missing.
@@ -17,6 +18,7 @@ Exit codes: 0 done (``run``: converged), 1 a run that did not converge or failed
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import tempfile
@@ -74,8 +76,9 @@ def _parser() -> Parser:
     t.add_argument('--cells', type=int, default=DEFAULT_CELLS, metavar='N', help=f'about N cells (default {DEFAULT_CELLS})')
     t.add_argument('--processes', type=int, default=2, metavar='N',
                    help='processes in all: N cases run side by side, one process each (default 2)')
-    t.add_argument('--turbulence', default=tm.DEFAULT, choices=list(tm.MODELS), metavar='MODEL',
-                   help=f'laminar or a RANS model (default {tm.DEFAULT})')
+    t.add_argument('--turbulence', default=[tm.DEFAULT], type=_models, metavar='MODEL[,MODEL...]',
+                   help=f'laminar or a RANS model, or several to compare (default {tm.DEFAULT}; '
+                        f'{", ".join(tm.MODELS)})')
     t.add_argument('--bearing', metavar='FILE', help='bearing YAML (default: the rig\'s)')
     t.add_argument('--out', '--work', dest='work', metavar='DIR', help='keep the six cases here (default: a temporary directory)')
     t.add_argument('--max-iterations', type=int, default=20000, metavar='N', help='iteration cap per case (default 20000)')
@@ -94,6 +97,15 @@ def _parser() -> Parser:
     m.add_argument('--out', '--work', dest='work', metavar='DIR', help='keep the three cases here (default: a temporary directory)')
     m.add_argument('--json', action='store_true')
     return p
+
+
+def _models(text: str) -> list[str]:
+    """MODEL[,MODEL...]: turbulence models, each one of :data:`turbulence.MODELS`."""
+    names = [t.strip() for t in text.split(',') if t.strip()]
+    bad = [n for n in names if n not in tm.MODELS]
+    if not names or bad or len(set(names)) < len(names):
+        raise argparse.ArgumentTypeError(f'{text!r}: distinct models among {", ".join(tm.MODELS)}')
+    return names
 
 
 def _progress(every: int = 250):
@@ -210,7 +222,8 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
                'c_d': rep['fitted_discharge_coefficient'],
                'converged': rep['converged'], 'iterations': rep['iterations'], 'seconds': res.seconds,
                'force_change': res.to_dict()['force_change'], 'residuals': res.residuals,
-               'turbulence_range': res.to_dict().get('turbulence_range')}
+               'turbulence_range': res.to_dict().get('turbulence_range'),
+               'eddy_viscosity_ratio': res.eddy_viscosity_ratio}
         if not row['converged']:
             row['reason'] = not_converged_reason(res)
         rows.append(row)
@@ -221,13 +234,36 @@ def table2(cells: int, processes: int, bearing: Bearing, work: Path, max_iterati
             'seconds': time.perf_counter() - t0, 'processes': processes}
 
 
+def compare_models(tables: dict[str, dict]) -> dict:
+    """The curtain's C_d per Table 2 case and turbulence model (``tables``: each
+    model's :func:`table2`), the converged models' spread per case and over all, and
+    the largest nu_t / nu each model puts in the film and at the curtain."""
+    cases = []
+    first = next(iter(tables.values()))
+    for i, row in enumerate(first['rows']):
+        by = {m: t['rows'][i] for m, t in tables.items()}
+        good = [r['c_d'] for r in by.values() if r['converged'] and r['c_d'] is not None]
+        cases.append({'speed_rpm': row['speed_rpm'], 'pressure_bar': row['pressure_bar'],
+                      'c_d': {m: r['c_d'] for m, r in by.items()},
+                      'converged': {m: r['converged'] for m, r in by.items()},
+                      'spread': [min(good), max(good)] if good else None})
+    good = [c for case in cases for c in ([] if case['spread'] is None else case['spread'])]
+    eddy = {m: {region: max((r['eddy_viscosity_ratio'] or {}).get(region, {}).get('max', 0.0) for r in t['rows'])
+                for region in ('film', 'curtain')} for m, t in tables.items() if m != 'laminar'}
+    return {'cases': cases, 'discharge_coefficient_spread': [min(good), max(good)] if good else None,
+            'eddy_viscosity_ratio_max': eddy}
+
+
 def cmd_table2(a) -> int:
     bearing = Bearing.from_file(a.bearing)
-    if a.work:
-        out = table2(a.cells, a.processes, bearing, Path(a.work), a.max_iterations, a.turbulence)
-    else:
-        with tempfile.TemporaryDirectory(prefix='hgb-cfd-') as tmp:
-            out = table2(a.cells, a.processes, bearing, Path(tmp), a.max_iterations, a.turbulence)
+    tables = {}
+    with contextlib.nullcontext(a.work) if a.work else tempfile.TemporaryDirectory(prefix='hgb-cfd-') as root:
+        for model in a.turbulence:
+            work = Path(root, model) if len(a.turbulence) > 1 else Path(root)
+            tables[model] = table2(a.cells, a.processes, bearing, work, a.max_iterations, model)
+    if len(tables) > 1:
+        return _table2_comparison(a, tables)
+    out = tables[a.turbulence[0]]
     if a.json:
         print(json.dumps({**out, 'inputs': _inputs(a)}, indent=2))
     else:
@@ -249,6 +285,35 @@ def cmd_table2(a) -> int:
         if not r['converged'] and not a.json:
             print(f'{r["pressure_bar"]} bar, {r["speed_rpm"]} rpm not converged: {r["reason"]}', file=sys.stderr)
     return 0 if all(r['converged'] for r in out['rows']) else 1
+
+
+def _table2_comparison(a, tables: dict) -> int:
+    cmp = compare_models(tables)
+    ok = all(r['converged'] for t in tables.values() for r in t['rows'])
+    if a.json:
+        print(json.dumps({'models': list(tables), 'tables': tables, **cmp, 'inputs': _inputs(a)}, indent=2))
+        return 0 if ok else 1
+    print(f'Curtain discharge coefficient matching each model\'s CFD flow ({first_cells(tables)} cells; '
+          '* not converged)')
+    print(f'{"case":>17} ' + ' '.join(f'{m:>12}' for m in tables) + f' {"spread":>13}')
+    for c in cmp['cases']:
+        cells = ' '.join(_cd_cell(c['c_d'][m], c['converged'][m]) for m in tables)
+        sp = '-' if c['spread'] is None else f'{c["spread"][0]:.3f}-{c["spread"][1]:.3f}'
+        print(f'{c["pressure_bar"]:>4} bar {c["speed_rpm"]:>6} rpm {cells} {sp:>13}')
+    if cmp['discharge_coefficient_spread']:
+        lo, hi = cmp['discharge_coefficient_spread']
+        print(f'C_d over the converged models and cases: {lo:.3f} .. {hi:.3f}')
+    for m, e in cmp['eddy_viscosity_ratio_max'].items():
+        print(f'{m}: nu_t/nu at most {e["film"]:.3g} in the film, {e["curtain"]:.3g} at the curtain')
+    return 0 if ok else 1
+
+
+def _cd_cell(cd, converged: bool) -> str:
+    return ('-' if cd is None else f'{cd:.3f}').rjust(11) + (' ' if converged else '*')
+
+
+def first_cells(tables: dict) -> int:
+    return next(iter(tables.values()))['cells']
 
 
 def _inputs(a) -> dict:

@@ -81,6 +81,9 @@ class RunResult:
     turbulence_bounded: bool = True
     #: y+ of the first cells per wall patch, {patch: [min, mean, max]} (RAS runs)
     y_plus: dict = field(default_factory=dict)
+    #: nu_t / nu in the film, at the curtain and in the bore, {region: {max, mean}}
+    #: (RAS runs; turbulence.gap_eddy_viscosity)
+    eddy_viscosity_ratio: dict = field(default_factory=dict)
 
     # force_change: relative change of the journal force over the last tenth of the
     # iterations (a run stopped at the cap can still be stationary in what it reports)
@@ -197,16 +200,18 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
         if latest is not None and (latest / v).exists():
             x = internal_field(latest / v)
             t_fields[v] = [float(x.min()), float(x.max())]
-            bounded = bounded and bool(np.all(np.isfinite(x)) and x.min() > 0)
+            if v in tm.bounded_variables(spec.turbulence):
+                bounded = bounded and bool(np.all(np.isfinite(x)) and x.min() > 0)
         else:
             bounded = False
     converged = converged and bounded
     y_plus = _y_plus(case, env) if turbulent and rc == 0 else {}
+    eddy = _eddy_viscosity(case, latest, spec, env) if turbulent and rc == 0 and latest is not None else {}
     result = RunResult(force_change=force_change(case), converged=converged, iterations=iterations, seconds=time.perf_counter() - t0,
                        residuals=residuals, cells=spec.counts.cells, processes=processes, mesh_warnings=warnings,
                        temperature_range=t_range, temperature_limited=limited, failed=failed,
                        turbulence=spec.turbulence, turbulence_range=t_fields, turbulence_bounded=bounded,
-                       y_plus=y_plus)
+                       y_plus=y_plus, eddy_viscosity_ratio=eddy)
     (case / 'run.json').write_text(json.dumps(result.to_dict(), indent=2) + '\n')
     return result
 
@@ -223,6 +228,20 @@ def _y_plus(case: Path, env: dict) -> dict:
         return {}
     return {m.group(1): [float(m.group(2)), float(m.group(4)), float(m.group(3))]
             for m in _YPLUS.finditer((case / 'log.yPlus').read_text())}
+
+
+def _eddy_viscosity(case: Path, latest: Path, spec, env: dict) -> dict:
+    """nu_t / nu per region of the latest time (:func:`turbulence.gap_eddy_viscosity`),
+    from OpenFOAM's cell centres and volumes; empty if they cannot be had (a
+    diagnostic, as y+)."""
+    try:
+        for func in ('writeCellCentres', 'writeCellVolumes'):
+            _tool(case, ['postProcess', '-func', func, '-latestTime'], f'log.{func}', env)
+        f = {n: internal_field(latest / n) for n in ('nut', 'rho', 'Cx', 'Cy', 'Cz', 'V')}
+    except (RunError, OSError):
+        return {}
+    return tm.gap_eddy_viscosity(f['nut'], f['rho'], spec.viscosity, f['Cy'], np.hypot(f['Cx'], f['Cz']), f['V'],
+                                 spec.film_thickness, spec.orifice_diameter / 2)
 
 
 #: Iterations of laminar flow a RAS run starts from (see run_case).

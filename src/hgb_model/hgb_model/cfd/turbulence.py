@@ -14,7 +14,14 @@ epsilon~ = 0) would resolve the sublayer in full, but its steady SIMPLE does not
 converge here: on the default mesh it froze at residuals of 4e-6 (Ux) from iteration
 5000 on, on 1550 cells it oscillated at 1e-4 (Uy), where ``kEpsilon`` meets Table 1's
 targets in 2000-2500 iterations (docs/cfd.md).  ``realizableKE``, ``RNGkEpsilon`` and
-``kOmegaSST`` (which resolves the wall with omega) are offered for comparison.
+``kOmegaSST`` (which resolves the wall with omega) are offered for comparison, and
+``kOmegaSSTLM``, Langtry and Menter's transition model on k-omega SST (intermittency
+and the transition onset's momentum-thickness Reynolds number as two more fields): the
+curtain's gap Reynolds number, 500-1600, is laminar to transitional.
+
+How much eddy viscosity a model puts inside the film (``gap_eddy_viscosity``): the
+ratio nu_t / nu of the converged cells in the film and at the curtain (within two
+orifice radii of its axis), against the bore's.
 
 Inlet turbulence (the bore, where the gas enters from the supply): intensity
 ``I = 0.16 Re^(-1/8)`` of fully developed pipe flow, 5 % at the bore's Re ~ 7700,
@@ -23,6 +30,8 @@ and the mixing length 0.07 d of a pipe of the orifice's diameter d.
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from .foam import Raw
 
@@ -33,10 +42,17 @@ MODELS = {'laminar': None,
           'kEpsilon': {'low_re': False, 'second': 'epsilon'},
           'realizableKE': {'low_re': False, 'second': 'epsilon'},
           'RNGkEpsilon': {'low_re': False, 'second': 'epsilon'},
-          'kOmegaSST': {'low_re': True, 'second': 'omega'}}
+          'kOmegaSST': {'low_re': True, 'second': 'omega'},
+          'kOmegaSSTLM': {'low_re': True, 'second': 'omega', 'transition': True}}
 DEFAULT = 'kEpsilon'
-#: The paper's Table 1 relaxation factors of the turbulence equations (omega as epsilon).
-RELAXATION = {'k': 0.5, 'epsilon': 0.7, 'omega': 0.7}
+#: The paper's Table 1 relaxation factors of the turbulence equations (omega as epsilon;
+#: the transition model's two fields, which Table 1 does not have, as omega).
+RELAXATION = {'k': 0.5, 'epsilon': 0.7, 'omega': 0.7, 'ReThetat': 0.7, 'gammaInt': 0.7}
+#: The transition fields at the inlet: intermittency 1 (the supply's flow is turbulent)
+#: and Re_theta_t from the inlet's intensity by Langtry and Menter's correlation.
+INLET_INTERMITTENCY = 1.0
+#: The curtain: film cells within this many orifice radii of the orifice's axis.
+CURTAIN_RADII = 2.0
 #: Inlet turbulence: intensity of fully developed pipe flow at the bore's Reynolds
 #: number (``inlet_intensity``) and the mixing length as a fraction of the bore's diameter.
 MIXING_LENGTH_FACTOR = 0.07
@@ -49,6 +65,36 @@ def check(model: str) -> str:
         from .mesh import CaseError
         raise CaseError(f'--turbulence {model!r}: one of {", ".join(MODELS)}')
     return model
+
+
+def transition_reynolds(intensity: float) -> float:
+    """Langtry and Menter's (2009) free-stream correlation of the transition onset's
+    momentum-thickness Reynolds number with the turbulence intensity (a fraction),
+    at zero pressure gradient: 1173.51 - 589.428 Tu + 0.2196 / Tu^2 for Tu <= 1.3 %,
+    331.5 (Tu - 0.5658)^-0.671 above (Tu in %)."""
+    tu = max(100.0 * intensity, 0.027)
+    if tu <= 1.3:
+        return 1173.51 - 589.428 * tu + 0.2196 / tu ** 2
+    return 331.50 * (tu - 0.5658) ** -0.671
+
+
+def gap_eddy_viscosity(nut, rho, viscosity: float, y, r, volume, film_thickness: float, orifice_radius: float
+                       ) -> dict:
+    """nu_t / nu of the cells (kinematic eddy viscosity ``nut`` m^2/s, density ``rho``
+    kg/m^3, dynamic viscosity ``viscosity`` Pa s; cell centres' height ``y`` above the
+    journal and distance ``r`` from the orifice's axis, m; cell volumes m^3), per
+    region: ``film`` (y below the film thickness), ``curtain`` (the film within
+    :data:`CURTAIN_RADII` orifice radii of the axis) and ``bore``; each
+    ``{max, mean, cells}`` (the mean weighted by volume)."""
+    ratio = np.asarray(nut) * np.asarray(rho) / viscosity
+    film = np.asarray(y) < film_thickness
+    regions = {'film': film, 'curtain': film & (np.asarray(r) < CURTAIN_RADII * orifice_radius), 'bore': ~film}
+    out = {}
+    for name, m in regions.items():
+        if m.any():
+            out[name] = {'max': float(ratio[m].max()), 'mean': float(np.average(ratio[m], weights=np.asarray(volume)[m])),
+                         'cells': int(m.sum())}
+    return out
 
 
 def inlet_intensity(reynolds_bore: float) -> float:
@@ -108,6 +154,13 @@ def fields(model: str, diameter: float, reynolds_bore: float, velocity_scale: fl
         'inlet': {'type': 'calculated', 'value': Raw('uniform 0')},
         'outlet': {'type': 'calculated', 'value': Raw('uniform 0')},
         'fixedWall': at_wall, 'movingWall': at_wall, **cyc})
+    if info.get('transition'):
+        for name, value in (('ReThetat', transition_reynolds(I)), ('gammaInt', INLET_INTERMITTENCY)):
+            v = Raw(f'uniform {value:.6g}')
+            out[f'0/{name}'] = field(name, 'volScalarField', '[0 0 0 0 0 0 0]', f'uniform {value:.6g}', {
+                'inlet': {'type': 'fixedValue', 'value': v},
+                'outlet': {'type': 'inletOutlet', 'inletValue': v, 'value': v},
+                'fixedWall': {'type': 'zeroGradient'}, 'movingWall': {'type': 'zeroGradient'}, **cyc})
     return out
 
 
@@ -123,4 +176,12 @@ def _patches(inlet_type: str, length: float, value: float, walls: dict, cyc: dic
 def variables(model: str) -> list[str]:
     """The turbulence fields the solver solves for (residual targets apply to them)."""
     info = MODELS[model]
-    return [] if info is None else ['k', info['second']]
+    if info is None:
+        return []
+    return ['k', info['second']] + (['ReThetat', 'gammaInt'] if info.get('transition') else [])
+
+
+def bounded_variables(model: str) -> list[str]:
+    """The fields that must be positive everywhere in a RAS solution (k and epsilon or
+    omega; the intermittency may reach 0)."""
+    return variables(model)[:2]
