@@ -71,11 +71,39 @@ def test_measured_mode_rule():
     assert measured_mode(pair, 104.0, 'backward') is pair[1]
     assert measured_mode(pair, 250.0, 'forward') is pair[2]          # mappings too (the campaign report's rows)
     assert measured_mode(pair[:1], 114.0, 'backward') is pair[0]     # none of that whirl: any
-    assert MEASURED_MODES == ('nearest', 'forward', 'backward')
+    assert MEASURED_MODES == ('nearest', 'forward', 'backward', 'vertical')
     with pytest.raises(ValueError, match='unknown measured-mode rule'):
         measured_mode(pair, 114.0, 'middle')
     with pytest.raises(ValueError, match='no mode'):
         measured_mode([], 114.0)
+
+
+def test_vertical_rule_takes_the_lowest_vertically_polarised_mode_whatever_was_measured():
+    """The vertical rule reads the orbits, not the measured number: the lowest mode
+    with |v| >= |u|; none such: the most vertical; a mode without a shape: an error."""
+    pair = [SimpleNamespace(frequency_hz=103.3, whirl='forward', vertical_ratio=0.15),
+            SimpleNamespace(frequency_hz=114.2, whirl='backward', vertical_ratio=8.0),
+            SimpleNamespace(frequency_hz=290.0, whirl='forward', vertical_ratio=3.0)]
+    for measured in (100.0, 114.0, 290.0):
+        assert measured_mode(pair, measured, 'vertical') is pair[1]
+    flat = [SimpleNamespace(frequency_hz=f, whirl='forward', vertical_ratio=r) for f, r in ((100.0, 0.2), (120.0, 0.9))]
+    assert measured_mode(flat, 100.0, 'vertical') is flat[1]
+    with pytest.raises(ValueError, match='vertical_ratio'):
+        measured_mode([{'frequency_hz': 100.0, 'whirl': 'forward'}], 100.0, 'vertical')
+
+
+def test_the_rig_models_vertical_mode_is_the_vertically_fed_pairs():
+    """On the shipped model with the vertical pair fed at 400 kPa, 4000 rpm, the
+    vertical rule's mode has |v|/|u| well above 1 (the review measured 6-13) and is one
+    of the first bending pair (below 200 Hz)."""
+    from hgb_model.studies import base_inputs, build
+    bearing, data, source = base_inputs(None, None)
+    model, _ = build({}, bearing, data, source, (36, 12), None, 'vertical@400000')
+    ms = model.modes(4000.0, 3)
+    m = measured_mode(ms, 0.0, 'vertical')
+    assert m.vertical_ratio > 3.0 and m.frequency_hz < 200.0
+    other = min((q for q in ms if q is not m), key=lambda q: abs(q.frequency_hz - m.frequency_hz))
+    assert other.vertical_ratio < 1.0
 
 
 def test_broyden_jacobian_is_exact_on_a_linear_model_and_finds_a_known_minimum():

@@ -52,8 +52,12 @@ def whirl(u: ArrayLike, v: ArrayLike) -> str:
 
 #: Which member of a split pair a measured natural frequency stands for, when the
 #: measurement gives one number and no whirl (the paper's Tables 3-4): the mode
-#: nearest it in frequency of either whirl, or of the named whirl.
-MEASURED_MODES = ('nearest', 'forward', 'backward')
+#: nearest it in frequency of either whirl, or of the named whirl; or, by the
+#: probes' and the feed's orientation alone (not by the measured number), ``vertical``:
+#: the lowest mode whose orbit is vertically polarised (``vertical_ratio``, the norm of
+#: its y amplitudes over its x amplitudes, at least 1; else the most vertical one):
+#: the mode the vertical probes and the vertical feed pair see.
+MEASURED_MODES = ('nearest', 'forward', 'backward', 'vertical')
 #: The default rule (docs/fidelity.md says why): it assumes nothing of the rig's
 #: probes and method, which the paper does not describe.
 DEFAULT_MEASURED_MODE = 'nearest'
@@ -61,7 +65,8 @@ DEFAULT_MEASURED_MODE = 'nearest'
 
 def measured_mode(candidates, frequency_hz: float, rule: str = DEFAULT_MEASURED_MODE):
     """The candidate (anything with ``frequency_hz`` and ``whirl``, 'forward' or
-    'backward', as attributes or keys) a measured frequency stands for under ``rule`` (:data:`MEASURED_MODES`):
+    'backward', as attributes or keys; ``vertical_ratio`` for the vertical rule) a
+    measured frequency stands for under ``rule`` (:data:`MEASURED_MODES`):
     the nearest in frequency, among the rule's whirl when any candidate has it.
     ValueError for an unknown rule or no candidates.  The one rule of the calibration,
     ``hgb-model report``, the campaign report and model_node's comparison (an
@@ -73,6 +78,15 @@ def measured_mode(candidates, frequency_hz: float, rule: str = DEFAULT_MEASURED_
         raise CoreError('no mode to compare the measurement with')
     def get(m, key):
         return m[key] if isinstance(m, dict) else getattr(m, key)
+    if rule == 'vertical':
+        try:
+            ratio = [float(get(m, 'vertical_ratio')) for m in pool]
+        except (KeyError, AttributeError):
+            raise CoreError('the vertical rule needs each mode\'s vertical_ratio (its shape)') from None
+        vertical = [m for m, r in zip(pool, ratio) if r >= 1.0]
+        if vertical:
+            return min(vertical, key=lambda m: get(m, 'frequency_hz'))
+        return pool[int(np.argmax(ratio))]
     if rule != 'nearest':
         pool = [m for m in pool if get(m, 'whirl') == rule] or pool
     return min(pool, key=lambda m: abs(get(m, 'frequency_hz') - frequency_hz))

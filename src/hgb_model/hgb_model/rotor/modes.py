@@ -40,10 +40,17 @@ class Mode(EigenvalueMode):
     #: right one v = [q; lambda q], q the mode's shape in those coordinates
     left: np.ndarray | None = None
 
+    @property
+    def vertical_ratio(self) -> float:
+        """The orbit's orientation: the norm of the y amplitudes over that of the x
+        amplitudes, all nodes (above 1: vertically polarised)."""
+        u, v = np.linalg.norm(self.shape[0::4]), np.linalg.norm(self.shape[1::4])
+        return float(v / u) if u > 0 else float('inf')
+
     def to_dict(self) -> dict:
         return {'frequency_hz': self.frequency_hz, 'damped_frequency_hz': self.damped_frequency_hz,
                 'damping_factor': self.damping_factor, 'whirl': self.whirl,
-                'real_part': self.eigenvalue.real}
+                'real_part': self.eigenvalue.real, 'vertical_ratio': self.vertical_ratio}
 
 
 def whirl_direction(shape: np.ndarray) -> str:
