@@ -16,6 +16,7 @@ A study file (YAML)::
     strategies: [a, b, c, d, e]
     speeds: 2000:40000:250       # the threshold's search range (its ends; scan + Brent)
     least_damping_at: 10000      # optional: each strategy's least damping factor at this speed (rpm)
+    observables: vertical        # optional: the model's 18 numbers of Tables 3-4 under this measured-mode rule
     bearing: FILE                # optional: the bearing file the values are applied to (default: the rig's)
     rotor: FILE                  # optional: the rotor file (default: the rig's)
 
@@ -58,11 +59,11 @@ from .calibration import bearing_data_with, bearing_with, calibrate, predict, re
 from .consistency import Sigma, chi_square, consistent, limit
 from .design import CATEGORICAL, DERIVED, MAX_POINTS, StudyError, apply, design_points, number
 from .report import conclusions
-from hgb_core.modal import DEFAULT_MEASURED_MODE
+from hgb_core.modal import DEFAULT_MEASURED_MODE, MEASURED_MODES
 
 STRATEGIES = ('a', 'b', 'c', 'd', 'e')
 FIELDS = {'grid', 'design', 'parameters', 'refit', 'strategies', 'speeds', 'least_damping_at', 'bearing', 'rotor',
-          'count'}
+          'count', 'observables'}
 #: A refit's screen: given up when no chi-square within SCREEN times the consistent
 #: limit has been seen in its first SCREEN_EVALUATIONS evaluations (the study's
 #: ``screened`` column; docs/fidelity.md measures what it loses)
@@ -87,6 +88,9 @@ class Study:
     rotor: str | None = None
     count: int = THRESHOLD_MODES
     spec: dict = field(default_factory=dict)
+    #: a measured-mode rule: each row carries the model's frequency and damping factor
+    #: at every point of Tables 3-4 under it (:func:`observable_columns`); None: not
+    observables: str | None = None
 
     @property
     def digest(self) -> str:
@@ -162,14 +166,20 @@ def load_study(path) -> Study:
                 Rotor.from_dict(r, 'rotor', gas_bearing=lambda s, f: (np.eye(2), np.eye(2)))
             except (BearingError, RotorError) as exc:
                 raise StudyError(f'{path}: {name} = {v if isinstance(v, str) else format(v, "g")}: {exc}') from None
+    observables = data.get('observables')
+    if observables is not None and observables not in MEASURED_MODES:
+        raise StudyError(f'{path}: observables names a measured-mode rule ({", ".join(MEASURED_MODES)}), '
+                         f'got {quote(observables)}')
     count = data.get('count', THRESHOLD_MODES)
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 20:
         raise StudyError(f'{path}: count must be an integer 1..20')
     spec = {'parameters': list(params), 'points': points, 'grid': grid, 'strategies': strategies,
             'speeds': [float(sp[0]), float(sp[-1])], 'refit': refit, 'least_damping_at': lda,
             'bearing': bearing_file, 'rotor': rotor_file, 'count': count}
+    if observables is not None:                  # (absent otherwise: earlier studies keep their digest)
+        spec['observables'] = observables
     return Study(list(map(str, params)), points, grid, list(strategies), (float(sp[0]), float(sp[-1])), list(refit),
-                 lda, bearing_file, rotor_file, count, spec)
+                 lda, bearing_file, rotor_file, count, spec, observables)
 
 
 def is_flag(column: str) -> bool:
@@ -177,9 +187,17 @@ def is_flag(column: str) -> bool:
     return column.startswith('conclusion_') or column in ('consistent', 'screened')
 
 
+def observable_columns(points) -> list[str]:
+    """The model's numbers of measured points (Tables 3-4): ``obs_f_P_V`` (Hz) then
+    ``obs_zeta_P_V``, P the feed pressure (Pa) and V the speed (rpm), in the points' order."""
+    keys = [f'{p["pressure_pa"]:.0f}_{p["speed_rpm"]:.0f}' for p in points]
+    return [f'obs_f_{k}' for k in keys] + [f'obs_zeta_{k}' for k in keys]
+
+
 def columns(study: Study) -> list[str]:
     """The results' columns, in order (the studies issue's results.parquet schema)."""
     return (['point'] + study.parameters + [f'refit.{n}' for n in study.refit]
+            + (observable_columns(read_points()) if study.observables else [])
             + ['freq_error_mean', 'zeta_error_mean', 'chi_square', 'consistent', 'screened']
             + [f'threshold_{s}_rpm' for s in study.strategies]
             + ([f'least_damping_{s}' for s in study.strategies] if study.least_damping_at is not None else [])
@@ -233,6 +251,10 @@ def _evaluate(study: Study, point: dict[str, float], screen: bool = True) -> dic
         r_data = rotor_data_with(values, r_data)
     pred = [(r['model_frequency_hz'], r['model_damping_factor']) for r in fit['points']] if study.refit else \
         predict(points, {}, bearing, r_data, source, study.grid, None, 'vertical', measured_mode=rule)
+    if study.observables:
+        obs = pred if study.observables == rule else \
+            predict(points, {}, bearing, r_data, source, study.grid, None, 'vertical', measured_mode=study.observables)
+        out.update(zip(observable_columns(points), [q[0] for q in obs] + [q[1] for q in obs]))
     out['freq_error_mean'] = float(np.mean([abs(q[0] / p['frequency_hz'] - 1) for p, q in zip(points, pred)]))
     out['zeta_error_mean'] = float(np.mean([abs(q[1] - p['damping_factor']) for p, q in zip(points, pred)]))
     out['chi_square'] = chi_square(points, [q[0] for q in pred], [q[1] for q in pred])
@@ -269,4 +291,4 @@ def row_files(study: Study, row: dict) -> tuple[dict, dict]:
     return bearing_data_with(refit, b), rotor_data_with(refit, r)
 
 
-__all__ = ['row_files', 'is_flag', 'MAX_POINTS', 'CATEGORICAL', 'Study', 'StudyError', 'load_study', 'design_points', 'apply', 'columns', 'evaluate']
+__all__ = ['observable_columns', 'row_files', 'is_flag', 'MAX_POINTS', 'CATEGORICAL', 'Study', 'StudyError', 'load_study', 'design_points', 'apply', 'columns', 'evaluate']
