@@ -13,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export COLCON_DEFAULTS_FILE := $(CURDIR)/$(WS)/colcon_defaults.yaml
 export MPLBACKEND ?= Agg
 
-.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck lint rig-check test-py312
+.PHONY: setup test demo build clean unit graph benchmark openfoam chromium typecheck lint rig-check test-py312 derived
 
 setup: $(STAMPS)/deps $(STAMPS)/pkgs $(STAMPS)/build openfoam chromium
 
@@ -128,6 +128,12 @@ demo: setup
 # NI-DAQmx).  It needs only the built workspace (`make build` here, colcon on the rig PC).
 rig-check:
 	source $(WS)/install/setup.bash && $(WS)/install/hgb_bringup/lib/hgb_bringup/rig_check $(RIG_CHECK_ARGS)
+
+# The shipped derived files (the fit, its draws, the conclusions study: hgb_model.derived) rebuilt
+# where stale: an input, the model's code or the file itself changed since it was made
+# (tests/test_derived.py fails naming them).  The study takes about 35 min on 2 cores.
+derived: setup
+	source $(BIN)/activate && hgb-model derived rebuild --workers 2
 
 benchmark: setup
 	source $(BIN)/activate && for b in benchmarks/bench_*.py; do python $$b || exit 1; done

@@ -16,6 +16,8 @@
   hgb-model study         a design study on Dask: many points of uncertain parameters, each refitted and judged
   hgb-model verdicts      the paper's conclusions judged over a study's consistent points
   hgb-model uncertainty   the thresholds' spread from the calibration's uncertainty (draws on Dask)
+  hgb-model posterior     Bayesian calibration to Tables 3-4 on a surrogate of a study: thresholds' and conclusions' probabilities
+  hgb-model derived       the shipped derived files (fit, draws, study): check they are current, rebuild
 
 SI units; pressures absolute (Pa); speeds in rpm; whirl frequencies in Hz.
 Bad input: a one-line error and exit code 2.
@@ -26,6 +28,7 @@ import argparse
 
 from hgb_core.cli_common import Parser, guarded, writable_dir, writable_file
 
+from . import derived
 from .film import cli as film_cli
 from .rotor import cli as rotor_cli
 from .studies import cli as studies_cli
@@ -35,7 +38,7 @@ OUTPUTS = {('schedule', 'out'): 'file', ('campbell', 'plot'): 'file', ('report',
            ('bearing-plot', 'out'): 'dir', ('calibrate', 'write'): 'dir', ('bearing', 'plot'): 'dir',
            ('modes', 'plot'): 'dir', ('unbalance', 'plot'): 'dir', ('static', 'plot'): 'dir', ('ucs', 'plot'): 'dir'}
 #: The subpackages whose cli modules define hgb-model's subcommands, in help order.
-PARTS = (film_cli, rotor_cli, studies_cli)
+PARTS = (film_cli, rotor_cli, studies_cli, derived)
 COMMANDS: dict = {}
 
 
