@@ -30,3 +30,17 @@ python3-pyarrow-pip:
   ubuntu:
     pip:
       packages: [pyarrow]
+python3-emcee-pip:
+  debian:
+    pip:
+      packages: [emcee]
+  ubuntu:
+    pip:
+      packages: [emcee]
+python3-arviz-pip:
+  debian:
+    pip:
+      packages: [arviz]
+  ubuntu:
+    pip:
+      packages: [arviz]

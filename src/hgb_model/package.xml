@@ -12,12 +12,15 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-arviz-pip</exec_depend>
   <exec_depend>python3-distributed-pip</exec_depend>
+  <exec_depend>python3-emcee-pip</exec_depend>
   <exec_depend version_gte="3.8">python3-matplotlib</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend version_gte="1.26">python3-numpy</exec_depend>
   <exec_depend>python3-pyarrow-pip</exec_depend>
   <exec_depend version_gte="1.11">python3-scipy</exec_depend>
+  <exec_depend>python3-sklearn</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

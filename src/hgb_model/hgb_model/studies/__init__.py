@@ -24,14 +24,19 @@ from .design import apply
 from .jacobian import BroydenJacobian
 from .optimize import Objective, Optimum, optimize, schedule
 from .report import conclusions, write_report
-from .study import Study, StudyError, design_points, evaluate, load_study, row_files
+from .posterior import PRIORS, SIGMA_ZETA, Likelihood, Posterior, Prior
+from .posterior_run import PosteriorError, read_study_dir, run_posterior, sample as sample_posterior, surrogate_of
+from .surrogate import STABLE_MARGIN, Surrogate, train as train_surrogate
+from .study import Study, StudyError, design_points, evaluate, load_study, observable_columns, row_files
 from .engine import IDENTITY, ONE_THREAD, read_results, results_identity, run_study
 from .verdicts import MEASUREMENTS, Measurement, measurement_effect, summarize, wilson
-from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor
+from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor, write_ratios
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
            'predict', 'read_points', 'write_calibrated', 'Objective', 'Optimum', 'optimize', 'schedule',
            'conclusions', 'write_report', 'Study', 'StudyError', 'design_points', 'evaluate', 'load_study',
            'read_results', 'results_identity', 'IDENTITY', 'run_study', 'run_uncertainty', 'parameter_samples',
            'threshold_factor', 'bearing_data_with', 'rotor_data_with', 'SCALE', 'Sigma', 'chi_square', 'consistent',
-           'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'row_files']
+           'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'row_files', 'write_ratios', 'observable_columns',
+           'PRIORS', 'SIGMA_ZETA', 'Likelihood', 'Posterior', 'Prior', 'PosteriorError', 'run_posterior', 'Surrogate', 'read_study_dir', 'sample_posterior', 'surrogate_of', 'STABLE_MARGIN',
+           'train_surrogate']

@@ -13,6 +13,7 @@ from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args,
 from hgb_model.rotor import THRESHOLD_SPEEDS
 
 from . import calibration as cal
+from .cli_posterior import add_posterior_command, cmd_posterior
 from .consistency import Sigma
 from .optimize import Objective, optimize, schedule
 from .report import write_report
@@ -59,6 +60,7 @@ def add_commands(sub) -> None:
     k.add_argument('--json', action='store_true')
 
     _add_optimize_commands(sub)
+    add_posterior_command(sub)
     st = sub.add_parser('study', help='a design study of the model on Dask (a study file: docs in '
                                       'hgb_model.studies.study)')
     st.add_argument('study_file', metavar='STUDY.yaml')
@@ -356,4 +358,4 @@ def cmd_uncertainty(a) -> int:
 
 
 COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule, 'study': cmd_study,
-            'uncertainty': cmd_uncertainty, 'verdicts': cmd_verdicts}
+            'uncertainty': cmd_uncertainty, 'verdicts': cmd_verdicts, 'posterior': cmd_posterior}

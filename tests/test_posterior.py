@@ -1,0 +1,165 @@
+"""The posterior (hgb-model posterior, hgb_model.studies.posterior): its likelihood
+against scipy's multivariate normal, its surrogate's fast prediction against
+scikit-learn's own, its priors against scipy's densities, and the whole command on a
+synthetic study whose "full model" is a known function, with a truth the intervals
+must hold."""
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+from scipy.stats import qmc
+
+from hgb_model.cli import main as model_main
+from hgb_model.studies import PRIORS, SIGMA_ZETA, Likelihood, Prior, frequency_scatter, observable_columns, read_points
+from hgb_model.studies import train_surrogate
+
+NAMES = list(PRIORS)
+
+
+class _Stub:
+    """A surrogate that predicts fixed means and standard deviations."""
+
+    def __init__(self, mean, err):
+        self.mean, self.err = np.atleast_2d(mean), np.asarray(err)
+
+    def predict(self, U, names, std=True):
+        return np.repeat(self.mean, len(U), 0), None
+
+    def error(self, names):
+        return self.err
+
+
+def test_likelihood_is_the_normal_density_with_the_discrepancy_integrated_out():
+    """log p(y | theta, psi) against scipy's multivariate normal with the covariance built
+    here by hand: measurement variances (0.51 Hz from the table's second differences,
+    the rounding's 0.0029), the surrogate's variance and the discrepancy's squared-
+    exponential blocks over pressure and speed, frequency and damping apart; the
+    surrogate's held-out error in each number's variance."""
+    points = read_points()
+    rng = np.random.default_rng(3)
+    mean = np.r_[[p['frequency_hz'] for p in points], [p['damping_factor'] for p in points]] + rng.normal(0, 0.5, 18)
+    std = np.abs(rng.normal(0, 0.2, 18))
+    like = Likelihood(_Stub(mean, std), points, observable_columns(points))
+    psi = np.array([[1.3, 0.004, 3e5, 3500.0]])
+    y = np.r_[[p['frequency_hz'] for p in points], [p['damping_factor'] for p in points]]
+    P = np.array([p['pressure_pa'] for p in points])
+    V = np.array([p['speed_rpm'] for p in points])
+    k = np.exp(-0.5 * (P[:, None] - P) ** 2 / 3e5 ** 2 - 0.5 * (V[:, None] - V) ** 2 / 3500.0 ** 2)
+    cov = np.zeros((18, 18))
+    cov[:9, :9] = 1.3 ** 2 * k
+    cov[9:, 9:] = 0.004 ** 2 * k
+    sigma_f = frequency_scatter(points)
+    cov += np.diag(np.r_[np.full(9, sigma_f ** 2), np.full(9, SIGMA_ZETA ** 2)] + std ** 2)
+    expected = stats.multivariate_normal(mean, cov).logpdf(y) + 0.5 * 18 * math.log(2 * math.pi)
+    assert like(np.zeros((1, 9)), psi)[0] == pytest.approx(expected, abs=1e-6)
+    assert SIGMA_ZETA == pytest.approx(0.0029, abs=1e-4)
+    assert sigma_f == pytest.approx(0.51, abs=0.01)          # the table's second differences (docs/fidelity.md)
+
+
+def test_priors_are_the_stated_densities_and_zero_outside_their_support():
+    p = Prior('lognormal', 100.0, 5000.0, 1000.0, 0.7, log=True)
+    x = np.array([300.0, 1000.0, 2500.0])
+    ref = stats.norm(math.log(1000.0), 0.7).logpdf(np.log(x))        # normal in the log, the sampler's coordinate
+    assert np.allclose(p.log_density(x) - p.log_density(x)[1], ref - ref[1])
+    assert np.all(np.isneginf(p.log_density(np.array([50.0, 6000.0]))))
+    n = Prior('normal', 18e-6, 32e-6, 24e-6, 3e-6)
+    assert n.log_density(np.array([27e-6]))[0] - n.log_density(np.array([24e-6]))[0] == pytest.approx(-0.5)
+    assert set(PRIORS) >= {'clearance', 'discharge_coefficient', 'rotor.ball_damping'}
+    assert all(p.basis for p in PRIORS.values())
+
+
+def _bounds(name):
+    p = PRIORS[name]
+    return (math.log(p.lo), math.log(p.hi)) if p.log else (p.lo, p.hi)
+
+
+def _physical(U):
+    X = np.empty_like(U)
+    for j, n in enumerate(NAMES):
+        lo, hi = _bounds(n)
+        v = lo + U[:, j] * (hi - lo)
+        X[:, j] = np.exp(v) if PRIORS[n].log else v
+    return X
+
+
+def _toy(U, points):
+    """The synthetic model: frequencies and damping factors and thresholds, smooth in the
+    inputs' unit coordinates (d stable everywhere)."""
+    P = np.array([p['pressure_pa'] for p in points]) / 1e5
+    V = np.array([p['speed_rpm'] for p in points]) / 1e3
+    f = 100 + 20 * U[:, [0]] + 10 * U[:, [2]] + 3 * P[None] + 0.5 * V[None] + U[:, [8]] * P[None]
+    z = 0.02 + 0.05 * U[:, [3]] + 0.03 * U[:, [0]] * (8 - P[None]) / 4 + 0.001 * V[None]
+    thr = np.c_[10000 + 8000 * U[:, 0] + 3000 * U[:, 3], 15000 + 5000 * U[:, 2], 14000 + 9000 * U[:, 8],
+                np.full(len(U), np.nan), 20000 + 15000 * U[:, 3]]
+    return f, z, thr
+
+
+@pytest.fixture(scope='module')
+def toy_study(tmp_path_factory):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    points = read_points()
+    U = qmc.Sobol(len(NAMES), seed=3).random(128)
+    f, z, thr = _toy(U, points)
+    cols = {'point': np.arange(len(U)), **{n: _physical(U)[:, j] for j, n in enumerate(NAMES)}}
+    obs = observable_columns(points)
+    cols.update({c: f[:, k] for k, c in enumerate(obs[:9])})
+    cols.update({c: z[:, k] for k, c in enumerate(obs[9:])})
+    cols.update({f'threshold_{s}_rpm': thr[:, k] for k, s in enumerate('abcde')})
+    cols['status'] = ['ok'] * len(U)
+    d = tmp_path_factory.mktemp('toy_study')
+    pq.write_table(pa.table(cols), d / 'results.parquet')
+    (d / 'study.json').write_text(json.dumps({'digest': 'toy', 'spec': {
+        'parameters': NAMES, 'observables': 'vertical', 'refit': [], 'strategies': list('abcde'),
+        'speeds': [2000.0, 40000.0], 'grid': [48, 16]}}))
+    return d
+
+
+def test_the_fast_prediction_is_scikit_learns(toy_study):
+    from hgb_model.studies import read_results
+    rows = read_results(toy_study / 'results.parquet')
+    sur = train_surrogate(rows, NAMES, ['obs_f_400000_2000', 'threshold_a_rpm'],
+                          {n for n, p in PRIORS.items() if p.log}, 40000.0, restarts=0)
+    U = np.random.default_rng(1).random((20, len(NAMES)))
+    mean, std = sur.predict(U)
+    for k, name in enumerate(sur.outputs):
+        m, s = sur.models[name].predict(U, return_std=True)
+        # the standard deviation to the last digits the variance's cancellation leaves (const - k^T K^-1 k)
+        assert np.allclose(mean[:, k], m, rtol=1e-9, atol=1e-7) and np.allclose(std[:, k], s, rtol=1e-3, atol=1e-9)
+    assert sur.rmse['obs_f_400000_2000'] < 0.05           # Hz, held out: the toy is smooth
+    assert 0.0 <= sur.coverage['threshold_a_rpm'] <= 1.0
+
+
+def test_posterior_of_a_known_truth_holds_it_and_says_when_it_has_not_converged(toy_study, tmp_path):
+    """Data made from the toy at a truth with the stated noise: every threshold's 90 %
+    interval holds the truth's, the clearance's too; a run too short for R-hat 1.01 and
+    an ESS of 400 exits 1 naming the parameters that failed."""
+    points = read_points()
+    truth = np.array([[0.5, 0.5, 0.4, 0.5, 0.5, 0.5, 0.5, 0.5, 0.6]])
+    f, z, thr = _toy(truth, points)
+    rng = np.random.default_rng(5)
+    table = tmp_path / 'measured.csv'
+    table.write_text('pressure_pa,speed_rpm,frequency_hz,damping_factor\n' + ''.join(
+        f'{p["pressure_pa"]:.0f},{p["speed_rpm"]:.0f},{f[0, k] + rng.normal(0, 0.5):.4f},'
+        f'{z[0, k] + rng.normal(0, SIGMA_ZETA):.5f}\n' for k, p in enumerate(points)))
+    out = tmp_path / 'post'
+    rc = model_main(['posterior', str(toy_study), '--out', str(out), '--burn', '300', '--steps', '600',
+                     '--check', '0', '--refine', '0', '--gp-restarts', '0', '--table', str(table), '--json'])
+    s = json.loads((out / 'summary.json').read_text())
+    assert (out / 'draws.parquet').exists()
+    for k, st in enumerate('abcde'):
+        q = s['thresholds'][st]
+        if np.isnan(thr[0, k]):
+            assert q['p_stable'] > 0.99 and q['p50'] is None
+        else:
+            assert q['p05'] <= thr[0, k] <= q['p95'], (st, q, thr[0, k])
+    c = s['parameters']['clearance']
+    assert c['p05'] <= 25e-6 <= c['p95']
+    for name, v in s['conclusions'].items():
+        assert 0 <= v['interval'][0] <= v['p'] <= v['interval'][1] <= 1
+    d = s['diagnostics']
+    assert rc == (0 if d['passed'] else 1)
+    if not d['passed']:
+        assert d['failed'] and all(('R-hat of' in f) or ('bulk ESS of' in f) for f in d['failed'])
