@@ -108,7 +108,12 @@ def toy_study(tmp_path_factory):
     cols.update({c: f[:, k] for k, c in enumerate(obs[:9])})
     cols.update({c: z[:, k] for k, c in enumerate(obs[9:])})
     cols.update({f'threshold_{s}_rpm': thr[:, k] for k, s in enumerate('abcde')})
-    cols['status'] = ['ok'] * len(U)
+    # where the clearance is the smallest tenth the bearing "cannot carry the rotor"
+    carried = U[:, 0] >= 0.1
+    for c in obs + [f'threshold_{s}_rpm' for s in 'abcde']:
+        cols[c] = np.where(carried, cols[c], np.nan)
+    cols['status'] = ['ok' if c else "BearingError: 'no equilibrium found inside the clearance: the load is too "
+                      "large'" for c in carried]
     d = tmp_path_factory.mktemp('toy_study')
     pq.write_table(pa.table(cols), d / 'results.parquet')
     (d / 'study.json').write_text(json.dumps({'digest': 'toy', 'spec': {
@@ -130,6 +135,13 @@ def test_the_fast_prediction_is_scikit_learns(toy_study):
         assert np.allclose(mean[:, k], m, rtol=1e-9, atol=1e-7) and np.allclose(std[:, k], s, rtol=1e-3, atol=1e-9)
     assert sur.rmse['obs_f_400000_2000'] < 0.05           # Hz, held out: the toy is smooth
     assert 0.0 <= sur.coverage['threshold_a_rpm'] <= 1.0
+    # the points without an equilibrium: the classifier says "not carried" there, and the posterior's prior is 0
+    assert sur.infeasible == int(np.sum(qmc.Sobol(len(NAMES), seed=3).random(128)[:, 0] < 0.1))
+    grid = np.full((5, len(NAMES)), 0.5)
+    grid[:, 0] = [0.02, 0.05, 0.3, 0.6, 0.9]
+    physical = _physical(grid)
+    assert list(sur.feasible(sur.unit(physical))) == [False, False, True, True, True]
+    assert sur.feasible(np.zeros((0, len(NAMES)))).shape == (0,)
 
 
 def test_posterior_of_a_known_truth_holds_it_and_says_when_it_has_not_converged(toy_study, tmp_path):

@@ -49,10 +49,12 @@ class Surrogate:
 
     def feasible(self, U: np.ndarray) -> np.ndarray:
         """Where the bearing carries the rotor (the classifier's sign), at unit-cube points."""
-        U = np.atleast_2d(U)
-        if self.feasible_model is None:
+        U = np.atleast_2d(np.asarray(U, float))
+        if self.feasible_model is None or U.shape[0] == 0:
             return np.ones(U.shape[0], bool)
-        return self.feasible_model.predict(U) > 0
+        if 'feasible' not in self._fast:
+            self._fast['feasible'] = _fast(self.feasible_model)
+        return _fast_predict(self._fast['feasible'], U, False)[0] > 0
 
     def unit(self, X: np.ndarray) -> np.ndarray:
         """Physical inputs (n, d) to the unit cube of the training cloud."""
