@@ -70,6 +70,22 @@ def test_priors_are_the_stated_densities_and_zero_outside_their_support():
     assert all(p.basis for p in PRIORS.values())
 
 
+def test_history_matchings_cut_takes_only_what_no_measured_rig_could_be():
+    """A point whose numbers are the measured ones is plausible; one frequency 41 Hz off,
+    a growing (-0.06) or an overdamped (0.7) mode, or a number missing, is not; 39 Hz
+    off and -0.04 still are (the cut is far outside the likelihood, not inside it)."""
+    from hgb_model.studies import implausible
+    points = read_points()
+    obs = observable_columns(points)
+    row = dict(zip(obs, [p['frequency_hz'] for p in points] + [p['damping_factor'] for p in points]))
+    assert not implausible(row, points)
+    for col, value, expected in ((obs[4], points[4]['frequency_hz'] + 41.0, True),
+                                 (obs[4], points[4]['frequency_hz'] - 39.0, False),
+                                 (obs[12], -0.06, True), (obs[12], -0.04, False), (obs[12], 0.7, True),
+                                 (obs[0], math.nan, True)):
+        assert implausible({**row, col: value}, points) is expected, (col, value)
+
+
 def _bounds(name):
     p = PRIORS[name]
     return (math.log(p.lo), math.log(p.hi)) if p.log else (p.lo, p.hi)

@@ -233,13 +233,13 @@ def work_dir(name: str, fingerprint: str) -> Path:
     return d
 
 
-def _run_study(study_file: str, name: str, result: str, study_json: str | None = None):
-    """A rebuild that runs a study file on Dask in its resumable folder (:func:`work_dir`)
-    and copies its results (and study.json) into the repository."""
+def _run_study(study_file: str, name: str, result: str, code: tuple[str, ...], study_json: str | None = None):
+    """A rebuild that runs a study file on Dask in its resumable folder (:func:`work_dir`,
+    keyed by the fingerprint of ``code``) and copies its results (and study.json) into
+    the repository."""
     def rebuild(root: Path, workers: int | None) -> None:
         from .studies import load_study, run_study
-        entry = next(e for e in DERIVED if e.name == name)
-        work = work_dir(name, code_fingerprint(module_files(entry.code)))
+        work = work_dir(name, code_fingerprint(module_files(code)))
         summary = run_study(load_study(root / study_file), work, workers, None)
         (root / result).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(summary['results'], root / result)
@@ -249,12 +249,13 @@ def _run_study(study_file: str, name: str, result: str, study_json: str | None =
 
 
 def _posterior(root: Path, workers: int | None) -> None:
-    """hgb-model posterior on the training study (its full-model check on Dask); its
-    summary.json kept (the draws are not shipped: make derived writes them beside)."""
+    """hgb-model posterior on the training study (its sequential design and full-model
+    check on Dask): its summary.json shipped; the draws and the added points, not shipped,
+    kept in the cache folder (:func:`work_dir`)."""
     from .studies import run_posterior
-    with tempfile.TemporaryDirectory(prefix='hgb-derived-') as tmp:
-        run_posterior(root / TRAINING_DIR, tmp, workers, None)
-        shutil.copy(Path(tmp) / 'summary.json', root / POSTERIOR)
+    out = work_dir('posterior', code_fingerprint(module_files(POSTERIOR_CODE)))
+    run_posterior(root / TRAINING_DIR, out, workers, None)
+    shutil.copy(out / 'summary.json', root / POSTERIOR)
 
 
 RIG_FIT, RATIOS = f'{DATA}/rig_fit.json', f'{DATA}/rig_threshold_ratios.json'
@@ -264,13 +265,14 @@ TRAINING = f'{TRAINING_DIR}/results.parquet'
 POSTERIOR = 'docs/study/posterior_summary.json'
 POSTERIOR_CODE = ('hgb_model.studies.posterior', 'hgb_model.studies.posterior_run', 'hgb_model.studies.surrogate',
                   'hgb_model.studies.consistency', 'hgb_model.studies.report', 'hgb_model.studies.verdicts')
+#: The registry, in rebuild order (an input before what it feeds).  Not in it yet: the
+#: conclusions study (STUDY_RESULTS, 512 points, about 35 min on 2 quiet cores), whose
+#: rebuild did not finish this round.
 DERIVED = (
     Derived('rig_fit', RIG_FIT, (BEARING, ROTOR, TABLES), MODEL_CODE, _rig_fit, 3),
     Derived('rig_threshold_ratios', RATIOS, (RIG_FIT, BEARING, ROTOR), STUDY_CODE, _ratios, 6),
-    Derived('conclusions_study', STUDY_RESULTS, (STUDY_FILE, BEARING, ROTOR, TABLES), STUDY_CODE,
-            _run_study(STUDY_FILE, 'conclusions_study', STUDY_RESULTS), 35),
     Derived('posterior_training', TRAINING, (TRAINING_FILE, BEARING, ROTOR, TABLES), STUDY_CODE,
-            _run_study(TRAINING_FILE, 'posterior_training', TRAINING, f'{TRAINING_DIR}/study.json'), 25),
+            _run_study(TRAINING_FILE, 'posterior_training', TRAINING, STUDY_CODE, f'{TRAINING_DIR}/study.json'), 25),
     Derived('posterior', POSTERIOR, (TRAINING, f'{TRAINING_DIR}/study.json', TABLES), POSTERIOR_CODE, _posterior, 10),
 )
 

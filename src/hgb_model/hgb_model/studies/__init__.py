@@ -25,7 +25,7 @@ from .jacobian import BroydenJacobian
 from .optimize import Objective, Optimum, optimize, schedule
 from .report import conclusions, write_report
 from .posterior import PRIORS, SIGMA_ZETA, Likelihood, Posterior, Prior
-from .posterior_run import PosteriorError, read_study_dir, run_posterior, sample as sample_posterior, surrogate_of
+from .posterior_run import PosteriorError, implausible, read_study_dir, run_posterior, sample as sample_posterior, surrogate_of
 from .surrogate import STABLE_MARGIN, Surrogate, train as train_surrogate
 from .study import Study, StudyError, design_points, evaluate, load_study, observable_columns, row_files
 from .engine import IDENTITY, ONE_THREAD, read_results, results_identity, run_study
@@ -38,5 +38,5 @@ __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'c
            'read_results', 'results_identity', 'IDENTITY', 'run_study', 'run_uncertainty', 'parameter_samples',
            'threshold_factor', 'bearing_data_with', 'rotor_data_with', 'SCALE', 'Sigma', 'chi_square', 'consistent',
            'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'row_files', 'write_ratios', 'observable_columns',
-           'PRIORS', 'SIGMA_ZETA', 'Likelihood', 'Posterior', 'Prior', 'PosteriorError', 'run_posterior', 'Surrogate', 'read_study_dir', 'sample_posterior', 'surrogate_of', 'STABLE_MARGIN',
+           'PRIORS', 'SIGMA_ZETA', 'Likelihood', 'Posterior', 'Prior', 'PosteriorError', 'run_posterior', 'Surrogate', 'read_study_dir', 'implausible', 'sample_posterior', 'surrogate_of', 'STABLE_MARGIN',
            'train_surrogate']
