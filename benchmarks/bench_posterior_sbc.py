@@ -7,8 +7,9 @@ For each trial: a truth drawn from the prior (the inputs and the discrepancy's
 hyperparameters), Tables 3-4-like data made from it on the surrogate (its mean, its own
 error, the discrepancy and the measurement noise drawn), the posterior sampled as the
 command does (shorter chains: --burn, --steps), and whether each threshold's 5-95 %
-interval holds the truth's threshold (the surrogate's mean there; a truth stable to the
-range's top is held when the interval reaches "stable").  The surrogate is trained once
+interval holds the truth's threshold (the surrogate's there, its own error drawn as the
+posterior's draws carry it; a truth stable to the range's top is held when the interval
+reaches "stable").  The surrogate is trained once
 on the study and stands for the model here: this checks the inference (priors,
 likelihood, sampler), not the surrogate's error, which hgb-model posterior measures on
 held-out and posterior full-model points.  Trials on Dask, each seeded by its number.
@@ -59,9 +60,11 @@ def trial(path: str, seed: int, burn: int, steps: int) -> dict:
     chain, _ = sample_posterior(post, rng, walkers, burn, steps)
     flat = chain[::10].reshape(-1, post.ndim)
     thr = [f'threshold_{s}_rpm' for s in STRATEGIES]
-    m, _ = sur.predict(post.split(flat)[0], thr, std=False)
-    logt = m + sur.error(thr) * rng.standard_normal(m.shape)
-    t_true = sur.predict(U, thr, std=False)[0][0]
+    m, sd = sur.predict(post.split(flat)[0], thr)
+    logt = m + sd * rng.standard_normal(m.shape)
+    # the truth's thresholds: the surrogate's, with its own error drawn as the posterior carries it
+    mt, st = sur.predict(U, thr)
+    t_true = mt[0] + st[0] * rng.standard_normal(len(thr))
     out = {'seed': seed}
     for k, s in enumerate(STRATEGIES):
         stable = logt[:, k] >= math.log(top) - STABLE_MARGIN

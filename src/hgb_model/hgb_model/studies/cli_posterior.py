@@ -6,7 +6,7 @@ import json
 
 from hgb_core.cli_common import UsageError, end_progress, progress_line, writable_dir
 
-from .posterior_run import BURN, REFINE, STEPS
+from .posterior_run import BURN, CHECK, REFINE, STEPS
 
 
 def add_posterior_command(sub) -> None:
@@ -21,7 +21,7 @@ def add_posterior_command(sub) -> None:
     p.add_argument('--seed', type=int, default=1, metavar='S')
     p.add_argument('--steps', type=int, default=STEPS, metavar='N', help='sampler steps kept (default %(default)s)')
     p.add_argument('--burn', type=int, default=BURN, metavar='N', help='sampler steps dropped (default %(default)s)')
-    p.add_argument('--check', type=int, default=8, metavar='N',
+    p.add_argument('--check', type=int, default=CHECK, metavar='N',
                    help='posterior draws evaluated with the full model against the surrogate (default %(default)s)')
     p.add_argument('--refine', type=int, default=REFINE, metavar='N',
                    help='full-model points added at a first posterior\'s draws before the surrogate is retrained '

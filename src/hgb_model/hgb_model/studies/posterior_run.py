@@ -23,7 +23,7 @@ from .surrogate import STABLE_MARGIN, train
 from .verdicts import wilson
 
 #: The sampler's defaults: walkers per dimension, steps dropped, steps kept, every n-th kept draw.
-WALKERS_PER_DIM, BURN, STEPS, THIN = 4, 3000, 6000, 20
+WALKERS_PER_DIM, BURN, STEPS, THIN = 4, 6000, 24000, 40
 #: History matching's cut (:func:`implausible`): a model frequency this far (Hz) from a
 #: measured one is more than ten of the likelihood's largest standard deviations away ...
 IMPLAUSIBLE_HZ = 40.0
@@ -31,6 +31,8 @@ IMPLAUSIBLE_HZ = 40.0
 PLAUSIBLE_ZETA = (-0.05, 0.6)
 #: Full-model points the sequential design adds at a first posterior's draws.
 REFINE = 96
+#: Posterior draws evaluated with the full model at the end, against the surrogate.
+CHECK = 16
 #: The first pass's steps dropped and kept: enough to find the region, not to describe it.
 FIRST_PASS = 1000
 #: Diagnostics a posterior must pass (else exit 1 naming which failed).
@@ -129,7 +131,7 @@ def _ess_of(values: np.ndarray) -> float:
 
 
 def run_posterior(folder, out, workers: int | None = None, scheduler: str | None = None, seed: int = 1,
-                  burn: int = BURN, steps: int = STEPS, check: int = 8, progress=None, points=None,
+                  burn: int = BURN, steps: int = STEPS, check: int = CHECK, progress=None, points=None,
                   surrogate=None, restarts: int = 1, refine: int = REFINE) -> dict:
     """The posterior of a study's folder into ``out``: draws.parquet, added.parquet (the
     sequential design's full evaluations) and summary.json.  ``points``: the measured
@@ -159,8 +161,10 @@ def run_posterior(folder, out, workers: int | None = None, scheduler: str | None
     kept = chain[::THIN]                                          # (k, walkers, ndim)
     flat = kept.reshape(-1, post.ndim)
     U, X, psi = post.split(flat)
-    m, _ = sur.predict(U, thr, std=False)
-    logt = m + sur.error(thr) * rng.standard_normal(m.shape)      # the surrogate's held-out error carried
+    # the surrogate's own predictive error carried (the GP's standard deviation at each draw:
+    # where the sequential design put points it is small; the full-model check says how honest)
+    m, sd = sur.predict(U, thr)
+    logt = m + sd * rng.standard_normal(m.shape)
     stable = logt >= math.log(top) - STABLE_MARGIN
     rpm = np.where(stable, np.inf, np.exp(logt))
     flags = [conclusions({s: (None if np.isinf(rpm[i, k]) else rpm[i, k]) for k, s in enumerate(STRATEGIES)})
@@ -292,7 +296,8 @@ def _edges(U: np.ndarray, inputs) -> dict:
 
 def _full_check(spec, X, flat, sur, rng, n, workers, scheduler, obs, thr, say) -> dict:
     """The full model at n posterior draws against the surrogate: each observable's and
-    threshold's error there, and the share within twice its held-out RMSE."""
+    threshold's error there, and the share within twice its held-out RMSE and within twice
+    the GP's own standard deviation there."""
     idx = rng.choice(X.shape[0], size=min(n, X.shape[0]), replace=False)
     say(f'full model at {len(idx)} posterior draws ...')
     rows = full_rows(spec, sur.inputs, X[idx], workers, scheduler)
@@ -301,11 +306,12 @@ def _full_check(spec, X, flat, sur, rng, n, workers, scheduler, obs, thr, say) -
         return {'points': len(idx), 'ok': 0}
     U = sur.unit(np.array([[r[name] for name in sur.inputs] for r in good]))
     from .surrogate import target
-    m, _ = sur.predict(U, obs + thr, std=False)
+    m, sd = sur.predict(U, obs + thr)
     e = sur.error(obs + thr)
     err = {}
     for k, name in enumerate(obs + thr):
         y = target(good, name, float(spec['speeds'][1]))
         err[name] = {'rmse': float(np.sqrt(np.mean((m[:, k] - y) ** 2))),
-                     'within_2_rmse': float(np.mean(np.abs(m[:, k] - y) <= 2 * e[k]))}
+                     'within_2_rmse': float(np.mean(np.abs(m[:, k] - y) <= 2 * e[k])),
+                     'within_2_sd': float(np.mean(np.abs(m[:, k] - y) <= 2 * sd[:, k]))}
     return {'points': len(idx), 'ok': len(good), 'errors': err}
