@@ -85,5 +85,6 @@ def test_the_command_names_the_stale_file_and_exits_1(toy, monkeypatch, capsys):
     derived.write_record(entry, root, derived.make_record(entry, root))
     assert model_main(['derived', 'check', '--root', str(root), '--json']) == 0
     assert json.loads(capsys.readouterr().out)['stale'] == {}
-    assert model_main(['derived', 'rebuild', 'nosuch', '--root', str(root)]) == 2
-    assert 'unknown derived file(s) nosuch' in capsys.readouterr().err
+    for action in ('rebuild', 'check'):
+        assert model_main(['derived', action, 'nosuch', '--root', str(root)]) == 2
+        assert 'unknown derived file(s) nosuch' in capsys.readouterr().err

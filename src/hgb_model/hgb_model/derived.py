@@ -288,10 +288,7 @@ def installed_matches(root: Path) -> list[str]:
 def rebuild(root: Path, names=None, workers: int | None = None, force: bool = False, say=print) -> list[str]:
     """Rebuild the stale entries (``names``: those only; ``force``: even if current), in
     registry order (an input rebuilt first); the names rebuilt."""
-    unknown = set(names or ()) - {e.name for e in DERIVED}
-    if unknown:
-        raise DerivedError(f'unknown derived file(s) {", ".join(sorted(unknown))} '
-                           f'(known: {", ".join(e.name for e in DERIVED)})')
+    selected(names)
     differ = installed_matches(root)
     if differ:
         raise DerivedError(f'the installed hgb_model differs from {", ".join(differ)}: run make build first')
@@ -310,6 +307,15 @@ def rebuild(root: Path, names=None, workers: int | None = None, force: bool = Fa
         say(f'  done in {time.perf_counter() - t:.0f} s')
         done.append(e.name)
     return done
+
+
+def selected(names) -> list[Derived]:
+    """The entries named (all for none); DerivedError naming an unknown one."""
+    unknown = set(names or ()) - {e.name for e in DERIVED}
+    if unknown:
+        raise DerivedError(f'unknown derived file(s) {", ".join(sorted(unknown))} '
+                           f'(known: {", ".join(e.name for e in DERIVED)})')
+    return [e for e in DERIVED if not names or e.name in names]
 
 
 def find_root(start: Path | None = None) -> Path:
@@ -334,7 +340,7 @@ def add_commands(sub) -> None:
 
 def cmd_derived(a) -> int:
     root = Path(a.root).resolve() if a.root else find_root()
-    entries = [e for e in DERIVED if not a.names or e.name in a.names]
+    entries = selected(a.names)
     if a.action == 'rebuild':
         done = rebuild(root, a.names, a.workers, a.force, say=(lambda s: print(s, file=sys.stderr)))
         stale = check(root, entries)
