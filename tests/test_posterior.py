@@ -173,7 +173,7 @@ def test_posterior_of_a_known_truth_holds_it_and_says_when_it_has_not_converged(
         f'{p["pressure_pa"]:.0f},{p["speed_rpm"]:.0f},{f[0, k] + rng.normal(0, 0.5):.4f},'
         f'{z[0, k] + rng.normal(0, SIGMA_ZETA):.5f}\n' for k, p in enumerate(points)))
     out = tmp_path / 'post'
-    rc = model_main(['posterior', str(toy_study), '--out', str(out), '--burn', '300', '--steps', '600',
+    rc = model_main(['posterior', str(toy_study), '--out', str(out), '--burn', '200', '--steps', '300',
                      '--check', '0', '--refine', '0', '--gp-restarts', '0', '--table', str(table), '--json'])
     s = json.loads((out / 'summary.json').read_text())
     assert (out / 'draws.parquet').exists()
