@@ -191,3 +191,34 @@ def test_posterior_of_a_known_truth_holds_it_and_says_when_it_has_not_converged(
     assert rc == (0 if d['passed'] else 1)
     if not d['passed']:
         assert d['failed'] and all(('R-hat of' in f) or ('bulk ESS of' in f) for f in d['failed'])
+
+
+def test_schedule_margin_from_the_posteriors_draws(tmp_path, capsys):
+    """The factor from a posterior's draws: the smallest over a-e of the (1 - C) quantile
+    of draw / point (a draw stable in range above any), at most 1; a strategy stable at
+    its point has none; a folder without draws, or --posterior without --confidence,
+    is refused (exit 2)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    from hgb_model.studies import posterior_factor
+    rng = np.random.default_rng(4)
+    n = 2000
+    cols = {'threshold_a_rpm': rng.normal(10000, 500, n), 'threshold_b_rpm': rng.normal(18000, 3000, n),
+            'threshold_c_rpm': rng.normal(15000, 1000, n), 'threshold_d_rpm': np.full(n, np.nan),
+            'threshold_e_rpm': np.where(rng.random(n) < 0.5, np.nan, rng.normal(30000, 2000, n))}
+    pq.write_table(pa.table(cols), tmp_path / 'draws.parquet')
+    points = {'a': 10000.0, 'b': 18000.0, 'c': 15000.0, 'd': None, 'e': 30000.0}
+    f, info = posterior_factor(0.95, tmp_path, points)
+    expected = {s: np.quantile(np.where(np.isnan(cols[f'threshold_{s}_rpm']), np.inf, cols[f'threshold_{s}_rpm'])
+                               / points[s], 0.05, method='inverted_cdf') for s in 'abce'}
+    assert set(info['per_strategy']) == set('abce')
+    assert all(info['per_strategy'][s] == pytest.approx(expected[s]) for s in 'abce')
+    assert f == pytest.approx(min(expected.values()))
+    assert 0.70 < info['per_strategy']['b'] < 0.76          # 1 - 1.645 x 3000 / 18000 = 0.726
+    assert info['per_strategy']['e'] > info['per_strategy']['c'] - 0.2      # half its draws stable
+    assert model_main(['schedule', '--speeds', '4000:6000:1000', '--out', str(tmp_path / 's.yaml'),
+                       '--confidence', '0.95', '--posterior', str(tmp_path / 'none')]) == 2
+    assert 'no draws.parquet' in capsys.readouterr().err
+    assert model_main(['schedule', '--speeds', '4000:6000:1000', '--out', str(tmp_path / 's.yaml'),
+                       '--posterior', str(tmp_path)]) == 2
+    assert 'read with --confidence' in capsys.readouterr().err

@@ -24,6 +24,7 @@ from .design import apply
 from .jacobian import BroydenJacobian
 from .optimize import Objective, Optimum, optimize, schedule
 from .report import conclusions, write_report
+from .margin import default_thresholds, posterior_factor, posterior_ratios
 from .posterior import PRIORS, SIGMA_ZETA, Likelihood, Posterior, Prior
 from .posterior_run import PosteriorError, implausible, read_study_dir, run_posterior, sample as sample_posterior, surrogate_of
 from .surrogate import STABLE_MARGIN, Surrogate, train as train_surrogate
@@ -39,4 +40,4 @@ __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'c
            'threshold_factor', 'bearing_data_with', 'rotor_data_with', 'SCALE', 'Sigma', 'chi_square', 'consistent',
            'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'row_files', 'write_ratios', 'observable_columns',
            'PRIORS', 'SIGMA_ZETA', 'Likelihood', 'Posterior', 'Prior', 'PosteriorError', 'run_posterior', 'Surrogate', 'read_study_dir', 'implausible', 'sample_posterior', 'surrogate_of', 'STABLE_MARGIN',
-           'train_surrogate']
+           'train_surrogate', 'default_thresholds', 'posterior_factor', 'posterior_ratios']

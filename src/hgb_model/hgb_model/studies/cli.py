@@ -168,8 +168,12 @@ def _add_optimize_commands(sub) -> None:
     s.add_argument('--confidence', type=finite_type('--confidence', 0.5, 0.999), metavar='C',
                    help='end each band at the thresholds\' (1 - C) quantile under the calibration\'s uncertainty, '
                         'not at their point value (e.g. 0.95)')
-    s.add_argument('--uncertainty', metavar='DIR', help='the hgb-model uncertainty folder --confidence reads '
+    g = s.add_mutually_exclusive_group()
+    g.add_argument('--uncertainty', metavar='DIR', help='the hgb-model uncertainty folder --confidence reads '
                                                         '(default: the shipped fit\'s)')
+    g.add_argument('--posterior', metavar='DIR', help='an hgb-model posterior folder (its draws.parquet): the '
+                                                      'margin from the posterior\'s predictive thresholds over the '
+                                                      'shipped default\'s')
     s.add_argument('--json', action='store_true')
 
 
@@ -224,11 +228,14 @@ def cmd_schedule(a) -> int:
     if speeds.size > 200:
         raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speeds; a schedule takes at most 200')
     factor, conf = 1.0, None
-    if a.confidence is not None:
+    if a.confidence is not None and a.posterior:
+        from .margin import posterior_factor
+        factor, conf = posterior_factor(a.confidence, a.posterior)
+    elif a.confidence is not None:
         from .uncertainty import threshold_factor
         factor, conf = threshold_factor(a.confidence, a.uncertainty)
-    elif a.uncertainty:
-        raise UsageError('--uncertainty is read with --confidence')
+    elif a.uncertainty or a.posterior:
+        raise UsageError('--uncertainty and --posterior are read with --confidence')
     obj = _objective(a)
     sch = schedule(obj, speeds, _orifices(a.orifices), a.hysteresis,
                    progress=None if a.json else lambda i, n: progress_line(f'  speeds {i}/{n}'), threshold_factor=factor)

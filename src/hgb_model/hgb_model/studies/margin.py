@@ -1,0 +1,71 @@
+"""The schedule's margin from the posterior (``hgb-model schedule --confidence C
+--posterior DIR``, ROS-free): the factor f that puts f x each point threshold at the
+threshold's (1 - C) quantile over the posterior's predictive draws.
+
+A draw's threshold is the model's at a posterior draw of its inputs, with the
+surrogate's error (``DIR/draws.parquet`` of ``hgb-model posterior --out DIR``); the point
+thresholds are the shipped default's (``hgb-model stability``).  f is the smallest over
+strategies a-e of quantile / point, and at most 1.  A draw stable in the searched range
+counts as above any threshold.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .study import STRATEGIES, StudyError
+
+
+def posterior_ratios(folder, points=None) -> dict[str, np.ndarray]:
+    """Each strategy's draws' thresholds over its point threshold (inf: stable in range);
+    strategies whose point is stable in range have none.  ``points``: {strategy: rpm or
+    None}; None: the shipped default's (:func:`default_thresholds`, computed once the
+    draws are read)."""
+    import pyarrow.parquet as pq
+    path = Path(folder) / 'draws.parquet'
+    if not path.exists():
+        raise StudyError(f'{folder}: no draws.parquet (hgb-model posterior STUDY_DIR --out {folder} writes it)')
+    try:
+        table = pq.read_table(path)
+    except (OSError, ValueError) as exc:
+        raise StudyError(f'{path}: not a draws file of hgb-model posterior ({str(exc)[:120]})') from None
+    missing = [f'threshold_{s}_rpm' for s in STRATEGIES if f'threshold_{s}_rpm' not in table.column_names]
+    if missing:
+        raise StudyError(f'{path}: no column {missing[0]}: not a draws file of hgb-model posterior')
+    points = default_thresholds() if points is None else points
+    out = {}
+    for s in STRATEGIES:
+        col = f'threshold_{s}_rpm'
+        p = points.get(s)
+        if p is None or not math.isfinite(p) or p <= 0:
+            continue
+        v = np.array(table.column(col).to_pylist(), float)
+        out[s] = np.where(np.isnan(v), np.inf, v) / p
+    return out
+
+
+def posterior_factor(confidence: float, folder, points=None) -> tuple[float, dict]:
+    """(f, what it came from) at ``confidence`` from a posterior's draws and the point
+    thresholds ``points`` (:func:`posterior_ratios`)."""
+    if not 0.5 <= confidence < 1.0:
+        raise StudyError(f'--confidence must be in [0.5, 1), got {confidence:g}')
+    ratios = posterior_ratios(folder, points)
+    if not ratios:
+        raise StudyError('no strategy has a point threshold in range: no factor follows from the posterior')
+    per = {s: float(np.quantile(r, round(1.0 - confidence, 12), method='inverted_cdf')) for s, r in ratios.items()}
+    factor = min([1.0] + list(per.values()))
+    return factor, {'confidence': confidence, 'samples': int(max(r.size for r in ratios.values())),
+                    'per_strategy': per, 'factor': factor, 'source': 'posterior', 'posterior': str(folder)}
+
+
+def default_thresholds(grid=None) -> dict[str, float | None]:
+    """The shipped default's thresholds a-e (rpm; None: stable in range), as ``hgb-model
+    stability`` finds them."""
+    from hgb_model.rotor import THRESHOLD_RANGE_RPM, rig_system, threshold_fast
+    out = {}
+    for s in STRATEGIES:
+        model, _ = rig_system(strategy=s, grid=grid, reduction=12)
+        out[s] = threshold_fast(model, *THRESHOLD_RANGE_RPM).speed_rpm
+    return out
