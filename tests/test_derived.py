@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from hgb_core.provenance import path_record
 from hgb_model import derived
 from hgb_model.cli import main as model_main
 
@@ -69,7 +70,7 @@ def test_a_file_that_is_not_json_keeps_its_record_beside_it(tmp_path, monkeypatc
     entry = derived.Derived('t', 'table.parquet', ('in.yaml',), ('hgb_core.modal',), lambda root, w: None, 0.0)
     derived.write_record(entry, tmp_path, derived.make_record(entry, tmp_path))
     side = tmp_path / 'table.parquet.derived.json'
-    assert json.loads(side.read_text())['inputs'] == {'in.yaml': derived.file_sha256(tmp_path / 'in.yaml')}
+    assert json.loads(side.read_text())['inputs'] == {'in.yaml': path_record(tmp_path / 'in.yaml')['sha256']}
     assert derived.stale_reasons(entry, tmp_path) == []
     (tmp_path / 'table.parquet').write_bytes(b'PAR1 other rows PAR1')
     assert derived.stale_reasons(entry, tmp_path) == ['edited since it was made']

@@ -27,10 +27,10 @@ from pathlib import Path
 from typing import Callable
 
 from hgb_core.errors import ModelError
+from hgb_core.provenance import path_record
 
 DATA = 'src/hgb_model/hgb_model/data'
 BEARING, ROTOR, TABLES = f'{DATA}/rig_bearing.yaml', f'{DATA}/rig_rotor.yaml', f'{DATA}/paper_tables34.csv'
-STUDY_FILE = 'docs/study/conclusions.yaml'
 #: The model's code: the film, the rotor and the calibration every derived file passes through.
 MODEL_CODE = ('hgb_model.film', 'hgb_model.rotor', 'hgb_model.studies.calibration', 'hgb_model.studies.consistency',
               'hgb_model.studies.jacobian', 'hgb_core.modal')
@@ -102,17 +102,13 @@ def code_fingerprint(files: dict[str, Path]) -> str:
     return h.hexdigest()
 
 
-def file_sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def _content_sha256(path: Path) -> str:
     """A JSON file's hash without its record (canonical), any other file's bytes'."""
     if path.suffix == '.json':
         data = json.loads(path.read_text())
         data.pop('derived_from', None)
         return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
-    return file_sha256(path)
+    return path_record(path)['sha256']
 
 
 def _record_path(path: Path) -> Path | None:
@@ -130,7 +126,7 @@ def read_record(path: Path) -> dict | None:
 
 def make_record(entry: Derived, root: Path, fingerprint: str | None = None) -> dict:
     """The record of ``entry``'s inputs and code as they are now (taken before a rebuild)."""
-    return {'inputs': {p: file_sha256(root / p) for p in entry.inputs},
+    return {'inputs': {p: path_record(root / p)['sha256'] for p in entry.inputs},
             'code': fingerprint or code_fingerprint(module_files(entry.code)), 'code_modules': list(entry.code),
             'command': entry.command, 'made': time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())}
 
@@ -158,7 +154,7 @@ def stale_reasons(entry: Derived, root: Path, fingerprints: dict | None = None) 
         return ['records no inputs (made before derived files recorded them)']
     out = []
     for p in entry.inputs:
-        now = file_sha256(root / p) if (root / p).exists() else None
+        now = path_record(root / p)['sha256'] if (root / p).exists() else None
         if rec.get('inputs', {}).get(p) != now:
             out.append(f'{p} changed since' if now else f'{p} is missing')
     key = tuple(entry.code)
@@ -259,14 +255,13 @@ def _posterior(root: Path, workers: int | None) -> None:
 
 
 RIG_FIT, RATIOS = f'{DATA}/rig_fit.json', f'{DATA}/rig_threshold_ratios.json'
-STUDY_RESULTS = 'docs/study/conclusions.parquet'
 TRAINING_FILE, TRAINING_DIR = 'docs/study/posterior_training.yaml', 'docs/study/posterior_training'
 TRAINING = f'{TRAINING_DIR}/results.parquet'
 POSTERIOR = 'docs/study/posterior_summary.json'
 POSTERIOR_CODE = ('hgb_model.studies.posterior', 'hgb_model.studies.posterior_run', 'hgb_model.studies.surrogate',
                   'hgb_model.studies.consistency', 'hgb_model.studies.report', 'hgb_model.studies.verdicts')
 #: The registry, in rebuild order (an input before what it feeds).  Not in it yet: the
-#: conclusions study (STUDY_RESULTS, 512 points, about 35 min on 2 quiet cores), whose
+#: conclusions study (docs/study/conclusions.parquet, 512 points, about 35 min on 2 quiet cores), whose
 #: rebuild did not finish this round.
 DERIVED = (
     Derived('rig_fit', RIG_FIT, (BEARING, ROTOR, TABLES), MODEL_CODE, _rig_fit, 3),
@@ -293,14 +288,15 @@ def rebuild(root: Path, names=None, workers: int | None = None, force: bool = Fa
     if differ:
         raise DerivedError(f'the installed hgb_model differs from {", ".join(differ)}: run make build first')
     done = []
+    fingerprints: dict = {}
     for e in DERIVED:
         if names and e.name not in names:
             continue
-        reasons = stale_reasons(e, root)
+        reasons = stale_reasons(e, root, fingerprints)
         if not reasons and not force:
             continue
         say(f'{e.file}: {"; ".join(reasons) or "forced"}: rebuilding (about {e.minutes:g} min on 2 cores) ...')
-        record = make_record(e, root)
+        record = make_record(e, root, fingerprints.get(tuple(e.code)))
         t = time.perf_counter()
         e.rebuild(root, workers)
         write_record(e, root, record)

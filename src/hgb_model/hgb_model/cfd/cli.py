@@ -293,7 +293,7 @@ def _table2_comparison(a, tables: dict) -> int:
     if a.json:
         print(json.dumps({'models': list(tables), 'tables': tables, **cmp, 'inputs': _inputs(a)}, indent=2))
         return 0 if ok else 1
-    print(f'Curtain discharge coefficient matching each model\'s CFD flow ({first_cells(tables)} cells; '
+    print(f'Curtain discharge coefficient matching each model\'s CFD flow ({next(iter(tables.values()))["cells"]} cells; '
           '* not converged)')
     print(f'{"case":>17} ' + ' '.join(f'{m:>12}' for m in tables) + f' {"spread":>13}')
     for c in cmp['cases']:
@@ -310,10 +310,6 @@ def _table2_comparison(a, tables: dict) -> int:
 
 def _cd_cell(cd, converged: bool) -> str:
     return ('-' if cd is None else f'{cd:.3f}').rjust(11) + (' ' if converged else '*')
-
-
-def first_cells(tables: dict) -> int:
-    return next(iter(tables.values()))['cells']
 
 
 def _inputs(a) -> dict:
