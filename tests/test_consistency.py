@@ -124,6 +124,14 @@ def test_wilson_interval_and_a_measurements_region_in_closed_form():
     from hgb_model.studies import Measurement, measurement_effect, wilson
     assert wilson(15, 30) == pytest.approx((0.3315, 0.6685), abs=1e-4)       # the textbook Wilson interval
     assert wilson(0, 30)[1] == pytest.approx(0.1135, abs=1e-4)
+    # a probability's interval wider than +-0.2 is a small sample: 8 of 16 is (0.28-0.72), 20 of 40 (0.35-0.65)
+    from hgb_model.studies import probability, small_sample_warning, tail_warning
+    assert probability(8, 16)['small_sample'] and not probability(20, 40)['small_sample']
+    assert probability(0, 0)['small_sample'] and small_sample_warning('c', 0, 0) == 'c: no sample to judge it on'
+    assert '16 samples, 95 % 0.28-0.72' in small_sample_warning('conclusion i', 8, 16)
+    assert small_sample_warning('conclusion i', 20, 40) is None
+    # a quantile with fewer than ten draws beyond it: 6 draws at 95 % (0.3 beyond), not 400 (20 beyond)
+    assert '0.3 beyond it' in tail_warning('f', 0.95, 6) and tail_warning('f', 0.95, 400) is None
     points = read_points()
     rows = [{'chi_square': 10.0, 'x': float(i), 'same': 1.0, 'conclusion_i': i % 2 == 0, 'conclusion_ii': False,
              'conclusion_iii': True} for i in range(8)]

@@ -44,18 +44,57 @@ def test_likelihood_is_the_normal_density_with_the_discrepancy_integrated_out():
     like = Likelihood(_Stub(mean, std), points, observable_columns(points))
     psi = np.array([[1.3, 0.004, 3e5, 3500.0]])
     y = np.r_[[p['frequency_hz'] for p in points], [p['damping_factor'] for p in points]]
-    P = np.array([p['pressure_pa'] for p in points])
-    V = np.array([p['speed_rpm'] for p in points])
-    k = np.exp(-0.5 * (P[:, None] - P) ** 2 / 3e5 ** 2 - 0.5 * (V[:, None] - V) ** 2 / 3500.0 ** 2)
-    cov = np.zeros((18, 18))
-    cov[:9, :9] = 1.3 ** 2 * k
-    cov[9:, 9:] = 0.004 ** 2 * k
-    sigma_f = frequency_scatter(points)
-    cov += np.diag(np.r_[np.full(9, sigma_f ** 2), np.full(9, SIGMA_ZETA ** 2)] + std ** 2)
+    cov = _covariance_by_hand(points, psi[0], std)
     expected = stats.multivariate_normal(mean, cov).logpdf(y) + 0.5 * 18 * math.log(2 * math.pi)
     assert like(np.zeros((1, 9)), psi)[0] == pytest.approx(expected, abs=1e-6)
     assert SIGMA_ZETA == pytest.approx(0.0029, abs=1e-4)
-    assert sigma_f == pytest.approx(0.51, abs=0.01)          # the table's second differences (docs/fidelity.md)
+    assert frequency_scatter(points) == pytest.approx(0.51, abs=0.01)   # the table's second differences (docs/fidelity.md)
+
+
+def _covariance_by_hand(points, psi, std):
+    """The data's covariance: the discrepancy's squared-exponential blocks over pressure
+    and speed (frequency and damping apart), the measurement variances and the
+    surrogate's held-out error."""
+    a_f, a_z, lp, lv = psi
+    P = np.array([p['pressure_pa'] for p in points])
+    V = np.array([p['speed_rpm'] for p in points])
+    k = np.exp(-0.5 * (P[:, None] - P) ** 2 / lp ** 2 - 0.5 * (V[:, None] - V) ** 2 / lv ** 2)
+    cov = np.zeros((18, 18))
+    cov[:9, :9] = a_f ** 2 * k
+    cov[9:, 9:] = a_z ** 2 * k
+    return cov + np.diag(np.r_[np.full(9, frequency_scatter(points) ** 2), np.full(9, SIGMA_ZETA ** 2)] + std ** 2)
+
+
+def test_replicated_data_are_drawn_from_the_likelihoods_normal():
+    """The posterior predictive's replicates at one draw: their mean is the surrogate's,
+    their covariance the one built by hand (60000 replicates: each entry within 4 of its
+    standard errors, sd(c_ij) = sqrt((c_ii c_jj + c_ij^2) / n)); the predictive check's
+    quantiles then hold the normal's own (1.645 sd either side)."""
+    from hgb_model.studies import predictive_check
+    points = read_points()
+    rng = np.random.default_rng(8)
+    mean = np.r_[[p['frequency_hz'] for p in points], [p['damping_factor'] for p in points]]
+    std = np.abs(rng.normal(0, 0.2, 18))
+    like = Likelihood(_Stub(mean, std), points, observable_columns(points))
+    n = 60000
+    psi = np.tile([[1.3, 0.004, 3e5, 3500.0]], (n, 1))
+    rep = like.replicate(np.zeros((n, 9)), psi, rng)
+    cov = _covariance_by_hand(points, psi[0], std)
+    assert np.all(np.abs(rep.mean(axis=0) - mean) < 4 * np.sqrt(np.diag(cov) / n))
+    se = np.sqrt((np.outer(np.diag(cov), np.diag(cov)) + cov ** 2) / n)
+    assert np.all(np.abs(np.cov(rep.T) - cov) < 4 * se)
+
+    class _Post:
+        pass
+    post = _Post()
+    post.like = like
+    check = predictive_check(post, np.zeros((n, 9)), psi, points, rng)
+    assert check['of'] == 18 and check['inside_90'] == 18           # the data are the mean here
+    f0 = check['points'][0]['frequency_hz']
+    half = 1.645 * math.sqrt(cov[0, 0])
+    assert f0['p05'] == pytest.approx(mean[0] - half, abs=0.05 * half)
+    assert f0['p95'] == pytest.approx(mean[0] + half, abs=0.05 * half)
+    assert 0.45 < f0['share_below'] < 0.55
 
 
 def test_priors_are_the_stated_densities_and_zero_outside_their_support():
@@ -187,6 +226,9 @@ def test_posterior_of_a_known_truth_holds_it_and_says_when_it_has_not_converged(
     assert c['p05'] <= 25e-6 <= c['p95']
     for name, v in s['conclusions'].items():
         assert 0 <= v['interval'][0] <= v['p'] <= v['interval'][1] <= 1
+    # the posterior predictive of the data made from the truth: most measured numbers inside their 90 %
+    assert s['predictive']['of'] == 18 and s['predictive']['inside_90'] >= 14
+    assert s['threshold_range_rpm'] == [2000.0, 40000.0]
     d = s['diagnostics']
     assert rc == (0 if d['passed'] else 1)
     if not d['passed']:
@@ -222,3 +264,35 @@ def test_schedule_margin_from_the_posteriors_draws(tmp_path, capsys):
     assert model_main(['schedule', '--speeds', '4000:6000:1000', '--out', str(tmp_path / 's.yaml'),
                        '--posterior', str(tmp_path)]) == 2
     assert 'read with --confidence' in capsys.readouterr().err
+
+
+def test_the_reports_table_5_is_the_shipped_posteriors_for_the_shipped_files_only(tmp_path):
+    """The report's Table 5 intervals: the shipped posterior's quantiles when the report
+    runs the shipped bearing and rotor (by their SHA-256), none for other files (it says
+    why), a summary given by --posterior (a file or its folder), a file that is not one
+    refused naming what it lacks."""
+    import hashlib
+    from importlib import resources
+    from hgb_core.cli_common import UsageError
+    from hgb_model.studies import posterior_section, read_posterior
+    data = resources.files('hgb_model') / 'data'
+    made = {k: {'sha256': hashlib.sha256((data / f'rig_{k}.yaml').read_bytes()).hexdigest()} for k in ('bearing', 'rotor')}
+    shipped = json.loads((data / 'posterior_summary.json').read_text())
+    post, why = read_posterior(None, made)
+    assert post == shipped and 'posterior_summary.json' in why
+    text = '\n'.join(posterior_section(post, why))
+    for s in 'abcde':
+        q = shipped['thresholds'][s]
+        cells = ['stable' if q[k] is None else f'{q[k]:.0f}' for k in ('p05', 'p50', 'p95')]
+        assert f'| {s} | ' in text and ' | '.join(cells) in text
+    assert f'i {shipped["conclusions"]["i"]["p"]:.3f}' in text
+    other = {**made, 'rotor': {'sha256': '0' * 64}}
+    post, why = read_posterior(None, other)
+    assert post is None and 'No posterior intervals' in posterior_section(post, why)[0]
+    (tmp_path / 'summary.json').write_text(json.dumps(shipped))
+    assert read_posterior(tmp_path, other)[0] == shipped
+    (tmp_path / 'bad.json').write_text(json.dumps({'thresholds': {'a': {}}}))
+    with pytest.raises(UsageError, match='not a summary.json of hgb-model posterior'):
+        read_posterior(tmp_path / 'bad.json', other)
+    with pytest.raises(UsageError, match='summary.json'):
+        read_posterior(tmp_path / 'missing', other)

@@ -48,11 +48,15 @@ def test_a_zero_width_distribution_collapses_onto_the_point(tmp_path, capsys):
     d, _ = calibration(tmp_path, {'clearance': 0.0, 'ball_stiffness': 0.0})
     o = run(capsys, 'uncertainty', '--samples', '3', '--calibration', str(d), '--grid', GRID, '--workers', '2',
             '--out', str(tmp_path / 'u'), '--json')
-    assert set(o) == {'samples', 'thresholds', 'conclusions', 'sensitivity', 'inputs'} and o['samples'] == 3
+    assert set(o) == {'samples', 'thresholds', 'conclusions', 'sensitivity', 'inputs', 'warnings'} and o['samples'] == 3
     assert o['inputs']['command'] == 'uncertainty' and o['inputs']['samples'] == 3
     for s, q in o['thresholds'].items():
         assert q['p05'] == q['p50'] == q['p95'] == q['point'], (s, q)
-    assert all(p in (0.0, 1.0) for p in o['conclusions'].values())
+    # three draws: every probability 0 or 1, with its Wilson interval (3 of 3: 0.44-1), and said to be a small sample
+    for c, v in o['conclusions'].items():
+        assert v['p'] in (0.0, 1.0) and v['n'] == 3 and v['small_sample'] is True
+        assert v['interval_95'] == pytest.approx([0.0, 0.5615] if v['p'] == 0 else [0.4385, 1.0], abs=1e-3)
+    assert len(o['warnings']) == 3 and all('a small sample' in w for w in o['warnings'])
     # the point is what hgb-model stability gives on the calibration's files, to Brent's 1 rpm
     # (their films' tables differ, so their scans bracket the crossing apart)
     st = run(capsys, 'stability', '--bearing', str(d / 'bearing.yaml'), '--rotor', str(d / 'rotor.yaml'),

@@ -257,18 +257,19 @@ def _posterior(root: Path, workers: int | None) -> None:
 RIG_FIT, RATIOS = f'{DATA}/rig_fit.json', f'{DATA}/rig_threshold_ratios.json'
 TRAINING_FILE, TRAINING_DIR = 'docs/study/posterior_training.yaml', 'docs/study/posterior_training'
 TRAINING = f'{TRAINING_DIR}/results.parquet'
-POSTERIOR = 'docs/study/posterior_summary.json'
+POSTERIOR = f'{DATA}/posterior_summary.json'
 POSTERIOR_CODE = ('hgb_model.studies.posterior', 'hgb_model.studies.posterior_run', 'hgb_model.studies.surrogate',
                   'hgb_model.studies.consistency', 'hgb_model.studies.report', 'hgb_model.studies.verdicts')
-#: The registry, in rebuild order (an input before what it feeds).  Not in it yet: the
-#: conclusions study (docs/study/conclusions.parquet, 512 points, about 35 min on 2 quiet cores), whose
-#: rebuild did not finish this round.
+CONCLUSIONS_FILE, CONCLUSIONS = 'docs/study/conclusions.yaml', 'docs/study/conclusions.parquet'
+#: The registry, in rebuild order (an input before what it feeds).
 DERIVED = (
     Derived('rig_fit', RIG_FIT, (BEARING, ROTOR, TABLES), MODEL_CODE, _rig_fit, 3),
     Derived('rig_threshold_ratios', RATIOS, (RIG_FIT, BEARING, ROTOR), STUDY_CODE, _ratios, 6),
     Derived('posterior_training', TRAINING, (TRAINING_FILE, BEARING, ROTOR, TABLES), STUDY_CODE,
             _run_study(TRAINING_FILE, 'posterior_training', TRAINING, STUDY_CODE, f'{TRAINING_DIR}/study.json'), 25),
     Derived('posterior', POSTERIOR, (TRAINING, f'{TRAINING_DIR}/study.json', TABLES), POSTERIOR_CODE, _posterior, 10),
+    Derived('conclusions_study', CONCLUSIONS, (CONCLUSIONS_FILE, BEARING, ROTOR, TABLES), STUDY_CODE,
+            _run_study(CONCLUSIONS_FILE, 'conclusions_study', CONCLUSIONS, STUDY_CODE), 35),
 )
 
 

@@ -23,14 +23,14 @@ from .consistency import SCALE, Sigma, chi_square, consistent, frequency_scatter
 from .design import apply
 from .jacobian import BroydenJacobian
 from .optimize import Objective, Optimum, optimize, schedule
-from .report import conclusions, write_report
+from .report import conclusions, posterior_section, read_posterior, write_report
 from .margin import default_thresholds, posterior_factor, posterior_ratios
 from .posterior import PRIORS, SIGMA_ZETA, Likelihood, Posterior, Prior
-from .posterior_run import PosteriorError, implausible, read_study_dir, run_posterior, sample as sample_posterior, surrogate_of
+from .posterior_run import PosteriorError, implausible, predictive_check, read_study_dir, run_posterior, sample as sample_posterior, surrogate_of
 from .surrogate import STABLE_MARGIN, Surrogate, train as train_surrogate
 from .study import Study, StudyError, design_points, evaluate, load_study, observable_columns, row_files
 from .engine import IDENTITY, ONE_THREAD, read_results, results_identity, run_study
-from .verdicts import MEASUREMENTS, Measurement, measurement_effect, summarize, wilson
+from .verdicts import MEASUREMENTS, Measurement, measurement_effect, probability, small_sample_warning, summarize, tail_warning, wilson
 from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor, write_ratios
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
@@ -38,6 +38,6 @@ __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'c
            'conclusions', 'write_report', 'Study', 'StudyError', 'design_points', 'evaluate', 'load_study',
            'read_results', 'results_identity', 'IDENTITY', 'run_study', 'run_uncertainty', 'parameter_samples',
            'threshold_factor', 'bearing_data_with', 'rotor_data_with', 'SCALE', 'Sigma', 'chi_square', 'consistent',
-           'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'row_files', 'write_ratios', 'observable_columns',
+           'frequency_scatter', 'limit', 'apply', 'BroydenJacobian', 'ONE_THREAD', 'MEASUREMENTS', 'Measurement', 'measurement_effect', 'summarize', 'wilson', 'probability', 'small_sample_warning', 'tail_warning', 'predictive_check', 'read_posterior', 'posterior_section', 'row_files', 'write_ratios', 'observable_columns',
            'PRIORS', 'SIGMA_ZETA', 'Likelihood', 'Posterior', 'Prior', 'PosteriorError', 'run_posterior', 'Surrogate', 'read_study_dir', 'implausible', 'sample_posterior', 'surrogate_of', 'STABLE_MARGIN',
            'train_surrogate', 'default_thresholds', 'posterior_factor', 'posterior_ratios']

@@ -36,6 +36,9 @@ def add_commands(sub) -> None:
                    help='refit the open parameters to Tables 3-4 first and report the refit too (slow)')
     r.add_argument('--uncertainty', metavar='DIR', help='a folder of hgb-model uncertainty: Table 5 with its '
                                                        'intervals and the conclusions\' probabilities')
+    r.add_argument('--posterior', metavar='PATH', help='the summary.json of hgb-model posterior (or its --out DIR) '
+                                                     'for Table 5\'s intervals; default: the shipped posterior of '
+                                                     'the shipped files (shown only when the report uses them)')
     k = sub.add_parser('calibrate', help='least-squares fit of uncertain parameters to measured modes')
     k.add_argument('--rotor', metavar='FILE')
     add_bearing_args(k)
@@ -240,7 +243,13 @@ def cmd_schedule(a) -> int:
     sch = schedule(obj, speeds, _orifices(a.orifices), a.hysteresis,
                    progress=None if a.json else lambda i, n: progress_line(f'  speeds {i}/{n}'), threshold_factor=factor)
     if conf is not None:
-        sch['confidence'] = conf
+        from .verdicts import tail_warning
+        n = int(conf['samples'])
+        warning = tail_warning(f'the margin factor {factor:.3f}', a.confidence, n)
+        sch['confidence'] = {**conf, 'warnings': [warning] if warning else []}
+        if not a.json:
+            print(f'margin: thresholds x {factor:.3f} (the {1 - a.confidence:.0%} quantile of {n} draws)'
+                  + (f'\n  warning: {warning}' if warning else ''), file=sys.stderr)
     try:
         with open(a.out, 'w') as f:
             yaml.safe_dump({'schedule': sch}, f, sort_keys=False)
@@ -346,8 +355,10 @@ def cmd_uncertainty(a) -> int:
     res = run_uncertainty(a.samples, a.seed, a.calibration, a.out, a.workers, a.scheduler, grid,
                           (float(sp[0]), float(sp[-1])), progress=None if a.json else progress_line)
     end_progress()
+    probs, warns = _draw_probabilities(res)
     if a.json:
-        print(json.dumps({**{k: res[k] for k in ('samples', 'thresholds', 'conclusions', 'sensitivity')},
+        print(json.dumps({**{k: res[k] for k in ('samples', 'thresholds', 'sensitivity')}, 'conclusions': probs,
+                          'warnings': warns,
                           'inputs': provenance('hgb-model', 'hgb_model', command='uncertainty', samples=a.samples,
                                                seed=a.seed, calibration=path_record(a.calibration) if a.calibration
                                                else None, grid=a.grid, speeds=a.speeds)}, indent=2))
@@ -359,9 +370,30 @@ def cmd_uncertainty(a) -> int:
     for s, q in res['thresholds'].items():
         cells = [('-' if v is None else f'{v:.0f}') for v in (q['point'], q['p05'], q['p50'], q['p95'])]
         print(f'  {s:>8} ' + ' '.join(f'{c:>8}' for c in cells))
-    print('  P(conclusion holds): ' + ', '.join(f'{c} {("n/a" if p is None else f"{p:.2f}")}'
-                                               for c, p in res['conclusions'].items()))
+    print('  P(conclusion holds): ' + ', '.join(
+        f'{c} n/a' if v['p'] is None else f'{c} {v["p"]:.2f} (95 % {v["interval_95"][0]:.2f}-{v["interval_95"][1]:.2f})'
+        for c, v in probs.items()))
+    for w in warns:
+        print(f'  warning: {w}')
     return 0
+
+
+def _draw_probabilities(res: dict) -> tuple[dict, list[str]]:
+    """The conclusions' probabilities over the uncertainty draws that computed, each with
+    its Wilson 95 % interval, and the small-sample warnings."""
+    from .verdicts import probability, small_sample_warning
+    n = res['samples'] - res['failed']
+    probs, warns = {}, []
+    for c, p in res['conclusions'].items():
+        if p is None:
+            probs[c] = {'p': None, 'interval_95': None, 'n': n, 'small_sample': True}
+            warns.append(f'conclusion {c}: no draw computed it')
+            continue
+        k = round(p * n)
+        probs[c] = probability(k, n)
+        if (w := small_sample_warning(f'conclusion {c}', k, n)):
+            warns.append(w)
+    return probs, warns
 
 
 COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule, 'study': cmd_study,

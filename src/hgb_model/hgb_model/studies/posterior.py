@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.stats import truncnorm
 
 from .consistency import frequency_scatter
 
@@ -106,11 +107,25 @@ class Likelihood:
         out[:, self.n:, self.n:] = a_z ** 2 * k
         return out
 
-    def __call__(self, U: np.ndarray, psi: np.ndarray) -> np.ndarray:
-        mean, _ = self.sur.predict(U, self.obs, std=False)
+    def covariance(self, psi: np.ndarray) -> np.ndarray:
+        """The data's covariance about the surrogate's mean (m, 2n, 2n): the discrepancy's, the
+        measurement noise and the surrogate's held-out error."""
         cov = self.discrepancy(psi)
         idx = np.arange(2 * self.n)
         cov[:, idx, idx] += self.noise[None] + self.sur.error(self.obs)[None] ** 2
+        return cov
+
+    def replicate(self, U: np.ndarray, psi: np.ndarray, rng) -> np.ndarray:
+        """Replicated data (m, 2n) at posterior draws: one draw of the likelihood's normal
+        at each (the posterior predictive of Tables 3-4; frequencies in Hz, then damping
+        factors)."""
+        mean, _ = self.sur.predict(U, self.obs, std=False)
+        L = np.linalg.cholesky(self.covariance(psi))
+        return mean + np.einsum('mij,mj->mi', L, rng.standard_normal(mean.shape))
+
+    def __call__(self, U: np.ndarray, psi: np.ndarray) -> np.ndarray:
+        mean, _ = self.sur.predict(U, self.obs, std=False)
+        cov = self.covariance(psi)
         r = self.y[None] - mean
         L = np.linalg.cholesky(cov)
         z = np.linalg.solve(L, r[..., None])[..., 0]
@@ -156,7 +171,8 @@ class Posterior:
         return out
 
     def prior_draws(self, n: int, rng) -> np.ndarray:
-        """n draws of the sampler's coordinates from the prior (rejection within the support)."""
+        """n draws of the sampler's coordinates from the prior (a normal truncated to the support:
+        scipy's ``truncnorm``)."""
         d = len(self.sur.inputs)
         cols = []
         for p, name in zip(self.priors, self.sur.inputs):
@@ -165,12 +181,7 @@ class Posterior:
                 v = rng.uniform(lo, hi, n)
             else:
                 c = math.log(p.centre) if p.kind == 'lognormal' else p.centre
-                v = np.empty(n)
-                for i in range(n):
-                    while True:
-                        v[i] = rng.normal(c, p.sd)
-                        if lo <= v[i] <= hi:
-                            break
+                v = truncnorm.rvs((lo - c) / p.sd, (hi - c) / p.sd, loc=c, scale=p.sd, size=n, random_state=rng)
             cols.append(np.exp(v) if p.log else v)
         U = self.sur.unit(np.array(cols).T)
         psi = np.array([rng.normal(math.log(m), s, n) for m, s in HYPER.values()]).T

@@ -185,7 +185,8 @@ def run_posterior(folder, out, workers: int | None = None, scheduler: str | None
         q = np.quantile(v, QUANTILES, method='inverted_cdf')           # 'stable' (inf) stays inf
         thresholds[s] = {**{f'p{round(100 * a):02d}': (None if np.isinf(x) else float(x)) for a, x in zip(QUANTILES, q)},
                          'p_stable': float(np.mean(np.isinf(v)))}
-    full = _full_check(spec, X, flat, sur, rng, check, workers, scheduler, obs, thr, say) if check else {}
+    predictive = predictive_check(post, U, psi, points, rng)
+    full = _full_check(spec, X, sur, rng, check, workers, scheduler, obs, thr, say) if check else {}
     ok = max(diag['rhat'].values()) <= RHAT_MAX and min(diag['ess_bulk'].values()) >= ESS_MIN
     failed = [f'R-hat of {n} {v:.3f} > {RHAT_MAX}' for n, v in diag['rhat'].items() if v > RHAT_MAX] + \
              [f'bulk ESS of {n} {v:.0f} < {ESS_MIN}' for n, v in diag['ess_bulk'].items() if v < ESS_MIN]
@@ -197,7 +198,8 @@ def run_posterior(folder, out, workers: int | None = None, scheduler: str | None
         import pyarrow.parquet as pq
         pq.write_table(pa.Table.from_pylist(added), out / 'added.parquet')
     summary = {
-        'thresholds': thresholds, 'conclusions': summary_c,
+        'thresholds': thresholds, 'threshold_range_rpm': [float(spec['speeds'][0]), top],
+        'conclusions': summary_c, 'predictive': predictive,
         'parameters': {n: {f'p{round(100 * a):02d}': float(v) for a, v in zip(QUANTILES, np.quantile(X[:, j], QUANTILES))}
                        for j, n in enumerate(sur.inputs)},
         'discrepancy': {n: {f'p{round(100 * a):02d}': float(v) for a, v in zip(QUANTILES, np.quantile(psi[:, k], QUANTILES))}
@@ -220,6 +222,27 @@ def run_posterior(folder, out, workers: int | None = None, scheduler: str | None
     }
     (out / 'summary.json').write_text(json.dumps(summary, indent=1, default=_jsonable) + '\n')
     return summary
+
+
+def predictive_check(post: Posterior, U: np.ndarray, psi: np.ndarray, points, rng) -> dict:
+    """The posterior predictive of Tables 3-4: one replicate of the data at each draw
+    (:meth:`.posterior.Likelihood.replicate`), each measured number's 5 / 50 / 95 %
+    predictive quantiles, whether it lies inside that 90 % interval, and the share of
+    replicates below it (near 0 or 1: the model and its discrepancy do not explain it)."""
+    rep = post.like.replicate(U, psi, rng)
+    n = len(points)
+    rows = []
+    for k, p in enumerate(points):
+        row = {'pressure_pa': p['pressure_pa'], 'speed_rpm': p['speed_rpm']}
+        for j, (name, measured) in enumerate((('frequency_hz', p['frequency_hz']),
+                                              ('damping_factor', p['damping_factor']))):
+            v = rep[:, k + j * n]
+            q = np.quantile(v, QUANTILES)
+            row[name] = {'measured': measured, **{f'p{round(100 * a):02d}': float(x) for a, x in zip(QUANTILES, q)},
+                         'inside_90': bool(q[0] <= measured <= q[-1]), 'share_below': float(np.mean(v < measured))}
+        rows.append(row)
+    inside = [r[c]['inside_90'] for r in rows for c in ('frequency_hz', 'damping_factor')]
+    return {'points': rows, 'inside_90': int(sum(inside)), 'of': len(inside)}
 
 
 def _jsonable(x):
@@ -294,7 +317,7 @@ def _edges(U: np.ndarray, inputs) -> dict:
             for j, n in enumerate(inputs)}
 
 
-def _full_check(spec, X, flat, sur, rng, n, workers, scheduler, obs, thr, say) -> dict:
+def _full_check(spec, X, sur, rng, n, workers, scheduler, obs, thr, say) -> dict:
     """The full model at n posterior draws against the surrogate: each observable's and
     threshold's error there, and the share within twice its held-out RMSE and within twice
     the GP's own standard deviation there."""
@@ -315,3 +338,7 @@ def _full_check(spec, X, flat, sur, rng, n, workers, scheduler, obs, thr, say) -
                      'within_2_rmse': float(np.mean(np.abs(m[:, k] - y) <= 2 * e[k])),
                      'within_2_sd': float(np.mean(np.abs(m[:, k] - y) <= 2 * sd[:, k]))}
     return {'points': len(idx), 'ok': len(good), 'errors': err}
+
+
+__all__ = ['PosteriorError', 'read_study_dir', 'implausible', 'surrogate_of', 'sample', 'diagnostics', 'run_posterior',
+           'predictive_check', 'full_rows', 'refined']

@@ -91,7 +91,7 @@ def write_report(a) -> list[str]:
     files = [f for r in results.values() for f in r['files']]
     if fit:
         files += cal.write_calibrated(fit, out / 'refit', a.bearing, a.rotor)
-    made_from = {**inputs(a), 'uncertainty': getattr(a, 'uncertainty', None)}
+    made_from = {**inputs(a), 'uncertainty': getattr(a, 'uncertainty', None), 'posterior': getattr(a, 'posterior', None)}
     files += _tables(out, points, results, configs, fit, time.perf_counter() - t0, a.pattern, made_from)
     return files
 
@@ -121,6 +121,60 @@ def _uncertainty(folder) -> dict | None:
     return json.loads(path.read_text())
 
 
+def read_posterior(path, made_from: dict) -> tuple[dict | None, str]:
+    """The summary of ``hgb-model posterior`` Table 5's intervals come from, and what it is:
+    ``path`` a summary.json or the folder holding one; None: the shipped posterior
+    (``hgb_model/data/posterior_summary.json``), only when the report's bearing and rotor
+    are the shipped files it was calibrated for (else None and why not)."""
+    import json
+    from hgb_model.files import file_record
+    if path is None:
+        shipped = all(made_from[k]['sha256'] == file_record(None, f'rig_{k}.yaml')['sha256'] for k in ('bearing', 'rotor'))
+        if not shipped:
+            return None, 'the shipped posterior is of the shipped bearing and rotor files; give --posterior for these'
+        from importlib import resources
+        text, source = (resources.files('hgb_model') / 'data' / 'posterior_summary.json').read_text(), \
+            'hgb_model/data/posterior_summary.json'
+    else:
+        f = Path(path) / 'summary.json' if Path(path).is_dir() else Path(path)
+        try:
+            text, source = f.read_text(), str(f)
+        except OSError as exc:
+            raise UsageError(f'--posterior {path}: {exc.strerror or exc} (hgb-model posterior STUDY_DIR --out DIR '
+                             'writes DIR/summary.json)') from None
+    try:
+        s = json.loads(text)
+        ok = all({'p05', 'p50', 'p95', 'p_stable'} <= set(s['thresholds'][k]) for k in STRATEGIES) and \
+            all({'p', 'mc_se', 'interval'} <= set(s['conclusions'][c]) for c in CONCLUSIONS)
+    except (ValueError, KeyError, TypeError):
+        ok = False
+    if not ok:
+        raise UsageError(f'--posterior {path}: not a summary.json of hgb-model posterior (thresholds a-e with '
+                         'p05, p50, p95, p_stable; conclusions i-iii with p, mc_se, interval)')
+    return s, source
+
+
+def posterior_section(post: dict | None, why: str) -> list[str]:
+    """Table 5 as the posterior's intervals, and the conclusions' probabilities (report.md)."""
+    if post is None:
+        return [f'\nNo posterior intervals: {why}.']
+    top = post.get('threshold_range_rpm', [None, None])[1]
+    md = [f'\nWith the Bayesian calibration to Tables 3-4 (`hgb-model posterior`, {why}; measured mode '
+          f'`{post.get("measured_mode", "?")}`; {post.get("sampler", {}).get("draws", "?")} draws), the thresholds\' '
+          f'5 / 50 / 95 % posterior predictive quantiles (rpm; "stable": above '
+          f'{"the range searched" if top is None else f"the {top:.0f} rpm searched"}):\n',
+          '| strategy | paper MRE | p05 | p50 | p95 | P(stable) |', '|---|---|---|---|---|---|']
+    for s in STRATEGIES:
+        q = post['thresholds'][s]
+        md.append(f'| {s} | {TABLE5[s]} | ' + ' | '.join('stable' if q[k] is None else f'{q[k]:.0f}'
+                                                        for k in ('p05', 'p50', 'p95')) + f' | {q["p_stable"]:.2f} |')
+    md.append('\nPosterior probability that each conclusion holds (95 % interval on the draws\' effective number; '
+              'Monte Carlo error): ' + '; '.join(
+                  f'{c} {v["p"]:.3f} ({v["interval"][0]:.3f}-{v["interval"][1]:.3f}, +-{v["mc_se"]:.3f})'
+                  for c, v in post['conclusions'].items()))
+    return md
+
+
 def _rel(model, ref):
     return (model - ref) / ref if ref else float('nan')
 
@@ -145,16 +199,21 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_fro
             w.writerow(row)
     files.append(str(path))
     path = out / 'table5.csv'
+    post, why = read_posterior(made_from.get('posterior'), made_from)
+    q_names = ('p05', 'p50', 'p95', 'p_stable') if post else ()
     with open(path, 'w', newline='') as f:
         w = csv.writer(f)
         w.writerow(['strategy', 'paper_mre_rpm'] + [f'{label}_rpm' for label in results]
-                   + [f'{label}_error' for label in results] + [f'{label}_unstable_mode' for label in results])
+                   + [f'{label}_error' for label in results] + [f'{label}_unstable_mode' for label in results]
+                   + [f'posterior_{q}' + ('' if q == 'p_stable' else '_rpm') for q in q_names])
         for s in STRATEGIES:
             thr = [results[label]['thresholds'][s] for label in results]
             modes = [results[label]['unstable'][s] for label in results]
             w.writerow([s, TABLE5[s]] + [('' if t is None else round(t)) for t in thr]
                        + [('' if t is None else round(_rel(t, TABLE5[s]), 4)) for t in thr]
-                       + [('' if m is None else f'{m.whirl} {m.frequency_hz:.1f} Hz') for m in modes])
+                       + [('' if m is None else f'{m.whirl} {m.frequency_hz:.1f} Hz') for m in modes]
+                       + [('' if (v := post['thresholds'][s][q]) is None else round(v, 3 if q == 'p_stable' else 0))
+                          for q in q_names])
     files.append(str(path))
     md = ['# The paper\'s dynamic results on the rig model\n',
           f'Made by `hgb-model report` in {seconds:.0f} s.  Pressures absolute (the paper\'s 4, 6, 8 bar are '
@@ -201,6 +260,7 @@ def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_fro
             cells.append(f'stable over {lo:.0f}-{hi:.0f}' if t is None else f'{t:.0f} ({_rel(t, TABLE5[s]):+.0%}, {m.whirl} '
                                                              f'{m.frequency_hz:.0f} Hz)')
         md.append('| ' + ' | '.join(cells) + ' |')
+    md += posterior_section(post, why)
     unc = _uncertainty(made_from.get('uncertainty'))
     if unc:
         md.append(f'\nWith the calibration\'s uncertainty ({unc["samples"]} samples of {unc["calibration"]}, grid '

@@ -58,11 +58,7 @@ class Surrogate:
 
     def unit(self, X: np.ndarray) -> np.ndarray:
         """Physical inputs (n, d) to the unit cube of the training cloud."""
-        X = np.array(X, float, copy=True)
-        for j, name in enumerate(self.inputs):
-            if name in self.log_inputs:
-                X[:, j] = np.log(X[:, j])
-        return (X - self.lo) / (self.hi - self.lo)
+        return (logged(X, self.inputs, self.log_inputs) - self.lo) / (self.hi - self.lo)
 
     def physical(self, U: np.ndarray) -> np.ndarray:
         """Unit-cube points back to physical inputs."""
@@ -94,6 +90,15 @@ class Surrogate:
     def error(self, names) -> np.ndarray:
         """The held-out RMSE of outputs ``names`` (0 where none was measured)."""
         return np.nan_to_num(np.array([self.rmse.get(n, 0.0) for n in names], float))
+
+
+def logged(X: np.ndarray, inputs, log_inputs) -> np.ndarray:
+    """Physical inputs (n, d) with the columns of ``log_inputs`` by their logarithm."""
+    X = np.array(X, float, copy=True)
+    for j, name in enumerate(inputs):
+        if name in log_inputs:
+            X[:, j] = np.log(X[:, j])
+    return X
 
 
 def _fast(gp) -> tuple:
@@ -143,13 +148,14 @@ def train(rows: list[dict], inputs: list[str], outputs: list[str], log_inputs, t
     from random starts.  The classifier's "no" class: the rows without an equilibrium
     and the excluded ones."""
     excluded = excluded or (lambda row: False)
-    ok = [r for r in rows if r.get('status') == 'ok' and not excluded(r)]
-    bad = [r for r in rows if NO_EQUILIBRIUM in str(r.get('status')) or r.get('status') == 'ok' and excluded(r)]
+    ok, bad = [], []
+    for r in rows:
+        if r.get('status') == 'ok':
+            (bad if excluded(r) else ok).append(r)
+        elif NO_EQUILIBRIUM in str(r.get('status')):
+            bad.append(r)
     X = np.array([[r[n] for n in inputs] for r in ok], float)
-    T = X.copy()
-    for j, name in enumerate(inputs):
-        if name in log_inputs:
-            T[:, j] = np.log(T[:, j])
+    T = logged(X, inputs, log_inputs)
     lo, hi = T.min(axis=0), T.max(axis=0)
     sur = Surrogate(list(inputs), list(outputs), set(log_inputs), lo, hi, trained_on=len(ok))
     U = sur.unit(X)

@@ -53,15 +53,51 @@ MEASUREMENTS = (
 )
 
 
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """The Wilson 95 % interval of a proportion k / n."""
+def wilson(k: int, n: int) -> tuple[float, float]:
+    """The Wilson 95 % interval of a proportion k / n (scipy's ``binomtest``); NaN for n 0."""
     if n == 0:
         return (math.nan, math.nan)
-    p = k / n
-    d = 1 + z ** 2 / n
-    c = (p + z ** 2 / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z ** 2 / (4 * n ** 2)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
+    from scipy.stats import binomtest
+    ci = binomtest(int(k), int(n)).proportion_ci(0.95, method='wilson')
+    return (float(ci.low), float(ci.high))
+
+
+#: A probability whose 95 % interval reaches further than this either side of it rests
+#: on a small sample: the tools say so in their text and JSON.
+SMALL_SAMPLE = 0.2
+#: A quantile from fewer draws than this beyond it (n (1 - C) for confidence C) is said
+#: to rest on a small sample.
+TAIL_DRAWS = 10
+
+
+def probability(k: int, n: int) -> dict:
+    """k of n as a probability: ``p``, its Wilson ``interval_95``, ``n`` and ``small_sample``
+    (the interval wider than :data:`SMALL_SAMPLE` either side, or no sample)."""
+    lo, hi = wilson(k, n)
+    return {'p': k / n if n else math.nan, 'interval_95': (lo, hi), 'n': n,
+            'small_sample': not n or (hi - lo) / 2 > SMALL_SAMPLE}
+
+
+def small_sample_warning(what: str, k: int, n: int) -> str | None:
+    """The warning for a probability of k in n on a small sample (None if it is not)."""
+    v = probability(k, n)
+    if not v['small_sample']:
+        return None
+    if not n:
+        return f'{what}: no sample to judge it on'
+    lo, hi = v['interval_95']
+    return (f'{what}: P = {v["p"]:.2f} from {n} samples, 95 % {lo:.2f}-{hi:.2f}: a small sample (the interval is '
+            f'wider than +-{SMALL_SAMPLE}); more samples are needed to decide it')
+
+
+def tail_warning(what: str, confidence: float, n: int) -> str | None:
+    """The warning for a (1 - confidence) quantile of n draws with fewer than
+    :data:`TAIL_DRAWS` beyond it (None if there are enough)."""
+    beyond = n * (1.0 - confidence)
+    if beyond >= TAIL_DRAWS:
+        return None
+    return (f'{what}: the {1 - confidence:.0%} quantile of {n} draws ({beyond:.1f} beyond it, fewer than '
+            f'{TAIL_DRAWS}): a small sample; its factor is not a {confidence:.0%} confidence')
 
 
 def numeric(rows, parameters) -> list[str]:
@@ -120,10 +156,14 @@ def summarize(rows, parameters, points, fitted: int, top: float = 40000.0) -> di
         if r['status'] != 'ok':
             reason = r['status'].split(':', 2)[-1].strip().strip("'")[:90]
             out['failures'][reason] = out['failures'].get(reason, 0) + 1
+    out['warnings'] = []
     for c in CONCLUSIONS:
         k = sum(r[f'conclusion_{c}'] is True for r in cons)
-        out['conclusions'][c] = {'holds': k, 'of': len(cons), 'probability': k / len(cons) if cons else math.nan,
-                                 'interval_95': wilson(k, len(cons))}
+        v = probability(k, len(cons))
+        out['conclusions'][c] = {'holds': k, 'of': len(cons), 'probability': v['p'], 'interval_95': v['interval_95'],
+                                 'small_sample': v['small_sample']}
+        if (w := small_sample_warning(f'conclusion {c}', k, len(cons))):
+            out['warnings'].append(w)
     out['all_three'] = sum(all(r[f'conclusion_{c}'] is True for c in CONCLUSIONS) for r in cons)
     for rule in sorted({str(r.get('measured_mode')) for r in ok}):
         sub = [r for r in cons if str(r.get('measured_mode')) == rule]
@@ -181,6 +221,7 @@ def format_summary(s: dict) -> str:
         lines.append(f'  conclusion {c:3s} holds at {v["holds"]} of {v["of"]}: P = {v["probability"]:.2f} '
                      f'(95 % {lo:.2f}-{hi:.2f})')
     lines.append(f'  all three at {s.get("all_three", 0)} of {s["consistent"]}')
+    lines += [f'  warning: {w}' for w in s.get('warnings', ())]
     for rule, v in s['by_measured_mode'].items():
         lines.append(f'  measured mode {rule}: {v["consistent"]} of {v["of"]} consistent; P(i, ii, iii) = '
                      + ', '.join('-' if math.isnan(v[c]) else f'{v[c]:.2f}' for c in CONCLUSIONS))
@@ -199,4 +240,4 @@ def format_summary(s: dict) -> str:
     return '\n'.join(lines)
 
 
-__all__ = ['Measurement', 'MEASUREMENTS', 'wilson', 'numeric', 'sensitivity', 'summarize', 'measurement_effect', 'format_summary']
+__all__ = ['Measurement', 'MEASUREMENTS', 'wilson', 'probability', 'small_sample_warning', 'tail_warning', 'numeric', 'sensitivity', 'summarize', 'measurement_effect', 'format_summary']
