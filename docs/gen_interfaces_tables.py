@@ -13,7 +13,8 @@ from hgb_core import interfaces as itf
 
 DOC = Path(__file__).with_name('interfaces.md')
 NODE_MODULES = ('hgb_sensors.sensor_node', 'hgb_injection.injection_node', 'hgb_model.model_node',
-                'hgb_identification.identification_node', 'hgb_sensors.recorder_node', 'hgb_injection.supervisor_node')
+                'hgb_identification.identification_node', 'hgb_sensors.recorder_node', 'hgb_injection.supervisor_node',
+                'hgb_dashboard.dashboard_node')
 QOS = {'reliable': 'reliable, volatile', 'best_effort': 'best effort, volatile',
        'latched': 'reliable, transient local', 'diagnostics': 'reliable, volatile'}
 
@@ -36,7 +37,7 @@ def parameters() -> str:
             rng = '-' if p.lo is None else f'[{p.lo:g}, {p.hi:g}]'
             d = p.default
             if isinstance(d, list):
-                dv = '`[' + ', '.join(f'{v:g}' if isinstance(v, float) else str(v) for v in d) + ']`'
+                dv = '`[' + ', '.join(str(v) for v in d) + ']`'
             else:
                 dv = f'`{d!r}`'
             out.append(f'| `{p.name}` | {dv} | {rng} | {p.description} |')

@@ -6,6 +6,7 @@ and a recorder killed with SIGKILL leaves a bag read up to the damage.  Replay: 
 graph run on a recorded bag identifies what hgb-identify finds in it."""
 import csv
 import json
+import math
 import signal
 import time
 
@@ -78,6 +79,58 @@ def test_two_step_campaign_runs_to_a_report_and_the_bag_alone_gives_it_again(tmp
     blocks.sort()
     lost = sum(b[0] - (a[0] + a[1]) for a, b in zip(blocks, blocks[1:]))
     assert lost == 0 and len({b[0] for b in blocks}) == len(blocks)
+    _plottable_in_the_bag(out / 'bag', [float(r['frequency_hz']) for r in first])
+
+
+def _plottable_in_the_bag(bag, identified_hz):
+    """What Foxglove and PlotJuggler read: the bag with the mcap library's ROS 2 CDR decoder
+    (mcap-ros2-support, no project code): per identified mode its frequency and damping factor
+    as plain float fields over time (slot k, column j at data[k * columns + j]), the model's
+    too, and the probes' x and y decimated to 500 Hz."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    series: dict[str, list] = {}
+    for f in sorted(bag.glob('*.mcap')):
+        with open(f, 'rb') as fh:
+            for _, channel, message, decoded in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+                if channel.topic in (*itf.PLOT_COLUMNS, itf.PROBE_DECIMATED.name):
+                    series.setdefault(channel.topic, []).append((message.log_time, decoded))
+    modes = series[itf.IDENTIFIED_MODES_PLOT.name]
+    cols = itf.IDENTIFIED_PLOT_COLUMNS
+    assert modes[0][1].layout.dim[1].label.split() == list(cols)
+    f0 = [(t, m.data[cols.index('frequency_hz')], m.data[cols.index('damping_factor')]) for t, m in modes
+          if not math.isnan(m.data[0])]
+    assert len(f0) >= 10 and all(isinstance(v, float) for _, f, z in f0 for v in (f, z))
+    assert [t for t, _, _ in f0] == sorted(t for t, _, _ in f0)
+    # the first slot is the lowest mode the campaign's own analysis found, within its scatter
+    assert min(abs(f - min(identified_hz)) for _, f, _ in f0) < 0.02 * min(identified_hz)
+    assert all(0 < z < 0.5 for _, _, z in f0)
+    pred = series[itf.MODEL_PREDICTION_PLOT.name]
+    assert all(isinstance(m.data[0], float) and m.data[0] > 0 for _, m in pred)
+    pts = series[itf.PROBE_DECIMATED.name]
+    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in pts])
+    assert np.median(np.diff(stamps)) == pytest.approx(1 / 500.0, rel=1e-3)
+    xy = np.array([(m.point.x, m.point.y) for _, m in pts])
+    assert np.all(np.isfinite(xy)) and 1e-7 < np.std(xy[:, 1]) < 1e-3          # m: the orbit's scale
+    # every series the shipped Foxglove layout plots is a float field of the bag's messages, with numbers in it
+    layout = json.loads((ROOT / 'docs' / 'foxglove' / 'hgb.json').read_text())
+    for panel in layout['configById'].values():
+        for p in panel['paths']:
+            topic, _, fields = p['value'].partition('.')
+            values = [_field(m, fields) for _, m in series[topic]]
+            assert values and all(isinstance(v, float) for v in values), p['value']
+            if p['label'].endswith(' 1') or topic == itf.PROBE_DECIMATED.name:
+                assert any(math.isfinite(v) for v in values), p['value']       # the lowest slot is filled
+
+
+def _field(msg, path: str):
+    """A Foxglove message path's value ('data[3]', 'point.x') in a decoded message."""
+    for part in path.split('.'):
+        name, _, index = part.partition('[')
+        msg = getattr(msg, name)
+        if index:
+            msg = msg[int(index.rstrip(']'))]
+    return msg
 
 
 def test_plan_errors_are_named(tmp_path):

@@ -52,14 +52,16 @@ def test_tables_3_4_scatter_and_the_limit():
 
 def test_the_shipped_default_meets_tables_3_4_under_the_chi_square():
     """The shipped files at 48x16: chi^2 with the measurement sigmas alone is B^2 dof,
-    B the scale the module states (within 5 %), and with the scale it is consistent."""
-    from hgb_model.studies import base_inputs, predict, read_points
+    B the scale the module states (within 5 %), dof = 18 - 4 (the four parameters its fit
+    fitted), and with the scale it is consistent."""
+    from hgb_model.studies import DEFAULT_NAMES, base_inputs, predict, read_points
     bearing, rotor, source = base_inputs(None, None)
     points = read_points()
     pred = predict(points, {}, bearing, rotor, source, (48, 16), None, 'vertical')
     f, z = [q[0] for q in pred], [q[1] for q in pred]
     raw = chi_square(points, f, z, Sigma(scale=1.0))
-    assert np.sqrt(raw / 15) == pytest.approx(SCALE, rel=0.05)
+    assert len(DEFAULT_NAMES) == 4
+    assert np.sqrt(raw / (18 - len(DEFAULT_NAMES))) == pytest.approx(SCALE, rel=0.05)
     assert consistent(points, chi_square(points, f, z), 3)
 
 

@@ -258,6 +258,21 @@ def test_schedule_margin_from_the_posteriors_draws(tmp_path, capsys):
     assert f == pytest.approx(min(expected.values()))
     assert 0.70 < info['per_strategy']['b'] < 0.76          # 1 - 1.645 x 3000 / 18000 = 0.726
     assert info['per_strategy']['e'] > info['per_strategy']['c'] - 0.2      # half its draws stable
+    # a summary without its draws: the thresholds' lower quantiles it keeps give the same factor at a level,
+    # a lower (safer) one between levels
+    levels = [round(0.01 * k, 2) for k in range(1, 51)]
+    tails = {st: [None if np.isinf(x) else float(x) for x in np.quantile(
+        np.where(np.isnan(cols[f'threshold_{st}_rpm']), np.inf, cols[f'threshold_{st}_rpm']), levels,
+        method='inverted_cdf')] for st in 'abcde'}
+    summary = tmp_path / 'summary' / 'summary.json'
+    summary.parent.mkdir()
+    summary.write_text(json.dumps({'threshold_tails': {'levels': levels, 'rpm': tails}, 'sampler': {'draws': n}}))
+    f_tail, info_tail = posterior_factor(0.95, summary.parent, points)
+    assert f_tail == pytest.approx(f) and info_tail['quantile_level'] == 0.05 and info_tail['samples'] == n
+    assert posterior_factor(0.955, summary, points)[0] <= f_tail
+    summary.write_text(json.dumps({'sampler': {'draws': n}}))
+    with pytest.raises(Exception, match='no threshold_tails'):
+        posterior_factor(0.95, summary, points)
     assert model_main(['schedule', '--speeds', '4000:6000:1000', '--out', str(tmp_path / 's.yaml'),
                        '--confidence', '0.95', '--posterior', str(tmp_path / 'none')]) == 2
     assert 'no draws.parquet' in capsys.readouterr().err

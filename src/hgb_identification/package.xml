@@ -11,6 +11,7 @@
   <exec_depend>hgb_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend version_gte="3.8">python3-matplotlib</exec_depend>
   <exec_depend version_gte="1.26">python3-numpy</exec_depend>
   <exec_depend version_gte="1.11">python3-scipy</exec_depend>

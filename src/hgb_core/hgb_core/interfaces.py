@@ -143,9 +143,47 @@ CAMPAIGN_STEP = Stream(
     'ramp {from, to, rpm_per_s} (rpm), pressures_pa (Pa, absolute), strategy, dwell_s (s)',
     '', 'at each step event', ('campaign',), ('recorder_node', 'operator', 'dashboard_node'))
 
+#: Plottable copies of the mode tables: ``std_msgs/Float64MultiArray``, a row of :data:`PLOT_SLOTS`
+#: mode slots (the lowest modes, by frequency; NaN where fewer were found) and its columns, laid out
+#: row-major; ``layout.dim`` labels them ('mode', then the columns joined by spaces).  Foxglove's plot
+#: panel and PlotJuggler plot ``data[k]`` over time with no plugin: k = slot * columns + column.
+PLOT_SLOTS = 6
+IDENTIFIED_PLOT_COLUMNS = ('frequency_hz', 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl')
+#: The columns of the prediction and comparison tables (and of their plottable copies).
+PREDICTION_COLUMNS = ('frequency_hz', 'damped_frequency_hz', 'damping_factor', 'whirl')
+COMPARISON_COLUMNS = ('frequency_model_hz', 'frequency_measured_hz', 'frequency_error', 'damping_model',
+                           'damping_measured', 'damping_error', 'whirl')
+
+
+def _plot_units(columns: tuple[str, ...]) -> str:
+    return (f'{PLOT_SLOTS} mode slots x ({", ".join(columns)}), row-major, NaN past the modes found '
+            '(Hz, -; whirl +1/-1); data[slot * ' + str(len(columns)) + ' + column]')
+
+
+IDENTIFIED_MODES_PLOT = Stream(
+    '/hgb/identification/modes/plot', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
+    _plot_units(IDENTIFIED_PLOT_COLUMNS), '', 'with each identified update', ('identification_node',),
+    ('operator', 'recorder_node'))
+MODEL_PREDICTION_PLOT = Stream(
+    '/hgb/model/prediction/plot', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
+    _plot_units(PREDICTION_COLUMNS), '', 'with each prediction', ('model_node',), ('operator', 'recorder_node'))
+COMPARISON_PLOT = Stream(
+    '/hgb/comparison/plot', 'std_msgs/msg/Float64MultiArray', 'latched', 1,
+    _plot_units(COMPARISON_COLUMNS), '', 'with each comparison', ('model_node',), ('operator', 'recorder_node'))
+#: The probes decimated for plotting: one ``geometry_msgs/PointStamped`` per output sample.
+PROBE_DECIMATED = Stream(
+    '/hgb/probe/decimated', 'geometry_msgs/msg/PointStamped', 'best_effort', 50,
+    'x, y: m (the shaft\'s centre at the disc probes, low-passed at 0.4 x the output rate; stamp: the '
+    'sample\'s time, the filter\'s delay taken off); z: 0', FRAME_DISC,
+    'probe.decimated_rate (default 500 Hz; 0: off)', ('sensor_node',), ('operator', 'recorder_node'))
+#: Each plottable topic and the columns of its rows.
+PLOT_COLUMNS = {IDENTIFIED_MODES_PLOT.name: IDENTIFIED_PLOT_COLUMNS, MODEL_PREDICTION_PLOT.name: PREDICTION_COLUMNS,
+                COMPARISON_PLOT.name: COMPARISON_COLUMNS}
+
 STREAMS: tuple[Stream, ...] = (
-    PROBE, JOINT_STATE, SUPPLY_PRESSURE, *ORIFICE_PRESSURE, INJECTION_COMMAND,
-    INJECTION_SETPOINT, INJECTION_VOLTAGE, INJECTION_STATE, MODEL_PREDICTION, BEARING_COEFFICIENTS,
-    IDENTIFIED_MODES, COMPARISON, SENSOR_READINESS, CAMPAIGN_STEP, DIAGNOSTICS)
+    PROBE, PROBE_DECIMATED, JOINT_STATE, SUPPLY_PRESSURE, *ORIFICE_PRESSURE, INJECTION_COMMAND,
+    INJECTION_SETPOINT, INJECTION_VOLTAGE, INJECTION_STATE, MODEL_PREDICTION, MODEL_PREDICTION_PLOT,
+    BEARING_COEFFICIENTS, IDENTIFIED_MODES, IDENTIFIED_MODES_PLOT, COMPARISON, COMPARISON_PLOT, SENSOR_READINESS,
+    CAMPAIGN_STEP, DIAGNOSTICS)
 #: What the recorder records by default: every stream of the graph.
 RECORDED = tuple(s.name for s in STREAMS)

@@ -19,7 +19,8 @@ A consumer checks continuity with ``index`` (the next block starts at the last
 index + 1) and gets the sample rate from ``t`` alone.
 
 Table layout (predictions, modes): one point per row, a FLOAT64 field per column,
-columns packed in the given order.
+columns packed in the given order.  Beside each table topic its plottable copy
+(``*/plot``, ``std_msgs/Float64MultiArray``): :func:`plot_layout`, :func:`plot_columns`.
 
 The codec is ROS-free: :func:`make_cloud` builds the message with the message
 classes it is handed (rclpy's via :func:`hgb_ros.rclpy_types`, rosbags' via
@@ -104,6 +105,36 @@ def table_columns(msg: Any) -> dict[str, np.ndarray]:
     dtype = np.dtype({'names': names, 'formats': formats, 'offsets': offsets, 'itemsize': step})
     rec = np.frombuffer(buf, dtype=dtype, count=n)
     return {k: rec[k] for k in names}
+
+
+def plot_layout(columns: dict[str, np.ndarray], names: tuple[str, ...],
+                slots: int) -> tuple[list[tuple[str, int, int]], np.ndarray]:
+    """A table's plottable layout (the ``*/plot`` topics, docs/interfaces.md): the
+    ``layout.dim`` entries (label, size, stride) and the data, ``slots`` rows of the
+    ``names`` columns row-major, the table's first rows (its order: by frequency), NaN
+    past its rows; a column the table lacks is NaN."""
+    data = np.full((slots, len(names)), np.nan)
+    for j, name in enumerate(names):
+        if name in columns:
+            v = np.asarray(columns[name], float)[:slots]
+            data[:len(v), j] = v
+    dims = [('mode', slots, slots * len(names)), (' '.join(names), len(names), len(names))]
+    return dims, data.ravel()
+
+
+def plot_columns(msg: Any) -> dict[str, np.ndarray]:
+    """The columns of a plottable ``Float64MultiArray`` (any message class with
+    ``layout.dim`` and ``data``): {name: values per slot}, NaN past the rows found."""
+    dims = list(msg.layout.dim)
+    if len(dims) != 2 or dims[0].label != 'mode':
+        raise CodecError('a plottable table has two dims, "mode" and its columns')
+    names = dims[1].label.split()
+    slots, width = int(dims[0].size), int(dims[1].size)
+    data = np.asarray(msg.data, float)
+    if width != len(names) or data.size != slots * width:
+        raise CodecError(f'{data.size} values for {slots} slots x {width} columns ({len(names)} named)')
+    rows = data.reshape(slots, width)
+    return {name: rows[:, j] for j, name in enumerate(names)}
 
 
 def rosbags_types(typestore: Any) -> SimpleNamespace:

@@ -121,3 +121,33 @@ def test_foreign_layouts_are_refused_with_a_message():
         table_columns(msg)
     with pytest.raises(CodecError, match='at least 2'):
         encode_probe(ProbeBlock(0, FS, 0, np.zeros(1), np.zeros(1)), types)
+
+
+def test_plottable_table_is_the_table_row_major_with_nan_slots():
+    """A table's plottable copy (rclpy's Float64MultiArray): slot k, column j is data[k * m + j],
+    each number the table's own; slots past its rows and columns it lacks are NaN; the labels
+    name the columns; decoding gives the table back.  A table longer than the slots keeps
+    its first rows; a malformed layout is refused."""
+    from hgb_core.probe_codec import plot_columns
+    from hgb_ros.common import plot_message
+    table = {'frequency_hz': [114.07, 136.9], 'damping_factor': [0.093, 0.05], 'whirl': [-1.0, 1.0],
+             'frequency_std_hz': [0.2, 0.3], 'window_s': [10.0, 10.0]}
+    cols = itf.IDENTIFIED_PLOT_COLUMNS
+    msg = plot_message(table, cols)
+    m = len(cols)
+    assert [d.label for d in msg.layout.dim] == ['mode', ' '.join(cols)]
+    assert [(d.size, d.stride) for d in msg.layout.dim] == [(itf.PLOT_SLOTS, itf.PLOT_SLOTS * m), (m, m)]
+    data = np.asarray(msg.data)
+    assert data.size == itf.PLOT_SLOTS * m
+    assert data[0 * m + cols.index('frequency_hz')] == 114.07 and data[1 * m + cols.index('damping_factor')] == 0.05
+    assert data[1 * m + cols.index('whirl')] == 1.0
+    assert np.isnan(data[0 * m + cols.index('damping_std')])               # a column the table lacks
+    assert np.all(np.isnan(data[2 * m:]))                                   # slots past its rows
+    back = plot_columns(msg)
+    assert list(back) == list(cols) and np.array_equal(back['frequency_hz'][:2], [114.07, 136.9])
+    many = {'frequency_hz': list(range(10, 10 + 2 * itf.PLOT_SLOTS))}
+    assert np.array_equal(plot_columns(plot_message(many, ('frequency_hz',)))['frequency_hz'],
+                          np.arange(10, 10 + itf.PLOT_SLOTS))
+    msg.layout.dim[0].label = 'row'
+    with pytest.raises(CodecError, match='two dims'):
+        plot_columns(msg)

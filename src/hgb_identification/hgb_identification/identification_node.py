@@ -29,11 +29,12 @@ import time
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState, PointCloud2
+from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
 from hgb_ros.common import rclpy_types
 from hgb_core.probe_codec import CodecError, decode_probe, make_cloud
-from hgb_ros.common import OK, WARN, Param, RateMeter, Status, declare, qos, run
+from hgb_ros.common import OK, WARN, Param, RateMeter, Status, declare, plot_message, qos, run
 
 from .identify import IdentificationError, identify
 from .quality import QualityLimits, check
@@ -75,6 +76,8 @@ class IdentificationNode(Node):
                                  qos(itf.JOINT_STATE, subscriber=True))
         self.types = rclpy_types()
         self.pub_modes = self.create_publisher(PointCloud2, itf.IDENTIFIED_MODES.name, qos(itf.IDENTIFIED_MODES))
+        self.pub_plot = self.create_publisher(Float64MultiArray, itf.IDENTIFIED_MODES_PLOT.name,
+                                              qos(itf.IDENTIFIED_MODES_PLOT))
         self.create_timer(1.0 / self.p['update_rate'], self.on_update)
         self.last = None
         self.started = time.monotonic()
@@ -127,9 +130,13 @@ class IdentificationNode(Node):
         """Publish an empty modes table: no current estimate (a latched topic must not
         keep offering modes that no longer describe the rotor)."""
         if self.published:
-            self.pub_modes.publish(make_cloud(self.types, modes_table([], 0.0), self.get_clock().now().nanoseconds,
-                                              itf.FRAME_DISC))
+            self.publish_modes(modes_table([], 0.0), self.get_clock().now().nanoseconds)
             self.published = False
+
+    def publish_modes(self, table: dict, stamp_ns: int) -> None:
+        """The modes table and its plottable copy."""
+        self.pub_modes.publish(make_cloud(self.types, table, stamp_ns, itf.FRAME_DISC))
+        self.pub_plot.publish(plot_message(table, itf.IDENTIFIED_PLOT_COLUMNS))
 
     def on_update(self) -> None:
         t = time.perf_counter()
@@ -171,8 +178,7 @@ class IdentificationNode(Node):
                     self.last = res
                     excluded, n_modes = res.excluded_harmonics_hz, len(res.modes)
                     if res.modes:               # a non-stationary window keeps only its growing modes
-                        self.pub_modes.publish(make_cloud(self.types, modes_table(res.modes, x.size / fs),
-                                                          self.window.end_stamp_ns, itf.FRAME_DISC))
+                        self.publish_modes(modes_table(res.modes, x.size / fs), self.window.end_stamp_ns)
                         self.published = True
                     else:
                         self.withdraw()

@@ -25,7 +25,7 @@ from hgb_core import interfaces as itf
 from hgb_core.modal import measured_mode
 from hgb_ros.common import rclpy_types
 from hgb_core.probe_codec import CodecError, make_cloud, stamp_ns_of, table_columns
-from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
+from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, plot_message, qos, run
 
 PARAMS = (
     Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
@@ -57,6 +57,9 @@ class ModelNode(Node):
                                               qos(itf.BEARING_COEFFICIENTS))
         self.pub_pred = self.create_publisher(PointCloud2, itf.MODEL_PREDICTION.name, qos(itf.MODEL_PREDICTION))
         self.pub_cmp = self.create_publisher(PointCloud2, itf.COMPARISON.name, qos(itf.COMPARISON))
+        self.pub_pred_plot = self.create_publisher(Float64MultiArray, itf.MODEL_PREDICTION_PLOT.name,
+                                                   qos(itf.MODEL_PREDICTION_PLOT))
+        self.pub_cmp_plot = self.create_publisher(Float64MultiArray, itf.COMPARISON_PLOT.name, qos(itf.COMPARISON_PLOT))
         self.create_subscription(PointCloud2, itf.IDENTIFIED_MODES.name, self.on_identified,
                                  qos(itf.IDENTIFIED_MODES, subscriber=True))
         self.predicted = None
@@ -149,8 +152,9 @@ class ModelNode(Node):
             self.status.update(WARN, f'rotor modes failed at {self.speed_rpm:.0f} rpm: {exc}')
             return
         self.predicted = modes
-        self.pub_pred.publish(make_cloud(self.types, prediction_table(modes), self.get_clock().now().nanoseconds,
-                                         itf.FRAME_BEARING))
+        table = prediction_table(modes)
+        self.pub_pred.publish(make_cloud(self.types, table, self.get_clock().now().nanoseconds, itf.FRAME_BEARING))
+        self.pub_pred_plot.publish(plot_message(table, itf.PREDICTION_COLUMNS))
         self.status.update(OK if result.converged else WARN,
                            'prediction published' if result.converged else 'Reynolds solve did not converge',
                            speed_rpm=self.speed_rpm, eccentricity_ratio=result.eccentricity_ratio,
@@ -168,6 +172,7 @@ class ModelNode(Node):
             self.status.update(WARN, f'identified modes ignored: {exc}')
             return
         self.pub_cmp.publish(make_cloud(self.types, rows, stamp_ns_of(msg), msg.header.frame_id))
+        self.pub_cmp_plot.publish(plot_message(rows, itf.COMPARISON_COLUMNS))
         if rows['frequency_error']:
             self.status.values.update(frequency_error=[round(v, 4) for v in rows['frequency_error']])
 
@@ -185,8 +190,7 @@ def compare(ident: dict, predicted) -> dict[str, list[float]]:
     whirl, so the rule of hgb_core.modal.measured_mode is that whirl's (the nearest
     forward or backward mode; any whirl when none has it); errors relative to the
     measurement."""
-    rows = {k: [] for k in ('frequency_model_hz', 'frequency_measured_hz', 'frequency_error', 'damping_model',
-                            'damping_measured', 'damping_error', 'whirl')}
+    rows: dict[str, list[float]] = {k: [] for k in itf.COMPARISON_COLUMNS}
     for f, z, w in zip(ident['frequency_hz'], ident['damping_factor'], ident['whirl']):
         m = measured_mode(predicted, f, 'forward' if w > 0 else 'backward')
         rows['frequency_model_hz'].append(m.frequency_hz)

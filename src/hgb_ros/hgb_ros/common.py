@@ -24,6 +24,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from hgb_core import interfaces
 from hgb_core.cli_common import clip  # noqa: F401  (the nodes' echo of a bad input; one definition, in the core)
 from hgb_core.interfaces import Stream
+from hgb_core.probe_codec import plot_layout
 
 OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
                           DiagnosticStatus.STALE)
@@ -90,6 +91,16 @@ def declare(node, params: tuple[Param, ...]) -> dict[str, Any]:
 def float_array(values) -> array.array:
     """float64[] field value with rclpy's fast path (a memcpy, not a per-element copy)."""
     return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def plot_message(columns: dict, names: tuple[str, ...]) -> Float64MultiArray:
+    """A table's plottable copy (hgb_core.probe_codec.plot_layout): interfaces.PLOT_SLOTS
+    mode slots of the ``names`` columns."""
+    dims, data = plot_layout(columns, names, interfaces.PLOT_SLOTS)
+    m = Float64MultiArray()
+    m.layout.dim = [MultiArrayDimension(label=label, size=size, stride=stride) for label, size, stride in dims]
+    m.data = float_array(data)
+    return m
 
 
 def setpoint_message(pressures_pa) -> Float64MultiArray:

@@ -30,6 +30,7 @@ from dataclasses import replace
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
+from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray, Header, String
 
@@ -41,6 +42,7 @@ from hgb_core.setpoints import PressureError, check_pressures
 from hgb_core.backend import ALIASES, backend_names, load_backend
 from hgb_core.state import encode
 
+from .decimate import Decimator
 from .simulator import PressureLag
 
 AMBIENT = 101325.0
@@ -50,6 +52,8 @@ PARAMS = (
                               'NI-DAQmx; "hardware" is its old name)', read_only=True),
     Param('sample_rate', 10000.0, 'probe sample rate (Hz)', 5000.0, 20000.0),
     Param('block_size', 200, 'samples per probe message', 100, 5000),
+    Param('probe.decimated_rate', 500.0, 'rate of the plottable /hgb/probe/decimated stream (Hz, anti-aliased; '
+          '0: off)', 0.0, 2000.0, read_only=True),
     Param('frame_id', itf.FRAME_DISC, 'frame of the probe blocks'),
     Param('ambient_pressure', AMBIENT, 'ambient pressure (Pa, absolute)', 50e3, 120e3),
     Param('sim.speed_rpm', 4000.0, 'simulated rotor speed (rpm); the twin ramps towards it', 0.0, 40000.0),
@@ -122,6 +126,8 @@ class SensorNode(Node):
         self.status = Status(self, 'hgb_sensors: sensor_node')
         self.types = rclpy_types()
         self.pub_probe = self.create_publisher(PointCloud2, itf.PROBE.name, qos(itf.PROBE))
+        self.pub_decimated = self.create_publisher(PointStamped, itf.PROBE_DECIMATED.name, qos(itf.PROBE_DECIMATED))
+        self.decimator: Decimator | None = None
         self.pub_joint = self.create_publisher(JointState, itf.JOINT_STATE.name, qos(itf.JOINT_STATE))
         self.pub_supply = self.create_publisher(FluidPressure, itf.SUPPLY_PRESSURE.name,
                                                 qos(itf.SUPPLY_PRESSURE))
@@ -162,6 +168,8 @@ class SensorNode(Node):
             return
         if self.source.fs is not None:
             self.fs = self.source.fs
+        if self.p['probe.decimated_rate'] > 0:
+            self.decimator = Decimator(self.fs, min(self.p['probe.decimated_rate'], self.fs))
         self.backend = backend
         self.rate = self.p['replay.rate'] if backend == 'replay' else 1.0
         self.t0 = self.get_clock().now().nanoseconds
@@ -220,8 +228,7 @@ class SensorNode(Node):
                 block = ProbeBlock(stamp_ns=self.t0 + round(b.first_index * 1e9 / self.fs), fs=self.fs,
                                    first_index=b.first_index, x=b.x, y=b.y, angle=b.angle,
                                    frame_id=self.p['frame_id'])
-                self.pub_probe.publish(encode_probe(block, self.types))
-                self.blocks.tick()
+                self.publish_block(block)
             return
         due = (self.get_clock().now().nanoseconds - self.t0) * self.fs * self.rate / 1e9 - src.served
         if due > self.fs * self.rate:
@@ -239,9 +246,23 @@ class SensorNode(Node):
             first, x, y, angle = out
             block = ProbeBlock(stamp_ns=self.t0 + round(served * 1e9 / (self.fs * self.rate)), fs=self.fs,
                                first_index=first, x=x, y=y, angle=angle, frame_id=self.p['frame_id'])
-            self.pub_probe.publish(encode_probe(block, self.types))
-            self.blocks.tick()
+            self.publish_block(block)
             due -= x.size
+
+    def publish_block(self, block: ProbeBlock) -> None:
+        """A probe block, and its decimated samples for plotting."""
+        self.pub_probe.publish(encode_probe(block, self.types))
+        self.blocks.tick()
+        if self.decimator is None:
+            return
+        t, x, y = self.decimator(block.stamp_ns * 1e-9, block.first_index, block.x, block.y)
+        for tk, xk, yk in zip(t, x, y):
+            msg = PointStamped()
+            sec, nsec = divmod(round(tk * 1e9), 1_000_000_000)
+            msg.header.stamp.sec, msg.header.stamp.nanosec = int(sec), int(nsec)
+            msg.header.frame_id = block.frame_id
+            msg.point.x, msg.point.y = float(xk), float(yk)
+            self.pub_decimated.publish(msg)
 
     def on_joint_timer(self) -> None:
         msg = JointState()

@@ -174,9 +174,10 @@ def _add_optimize_commands(sub) -> None:
     g = s.add_mutually_exclusive_group()
     g.add_argument('--uncertainty', metavar='DIR', help='the hgb-model uncertainty folder --confidence reads '
                                                         '(default: the shipped fit\'s)')
-    g.add_argument('--posterior', metavar='DIR', help='an hgb-model posterior folder (its draws.parquet): the '
-                                                      'margin from the posterior\'s predictive thresholds over the '
-                                                      'shipped default\'s')
+    g.add_argument('--posterior', metavar='DIR', nargs='?', const='shipped',
+                   help='the margin from a posterior\'s predictive thresholds over the shipped default\'s: an '
+                        'hgb-model posterior folder (its draws.parquet, or its summary.json), or with no DIR the '
+                        'shipped posterior (its thresholds\' quantiles at levels 0.01-0.50)')
     s.add_argument('--json', action='store_true')
 
 
@@ -355,7 +356,8 @@ def cmd_uncertainty(a) -> int:
     res = run_uncertainty(a.samples, a.seed, a.calibration, a.out, a.workers, a.scheduler, grid,
                           (float(sp[0]), float(sp[-1])), progress=None if a.json else progress_line)
     end_progress()
-    probs, warns = _draw_probabilities(res)
+    from .verdicts import draw_probabilities
+    probs, warns = draw_probabilities(res['conclusions'], res['samples'] - res['failed'])
     if a.json:
         print(json.dumps({**{k: res[k] for k in ('samples', 'thresholds', 'sensitivity')}, 'conclusions': probs,
                           'warnings': warns,
@@ -376,24 +378,6 @@ def cmd_uncertainty(a) -> int:
     for w in warns:
         print(f'  warning: {w}')
     return 0
-
-
-def _draw_probabilities(res: dict) -> tuple[dict, list[str]]:
-    """The conclusions' probabilities over the uncertainty draws that computed, each with
-    its Wilson 95 % interval, and the small-sample warnings."""
-    from .verdicts import probability, small_sample_warning
-    n = res['samples'] - res['failed']
-    probs, warns = {}, []
-    for c, p in res['conclusions'].items():
-        if p is None:
-            probs[c] = {'p': None, 'interval_95': None, 'n': n, 'small_sample': True}
-            warns.append(f'conclusion {c}: no draw computed it')
-            continue
-        k = round(p * n)
-        probs[c] = probability(k, n)
-        if (w := small_sample_warning(f'conclusion {c}', k, n)):
-            warns.append(w)
-    return probs, warns
 
 
 COMMANDS = {'report': cmd_report, 'calibrate': cmd_calibrate, 'optimize': cmd_optimize, 'schedule': cmd_schedule, 'study': cmd_study,

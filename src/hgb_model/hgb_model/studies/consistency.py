@@ -13,11 +13,12 @@ The standard deviations (docs/fidelity.md says why):
   0.51 Hz on Tables 3-4 (:func:`frequency_scatter`).
 * **sigma_zeta = 0.005**: the damping factors are given to two decimals (a rounding
   error of at most 0.005), and their own scatter over speed is within it (0.12,
-  0.11, 0.11 at 400 kPa).
+  0.11, 0.11 at 400 kPa).  The bound, not the rounding's standard deviation 0.0029
+  (:data:`hgb_model.studies.posterior.SIGMA_ZETA`, the posterior's): a conservative cut.
 * **The model's form error.**  No rotor-bearing model with these parameters follows
   the rig's frequency rising 4 % with speed at 400 kPa (docs/fidelity.md); with
-  the measurement sigmas alone the shipped default has chi^2 / dof = B^2 = 5.7
-  (B = 2.4; its fit is the best known).  As for inconsistent data (the Particle Data Group's scale factor), both
+  the measurement sigmas alone the shipped default has chi^2 / dof = B^2 = 82.4 / 14
+  = 5.9 at 48x16 (18 numbers, its four fitted parameters; B = 2.4; its fit is the best known).  As for inconsistent data (the Particle Data Group's scale factor), both
   sigmas are scaled by B, :data:`SCALE`: the best model is then a typical fit, and a
   parameter set is consistent when its chi^2 / B^2 is below the 95 % point of
   chi^2 with m - p degrees of freedom (m residuals, p parameters fitted to them).

@@ -38,6 +38,9 @@ FIRST_PASS = 1000
 #: Diagnostics a posterior must pass (else exit 1 naming which failed).
 RHAT_MAX, ESS_MIN = 1.01, 400
 QUANTILES = (0.05, 0.5, 0.95)
+#: The thresholds' lower quantiles the summary keeps (the schedule's margin at confidence 1 - level
+#: without the draws: ``hgb-model schedule --confidence C --posterior``).
+TAIL_LEVELS = tuple(round(0.01 * k, 2) for k in range(1, 51))
 
 
 class PosteriorError(ModelError):
@@ -179,12 +182,13 @@ def run_posterior(folder, out, workers: int | None = None, scheduler: str | None
         # the Monte Carlo error of p, and its 95 % interval on the draws' effective number
         summary_c[c] = {'p': p, 'mc_se': math.sqrt(p * (1 - p) / n_eff), 'ess': n_eff,
                         'interval': list(wilson(round(p * n_eff), round(n_eff)))}
-    thresholds = {}
+    thresholds, tails = {}, {}
     for k, s in enumerate(STRATEGIES):
         v = rpm[:, k]
         q = np.quantile(v, QUANTILES, method='inverted_cdf')           # 'stable' (inf) stays inf
         thresholds[s] = {**{f'p{round(100 * a):02d}': (None if np.isinf(x) else float(x)) for a, x in zip(QUANTILES, q)},
                          'p_stable': float(np.mean(np.isinf(v)))}
+        tails[s] = [None if np.isinf(x) else float(x) for x in np.quantile(v, TAIL_LEVELS, method='inverted_cdf')]
     predictive = predictive_check(post, U, psi, points, rng)
     full = _full_check(spec, X, sur, rng, check, workers, scheduler, obs, thr, say) if check else {}
     ok = max(diag['rhat'].values()) <= RHAT_MAX and min(diag['ess_bulk'].values()) >= ESS_MIN
@@ -199,6 +203,7 @@ def run_posterior(folder, out, workers: int | None = None, scheduler: str | None
         pq.write_table(pa.Table.from_pylist(added), out / 'added.parquet')
     summary = {
         'thresholds': thresholds, 'threshold_range_rpm': [float(spec['speeds'][0]), top],
+        'threshold_tails': {'levels': list(TAIL_LEVELS), 'rpm': tails},
         'conclusions': summary_c, 'predictive': predictive,
         'parameters': {n: {f'p{round(100 * a):02d}': float(v) for a, v in zip(QUANTILES, np.quantile(X[:, j], QUANTILES))}
                        for j, n in enumerate(sur.inputs)},

@@ -90,6 +90,22 @@ def small_sample_warning(what: str, k: int, n: int) -> str | None:
             f'wider than +-{SMALL_SAMPLE}); more samples are needed to decide it')
 
 
+def draw_probabilities(conclusions: dict, n: int) -> tuple[dict, list[str]]:
+    """Each conclusion's probability over ``n`` draws ({name: p or None}) as
+    :func:`probability` (its count k = p n), and the small-sample warnings."""
+    probs, warns = {}, []
+    for c, p in conclusions.items():
+        if p is None:
+            probs[c] = {'p': None, 'interval_95': None, 'n': n, 'small_sample': True}
+            warns.append(f'conclusion {c}: no draw computed it')
+            continue
+        k = round(p * n)
+        probs[c] = probability(k, n)
+        if (w := small_sample_warning(f'conclusion {c}', k, n)):
+            warns.append(w)
+    return probs, warns
+
+
 def tail_warning(what: str, confidence: float, n: int) -> str | None:
     """The warning for a (1 - confidence) quantile of n draws with fewer than
     :data:`TAIL_DRAWS` beyond it (None if there are enough)."""
@@ -240,4 +256,4 @@ def format_summary(s: dict) -> str:
     return '\n'.join(lines)
 
 
-__all__ = ['Measurement', 'MEASUREMENTS', 'wilson', 'probability', 'small_sample_warning', 'tail_warning', 'numeric', 'sensitivity', 'summarize', 'measurement_effect', 'format_summary']
+__all__ = ['Measurement', 'MEASUREMENTS', 'wilson', 'probability', 'small_sample_warning', 'tail_warning', 'draw_probabilities', 'numeric', 'sensitivity', 'summarize', 'measurement_effect', 'format_summary']
