@@ -44,7 +44,8 @@ def test_two_step_campaign_runs_to_a_report_and_the_bag_alone_gives_it_again(tmp
     first = read_csv(out / 'report' / 'steps.csv')
     assert list(first[0]) == ['step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode',
                               'frequency_hz', 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl',
-                              'model_frequency_hz', 'model_damping_factor', 'method', 'impacts_found']
+                              'model_frequency_hz', 'model_damping_factor', 'method', 'impacts_found', 'impact_times_s',
+                              'samples']
     assert {r['step'] for r in first} == {'1', '2'} and not res['failures']
     # identified beside the model; the twin's truth is the model, so they agree (lightly
     # damped pairs 4% apart: the calibrated model's b@4000 pair lies 0.1 Hz apart, which

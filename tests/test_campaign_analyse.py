@@ -235,3 +235,48 @@ def test_export_names_samples_lost_in_a_step_and_an_unwritable_folder(tmp_path, 
     assert campaign_main(['export', str(tmp_path / 'camp'), '--format', 'mat', '--out', str(blocker / 'x')]) == 2
     err = capsys.readouterr().err
     assert 'a_file' in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_export_carries_the_reports_samples_modes_impacts_and_a_uniform_time(bad_campaign, tmp_path, capsys):
+    """The export's step files: the report's samples (one selection for both), t from the
+    step's first sample at exactly 1/fs (not epoch seconds, which jitter in float64),
+    t0_epoch its time, a ramp as a struct (MAT) or JSON (CSV), the modes the report
+    identified; impacts struck at known times come out at those times."""
+    import numpy as np
+    from scipy.io import loadmat
+    out, _ = bad_campaign
+    report = {r['step']: r for r in rows(out / 'report' / 'steps.csv') if r['mode'] not in ('', 'failed')}
+    assert campaign_main(['export', str(out), '--format', 'mat', '--out', str(tmp_path / 'mat'), '--json']) == 0
+    files = {f['step']: f for f in json.loads(capsys.readouterr().out)['files']}
+    for step in (1, 6):
+        assert files[step]['samples'] == int(report[str(step)]['samples']) == int(12.0 * FS)
+        m = loadmat(files[step]['path'], squeeze_me=True)
+        assert m['t'][0] == 0.0 and np.max(np.abs(np.diff(m['t']) - 1 / FS)) < 1e-12
+        # the bag's clock starts at 1 s; step 6 follows 12 + 12 + 0.1 + 3 s of steps 1, 3, 4, 5
+        assert float(m['meta']['t0_epoch'].item()) == pytest.approx(1.0 if step == 1 else 28.1, abs=1e-3)
+        modes = m['modes']
+        assert sorted(modes['frequency_hz'].item()) == pytest.approx([120.0, 130.0], rel=0.01)
+        assert files[step]['modes'] == 2
+    ramp = loadmat(files[5]['path'], squeeze_me=True)['meta']['ramp'].item()
+    assert (float(ramp['from']), float(ramp['to']), float(ramp['rpm_per_s'])) == (12500.0, 8000.0, 1500.0)
+    assert campaign_main(['export', str(out), '--format', 'csv', '--out', str(tmp_path / 'csv'), '--json']) == 0
+    csv_files = {f['step']: f for f in json.loads(capsys.readouterr().out)['files']}
+    head = [ln for ln in open(csv_files[5]['path']) if ln.startswith('# ramp:')]
+    assert json.loads(head[0].split(':', 1)[1]) == {'from': 12500.0, 'to': 8000.0, 'rpm_per_s': 1500.0}
+    # impacts at 2, 5 and 8 s of a step: the export's impacts_s (from the report's identification)
+    c = CampaignBag(tmp_path / 'imp' / 'bag')
+    body = {'step': 1, 'label': 'b@4000 impacts', 'strategy': 'b', 'speed_rpm': 4000.0, 'dwell_s': 12.0,
+            'settle_s': 0.0, 'impacts': 3.0}
+    c.event({**body, 'event': 'settling'})
+    c.event({**body, 'event': 'dwell'})
+    for t in (2.0, 3.0, 3.0, 4.0):                 # blocks up to 2 s, an impact, to 5 s, ... to 8 s, the rest
+        c.probe(t)
+        if c.sim.index / FS < 9.0:
+            c.sim.impact(2e-5, 0.7)
+    c.event({**body, 'event': 'done'})
+    c.close()
+    assert campaign_main(['export', str(tmp_path / 'imp'), '--format', 'mat', '--out', str(tmp_path / 'imp_mat'),
+                          '--json']) == 0                # no report yet: the export makes it first
+    (f,) = json.loads(capsys.readouterr().out)['files']
+    got = np.atleast_1d(loadmat(f['path'], squeeze_me=True)['meta']['impacts_s'].item())
+    assert f['impacts'] == 3 and got == pytest.approx([2.0, 5.0, 8.0], abs=0.01)

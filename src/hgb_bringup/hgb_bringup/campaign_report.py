@@ -21,7 +21,7 @@ from .errors import CampaignError
 
 STEP_COLUMNS = ('step', 'label', 'speed_rpm', 'p1_pa', 'p2_pa', 'p3_pa', 'p4_pa', 'mode', 'frequency_hz',
                 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl', 'model_frequency_hz',
-                'model_damping_factor', 'method', 'impacts_found')
+                'model_damping_factor', 'method', 'impacts_found', 'impact_times_s', 'samples')
 THRESHOLD_COLUMNS = ('step', 'label', 'strategy', 'onset_speed_rpm', 'onset_sigma_rpm', 'onset_kind', 'whirl_hz',
                      'whirl', 'growth_rate_per_s', 'model_threshold_rpm', 'model_range_rpm', 'note')
 #: The onset's fields in a thresholds row (hgb_identification.onset.Onset.to_dict's names).
@@ -64,6 +64,14 @@ def read_bag(bag: Path):
             st = m.msg.header.stamp
             joints.append((st.sec + 1e-9 * st.nanosec, m.log_time_ns, v * 30 / np.pi))
     return reader.damage, events, blocks, np.array(joints) if joints else np.empty((0, 3)), touchdowns
+
+
+def step_blocks(blocks, t_start: int, t_end: int | None) -> list:
+    """A step's probe blocks, by their log time (ns) after its dwell's event and up to the
+    next (``blocks``: (log time, block) pairs), in sample order: what the report analyses
+    and the export writes."""
+    return sorted((b for t, b in blocks if t > t_start and (t_end is None or t <= t_end)),
+                  key=lambda b: b.first_index)
 
 
 def longest_record(blocks):
@@ -138,9 +146,10 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
             failures.append({'step': step, 'label': label, 'reason': f'the step\'s strategy: {exc}'})
             rows.append(_failed({'step': step, 'label': label}, e))
             continue
-        sel = [b for t, b in blocks if t > t_start and (t_end is None or t <= t_end)]
+        sel = step_blocks(blocks, t_start, t_end)
         say(f'  step {step} {label}: {sum(b.n for b in sel)} samples')
-        base = {'step': step, 'label': label, **{f'p{k + 1}_pa': p for k, p in enumerate(pressures)}}
+        base = {'step': step, 'label': label, **{f'p{k + 1}_pa': p for k, p in enumerate(pressures)},
+                'samples': sum(b.n for b in sel)}
         if not sel:
             failures.append({'step': step, 'label': label, 'reason': 'no probe data in the dwell'})
             rows.append(_failed(base, e))
@@ -230,6 +239,9 @@ def _analyse_step(step, label, e, sel, base, pressures, context, models, report,
         from hgb_identification.plots import stabilisation_diagram
         stabilisation_diagram(res, str(report / f'step_{step}'), BAND)
     predicted = models.modes(pressures, speed)
+    # the impacts' times from the step's first sample (s): the record's own start is later after a gap
+    offset = t[0] - min(b.stamp_ns for b in sel) * 1e-9
+    base = {**base, 'impact_times_s': ' '.join(f'{offset + k / res.fs_used:.4f}' for k in res.impacts)}
     for j, m in enumerate(res.modes, start=1):
         p = measured_mode_of(predicted, m.frequency_hz, m.whirl)        # the one rule: the model's mode of its whirl
         rows.append({**base, 'speed_rpm': speed, 'mode': j, 'frequency_hz': m.frequency_hz,

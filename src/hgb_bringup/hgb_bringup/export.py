@@ -1,12 +1,21 @@
 """``hgb-campaign export DIR --format mat|csv``: one file per campaign step, for the
 lab's own scripts (MATLAB, spreadsheets): the step's dwell, sample by sample.
 
-Columns (SI units, pressures Pa absolute): ``t`` (s since the epoch), ``x``, ``y`` (m),
-``angle`` (rad, NaN without an encoder), ``speed_rpm``, ``setpoint_1..4`` and
-``pressure_1..4`` (the last value published at or before each sample: NaN before the
-first, and for a transducer not wired).  The step's metadata (its number, label,
-strategy, speed or ramp, dwell start and end, the bag) is the file's header (CSV:
-``# key: value`` lines) or the ``meta`` struct (MAT, ``scipy.io.savemat``).
+A step's samples are those the campaign report analyses (``campaign_report.step_blocks``:
+the probe blocks logged after its dwell's event and up to the next), so the counts agree.
+Columns (SI units, pressures Pa absolute): ``t`` (s from the step's first sample, by the
+sample count: uniform at 1/fs, a gap in the record a jump), ``x``, ``y`` (m), ``angle``
+(rad, NaN without an encoder), ``speed_rpm``, ``setpoint_1..4`` and ``pressure_1..4``
+(the last value published at or before each sample: NaN before the first, and for a
+transducer not wired).  The step's metadata (its number, label, strategy, speed or ramp
+(a struct ``from``, ``to``, ``rpm_per_s`` in MAT, JSON in CSV), ``t0_epoch`` (the first
+sample's time, s since the epoch), dwell start and end, the bag, ``impacts_s`` (the
+impacts the identification found, s from the first sample)) is the file's header (CSV:
+``# key: value`` lines) or the ``meta`` struct (MAT, ``scipy.io.savemat``).  The modes
+the campaign report identified in the step (its steps.csv: mode, speed_rpm,
+frequency_hz, frequency_std_hz, damping_factor, damping_std, whirl and the model's
+frequency and damping factor) are the ``modes`` struct (MAT) or ``step_NN_modes.csv``;
+the report is made first when it is missing or older than the bag.
 
 The step's 1X and 2X vectors against speed (order tracking on the encoder angle over the
 step's longest gap-free part, 16-revolution windows: :mod:`hgb_bringup.campaign_orders`,
@@ -37,7 +46,7 @@ from hgb_core.provenance import path_record, provenance
 from hgb_identification.steps import step_event, windows
 
 from . import campaign_orders
-from .campaign_report import longest_record
+from .campaign_report import longest_record, step_blocks
 from .errors import CampaignError
 
 FORMATS = ('mat', 'csv')
@@ -54,7 +63,7 @@ def add_parser(sub) -> None:
 
 
 def command(a) -> int:
-    res = export(a.dir, a.format, a.out, a.strict)
+    res = export(a.dir, a.format, a.out, a.strict, progress=not a.json)
     if a.json:
         res['inputs'] = provenance('hgb-campaign', 'hgb_bringup', command='export', format=a.format,
                                    bag=path_record(Path(a.dir) / 'bag'))
@@ -86,7 +95,7 @@ def _read(bag: Path):
                     events.append((m.log_time_ns, e))
             elif m.topic == itf.PROBE.name:
                 try:
-                    blocks.append(decode_probe(m.msg))
+                    blocks.append((m.log_time_ns, decode_probe(m.msg)))
                 except CodecError:
                     continue
             elif m.topic == itf.JOINT_STATE.name:
@@ -131,7 +140,7 @@ def _held(times: np.ndarray, series, width: int) -> np.ndarray:
     return out
 
 
-def export(directory, fmt: str = 'mat', out=None, strict: bool = False) -> dict:
+def export(directory, fmt: str = 'mat', out=None, strict: bool = False, progress: bool = False) -> dict:
     """Write one file per step of the campaign in ``directory``; returns what was written
     (and the damage: the bag's, each step's); ``strict``: refuse a damaged bag."""
     if fmt not in FORMATS:
@@ -144,11 +153,10 @@ def export(directory, fmt: str = 'mat', out=None, strict: bool = False) -> dict:
     if not events:
         raise CampaignError(f'{bag}: no campaign step events: not a campaign bag (hgb-identify --window T0:T1 '
                             'selects a part of a plain record)')
-    blocks.sort(key=lambda b: b.first_index)
     steps = []
     for step, (e, start, end) in sorted(windows(events).items()):
         lo, hi = start * 1e-9, np.inf if end is None else end * 1e-9
-        sel = [b for b in blocks if lo <= b.stamp_ns * 1e-9 < hi]
+        sel = step_blocks(blocks, start, end)              # the report's selection: its samples are these
         if sel:
             steps.append((step, e, lo, hi, sel, step_damage(e, end, sel)))
     if strict and (not damage.intact or any(d for *_, d in steps)):
@@ -159,31 +167,39 @@ def export(directory, fmt: str = 'mat', out=None, strict: bool = False) -> dict:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UsageError(f'--out {out}: {exc.strerror or exc}') from None
+    identified = _identified(directory, progress)
     files = []
     for step, e, lo, hi, sel, hurt in steps:
-        t = np.concatenate([b.stamp_ns * 1e-9 + np.arange(b.n) / b.fs for b in sel])
+        # time from the step's first sample by the sample count (the acquisition's clock: uniform, a gap a jump)
+        t = np.concatenate([(b.first_index - sel[0].first_index + np.arange(b.n)) / b.fs for b in sel])
+        t_epoch = sel[0].stamp_ns * 1e-9 + t
         cols = {'t': t, 'x': np.concatenate([b.x for b in sel]), 'y': np.concatenate([b.y for b in sel]),
                 'angle': np.concatenate([b.angle if b.angle is not None else np.full(b.n, np.nan) for b in sel]),
-                'speed_rpm': _held(t, speed, 1)[:, 0]}
-        sp = _held(t, setp, itf.N_ORIFICES)
+                'speed_rpm': _held(t_epoch, speed, 1)[:, 0]}
+        sp = _held(t_epoch, setp, itf.N_ORIFICES)
         for k in range(itf.N_ORIFICES):
             cols[f'setpoint_{k + 1}'] = sp[:, k]
         for k in range(itf.N_ORIFICES):
-            cols[f'pressure_{k + 1}'] = _held(t, press[k], 1)[:, 0]
+            cols[f'pressure_{k + 1}'] = _held(t_epoch, press[k], 1)[:, 0]
+        modes, impacts = identified.get(step, ({}, []))
         meta = {'step': step, 'label': str(e.get('label', '')), 'strategy': str(e.get('strategy', '')),
-                'speed_rpm': e.get('speed_rpm', float('nan')), 'ramp': json.dumps(e.get('ramp')),
-                'dwell_start_s': lo, 'dwell_end_s': float(hi) if np.isfinite(hi) else float(t[-1]),
+                'speed_rpm': e.get('speed_rpm', float('nan')), 'ramp': e.get('ramp') or '',
+                't0_epoch': sel[0].stamp_ns * 1e-9, 'dwell_start_s': lo,
+                'dwell_end_s': float(hi) if np.isfinite(hi) else float(t_epoch[-1]),
                 'sample_rate_hz': sel[0].fs, 'bag': str(bag), 'damage': '; '.join(hurt) or 'none',
-                'units': 't s, x y m, angle rad, speed rpm, pressures Pa absolute'}
+                'impacts_s': impacts, 'modes': f'{len(modes.get("mode", []))} identified (the campaign report\'s)',
+                'units': 't s from the step\'s first sample (t0_epoch: its time, s since the epoch), x y m, angle '
+                         'rad, speed rpm, pressures Pa absolute, impacts s from the first sample'}
         x, y, angle, _, fs, _ = longest_record(sel)
         tr, why = campaign_orders.step_track(x, y, angle, fs)
         orders = {} if tr is None else tr.columns()
         meta['orders'] = why or f'orders {",".join(map(str, tr.orders))} in {tr.speed_rpm.size} windows'
         path = out / f'step_{step:02d}.{fmt}'
         entry = {'step': step, 'path': str(path), 'samples': int(t.size), 'seconds': float(t[-1] - t[0]),
-                 'order_windows': 0 if tr is None else int(tr.speed_rpm.size), 'damage': hurt}
+                 'order_windows': 0 if tr is None else int(tr.speed_rpm.size), 'damage': hurt,
+                 'modes': len(modes.get('mode', [])), 'impacts': len(impacts)}
         try:
-            _write(path, fmt, cols, meta, orders, entry, out, step)
+            _write(path, fmt, cols, meta, {'orders': orders, 'modes': modes}, entry, out, step)
         except OSError as exc:
             raise UsageError(f'cannot write {path}: {exc.strerror or exc}') from None
         files.append(entry)
@@ -191,17 +207,57 @@ def export(directory, fmt: str = 'mat', out=None, strict: bool = False) -> dict:
             'bag_damage_summary': damage.summary()}
 
 
-def _write(path: Path, fmt: str, cols: dict, meta: dict, orders: dict, entry: dict, out: Path, step: int) -> None:
-    """One step's file (and, as CSV, its orders' file, named in ``entry``)."""
+def _write(path: Path, fmt: str, cols: dict, meta: dict, tables: dict, entry: dict, out: Path, step: int) -> None:
+    """One step's file (and, as CSV, its orders' and modes' files, named in ``entry``);
+    ``tables``: {'orders': columns, 'modes': columns}, either empty."""
+    orders, modes = tables['orders'], tables['modes']
     if fmt == 'mat':
         from scipy.io import savemat
+        meta = {**meta, 'impacts_s': np.asarray(meta['impacts_s'], float)}
         savemat(path, {**cols, 'meta': {k: ('' if v is None else v) for k, v in meta.items()},
                        **({'orders': {('order' + k if k[0].isdigit() else k): v for k, v in orders.items()}}
-                          if orders else {})}, do_compression=True, oned_as='column')
+                          if orders else {}),
+                       **({'modes': modes} if modes else {})}, do_compression=True, oned_as='column')
     else:
+        meta = {**meta, 'ramp': json.dumps(meta['ramp']) if meta['ramp'] else '',
+                'impacts_s': ' '.join(f'{v:.4f}' for v in meta['impacts_s'])}
         write_csv(path, meta, cols, '%.17g')
         if orders:
             entry['orders_path'] = str(write_csv(out / f'step_{step:02d}_orders.csv', meta, orders, '%.9g'))
+        if modes:
+            entry['modes_path'] = str(write_csv(out / f'step_{step:02d}_modes.csv', meta, modes, '%.9g'))
+
+
+#: A mode's whirl as a number, as the graph's tables give it (docs/interfaces.md).
+WHIRL = {'forward': 1.0, 'backward': -1.0}
+#: The campaign report's columns of an identified mode that the export carries (whirl +1 / -1).
+MODE_COLUMNS = ('mode', 'speed_rpm', 'frequency_hz', 'frequency_std_hz', 'damping_factor', 'damping_std', 'whirl',
+                'model_frequency_hz', 'model_damping_factor')
+
+
+def _identified(directory: Path, progress: bool) -> dict:
+    """Each step's identified modes ({column: values}) and impact times (s from its first
+    sample), from the campaign report's steps.csv; the report is made again first when it
+    is missing or older than the bag (``hgb-campaign analyse``'s analysis)."""
+    from .campaign_report import analyse
+    steps_csv, meta = directory / 'report' / 'steps.csv', directory / 'bag' / 'metadata.yaml'
+    if not steps_csv.exists() or (meta.exists() and steps_csv.stat().st_mtime < meta.stat().st_mtime):
+        if progress:
+            print(f'hgb-campaign: {steps_csv} missing or older than the bag: analysing the campaign first ...',
+                  file=sys.stderr, flush=True)
+        analyse(directory, progress)
+    with open(steps_csv) as f:
+        rows = [r for r in csv.DictReader(f) if r['mode'] not in ('', 'failed')]
+    out: dict = {}
+    for r in rows:
+        modes, impacts = out.setdefault(int(r['step']), ({c: [] for c in MODE_COLUMNS}, []))
+        for c in MODE_COLUMNS:
+            v = r[c]
+            modes[c].append(WHIRL[v] if c == 'whirl' and v in WHIRL else float(v) if v not in ('', None)
+                            else float('nan'))
+        if not impacts and r.get('impact_times_s'):
+            impacts.extend(float(v) for v in r['impact_times_s'].split())
+    return out
 
 
 def write_csv(path: Path, meta: dict, cols: dict, fmt: str) -> Path:
