@@ -177,3 +177,14 @@ def test_dashboard_bad_ros_args_are_one_line_and_exit_2(domain_id):
                          env=ros_env(INSTALL, domain_id), timeout=60)
     assert out.returncode == 2 and out.stderr.startswith('hgb-dashboard: error:') and \
         len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+def test_a_relative_shipped_file_name_not_found_says_where_the_shipped_one_is(tmp_path, monkeypatch, capsys):
+    """--rotor rig_rotor.yaml in a folder without it: exit 2, one line naming the folder
+    looked in and where the shipped file is (it is used when --rotor is not given)."""
+    from hgb_model.cli import main as model_main
+    monkeypatch.chdir(tmp_path)
+    assert model_main(['modes', '--rotor', 'rig_rotor.yaml', '--strategy', 'b', '--speed', '4000']) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(tmp_path) in err
+    assert 'the shipped rig_rotor.yaml' in err and err.endswith('data/rig_rotor.yaml)')

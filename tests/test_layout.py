@@ -335,3 +335,28 @@ def test_the_install_tree_holds_exactly_the_executables_setup_py_declares(pkg):
     lib = ROOT / 'ros2_ws' / 'install' / pkg / 'lib' / pkg
     installed = {p.name for p in lib.iterdir()} if lib.is_dir() else set()
     assert installed == declared_exes, f'{pkg}: installed {sorted(installed)}, setup.py {sorted(declared_exes)}'
+
+
+def test_micrometres_are_written_as_um_with_the_micro_sign():
+    """Text a person reads says µm, not "um" (a number or a format field before it, or "(um)"):
+    every string literal of the packages' code; names such as x_um are keys, not text."""
+    import ast
+    import re
+    bad = re.compile(r'(\d|\}) um\b|\(um\)')
+    found = []
+    for name, path in modules().items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str) and bad.search(node.value):
+                found.append(f'{path.relative_to(ROOT)}:{node.lineno}')
+            elif isinstance(node, ast.JoinedStr):
+                text = ''.join(v.value if isinstance(v, ast.Constant) else '}' for v in node.values)
+                if bad.search(text):
+                    found.append(f'{path.relative_to(ROOT)}:{node.lineno}')
+    assert not found, found
+
+
+def test_every_json_printed_goes_through_the_strict_encoder():
+    """A tool's --json is printed with hgb_core.cli_common.json_text (no NaN, no Infinity),
+    never with json.dumps directly."""
+    direct = [f'{p.relative_to(ROOT)}' for p in modules().values() if 'print(json.dumps(' in p.read_text()]
+    assert not direct, direct

@@ -14,13 +14,12 @@ and the vectors' lag are measured from the same keyphasor mark).  Exit codes: 0 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 
 import numpy as np
 
-from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded, mass_at_angle_type
+from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded, mass_at_angle_type, json_text
 from hgb_core.provenance import path_record, provenance
 from hgb_identification import balance as bal
 
@@ -91,21 +90,21 @@ def _main(argv) -> int:
                                verify=None if a.verify is None else path_record(a.verify))
     for w in out['warnings']:
         print(f'hgb-balance: WARN: {w}', file=sys.stderr)
-    print(json.dumps(out, indent=2) if a.json else format_result(out))
+    print(json_text(out, indent=2) if a.json else format_result(out))
     return EXIT_OK
 
 
 def format_result(o: dict) -> str:
     sp = o['speeds_rpm']
     where = f'{sp[0]:.0f} rpm' if len(sp) == 1 else f'{len(sp)} speeds {sp[0]:.0f}-{sp[-1]:.0f} rpm'
-    lines = [f'{o["planes"]}-plane balance at {where}: reference 1X {o["reference_rms_m"] * 1e6:.2f} um rms']
+    lines = [f'{o["planes"]}-plane balance at {where}: reference 1X {o["reference_rms_m"] * 1e6:.2f} µm rms']
     for c in o['correction']:
         lines.append(f'  correction plane {c["plane"]}: {c["mass"]:.3g} at {c["angle_deg"]:.1f} deg '
                      '(from the keyphasor, with rotation; the trial mass\'s unit)')
-    lines.append(f'  predicted residual {o["predicted_residual_rms_m"] * 1e6:.2f} um rms: the least squares\' misfit, '
+    lines.append(f'  predicted residual {o["predicted_residual_rms_m"] * 1e6:.2f} µm rms: the least squares\' misfit, '
                  f'the reference and trial runs\' noise in it (condition number {o["condition_number"]:.1f})')
     if 'verify' in o:
         v = o['verify']
-        lines.append(f'  verify run: {v["measured_rms_m"] * 1e6:.2f} um rms measured, {v["predicted_rms_m"] * 1e6:.2f} '
+        lines.append(f'  verify run: {v["measured_rms_m"] * 1e6:.2f} µm rms measured, {v["predicted_rms_m"] * 1e6:.2f} '
                      f'predicted ({100 * v["reduction"]:.0f} % below the reference)')
     return '\n'.join(lines)

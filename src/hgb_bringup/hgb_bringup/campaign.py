@@ -28,7 +28,6 @@ A plan (YAML)::
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from dataclasses import dataclass
@@ -39,6 +38,7 @@ from hgb_core.cli_common import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ROS_ARG
                                  UsageError, add_measured_mode, guarded, split_ros_args)
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
+from hgb_core.cli_common import json_text
 
 from . import export, paths
 from .campaign_driver import Driver
@@ -310,7 +310,7 @@ def main(argv=None) -> int:
             res['inputs'] = provenance('hgb-campaign', 'hgb_bringup', command=a.command, measured_mode=a.measured_mode, **(
                 {'plan': path_record(a.plan), 'params': path_record(a.params or paths.config('twin.yaml')),
                  'attach': a.attach} if a.command == 'run' else {'bag': path_record(Path(a.dir) / 'bag')}))
-            print(json.dumps(res, indent=2, default=float))
+            print(json_text(res, indent=2, default=float))
         else:
             print(f'report: {res["report"]} ({len(res["steps"])} rows, {len(res["thresholds"])} thresholds, '
                   f'{res["seconds"]:.1f} s)')

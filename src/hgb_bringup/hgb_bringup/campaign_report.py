@@ -311,7 +311,7 @@ def _plots(report: Path, rows, runups) -> list[str]:
         if thr:
             ax.axvline(thr, color='k', ls=':', label=f'model threshold {thr:.0f} rpm')
         ax.set_xlabel('speed (rpm)')
-        ax.set_ylabel('sub-synchronous whirl amplitude (um)')
+        ax.set_ylabel('sub-synchronous whirl amplitude (µm)')
         ax.set_title(f'step {step}: {label}')
         ax.legend()
         fig.tight_layout()

@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
-from hgb_core.cli_common import UsageError
+from hgb_core.cli_common import UsageError, json_text
 from hgb_core.provenance import path_record, provenance
 from hgb_identification.steps import step_event, windows
 
@@ -67,7 +67,7 @@ def command(a) -> int:
     if a.json:
         res['inputs'] = provenance('hgb-campaign', 'hgb_bringup', command='export', format=a.format,
                                    bag=path_record(Path(a.dir) / 'bag'))
-        print(json.dumps(res, indent=2))
+        print(json_text(res, indent=2))
     else:
         if not res['bag_damage']['intact']:
             print(f'hgb-campaign: WARN: the bag is damaged: {res["bag_damage_summary"]}', file=sys.stderr)

@@ -12,7 +12,6 @@ its own domain.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -20,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
-from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args, json_text
 from hgb_core.domains import claim as claim_domain
 from hgb_core.provenance import path_record, provenance
 from hgb_core.strategy import StrategyError, resolve
@@ -245,7 +244,7 @@ def _main(argv, ros_args=()) -> int:
         report['inputs'] = provenance('hgb-graph', 'hgb_bringup', params=path_record(a.params),
                                       duration_s=a.duration, commands=[list(c) for c in sorted(a.command)],
                                       tolerance=a.tolerance)
-        print(json.dumps(report, indent=2))
+        print(json_text(report, indent=2))
     else:
         print(format_report(report))
     return 0 if report['ok'] else 1

@@ -30,6 +30,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from hgb_core.domains import claim as claim_domain
+from hgb_core.cli_common import json_text
 
 #: /diagnostics levels as words (diagnostic_msgs/DiagnosticStatus)
 LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
@@ -121,7 +122,7 @@ def check_interpreters(install: Path, env: dict) -> dict:
                      f'for m in {mods!r}:\n'
                      '    try:\n        importlib.import_module(m)\n'
                      '    except Exception as e:\n        bad.append(f"{m} ({type(e).__name__})")\n'
-                     'print(json.dumps(bad))')
+                     'print(json_text(bad))')
             try:
                 r = subprocess.run(interp.split() + ['-c', probe], env=env, capture_output=True, text=True,
                                    timeout=300)
@@ -264,7 +265,7 @@ def main(argv=None) -> int:
         res['daq_channels'] = check_daq(sensor, injection)
     res['ok'] = all(v['ok'] for v in res.values())
     if a.json:
-        print(json.dumps(res, indent=2, default=str))
+        print(json_text(res, indent=2, default=str))
     else:
         for k in ('nilsdev', 'daq_channels'):
             print(f'{k}: ' + ('skipped (--no-hardware)' if res[k].get('skipped') else

@@ -16,14 +16,13 @@ runup_cascade.png.  Exit codes: 0 done, 2 bad input.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from hgb_core.cli_common import EXIT_OK, Parser, UsageError, finite_type, guarded, interval_type
+from hgb_core.cli_common import EXIT_OK, Parser, UsageError, finite_type, guarded, interval_type, json_text
 from hgb_core.provenance import path_record, provenance
 from hgb_identification import order
 from hgb_identification.records import is_bag, load
@@ -119,7 +118,7 @@ def _main(argv) -> int:
                                compare_model=a.compare_model)
     for w in out['warnings']:
         print(f'hgb-runup: WARN: {w}', file=sys.stderr)
-    print(json.dumps(out, indent=2) if a.json else format_result(out))
+    print(json_text(out, indent=2) if a.json else format_result(out))
     return EXIT_OK
 
 
@@ -247,12 +246,12 @@ def format_result(o: dict) -> str:
         s = o['slow_roll']
         where = f'{s["speed_rpm"]:.0f} rpm' if 'speed_rpm' in s else f'{s["band_rpm"][0]:g}-{s["band_rpm"][1]:g} rpm'
         v = s['vectors'].get('1X', next(iter(s['vectors'].values())))
-        lines.append(f'  slow roll at {where}: 1X runout x {v["x"]["amplitude_m"] * 1e6:.2f} um at '
-                     f'{v["x"]["lag_deg"]:.0f} deg, y {v["y"]["amplitude_m"] * 1e6:.2f} um at {v["y"]["lag_deg"]:.0f} deg'
+        lines.append(f'  slow roll at {where}: 1X runout x {v["x"]["amplitude_m"] * 1e6:.2f} µm at '
+                     f'{v["x"]["lag_deg"]:.0f} deg, y {v["y"]["amplitude_m"] * 1e6:.2f} µm at {v["y"]["lag_deg"]:.0f} deg'
                      ' (subtracted)')
     for c in o['critical_speeds']:
         af = c['amplification_factor']
-        line = (f'  critical speed {c["speed_rpm"]:.0f} rpm: 1X {c["amplitude_m"] * 1e6:.2f} um (orbit semi-major), '
+        line = (f'  critical speed {c["speed_rpm"]:.0f} rpm: 1X {c["amplitude_m"] * 1e6:.2f} µm (orbit semi-major), '
                 f'AF {"-" if af is None else f"{af:.1f}"}')
         if c.get('phase_change_deg'):
             line += f', phase change across the half-power band {c["phase_change_deg"][0]:.0f} deg (x)'
@@ -265,11 +264,11 @@ def format_result(o: dict) -> str:
     if o.get('model'):
         m = o['model']
         lines.append(f'  model ({m["strategy"]}): unbalance {m["unbalance_g_mm"]:.2f} g mm at {m["unbalance_angle_deg"]:.0f}'
-                     f' deg fitted; rms misfit {m["rms_misfit_m"] * 1e6:.2f} of {m["rms_measured_m"] * 1e6:.2f} um')
+                     f' deg fitted; rms misfit {m["rms_misfit_m"] * 1e6:.2f} of {m["rms_measured_m"] * 1e6:.2f} µm')
     cl = o['centreline']
     if cl['speed_rpm']:
-        lines.append(f'  centreline: x {cl["x_m"][0] * 1e6:+.1f} -> {cl["x_m"][-1] * 1e6:+.1f} um, '
-                     f'y {cl["y_m"][0] * 1e6:+.1f} -> {cl["y_m"][-1] * 1e6:+.1f} um over the speed range')
+        lines.append(f'  centreline: x {cl["x_m"][0] * 1e6:+.1f} -> {cl["x_m"][-1] * 1e6:+.1f} µm, '
+                     f'y {cl["y_m"][0] * 1e6:+.1f} -> {cl["y_m"][-1] * 1e6:+.1f} µm over the speed range')
     n = len(o['cascade']['non_synchronous_peaks'])
     lines.append(f'  full spectrum: {o["cascade"]["windows"]} windows, {n} non-synchronous peaks marked')
     lines += [f'  wrote {f}' for f in o['files']]

@@ -80,6 +80,31 @@ def end_progress() -> None:
         _PROGRESS['open'] = False
 
 
+def json_text(obj, default=None, **kw) -> str:
+    """``json.dumps`` for a tool's ``--json`` (and the JSON files it writes): text strict
+    parsers read (RFC 8259 has no NaN or Infinity): every non-finite number null,
+    numpy scalars and arrays as numbers and lists; ``default`` turns other objects
+    into JSON values first."""
+    import json
+    return json.dumps(_finite(obj, default), allow_nan=False, **kw)
+
+
+def _finite(o, default=None):
+    if isinstance(o, bool) or o is None or isinstance(o, (str, int)):
+        return o
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, dict):
+        return {k: _finite(v, default) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_finite(v, default) for v in o]
+    if hasattr(o, 'tolist') and hasattr(o, 'dtype'):          # numpy scalars and arrays
+        return _finite(o.tolist(), default)
+    if default is not None:
+        return _finite(default(o), default)
+    raise TypeError(f'Object of type {type(o).__name__} is not JSON serializable')
+
+
 def clip(text: str, n: int = 60) -> str:
     """``text`` cut to at most n characters, saying how long it was."""
     text = str(text)

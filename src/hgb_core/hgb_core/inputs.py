@@ -58,7 +58,24 @@ def parse_yaml(text: str, source: str, error: type[Exception] = ValueError) -> A
     try:
         return yaml.load(text, Loader=_NoAliases)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
-        raise error(f'{source}: not valid YAML ({" ".join(str(exc).split())[:160]})') from None
+        raise error(yaml_message(exc, source)) from None
+
+
+def yaml_message(exc: yaml.YAMLError, source: str) -> str:
+    """One line for a YAML error: the file, line and column of the problem itself (not
+    of the block it is in), what is wrong, the line's text, and where the block began."""
+    mark = getattr(exc, 'problem_mark', None)
+    problem = getattr(exc, 'problem', None)
+    if mark is None or problem is None:
+        return f'{source}: not valid YAML ({" ".join(str(exc).split())[:QUOTE_CHARS * 3]})'
+    line = (mark.buffer or '').split('\n')[mark.line] if mark.buffer else ''
+    text = f'{source}:{mark.line + 1}:{mark.column + 1}: not valid YAML: {problem}'
+    if line.strip():
+        text += f' in {quote(line.strip())}'
+    context, cmark = getattr(exc, 'context', None), getattr(exc, 'context_mark', None)
+    if context and cmark is not None and cmark.line != mark.line:
+        text += f' ({context} from line {cmark.line + 1})'
+    return text
 
 
 def load_yaml(path: str | Path, error: type[Exception] = ValueError) -> Any:

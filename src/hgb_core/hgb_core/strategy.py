@@ -102,7 +102,9 @@ def resolve(spec: str, ambient: float = AMBIENT_PA, supply: float | None = None)
         raise StrategyError(f'command of {len(spec)} characters is longer than any strategy ({MAX_SPEC})')
     text = spec.strip()
     name, sep, arg = text.partition('@')
-    name = name.strip().lower()
+    name = name.strip()
+    if name != name.lower() and (name.lower() in PAPER_STRATEGIES or name.lower() in PATTERNS or name.lower() == 'custom'):
+        raise StrategyError(f'strategy {name!r}: the names are lower case (did you mean {name.lower()!r}?)')
     if name in PAPER_STRATEGIES:
         pattern, level = PAPER_STRATEGIES[name]
         if sep:

@@ -88,3 +88,41 @@ def test_exit_codes_follow_the_one_table(capsys, tmp_path, monkeypatch):
     log = Path(err.rsplit('traceback in ', 1)[1].strip())
     assert log.parent == tmp_path / 'log' and 'Traceback (most recent call last)' in log.read_text()
     assert "return {}['missing']" in log.read_text()
+
+
+def test_json_output_is_strict_json():
+    """--json output parses with a strict parser (RFC 8259: no NaN, no Infinity): every
+    non-finite number is null, numpy's scalars and arrays are numbers and lists, other
+    objects go through ``default``; what json.dumps cannot take is still a TypeError."""
+    import json
+    import math
+    import numpy as np
+    import pytest
+    from hgb_core.cli_common import json_text
+
+    def strict(text):
+        return json.loads(text, parse_constant=lambda c: pytest.fail(f'{c} in the JSON'))
+    obj = {'a': math.nan, 'b': [1.0, math.inf, -math.inf], 'c': np.float64('nan'), 'd': np.array([1.5, np.nan]),
+           'e': (np.int64(3), True, None, 'x'), 'f': {'g': np.float32(2.5)}}
+    assert strict(json_text(obj)) == {'a': None, 'b': [1.0, None, None], 'c': None, 'd': [1.5, None],
+                                      'e': [3, True, None, 'x'], 'f': {'g': 2.5}}
+    assert strict(json_text({'p': object()}, default=lambda o: 'an object'))['p'] == 'an object'
+    with pytest.raises(TypeError):
+        json_text({'p': object()})
+    assert json.dumps({'a': math.nan}) == '{"a": NaN}'        # what the tools printed before
+
+
+def test_a_yaml_error_names_the_line_of_the_problem_whole():
+    """A YAML error says the file, line and column of the problem (not of the block it sits
+    in), quotes that line, and says where the block began; nothing is cut mid-word."""
+    import pytest
+    from hgb_core.inputs import parse_yaml
+    plan = ('steps:\n  - {label: a, speed_rpm: 4000, strategy: b}\n'
+            '  - {label: b, speed_rpm: 4000, strategy: [b\n  - {label: c}\n')
+    with pytest.raises(ValueError) as e:
+        parse_yaml(plan, 'plan.yaml')
+    assert str(e.value) == ("plan.yaml:4:5: not valid YAML: expected ',' or ']', but got '{' in '- {label: c}' "
+                            '(while parsing a flow sequence from line 3)')
+    with pytest.raises(ValueError, match=r"^b.yaml:2:12: not valid YAML: mapping values are not allowed here in "
+                                         r"'viscosity: : 3'$"):
+        parse_yaml('clearance: 2.4e-5\nviscosity: : 3\n', 'b.yaml')

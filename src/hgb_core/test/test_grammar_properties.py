@@ -68,3 +68,15 @@ def test_setpoints_never_leave_their_limits(specs, dt):
         sp = inj.step(dt)
         assert all(AMBIENT_PA - 1e-6 <= p <= SUPPLY + 1e-6 for p in sp)
         assert all(0.0 <= v <= 120.0 for v in inj.voltages())
+
+
+def test_upper_case_names_are_refused_with_the_name_meant():
+    """'B' was once taken as b without a word: a strategy named in the wrong case is refused,
+    naming the lower-case one; an unknown name is still "unknown"."""
+    import pytest
+    for spec, meant in (('B', 'b'), (' E ', 'e'), ('ALL@400000', 'all'), ('Custom@1,2,3,4', 'custom')):
+        with pytest.raises(StrategyError, match=f"lower case \\(did you mean '{meant}'\\?\\)"):
+            resolve(spec, AMBIENT_PA, SUPPLY)
+    with pytest.raises(StrategyError, match='unknown strategy'):
+        resolve('SPIRAL', AMBIENT_PA, SUPPLY)
+    assert resolve(' b ', AMBIENT_PA, SUPPLY).pressures == resolve('b', AMBIENT_PA, SUPPLY).pressures

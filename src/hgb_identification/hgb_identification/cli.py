@@ -16,7 +16,6 @@ why, and name the strongest peaks outside the band), 2 bad input.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -25,7 +24,7 @@ import numpy as np
 
 from hgb_core import interfaces as itf
 from hgb_core.provenance import path_record, provenance
-from hgb_core.cli_common import EXIT_FAILED, EXIT_OK, Parser, UsageError, finite_type, guarded, interval_type
+from hgb_core.cli_common import EXIT_FAILED, EXIT_OK, Parser, UsageError, finite_type, guarded, interval_type, json_text
 
 from .identify import METHODS, identify
 from .records import is_bag, load
@@ -108,7 +107,7 @@ def _main(argv) -> int:
     for w in warnings_:
         print(f'hgb-identify: WARN: {w}', file=sys.stderr)
     if a.json:
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         print(format_result(out))
     return EXIT_OK if res.modes else EXIT_FAILED           # nothing found (or all refused): a failed identification

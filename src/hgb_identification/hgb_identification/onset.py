@@ -191,7 +191,7 @@ def _classify(out: Onset, g0: int, i: int, g1: int, plateau: bool, frame_s: floa
     if touched or (touchdown_orbit_m is not None and out.amplitude_m >= touchdown_orbit_m):
         out.kind = 'touchdown'
         out.note = ('touchdown reported by the acquisition' if touched else
-                    f'whirl amplitude at the touchdown limit ({touchdown_orbit_m * 1e6:.1f} um)')
+                    f'whirl amplitude at the touchdown limit ({touchdown_orbit_m * 1e6:.1f} µm)')
     else:
         out.kind = 'limit_cycle'
     return out

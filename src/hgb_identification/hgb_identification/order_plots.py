@@ -72,7 +72,7 @@ def bode(raw, comp, criticals, operating, folder, title, model=None) -> str:
 
 
 def polar(comp, folder, title) -> str:
-    """The 1X vectors of each probe in the complex plane (um), speeds marked."""
+    """The 1X vectors of each probe in the complex plane (µm), speeds marked."""
     tr = comp
     j = tr.orders.index(1) if 1 in tr.orders else 0
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.8))
@@ -86,22 +86,22 @@ def polar(comp, folder, title) -> str:
         ax.axhline(0, color='0.7', lw=0.6)
         ax.axvline(0, color='0.7', lw=0.6)
         ax.set_aspect('equal', adjustable='datalim')
-        ax.set_xlabel('Re X (um)')
-        ax.set_ylabel('Im X (um)')
+        ax.set_xlabel('Re X (µm)')
+        ax.set_ylabel('Im X (µm)')
         ax.set_title(f'{title}: {tr.orders[j]}X polar, probe {PROBES[q]} (rpm marked)', fontsize=9)
         ax.grid(alpha=0.3)
     return save(fig, folder, 'runup_polar.png')
 
 
 def centreline(tr, clearance, folder, title) -> str:
-    """The mean position (um) against speed, and in the plane with the bearing's
+    """The mean position (µm) against speed, and in the plane with the bearing's
     clearance circle for scale."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.5))
     m = tr.mean * 1e6
     a1.plot(tr.speed_rpm, m[:, 0], '.', ms=2, label='x (horizontal)')
     a1.plot(tr.speed_rpm, m[:, 1], '.', ms=2, label='y (vertical)')
     a1.set_xlabel('speed (rpm)')
-    a1.set_ylabel('mean position (um)')
+    a1.set_ylabel('mean position (µm)')
     a1.grid(alpha=0.3)
     a1.legend(fontsize=7)
     sc = a2.scatter(m[:, 0], m[:, 1], c=tr.speed_rpm, s=4, cmap='viridis')
@@ -109,18 +109,18 @@ def centreline(tr, clearance, folder, title) -> str:
     if clearance:
         th = np.linspace(0, 2 * np.pi, 200)
         a2.plot(clearance * 1e6 * np.cos(th), clearance * 1e6 * np.sin(th), color='0.5', lw=0.8,
-                label=f'gas bearing clearance {clearance * 1e6:.1f} um (scale)')
+                label=f'gas bearing clearance {clearance * 1e6:.1f} µm (scale)')
         a2.legend(fontsize=7, loc='upper right')
     a2.set_aspect('equal', adjustable='datalim')
-    a2.set_xlabel('x (um)')
-    a2.set_ylabel('y (um)')
+    a2.set_xlabel('x (µm)')
+    a2.set_ylabel('y (µm)')
     a2.grid(alpha=0.3)
     a1.set_title(f'{title}: shaft centreline at the probes', fontsize=9)
     return save(fig, folder, 'runup_centreline.png')
 
 
 def cascade(f, A, speeds, peaks, folder, title, fmax=None) -> str:
-    """The full spectrum (dB re 1 um) over speed, forward at positive and backward at
+    """The full spectrum (dB re 1 µm) over speed, forward at positive and backward at
     negative frequency, with +-1X, +-2X and the non-synchronous peaks marked."""
     fmax = fmax or max(2.5 * speeds.max() / 60, 50.0)
     keep = np.abs(f) <= fmax
@@ -129,7 +129,7 @@ def cascade(f, A, speeds, peaks, folder, title, fmax=None) -> str:
     db = 20 * np.log10(np.maximum(A[k][:, keep], 1e-12) / 1e-6)
     top = float(db.max())
     mesh = ax.pcolormesh(f[keep], speeds[k], db, shading='nearest', vmin=top - 60, vmax=top, cmap='magma')
-    fig.colorbar(mesh, ax=ax, label='amplitude (dB re 1 um)')
+    fig.colorbar(mesh, ax=ax, label='amplitude (dB re 1 µm)')
     s = speeds[k]
     for order in (1, 2):
         for sign in (1, -1):

@@ -76,7 +76,7 @@ def decay_plot(res, folder, length_s: float = 0.4) -> str:
             B = np.exp(np.outer(t, np.concatenate([lam, np.conj(lam)])))      # each mode a real oscillation
             a, *_ = np.linalg.lstsq(B, seg.real.astype(complex), rcond=None)
             ax.plot(t * 1e3, (B @ a).real * 1e6, color='tab:red', lw=0.8, ls='--', label='fit')
-        ax.set_ylabel('x (um)')
+        ax.set_ylabel('x (µm)')
         ax.legend(fontsize=7, loc='upper right')
     axes[-1, 0].set_xlabel('time after the impact (ms)')
     fig.suptitle('free decays and their matrix-pencil fits', fontsize=10)

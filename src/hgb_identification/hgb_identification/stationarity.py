@@ -121,7 +121,7 @@ def limit_cycle(z: np.ndarray, fs: float, band: tuple[float, float], tau_s: floa
     if cv >= LIMIT_CYCLE_CV:
         return None
     return (f'limit cycle: a self-sustained {"forward" if f0 > 0 else "backward"} whirl at {abs(f0):.2f} Hz, '
-            f'{2 * amplitude * 1e6:.1f} um peak to peak, its envelope steady to {100 * cv:.0f} % where a damped '
+            f'{2 * amplitude * 1e6:.1f} µm peak to peak, its envelope steady to {100 * cv:.0f} % where a damped '
             f'mode\'s under a random force varies by 52 %: an undamped line, not a linear mode (or a steady '
             f'forced line the harmonics\' removal missed)')
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args, json_text
 from hgb_core import interfaces as itf
 from hgb_core.provenance import provenance
 from hgb_core.state import InjectionState, StateError, decode
@@ -235,7 +235,7 @@ def _main(argv, ros) -> int:
         out['inputs'] = provenance('hgb-piezo-map', 'hgb_injection', orifice=a.orifice,
                                    voltages=[float(v) for v in a.voltages], settle_s=a.settle, dwell_s=a.dwell,
                                    supply_limit_pa=a.supply_limit, write=a.write)
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         print(f'orifice {a.orifice}: {len(points)} points' + (f' ({stopped})' if stopped else '') +
               f'; cubic fit residuals rms {fit["residual_rms_pa"]:.0f} Pa, max {fit["residual_max_pa"]:.0f} Pa')

@@ -33,7 +33,9 @@ def test_vertical_and_horizontal_pairs_by_angle():
 def test_custom_and_levels():
     s = resolve('custom@400000,101325,600000,101325', supply=SUPPLY)
     assert s.pressures == (400e3, AMBIENT_PA, 600e3, AMBIENT_PA)
-    assert resolve(' ALL@600000 ').pressures == (600e3,) * 4
+    assert resolve(' all@600000 ').pressures == (600e3,) * 4
+    with pytest.raises(StrategyError, match='lower case'):       # not silently taken as all
+        resolve(' ALL@600000 ')
 
 
 @pytest.mark.parametrize('spec, message', [

@@ -28,6 +28,7 @@ from typing import Callable
 
 from hgb_core.errors import ModelError
 from hgb_core.provenance import path_record
+from hgb_core.cli_common import json_text
 
 DATA = 'src/hgb_model/hgb_model/data'
 BEARING, ROTOR, TABLES = f'{DATA}/rig_bearing.yaml', f'{DATA}/rig_rotor.yaml', f'{DATA}/paper_tables34.csv'
@@ -342,13 +343,13 @@ def cmd_derived(a) -> int:
         done = rebuild(root, a.names, a.workers, a.force, say=(lambda s: print(s, file=sys.stderr)))
         stale = check(root, entries)
         if a.json:
-            print(json.dumps({'rebuilt': done, 'stale': stale}, indent=2))
+            print(json_text({'rebuilt': done, 'stale': stale}, indent=2))
         else:
             print(f'rebuilt: {", ".join(done) or "nothing (all current)"}')
         return 1 if stale else 0
     stale = check(root, entries)
     if a.json:
-        print(json.dumps({'stale': stale, 'files': {e.name: e.file for e in entries}}, indent=2))
+        print(json_text({'stale': stale, 'files': {e.name: e.file for e in entries}}, indent=2))
     else:
         for e in entries:
             reasons = stale.get(e.name)

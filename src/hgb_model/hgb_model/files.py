@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from importlib import resources
+from pathlib import Path
 
 from hgb_core.inputs import parse_yaml, read_bounded
 from hgb_core.provenance import sha256_text
@@ -15,6 +16,10 @@ def read_text(path, default_name: str, error=ValueError) -> tuple[str, str]:
     an unreadable file raises ``error`` naming it."""
     if path is None:
         return resources.files('hgb_model').joinpath('data/' + default_name).read_text(), default_name
+    if not Path(path).exists() and Path(path).name == default_name:
+        shipped = resources.files('hgb_model').joinpath('data/' + default_name)
+        raise error(f'cannot read {path}: no such file in {Path.cwd()} (the shipped {default_name}, used when the '
+                    f'option is not given, is {shipped})')
     return read_bounded(path, error), str(path)
 
 

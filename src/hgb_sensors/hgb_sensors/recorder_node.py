@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import signal
 import time
 from pathlib import Path
@@ -38,6 +37,7 @@ from hgb_core.cli_common import (ROS_ARGS_HELP, Parser, UsageError, end_progress
 from hgb_core.provenance import provenance
 from hgb_core.probe_codec import CodecError, Continuity, decode_probe
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, own_context, qos, run
+from hgb_core.cli_common import json_text
 
 #: Probe blocks the recorder's subscription may queue (20 s at 10 kHz, 200/block).
 PROBE_QUEUE = 1000
@@ -195,7 +195,7 @@ def cli(argv=None) -> int:
         summary = record(a.out, topics, a.duration, progress=not a.json, ros_args=ros)
         if a.json:
             summary['inputs'] = provenance('hgb-record', 'hgb_sensors', topics=topics, duration_s=a.duration)
-            print(json.dumps(summary, indent=2))
+            print(json_text(summary, indent=2))
         else:
             counts = ', '.join(f'{t} {n}' for t, n in summary['messages'].items() if n)
             print(f'recorded {summary["seconds"]:.1f} s to {summary["bag"]}: {counts or "no messages"}; '

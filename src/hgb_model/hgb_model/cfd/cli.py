@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import sys
 import tempfile
 import time
@@ -27,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_core.cli_common import Parser, finite_type, guarded
+from hgb_core.cli_common import Parser, finite_type, guarded, json_text
 
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 from hgb_core.provenance import path_record, provenance
@@ -125,11 +124,11 @@ def cmd_case(a) -> int:
     out = write_case(spec, a.out, force=a.force)
     d = spec.to_dict()
     if a.json:
-        print(json.dumps({'case': str(out), **d, 'inputs': _inputs(a)}, indent=2))
+        print(json_text({'case': str(out), **d, 'inputs': _inputs(a)}, indent=2))
     else:
         print(f'wrote {out}: quarter bearing around orifice {spec.orifice} ({spec.orifice_angle_deg:g} deg), '
               f'half modelled (symmetry plane)')
-        print(f'  film h {spec.film_thickness * 1e6:.2f} um, bore {spec.orifice_diameter * 1e3:g} mm x '
+        print(f'  film h {spec.film_thickness * 1e6:.2f} µm, bore {spec.orifice_diameter * 1e3:g} mm x '
               f'{spec.bore_length * 1e3:.3f} mm, segment {2 * spec.half_width * 1e3:.2f} x {spec.half_length * 1e3:g} mm')
         print(f'  inlet {spec.inlet_pressure / 1e3:.1f} kPa at {spec.inlet_temperature:g} K, outlet '
               f'{spec.outlet_pressure / 1e3:g} kPa at {spec.outlet_temperature:g} K, journal {spec.speed_rpm:g} rpm '
@@ -153,7 +152,7 @@ def _run_text(case, res) -> None:
 def cmd_run(a) -> int:
     res = run_case(a.case, a.processes, a.max_iterations, progress=None if a.json else _progress())
     if a.json:
-        print(json.dumps({**res.to_dict(), 'inputs': _inputs(a)}, indent=2))
+        print(json_text({**res.to_dict(), 'inputs': _inputs(a)}, indent=2))
     else:
         _run_text(a.case, res)
     return 0 if res.converged else 1
@@ -162,7 +161,7 @@ def cmd_run(a) -> int:
 def cmd_force(a) -> int:
     rep = force_report(a.case, Bearing.from_file(a.bearing))
     if a.json:
-        print(json.dumps({**rep, 'inputs': _inputs(a)}, indent=2))
+        print(json_text({**rep, 'inputs': _inputs(a)}, indent=2))
         return 0
     print(f'{a.case}: {rep["inlet_pressure"] / 1e3:.1f} kPa, {rep["speed_rpm"]:g} rpm, {rep["cells"]} cells, '
           f'{"converged" if rep["converged"] else "NOT converged"} ({rep["iterations"]} iterations)')
@@ -265,7 +264,7 @@ def cmd_table2(a) -> int:
         return _table2_comparison(a, tables)
     out = tables[a.turbulence[0]]
     if a.json:
-        print(json.dumps({**out, 'inputs': _inputs(a)}, indent=2))
+        print(json_text({**out, 'inputs': _inputs(a)}, indent=2))
     else:
         print(f'Quarter-bearing film force (N), paper Table 2 beside ours ({out["cells"]} cells, {out["turbulence"]}, '
               f'{out["seconds"]:.0f} s on {out["processes"]} process{"es" if out["processes"] > 1 else ""})')
@@ -291,7 +290,7 @@ def _table2_comparison(a, tables: dict) -> int:
     cmp = compare_models(tables)
     ok = all(r['converged'] for t in tables.values() for r in t['rows'])
     if a.json:
-        print(json.dumps({'models': list(tables), 'tables': tables, **cmp, 'inputs': _inputs(a)}, indent=2))
+        print(json_text({'models': list(tables), 'tables': tables, **cmp, 'inputs': _inputs(a)}, indent=2))
         return 0 if ok else 1
     print(f'Curtain discharge coefficient matching each model\'s CFD flow ({next(iter(tables.values()))["cells"]} cells; '
           '* not converged)')
@@ -338,7 +337,7 @@ def cmd_mesh_study(a) -> int:
         with tempfile.TemporaryDirectory(prefix='hgb-cfd-') as tmp:
             out = go(tmp)
     if a.json:
-        print(json.dumps({**out, 'inputs': _inputs(a)}, indent=2))
+        print(json_text({**out, 'inputs': _inputs(a)}, indent=2))
     else:
         print(f'mesh study, {a.pressure / 1e3:.1f} kPa, {a.speed:g} rpm, {out["turbulence"]}')
         for m in out['meshes']:

@@ -102,7 +102,7 @@ def _finite(x):
 
 def check_mesh(case: Path, env: dict) -> list[str]:
     """Run checkMesh; its findings (lines starting ``***``).  High aspect ratio is
-    expected (a 24 um film under 0.1-2 mm cells) and reported, not fatal."""
+    expected (a 24 µm film under 0.1-2 mm cells) and reported, not fatal."""
     _tool(case, ['checkMesh'], 'log.checkMesh', env)
     text = (case / 'log.checkMesh').read_text()
     found = [ln.strip().lstrip('*').strip() for ln in text.splitlines() if ln.strip().startswith('***')]

@@ -3,7 +3,7 @@ v1912 with its fields, boundary conditions, schemes and solver settings.
 
 The default is the paper's model, ``kEpsilon``: its Table 1 lists relaxation factors
 for k (0.5) and epsilon (0.7).  The bore's flow is turbulent (Reynolds number
-2600-7700, 400-800 kPa) and the jet enters the 24 um film at up to Mach 0.9; the
+2600-7700, 400-800 kPa) and the jet enters the 24 µm film at up to Mach 0.9; the
 curtain, which sets C_d, is a gap at Reynolds number m / (pi d mu) 500-1600, laminar to
 transitional, so C_d depends on the model (docs/cfd.md compares them).  Near the walls the first cells sit at y+ of 0.3-7 on the journal and
 0.3-44 on the bearing surface and bore (mean 2.4 and 5.3; 3948 cells, 8 bar; ``run``

@@ -4,11 +4,10 @@ from __future__ import annotations
 from typing import Any, Sequence
 import argparse
 
-import json
 import time
 
 import numpy as np
-from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line
+from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line, json_text
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 
 from .args import MAX_RPM, add_bearing_args, inputs, model_from_args, numbers, speed_range
@@ -77,7 +76,7 @@ def cmd_bearing(a: argparse.Namespace) -> int:
         out['plot'] = pressure_field(model, op, a.plot)
     if a.json:
         out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         print(format_bearing(out, b))
     return 0 if op.converged else 1
@@ -176,7 +175,7 @@ def cmd_table2(a: argparse.Namespace) -> int:
     t = time.perf_counter()
     rows = table2(model)
     if a.json:
-        print(json.dumps({'rows': rows, 'seconds': time.perf_counter() - t, 'inputs': inputs(a)}, indent=2))
+        print(json_text({'rows': rows, 'seconds': time.perf_counter() - t, 'inputs': inputs(a)}, indent=2))
         return 0
     print('Quarter-bearing film force around one orifice (N), centred journal, all four orifices fed')
     print(f'{"speed":>8} {"feed":>10} {"this model":>11} {"paper MRE":>10} {"ratio":>7}')

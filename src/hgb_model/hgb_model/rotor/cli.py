@@ -2,11 +2,10 @@
 :mod:`.cli_analysis`, unbalance, static, ucs)."""
 from __future__ import annotations
 
-import json
 import time
 
 import numpy as np
-from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line
+from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line, json_text
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, feed_pressures, model_from_args, numbers, speed_range
 
 from . import analysis as an
@@ -115,7 +114,7 @@ def cmd_modes(a) -> int:
         out['plots'] = mode_shapes(model.rotor, ms, a.speed, a.plot)
     if a.json:
         out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         print(f'modes at {a.speed:.0f} rpm')
         print(f'{"":3s}{"f_n (Hz)":>10s}{"f_d (Hz)":>10s}{"damping":>9s}{"log dec":>9s}{"bearings":>9s}  whirl')
@@ -150,7 +149,7 @@ def cmd_campbell(a) -> int:
         out['plot'] = campbell_tracked(speeds, tracks, crit, a.plot)
     if a.json:
         out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     else:
         print(f'{len(speeds)} speeds x {a.count} modes in {seconds:.2f} s, {len(tracks)} modes tracked'
               + (f'; plot {out["plot"]}' if a.plot else ''))
@@ -186,7 +185,7 @@ def cmd_stability(a) -> int:
            'evaluations': evaluations, 'seconds': time.perf_counter() - t}
     if a.json:
         out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     elif thr is None:
         print(f'stable from {speeds[0]:.0f} to {speeds[-1]:.0f} rpm (largest real part '
               f'{reals.max():.3f} 1/s)')

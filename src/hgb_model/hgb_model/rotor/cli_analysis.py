@@ -4,11 +4,10 @@ static, ucs (their numbers in :mod:`hgb_model.rotor.analysis`, their figures in
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
-from hgb_core.cli_common import UsageError
+from hgb_core.cli_common import UsageError, json_text
 from hgb_core.criticals import judge
 from hgb_model.film import feed_pressures, inputs, model_from_args, numbers, speed_range
 
@@ -72,7 +71,7 @@ def _json(a, out: dict) -> bool:
     """With --json: the result and its inputs printed as JSON (True: nothing else to print)."""
     if a.json:
         out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
     return bool(a.json)
 
 
@@ -140,12 +139,12 @@ def cmd_unbalance(a) -> int:
     for p in pk:
         af = p['amplification_factor']
         sm = p['separation_margin']
-        print(f'  peak at {p["speed_rpm"]:.0f} rpm: {p["amplitude_m"] * 1e6:.2f} um, AF '
+        print(f'  peak at {p["speed_rpm"]:.0f} rpm: {p["amplitude_m"] * 1e6:.2f} µm, AF '
               f'{"-" if af is None else f"{af:.2f}"}' + ('' if sm is None else f', separation margin {100 * sm:.1f} % '
                                                          f'(API 684 asks {100 * p["required_margin"]:.1f} %)'))
     if not pk:
         print('  no peak in the range')
-    print(f'  largest journal orbit {major_j.max() * 1e6:.2f} um = {major_j.max() / C:.2f} of the clearance')
+    print(f'  largest journal orbit {major_j.max() * 1e6:.2f} µm = {major_j.max() / C:.2f} of the clearance')
     if a.plot:
         print('  plots: ' + ', '.join(out['plots']))
     return 0
@@ -179,7 +178,7 @@ def cmd_static(a) -> int:
     if _json(a, out):
         return 0
     print(f'static deflection at {a.speed:.0f} rpm ({out["strategy"]}): weight {res["weight_n"]:.2f} N, largest '
-          f'{out["max_deflection_m"] * 1e6:.2f} um')
+          f'{out["max_deflection_m"] * 1e6:.2f} µm')
     for r in res['reactions']:
         print(f'  {r["kind"]} bearing at node {r["node"]}: reaction {r["force_n"][0]:.2f}, {r["force_n"][1]:.2f} N')
     if journal:

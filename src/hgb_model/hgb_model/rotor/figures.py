@@ -121,7 +121,7 @@ def unbalance(speeds, probe, journal, peaks, clearance, folder, title) -> list[s
         af = p['amplification_factor']
         a1.annotate(f'{p["speed_rpm"]:.0f} rpm' + (f', AF {af:.1f}' if af else ''), (p['speed_rpm'],
                     p['amplitude_m'] * 1e6), fontsize=7, xytext=(4, 4), textcoords='offset points')
-    a1.set_ylabel('1x amplitude (um)')
+    a1.set_ylabel('1x amplitude (µm)')
     a2.set_ylabel('phase (deg)')
     a2.set_xlabel('speed (rpm)')
     for a in (a1, a2):
@@ -138,11 +138,11 @@ def unbalance(speeds, probe, journal, peaks, clearance, folder, title) -> list[s
     b1.axhline(0, color='0.7', lw=0.6)
     b1.axvline(0, color='0.7', lw=0.6)
     b1.set_aspect('equal', adjustable='datalim')
-    b1.set_xlabel('Re X (um)')
-    b1.set_ylabel('Im X (um)')
+    b1.set_xlabel('Re X (µm)')
+    b1.set_ylabel('Im X (µm)')
     b1.set_title(f'polar plot, probe x (node {probe["node"]}), speeds (rpm) marked', fontsize=9)
     b1.grid(alpha=0.3)
-    b2.plot(sp, journal['major_m'] / clearance, label=f'journal orbit / clearance (C = {clearance * 1e6:.1f} um)')
+    b2.plot(sp, journal['major_m'] / clearance, label=f'journal orbit / clearance (C = {clearance * 1e6:.1f} µm)')
     b2.set_xlabel('speed (rpm)')
     b2.set_ylabel('semi-major axis / C')
     b2.set_title('the journal\'s 1x orbit against the bearing clearance', fontsize=9)
@@ -162,7 +162,7 @@ def static(rotor, result, folder, title) -> str:
     keep = dict(zip(lab, h))
     ax.legend(keep.values(), keep.keys(), fontsize=7)
     ax.set_xlabel('axial position z (mm)')
-    ax.set_ylabel('static deflection (um)')
+    ax.set_ylabel('static deflection (µm)')
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
     return _finish(fig, _out(folder, 'static.png'))

@@ -1,13 +1,12 @@
 """The studies' commands of hgb-model: report, calibrate, optimize, schedule."""
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
 
 import yaml
-from hgb_core.cli_common import UsageError, add_measured_mode, end_progress, finite_type, progress_line, writable_dir
+from hgb_core.cli_common import UsageError, add_measured_mode, end_progress, finite_type, progress_line, writable_dir, json_text
 from hgb_core.provenance import path_record, provenance
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
 from hgb_model.rotor import THRESHOLD_SPEEDS
@@ -128,7 +127,7 @@ def cmd_calibrate(a) -> int:
         fit['files'] = cal.write_calibrated(fit, a.write, a.bearing, a.rotor, fixed, a.table)
     if a.json:
         fit['inputs'] = inputs(a)
-        print(json.dumps(fit, indent=2))
+        print(json_text(fit, indent=2))
     else:
         print(cal.format_fit(fit))
         if a.write:
@@ -211,7 +210,7 @@ def cmd_optimize(a) -> int:
     out = res.to_dict()
     if a.json:
         out['inputs'] = inputs(a)
-        print(json.dumps(out, indent=2))
+        print(json_text(out, indent=2))
         return 0
     print(file=sys.stderr)
     unit = '(least damping factor)' if objective == 'damping' else '(threshold, rpm)'
@@ -257,7 +256,7 @@ def cmd_schedule(a) -> int:
     except OSError as exc:
         raise UsageError(f'cannot write {a.out}: {exc.strerror}') from None
     if a.json:
-        print(json.dumps({**sch, 'inputs': inputs(a)}, indent=2))
+        print(json_text({**sch, 'inputs': inputs(a)}, indent=2))
         return 0
     print(file=sys.stderr)
     for b in sch['bands']:
@@ -282,7 +281,7 @@ def cmd_study(a) -> int:
     summary['plots'] = write_plots(read_results(summary['results']), study.parameters, study.strategies,
                                    Path(a.out) / 'plots')
     if a.json:
-        print(json.dumps({**{k: summary[k] for k in ('points', 'done', 'failed', 'skipped', 'seconds', 'workers',
+        print(json_text({**{k: summary[k] for k in ('points', 'done', 'failed', 'skipped', 'seconds', 'workers',
                                                      'results')},
                           'inputs': provenance('hgb-model', 'hgb_model', command='study', study=path_record(a.study_file),
                                                workers=a.workers, scheduler=a.scheduler)}, indent=2))
@@ -314,7 +313,7 @@ def cmd_verdicts(a) -> int:
     if a.json:
         s['inputs'] = provenance('hgb-model', 'hgb_model', command='verdicts', study=path_record(a.study_file),
                                  results=path_record(a.results))
-    print(json.dumps(s, indent=1, default=float) if a.json else format_summary(s))
+    print(json_text(s, indent=1, default=float) if a.json else format_summary(s))
     return 0
 
 
@@ -359,7 +358,7 @@ def cmd_uncertainty(a) -> int:
     from .verdicts import draw_probabilities
     probs, warns = draw_probabilities(res['conclusions'], res['samples'] - res['failed'])
     if a.json:
-        print(json.dumps({**{k: res[k] for k in ('samples', 'thresholds', 'sensitivity')}, 'conclusions': probs,
+        print(json_text({**{k: res[k] for k in ('samples', 'thresholds', 'sensitivity')}, 'conclusions': probs,
                           'warnings': warns,
                           'inputs': provenance('hgb-model', 'hgb_model', command='uncertainty', samples=a.samples,
                                                seed=a.seed, calibration=path_record(a.calibration) if a.calibration

@@ -2,9 +2,8 @@
 (:mod:`.posterior_run`; docs/fidelity.md)."""
 from __future__ import annotations
 
-import json
 
-from hgb_core.cli_common import UsageError, end_progress, progress_line, writable_dir
+from hgb_core.cli_common import UsageError, end_progress, progress_line, writable_dir, json_text
 
 from .posterior_run import BURN, CHECK, REFINE, STEPS
 
@@ -48,7 +47,7 @@ def cmd_posterior(a) -> int:
     end_progress()
     d = s['diagnostics']
     if a.json:
-        print(json.dumps({k: s[k] for k in ('thresholds', 'conclusions', 'diagnostics', 'inputs')}, indent=2,
+        print(json_text({k: s[k] for k in ('thresholds', 'conclusions', 'diagnostics', 'inputs')}, indent=2,
                          default=str))
     else:
         print(f'posterior of {a.study_dir}: {s["sampler"]["draws"]} draws, {s["seconds"]["all"]:.0f} s')

@@ -60,7 +60,7 @@ class Prior:
 #: The calibration's inputs (the training study's names) and their priors.
 PRIORS = {
     'clearance': Prior('normal', 18e-6, 32e-6, 24e-6, 3e-6, basis='an aerostatic journal of 40 mm at C/R about 1e-3 '
-                       '(design practice 0.6-1.5e-3); the shipped refit 24.0 um'),
+                       '(design practice 0.6-1.5e-3); the shipped refit 24.0 µm'),
     'orifices.throttle_area': Prior('uniform', 2.5e-8, 1.5e-7, log=True, basis='from a pin annulus of a few um to '
                                     'the curtain\'s own area 0.7 pi d C = 1.05e-7 m^2; log-uniform'),
     'rotor.ball_stiffness': Prior('lognormal', 1e6, 1e7, 3e6, 0.7, log=True, basis='a small ball bearing in a '

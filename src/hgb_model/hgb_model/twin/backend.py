@@ -140,8 +140,8 @@ class TwinSource(BackendBase):
         rig = self.session.rig
         out = []
         if rig.contact_samples > self._contacts:
-            out.append(('contact', 'error', f'journal touchdown: orbit {rig.max_orbit * 1e6:.1f} um at the '
-                                           f'{self.model.clearance * 1e6:.1f} um clearance '
+            out.append(('contact', 'error', f'journal touchdown: orbit {rig.max_orbit * 1e6:.1f} µm at the '
+                                           f'{self.model.clearance * 1e6:.1f} µm clearance '
                                            f'({rig.contact_samples} samples in contact)'))
         self._contacts = rig.contact_samples
         if rig.saturated_samples > self._saturated:

@@ -17,7 +17,6 @@ code, files and settings they come from; ``--no-cache`` computes them anew).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -31,6 +30,7 @@ from hgb_core.provenance import provenance
 from hgb_model.files import file_record
 
 from hgb_model.film import BearingError, feed_pressures
+from hgb_core.cli_common import json_text
 from .model import TwinConfig, TwinModel
 from .ramp import threshold_along
 from .session import IMPULSE_NS, SPEED_STEP, TwinSession
@@ -209,7 +209,7 @@ def _main(argv) -> int:
                                    bearing=file_record(a.bearing, 'rig_bearing.yaml', BearingError),
                                    rotor=file_record(a.rotor, 'rig_rotor.yaml', BearingError))}
     if a.json:
-        print(json.dumps(result, indent=2))
+        print(json_text(result, indent=2))
     else:
         print(format_result(result))
     return 0
@@ -280,7 +280,7 @@ def format_result(r: dict) -> str:
         lines.append(f'  the ramp crosses the stability threshold at {r["threshold_speed_rpm"]:.0f} rpm')
     if r['contact_time_s'] is not None:
         lines.append(f'  touchdown at {r["contact_time_s"]:.3f} s ({r["contact_samples"]} samples in contact, '
-                     f'largest orbit {r["max_orbit_m"] * 1e6:.1f} um for a {r["clearance_m"] * 1e6:.1f} um clearance)')
+                     f'largest orbit {r["max_orbit_m"] * 1e6:.1f} µm for a {r["clearance_m"] * 1e6:.1f} µm clearance)')
     if r['saturated_samples']:
         lines.append(f'  probes saturated in {r["saturated_samples"]} samples')
     return '\n'.join(lines)

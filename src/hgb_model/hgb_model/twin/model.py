@@ -198,7 +198,7 @@ class TwinConfig:
     """What the twin adds to the modes (SI units unless named)."""
 
     fs: float = 10000.0
-    unbalance_gmm: float = 2.0           # at the disc (g mm): ~1 um at the probes at 4000-9000 rpm
+    unbalance_gmm: float = 2.0           # at the disc (g mm): ~1 µm at the probes at 4000-9000 rpm
     unbalance_angle_deg: float = 0.0     # its angle from the encoder's zero, in the direction of rotation
     #: unbalances in the model's other planes (TwinModel.planes, in its order): (g mm, deg) each
     plane_unbalances: tuple = ()
@@ -319,8 +319,8 @@ class TwinRig:
             bad = int(np.argmax(~np.isfinite(radius) | (radius >= DIVERGED * self.clearance)))
             raise ModelError(f'the twin\'s touchdown integration diverged at {(self.index + bad) / self.fs:.3f} s '
                              f'({self.speed_rpm:.0f} rpm): the 1x response at the bearing, '
-                             f'{np.hypot(*np.abs(Xb)) * 1e6:.1f} um, pushes the journal into the '
-                             f'{self.clearance * 1e6:.1f} um clearance beyond what its contact model (a stiff penalty '
+                             f'{np.hypot(*np.abs(Xb)) * 1e6:.1f} µm, pushes the journal into the '
+                             f'{self.clearance * 1e6:.1f} µm clearance beyond what its contact model (a stiff penalty '
                              'on the truncated modes) holds; lower the unbalance (docs/twin.md, limits)')
         self.eta = etas[-1].copy()
         self.max_orbit = max(self.max_orbit, float(radius.max()))
