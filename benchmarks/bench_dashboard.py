@@ -86,7 +86,7 @@ def run(fs: float, seconds: float, minutes: float, screenshot: Path | None, prog
                 driver = browser()
             wait(lambda: _serving(port), 60.0, 'the dashboard serving')
             driver.get(f'http://127.0.0.1:{port}/')
-            wait(lambda: len((model(driver, 'trace') or {}).get('t_ms', [])) > 100, 60.0, 'probe data on the page')
+            wait(lambda: len((model(driver, 'trace') or {}).get('t_ms', [])) > 100, 60.0, 'probe data on the page')  # noqa: B023 - called at once, in the loop
             if phase == 'load':
                 time.sleep(12.0)                                   # identification and prediction in
                 c0, t0 = cpu_seconds(pid), time.monotonic()

@@ -68,7 +68,7 @@ def test_two_step_campaign_runs_to_a_report_and_the_bag_alone_gives_it_again(tmp
     # the bag with AnyReader and the documented probe layout only (no project code)
     steps, blocks = [], []
     with AnyReader([out / 'bag']) as reader:
-        for c, t, raw in reader.messages():
+        for c, _t, raw in reader.messages():
             if c.topic == itf.CAMPAIGN_STEP.name:
                 steps.append(json.loads(reader.deserialize(raw, c.msgtype).data))
             elif c.topic == itf.PROBE.name:

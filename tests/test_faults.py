@@ -161,7 +161,7 @@ def test_identification_node_survives_a_hostile_source(graph):
     past.fields[1].offset = 36
     for msg, text in ((bad_index, 'index'), (slow, 'sample rate'), (past, 'past point_step')):
         src.raw(msg)
-        assert until(mon, lambda: text in status_of(mon, exe)[1], 3), (text, status_of(mon, exe))
+        assert until(mon, lambda: text in status_of(mon, exe)[1], 3), (text, status_of(mon, exe))  # noqa: B023 - called at once, in the loop
         assert status_of(mon, exe)[0] == WARN
     src.send(4.5, index=src.index)
     assert fresh_modes(), 'no modes after malformed blocks'
@@ -285,7 +285,7 @@ def test_sensor_node_refuses_setpoints_out_of_range(graph):
     for bad, text in (([-1e6] * 4, 'below ambient'), ([1e12] * 4, 'above the supply'),
                       ([float('nan')] * 4, 'not a finite number')):
         pub.publish(setpoint_message(bad))
-        assert until(mon, lambda: text in status_of(mon, exe)[1], 3), (text, status_of(mon, exe))
+        assert until(mon, lambda: text in status_of(mon, exe)[1], 3), (text, status_of(mon, exe))  # noqa: B023 - called at once, in the loop
         assert status_of(mon, exe)[0] == WARN
         assert status_of(mon, exe)[2]['setpoint_pa'] == str([round(v) for v in good])
     # the WARN lasts: still there 3 s later, through three routine status updates

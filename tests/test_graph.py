@@ -127,7 +127,7 @@ def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
     assert sensor['level'] == 0 and sensor['values']['backend'] == 'twin'
     cmp = report['tables'][itf.COMPARISON.name]
     assert len(cmp['frequency_measured_hz']) >= 2
-    for err, fm in zip(cmp['frequency_error'], cmp['frequency_model_hz']):
+    for err, _fm in zip(cmp['frequency_error'], cmp['frequency_model_hz']):
         assert abs(err) < 0.01, cmp
     # the prediction is for strategy d: the first pair of hgb-model modes --strategy d --speed 4000
     from hgb_model.cli import main as model_main

@@ -344,7 +344,7 @@ def test_micrometres_are_written_as_um_with_the_micro_sign():
     import re
     bad = re.compile(r'(\d|\}) um\b|\(um\)')
     found = []
-    for name, path in modules().items():
+    for _name, path in modules().items():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Constant) and isinstance(node.value, str) and bad.search(node.value):
                 found.append(f'{path.relative_to(ROOT)}:{node.lineno}')

@@ -224,7 +224,7 @@ def test_posterior_of_a_known_truth_holds_it_and_says_when_it_has_not_converged(
             assert q['p05'] <= thr[0, k] <= q['p95'], (st, q, thr[0, k])
     c = s['parameters']['clearance']
     assert c['p05'] <= 25e-6 <= c['p95']
-    for name, v in s['conclusions'].items():
+    for _name, v in s['conclusions'].items():
         assert 0 <= v['interval'][0] <= v['p'] <= v['interval'][1] <= 1
     # the posterior predictive of the data made from the truth: most measured numbers inside their 90 %
     assert s['predictive']['of'] == 18 and s['predictive']['inside_90'] >= 14

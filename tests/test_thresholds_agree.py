@@ -28,7 +28,7 @@ def test_stability_report_and_the_campaign_report_agree_for_every_strategy(capsy
         model, _ = build({}, bearing, rotor_data, source, DEFAULT_GRID, None, s, f_max=1500.0)
         report = threshold_fast(model, lo, hi).speed_rpm
         found[s] = (cli, campaign, report)
-    for s, (cli, campaign, report) in found.items():
+    for _s, (cli, campaign, report) in found.items():
         if cli is None:
             assert campaign is None and report is None, found
         else:

@@ -53,7 +53,7 @@ def test_a_zero_width_distribution_collapses_onto_the_point(tmp_path, capsys):
     for s, q in o['thresholds'].items():
         assert q['p05'] == q['p50'] == q['p95'] == q['point'], (s, q)
     # three draws: every probability 0 or 1, with its Wilson interval (3 of 3: 0.44-1), and said to be a small sample
-    for c, v in o['conclusions'].items():
+    for _c, v in o['conclusions'].items():
         assert v['p'] in (0.0, 1.0) and v['n'] == 3 and v['small_sample'] is True
         assert v['interval_95'] == pytest.approx([0.0, 0.5615] if v['p'] == 0 else [0.4385, 1.0], abs=1e-3)
     assert len(o['warnings']) == 3 and all('a small sample' in w for w in o['warnings'])

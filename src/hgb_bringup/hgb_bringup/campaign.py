@@ -231,14 +231,14 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             if not sim:
                 say(f'  set the rotor speed to {st.start_rpm:.0f} rpm (waiting for the measured speed)')
             tol = max(0.01 * st.start_rpm, 20.0)
-            drv.wait(lambda: drv.speed_rpm is not None and abs(drv.speed_rpm - st.start_rpm) < tol, 600,
+            drv.wait(lambda: drv.speed_rpm is not None and abs(drv.speed_rpm - st.start_rpm) < tol, 600,  # noqa: B023 - called at once, in the loop
                      f'the speed {st.start_rpm:.0f} rpm')
             drv.spin(st.settle_s)
             drv.wait(drv.sensor_up_to_date, 60, 'the simulated rig\'s modes for this operating point')
             dwell = st.dwell_s
             if st.ramp and drv.set_sim(**{'twin.prefetch_to_rpm': st.ramp['to']}):
                 # the twin computes the run-up's modal points first, as the rig has them at once
-                drv.wait(lambda: drv.prefetched(st.ramp['to']), 180, 'the simulated rig\'s modes along the run-up')
+                drv.wait(lambda: drv.prefetched(st.ramp['to']), 180, 'the simulated rig\'s modes along the run-up')  # noqa: B023 - called at once, in the loop
             if st.ramp:
                 dwell = abs(st.ramp['to'] - st.ramp['from']) / st.ramp['rpm_per_s']
                 if not drv.set_sim(**{'twin.ramp_rpm_per_s': st.ramp['rpm_per_s'], 'sim.speed_rpm': st.ramp['to']}):

@@ -339,7 +339,7 @@ def progress_line(mon: Monitor) -> str:
     parts = [f'probe blocks {mon.probe_blocks}']
     if mon.continuity.lost_samples:
         parts.append(f'lost {mon.continuity.lost_samples}')
-    for name, (level, msg, _) in sorted(mon.status.items()):
+    for name, (_level, msg, _) in sorted(mon.status.items()):
         parts.append(f'{name.split(": ")[-1]}: {msg}')
     return ' | '.join(parts)
 

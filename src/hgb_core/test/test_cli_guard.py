@@ -30,7 +30,7 @@ def test_warnings_become_one_line(capsys):
         with np.errstate(all='warn'):
             for k in range(20):
                 np.log(np.zeros(3) - k)                # 20 RuntimeWarnings from numpy, some repeated
-        warnings.warn('Tight layout not applied', UserWarning)
+        warnings.warn('Tight layout not applied', UserWarning, stacklevel=2)
         return 0
     assert guarded('tool', main) == 0
     err = lines(capsys.readouterr().err)
@@ -39,7 +39,7 @@ def test_warnings_become_one_line(capsys):
 
 def test_deprecation_noise_of_libraries_stays_out(capsys):
     def main():
-        warnings.warn('old API', DeprecationWarning)
+        warnings.warn('old API', DeprecationWarning, stacklevel=2)
         return 0
     assert guarded('tool', main) == 0
     assert capsys.readouterr().err == ''

@@ -35,7 +35,7 @@ def record(A, B, fs, seconds, seed, harmonic_rpm=None, harmonic_ratio=3.0, noise
     mu, V = np.linalg.eig(Ad)
     Vi = np.linalg.inv(V)
     u = Vi @ Bd @ (ambient * rng.standard_normal((n, 2))).T
-    for k, t in enumerate(impacts):
+    for _k, t in enumerate(impacts):
         ang = rng.uniform(0, 2 * np.pi)
         u[:, int(t * fs)] += Vi @ np.array([0, 0, np.cos(ang), np.sin(ang)]) * impact_velocity
     q = np.empty((4, n), complex)

@@ -53,7 +53,7 @@ def test_json_contract_and_truth(signal, tmp_path, capsys):
     code, o = run(capsys, str(tmp_path / 'r.csv'), '--method', 'ssi')
     assert code == 0
     assert set(o) >= {'modes', 'method', 'excluded_harmonics_hz', 'seconds'} and o['method'] == 'ssi'
-    for m, (f, z, whirl) in zip(o['modes'], truth):
+    for m, (f, _z, whirl) in zip(o['modes'], truth):
         assert set(m) >= {'frequency_hz', 'damped_frequency_hz', 'damping_factor', 'whirl', 'frequency_std_hz',
                           'damping_std'}
         assert abs(m['frequency_hz'] / f - 1) < 0.005 and m['whirl'] == whirl

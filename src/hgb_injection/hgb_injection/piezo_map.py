@@ -86,7 +86,7 @@ def write_tables(path: Path, table_pressure, table_voltage) -> None:
         if re.search(rf'^[ \t]+{re.escape(key)}:.*$', new, re.M):
             new = re.sub(rf'^[ \t]+{re.escape(key)}:.*$', line, new, count=1, flags=re.M)
         else:
-            new = re.sub(r'^([ \t]+ros__parameters:.*\n)', lambda mm: mm.group(1) + line + '\n', new, count=1,
+            new = re.sub(r'^([ \t]+ros__parameters:.*\n)', lambda mm: mm.group(1) + line + '\n', new, count=1,  # noqa: B023 - called at once, in the loop
                          flags=re.M)
     path.write_text(text[:m.start()] + new + text[m.end():])
 

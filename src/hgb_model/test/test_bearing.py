@@ -120,7 +120,7 @@ def test_damping_equals_time_integration_of_a_slowly_moving_journal(strategy):
     for j in range(2):
         v = np.zeros(2)
         v[j] = disp / t_end                       # (e / C) per second
-        T, F = rey.transient(lambda t: e0 + v * t, t_end, dt, op.solution)
+        T, F = rey.transient(lambda t: e0 + v * t, t_end, dt, op.solution)  # noqa: B023 - called at once, in the loop
         quasi_static = rey.solve(e0 + v * T[-1], op.solution.P)
         D_time = -(F[-1] - quasi_static.force) / (v[j] * RIG.clearance)
         D_freq = rey.coefficients(quasi_static, [0.0])[0].D[:, j]
@@ -236,7 +236,7 @@ def test_paper_feed_is_hagen_poiseuille_at_film_density():
 def test_orifice_weights_sum_to_one_on_any_grid():
     for shape in ((8, 2), (72, 24), (400, 160)):
         g = Grid.build(RIG, *shape)
-        for cells, w in g.weights:
+        for _cells, w in g.weights:
             assert w.sum() == pytest.approx(1.0) and np.all(w > 0)
 
 

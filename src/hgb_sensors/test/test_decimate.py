@@ -34,7 +34,7 @@ def test_blockwise_equals_one_pass_over_the_record():
 def test_a_pass_band_tone_in_phase_and_an_aliasing_tone_attenuated():
     t = np.arange(40000) / FS
     d = Decimator(FS, RATE)
-    for f, lo, hi in ((114.0, 0.99, 1.01), (137.0, 0.99, 1.01)):
+    for f, _lo, _hi in ((114.0, 0.99, 1.01), (137.0, 0.99, 1.01)):
         x = 1e-5 * np.sin(2 * np.pi * f * t)
         out = [d(k / FS, k, x[k:k + 250], x[k:k + 250]) for k in range(0, x.size, 250)]
         td, xd = np.concatenate([o[0] for o in out]), np.concatenate([o[1] for o in out])

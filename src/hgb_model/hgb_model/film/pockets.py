@@ -110,7 +110,7 @@ class Pockets:
         for i, (k, cells, w, Ps) in enumerate(self.nodes):
             law = self.feed_law(k)
             lo, hi = min(float(np.min(P[cells])), Ps), Ps
-            gap = lambda pm: law.throttle(Ps, pm)[0] - float(w @ law.curtain(P[cells], H[cells], pm)[0])  # noqa: E731
+            gap = lambda pm: law.throttle(Ps, pm)[0] - float(w @ law.curtain(P[cells], H[cells], pm)[0])  # noqa: E731, B023
             Pm[i] = brentq(gap, lo, hi, xtol=1e-13) if gap(lo) * gap(hi) < 0 else (lo if abs(gap(lo)) < abs(gap(hi)) else hi)
         return Pm
 

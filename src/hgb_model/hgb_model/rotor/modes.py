@@ -199,7 +199,7 @@ class RotorModel:
         returns (lambda, shape, iterations, left eigenvector or None)."""
         s = complex(target)
         prev = None
-        for it in range(1, max_iter + 1):
+        for it in range(1, max_iter + 1):  # noqa: B007 - the loop counts iterations
             A = state_matrix(*self.system_at(speed_rpm, s), self.Minv)
             lam = sla.eigvals(A, check_finite=False)
             k = int(np.argmin(np.abs(lam - s)))
@@ -292,7 +292,7 @@ class RotorModel:
         shape is computed once at the end)."""
         f = abs(target.imag) / TWO_PI
         prev = None
-        for it in range(1, max_iter + 1):
+        for it in range(1, max_iter + 1):  # noqa: B007 - the loop counts iterations
             lam = sla.eigvals(state_matrix(*self.system(speed_rpm, f, approx), self.Minv), check_finite=False,
                               overwrite_a=True)
             target = lam[int(np.argmin(np.abs(lam - target)))]

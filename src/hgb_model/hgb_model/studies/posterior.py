@@ -175,7 +175,7 @@ class Posterior:
         scipy's ``truncnorm``)."""
         d = len(self.sur.inputs)
         cols = []
-        for p, name in zip(self.priors, self.sur.inputs):
+        for p in self.priors:
             lo, hi = (math.log(p.lo), math.log(p.hi)) if p.log else (p.lo, p.hi)
             if p.kind == 'uniform':
                 v = rng.uniform(lo, hi, n)
