@@ -22,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 from bokeh.layouts import column, row
-from bokeh.models import ColumnDataSource, Div, Range1d, Span, Whisker
+from bokeh.models import ColorBar, ColumnDataSource, Div, LinearColorMapper, Range1d, Span, Whisker
 from bokeh.plotting import figure
 from hgb_core.orders import lag_deg
 
@@ -155,6 +155,8 @@ class Page:
             spec.add_layout(s)
         spec.scatter('frequency_hz', 0.0, source=src['identified'], marker='inverted_triangle', size=12,
                      color='green', legend_label='identified')
+        spec.scatter('frequency_hz', 0.0, source=src['predicted'], marker='diamond', size=10, color='#e7298a',
+                     fill_alpha=0.3, legend_label='predicted')
 
         camp = figure(title='Campbell: identified (±1σ) and predicted', width=560, height=360,
                       x_axis_label='speed (rpm)', y_axis_label='frequency (Hz)', name='campbell_plot')
@@ -176,7 +178,9 @@ class Page:
         damp.add_layout(self.guard)
         fall = figure(title='Waterfall (last minutes)', width=560, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
                       x_axis_label='frequency (Hz)', y_axis_label='time (s, 0 = now)', name='waterfall_plot')
-        fall.image(image='image', x='x', y='y', dw='dw', dh='dh', source=src['waterfall'], palette='Viridis256')
+        self.fall_colours = LinearColorMapper(palette='Viridis256', low=-120.0, high=0.0, nan_color=(0, 0, 0, 0))
+        fall.image(image='image', x='x', y='y', dw='dw', dh='dh', source=src['waterfall'], color_mapper=self.fall_colours)
+        fall.add_layout(ColorBar(color_mapper=self.fall_colours, title='dB re 1 µm²/Hz', width=10), 'right')
 
         amp = figure(title=f'1X and 2X against speed (last {ORDER_REVOLUTIONS} revolutions)', width=560, height=300,
                      x_axis_label='speed (rpm)', y_axis_label='amplitude (µm pk)', name='order_amplitude_plot')
@@ -257,8 +261,13 @@ class Page:
         L = self.state.limits
         if img.shape[0] >= 2:
             t = img[:, 0]
-            self.src['waterfall'].data = {'image': [_db(img[:, 1:])], 'x': [0.0], 'y': [float(t[0] - t[-1])],
+            db = _db(img[:, 1:])
+            self.src['waterfall'].data = {'image': [db], 'x': [0.0], 'y': [float(t[0] - t[-1])],
                                           'dw': [SPECTRUM_MAX_HZ], 'dh': [float(max(t[-1] - t[0], L.spectrogram_step_s))]}
+            finite = db[np.isfinite(db)]
+            if finite.size:                                 # the colour bar over what is drawn: 60 dB below its top
+                top = float(np.max(finite))
+                self.fall_colours.update(low=top - 60.0, high=top)
 
     def _tables(self, now: float) -> None:
         st = self.state
@@ -291,10 +300,11 @@ class Page:
             'measured_kpa': [math.nan if p is None else round(p / 1e3, 1) for p in snap['pressures_pa']],
             'voltage_v': [round(v, 1) for v in snap['voltages_v'] or [math.nan] * 4]})
         inj_level = snap['health'].get('injection_node', {}).get('level', 'STALE')
-        self._text(self.injection, f'strategy <b>{html.escape(str(inj["strategy"]))}</b> '
+        command = ('no command yet' if not inj['last_command'] else
+                   f'last command {html.escape(str(inj["last_command"]))}: {html.escape(str(inj["last_result"]) or "-")}')
+        self._text(self.injection, f'strategy <b>{html.escape(str(inj["strategy"] or "-"))}</b> '
                    f'(<span style="color:{LEVEL_COLOUR[inj_level]}">{inj_level}</span>), '
-                   f'held by {html.escape(str(inj["held_by"]))}<br>last command '
-                   f'{html.escape(str(inj["last_command"]))}: {html.escape(str(inj["last_result"]))}')
+                   f'held by {html.escape("nobody" if inj["held_by"] in (None, "", "-") else str(inj["held_by"]))}<br>{command}')
         h = snap['health']
         self._set('health', {'node': list(h), 'level': [v['level'] for v in h.values()],
                              'message': [v['message'] for v in h.values()],

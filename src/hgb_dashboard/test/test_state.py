@@ -201,3 +201,34 @@ def test_the_page_draws_the_1x_panel_and_the_full_spectrum():
     full = page.src['full_spectrum'].data
     assert len(full['f']) == 1001 and full['f'][0] == -1000.0
     assert page.full_spans['1x'].location == pytest.approx(4000 / 60)
+
+
+def test_the_page_says_no_none_draws_a_colour_bar_and_the_predicted_modes():
+    """Headless: before any injection status the text is a dash and "no command yet", never
+    Python's None; the waterfall's colour bar spans the 60 dB below the drawn image's top;
+    the spectrum marks the predicted modes beside the identified ones."""
+    from bokeh.document import Document
+    from bokeh.models import ColorBar, Div
+    from hgb_dashboard.page import Page, Shared
+    fs = 10000.0
+    clock = [0.0]
+    st = DashboardState(fs_max=fs)
+    doc = Document()
+    page = Page(doc, st, Shared(st, lambda: clock[0], period=0.0), 1e-5, clock=lambda: clock[0])
+    t = np.arange(int(0.05 * fs)) / fs
+    for k in range(80):                                        # 4 s of a 120 Hz, 2 µm sine
+        t0 = k * 0.05
+        clock[0] = t0
+        st.add_probe(t0, fs, 2e-6 * np.sin(2 * np.pi * 120.0 * (t + t0)), np.zeros(t.size), now=t0)
+        page.update()
+    texts = [m.text for m in doc.select({'type': Div})]
+    assert texts and not any('None' in x for x in texts), texts
+    assert 'no command yet' in page.injection.text and 'held by nobody' in page.injection.text
+    fall = doc.select_one({'name': 'waterfall_plot'})
+    (bar,) = [r for r in fall.right if isinstance(r, ColorBar)]
+    image = np.asarray(page.src['waterfall'].data['image'][0])
+    top = float(np.nanmax(image))
+    assert bar.color_mapper.high == pytest.approx(top) and bar.color_mapper.low == pytest.approx(top - 60.0)
+    spec = doc.select_one({'name': 'spectrum_plot'})
+    sources = {r.data_source.name for r in spec.renderers if hasattr(r, 'data_source')}
+    assert {'identified', 'predicted'} <= sources
