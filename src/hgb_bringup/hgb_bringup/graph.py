@@ -174,6 +174,14 @@ def domain_id(text: str) -> int:
     return d
 
 
+def free_port(host: str = '127.0.0.1') -> int:
+    """A TCP port free on ``host`` now (the kernel's pick for port 0)."""
+    import socket
+    with socket.socket() as sock:
+        sock.bind((host, 0))
+        return int(sock.getsockname()[1])
+
+
 def port_number(text: str) -> int:
     try:
         p = int(text)
@@ -226,9 +234,9 @@ def _main(argv, ros_args=()) -> int:
                     help='write each node\'s output to DIR/<node>.log (--log-dir: its old name)')
     ap.add_argument('--tolerance', type=finite_type('--tolerance', 0.0, 1.0), default=0.05, metavar='FRAC',
                     help='largest model-vs-identified frequency error of a good run (default 0.05: 5%%)')
-    ap.add_argument('--dashboard', type=port_number, nargs='?', const=5006, default=None, metavar='PORT',
-                    help='also start the live view (hgb_dashboard) on 127.0.0.1:PORT (default 5006) and print '
-                         'its address')
+    ap.add_argument('--dashboard', type=port_number, nargs='?', const=0, default=None, metavar='PORT',
+                    help='also start the live view (hgb_dashboard) on 127.0.0.1:PORT (default: a free port) and '
+                         'print its address')
     ap.add_argument('--json', action='store_true', help='print the report as JSON')
     a = ap.parse_args(argv)
     for path, what in ((a.params, '--params'), (a.install, '--install'), (a.launch, '--launch')):
@@ -274,6 +282,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
             logs.append(log)
             procs[exe] = start_node(install, package, exe, env, params_files, log)
         if dashboard is not None:
+            dashboard = dashboard or free_port()
             log = open(Path(log_dir) / 'dashboard_node.log', 'wb') if log_dir else None
             logs.append(log)
             extra['dashboard_node'] = start_node(install, 'hgb_dashboard', 'dashboard_node', env, params_files, log,
