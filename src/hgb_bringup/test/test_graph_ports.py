@@ -1,7 +1,6 @@
 """hgb-graph's ports: the live view on a free one unless told."""
 
 
-
 def test_dashboard_without_a_port_takes_a_free_one():
     """hgb-graph --dashboard with no PORT (make demo) asks the kernel for a free port, one
     that can be bound at once, instead of a fixed 5006 another run may hold."""
