@@ -22,6 +22,7 @@ import shutil
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -230,6 +231,27 @@ def work_dir(name: str, fingerprint: str) -> Path:
     return d
 
 
+#: A rebuild's study workers are restarted this often: over a few hundred refitted points a
+#: worker's memory grows to ~10 GB (the conclusions study, 2 workers: Dask paused both at 80 %
+#: of their limit and the study stalled); a restarted worker starts small, and each point is
+#: computed alone, so the results do not change.
+WORKER_LIFETIME = '15 minutes'
+
+
+@contextmanager
+def restarting_cluster(workers: int | None):
+    """A local Dask cluster whose workers restart every :data:`WORKER_LIFETIME` (staggered),
+    one BLAS thread each as the study engine's own; yields its scheduler's address."""
+    import logging
+    import os
+    from distributed import LocalCluster
+    from .studies import ONE_THREAD
+    with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR, env=dict(ONE_THREAD),
+                      lifetime=WORKER_LIFETIME, lifetime_stagger='2 minutes', lifetime_restart=True) as cluster:
+        yield cluster.scheduler_address
+
+
 def _run_study(study_file: str, name: str, result: str, code: tuple[str, ...], study_json: str | None = None):
     """A rebuild that runs a study file on Dask in its resumable folder (:func:`work_dir`,
     keyed by the fingerprint of ``code``) and copies its results (and study.json) into
@@ -237,7 +259,8 @@ def _run_study(study_file: str, name: str, result: str, code: tuple[str, ...], s
     def rebuild(root: Path, workers: int | None) -> None:
         from .studies import load_study, run_study
         work = work_dir(name, code_fingerprint(module_files(code)))
-        summary = run_study(load_study(root / study_file), work, workers, None)
+        with restarting_cluster(workers) as address:
+            summary = run_study(load_study(root / study_file), work, workers, address)
         (root / result).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(summary['results'], root / result)
         if study_json:
