@@ -27,7 +27,7 @@ def main(argv=None) -> int:
         (resources.files('hgb_model') / 'data' / 'posterior_summary.json').read_text()
     check = json.loads(text)['predictive']
     pressures = sorted({p['pressure_pa'] for p in check['points']})
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
     for ax, (key, label) in zip(axes, QUANTITIES):
         for k, P in enumerate(pressures):
             pts = sorted((p for p in check['points'] if p['pressure_pa'] == P), key=lambda p: p['speed_rpm'])
@@ -40,10 +40,11 @@ def main(argv=None) -> int:
                     label=f'{P / 1e3:.0f} kPa: measured')
         ax.set(xlabel='speed (rpm)', ylabel=label, xticks=[2000, 4000, 6000])
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, ncol=2, loc='upper left')
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc='lower center', ncol=6, fontsize=8, frameon=False)
     fig.suptitle(f'Posterior predictive check of Tables 3-4: {check["inside_90"]} of {check["of"]} measured numbers '
-                 'inside their 90 % interval')
-    fig.tight_layout()
+                 'inside their 90 % interval (bar: 5-95 %, tick: median)')
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(a.out, dpi=110)
     print(f'wrote {a.out}')

@@ -266,13 +266,24 @@ def test_schedule_margin_from_the_posteriors_draws(tmp_path, capsys):
         method='inverted_cdf')] for st in 'abcde'}
     summary = tmp_path / 'summary' / 'summary.json'
     summary.parent.mkdir()
-    summary.write_text(json.dumps({'threshold_tails': {'levels': levels, 'rpm': tails}, 'sampler': {'draws': n}}))
+    q = {'p05': 1.0, 'p50': 1.0, 'p95': 1.0, 'p_stable': 0.0}
+    body = {'thresholds': {st: q for st in 'abcde'},
+            'conclusions': {c: {'p': 0.5, 'mc_se': 0.01, 'interval': [0.4, 0.6]} for c in ('i', 'ii', 'iii')},
+            'sampler': {'draws': n}}
+    summary.write_text(json.dumps({**body, 'threshold_tails': {'levels': levels, 'rpm': tails}}))
     f_tail, info_tail = posterior_factor(0.95, summary.parent, points)
     assert f_tail == pytest.approx(f) and info_tail['quantile_level'] == 0.05 and info_tail['samples'] == n
     assert posterior_factor(0.955, summary, points)[0] <= f_tail
-    summary.write_text(json.dumps({'sampler': {'draws': n}}))
+    summary.write_text(json.dumps(body))
     with pytest.raises(Exception, match='no threshold_tails'):
         posterior_factor(0.95, summary, points)
+    summary.write_text(json.dumps({'sampler': {'draws': n}}))
+    with pytest.raises(Exception, match='not a summary.json of hgb-model posterior'):
+        posterior_factor(0.95, summary, points)
+    # the shipped posterior is of the shipped files: refused for a schedule on other files
+    other = {'bearing': {'sha256': '0' * 64}, 'rotor': {'sha256': '0' * 64}}
+    with pytest.raises(Exception, match='the shipped posterior is of the shipped bearing and rotor'):
+        posterior_factor(0.95, 'shipped', points, made_from=other)
     assert model_main(['schedule', '--speeds', '4000:6000:1000', '--out', str(tmp_path / 's.yaml'),
                        '--confidence', '0.95', '--posterior', str(tmp_path / 'none')]) == 2
     assert 'no draws.parquet' in capsys.readouterr().err

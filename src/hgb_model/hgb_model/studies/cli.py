@@ -101,6 +101,9 @@ def cmd_report(a) -> int:
     if a.uncertainty and not (Path(a.uncertainty) / 'uncertainty.json').exists():
         raise UsageError(f'--uncertainty {a.uncertainty}: no uncertainty.json (run hgb-model uncertainty --out '
                          f'{a.uncertainty})')
+    if a.posterior:
+        from .report import read_posterior
+        read_posterior(a.posterior, inputs(a))          # a file that is none refused before the minutes of work
     files = write_report(a)
     print('wrote ' + ', '.join(files))
     return 0
@@ -233,7 +236,7 @@ def cmd_schedule(a) -> int:
     factor, conf = 1.0, None
     if a.confidence is not None and a.posterior:
         from .margin import posterior_factor
-        factor, conf = posterior_factor(a.confidence, a.posterior)
+        factor, conf = posterior_factor(a.confidence, a.posterior, made_from=inputs(a))
     elif a.confidence is not None:
         from .uncertainty import threshold_factor
         factor, conf = threshold_factor(a.confidence, a.uncertainty)

@@ -50,16 +50,17 @@ def posterior_ratios(folder, points=None) -> dict[str, np.ndarray]:
 SHIPPED = 'shipped'
 
 
-def posterior_factor(confidence: float, folder, points=None) -> tuple[float, dict]:
+def posterior_factor(confidence: float, folder, points=None, made_from: dict | None = None) -> tuple[float, dict]:
     """(f, what it came from) at ``confidence`` from a posterior's draws and the point
     thresholds ``points`` (:func:`posterior_ratios`); ``folder`` :data:`SHIPPED`, a
     summary.json, or a folder with a summary.json and no draws: from the summary's
-    thresholds' lower quantiles (:func:`tail_factor`)."""
+    thresholds' lower quantiles (:func:`tail_factor`; ``made_from``: the schedule's inputs,
+    for which the shipped posterior must be the shipped files')."""
     if not 0.5 <= confidence < 1.0:
         raise StudyError(f'--confidence must be in [0.5, 1), got {confidence:g}')
     if folder == SHIPPED or Path(folder).is_file() or (Path(folder) / 'summary.json').is_file() and \
             not (Path(folder) / 'draws.parquet').exists():
-        return tail_factor(confidence, folder, points)
+        return tail_factor(confidence, folder, points, made_from)
     ratios = posterior_ratios(folder, points)
     if not ratios:
         raise StudyError('no strategy has a point threshold in range: no factor follows from the posterior')
@@ -69,28 +70,28 @@ def posterior_factor(confidence: float, folder, points=None) -> tuple[float, dic
                     'per_strategy': per, 'factor': factor, 'source': 'posterior', 'posterior': str(folder)}
 
 
-def tail_factor(confidence: float, where, points=None) -> tuple[float, dict]:
+def tail_factor(confidence: float, where, points=None, made_from: dict | None = None) -> tuple[float, dict]:
     """The factor from a posterior summary's ``threshold_tails`` (the draws' lower quantiles
     at levels 0.01-0.50): the (1 - C) quantile over the point threshold, the quantile of
     the largest level at or below 1 - C (a lower quantile: the margin errs safe).  The same
-    as :func:`posterior_factor` on the draws where 1 - C is a level."""
-    import json
+    as :func:`posterior_factor` on the draws where 1 - C is a level.  The shipped summary
+    (``where`` :data:`SHIPPED`) is read by :func:`.report.read_posterior`: only for the
+    shipped files (``made_from``'s bearing and rotor; None: those)."""
+    from .report import read_posterior
     if where == SHIPPED:
-        from importlib import resources
-        text, name = (resources.files('hgb_model') / 'data' / 'posterior_summary.json').read_text(), \
-            'hgb_model/data/posterior_summary.json'
+        summary, name = read_posterior(None, made_from or _shipped_inputs())
+        if summary is None:
+            raise StudyError(f'--posterior: {name}')
     else:
-        f = Path(where) if Path(where).is_file() else Path(where) / 'summary.json'
-        text, name = f.read_text(), str(f)
+        summary, name = read_posterior(where, made_from or {})
     try:
-        summary = json.loads(text)
         levels = [float(x) for x in summary['threshold_tails']['levels']]
         tails = summary['threshold_tails']['rpm']
         draws = int(summary['sampler']['draws'])
         assert all(len(tails[s]) == len(levels) for s in STRATEGIES)
     except (ValueError, KeyError, TypeError, AssertionError):
-        raise StudyError(f'{name}: no threshold_tails (levels and rpm for a-e): not a summary of hgb-model posterior, '
-                         'or one made before it kept them (give its --out folder, with draws.parquet)') from None
+        raise StudyError(f'{name}: no threshold_tails (levels and rpm for a-e): a summary made before it kept '
+                         'them (give its --out folder, with draws.parquet)') from None
     level = round(1.0 - confidence, 12)
     below = [k for k, x in enumerate(levels) if x <= level + 1e-12]
     if not below:
@@ -110,6 +111,11 @@ def tail_factor(confidence: float, where, points=None) -> tuple[float, dict]:
     factor = min([1.0] + list(per.values()))
     return factor, {'confidence': confidence, 'samples': draws, 'per_strategy': per, 'factor': factor,
                     'source': 'posterior', 'posterior': name, 'quantile_level': levels[k]}
+
+
+def _shipped_inputs() -> dict:
+    from hgb_model.files import file_record
+    return {k: file_record(None, f'rig_{k}.yaml') for k in ('bearing', 'rotor')}
 
 
 def default_thresholds(grid=None) -> dict[str, float | None]:
