@@ -7,9 +7,8 @@ module-scoped fixtures built once), spread over the workers beside the graph.  T
 tests use about half a core (they wait on real-time traffic), so a third worker fills
 the rest of two cores with the CPU tests.  The units are xdist's scopes (a LoadScopeScheduling whose scope of a test is
 ``graph`` or its module): xdist's own ``xdist_group`` marks do not work with pytest 9,
-whose node ids no longer take the suffix they are carried in.  The CPU modules that take
-longest go first after the graph (:data:`LONGEST`; xdist's own reordering, by the number
-of tests in a unit, is off).  Without ``-n`` the order is the only change.
+whose node ids no longer take the suffix they are carried in.  Without ``-n`` the order
+is the only change: the graph tests first.
 """
 
 #: test modules that start nodes of the graph (they share the machine's DDS and wait on events), in two
@@ -22,12 +21,6 @@ GRAPH_UNITS = {
                           'tests/test_state_topics.py'}),
 }
 GRAPH_MODULES = frozenset().union(*GRAPH_UNITS.values())
-#: the CPU test modules that take longest (s on a quiet 2-core machine, --durations), handed out first
-#: after the graph units, longest first, so that none starts last and runs alone at the end; the other
-#: modules follow in collection order
-LONGEST = {'tests/test_conclusions_study.py': 150, 'tests/test_uncertainty.py': 100, 'tests/test_thresholds_agree.py': 60,
-           'src/hgb_model/test/test_feed_dynamics.py': 60, 'tests/test_study.py': 55, 'tests/test_runup.py': 45,
-           'tests/test_posterior.py': 45, 'src/hgb_model/test/test_cfd.py': 40, 'src/hgb_model/test/test_optimize.py': 30}
 
 
 def unit_of(nodeid: str) -> str:
@@ -36,14 +29,9 @@ def unit_of(nodeid: str) -> str:
     return next((unit for unit, modules in GRAPH_UNITS.items() if module in modules), module)
 
 
-def _rank(nodeid: str) -> tuple:
-    unit = unit_of(nodeid)
-    return (not unit.startswith('graph-'), -LONGEST.get(unit, 0))
-
-
 def pytest_collection_modifyitems(config, items):
-    # stable: the graph units first, then the longest CPU modules, else as collected
-    items.sort(key=lambda item: _rank(item.nodeid))
+    # stable: the graph units first, else as collected
+    items.sort(key=lambda item: not unit_of(item.nodeid).startswith('graph-'))
 
 
 try:
@@ -59,5 +47,4 @@ if LoadScopeScheduling is not None:
             return unit_of(nodeid)
 
     def pytest_xdist_make_scheduler(config, log):
-        config.option.loadscopereorder = False        # the units in the order above, not by their number of tests
         return GraphUnitScheduling(config, log)

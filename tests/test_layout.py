@@ -358,5 +358,12 @@ def test_micrometres_are_written_as_um_with_the_micro_sign():
 def test_every_json_printed_goes_through_the_strict_encoder():
     """A tool's --json is printed with hgb_core.cli_common.json_text (no NaN, no Infinity),
     never with json.dumps directly."""
-    direct = [f'{p.relative_to(ROOT)}' for p in modules().values() if 'print(json.dumps(' in p.read_text()]
+    import ast
+    direct = []
+    for path in modules().values():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, 'id', None) == 'print' and node.args:
+                arg = node.args[0]
+                if isinstance(arg, ast.Call) and ast.unparse(arg.func) == 'json.dumps':
+                    direct.append(f'{path.relative_to(ROOT)}:{node.lineno}')
     assert not direct, direct

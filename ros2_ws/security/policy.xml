@@ -99,6 +99,7 @@
           <topics publish="ALLOW">
             <topic>diagnostics</topic>
             <topic>hgb/identification/modes</topic>
+            <topic>hgb/identification/modes/plot</topic>
             <topic>rosout</topic>
             <topic>parameter_events</topic>
           </topics>
@@ -158,8 +159,10 @@
           <topics publish="ALLOW">
             <topic>diagnostics</topic>
             <topic>hgb/comparison</topic>
+            <topic>hgb/comparison/plot</topic>
             <topic>hgb/model/bearing_coefficients</topic>
             <topic>hgb/model/prediction</topic>
+            <topic>hgb/model/prediction/plot</topic>
             <topic>rosout</topic>
             <topic>parameter_events</topic>
           </topics>
@@ -197,17 +200,21 @@
             <topic>diagnostics</topic>
             <topic>hgb/campaign/step</topic>
             <topic>hgb/comparison</topic>
+            <topic>hgb/comparison/plot</topic>
             <topic>hgb/identification/modes</topic>
+            <topic>hgb/identification/modes/plot</topic>
             <topic>hgb/injection/setpoint</topic>
             <topic>hgb/injection/state</topic>
             <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/bearing_coefficients</topic>
             <topic>hgb/model/prediction</topic>
+            <topic>hgb/model/prediction/plot</topic>
             <topic>hgb/pressure/orifice_1</topic>
             <topic>hgb/pressure/orifice_2</topic>
             <topic>hgb/pressure/orifice_3</topic>
             <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/probe</topic>
+            <topic>hgb/probe/decimated</topic>
             <topic>hgb/rotor/joint_state</topic>
             <topic>hgb/sensor/readiness</topic>
             <topic>parameter_events</topic>
@@ -277,15 +284,19 @@
           </topics>
           <topics subscribe="ALLOW">
             <topic>hgb/campaign/step</topic>
+            <topic>hgb/comparison/plot</topic>
+            <topic>hgb/identification/modes/plot</topic>
             <topic>hgb/injection/state</topic>
             <topic>hgb/injection/voltage</topic>
             <topic>hgb/model/prediction</topic>
+            <topic>hgb/model/prediction/plot</topic>
             <topic>hgb/pressure/orifice_1</topic>
             <topic>hgb/pressure/orifice_2</topic>
             <topic>hgb/pressure/orifice_3</topic>
             <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/pressure/supply</topic>
             <topic>hgb/probe</topic>
+            <topic>hgb/probe/decimated</topic>
             <topic>hgb/rotor/joint_state</topic>
             <topic>hgb/sensor/readiness</topic>
             <topic>parameter_events</topic>
@@ -313,6 +324,7 @@
             <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/pressure/supply</topic>
             <topic>hgb/probe</topic>
+            <topic>hgb/probe/decimated</topic>
             <topic>hgb/rotor/joint_state</topic>
             <topic>hgb/sensor/readiness</topic>
             <topic>rosout</topic>

@@ -23,6 +23,7 @@
             <topic>rr/identification_node/set_parameters_atomicallyReply</topic>
             <topic>rt/diagnostics</topic>
             <topic>rt/hgb/identification/modes</topic>
+            <topic>rt/hgb/identification/modes/plot</topic>
             <topic>rt/parameter_events</topic>
             <topic>rt/rosout</topic>
           </topics>

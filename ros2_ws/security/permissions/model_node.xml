@@ -23,8 +23,10 @@
             <topic>rr/model_node/set_parameters_atomicallyReply</topic>
             <topic>rt/diagnostics</topic>
             <topic>rt/hgb/comparison</topic>
+            <topic>rt/hgb/comparison/plot</topic>
             <topic>rt/hgb/model/bearing_coefficients</topic>
             <topic>rt/hgb/model/prediction</topic>
+            <topic>rt/hgb/model/prediction/plot</topic>
             <topic>rt/parameter_events</topic>
             <topic>rt/rosout</topic>
           </topics>

@@ -120,17 +120,21 @@
             <topic>rt/diagnostics</topic>
             <topic>rt/hgb/campaign/step</topic>
             <topic>rt/hgb/comparison</topic>
+            <topic>rt/hgb/comparison/plot</topic>
             <topic>rt/hgb/identification/modes</topic>
+            <topic>rt/hgb/identification/modes/plot</topic>
             <topic>rt/hgb/injection/setpoint</topic>
             <topic>rt/hgb/injection/state</topic>
             <topic>rt/hgb/injection/voltage</topic>
             <topic>rt/hgb/model/bearing_coefficients</topic>
             <topic>rt/hgb/model/prediction</topic>
+            <topic>rt/hgb/model/prediction/plot</topic>
             <topic>rt/hgb/pressure/orifice_1</topic>
             <topic>rt/hgb/pressure/orifice_2</topic>
             <topic>rt/hgb/pressure/orifice_3</topic>
             <topic>rt/hgb/pressure/orifice_4</topic>
             <topic>rt/hgb/probe</topic>
+            <topic>rt/hgb/probe/decimated</topic>
             <topic>rt/hgb/rotor/joint_state</topic>
             <topic>rt/hgb/sensor/readiness</topic>
             <topic>rt/parameter_events</topic>

@@ -67,10 +67,11 @@ def read_bag(bag: Path):
 
 
 def step_blocks(blocks, t_start: int, t_end: int | None) -> list:
-    """A step's probe blocks, by their log time (ns) after its dwell's event and up to the
-    next (``blocks``: (log time, block) pairs), in sample order: what the report analyses
-    and the export writes."""
-    return sorted((b for t, b in blocks if t > t_start and (t_end is None or t <= t_end)),
+    """A step's probe blocks: those whose first sample's time (the block's stamp, ns) is at
+    or after its dwell's event and before the next (``blocks``: (log time, block) pairs; a
+    block's log time is when the recorder got it, later than its samples), in sample order:
+    what the report analyses and the export writes."""
+    return sorted((b for _, b in blocks if b.stamp_ns >= t_start and (t_end is None or b.stamp_ns < t_end)),
                   key=lambda b: b.first_index)
 
 

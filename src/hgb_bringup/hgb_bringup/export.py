@@ -2,7 +2,7 @@
 lab's own scripts (MATLAB, spreadsheets): the step's dwell, sample by sample.
 
 A step's samples are those the campaign report analyses (``campaign_report.step_blocks``:
-the probe blocks logged after its dwell's event and up to the next), so the counts agree.
+the probe blocks stamped from its dwell's event to the next), so the counts agree.
 Columns (SI units, pressures Pa absolute): ``t`` (s from the step's first sample, by the
 sample count: uniform at 1/fs, a gap in the record a jump), ``x``, ``y`` (m), ``angle``
 (rad, NaN without an encoder), ``speed_rpm``, ``setpoint_1..4`` and ``pressure_1..4``

@@ -122,7 +122,7 @@ def check_interpreters(install: Path, env: dict) -> dict:
                      f'for m in {mods!r}:\n'
                      '    try:\n        importlib.import_module(m)\n'
                      '    except Exception as e:\n        bad.append(f"{m} ({type(e).__name__})")\n'
-                     'print(json_text(bad))')
+                     'print(json.dumps(bad))')
             try:
                 r = subprocess.run(interp.split() + ['-c', probe], env=env, capture_output=True, text=True,
                                    timeout=300)

@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import truncnorm
 
 from .consistency import frequency_scatter
 
@@ -173,6 +172,7 @@ class Posterior:
     def prior_draws(self, n: int, rng) -> np.ndarray:
         """n draws of the sampler's coordinates from the prior (a normal truncated to the support:
         scipy's ``truncnorm``)."""
+        from scipy.stats import truncnorm              # scipy.stats costs a command's start-up: here only
         d = len(self.sur.inputs)
         cols = []
         for p in self.priors:
