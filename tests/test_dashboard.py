@@ -11,7 +11,6 @@ figure (stamp to page, median and p95)."""
 import json
 import shutil
 import signal
-import socket
 import subprocess
 import time
 import urllib.request
@@ -20,6 +19,7 @@ import pytest
 
 from hgb_core import interfaces as itf
 from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
+from hgb_bringup.launching import free_port
 
 from hgb_core.domains import claim
 
@@ -27,12 +27,6 @@ from paths import INSTALL, LAUNCH, ROOT, TWIN_PARAMS as TWIN
 CHROMIUM, DRIVER = shutil.which('chromium'), shutil.which('chromedriver')
 #: The longest wait for an event of the page (s): generous, since the suite runs under load.
 EVENT_S = 90.0
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
 
 
 def browser():

@@ -27,7 +27,7 @@ from hgb_ros.common import Param
 
 from . import paths
 from .graph_report import format_report, verdict
-from .launching import executable, read_nodes, ros_env, start_node, stop_node  # noqa: F401 - the runner's API
+from .launching import executable, free_port, read_nodes, ros_env, start_node, stop_node  # noqa: F401 - the runner's API
 
 
 #: The longest wait for the graph to come up before its ``--duration`` starts (s): every
@@ -172,14 +172,6 @@ def domain_id(text: str) -> int:
     if not 0 <= d <= 232:
         raise argparse.ArgumentTypeError(f'--domain-id wants an integer 0..232, got {text!r}')
     return d
-
-
-def free_port(host: str = '127.0.0.1') -> int:
-    """A TCP port free on ``host`` now (the kernel's pick for port 0)."""
-    import socket
-    with socket.socket() as sock:
-        sock.bind((host, 0))
-        return int(sock.getsockname()[1])
 
 
 def port_number(text: str) -> int:

@@ -16,6 +16,14 @@ from hgb_core.domains import lock_fd
 from hgb_core.errors import BringupError
 
 
+def free_port(host: str = '127.0.0.1') -> int:
+    """A TCP port free on ``host`` now (the kernel's pick for port 0)."""
+    import socket
+    with socket.socket() as sock:
+        sock.bind((host, 0))
+        return int(sock.getsockname()[1])
+
+
 def read_nodes(launch_file: Path) -> list[tuple[str, str, bool]]:
     """The ``NODES`` tuple of a launch file, read without executing it."""
     tree = ast.parse(Path(launch_file).read_text())
