@@ -22,7 +22,8 @@ from typing import Callable
 
 import numpy as np
 from bokeh.layouts import column, row
-from bokeh.models import ColorBar, ColumnDataSource, Div, LinearColorMapper, Range1d, Span, Whisker
+from bokeh.models import (ColorBar, ColumnDataSource, CustomJSTickFormatter, Div, LinearColorMapper, Range1d, Span,
+                          Whisker)
 from bokeh.plotting import figure
 from hgb_core.orders import lag_deg
 
@@ -75,6 +76,24 @@ class Shared:
 
     def spectrum(self) -> tuple[np.ndarray, np.ndarray]:
         return self.spectra()[0]
+
+
+#: The time axes' label: their ticks are seconds before the newest point drawn.
+SECONDS_BEFORE = 'time (s; 0: the newest sample)'
+
+
+def seconds_before_newest(*sources: ColumnDataSource) -> CustomJSTickFormatter:
+    """A tick formatter for an axis of ``t_ms`` (ms since the epoch): each tick as the
+    seconds before the newest point of ``sources`` (their last ``t_ms``), so the axis reads
+    -2.0 ... 0.0 rather than clock times."""
+    return CustomJSTickFormatter(args={'sources': list(sources)}, code='''
+        let now = -Infinity;
+        for (const s of sources) {
+            const t = s.data.t_ms;
+            if (t && t.length) { now = Math.max(now, t[t.length - 1]); }
+        }
+        return Number.isFinite(now) ? ((tick - now) / 1000).toFixed(1) : '';
+    ''')
 
 
 def _db(psd: np.ndarray) -> np.ndarray:
@@ -142,8 +161,9 @@ class Page:
             circle = ColumnDataSource(data={'x': c * np.cos(th), 'y': c * np.sin(th)}, name='clearance')
             orbit.line('x', 'y', source=circle, color='grey', line_dash='dashed',
                        legend_label=f'bearing clearance {c:.0f} µm')
-        traces = figure(title='Probe signals', width=560, height=360, x_axis_type='datetime',
+        traces = figure(title='Probe signals', width=560, height=360, x_axis_label=SECONDS_BEFORE,
                         y_axis_label='displacement (µm)', name='trace_plot')
+        traces.xaxis.formatter = seconds_before_newest(src['trace'])
         traces.line('t_ms', 'x_um', source=src['trace'], legend_label='x', color='#1f77b4')
         traces.line('t_ms', 'y_um', source=src['trace'], legend_label='y', color='#ff7f0e')
         spec = figure(title='Spectrum (x + y, 1 s Welch)', width=560, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
@@ -167,8 +187,9 @@ class Page:
         camp.add_layout(Whisker(source=src['campbell_identified'], base='speed_rpm', upper='hi', lower='lo'))
         camp.line('speed_rpm', 'f1', source=src['orders'], color='black', line_dash='dashed', legend_label='1x')
         camp.line('speed_rpm', 'f2', source=src['orders'], color='black', line_dash='dotted', legend_label='2x')
-        damp = figure(title='Damping factors', width=560, height=360, x_axis_type='datetime',
+        damp = figure(title='Damping factors', width=560, height=360, x_axis_label=SECONDS_BEFORE,
                       y_axis_label='damping factor (-)', name='damping_plot')
+        damp.xaxis.formatter = seconds_before_newest(src['damping_identified'], src['damping_predicted'])
         damp.scatter('t_ms', 'zeta', source=src['damping_predicted'], color='colour', size=3, alpha=0.5,
                      legend_label='model')
         damp.scatter('t_ms', 'zeta', source=src['damping_identified'], color='colour', size=6,

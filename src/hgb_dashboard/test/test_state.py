@@ -206,7 +206,8 @@ def test_the_page_draws_the_1x_panel_and_the_full_spectrum():
 def test_the_page_says_no_none_draws_a_colour_bar_and_the_predicted_modes():
     """Headless: before any injection status the text is a dash and "no command yet", never
     Python's None; the waterfall's colour bar spans the 60 dB below the drawn image's top;
-    the spectrum marks the predicted modes beside the identified ones."""
+    the spectrum marks the predicted modes beside the identified ones; the traces' and the
+    damping's time axes count seconds before their newest point."""
     from bokeh.document import Document
     from bokeh.models import ColorBar, Div
     from hgb_dashboard.page import Page, Shared
@@ -232,3 +233,9 @@ def test_the_page_says_no_none_draws_a_colour_bar_and_the_predicted_modes():
     spec = doc.select_one({'name': 'spectrum_plot'})
     sources = {r.data_source.name for r in spec.renderers if hasattr(r, 'data_source')}
     assert {'identified', 'predicted'} <= sources
+    # the time axes in seconds before the newest point (a browser draws -2.0 ... 0.0), not clock times
+    from bokeh.models import CustomJSTickFormatter
+    for name, srcs in (('trace_plot', {'trace'}), ('damping_plot', {'damping_identified', 'damping_predicted'})):
+        (axis,) = doc.select_one({'name': name}).xaxis
+        assert isinstance(axis.formatter, CustomJSTickFormatter) and axis.axis_label.startswith('time (s')
+        assert {s.name for s in axis.formatter.args['sources']} == srcs
