@@ -90,7 +90,7 @@ def json_text(obj, default=None, **kw) -> str:
 
 
 def _finite(o, default=None):
-    if isinstance(o, bool) or o is None or isinstance(o, (str, int)):
+    if o is None or isinstance(o, (str, int)):          # bool is an int
         return o
     if isinstance(o, float):
         return o if math.isfinite(o) else None

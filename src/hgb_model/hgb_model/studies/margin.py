@@ -34,16 +34,27 @@ def posterior_ratios(folder, points=None) -> dict[str, np.ndarray]:
     missing = [f'threshold_{s}_rpm' for s in STRATEGIES if f'threshold_{s}_rpm' not in table.column_names]
     if missing:
         raise StudyError(f'{path}: no column {missing[0]}: not a draws file of hgb-model posterior')
-    points = default_thresholds() if points is None else points
     out = {}
-    for s in STRATEGIES:
-        col = f'threshold_{s}_rpm'
-        p = points.get(s)
-        if p is None or not math.isfinite(p) or p <= 0:
-            continue
-        v = np.array(table.column(col).to_pylist(), float)
+    for s, p in _usable(points):
+        v = np.array(table.column(f'threshold_{s}_rpm').to_pylist(), float)
         out[s] = np.where(np.isnan(v), np.inf, v) / p
     return out
+
+
+def _usable(points) -> list[tuple[str, float]]:
+    """(strategy, point threshold) of the strategies with a point threshold in range
+    (``points`` None: the shipped default's, :func:`default_thresholds`)."""
+    points = default_thresholds() if points is None else points
+    return [(s, p) for s in STRATEGIES if (p := points.get(s)) is not None and math.isfinite(p) and p > 0]
+
+
+def _factor(confidence: float, per: dict[str, float], samples: int, **source) -> tuple[float, dict]:
+    """f, the smallest of the strategies' quantile / point and at most 1, and what it came from."""
+    if not per:
+        raise StudyError('no strategy has a point threshold in range: no factor follows from the posterior')
+    factor = min([1.0] + list(per.values()))
+    return factor, {'confidence': confidence, 'samples': samples, 'per_strategy': per, 'factor': factor,
+                    'source': 'posterior', **source}
 
 
 #: ``--posterior`` with no folder: the shipped posterior's summary (its thresholds' tails).
@@ -62,12 +73,8 @@ def posterior_factor(confidence: float, folder, points=None, made_from: dict | N
             not (Path(folder) / 'draws.parquet').exists():
         return tail_factor(confidence, folder, points, made_from)
     ratios = posterior_ratios(folder, points)
-    if not ratios:
-        raise StudyError('no strategy has a point threshold in range: no factor follows from the posterior')
     per = {s: float(np.quantile(r, round(1.0 - confidence, 12), method='inverted_cdf')) for s, r in ratios.items()}
-    factor = min([1.0] + list(per.values()))
-    return factor, {'confidence': confidence, 'samples': int(max(r.size for r in ratios.values())),
-                    'per_strategy': per, 'factor': factor, 'source': 'posterior', 'posterior': str(folder)}
+    return _factor(confidence, per, int(max((r.size for r in ratios.values()), default=0)), posterior=str(folder))
 
 
 def tail_factor(confidence: float, where, points=None, made_from: dict | None = None) -> tuple[float, dict]:
@@ -98,19 +105,8 @@ def tail_factor(confidence: float, where, points=None, made_from: dict | None = 
         raise StudyError(f'{name}: its thresholds\' quantiles start at {levels[0]:g}; --confidence {confidence:g} needs '
                          f'{level:g} (give the posterior\'s --out folder, with draws.parquet)')
     k = below[-1]
-    points = default_thresholds() if points is None else points
-    per = {}
-    for s in STRATEGIES:
-        p = points.get(s)
-        if p is None or not math.isfinite(p) or p <= 0:
-            continue
-        q = tails[s][k]
-        per[s] = math.inf if q is None else float(q) / p
-    if not per:
-        raise StudyError('no strategy has a point threshold in range: no factor follows from the posterior')
-    factor = min([1.0] + list(per.values()))
-    return factor, {'confidence': confidence, 'samples': draws, 'per_strategy': per, 'factor': factor,
-                    'source': 'posterior', 'posterior': name, 'quantile_level': levels[k]}
+    per = {s: math.inf if tails[s][k] is None else float(tails[s][k]) / p for s, p in _usable(points)}
+    return _factor(confidence, per, draws, posterior=name, quantile_level=levels[k])
 
 
 def _shipped_inputs() -> dict:
