@@ -62,6 +62,50 @@ def wait(predicate, timeout: float, what: str):
     raise AssertionError(f'{what} not within {timeout} s (last: {last!r})')
 
 
+#: JavaScript: every element of the page, into its shadow roots (Bokeh 3 draws in them)
+DEEP = """
+const all = [];
+const walk = (root) => { for (const el of root.querySelectorAll('*')) { all.push(el);
+  if (el.shadowRoot) walk(el.shadowRoot); } };
+walk(document);
+"""
+
+
+def page_text(driver) -> str:
+    """The page's text in its HTML (its Divs, tables, widgets), shadow roots included; the
+    plots' own text (titles, axes, legends) is drawn on their canvases."""
+    return driver.execute_script(DEEP + """
+        return all.filter(e => !['STYLE', 'SCRIPT', 'TITLE'].includes(e.tagName) && e.childNodes.length
+                               && [...e.childNodes].some(n => n.nodeType === 3))
+          .map(e => [...e.childNodes].filter(n => n.nodeType === 3).map(n => n.textContent).join(' ')).join('\\n');""")
+
+
+def overflow_px(driver) -> float:
+    """How far the page reaches past the window's right edge (px; <= 0: no sideways scroll):
+    the document's scroll width and every plot's canvas against the window's client width."""
+    return driver.execute_script(DEEP + """
+        let right = document.documentElement.scrollWidth;
+        for (const e of all) { if (e.tagName === 'CANVAS') right = Math.max(right, e.getBoundingClientRect().right); }
+        return right - document.documentElement.clientWidth;""")
+
+
+def click(driver, label: str) -> bool:
+    """Click the page's button labelled ``label``, as a person would (False: no such button)."""
+    return driver.execute_script(DEEP + """
+        const b = all.find(e => e.tagName === 'BUTTON' && e.textContent.trim() === arguments[0]);
+        if (!b || b.disabled) return false; b.click(); return true;""", label)
+
+
+def set_value(driver, name: str, value) -> None:
+    """Set a widget's value in the browser (synchronised to the server as a person's input is)."""
+    driver.execute_script('Bokeh.documents[0].get_model_by_name(arguments[0]).value = arguments[1];', name, value)
+
+
+def viewport(driver, width: int, height: int) -> None:
+    driver.execute_cdp_cmd('Emulation.setDeviceMetricsOverride',
+                           {'width': width, 'height': height, 'deviceScaleFactor': 1, 'mobile': False})
+
+
 def ws_upgrade(host: str, port: int, origin: str, host_header: str | None = None) -> int:
     """The HTTP status of a WebSocket upgrade to the session endpoint from a page of ``origin``
     (``host_header``: the Host the request names, default ``host:port``)."""
@@ -104,7 +148,7 @@ def rig(tmp_path_factory):
     driver = None
     try:
         driver = browser()
-        yield {'port': port, 'procs': procs, 'monitor': mon, 'driver': driver, 'logs': logs}
+        yield {'port': port, 'procs': procs, 'monitor': mon, 'driver': driver, 'logs': logs, 'env': env}
     finally:
         if driver is not None:
             driver.quit()
@@ -195,6 +239,36 @@ def opened(rig):
     return driver
 
 
+#: Where the screenshots of docs/dashboard.md go when HGB_DOCS_SCREENSHOTS is set (else only tmp_path)
+DOC_SHOTS = ROOT / 'docs' / 'img'
+
+
+@pytest.mark.parametrize('width', [1280, 1920])
+def test_page_fits_the_window_without_a_sideways_scroll_or_none(rig, tmp_path, width):
+    """At 1280 and 1920 px the page reaches no further than the window (no horizontal
+    scroll bar) and says no ``None``; its screenshot (the whole page) is docs/dashboard.md's."""
+    import os
+    driver = opened(rig)
+    wait(lambda: len((model(driver, 'identified') or {}).get('frequency_hz') or []) >= 2, EVENT_S,
+         'identified modes on the page')
+    viewport(driver, width, 900)
+    # the layout follows the window: wait until it has (Bokeh lays out on resize)
+    wait(lambda: overflow_px(driver) <= 0.5, EVENT_S, f'the page within {width} px')
+    text = page_text(driver)
+    assert 'probe live' in text and 'Health' in text and 'least identified damping' in text, text[:300]
+    assert 'None' not in text, [line for line in text.splitlines() if 'None' in line]
+    height = driver.execute_script('return document.documentElement.scrollHeight')
+    viewport(driver, width, height)
+    wait(lambda: overflow_px(driver) <= 0.5, EVENT_S, 'the page laid out at full height')
+    png = tmp_path / f'dashboard_{width}.png'
+    assert driver.save_screenshot(str(png))
+    head = png.read_bytes()[:24]                               # PNG signature, then IHDR: width, height
+    assert head[:8] == b'\x89PNG\r\n\x1a\n' and int.from_bytes(head[16:20], 'big') == width
+    if os.environ.get('HGB_DOCS_SCREENSHOTS'):
+        shutil.copy(png, DOC_SHOTS / png.name)
+    viewport(driver, 1700, 1300)
+
+
 def test_strategy_switch_reaches_the_injection_panel(rig):
     mon, driver = rig['monitor'], opened(rig)
     wait(lambda: 'strategy <b>b</b>' in (model(driver, 'injection', 'text') or ''), EVENT_S, 'strategy b shown')
@@ -235,6 +309,70 @@ def test_server_listens_on_loopback_only(rig):
     assert ws_upgrade('127.0.0.1', port, f'http://{evil}', evil) == 403
     for name in ('127.0.0.1', 'localhost'):
         assert http_status('127.0.0.1', port, '/state.json', f'{name}:{port}') == 200, name
+
+
+def _dashboard(env, port: int, args, log):
+    """dashboard_node as a person starts it (the installed executable), its output in ``log``."""
+    exe = INSTALL / 'hgb_dashboard' / 'lib' / 'hgb_dashboard' / 'dashboard_node'
+    with open(log, 'wb') as f:
+        return subprocess.Popen([str(exe), '--port', str(port), *args], env=env, stdout=f, stderr=subprocess.STDOUT)
+
+
+def test_operator_controls_only_under_the_operator_enclave_and_they_drive_the_twin(rig):
+    """``--operator`` without the enclave: controls off, saying why; with ``--ros-args --enclave
+    /hgb/operator`` the page's strategy reaches injection_node (its audit names it) and the
+    page's speed the twin (the joint state's speed on the read-only page); each logged."""
+    mon, logs, driver = rig['monitor'], rig['logs'], rig['driver']
+    env = rig['env']
+    # not on another address: refused before anything is served
+    bad = subprocess.run([str(INSTALL / 'hgb_dashboard' / 'lib' / 'hgb_dashboard' / 'dashboard_node'), '--operator',
+                          '--host', '127.0.0.2'], env=env, capture_output=True, text=True, timeout=EVENT_S)
+    assert bad.returncode == 2 and 'SSH tunnel' in bad.stderr, bad.stderr
+    port = free_port()
+    proc = _dashboard(env, port, ['--operator'], logs / 'operator_off.log')
+    try:
+        s = wait(lambda: _state_or_none(port), EVENT_S, 'the dashboard answering')
+        assert s['operator']['enabled'] is False and '/hgb/operator' in s['operator']['refusal']
+        assert 'the controls stay off' in (logs / 'operator_off.log').read_text()
+    finally:
+        stop_node(proc)
+    port = free_port()
+    log = logs / 'operator.log'
+    proc = _dashboard(env, port, ['--operator', '--ros-args', '--enclave', '/hgb/operator'], log)
+    try:
+        wait(lambda: (_state_or_none(port) or {}).get('operator', {}).get('enabled'), EVENT_S, 'controls enabled')
+        driver.get(f'http://127.0.0.1:{port}/')
+        wait(lambda: model(driver, 'strategy_select', 'options'), EVENT_S, 'the controls on the page')
+        def press_until(label: str, shown: str) -> None:
+            """Press ``label`` until the status says ``shown``: the node refuses (and says why) until it
+            has discovered its peers (injection_node's subscription, sensor_node's readiness)."""
+            def done():
+                return shown in (model(driver, 'operator_status', 'text') or '') or (click(driver, label) and False)
+            wait(done, EVENT_S, f'{shown!r} after pressing {label!r}')
+        set_value(driver, 'strategy_select', 'c')
+        press_until('send strategy', 'strategy c: sent')
+
+        def injected(name):
+            mon.spin(0.05)
+            st = state(rig['port'])['injection']
+            return st['strategy'] == name and st['last_command'] == name and st['last_result'] == 'accepted'
+        wait(lambda: injected('c'), EVENT_S, 'strategy c in force')
+        wait(lambda: "'c'" in log.read_text() and 'sent' in log.read_text(), EVENT_S, 'the page\'s log line')
+        inj_log = (logs / 'injection_node.log').read_text()
+        assert "command 'c'" in inj_log and 'operator_dashboard' in inj_log.split("command 'c'")[-1].splitlines()[0]
+        set_value(driver, 'speed_input', 4600)
+        press_until('set twin speed', 'twin speed (rpm) 4600: accepted')
+        wait(lambda: abs((state(rig['port'])['speed_rpm'] or 0) - 4600) < 5, EVENT_S, 'the twin at 4600 rpm')
+        summary = state(port)['operator']
+        done = [(e['what'], e['value']) for e in summary['log'] if e['result'] in ('sent', 'accepted')]
+        assert done == [('strategy', 'c'), ('twin speed (rpm)', 4600)], summary['log']
+        assert all(e['reason'] for e in summary['log'] if e['result'] == 'refused')
+        # back to the graph's own operating point for the tests after this one
+        set_value(driver, 'speed_input', 4000)
+        press_until('set twin speed', 'twin speed (rpm) 4000: accepted')
+        wait(lambda: abs((state(rig['port'])['speed_rpm'] or 0) - 4000) < 5, EVENT_S, 'the twin back at 4000 rpm')
+    finally:
+        stop_node(proc)
 
 
 def test_stopped_probe_stream_is_marked_stale(rig):

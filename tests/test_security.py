@@ -34,7 +34,7 @@ def grants():
         name = enc.get('path').rsplit('/', 1)[1]
         g = out.setdefault(name, {k: set() for k in ('publish', 'subscribe', 'reply', 'request')})
         for prof in enc.iter('profile'):
-            assert prof.get('ns') == '/' and prof.get('node') == name
+            assert prof.get('ns') == '/' and prof.get('node') in (name, *_gen().GUESTS.get(name, ())), prof.get('node')
             for el in prof:
                 kind = next(k for k in g if el.get(k) == 'ALLOW')
                 g[kind] |= {'/' + c.text if not c.text.startswith('~') else c.text for c in el}
@@ -60,7 +60,8 @@ def test_policy_names_every_node_and_topic_and_grants_the_command_only_to_comman
     own = {s.name for s in itf.STREAMS if 'sensor_node' in s.publishers} | {'/rosout', '/parameter_events'}
     assert g['sensor_node']['publish'] == own
     for name, v in g.items():
-        mine = {s.name for s in itf.STREAMS if name in s.publishers}
+        nodes = {name, *_gen().GUESTS.get(name, {}).values()}     # the nodes whose topics the enclave has
+        mine = {s.name for s in itf.STREAMS if nodes & set(s.publishers)}
         extra = v['publish'] - mine - {'/rosout', '/parameter_events', f'/{name}/transition_event'}
         assert extra <= ({cmd} if name in COMMANDERS else set()), (name, extra)
 
@@ -200,3 +201,17 @@ def test_only_the_commanders_may_command_the_injection_in_dds_terms():
     # SROS2's mapping: ~ is the node's own name, topics under rt/
     assert 'rr/sensor_node/set_parametersReply' in g['sensor_node'][0]
     assert 'rt/hgb/probe' in g['sensor_node'][0] and 'rt/hgb/probe' in g['identification_node'][1]
+
+
+def test_the_operator_enclave_holds_the_operator_dashboard_and_only_it_commands():
+    """``hgb-dashboard --operator`` runs under /hgb/operator: that enclave may subscribe
+    everything the dashboard subscribes to, answer the dashboard's parameter services and
+    set the simulated rig's speed; the dashboard's own enclave commands nothing."""
+    g = dds_grants()
+    op_pub, op_sub = g['operator']
+    dash_pub, dash_sub = g['dashboard_node']
+    assert {t for t in dash_sub if t.startswith('rt/hgb/')} <= op_sub
+    assert 'rt/hgb/sensor/readiness' in dash_sub
+    assert 'rr/operator_dashboard/get_parametersReply' in op_pub and 'rq/sensor_node/set_parametersRequest' in op_pub
+    assert 'rt/hgb/injection/command' in op_pub and 'rt/hgb/injection/command' not in dash_pub
+    assert not any(t.startswith('rq/') for t in dash_pub)

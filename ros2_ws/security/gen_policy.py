@@ -59,34 +59,54 @@ def rel(topic: str) -> str:
     return topic.lstrip('/')
 
 
+#: Nodes in another's enclave, with the node whose topics they have: the dashboard with
+#: its operator controls (``hgb-dashboard --operator --ros-args --enclave /hgb/operator``,
+#: node ``operator_dashboard``) is a profile of the operator's enclave, which may command
+#: the injection and set the simulated rig's speed.
+GUESTS = {'operator': {'operator_dashboard': 'dashboard_node'}}
+GUEST_REQUESTS = {'operator_dashboard': ('sensor_node/set_parameters',)}
+
+
+def _profile(enc: ET.Element, name: str, commander: bool, requests: list[str], node: str | None = None) -> None:
+    """The profile of the node ``node`` (default ``name``) in the enclave ``enc``: the topics
+    of ``name`` as the interface table has them (a commander's with the command), its
+    services, the requests it makes."""
+    profiles = enc.find('profiles')
+    prof = ET.SubElement(ET.SubElement(enc, 'profiles') if profiles is None else profiles, 'profile', ns='/',
+                         node=node or name)
+    pub = sorted(rel(s.name) for s in itf.STREAMS if name in s.publishers)
+    sub = sorted({rel(s.name) for s in itf.STREAMS if name in s.subscribers} |
+                 ({rel(t) for t in MONITOR_TOPICS} if name in ('operator', 'campaign') else set()))
+    if commander and rel(itf.INJECTION_COMMAND.name) not in pub:
+        pub.append(rel(itf.INJECTION_COMMAND.name))
+    if name in LIFECYCLE:
+        pub.append(f'{name}/transition_event')
+    for kind, topics in (('publish', pub + ['rosout', 'parameter_events']), ('subscribe', sub +
+                                                                            ['parameter_events'])):
+        el = ET.SubElement(prof, 'topics', **{kind: 'ALLOW'})
+        for t in topics:
+            ET.SubElement(el, 'topic').text = t
+    reply = ET.SubElement(prof, 'services', reply='ALLOW')
+    for srv in PARAMETER_SERVICES + (LIFECYCLE_SERVICES if name in LIFECYCLE else ()) + OWN_SERVICES.get(name, ()):
+        ET.SubElement(reply, 'service').text = f'~/{srv}'
+    if requests:
+        req = ET.SubElement(prof, 'services', request='ALLOW')
+        for srv in requests:
+            ET.SubElement(req, 'service').text = srv
+
+
 def policy() -> ET.Element:
     root = ET.Element('policy', version='0.2.0')
     enclaves = ET.SubElement(root, 'enclaves')
     for name in participants():
         enc = ET.SubElement(enclaves, 'enclave', path=f'/hgb/{name}')
-        prof = ET.SubElement(ET.SubElement(enc, 'profiles'), 'profile', ns='/', node=name)
-        pub = sorted(rel(s.name) for s in itf.STREAMS if name in s.publishers)
-        sub = sorted({rel(s.name) for s in itf.STREAMS if name in s.subscribers} |
-                     ({rel(t) for t in MONITOR_TOPICS} if name in ('operator', 'campaign') else set()))
-        if name in COMMANDERS and rel(itf.INJECTION_COMMAND.name) not in pub:
-            pub.append(rel(itf.INJECTION_COMMAND.name))
-        if name in LIFECYCLE:
-            pub.append(f'{name}/transition_event')
-        for kind, topics in (('publish', pub + ['rosout', 'parameter_events']), ('subscribe', sub +
-                                                                                ['parameter_events'])):
-            el = ET.SubElement(prof, 'topics', **{kind: 'ALLOW'})
-            for t in topics:
-                ET.SubElement(el, 'topic').text = t
-        reply = ET.SubElement(prof, 'services', reply='ALLOW')
-        for srv in PARAMETER_SERVICES + (LIFECYCLE_SERVICES if name in LIFECYCLE else ()) + OWN_SERVICES.get(name, ()):
-            ET.SubElement(reply, 'service').text = f'~/{srv}'
+        commander = name in COMMANDERS
         requests = list(EXTRA_REQUESTS.get(name, ()))
-        if name in COMMANDERS:
+        if commander:
             requests += [f'injection_node/{s}' for s in PARAMETER_SERVICES + LIFECYCLE_SERVICES]
-        if requests:
-            req = ET.SubElement(prof, 'services', request='ALLOW')
-            for srv in requests:
-                ET.SubElement(req, 'service').text = srv
+        _profile(enc, name, commander, requests)
+        for guest, like in GUESTS.get(name, {}).items():
+            _profile(enc, like, commander, list(GUEST_REQUESTS.get(guest, ())), node=guest)
     return root
 
 

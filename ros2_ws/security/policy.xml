@@ -79,6 +79,7 @@
             <topic>hgb/pressure/orifice_4</topic>
             <topic>hgb/probe</topic>
             <topic>hgb/rotor/joint_state</topic>
+            <topic>hgb/sensor/readiness</topic>
             <topic>parameter_events</topic>
           </topics>
           <services reply="ALLOW">
@@ -270,6 +271,44 @@
             <service>injection_node/get_available_states</service>
             <service>injection_node/get_available_transitions</service>
             <service>injection_node/get_transition_graph</service>
+          </services>
+        </profile>
+        <profile ns="/" node="operator_dashboard">
+          <topics publish="ALLOW">
+            <topic>diagnostics</topic>
+            <topic>hgb/injection/command</topic>
+            <topic>rosout</topic>
+            <topic>parameter_events</topic>
+          </topics>
+          <topics subscribe="ALLOW">
+            <topic>diagnostics</topic>
+            <topic>hgb/campaign/step</topic>
+            <topic>hgb/identification/modes</topic>
+            <topic>hgb/injection/command</topic>
+            <topic>hgb/injection/setpoint</topic>
+            <topic>hgb/injection/state</topic>
+            <topic>hgb/injection/voltage</topic>
+            <topic>hgb/model/prediction</topic>
+            <topic>hgb/pressure/orifice_1</topic>
+            <topic>hgb/pressure/orifice_2</topic>
+            <topic>hgb/pressure/orifice_3</topic>
+            <topic>hgb/pressure/orifice_4</topic>
+            <topic>hgb/probe</topic>
+            <topic>hgb/rotor/joint_state</topic>
+            <topic>hgb/sensor/readiness</topic>
+            <topic>parameter_events</topic>
+          </topics>
+          <services reply="ALLOW">
+            <service>~/describe_parameters</service>
+            <service>~/get_parameters</service>
+            <service>~/get_parameter_types</service>
+            <service>~/list_parameters</service>
+            <service>~/set_parameters</service>
+            <service>~/set_parameters_atomically</service>
+            <service>~/get_type_description</service>
+          </services>
+          <services request="ALLOW">
+            <service>sensor_node/set_parameters</service>
           </services>
         </profile>
       </profiles>

@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>hgb_core</exec_depend>
   <exec_depend>hgb_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -49,6 +49,7 @@
             <topic>rt/hgb/pressure/orifice_4</topic>
             <topic>rt/hgb/probe</topic>
             <topic>rt/hgb/rotor/joint_state</topic>
+            <topic>rt/hgb/sensor/readiness</topic>
             <topic>rt/parameter_events</topic>
           </topics>
         </subscribe>

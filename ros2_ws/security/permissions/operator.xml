@@ -62,6 +62,14 @@
             <topic>rr/operator/list_parametersReply</topic>
             <topic>rr/operator/set_parametersReply</topic>
             <topic>rr/operator/set_parameters_atomicallyReply</topic>
+            <topic>rr/operator_dashboard/describe_parametersReply</topic>
+            <topic>rr/operator_dashboard/get_parameter_typesReply</topic>
+            <topic>rr/operator_dashboard/get_parametersReply</topic>
+            <topic>rr/operator_dashboard/get_type_descriptionReply</topic>
+            <topic>rr/operator_dashboard/list_parametersReply</topic>
+            <topic>rr/operator_dashboard/set_parametersReply</topic>
+            <topic>rr/operator_dashboard/set_parameters_atomicallyReply</topic>
+            <topic>rt/diagnostics</topic>
             <topic>rt/hgb/injection/command</topic>
             <topic>rt/parameter_events</topic>
             <topic>rt/rosout</topic>
@@ -76,6 +84,13 @@
             <topic>rq/operator/list_parametersRequest</topic>
             <topic>rq/operator/set_parametersRequest</topic>
             <topic>rq/operator/set_parameters_atomicallyRequest</topic>
+            <topic>rq/operator_dashboard/describe_parametersRequest</topic>
+            <topic>rq/operator_dashboard/get_parameter_typesRequest</topic>
+            <topic>rq/operator_dashboard/get_parametersRequest</topic>
+            <topic>rq/operator_dashboard/get_type_descriptionRequest</topic>
+            <topic>rq/operator_dashboard/list_parametersRequest</topic>
+            <topic>rq/operator_dashboard/set_parametersRequest</topic>
+            <topic>rq/operator_dashboard/set_parameters_atomicallyRequest</topic>
             <topic>rr/identification_node/describe_parametersReply</topic>
             <topic>rr/identification_node/get_parameter_typesReply</topic>
             <topic>rr/identification_node/get_parametersReply</topic>
@@ -123,6 +138,7 @@
             <topic>rt/hgb/comparison/plot</topic>
             <topic>rt/hgb/identification/modes</topic>
             <topic>rt/hgb/identification/modes/plot</topic>
+            <topic>rt/hgb/injection/command</topic>
             <topic>rt/hgb/injection/setpoint</topic>
             <topic>rt/hgb/injection/state</topic>
             <topic>rt/hgb/injection/voltage</topic>

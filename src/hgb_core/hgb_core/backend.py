@@ -32,6 +32,8 @@ class UnknownBackend(CoreError, KeyError):
 GROUP = 'hgb_sensors.backends'
 #: Older backend names, kept as aliases.
 ALIASES = {'sim': 'table', 'hardware': 'daqmx'}
+#: The backends whose rotor speed is the parameter ``sim.speed_rpm`` (the simulated rigs).
+SPEED_SET_BACKENDS = ('table', 'twin')
 
 #: One problem a backend reports: (key, 'warn' | 'error', message).
 Problem = tuple[str, str, str]

@@ -40,11 +40,23 @@ class UsageError(CoreError):
     """Bad command-line input (exit code 2)."""
 
 
+#: With this set in the environment, a tool checks its command line and exits 0 without
+#: running (2, with the message, on a bad one): ``HGB_PARSE_ONLY=1 hgb-model study ...``.
+PARSE_ONLY = 'HGB_PARSE_ONLY'
+
+
 class Parser(argparse.ArgumentParser):
     """argparse, with its errors raised as UsageError for the tool's one-line message."""
 
     def error(self, message: str):
         raise UsageError(message)
+
+    def parse_args(self, args=None, namespace=None):
+        ns = super().parse_args(args, namespace)
+        if os.environ.get(PARSE_ONLY):
+            print(f'{self.prog}: command line accepted ({PARSE_ONLY} set: not run)', file=sys.stderr)
+            raise SystemExit(EXIT_OK)
+        return ns
 
 
 def split_ros_args(argv: Sequence[str] | None) -> tuple[list[str], list[str]]:

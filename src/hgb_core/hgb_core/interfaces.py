@@ -129,7 +129,7 @@ SENSOR_READINESS = Stream(
     '/hgb/sensor/readiness', 'std_msgs/msg/String', 'latched', 1,
     'JSON object (hgb_core.state.SensorReadiness): backend, up_to_date (the signals are those of the present '
     'operating point), prefetched (a run-up\'s modes ready), prefetch_to_rpm (rpm; 0: none), points_pending',
-    '', 'on change', ('sensor_node',), ('recorder_node', 'operator', 'campaign'))
+    '', 'on change', ('sensor_node',), ('recorder_node', 'operator', 'campaign', 'dashboard_node'))
 DIAGNOSTICS = Stream(
     '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 'diagnostics', 10,
     'status per node: level, message, key/values', '', '1 Hz',

@@ -4,11 +4,14 @@ Subscribes to every stream of the graph (docs/interfaces.md) with its documented
 QoS, keeps what the page shows in a bounded :class:`~hgb_dashboard.state.DashboardState`
 and serves the page (Bokeh server) on 127.0.0.1:5006 by default:
 
-    hgb-dashboard [--port PORT] [--host ADDRESS] [--ros-args ...]
-    ros2 run hgb_dashboard dashboard_node [--port PORT] [--host ADDRESS] [--ros-args ...]
+    hgb-dashboard [--port PORT] [--host ADDRESS] [--operator] [--ros-args ...]
+    ros2 run hgb_dashboard dashboard_node [--port PORT] [--host ADDRESS] [--operator] [--ros-args ...]
 
-The page is read-only: it sends no command to the rig.  ``--host`` opens it to the
-lab network (logged as a warning; the WebSocket accepts that origin only).
+The page is read-only: it sends no command to the rig, unless started with
+``--operator`` (the node is then ``operator_dashboard``) under the operator's enclave
+(``--ros-args --enclave /hgb/operator``): then it offers a strategy for the injection and a speed for a simulated rig, each
+logged (:mod:`hgb_dashboard.controls`).  ``--host`` opens it to the lab network (logged
+as a warning; the WebSocket accepts that origin only).
 ``GET /state.json`` returns what the page shows (docs/dashboard.md).  The node's
 own status is on /diagnostics; an input that stops is marked STALE on the page.
 """
@@ -29,8 +32,9 @@ from std_msgs.msg import Float64MultiArray, String
 from hgb_core import interfaces as itf
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, split_ros_args
 from hgb_core.probe_codec import CodecError, decode_probe, stamp_ns_of, table_columns
-from hgb_core.state import InjectionState, StateError, decode
+from hgb_core.state import InjectionState, SensorReadiness, StateError, decode
 from hgb_ros.common import OK, WARN, Param, Status, clip, declare, qos
+from .controls import OPERATOR_NODE, Controls, enclave_refusal
 from .server import DEFAULT_HOST, DEFAULT_PORT, LOOPBACK, make_server
 from .state import DashboardState, Limits
 
@@ -50,8 +54,8 @@ PARAMS = (
 
 
 class DashboardNode(Node):
-    def __init__(self):
-        super().__init__('dashboard_node')
+    def __init__(self, operator: bool = False):
+        super().__init__(OPERATOR_NODE if operator else 'dashboard_node')
         self.p = declare(self, PARAMS)
         self.status = Status(self, 'hgb_dashboard: dashboard_node')
         p = self.p
@@ -82,8 +86,66 @@ class DashboardNode(Node):
         sub(String, itf.INJECTION_STATE.name, self.on_injection_state, qos(itf.INJECTION_STATE, True))
         sub(String, itf.CAMPAIGN_STEP.name, lambda m: self._feed(self.state.set_campaign, m.data),
             qos(itf.CAMPAIGN_STEP, True))
+        self.backend = ''
+        sub(String, itf.SENSOR_READINESS.name, self.on_readiness, qos(itf.SENSOR_READINESS, True))
+        self.controls = self._controls() if operator else None
         self.status.update(WARN, 'starting: page not served yet')
         self.create_timer(1.0, self.on_timer)
+
+    def _controls(self) -> Controls:
+        """The operator's controls: strategy commands on the injection's topic, the simulated
+        rig's speed through sensor_node's parameter service (as hgb-campaign sets it)."""
+        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+        from rcl_interfaces.srv import SetParameters
+        pub = self.create_publisher(String, itf.INJECTION_COMMAND.name, qos(itf.INJECTION_COMMAND))
+        client = self.create_client(SetParameters, '/sensor_node/set_parameters')
+
+        def request_speed(rpm: float, done) -> None:
+            if not client.service_is_ready():
+                done(False, 'sensor_node\'s parameter service is not there')
+                return
+            req = SetParameters.Request(parameters=[Parameter(name=n, value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=v))
+                for n, v in (('twin.ramp_rpm_per_s', 0.0), ('sim.speed_rpm', rpm))])
+
+            def answer(fut) -> None:
+                try:
+                    results = fut.result().results
+                except Exception as exc:  # noqa: BLE001 - the service failed: say so on the page
+                    done(False, f'{type(exc).__name__}: {clip(exc, 200)}')
+                    return
+                bad = [r.reason for r in results if not r.successful]
+                done(not bad, '; '.join(bad))
+            client.call_async(req).add_done_callback(answer)
+
+        def refusal() -> str | None:
+            return enclave_refusal(self.get_name(), self.get_namespace(),
+                                   self.get_node_names_and_namespaces_with_enclaves())
+
+        def log(line: str) -> None:
+            self.get_logger().warning(line)
+            self.status.values['last_operator_command'] = clip(line, 200)
+        def publish(spec: str) -> bool:
+            if pub.get_subscription_count() == 0:
+                return False
+            pub.publish(String(data=spec))
+            return True
+        controls = Controls(publish, request_speed, refusal,
+                            lambda: self.backend, log)
+        why = refusal()
+        if why is None:
+            self.get_logger().warning('operator controls on: the page may command the injection and the '
+                                      'simulated rig\'s speed')
+        else:
+            self.get_logger().error(f'--operator: the controls stay off: {why}')
+            self.status.problem('operator', WARN, f'operator controls off: {why}')
+        return controls
+
+    def on_readiness(self, msg: String) -> None:
+        try:
+            self.backend = decode(msg.data, SensorReadiness).backend
+        except StateError as exc:
+            self.failed(exc)
 
     def _feed(self, fn, *args, **kw) -> None:
         fn(*args, now=time.monotonic(), **kw)
@@ -154,6 +216,9 @@ def parse(argv) -> tuple[argparse.Namespace, list[str]]:
     own, ros = split_ros_args(argv)
     ap = Parser(prog='hgb-dashboard', description=__doc__.split('\n\n')[0], epilog=ROS_ARGS_HELP + ' ' + PARAMS_DOC)
     ap.add_argument('--port', type=int, default=None, help=f'TCP port of the page (default {DEFAULT_PORT})')
+    ap.add_argument('--operator', action='store_true',
+                    help='offer operator controls on the page (a strategy; a simulated rig\'s speed), each logged; '
+                         'enabled only under the enclave /hgb/operator (--ros-args --enclave /hgb/operator)')
     ap.add_argument('--host', default=None,
                     help=f'address to listen on (default {DEFAULT_HOST}: this machine only); another '
                          'address opens the read-only page to that network')
@@ -193,7 +258,7 @@ def main(argv=None) -> int:
 
     try:
         rclpy.init(args=['hgb-dashboard', *ros], signal_handler_options=SignalHandlerOptions.NO)
-        node = DashboardNode()
+        node = DashboardNode(operator=a.operator)
     except Exception as exc:  # noqa: BLE001 - bad --ros-args or parameters: one line, exit 2
         print(f'hgb-dashboard: error: {type(exc).__name__}: {" ".join(str(exc).split())[:300]}', file=sys.stderr)
         rclpy.try_shutdown()
@@ -202,6 +267,9 @@ def main(argv=None) -> int:
     port = a.port or node.p['port']
     try:
         check_address(host, 'parameter host')
+        if a.operator and host not in LOOPBACK:
+            raise UsageError(f'--operator serves its controls on this machine only, not on {host}: from another '
+                             'machine open them through an SSH tunnel (docs/dashboard.md)')
     except UsageError as exc:
         print(f'hgb-dashboard: error: {exc}', file=sys.stderr)
         node.destroy_node()
@@ -211,7 +279,8 @@ def main(argv=None) -> int:
     url = f'http://[{host}]:{port}/' if ':' in host else f'http://{host}:{port}/'
     loop = IOLoop.current()
     try:
-        server = make_server(state, host, port, node.clearance_m, node.p['update_rate'], io_loop=loop)
+        server = make_server(state, host, port, node.clearance_m, node.p['update_rate'], io_loop=loop,
+                             controls=node.controls)
         server.start()
     except OSError as exc:
         node.get_logger().error(f'cannot serve the dashboard on {host}:{port}: {exc}')

@@ -22,39 +22,20 @@ from typing import Callable
 
 import numpy as np
 from bokeh.layouts import column, row
-from bokeh.models import (ColorBar, ColumnDataSource, CustomJSTickFormatter, Div, LinearColorMapper, Range1d, Span,
+from bokeh.models import (ColorBar, ColumnDataSource, Div, LinearColorMapper, Range1d, Span,
                           Whisker)
 from bokeh.plotting import figure
 from hgb_core.orders import lag_deg
 
+from .controls import Controls, operator_panel
+from .render import (LEVEL_COLOUR, SECONDS_BEFORE, TABLE_COLUMNS, UM, db, html_table,
+                     legend_by_whirl, seconds_before_newest, whirl_legend)
 from .state import ORDER_REVOLUTIONS, SPECTRUM_MAX_HZ, DashboardState
 
-#: colours of the whirl directions and of the /diagnostics levels
-WHIRL_COLOUR = {1: '#1f77b4', -1: '#d62728'}
-LEVEL_COLOUR = {'OK': '#2ca02c', 'WARN': '#ff7f0e', 'ERROR': '#d62728', 'STALE': '#7f7f7f'}
 TRACE_S, ORBIT_S = 1.0, 0.2               # seconds of signal on the traces and the orbit
 TRACE_POINTS_PER_S, ORBIT_POINTS_PER_S = 2500, 5000      # shown (decimated from the probe rate)
-UM = 1e6                                  # m -> µm on the page
-
-
-#: the HTML tables: (column, heading) of their sources
-TABLE_COLUMNS = {'health': (('node', 'node'), ('level', 'level'), ('message', 'message')),
-                 'injection_table': (('orifice', 'orifice'), ('setpoint_kpa', 'setpoint (kPa abs)'),
-                                     ('measured_kpa', 'measured (kPa abs)'), ('voltage_v', 'piezo (V)'))}
-
-
-def html_table(data: dict, columns) -> str:
-    """A source's columns as an HTML table (levels coloured, NaN as a dash, text escaped)."""
-    def cell(k, v):
-        if isinstance(v, float) and math.isnan(v):
-            return '-'
-        text = html.escape(str(v))
-        return f'<b style="color:{LEVEL_COLOUR[v]}">{text}</b>' if k == 'level' and v in LEVEL_COLOUR else text
-    n = len(next(iter(data.values()), []))
-    head = ''.join(f'<th style="text-align:left;padding:2px 10px">{h}</th>' for _, h in columns)
-    rows = ''.join('<tr>' + ''.join(f'<td style="padding:2px 10px">{cell(k, data[k][i])}</td>' for k, _ in columns)
-                   + '</tr>' for i in range(n))
-    return f'<table style="border-collapse:collapse;font-size:13px"><tr>{head}</tr>{rows}</table>'
+#: The plots share a row's width (the page fits a window from 1280 px without scrolling sideways).
+STRETCH = {'sizing_mode': 'stretch_width', 'min_width': 280}
 
 
 class Shared:
@@ -78,30 +59,6 @@ class Shared:
         return self.spectra()[0]
 
 
-#: The time axes' label: their ticks are seconds before the newest point drawn.
-SECONDS_BEFORE = 'time (s; 0: the newest sample)'
-
-
-def seconds_before_newest(*sources: ColumnDataSource) -> CustomJSTickFormatter:
-    """A tick formatter for an axis of ``t_ms`` (ms since the epoch): each tick as the
-    seconds before the newest point of ``sources`` (their last ``t_ms``), so the axis reads
-    -2.0 ... 0.0 rather than clock times."""
-    return CustomJSTickFormatter(args={'sources': list(sources)}, code='''
-        let now = -Infinity;
-        for (const s of sources) {
-            const t = s.data.t_ms;
-            if (t && t.length) { now = Math.max(now, t[t.length - 1]); }
-        }
-        return Number.isFinite(now) ? ((tick - now) / 1000).toFixed(1) : '';
-    ''')
-
-
-def _db(psd: np.ndarray) -> np.ndarray:
-    """PSD (m^2/Hz) in dB re 1 µm^2/Hz (NaN where there is none)."""
-    with np.errstate(divide='ignore', invalid='ignore'):
-        return 10 * np.log10(np.where(psd > 0, psd * UM ** 2, np.nan))
-
-
 def _decimated(rows: np.ndarray, first: int, q: int) -> np.ndarray:
     """Rows whose running sample number (``first`` + row) is a multiple of q."""
     keep = (first + np.arange(rows.shape[0])) % q == 0
@@ -112,19 +69,21 @@ class Page:
     """One browser session's document and its updates."""
 
     def __init__(self, doc, state: DashboardState, shared: Shared, clearance_m: float | None = None,
-                 update_hz: float = 10.0, clock: Callable[[], float] = time.monotonic):
+                 update_hz: float = 10.0, clock: Callable[[], float] = time.monotonic, controls: Controls | None = None):
         self.doc, self.state, self.shared, self.clock = doc, state, shared, clock
+        self._refresh_controls = None
         self.cursor = state.probe.total
         self.fields = {}
         self._slow = 0
         self._histories = (-1, -1)
         self._orders_total = -1
-        self._build(clearance_m)
+        ctx = getattr(doc, 'session_context', None)
+        self._build(clearance_m, controls, ctx.id if ctx is not None else 'local')
         doc.title = 'hgb rig'
         doc.add_periodic_callback(self.update, int(1000 / update_hz))
 
     # --- layout ----------------------------------------------------------------------------
-    def _build(self, clearance_m):
+    def _build(self, clearance_m, controls: Controls | None, session: str):
         src = {k: ColumnDataSource(data=v, name=k) for k, v in {
             'trace': {'t_ms': [], 'x_um': [], 'y_um': []},
             'orbit': {'x_um': [], 'y_um': []},
@@ -132,10 +91,10 @@ class Page:
             'identified': {'frequency_hz': [], 'damping_factor': [], 'whirl': [], 'frequency_std_hz': [],
                            'damping_std': []},
             'predicted': {'frequency_hz': [], 'damping_factor': [], 'whirl': []},
-            'campbell_identified': {'speed_rpm': [], 'f': [], 'lo': [], 'hi': [], 'colour': []},
-            'campbell_predicted': {'speed_rpm': [], 'f': [], 'colour': []},
-            'damping_identified': {'t_ms': [], 'zeta': [], 'lo': [], 'hi': [], 'colour': []},
-            'damping_predicted': {'t_ms': [], 'zeta': [], 'colour': []},
+            'campbell_identified': {'speed_rpm': [], 'f': [], 'lo': [], 'hi': [], 'colour': [], 'label': []},
+            'campbell_predicted': {'speed_rpm': [], 'f': [], 'colour': [], 'label': []},
+            'damping_identified': {'t_ms': [], 'zeta': [], 'lo': [], 'hi': [], 'colour': [], 'label': []},
+            'damping_predicted': {'t_ms': [], 'zeta': [], 'colour': [], 'label': []},
             'orders': {'speed_rpm': [], 'f1': [], 'f2': []},
             'order_1x': {'speed_rpm': [], 'x_um': [], 'y_um': [], 'x_lag_deg': [], 'y_lag_deg': [], 'x2_um': [],
                          'y2_um': []},
@@ -161,12 +120,12 @@ class Page:
             circle = ColumnDataSource(data={'x': c * np.cos(th), 'y': c * np.sin(th)}, name='clearance')
             orbit.line('x', 'y', source=circle, color='grey', line_dash='dashed',
                        legend_label=f'bearing clearance {c:.0f} µm')
-        traces = figure(title='Probe signals', width=560, height=360, x_axis_label=SECONDS_BEFORE,
+        traces = figure(title='Probe signals', **STRETCH, height=360, x_axis_label=SECONDS_BEFORE,
                         y_axis_label='displacement (µm)', name='trace_plot')
         traces.xaxis.formatter = seconds_before_newest(src['trace'])
         traces.line('t_ms', 'x_um', source=src['trace'], legend_label='x', color='#1f77b4')
         traces.line('t_ms', 'y_um', source=src['trace'], legend_label='y', color='#ff7f0e')
-        spec = figure(title='Spectrum (x + y, 1 s Welch)', width=560, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
+        spec = figure(title='Spectrum (x + y, 1 s Welch)', **STRETCH, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
                       x_axis_label='frequency (Hz)', y_axis_label='PSD (dB re 1 µm²/Hz)', name='spectrum_plot')
         spec.line('f', 'db', source=src['spectrum'])
         self.spans = {k: Span(location=math.nan, dimension='height', line_dash=d, line_color=c)
@@ -178,43 +137,41 @@ class Page:
         spec.scatter('frequency_hz', 0.0, source=src['predicted'], marker='diamond', size=10, color='#e7298a',
                      fill_alpha=0.3, legend_label='predicted')
 
-        camp = figure(title='Campbell: identified (±1σ) and predicted', width=560, height=360,
+        camp = figure(title='Campbell: identified (±1σ) and predicted', **STRETCH, height=360,
                       x_axis_label='speed (rpm)', y_axis_label='frequency (Hz)', name='campbell_plot')
-        camp.scatter('speed_rpm', 'f', source=src['campbell_predicted'], color='colour', size=3, alpha=0.5,
-                     legend_label='model')
-        camp.scatter('speed_rpm', 'f', source=src['campbell_identified'], color='colour', size=7,
-                     legend_label='identified (blue forward, red backward)')
+        by_whirl = [camp.scatter('speed_rpm', 'f', source=src['campbell_predicted'], color='colour', size=3, alpha=0.5),
+                    camp.scatter('speed_rpm', 'f', source=src['campbell_identified'], color='colour', size=7)]
         camp.add_layout(Whisker(source=src['campbell_identified'], base='speed_rpm', upper='hi', lower='lo'))
         camp.line('speed_rpm', 'f1', source=src['orders'], color='black', line_dash='dashed', legend_label='1x')
         camp.line('speed_rpm', 'f2', source=src['orders'], color='black', line_dash='dotted', legend_label='2x')
-        damp = figure(title='Damping factors', width=560, height=360, x_axis_label=SECONDS_BEFORE,
+        legend_by_whirl(camp, by_whirl)
+        damp = figure(title='Damping factors', **STRETCH, height=360, x_axis_label=SECONDS_BEFORE,
                       y_axis_label='damping factor (-)', name='damping_plot')
         damp.xaxis.formatter = seconds_before_newest(src['damping_identified'], src['damping_predicted'])
-        damp.scatter('t_ms', 'zeta', source=src['damping_predicted'], color='colour', size=3, alpha=0.5,
-                     legend_label='model')
-        damp.scatter('t_ms', 'zeta', source=src['damping_identified'], color='colour', size=6,
-                     legend_label='identified')
+        legend_by_whirl(damp, [
+            damp.scatter('t_ms', 'zeta', source=src['damping_predicted'], color='colour', size=3, alpha=0.5),
+            damp.scatter('t_ms', 'zeta', source=src['damping_identified'], color='colour', size=6)])
         damp.add_layout(Whisker(source=src['damping_identified'], base='t_ms', upper='hi', lower='lo'))
         self.guard = Span(location=self.state.guard_damping, dimension='width', line_color='red', line_dash='dashed')
         damp.add_layout(self.guard)
-        fall = figure(title='Waterfall (last minutes)', width=560, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
+        fall = figure(title='Waterfall (last minutes)', **STRETCH, height=360, x_range=Range1d(0, SPECTRUM_MAX_HZ),
                       x_axis_label='frequency (Hz)', y_axis_label='time (s, 0 = now)', name='waterfall_plot')
         self.fall_colours = LinearColorMapper(palette='Viridis256', low=-120.0, high=0.0, nan_color=(0, 0, 0, 0))
         fall.image(image='image', x='x', y='y', dw='dw', dh='dh', source=src['waterfall'], color_mapper=self.fall_colours)
         fall.add_layout(ColorBar(color_mapper=self.fall_colours, title='dB re 1 µm²/Hz', width=10), 'right')
 
-        amp = figure(title=f'1X and 2X against speed (last {ORDER_REVOLUTIONS} revolutions)', width=560, height=300,
+        amp = figure(title=f'1X and 2X against speed (last {ORDER_REVOLUTIONS} revolutions)', **STRETCH, height=300,
                      x_axis_label='speed (rpm)', y_axis_label='amplitude (µm pk)', name='order_amplitude_plot')
         for col, colour, marker, name in (('x_um', '#1f77b4', 'circle', '1X x'), ('y_um', '#ff7f0e', 'circle', '1X y'),
                                           ('x2_um', '#1f77b4', 'triangle', '2X x'),
                                           ('y2_um', '#ff7f0e', 'triangle', '2X y')):
             amp.scatter('speed_rpm', col, source=src['order_1x'], color=colour, marker=marker, size=4, legend_label=name)
-        lag = figure(title='1X phase lag from the keyphasor', width=560, height=300, x_range=amp.x_range,
+        lag = figure(title='1X phase lag from the keyphasor', **STRETCH, height=300, x_range=amp.x_range,
                      y_range=Range1d(0, 360), x_axis_label='speed (rpm)', y_axis_label='lag (deg)',
                      name='order_phase_plot')
         lag.scatter('speed_rpm', 'x_lag_deg', source=src['order_1x'], color='#1f77b4', size=3, legend_label='x')
         lag.scatter('speed_rpm', 'y_lag_deg', source=src['order_1x'], color='#ff7f0e', size=3, legend_label='y')
-        full = figure(title='Full spectrum (x + i y: forward > 0, backward < 0)', width=560, height=300,
+        full = figure(title='Full spectrum (x + i y: forward > 0, backward < 0)', **STRETCH, height=300,
                       x_range=Range1d(-SPECTRUM_MAX_HZ / 2, SPECTRUM_MAX_HZ / 2), x_axis_label='frequency (Hz)',
                       y_axis_label='PSD (dB re 1 µm²/Hz)', name='full_spectrum_plot')
         full.line('f', 'db', source=src['full_spectrum'])
@@ -224,13 +181,19 @@ class Page:
             full.add_layout(s)
 
         # the tables are HTML in a Div (their sources keep the values for tools and tests)
-        health = Div(text='', name='health_table', width=900)
+        health = Div(text='', name='health_table', sizing_mode='stretch_width')
         inj = Div(text='', name='injection_html', width=360)
         self.tables_html = {'health': health, 'injection_table': inj}
+        wide = {'sizing_mode': 'stretch_width'}
+        top = [self.status]
+        if controls is not None:
+            panel, self._refresh_controls = operator_panel(controls, session)
+            top.append(panel)
         self.doc.add_root(column(
-            self.status, row(orbit, traces, spec), row(camp, damp, fall), self.orders_status, row(amp, lag, full),
+            *top, row(orbit, traces, spec, **wide), row(camp, damp, fall, **wide), self.orders_status,
+            row(amp, lag, full, **wide),
             row(column(Div(text='<b>Injection</b>'), self.injection, inj),
-                column(Div(text='<b>Health</b>'), self.margin, health))))
+                column(Div(text='<b>Health</b>'), self.margin, health, **wide), **wide), **wide))
         for name in self.tables_html:           # their sources drawn by no glyph: in the document all the same
             self.doc.add_root(src[name])
 
@@ -257,6 +220,8 @@ class Page:
             self._spectrum()
         elif self._slow == 3:
             self._tables(now)
+            if self._refresh_controls is not None:
+                self._refresh_controls()
 
     def _status(self, now: float) -> None:
         st = self.state
@@ -275,17 +240,17 @@ class Page:
 
     def _spectrum(self) -> None:
         (f, p), (fz, pz) = self.shared.spectra()
-        self.src['spectrum'].data = {'f': f, 'db': _db(p)}
-        self.src['full_spectrum'].data = {'f': fz, 'db': _db(pz)}
+        self.src['spectrum'].data = {'f': f, 'db': db(p)}
+        self.src['full_spectrum'].data = {'f': fz, 'db': db(pz)}
         self._orders()
         img = self.state.waterfall.last(self.state.waterfall.capacity)
         L = self.state.limits
         if img.shape[0] >= 2:
             t = img[:, 0]
-            db = _db(img[:, 1:])
-            self.src['waterfall'].data = {'image': [db], 'x': [0.0], 'y': [float(t[0] - t[-1])],
+            level = db(img[:, 1:])
+            self.src['waterfall'].data = {'image': [level], 'x': [0.0], 'y': [float(t[0] - t[-1])],
                                           'dw': [SPECTRUM_MAX_HZ], 'dh': [float(max(t[-1] - t[0], L.spectrogram_step_s))]}
-            finite = db[np.isfinite(db)]
+            finite = level[np.isfinite(level)]
             if finite.size:                                 # the colour bar over what is drawn: 60 dB below its top
                 top = float(np.max(finite))
                 self.fall_colours.update(low=top - 60.0, high=top)
@@ -368,13 +333,13 @@ class Page:
 
     def _history(self, ci: np.ndarray, cp: np.ndarray) -> None:
         """The Campbell and damping plots from the histories (rows t, speed, f, f_std, zeta, zeta_std, whirl)."""
-        colour = lambda w: [WHIRL_COLOUR[1 if v >= 0 else -1] for v in w]          # noqa: E731
+        ident, model = whirl_legend(ci[:, 6], 'identified'), whirl_legend(cp[:, 6], 'model')
         self.src['campbell_identified'].data = {'speed_rpm': ci[:, 1], 'f': ci[:, 2], 'lo': ci[:, 2] - ci[:, 3],
-                                                'hi': ci[:, 2] + ci[:, 3], 'colour': colour(ci[:, 6])}
-        self.src['campbell_predicted'].data = {'speed_rpm': cp[:, 1], 'f': cp[:, 2], 'colour': colour(cp[:, 6])}
+                                                'hi': ci[:, 2] + ci[:, 3], **ident}
+        self.src['campbell_predicted'].data = {'speed_rpm': cp[:, 1], 'f': cp[:, 2], **model}
         self.src['damping_identified'].data = {'t_ms': ci[:, 0] * 1e3, 'zeta': ci[:, 4], 'lo': ci[:, 4] - ci[:, 5],
-                                               'hi': ci[:, 4] + ci[:, 5], 'colour': colour(ci[:, 6])}
-        self.src['damping_predicted'].data = {'t_ms': cp[:, 0] * 1e3, 'zeta': cp[:, 4], 'colour': colour(cp[:, 6])}
+                                               'hi': ci[:, 4] + ci[:, 5], **ident}
+        self.src['damping_predicted'].data = {'t_ms': cp[:, 0] * 1e3, 'zeta': cp[:, 4], **model}
         speeds = np.r_[ci[:, 1], cp[:, 1]]
         if speeds.size:
             v = np.array([0.0, max(float(np.nanmax(speeds)) * 1.1, 1.0)])

@@ -22,6 +22,7 @@ from bokeh.application.handlers.function import FunctionHandler
 from bokeh.server.server import Server
 from tornado.web import ErrorHandler, RequestHandler
 
+from .controls import Controls
 from .page import Page, Shared
 from .state import DashboardState
 
@@ -43,13 +44,15 @@ def finite(obj):
 class StateHandler(RequestHandler):
     """``GET /state.json``: :meth:`DashboardState.snapshot` now."""
 
-    def initialize(self, state: DashboardState, clock: Callable[[], float]):
-        self.state, self.clock = state, clock
+    def initialize(self, state: DashboardState, clock: Callable[[], float], controls: Controls | None):
+        self.state, self.clock, self.controls = state, clock, controls
 
     def get(self):
         self.set_header('Content-Type', 'application/json')
         self.set_header('Cache-Control', 'no-store')
-        self.write(json.dumps(finite(self.state.snapshot(self.clock(), time.time()))))
+        snap = self.state.snapshot(self.clock(), time.time())
+        snap['operator'] = None if self.controls is None else self.controls.summary()
+        self.write(json.dumps(finite(snap)))
 
 
 def origins(host: str, port: int) -> list[str]:
@@ -81,16 +84,17 @@ def check_host(app, hosts: frozenset[str]) -> None:
 
 def make_server(state: DashboardState, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
                 clearance_m: float | None = None, update_hz: float = 10.0, io_loop=None,
-                clock: Callable[[], float] = time.monotonic) -> Server:
-    """The Bokeh server (not started): one :class:`~hgb_dashboard.page.Page` per session."""
+                clock: Callable[[], float] = time.monotonic, controls: Controls | None = None) -> Server:
+    """The Bokeh server (not started): one :class:`~hgb_dashboard.page.Page` per session, with
+    the operator's controls when ``controls`` is given."""
     os.environ['BOKEH_RESOURCES'] = 'server'          # BokehJS from this server, never a CDN
     shared = Shared(state, clock)
 
     def session(doc):
-        Page(doc, state, shared, clearance_m, update_hz, clock)
+        Page(doc, state, shared, clearance_m, update_hz, clock, controls)
     kw = {} if io_loop is None else {'io_loop': io_loop}
     server = Server({'/': Application(FunctionHandler(session))}, address=host, port=port,
                     allow_websocket_origin=origins(host, port), num_procs=1,
-                    extra_patterns=[(r'/state\.json', StateHandler, {'state': state, 'clock': clock})], **kw)
+                    extra_patterns=[(r'/state\.json', StateHandler, {'state': state, 'clock': clock, 'controls': controls})], **kw)
     check_host(server._tornado, allowed_hosts(host, port))       # Bokeh's tornado Application
     return server
