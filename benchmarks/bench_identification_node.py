@@ -16,7 +16,8 @@ from pathlib import Path
 
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_core.domains import claim as claim_domain
-from hgb_bringup.graph import Monitor, repo_root, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
+from hgb_bringup.paths import repo_root
 
 
 def main():

@@ -34,7 +34,8 @@ from hgb_model.twin.cli import main as twin_main
 from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_core.domains import claim as claim_domain
-from hgb_bringup.graph import Monitor, repo_root, ros_env, start_node, stop_node
+from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
+from hgb_bringup.paths import repo_root
 
 
 #: real-time factors asked for: the kernel's (one core), and the command's end to end

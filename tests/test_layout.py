@@ -367,3 +367,23 @@ def test_every_json_printed_goes_through_the_strict_encoder():
                 if isinstance(arg, ast.Call) and ast.unparse(arg.func) == 'json.dumps':
                     direct.append(f'{path.relative_to(ROOT)}:{node.lineno}')
     assert not direct, direct
+
+
+def test_every_project_name_a_benchmark_or_docs_script_imports_exists():
+    """The benchmarks and the docs' scripts run by hand, not in the suite: each name they
+    import from the project is there (a moved function broke three benchmarks unseen)."""
+    import importlib
+    bad = []
+    scripts = sorted((ROOT / 'benchmarks').glob('*.py')) + sorted((ROOT / 'docs').glob('**/*.py'))
+    for p in scripts:
+        for mod, names, line in imports_of(p, 'x'):
+            if not mod or not mod.split('.')[0].startswith('hgb_'):
+                continue
+            try:
+                m = importlib.import_module(mod)
+            except ImportError as exc:
+                bad.append(f'{p.relative_to(ROOT)}:{line} {mod}: {exc}')
+                continue
+            bad += [f'{p.relative_to(ROOT)}:{line} {mod}.{n} does not exist' for n in names
+                    if not hasattr(m, n) and not (hasattr(m, '__path__') and importlib.util.find_spec(f'{mod}.{n}'))]
+    assert len(scripts) > 20 and not bad, '\n'.join(bad)
