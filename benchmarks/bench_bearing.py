@@ -16,6 +16,7 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 
+from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
 from hgb_model.film import DEFAULT_GRID, PAPER_LOAD, BearingModel, feed_pressures  # noqa: E402
 
 
@@ -49,8 +50,13 @@ def main():
     small = measure(DEFAULT_GRID)
     large = measure((2 * DEFAULT_GRID[0], 2 * DEFAULT_GRID[1]))
     growth = {k: large[k] / small[k] for k in small if k.endswith('_s')}
+    # as a user runs it (the rig's load from the rotor's statics, the default grid): a new process each run
+    user = timed([executable('hgb-model'), 'bearing', '--speed', '10000', '--strategy', 'b', '--whirl-frequency',
+                  '100', '--json'], 5)
     result = {'default': small, 'four_times_unknowns': large, 'time_ratio_for_4x_unknowns': growth,
-              'note': 'one core; cold starts; best of 7; strategy b at 10000 rpm, 4 kg load'}
+              'as_a_user': {k: user[k] for k in ('own_s', 'wall_s', 'own_all', 'wall_all')},
+              'note': 'one core; cold starts; best of 7; strategy b at 10000 rpm, 4 kg load; as_a_user: '
+                      'hgb-model bearing --speed 10000 --strategy b --whirl-frequency 100 --json, median of 5'}
     if '--json' in sys.argv:
         print(json.dumps(result, indent=2))
         return
@@ -62,6 +68,9 @@ def main():
         print(f'{label:34s}{small[k] * 1e3:>10.1f}ms{large[k] * 1e3:>10.1f}ms{growth[k]:>8.2f}')
     print(f'unknowns: {small["unknowns"]} -> {large["unknowns"]} (4x); target: ratio < 8, '
           f'equilibrium + K, D well under 100 ms at the default grid')
+    print(f'hgb-model bearing --speed 10000 --strategy b --whirl-frequency 100 --json as a user (median of 5): '
+          f'{user["own_s"] * 1e3:.0f} ms own, {user["wall_s"]:.2f} s wall (kernel: equilibrium + K, D '
+          f'{small["equilibrium_plus_coefficients_s"] * 1e3:.0f} ms)')
 
 
 if __name__ == '__main__':

@@ -37,6 +37,7 @@ import numpy as np  # noqa: E402
 
 from hgb_identification.cli import main as identify_main  # noqa: E402
 from hgb_model.twin.cli import main as twin_main  # noqa: E402
+from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
 from peers import peer_venv, python312  # noqa: E402  (benchmarks/peers.py)
 
 HERE = Path(__file__).resolve().parent
@@ -150,6 +151,8 @@ def main():
                                                       for m in r['modes'])})
             theirs.append({'seconds': float(np.median(t_theirs)), 'fn': p['fn'], 'xi': p['xi'], 'error': p['error'],
                            'picked_by_mpe': p['picked_by_mpe']})
+        # hgb-identify as a user runs it on the last record: a new process each run
+        user = timed([executable('hgb-identify'), str(rec), '--speed', str(SPEED_RPM), '--json'], a.runs)
     finally:
         worker.stdin.close()
         worker.wait(timeout=30)
@@ -162,7 +165,8 @@ def main():
               'pyoma2': {'median_seconds': t_p, 'modes': errors(theirs, truth),
                          'mpe_errors': [r['error'] for r in theirs if r['error']],
                          'picked_by_mpe': sum(r['picked_by_mpe'] for r in theirs)},
-              'time_ratio_hgb_over_pyoma2': t_h / t_p}
+              'time_ratio_hgb_over_pyoma2': t_h / t_p,
+              'hgb_identify_as_a_user': {k: user[k] for k in ('own_s', 'wall_s', 'own_all', 'wall_all')}}
     if a.json:
         print(json.dumps(result, indent=2))
         return
@@ -177,6 +181,9 @@ def main():
           f'uncertainties: {result["hgb"]["uncertainties_reported"]}; pyOMA2 is given the true frequencies '
           f'to pick its poles (its mpe picked them in {result["pyoma2"]["picked_by_mpe"]} of {a.seeds} records; '
           'else the nearest poles of its highest order)')
+    u = result['hgb_identify_as_a_user']
+    print(f'hgb-identify REC --speed {SPEED_RPM:.0f} --json as a user (median of {a.runs}): {u["own_s"]:.3f} s own, '
+          f'{u["wall_s"]:.2f} s wall (in process: {t_h:.3f} s)')
 
 
 if __name__ == '__main__':

@@ -21,8 +21,8 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
 
-from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
-from hgb_model.rotor import rig_system, threshold, threshold_fast  # noqa: E402
+from commands import executable, reference_seconds, timed  # noqa: E402  (benchmarks/commands.py)
+from hgb_model.rotor import THRESHOLD_MODES, rig_system, threshold, threshold_fast  # noqa: E402
 
 #: the command's own seconds asked for, each strategy, with and without --speeds
 COMMAND_TARGET_S = 1.0
@@ -36,17 +36,18 @@ def main():
     a = ap.parse_args()
     grid = np.arange(2000.0, 40000.0 + 1e-9, 250.0)
     out = {}
+    reference = reference_seconds()
     for s in a.strategies.split(','):
         times = []
         for _ in range(max(a.repeat, 1)):
             model, _ = rig_system(None, strategy=s, reduction=12)
             t = time.perf_counter()
-            fast, _, _, _, n = threshold_fast(model, grid[0], grid[-1], 6)
+            fast, _, _, _, n = threshold_fast(model, grid[0], grid[-1], THRESHOLD_MODES)   # as the command
             times.append(time.perf_counter() - t)
         t_fast = float(np.median(times))
         model, _ = rig_system(None, strategy=s, reduction=12)
         t = time.perf_counter()
-        ref, _, _ = threshold(model, grid, 6, prune=False)      # every mode refined exactly: the reference
+        ref, _, _ = threshold(model, grid, THRESHOLD_MODES, prune=False)   # every mode refined exactly: the reference
         t_ref = time.perf_counter() - t
         diff = None if (fast is None or ref is None) else abs(fast / ref - 1)
         cmd = {}
@@ -68,9 +69,12 @@ def main():
                 print(f'  hgb-model stability --strategy {s}{" --speeds 2000:40000:250" if label == "speeds" else ""}: '
                       f'{c["own_s"]:.2f} s own, {c["wall_s"]:.2f} s wall (median of {len(c["own_all"])}: own '
                       f'{min(c["own_all"]):.2f}-{max(c["own_all"]):.2f} s)', flush=True)
+    reference = (reference, reference_seconds())
     if a.json:
-        print(json.dumps(out, indent=2))
+        print(json.dumps({**out, 'reference_s': reference}, indent=2))
     else:
+        print(f'this machine\'s reference (benchmarks/commands.py REFERENCE, median of 5): {reference[0]:.2f} s before, '
+              f'{reference[1]:.2f} s after')
         worst = max(v['fast_seconds'] for v in out.values())
         worst_cmd = max(c['own_s'] for v in out.values() for c in v['command'].values())
         print(f'slowest command (median of its own seconds): {worst_cmd:.2f} s (target <= {COMMAND_TARGET_S:g} s)')

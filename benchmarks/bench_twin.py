@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_model.twin.cli import main as twin_main
-from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
+from commands import executable, reference_seconds, timed  # noqa: E402  (benchmarks/commands.py)
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
 from hgb_core.domains import claim as claim_domain
 from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
@@ -129,6 +129,7 @@ def main():
     ap.add_argument('--json', action='store_true')
     a = ap.parse_args()
     tmp = Path(tempfile.mkdtemp())
+    reference = reference_seconds()
     cpus = os.sched_getaffinity(0)
     os.sched_setaffinity(0, {min(cpus)})                 # the offline records on one core
     try:
@@ -139,7 +140,8 @@ def main():
     finally:
         os.sched_setaffinity(0, cpus)
     commands = as_a_user(tmp, max(a.repeat, 1))
-    out = {**offline_runs, 'commands': commands, 'interpolation': interpolation_error(), 'node': node_cpu(a.seconds)}
+    out = {**offline_runs, 'commands': commands, 'interpolation': interpolation_error(), 'node': node_cpu(a.seconds),
+           'reference_s': (reference, reference_seconds())}
     if a.json:
         print(json.dumps(out, indent=2))
         return
@@ -161,6 +163,8 @@ def main():
     n = out['node']
     print(f'sensor_node (twin, 10 kHz): CPU share {n["cpu_share"]:.3f} of one core (target <= 0.30), '
           f'{n["probe_messages_per_s"]:.0f} blocks/s, {n["lost_samples"]} samples lost, {n["seconds"]:.0f} s')
+    print(f'this machine\'s reference (benchmarks/commands.py REFERENCE, median of 5): {out["reference_s"][0]:.2f} s '
+          f'before, {out["reference_s"][1]:.2f} s after')
 
 
 if __name__ == '__main__':

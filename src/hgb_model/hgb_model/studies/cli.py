@@ -9,7 +9,7 @@ import yaml
 from hgb_core.cli_common import UsageError, add_measured_mode, end_progress, finite_type, progress_line, writable_dir, json_text
 from hgb_core.provenance import path_record, provenance
 from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
-from hgb_model.rotor import THRESHOLD_SPEEDS
+from hgb_model.rotor import THRESHOLD_MODES, THRESHOLD_SPEEDS
 
 from . import calibration as cal
 from .cli_posterior import add_posterior_command, cmd_posterior
@@ -157,7 +157,8 @@ def _add_optimize_commands(sub) -> None:
                                                                          'threshold with --speeds')
     o.add_argument('--orifices', default='2,4', help='orifices with actuators (default %(default)s: the vertical '
                                                      'pair; the others stay at ambient)')
-    o.add_argument('--count', type=int, default=6, help='modes considered (default %(default)s, as hgb-model modes)')
+    o.add_argument('--count', type=int, default=THRESHOLD_MODES,
+                   help='the lowest modes considered (default %(default)s, the threshold\'s count)')
     o.add_argument('--max-evaluations', type=int, default=40, help='model evaluations of the search (default 40)')
     o.add_argument('--json', action='store_true')
     s = sub.add_parser('schedule', help='the best pressures against speed, with hysteresis')
@@ -166,7 +167,7 @@ def _add_optimize_commands(sub) -> None:
     s.add_argument('--speeds', required=True, metavar='A:B:S', help='rpm')
     s.add_argument('--objective', choices=('damping',), default='damping')
     s.add_argument('--orifices', default='2,4')
-    s.add_argument('--count', type=int, default=6)
+    s.add_argument('--count', type=int, default=THRESHOLD_MODES, help='modes considered (default %(default)s)')
     s.add_argument('--hysteresis', type=finite_type('--hysteresis', 0.0, 1e4), default=250.0, metavar='RPM',
                    help='the supervisor switches back this far below a band\'s start (default %(default)s)')
     s.add_argument('--out', required=True, metavar='FILE', help='schedule YAML')
