@@ -25,7 +25,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / 'tests'))
 
-from procstat import cpu_seconds  # noqa: E402
+from procstat import cpu_seconds, rss_mb  # noqa: E402
 from paths import INSTALL, LAUNCH, ROOT  # noqa: E402
 from hgb_bringup.graph import read_nodes, ros_env, start_node, stop_node  # noqa: E402
 from test_dashboard import browser, free_port, model, state, wait  # noqa: E402
@@ -44,13 +44,6 @@ const tick = () => {
 };
 tick();
 '''
-
-
-def rss_mb(pid: int) -> float:
-    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
-        if line.startswith('VmRSS:'):
-            return int(line.split()[1]) / 1024
-    return float('nan')
 
 
 def _serving(port: int) -> bool:

@@ -26,6 +26,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / 'tests'))
 
 from commands import executable  # noqa: E402  (benchmarks/commands.py)
+from procstat import rss_mb  # noqa: E402  (benchmarks/procstat.py)
 from hgb_bringup.graph import Monitor  # noqa: E402
 from hgb_bringup.launching import free_port  # noqa: E402
 from hgb_core.domains import claim  # noqa: E402
@@ -53,16 +54,6 @@ def node_name(pid: int) -> str:
     exe = next((a.decode() for a in argv if a.endswith((b'_node', b'hgb-dashboard'))), argv[1].decode() if
                len(argv) > 1 else '?')
     return Path(exe).name
-
-
-def rss_mb(pid: int) -> float:
-    try:
-        for line in Path(f'/proc/{pid}/status').read_text().splitlines():
-            if line.startswith('VmRSS:'):
-                return int(line.split()[1]) / 1024
-    except OSError:
-        pass
-    return float('nan')
 
 
 def alive(pid: int) -> bool:

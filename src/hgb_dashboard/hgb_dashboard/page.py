@@ -1,7 +1,8 @@
 """The dashboard's Bokeh document: one per browser session, fed from the shared
 :class:`~hgb_dashboard.state.DashboardState` by periodic callbacks that stream only
 the new probe samples (``ColumnDataSource.stream`` with a rollover) and replace the
-small tables.  Read-only: no widget sends anything back to the rig.
+small tables.  Read-only unless given :class:`~hgb_dashboard.controls.Controls` (the
+operator's, ``--operator``): then a row of widgets whose presses go to them.
 
 Every model a test or another tool reads has a ``name`` (``Bokeh.documents[0]
 .get_model_by_name(NAME)`` in the browser): the sources ``trace``, ``orbit``,
@@ -11,7 +12,8 @@ Every model a test or another tool reads has a ``name`` (``Bokeh.documents[0]
 against speed: amplitude µm pk and lag in degrees per probe) and ``full_spectrum``
 (x + i y, forward at positive frequencies), and the texts ``probe_status``,
 ``injection``, ``margin``, ``orders_status``, ``health_table`` and ``injection_html``
-(the two tables as HTML).
+(the two tables as HTML); with the operator's controls ``strategy_select``,
+``send_strategy``, ``speed_input``, ``set_speed`` and ``operator_status``.
 """
 from __future__ import annotations
 
@@ -22,8 +24,7 @@ from typing import Callable
 
 import numpy as np
 from bokeh.layouts import column, row
-from bokeh.models import (ColorBar, ColumnDataSource, Div, LinearColorMapper, Range1d, Span,
-                          Whisker)
+from bokeh.models import ColorBar, ColumnDataSource, Div, LinearColorMapper, Range1d, Span, Whisker
 from bokeh.plotting import figure
 from hgb_core.orders import lag_deg
 
