@@ -114,12 +114,17 @@ def test_live_recording_to_mcap_bag(domain_id, tmp_path):
     assert np.allclose(np.diff(stamps), 200 / 10000.0 * 1e9, atol=1)
 
 
-def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys):
-    """make demo's graph: the twin (the model drives the probes), strategy b then d at
-    4000 rpm; the modes identified online are the model_node's predicted ones."""
+def test_graph_on_the_twin_identifies_the_models_modes(domain_id, capsys, monkeypatch):
+    """The README's hgb-graph example, as written there (make demo's graph): the twin (the
+    model drives the probes), strategy b then d at 4000 rpm; the modes identified online
+    are the model_node's predicted ones."""
     from paths import ROOT
-    code = graph_main(['--params', str(ROOT / 'src' / 'hgb_bringup' / 'config' / 'twin.yaml'), '--duration', '24',
-                       '--domain-id', str(domain_id), '--command', '10:d', '--json'])
+    from test_readme import argv_of, readme_commands
+    argv = next(argv_of(line, False) for line in readme_commands() if line.startswith('hgb-graph') and
+                '--command' in line)
+    assert argv[argv.index('--command') + 1] == '10:d', argv          # what the assertions below are about
+    monkeypatch.chdir(ROOT)                                            # its paths are the README's, from the root
+    code = graph_main([*argv[1:], '--domain-id', str(domain_id), '--json'])
     report = json.loads(capsys.readouterr().out)
     assert code == 0, report
     assert report['probe']['lost_samples'] == 0 and report['probe']['repeated_samples'] == 0
