@@ -16,6 +16,7 @@ from __future__ import annotations
 import collections
 import html
 import math
+import threading
 import time
 from typing import Callable
 
@@ -69,6 +70,8 @@ class Controls:
         self.history: collections.deque = collections.deque(maxlen=LOG_LENGTH)
         self.last = 'no command from this page yet'
         self._pending: dict | None = None
+        # the presses come on the page server's thread, sensor_node's answers on the ROS thread
+        self._lock = threading.RLock()
 
     def _done(self, entry: dict, result: str, why: str = '') -> str:
         entry.update(result=result, reason=why)
@@ -86,64 +89,69 @@ class Controls:
 
     def strategy(self, spec: str, session: str) -> str:
         """Send the strategy ``spec`` (one of :data:`STRATEGIES`); the message the page shows."""
-        entry = self._entry('strategy', spec, session)
-        why = self.refusal()
-        if why is None and spec not in STRATEGIES:
-            why = f'not one of the page\'s strategies ({", ".join(STRATEGIES)})'
-        if why is None:
-            try:
-                resolve(spec)
-            except CoreError as exc:
-                why = str(exc)
-        if why is not None:
-            return self._done(entry, 'refused', why)
-        if not self._publish(spec):
-            return self._done(entry, 'refused', 'nothing subscribes to the injection\'s command topic yet (is '
-                                                'injection_node running?)')
-        return self._done(entry, 'sent', 'injection_node\'s answer on the injection panel')
+        with self._lock:
+            entry = self._entry('strategy', spec, session)
+            why = self.refusal()
+            if why is None and spec not in STRATEGIES:
+                why = f'not one of the page\'s strategies ({", ".join(STRATEGIES)})'
+            if why is None:
+                try:
+                    resolve(spec)
+                except CoreError as exc:
+                    why = str(exc)
+            if why is not None:
+                return self._done(entry, 'refused', why)
+            if not self._publish(spec):
+                return self._done(entry, 'refused', 'nothing subscribes to the injection\'s command topic yet (is '
+                                                    'injection_node running?)')
+            return self._done(entry, 'sent', 'injection_node\'s answer on the injection panel')
 
     def speed(self, rpm, session: str) -> str:
         """Ask the simulated rig for ``rpm``; the message the page shows (the answer comes later)."""
-        entry = self._entry('twin speed (rpm)', rpm, session)
-        why = self.refusal()
-        backend = self.backend()
-        if why is None and backend not in SPEED_SET_BACKENDS:
-            why = (f'sensor_node\'s backend is {backend or "not known yet"}: the page sets the speed of a simulated '
-                   f'rig only ({", ".join(SPEED_SET_BACKENDS)}); on the rig the drive sets it')
-        if why is None:
-            try:
-                value = float(rpm)
-            except (TypeError, ValueError):
-                value = math.nan
-            if not math.isfinite(value) or value < 0:
-                why = f'a speed is a number of rpm >= 0, got {rpm!r}'
-        if why is not None:
-            return self._done(entry, 'refused', why)
-        if self._pending is not None and self.clock() - self._pending['time'] < ANSWER_S:
-            return self._done(entry, 'refused', 'the last speed request is still unanswered')
-        self._pending = entry
-        self._request(value, lambda ok, reason: self.answered(entry, ok, reason))
-        self.last = f'twin speed {value:g} rpm: asked sensor_node'
-        return self.last
+        with self._lock:
+            entry = self._entry('twin speed (rpm)', rpm, session)
+            why = self.refusal()
+            backend = self.backend()
+            if why is None and backend not in SPEED_SET_BACKENDS:
+                why = (f'sensor_node\'s backend is {backend or "not known yet"}: the page sets the speed of a simulated '
+                       f'rig only ({", ".join(SPEED_SET_BACKENDS)}); on the rig the drive sets it')
+            if why is None:
+                try:
+                    value = float(rpm)
+                except (TypeError, ValueError):
+                    value = math.nan
+                if not math.isfinite(value) or value < 0:
+                    why = f'a speed is a number of rpm >= 0, got {rpm!r}'
+            if why is not None:
+                return self._done(entry, 'refused', why)
+            if self._pending is not None and self.clock() - self._pending['time'] < ANSWER_S:
+                return self._done(entry, 'refused', 'the last speed request is still unanswered')
+            self._pending = entry
+            self.last = f'twin speed {value:g} rpm: asked sensor_node'
+            self._request(value, lambda ok, reason: self.answered(entry, ok, reason))   # may answer at once
+            return self.last
 
     def answered(self, entry: dict, ok: bool, reason: str) -> None:
         """sensor_node's answer to a speed request."""
-        if self._pending is entry:
-            self._pending = None
-        self._done(entry, 'accepted' if ok else 'refused', '' if ok else reason or 'sensor_node said no')
+        with self._lock:
+            if self._pending is entry:
+                self._pending = None
+            self._done(entry, 'accepted' if ok else 'refused', '' if ok else reason or 'sensor_node said no')
 
     def poll(self) -> str:
         """The message now (a speed request unanswered after :data:`ANSWER_S` is said to be)."""
-        p = self._pending
-        if p is not None and self.clock() - p['time'] >= ANSWER_S:
-            self._pending = None
-            self._done(p, 'no answer', f'sensor_node did not answer within {ANSWER_S:g} s')
-        return self.last
+        with self._lock:
+            p = self._pending
+            if p is not None and self.clock() - p['time'] >= ANSWER_S:
+                self._pending = None
+                self._done(p, 'no answer', f'sensor_node did not answer within {ANSWER_S:g} s')
+            return self.last
 
     def summary(self) -> dict:
         """For ``/state.json``: whether the controls are on, why not, and the page's log."""
         why = self.refusal()
-        return {'enabled': why is None, 'refusal': why, 'last': self.poll(), 'log': list(self.history)}
+        with self._lock:
+            return {'enabled': why is None, 'refusal': why, 'last': self.poll(), 'log': list(self.history)}
 
 
 def operator_panel(controls: Controls, session: str):

@@ -67,6 +67,9 @@ def test_a_speed_goes_to_a_simulated_rig_only_and_its_answer_is_shown():
     for bad in (-1, float('nan'), 'fast', None):
         assert 'a speed is a number of rpm >= 0' in c.speed(bad, 'S1'), bad
     assert len(rig.asked) == 2
+    no_service = Controls(rig.publish, lambda rpm, done: done(False, 'sensor_node\'s parameter service is not there'),
+                          lambda: None, lambda: 'twin', rig.lines.append)
+    assert 'parameter service is not there' in no_service.speed(4000, 'S1')     # an answer at once is shown
     rig.backend = 'daqmx'                                             # the rig: the drive sets the speed
     assert 'simulated rig only' in c.speed(4000, 'S1') and len(rig.asked) == 2
     rig.backend = ''
