@@ -128,3 +128,20 @@ def test_run_up_cubic_keeps_each_modes_coupling_where_its_phase_rule_flips(twin)
         want = np.einsum('ri,rj->rij', e.bearing, e.g_bearing)
         err = np.abs(got - want).max(axis=(1, 2)) / np.abs(want).max(axis=(1, 2))
         assert err.max() < 0.01, (s, err)
+
+
+def test_the_twin_keeps_a_few_systems_and_a_rebuilt_one_gives_the_same_point():
+    """Past SYSTEMS_KEPT sets of feed pressures the oldest system goes (each holds about
+    7.5 MB; sensor_node grew by that at each strategy switch of an hour's soak); a point at
+    an evicted system's pressures, computed again, is the same to the last bit."""
+    from hgb_core.strategy import resolve
+    from hgb_model.twin.model import SYSTEMS_KEPT
+    m = TwinModel()
+    b, e = np.array(resolve('b').pressures), np.array(resolve('e').pressures)
+    sets = [b + f * (e - b) for f in np.linspace(0.0, 1.0, SYSTEMS_KEPT + 2)]
+    first = [m.point(4000.0, p) for p in sets]
+    assert len(m._systems) == SYSTEMS_KEPT
+    assert all(m.cached(4000.0, p) is pt for p, pt in zip(sets, first))          # the points themselves stay
+    m._points.clear()
+    again = m.point(4000.0, sets[0])                                              # its system was evicted
+    assert np.array_equal(again.lam, first[0].lam) and np.array_equal(again.disc, first[0].disc)

@@ -71,6 +71,14 @@ def first_order_response(log_a: np.ndarray, drive: np.ndarray, eta0: np.ndarray)
     return eta
 
 
+#: Rotor-bearing systems kept (each about 7.5 MB: the FE rotor, its reduction, the film's
+#: state at one set of feed pressures).  A system is needed only while a point at its
+#: pressures is computed (the points themselves are kept, 256 of them, and stored on disk),
+#: so a few suffice; 16 let sensor_node grow by about 12 MB at each strategy switch of an
+#: hour's soak (benchmarks/bench_soak.py) until 16 were held.
+SYSTEMS_KEPT = 4
+
+
 class TwinModel:
     """Modal points of the rig's rotor-bearing model from its files (the twin's truth).
 
@@ -87,7 +95,7 @@ class TwinModel:
         self.load = gas_bearing_load(*load_yaml(rotor_file, 'rig_rotor.yaml'))
         self.store = None
         self.n_modes, self.f_max_hz, self.reduction = int(n_modes), float(f_max_hz), reduction
-        self._systems: LRU = LRU(16)               # per feed pattern; bounded (hgb_core.lru)
+        self._systems: LRU = LRU(SYSTEMS_KEPT)     # per set of feed pressures; bounded (hgb_core.lru)
         self._points: LRU = LRU(256)               # per operating point
         model = self.system(None)
         r = model.rotor
