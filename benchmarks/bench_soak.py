@@ -100,6 +100,11 @@ def main():
     page = []
     driver = None
     mon = Monitor(lease.domain)                 # the probe stream's continuity, seen from outside the graph
+
+    def stop(signum, frame):                    # this script stopped early: the graph with it (below)
+        raise SystemExit(128 + signum)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, stop)
     try:
         wait(lambda: _serving(port), 120.0, 'the dashboard serving')
         driver = browser()
