@@ -132,8 +132,8 @@ def test_run_up_cubic_keeps_each_modes_coupling_where_its_phase_rule_flips(twin)
 
 def test_the_twin_keeps_a_few_systems_and_a_rebuilt_one_gives_the_same_point():
     """Past SYSTEMS_KEPT sets of feed pressures the oldest system goes (each holds about
-    7.5 MB; sensor_node grew by that at each strategy switch of an hour's soak); a point at
-    an evicted system's pressures, computed again, is the same to the last bit."""
+    7.5 MB); a point at an evicted system's pressures, computed again, is the same to the
+    last bit."""
     from hgb_core.strategy import resolve
     from hgb_model.twin.model import SYSTEMS_KEPT
     m = TwinModel()

@@ -74,8 +74,8 @@ def first_order_response(log_a: np.ndarray, drive: np.ndarray, eta0: np.ndarray)
 #: Rotor-bearing systems kept (each about 7.5 MB: the FE rotor, its reduction, the film's
 #: state at one set of feed pressures).  A system is needed only while a point at its
 #: pressures is computed (the points themselves are kept, 256 of them, and stored on disk),
-#: so a few suffice; 16 let sensor_node grow by about 12 MB at each strategy switch of an
-#: hour's soak (benchmarks/bench_soak.py) until 16 were held.
+#: so a few suffice, where 16 could hold 120 MB.  (sensor_node still grows by 3-30 MB at
+#: each strategy switch of benchmarks/bench_soak.py with 4: that growth is not these.)
 SYSTEMS_KEPT = 4
 
 
