@@ -190,7 +190,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
     import signal
 
     from hgb_core.strategy import AMBIENT_PA, resolve
-    from .graph import read_nodes, ros_env, start_node, stop_node, stop_nodes
+    from .graph import read_nodes, ros_env, start_node, stop_node
     install = paths.install_tree()
     params = params or str(paths.config('twin.yaml'))
     if not Path(params).exists():
@@ -266,7 +266,8 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             drv.spin(0.5)
         finally:
             drv.close()
-            stop_nodes(procs)                           # all at once; the recorder after them, its bag whole
+            for p in procs.values():
+                stop_node(p)
             stop_node(recorder, timeout=10.0)
     say(f'[{time.monotonic() - t0:6.1f} s] {done} of {len(steps)} steps done' + (f'; {aborted}' if aborted else '')
         + '; analysing the bag')

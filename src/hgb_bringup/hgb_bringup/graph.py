@@ -27,7 +27,7 @@ from hgb_ros.common import Param
 
 from . import paths
 from .graph_report import format_report, verdict
-from .launching import executable, free_port, read_nodes, ros_env, start_node, stop_node, stop_nodes  # noqa: F401 - the runner's API
+from .launching import executable, free_port, read_nodes, ros_env, start_node, stop_node  # noqa: F401 - the runner's API
 
 
 #: The longest wait for the graph to come up before its ``--duration`` starts (s): every
@@ -305,7 +305,9 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         running_setpoint, running_tables = mon.setpoint, dict(mon.tables)
         running_status = dict(mon.status)
     finally:
-        exits = stop_nodes({**procs, **extra})          # all at once: each its 10 s from the same start
+        exits = {exe: stop_node(p) for exe, p in procs.items()}
+        for p in extra.values():
+            stop_node(p)
         mon.spin(0.2)
         mon.close()
         for log in logs:

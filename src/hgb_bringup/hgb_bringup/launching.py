@@ -98,21 +98,6 @@ def _die_with(launcher: int):
     return preexec
 
 
-def stop_nodes(procs: dict, timeout: float = 10.0) -> dict:
-    """Stop several nodes at once: SIGINT to each, then wait for all, ``timeout`` s in all
-    (a loaded machine took the sum of their stops, one after the other: 16 s for six);
-    {name: (exit code or None if it had to be killed, seconds taken)}."""
-    t = time.monotonic()
-    for proc in procs.values():
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-    out = {}
-    for name, proc in procs.items():
-        out[name] = stop_node(proc, max(timeout - (time.monotonic() - t), 0.1))
-        out[name] = (out[name][0], time.monotonic() - t)
-    return out
-
-
 def stop_node(proc: subprocess.Popen, timeout: float = 5.0) -> tuple[int | None, float]:
     """SIGINT, then wait; returns (exit code or None if it had to be killed, seconds taken)."""
     t = time.monotonic()
