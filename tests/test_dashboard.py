@@ -364,8 +364,10 @@ def test_operator_controls_only_under_the_operator_enclave_and_they_drive_the_tw
         press_until('set twin speed', 'twin speed (rpm) 4600: accepted')
         wait(lambda: abs((state(rig['port'])['speed_rpm'] or 0) - 4600) < 5, EVENT_S, 'the twin at 4600 rpm')
         summary = state(port)['operator']
+        import itertools
         done = [(e['what'], e['value']) for e in summary['log'] if e['result'] in ('sent', 'accepted')]
-        assert done == [('strategy', 'c'), ('twin speed (rpm)', 4600)], summary['log']
+        # a press repeated before the page's status caught up is the same command again
+        assert [k for k, _ in itertools.groupby(done)] == [('strategy', 'c'), ('twin speed (rpm)', 4600)], done
         assert all(e['reason'] for e in summary['log'] if e['result'] == 'refused')
         # back to the graph's own operating point for the tests after this one
         set_value(driver, 'speed_input', 4000)

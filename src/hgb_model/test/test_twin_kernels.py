@@ -135,7 +135,7 @@ def test_the_twin_keeps_a_few_systems_and_a_rebuilt_one_gives_the_same_point():
     7.5 MB); a point at an evicted system's pressures, computed again, is the same to the
     last bit."""
     from hgb_core.strategy import resolve
-    from hgb_model.twin.model import SYSTEMS_KEPT
+    from hgb_model.twin import SYSTEMS_KEPT
     m = TwinModel()
     b, e = np.array(resolve('b').pressures), np.array(resolve('e').pressures)
     sets = [b + f * (e - b) for f in np.linspace(0.0, 1.0, SYSTEMS_KEPT + 2)]
