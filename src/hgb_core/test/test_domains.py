@@ -29,8 +29,11 @@ def test_concurrent_runs_never_share_a_domain():
 def test_the_rig_and_reserved_domains_are_never_claimed(monkeypatch):
     monkeypatch.setenv('HGB_RESERVED_DOMAINS', f'{FIRST},{FIRST + 1}')
     with claim(start=FIRST) as c:
-        assert c.domain == FIRST + 2 and is_claimed(c.domain)
-    assert not is_claimed(FIRST + 2)
+        # the first free one past the reserved: FIRST + 2 unless a graph test of the suite, on
+        # another worker, holds it at this moment (seen once: 104)
+        assert c.domain >= FIRST + 2 and is_claimed(c.domain)
+        mine = c.domain
+    assert not is_claimed(mine)
     with claim(first=0, last=2, start=0) as c:
         assert c.domain in (1, 2)                                  # never 0, the rig's default domain
 
