@@ -60,13 +60,11 @@ class Driver:
 
     def set_sim(self, **values) -> bool:
         """Set sensor_node parameters of the simulated rig; False where it has none (the rig)."""
-        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+        from hgb_ros.common import double_parameters
         from rcl_interfaces.srv import SetParameters
         if not self.params.wait_for_service(timeout_sec=2.0):
             return False
-        ps = [Parameter(name=k, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(v)))
-              for k, v in values.items()]
-        fut = self.params.call_async(SetParameters.Request(parameters=ps))
+        fut = self.params.call_async(SetParameters.Request(parameters=double_parameters(values)))
         end = time.monotonic() + 5.0
         while not fut.done() and time.monotonic() < end:
             self.spin(0.05)

@@ -33,7 +33,7 @@ from hgb_core import interfaces as itf
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, split_ros_args
 from hgb_core.probe_codec import CodecError, decode_probe, stamp_ns_of, table_columns
 from hgb_core.state import InjectionState, SensorReadiness, StateError, decode
-from hgb_ros.common import OK, WARN, Param, Status, clip, declare, qos
+from hgb_ros.common import OK, WARN, Param, Status, clip, declare, double_parameters, qos
 from .controls import OPERATOR_NODE, Controls, enclave_refusal
 from .server import DEFAULT_HOST, DEFAULT_PORT, LOOPBACK, make_server
 from .state import DashboardState, Limits
@@ -95,7 +95,6 @@ class DashboardNode(Node):
     def _controls(self) -> Controls:
         """The operator's controls: strategy commands on the injection's topic, the simulated
         rig's speed through sensor_node's parameter service (as hgb-campaign sets it)."""
-        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
         from rcl_interfaces.srv import SetParameters
         pub = self.create_publisher(String, itf.INJECTION_COMMAND.name, qos(itf.INJECTION_COMMAND))
         client = self.create_client(SetParameters, '/sensor_node/set_parameters')
@@ -104,9 +103,8 @@ class DashboardNode(Node):
             if not client.service_is_ready():
                 done(False, 'sensor_node\'s parameter service is not there')
                 return
-            req = SetParameters.Request(parameters=[Parameter(name=n, value=ParameterValue(
-                type=ParameterType.PARAMETER_DOUBLE, double_value=v))
-                for n, v in (('twin.ramp_rpm_per_s', 0.0), ('sim.speed_rpm', rpm))])
+            req = SetParameters.Request(parameters=double_parameters({'twin.ramp_rpm_per_s': 0.0,
+                                                                       'sim.speed_rpm': rpm}))
 
             def answer(fut) -> None:
                 try:

@@ -15,7 +15,7 @@ from typing import Any, Callable
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, Parameter as ParameterMsg, ParameterDescriptor, ParameterValue,
                                 ParameterType)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -250,3 +250,10 @@ class RateMeter:
         r = self.count / max(now - self._t, 1e-9)
         self.count, self._t = 0, now
         return r
+
+
+def double_parameters(values: dict) -> list:
+    """``rcl_interfaces/Parameter`` messages for a ``set_parameters`` request: each name
+    with its float value (as hgb-campaign and the operator's page set the simulated rig's)."""
+    return [ParameterMsg(name=k, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(v)))
+            for k, v in values.items()]
