@@ -361,6 +361,33 @@ def test_twin_past_its_threshold_touches_down_and_says_so(graph):
     assert all(np.all(np.isfinite(b.x)) for b in mon.samples[-50:])
 
 
+def test_sensor_node_catches_up_a_stall_inside_its_buffer_and_says_a_longer_one(graph):
+    """The simulated acquisition as a DAQ with a buffer of sim.buffer_s: the node stopped
+    (SIGSTOP, as a loaded machine stalls it) for 1 s of its 4 s buffer serves every sample
+    it owes, in order, once it runs again; stopped for 7 s, it skips what overflowed, the
+    monitor sees exactly that gap in index, and /diagnostics says it (ERROR)."""
+    start, mon = graph
+    exe = 'sensor_node'
+    proc = start(exe, 'sim.buffer_s:=4.0')
+    assert until(mon, lambda: mon.probe_blocks > 20)
+
+    def stall(seconds):
+        proc.send_signal(signal.SIGSTOP)
+        mon.spin(seconds)                      # the stimulus: the node stopped this long
+        proc.send_signal(signal.SIGCONT)
+        n = mon.probe_blocks
+        assert until(mon, lambda: mon.probe_blocks > n + 100)
+    stall(1.0)
+    assert mon.continuity.lost_samples == 0
+    assert until(mon, lambda: status_of(mon, exe)[2].get('skipped_samples') == '0')
+    stall(7.0)
+    lost = mon.continuity.lost_samples
+    assert lost > 2.0 * FS
+    assert until(mon, lambda: 'samples skipped' in status_of(mon, exe)[1]), status_of(mon, exe)
+    level, msg, vals = status_of(mon, exe)
+    assert level == ERROR and int(vals['skipped_samples']) == lost, (msg, vals)
+
+
 @pytest.mark.parametrize('exe, overrides, text', [
     ('sensor_node', ['backend:=daqmx'], 'Could not find an installation of NI-DAQmx'),
     ('injection_node', ['driver:=daqmx'], 'Could not find an installation of NI-DAQmx'),

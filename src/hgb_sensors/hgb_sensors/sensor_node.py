@@ -43,9 +43,12 @@ from hgb_core.backend import ALIASES, backend_names, load_backend
 from hgb_core.state import encode
 
 from .decimate import Decimator
-from .simulator import PressureLag
+from .simulator import PressureLag, pace
 
 AMBIENT = 101325.0
+#: Blocks served per probe tick at most while catching up after a stall (0.5 s at 10 kHz,
+#: 200/block), so that the node's other timers run in between.
+CATCH_UP_BLOCKS = 25
 PARAMS = (
     Param('backend', 'table', 'signal source: "table" (simulated rig from the measured table; "sim" is its old '
                               'name), "twin" (the rotor-bearing model), "replay" (a bag) or "daqmx" (the rig, '
@@ -71,6 +74,9 @@ PARAMS = (
           read_only=True),
     Param('sim.piezo_true_pressure', [101325.0, 851325.0], 'simulated valves: true map, orifice pressure (Pa abs)',
           read_only=True),
+    Param('sim.buffer_s', 10.0, 'simulated acquisition buffer (s): a stall of the node shorter than this is caught '
+          'up (the samples served late, in order, as a DAQ buffer holds them); past it the samples are skipped '
+          '(a gap in index, an ERROR on /diagnostics)', 1.0, 600.0, read_only=True),
     Param('sim.impact_period', 0.0, 'seconds between simulated impacts (0: none)', 0.0, 3600.0),
     Param('sim.impact_amplitude', 20e-6, 'impact displacement jump (m)', 0.0, 1e-3),
     Param('sim.seed', 1, 'random seed of the simulated rig', 0, 2**31 - 1),
@@ -231,13 +237,12 @@ class SensorNode(Node):
                 self.publish_block(block)
             return
         due = (self.get_clock().now().nanoseconds - self.t0) * self.fs * self.rate / 1e9 - src.served
-        if due > self.fs * self.rate:
-            # more than a second behind (a stalled process): skip the samples, which
-            # consumers then see as a gap in ``index``, rather than flood the graph
-            skipped = int(due) - bs
+        skipped, due = pace(due, bs, self.p['sim.buffer_s'] * self.fs * self.rate, CATCH_UP_BLOCKS)
+        if skipped:
             src.skip(skipped)
             self.skipped += skipped
-            due -= skipped
+            self.status.problem('skipped', ERROR, f'{skipped} samples skipped: the node stalled for more than '
+                                                  f'sim.buffer_s ({self.p["sim.buffer_s"]:g} s), a gap in index')
         while due >= bs:
             served = src.served
             out = src.block(bs, self.lag.value, self.get_parameter('sim.speed_rpm').value, self.setpoint)

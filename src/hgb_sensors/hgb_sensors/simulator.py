@@ -23,6 +23,16 @@ from hgb_core.backend import BackendBase
 from hgb_core.errors import SensorError
 
 
+def pace(due: float, block: int, buffer: float, most: int) -> tuple[int, float]:
+    """A simulated acquisition's pacing: ``due`` samples are owed by the clock, served in
+    blocks of ``block``.  Up to ``buffer`` samples owed (a stalled process, as a DAQ's
+    buffer holds them) are all served, in order, at most ``most`` blocks per call; past
+    it, the samples but one block are skipped (as a DAQ overrun loses them: a gap in
+    the sample index).  Returns (samples to skip, samples to serve now)."""
+    skipped = int(due) - block if due > buffer else 0
+    return skipped, min(due - skipped, most * block)
+
+
 @dataclass(frozen=True)
 class Mode:
     """A whirling mode: natural frequency (Hz), damping factor (-), whirl (+1 forward,

@@ -3,7 +3,7 @@ A^2 exp(lambda tau), unbalance is a line at 1x and 2x the running speed."""
 import numpy as np
 import pytest
 
-from hgb_sensors.simulator import Mode, ModeTable, PressureLag, RigSimulator
+from hgb_sensors.simulator import Mode, ModeTable, PressureLag, RigSimulator, pace
 
 
 def test_single_mode_autocorrelation_matches_eigenvalue():
@@ -66,3 +66,29 @@ def test_pressure_lag_time_constant():
     for _ in range(10):
         lag.update([1.0], 0.01)
     assert lag.value[0] == pytest.approx(1 - np.exp(-1.0))
+
+
+def _paced(stall_s, fs=10000.0, block=200, buffer_s=2.0, most=25, tick_s=0.01, run_s=6.0):
+    """A probe timer ticking every tick_s with one stall of stall_s at 1 s: the samples
+    served, skipped and the most served in one tick."""
+    served = skipped = peak = 0
+    t = 0.0
+    while t < run_s:
+        t += stall_s if abs(t - 1.0) < tick_s / 2 else tick_s
+        skip, due = pace(t * fs - served - skipped, block, buffer_s * fs, most)
+        skipped += skip
+        n = int(due // block) * block
+        served += n
+        peak = max(peak, n)
+    return served, skipped, peak, t * fs
+
+
+def test_pacing_catches_up_a_stall_inside_the_buffer_and_skips_past_it():
+    """Samples owed = served + skipped + less than a block (nothing is invented or lost
+    unsaid); a 1.5 s stall of a 2 s buffer is all served, at most 25 blocks a tick; a 5 s
+    stall loses what overflowed (all but one block of it), and no more."""
+    served, skipped, peak, owed = _paced(1.5)
+    assert skipped == 0 and 0 <= owed - served < 200 and peak == 25 * 200
+    served, skipped, peak, owed = _paced(5.0)
+    assert 0 <= owed - served - skipped < 200
+    assert skipped == pytest.approx(5.0 * 10000.0 - 200, abs=200)
