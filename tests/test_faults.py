@@ -10,20 +10,18 @@ import numpy as np
 import pytest
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
+from paths import LAUNCH, SIM_PARAMS
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
-
-from hgb_core import interfaces as itf
-from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
-from hgb_ros.common import rclpy_types
-from hgb_core.probe_codec import ProbeBlock, encode_probe
-from hgb_ros.common import qos, setpoint_message
-from hgb_sensors.simulator import Mode, RigSimulator
-
-from paths import LAUNCH, SIM_PARAMS
 from waits import EVENT_S, repeat_until, until
+
+from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
+from hgb_core import interfaces as itf
+from hgb_core.probe_codec import ProbeBlock, encode_probe
+from hgb_ros.common import qos, rclpy_types, setpoint_message
+from hgb_sensors.simulator import Mode, RigSimulator
 
 PACKAGES = {exe: pkg for pkg, exe, _ in read_nodes(LAUNCH)}
 FS, BLOCK = 10000.0, 200
@@ -268,8 +266,14 @@ def test_injection_node_safe_on_sigint(graph):
     start, mon = graph
     proc = start('injection_node')
     assert repeat_until(mon, lambda: mon.send_command('d'), lambda: mon.setpoint == pytest.approx([800.5e3] * 4), 10)
+    # SIGINT, and again every 20 ms until it has exited (a terminal's Ctrl-C reaches the
+    # node and its launcher, which signals it too): one lands in its teardown, still exit 0
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(5) == 0
+    while proc.poll() is None:
+        mon.spin(0.02)
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    assert proc.returncode == 0
     mon.spin(0.5)
     assert mon.setpoint == pytest.approx([AMB] * 4)
 

@@ -34,11 +34,22 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ROS_ARGS_HELP, STOP_SIGNALS, Parser,
-                                 UsageError, add_measured_mode, guarded, split_ros_args)
+
+from hgb_core.cli_common import (
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    ROS_ARGS_HELP,
+    STOP_SIGNALS,
+    Parser,
+    UsageError,
+    add_measured_mode,
+    guarded,
+    json_text,
+    split_ros_args,
+)
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
-from hgb_core.cli_common import json_text
 
 from . import export, paths
 from .campaign_driver import Driver
@@ -183,14 +194,15 @@ def load_plan(path, supply_pa: float = 851325.0) -> list[Step]:
 INTERRUPTED = 'interrupted (Ctrl-C, SIGTERM or SIGHUP)'
 
 
-def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=(),
+def run_campaign(plan_path, out, attach: bool = False, params=None, progress=True, ros_args=(),  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
                  measured_mode: str = 'nearest') -> dict:
     """Run a plan on the graph, record it, analyse the bag (its Tables 3-4 by ``measured_mode``)."""
     import os
     import signal
 
     from hgb_core.strategy import AMBIENT_PA, resolve
-    from .graph import read_nodes, ros_env, start_node, stop_node
+
+    from .graph import read_nodes, ros_env, start_node, stop_node, stop_nodes
     install = paths.install_tree()
     params = params or str(paths.config('twin.yaml'))
     if not Path(params).exists():
@@ -266,8 +278,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
             drv.spin(0.5)
         finally:
             drv.close()
-            for p in procs.values():
-                stop_node(p)
+            stop_nodes(procs)                           # all at once; the recorder after them, its bag whole
             stop_node(recorder, timeout=10.0)
     say(f'[{time.monotonic() - t0:6.1f} s] {done} of {len(steps)} steps done' + (f'; {aborted}' if aborted else '')
         + '; analysing the bag')

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
-from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args, json_text
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, json_text, split_ros_args
 from hgb_core.domains import claim as claim_domain
 from hgb_core.provenance import path_record, provenance
 from hgb_core.strategy import StrategyError, resolve
@@ -27,8 +27,7 @@ from hgb_ros.common import Param
 
 from . import paths
 from .graph_report import format_report, verdict
-from .launching import executable, free_port, read_nodes, ros_env, start_node, stop_node  # noqa: F401 - the runner's API
-
+from .launching import executable, free_port, read_nodes, ros_env, start_node, stop_node, stop_nodes  # noqa: F401 - the runner's API
 
 #: The longest wait for the graph to come up before its ``--duration`` starts (s): every
 #: node's first status and a probe block (a loaded machine takes longer to start them).
@@ -250,7 +249,7 @@ def _main(argv, ros_args=()) -> int:
     return 0 if report['ok'] else 1
 
 
-def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),
+def run_graph(install: Path, nodes, params_files, duration: float, domain: int, commands=(),  # noqa: PLR0913 - keyword options of a public entry point, each documented
               log_dir=None, progress=False, tolerance: float = 0.05, dashboard: int | None = None,
               ros_args=()) -> dict:
     """Start the nodes, wait until the graph is up (every node's status on /diagnostics
@@ -305,9 +304,7 @@ def run_graph(install: Path, nodes, params_files, duration: float, domain: int, 
         running_setpoint, running_tables = mon.setpoint, dict(mon.tables)
         running_status = dict(mon.status)
     finally:
-        exits = {exe: stop_node(p) for exe, p in procs.items()}
-        for p in extra.values():
-            stop_node(p)
+        exits = stop_nodes({**procs, **extra})          # all at once: each its 10 s from the same start
         mon.spin(0.2)
         mon.close()
         for log in logs:

@@ -98,15 +98,32 @@ def _die_with(launcher: int):
     return preexec
 
 
+def stop_nodes(procs: dict, timeout: float = 10.0) -> dict:
+    """Stop several nodes at once: one SIGINT to each, then wait for all, ``timeout`` s in
+    all (a loaded machine took the sum of their stops, one after the other: 16 s for six);
+    {name: (exit code or None if it had to be killed, seconds taken)}."""
+    t = time.monotonic()
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    return {name: (_wait(proc, max(timeout - (time.monotonic() - t), 0.1)), time.monotonic() - t)
+            for name, proc in procs.items()}
+
+
 def stop_node(proc: subprocess.Popen, timeout: float = 5.0) -> tuple[int | None, float]:
     """SIGINT, then wait; returns (exit code or None if it had to be killed, seconds taken)."""
     t = time.monotonic()
     if proc.poll() is None:
         proc.send_signal(signal.SIGINT)
+    return _wait(proc, timeout), time.monotonic() - t
+
+
+def _wait(proc: subprocess.Popen, timeout: float) -> int | None:
+    """The exit code within ``timeout`` s, or None after a SIGKILL (never a second SIGINT:
+    it would land in the node's teardown)."""
     try:
-        proc.wait(timeout)
-        return proc.returncode, time.monotonic() - t
+        return proc.wait(timeout)
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait()
-        return None, time.monotonic() - t
+        return None

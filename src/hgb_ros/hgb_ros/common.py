@@ -15,8 +15,8 @@ from typing import Any, Callable
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, Parameter as ParameterMsg, ParameterDescriptor, ParameterValue,
-                                ParameterType)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, ParameterValue
+from rcl_interfaces.msg import Parameter as ParameterMsg
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -198,7 +198,8 @@ def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] 
         stop.append(signum)
 
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, on_signal)
     node = None
     code = 0
     try:
@@ -230,8 +231,11 @@ def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] 
                     code = 1
             node.destroy_node()
         rclpy.try_shutdown()
-        for s, h in previous.items():
-            signal.signal(s, h)
+        # what is left is the interpreter's teardown, which puts the default handlers back
+        # for Python's own: a second SIGINT or SIGTERM (the terminal's and the launcher's)
+        # landing there would kill the process mid-exit (exit -2); ignored, they are not
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, signal.SIG_IGN)
     return code
 
 
