@@ -23,9 +23,9 @@ from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
 from hgb_core.modal import measured_mode
-from hgb_ros.common import rclpy_types
 from hgb_core.probe_codec import CodecError, make_cloud, stamp_ns_of, table_columns
-from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, plot_message, qos, run
+from hgb_model import film_work
+from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, plot_message, qos, rclpy_types, run
 
 PARAMS = (
     Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
@@ -151,6 +151,7 @@ class ModelNode(Node):
         except Exception as exc:  # noqa: BLE001 - keep running, report
             self.status.update(WARN, f'rotor modes failed at {self.speed_rpm:.0f} rpm: {exc}')
             return
+        film_work.release_film_work(self.model)                     # the film's LUs: ~4.6 MB a problem
         self.predicted = modes
         table = prediction_table(modes)
         self.pub_pred.publish(make_cloud(self.types, table, self.get_clock().now().nanoseconds, itf.FRAME_BEARING))

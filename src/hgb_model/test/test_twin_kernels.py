@@ -11,7 +11,7 @@ from hgb_model.rotor import eigenvectors
 from hgb_model.twin import SPEED_STEP, TwinConfig, TwinModel, TwinSession, integrate, interpolate, windows
 
 
-def numpy_contact(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, Cl, kc, cc, mu, S):
+def numpy_contact(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, Cl, kc, cc, mu, S):  # noqa: PLR0913 - a test case's parameters, each named
     """The sub-step loop in numpy, as the twin integrated touchdown before the kernel."""
     n = amb.shape[0]
     etas = np.empty((n, lam.size), complex)
@@ -145,3 +145,23 @@ def test_the_twin_keeps_a_few_systems_and_a_rebuilt_one_gives_the_same_point():
     m._points.clear()
     again = m.point(4000.0, sets[0])                                              # its system was evicted
     assert np.array_equal(again.lam, first[0].lam) and np.array_equal(again.disc, first[0].disc)
+
+
+def test_the_twin_keeps_no_film_lu_between_points_and_its_points_are_those_with_them(monkeypatch):
+    """After each point the film's LUs and first-order matrices are released
+    (hgb_model.film_work: ~4.6 MB of native memory a problem); the points are those of a
+    model that keeps them, to round-off (the refinement it skips converges to the direct
+    solve's), in eigenvalues and in the probes' modal shapes."""
+    from hgb_core.strategy import resolve
+    from hgb_model import film_work
+    sets = [np.array(resolve(s).pressures) for s in ('b', 'e', 'c')]
+    m = TwinModel()
+    released = [m.point(4000.0, p) for p in sets]
+    assert m.bm._reynolds and not any(k in r.__dict__ for r in m.bm._reynolds.values()
+                                      for k in ('_anchor', '_first_order_of'))
+    monkeypatch.setattr(film_work, 'release_film_work', lambda bm: 0)
+    kept = TwinModel()
+    for p, a in zip(sets, released):
+        b = kept.point(4000.0, p)
+        assert np.allclose(a.lam, b.lam, rtol=1e-10, atol=0) and np.allclose(a.disc, b.disc, rtol=1e-8, atol=1e-14)
+    assert any('_anchor' in r.__dict__ for r in kept.bm._reynolds.values())      # the other model kept them

@@ -39,13 +39,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hgb_model.film import DEFAULT_GRID, BearingModel
+from hgb_core.errors import ModelError
 from hgb_core.lru import LRU
 from hgb_core.modal import TWO_PI
+from hgb_model import film_work
+from hgb_model.film import DEFAULT_GRID, BearingModel
 from hgb_model.rotor import Mode, analysis, gas_bearing_load, load_yaml, rig_system
+
 from .contact import integrate
 from .point import ModalPoint
-from hgb_core.errors import ModelError
 
 #: Unit of the unbalance parameter: g mm in kg m.
 GMM = analysis.GMM
@@ -115,6 +117,7 @@ class TwinModel:
         """Keep the points on disk in ``folder`` (:class:`~hgb_model.twin.store.PointStore`),
         under this model's files and settings."""
         from hgb_model.files import file_record
+
         from .store import PointStore
         self.store = PointStore(folder, {
             'rotor': file_record(self.rotor_file, 'rig_rotor.yaml')['sha256'],
@@ -143,6 +146,7 @@ class TwinModel:
             point = self.store.load(*key, ModalPoint, Mode) if self.store is not None else None
             if point is None:
                 point = self._compute(*key)
+                film_work.release_film_work(self.bm)                 # the film's LUs: ~4.6 MB a problem
                 if self.store is not None:
                     self.store.save(point)
             self._points[key] = point
