@@ -17,6 +17,7 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 
 from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
+
 from hgb_model.film import DEFAULT_GRID, PAPER_LOAD, BearingModel, feed_pressures  # noqa: E402
 
 

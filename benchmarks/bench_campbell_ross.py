@@ -24,11 +24,15 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
+from peers import peer_venv  # noqa: E402  (benchmarks/peers.py)
 
 from hgb_model.film import BearingModel  # noqa: E402
-from hgb_model.rotor import BearingSupport, Rotor, constant_bearing  # noqa: E402
-from hgb_model.rotor import RotorModel  # noqa: E402
-from peers import peer_venv  # noqa: E402  (benchmarks/peers.py)
+from hgb_model.rotor import (  # noqa: E402
+    BearingSupport,
+    Rotor,
+    RotorModel,  # noqa: E402
+    constant_bearing,
+)
 
 HERE = Path(__file__).resolve().parent
 ROSS_VENV = HERE / '.venv-ross'

@@ -25,10 +25,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / 'tests'))
 
-from procstat import cpu_seconds, rss_mb  # noqa: E402
 from paths import INSTALL, LAUNCH, ROOT  # noqa: E402
-from hgb_bringup.graph import read_nodes, ros_env, start_node, stop_node  # noqa: E402
+from procstat import cpu_seconds, rss_mb  # noqa: E402
 from test_dashboard import browser, free_port, model, state, wait  # noqa: E402
+
+from hgb_bringup.graph import read_nodes, ros_env, start_node, stop_node  # noqa: E402
 
 TWIN = ROOT / 'src' / 'hgb_bringup' / 'config' / 'twin.yaml'
 SAMPLER = '''

@@ -33,6 +33,7 @@ def message_bytes(fs: float, block: int) -> int:
     """A probe block as it goes on the wire: the CDR serialisation of its PointCloud2."""
     import numpy as np
     from rosbags.typesys import Stores, get_typestore
+
     from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
     store = get_typestore(Stores.ROS2_JAZZY)
     b = ProbeBlock(stamp_ns=0, fs=fs, first_index=0, x=np.zeros(block), y=np.zeros(block), angle=np.zeros(block))

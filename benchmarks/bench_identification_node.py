@@ -15,9 +15,10 @@ import time
 from pathlib import Path
 
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
-from hgb_core.domains import claim as claim_domain
+
 from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
 from hgb_bringup.paths import repo_root
+from hgb_core.domains import claim as claim_domain
 
 
 def main():

@@ -34,11 +34,11 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
+from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
+from peers import peer_venv, python312  # noqa: E402  (benchmarks/peers.py)
 
 from hgb_identification.cli import main as identify_main  # noqa: E402
 from hgb_model.twin.cli import main as twin_main  # noqa: E402
-from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
-from peers import peer_venv, python312  # noqa: E402  (benchmarks/peers.py)
 
 HERE = Path(__file__).resolve().parent
 VENV = HERE / '.venv-pyoma2'

@@ -13,6 +13,7 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 from commands import executable, timed  # noqa: E402  (benchmarks/commands.py)
+
 from hgb_model.studies import Objective, optimize  # noqa: E402
 
 

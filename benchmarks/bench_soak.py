@@ -27,10 +27,11 @@ sys.path.insert(0, str(HERE.parent / 'tests'))
 
 from commands import executable  # noqa: E402  (benchmarks/commands.py)
 from procstat import rss_mb  # noqa: E402  (benchmarks/procstat.py)
+from test_dashboard import browser, model, state, wait  # noqa: E402
+
 from hgb_bringup.graph import Monitor  # noqa: E402
 from hgb_bringup.launching import free_port  # noqa: E402
 from hgb_core.domains import claim  # noqa: E402
-from test_dashboard import browser, model, state, wait  # noqa: E402
 
 TWIN = HERE.parent / 'src' / 'hgb_bringup' / 'config' / 'twin.yaml'
 
@@ -70,7 +71,7 @@ def _serving(port: int) -> bool:
         return False
 
 
-def main():
+def main():  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--minutes', type=float, default=60.0)
     ap.add_argument('--fs', type=float, default=20000.0)

@@ -20,8 +20,8 @@ os.environ.setdefault('OMP_NUM_THREADS', '1')
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
-
 from commands import executable, reference_seconds, timed  # noqa: E402  (benchmarks/commands.py)
+
 from hgb_model.rotor import THRESHOLD_MODES, rig_system, threshold, threshold_fast  # noqa: E402
 
 #: the command's own seconds asked for, each strategy, with and without --speeds

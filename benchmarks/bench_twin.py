@@ -29,14 +29,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-
-from hgb_model.twin.cli import main as twin_main
 from commands import executable, reference_seconds, timed  # noqa: E402  (benchmarks/commands.py)
 from procstat import cpu_seconds  # noqa: E402  (benchmarks/procstat.py)
-from hgb_core.domains import claim as claim_domain
+
 from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
 from hgb_bringup.paths import repo_root
-
+from hgb_core.domains import claim as claim_domain
+from hgb_model.twin.cli import main as twin_main
 
 #: real-time factors asked for: the kernel's (one core), and the command's end to end
 #: and by its own ``seconds`` (2 cores)

@@ -3,9 +3,10 @@ localhost-only discovery (no cross-talk between parallel runs or machines)."""
 import os
 
 import pytest
+from paths import INSTALL
+
 from hgb_core.domains import claim
 
-from paths import INSTALL
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 

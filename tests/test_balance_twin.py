@@ -118,6 +118,7 @@ def test_the_twin_backend_stops_publishing_with_an_error_where_the_twin_diverges
     stale: the supervisor's guard acts on it), /diagnostics has the cause at ERROR, and no
     sample served before it was anything but finite."""
     import time
+
     from hgb_core.strategy import AMBIENT_PA, resolve
     from hgb_model.twin import TwinSource
     from hgb_sensors.sensor_node import PARAMS

@@ -12,15 +12,15 @@ import time
 
 import numpy as np
 import pytest
+from paths import INSTALL, ROOT, SIM_PARAMS
 from rosbags.highlevel import AnyReader
 
-from hgb_bringup.campaign import CampaignError, load_plan, main as campaign_main
+from hgb_bringup.campaign import CampaignError, load_plan
+from hgb_bringup.campaign import main as campaign_main
+from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
 from hgb_core import interfaces as itf
 from hgb_core.bags import BagReader, probe_continuity
-from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
 from hgb_sensors.recorder_node import cli as record_main
-
-from paths import INSTALL, ROOT, SIM_PARAMS
 
 PLAN = '''steps:
   - {label: d@4000, speed_rpm: 4000, strategy: d, settle_s: 2, dwell_s: 12}

@@ -12,12 +12,12 @@ import json
 import pytest
 from rosbags.typesys import Stores, get_typestore
 
-from hgb_core import interfaces as itf
-from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
 from hgb_bringup.campaign import main as campaign_main
 from hgb_bringup.campaign_report import analyse
 from hgb_bringup.errors import CampaignError
+from hgb_core import interfaces as itf
 from hgb_core.bags import BagFiles
+from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
 from hgb_sensors.simulator import Mode, RigSimulator
 
 FS, BLOCK = 5000.0, 250
@@ -137,6 +137,7 @@ def test_impacts_at_e4000_pair_each_identified_mode_with_the_models_own(tmp_path
     beside the model's mode of its whirl (hgb_core.modal.measured_mode), within 1 %;
     the report once paired 113.04 forward with 136.93 and 136.72 backward with 114.13."""
     import numpy as np
+
     from hgb_model.twin.cli import main as twin_main
     rec = tmp_path / 'e.npz'
     assert twin_main(['--speed', '4000', '--strategy', 'e', '--duration', '15', '--impacts', '2.0', '--fs', str(FS),

@@ -7,16 +7,17 @@ import subprocess
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
-
-from hgb_identification.cli import band, main as identify_main
-from hgb_model.film import MAX_GRID_CELLS, BearingError, parse_grid
-from hgb_model.cli import main as model_main
-from hgb_model.film import MAX_SPEEDS, numbers, speed_range
-from hgb_core.cli_common import UsageError, finite
-from hgb_bringup.graph import main as graph_main, ros_env
-
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from paths import INSTALL
+
+from hgb_bringup.graph import main as graph_main
+from hgb_bringup.graph import ros_env
+from hgb_core.cli_common import UsageError, finite
+from hgb_identification.cli import band
+from hgb_identification.cli import main as identify_main
+from hgb_model.cli import main as model_main
+from hgb_model.film import MAX_GRID_CELLS, MAX_SPEEDS, BearingError, numbers, parse_grid, speed_range
 
 ROTOR = 'src/hgb_model/hgb_model/data/rig_rotor.yaml'
 
@@ -95,6 +96,7 @@ def test_bearing_file_with_absurd_numbers(tmp_path, capsys, field, value):
     """Legal YAML numbers no gas bearing has: one line naming the field (a viscosity of
     1e300 made the film's factor singular: an internal error with a traceback)."""
     from importlib import resources
+
     import yaml
     b = yaml.safe_load(resources.files('hgb_model').joinpath('data/rig_bearing.yaml').read_text())
     f = tmp_path / 'b.yaml'

@@ -58,8 +58,8 @@ def test_rows_carry_chi_square_consistency_and_verdicts(cut):
 def test_a_consistent_row_is_what_the_commands_give_on_its_files(cut, capsys):
     """Its chi-square from hgb-model's own prediction on the files, its threshold c from
     hgb-model stability on them."""
-    from hgb_model.studies import base_inputs, predict, read_points
     from hgb_model.film import Bearing
+    from hgb_model.studies import base_inputs, predict, read_points
     d, rows, spec = cut
     ok = [r for r in rows if r['status'] == 'ok' and r['consistent']]
     assert ok, 'the first eight points hold a consistent one (point 7)'
@@ -103,6 +103,7 @@ def test_the_rows_are_those_of_the_committed_table(cut):
 
 def _stamped(path: Path, table, digest: str, points: int) -> Path:
     import pyarrow.parquet as pq
+
     from hgb_model.studies import IDENTITY
     meta = None if digest is None else {IDENTITY[0]: digest.encode(), IDENTITY[1]: str(points).encode()}
     pq.write_table(table.replace_schema_metadata(meta), path)
@@ -115,6 +116,7 @@ def test_verdicts_are_drawn_only_from_the_study_that_made_them(cut, tmp_path, ca
     lacks strategies, verdicts exit 2 naming why (they printed 512-point verdicts, or
     P = nan, with exit 0)."""
     import pyarrow.parquet as pq
+
     from hgb_model.studies import load_study, results_identity
     d, rows, spec = cut
     study = load_study(STUDY)

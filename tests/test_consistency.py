@@ -122,8 +122,7 @@ def test_broyden_jacobian_is_exact_on_a_linear_model_and_finds_a_known_minimum()
 
 
 def test_wilson_interval_and_a_measurements_region_in_closed_form():
-    from hgb_model.studies import read_points
-    from hgb_model.studies import Measurement, measurement_effect, wilson
+    from hgb_model.studies import Measurement, measurement_effect, read_points, wilson
     assert wilson(15, 30) == pytest.approx((0.3315, 0.6685), abs=1e-4)       # the textbook Wilson interval
     assert wilson(0, 30)[1] == pytest.approx(0.1135, abs=1e-4)
     # a probability's interval wider than +-0.2 is a small sample: 8 of 16 is (0.28-0.72), 20 of 40 (0.35-0.65)

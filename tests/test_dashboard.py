@@ -16,14 +16,14 @@ import time
 import urllib.request
 
 import pytest
+from paths import INSTALL, LAUNCH, ROOT
+from paths import TWIN_PARAMS as TWIN
 
-from hgb_core import interfaces as itf
 from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
 from hgb_bringup.launching import free_port
-
+from hgb_core import interfaces as itf
 from hgb_core.domains import claim
 
-from paths import INSTALL, LAUNCH, ROOT, TWIN_PARAMS as TWIN
 CHROMIUM, DRIVER = shutil.which('chromium'), shutil.which('chromedriver')
 #: The longest wait for an event of the page (s): generous, since the suite runs under load.
 EVENT_S = 90.0

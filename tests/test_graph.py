@@ -5,15 +5,15 @@ import json
 
 import numpy as np
 import pytest
+from paths import INSTALL, LAUNCH, SIM_PARAMS
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
+from hgb_bringup.graph import main as graph_main
 from hgb_core import interfaces as itf
-from hgb_bringup.graph import Monitor, main as graph_main, read_nodes, ros_env, start_node, stop_node
 from hgb_core.probe_codec import Continuity, decode_probe, encode_probe, rosbags_types
-
-from paths import INSTALL, LAUNCH, SIM_PARAMS
 
 
 def test_graph_runs_and_follows_commands(domain_id, capsys):

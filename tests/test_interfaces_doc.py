@@ -8,11 +8,10 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from hgb_core import interfaces as itf
-from hgb_bringup.graph import read_nodes
-
 from paths import LAUNCH, RIG_PARAMS, ROOT, SIM_PARAMS
+
+from hgb_bringup.graph import read_nodes
+from hgb_core import interfaces as itf
 
 DOC = (ROOT / 'docs' / 'interfaces.md').read_text()
 NODES = read_nodes(LAUNCH)

@@ -29,7 +29,7 @@ SRC = ROOT / 'src'
 RANKS = {'hgb_core': 0, 'hgb_ros': 1, 'hgb_sensors': 2, 'hgb_injection': 2, 'hgb_model': 2,
          'hgb_identification': 3, 'hgb_dashboard': 3, 'hgb_bringup': 4}
 #: hgb_model's units (a subpackage, or a top-level module) and their layer
-MODEL_RANKS = {'hgb_model.files': 0, 'hgb_model.plots': 0, 'hgb_model.film': 1, 'hgb_model.rotor': 2,
+MODEL_RANKS = {'hgb_model.files': 0, 'hgb_model.plots': 0, 'hgb_model.film': 1, 'hgb_model.film_work': 2, 'hgb_model.rotor': 2,
                'hgb_model.cfd': 2, 'hgb_model.twin': 3, 'hgb_model.studies': 3, 'hgb_model.derived': 4,
                'hgb_model.cli': 5, 'hgb_model.model_node': 4, 'hgb_model': 4}
 SUBPACKAGES = ('hgb_model.film', 'hgb_model.rotor', 'hgb_model.cfd', 'hgb_model.twin', 'hgb_model.studies')
@@ -387,3 +387,16 @@ def test_every_project_name_a_benchmark_or_docs_script_imports_exists():
             bad += [f'{p.relative_to(ROOT)}:{line} {mod}.{n} does not exist' for n in names
                     if not hasattr(m, n) and not (hasattr(m, '__path__') and importlib.util.find_spec(f'{mod}.{n}'))]
     assert len(scripts) > 20 and not bad, '\n'.join(bad)
+
+
+def test_import_order_waits_exactly_in_the_fingerprinted_modules():
+    """ruff.toml exempts from import sorting (I) exactly the modules whose syntax trees
+    fingerprint the shipped derived files: no more (the rule holds elsewhere), no fewer."""
+    import tomllib
+
+    from hgb_model.derived import POSTERIOR_CODE, STUDY_CODE, module_files
+    conf = tomllib.loads((ROOT / 'ruff.toml').read_text())
+    exempt = {p.resolve() for pattern, rules in conf['lint']['per-file-ignores'].items() if 'I' in rules
+              for p in ROOT.glob(pattern)}
+    assert 'I' in conf['lint']['select']
+    assert exempt == {p.resolve() for p in module_files(STUDY_CODE + POSTERIOR_CODE).values()}

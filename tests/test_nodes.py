@@ -5,12 +5,11 @@ killed; how fast it stops is no test's business on a loaded machine)."""
 import importlib
 
 import pytest
+from paths import LAUNCH, SIM_PARAMS
 from rcl_interfaces.srv import DescribeParameters
+from waits import until
 
 from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
-
-from paths import LAUNCH, SIM_PARAMS
-from waits import until
 
 NODES = read_nodes(LAUNCH)
 

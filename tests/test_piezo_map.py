@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 import yaml
-
-from hgb_injection.piezo_map import fit_map, main as piezo_main
-from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
-
 from paths import INSTALL, RIG_PARAMS
+
+from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
+from hgb_injection.piezo_map import fit_map
+from hgb_injection.piezo_map import main as piezo_main
 
 AMB = 101325.0
 TRUE_V = np.arange(0.0, 121.0, 10.0)

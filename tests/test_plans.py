@@ -5,7 +5,8 @@ bomb, no huge file), and a malformed --params file is refused at once."""
 
 import pytest
 
-from hgb_bringup.campaign import LIMITS, CampaignError, load_plan, main as campaign_main, supply_of
+from hgb_bringup.campaign import LIMITS, CampaignError, load_plan, supply_of
+from hgb_bringup.campaign import main as campaign_main
 
 BOMB = '''a: &a ["x", "x", "x", "x", "x", "x", "x", "x", "x"]
 b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]

@@ -7,9 +7,9 @@ import json
 import re
 from xml.etree import ElementTree as ET
 
-from hgb_core import interfaces as itf
-
 from paths import ROOT
+
+from hgb_core import interfaces as itf
 
 spec = importlib.util.spec_from_file_location('gen_plot_layouts', ROOT / 'docs' / 'gen_plot_layouts.py')
 gen = importlib.util.module_from_spec(spec)

@@ -12,8 +12,16 @@ from scipy import stats
 from scipy.stats import qmc
 
 from hgb_model.cli import main as model_main
-from hgb_model.studies import PRIORS, SIGMA_ZETA, Likelihood, Prior, frequency_scatter, observable_columns, read_points
-from hgb_model.studies import train_surrogate
+from hgb_model.studies import (
+    PRIORS,
+    SIGMA_ZETA,
+    Likelihood,
+    Prior,
+    frequency_scatter,
+    observable_columns,
+    read_points,
+    train_surrogate,
+)
 
 NAMES = list(PRIORS)
 
@@ -242,6 +250,7 @@ def test_schedule_margin_from_the_posteriors_draws(tmp_path, capsys):
     is refused (exit 2)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
+
     from hgb_model.studies import posterior_factor
     rng = np.random.default_rng(4)
     n = 2000
@@ -299,6 +308,7 @@ def test_the_reports_table_5_is_the_shipped_posteriors_for_the_shipped_files_onl
     refused naming what it lacks."""
     import hashlib
     from importlib import resources
+
     from hgb_core.cli_common import UsageError
     from hgb_model.studies import posterior_section, read_posterior
     data = resources.files('hgb_model') / 'data'

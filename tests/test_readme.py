@@ -9,10 +9,9 @@ import shlex
 import subprocess
 
 import pytest
+from paths import ROOT
 
 from hgb_core.cli_common import PARSE_ONLY
-
-from paths import ROOT
 
 BIN = ROOT / '.venv' / 'bin'
 #: The README's placeholders for a value, and a value of that kind.

@@ -12,10 +12,10 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
+from paths import INSTALL, ROOT
+
 from hgb_bringup.graph import ros_env
 from hgb_core.domains import claim
-
-from paths import INSTALL, ROOT
 
 RIG_CHECK = INSTALL / 'hgb_bringup' / 'lib' / 'hgb_bringup' / 'rig_check'
 

@@ -5,11 +5,10 @@ import subprocess
 import time
 
 import pytest
-
-from hgb_core.cli_common import split_ros_args
-from hgb_bringup.graph import Monitor, ros_env
-
 from paths import INSTALL, ROOT, SIM_PARAMS
+
+from hgb_bringup.graph import Monitor, ros_env
+from hgb_core.cli_common import split_ros_args
 
 BIN = ROOT / '.venv' / 'bin'
 

@@ -12,7 +12,6 @@ from hgb_bringup.runup import main as runup_main
 from hgb_model.cli import main as model_main
 from hgb_model.twin.cli import main as twin_main
 
-
 RUNOUT, RUNOUT_DEG = 3e-6, 40.0         # the twin's 1x runout at the probes (m pk, deg)
 
 

@@ -9,10 +9,11 @@ import json
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from hgb_core import interfaces as itf
-from hgb_bringup.graph import discovery, main as graph_main, ros_env, start_node, stop_node
-
 from paths import INSTALL, ROOT, SIM_PARAMS
+
+from hgb_bringup.graph import discovery, ros_env, start_node, stop_node
+from hgb_bringup.graph import main as graph_main
+from hgb_core import interfaces as itf
 
 SEC = ROOT / 'ros2_ws' / 'security'
 COMMANDERS = {'operator', 'campaign', 'supervisor_node'}

@@ -3,14 +3,12 @@ reader that joins late gets the injection's state at once (not after a status
 period), a command's outcome is on it, and the twin's readiness follows a run-up
 request until its modes are ready."""
 
+from paths import SIM_PARAMS, TWIN_PARAMS
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-
-from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
-
-from paths import SIM_PARAMS, TWIN_PARAMS
 from waits import until
 
+from hgb_bringup.graph import Monitor, ros_env, start_node, stop_node
 
 
 def test_injection_state_is_latched_and_carries_each_commands_outcome(install_tree, domain_id):

@@ -9,12 +9,11 @@ import json
 import numpy as np
 import pytest
 import yaml
+from paths import INSTALL, LAUNCH
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 
 from hgb_bringup.graph import Monitor, read_nodes, ros_env, start_node, stop_node
-
-from paths import INSTALL, LAUNCH
 
 THRESHOLD_A = 10161.0                    # hgb-model stability --strategy a (docs/fidelity.md)
 MODES = 4                                # the rotor-bearing modes the injection acts on (below ~600 Hz)

@@ -75,8 +75,7 @@ def test_visibility_is_the_records_own_spectrum():
     floor 2 sigma^2 / fs against a record of noise alone."""
     from scipy.signal import welch
 
-    from hgb_model.twin import TwinConfig, TwinModel
-    from hgb_model.twin import TwinSession
+    from hgb_model.twin import TwinConfig, TwinModel, TwinSession
     model = TwinModel(ROTOR, n_modes=4, f_max_hz=600.0)
     pressures = [800.5e3, 800.5e3, 800.5e3, 800.5e3]
     fs = 4000.0

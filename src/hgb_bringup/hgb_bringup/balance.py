@@ -19,12 +19,11 @@ import time
 
 import numpy as np
 
-from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded, mass_at_angle_type, json_text
+from hgb_core.cli_common import EXIT_OK, Parser, UsageError, guarded, json_text, mass_at_angle_type
 from hgb_core.provenance import path_record, provenance
 from hgb_identification import balance as bal
 
 from .runup import positive_rpm, rpm_range, track_file
-
 
 #: ``--trial MASS@ANGLE,PLANE``: a trial mass (> 0) at an angle in plane 1 or 2
 TRIAL = mass_at_angle_type('--trial', 'PLANE (1 or 2)', '2@90,1', hi=1e9, where_ok=lambda p: p in (1, 2),

@@ -14,12 +14,14 @@ class Driver:
     """Commands and watches a graph through its topics and parameter services."""
 
     def __init__(self, domain_id: int, log=print, ros_args=()):
-        from hgb_core import interfaces as itf
-        from .graph import Monitor
-        from hgb_ros.common import qos
         from rcl_interfaces.srv import SetParameters
         from sensor_msgs.msg import JointState
         from std_msgs.msg import String
+
+        from hgb_core import interfaces as itf
+        from hgb_ros.common import qos
+
+        from .graph import Monitor
         self.itf, self.log = itf, log
         self.mon = Monitor(domain_id, ros_args)
         n = self.mon.node
@@ -60,8 +62,9 @@ class Driver:
 
     def set_sim(self, **values) -> bool:
         """Set sensor_node parameters of the simulated rig; False where it has none (the rig)."""
-        from hgb_ros.common import double_parameters
         from rcl_interfaces.srv import SetParameters
+
+        from hgb_ros.common import double_parameters
         if not self.params.wait_for_service(timeout_sec=2.0):
             return False
         fut = self.params.call_async(SetParameters.Request(parameters=double_parameters(values)))

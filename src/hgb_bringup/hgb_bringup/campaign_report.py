@@ -10,10 +10,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from hgb_core.errors import IdentificationError
 from hgb_core.inputs import quote
 from hgb_core.modal import DEFAULT_MEASURED_MODE
 from hgb_core.modal import measured_mode as measured_mode_of
-from hgb_core.errors import IdentificationError
 from hgb_core.strategy import StrategyError
 from hgb_identification.steps import step_event, windows
 
@@ -181,7 +182,7 @@ def analyse(out, progress=False, measured_mode: str = DEFAULT_MEASURED_MODE) -> 
             'bag_damage': damage.to_dict(), 'report': str(report / 'report.md')}
 
 
-def _analyse_step(step, label, e, sel, base, pressures, context, models, report, rows, thresholds, failures,
+def _analyse_step(step, label, e, sel, base, pressures, context, models, report, rows, thresholds, failures,  # noqa: PLR0913 - keyword options of a public entry point, each documented
                   ramp_lists) -> None:
     """One step's rows (or failure), from its dwell's probe blocks; ``context``: the bag's
     joint states and the times (s) the acquisition reported a touchdown; ``ramp_lists``:
@@ -331,8 +332,9 @@ def _paper_points():
 
 
 def _markdown(path, rows, thresholds, failures, damage, plots, measured_mode=DEFAULT_MEASURED_MODE, ramps=()):
-    from .campaign_orders import markdown as ramps_markdown
     from hgb_core.strategy import AMBIENT_PA
+
+    from .campaign_orders import markdown as ramps_markdown
     lines = ['# Campaign report', '', f'Bag: {damage.summary()}.', '', '## Steps', '',
              '| step | label | speed (rpm) | feed (kPa abs) | mode | f (Hz) | +- | damping | +- | whirl | '
              'model f (Hz) | model damping | method |', '|---|---|---|---|---|---|---|---|---|---|---|---|---|']

@@ -80,8 +80,8 @@ def command(a) -> int:
 
 
 def _read(bag: Path):
-    from hgb_core.probe_codec import CodecError, decode_probe
     from hgb_core.bags import BagError, BagReader
+    from hgb_core.probe_codec import CodecError, decode_probe
     topics = [itf.CAMPAIGN_STEP.name, itf.PROBE.name, itf.JOINT_STATE.name, itf.INJECTION_SETPOINT.name,
               *(s.name for s in itf.ORIFICE_PRESSURE)]
     events, blocks, speed, setp, press = [], [], [], [], {k: [] for k in range(itf.N_ORIFICES)}

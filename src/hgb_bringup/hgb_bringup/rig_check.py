@@ -29,8 +29,8 @@ import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from hgb_core.domains import claim as claim_domain
 from hgb_core.cli_common import json_text
+from hgb_core.domains import claim as claim_domain
 
 #: /diagnostics levels as words (diagnostic_msgs/DiagnosticStatus)
 LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
@@ -188,6 +188,7 @@ def free_port() -> int:
 
 def rig_params(params: Path) -> tuple[dict, dict]:
     import yaml
+
     from hgb_injection.injection_node import PARAMS as INJ
     from hgb_sensors.sensor_node import PARAMS as SEN
     data = yaml.safe_load(params.read_text())

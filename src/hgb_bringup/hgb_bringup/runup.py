@@ -226,6 +226,7 @@ def fit_model(tr: order.OrderTrack, strategy: str) -> dict:
 
 def plots(raw, out, f, A, speeds, peaks, a, folder) -> list[str]:
     from hgb_identification import order_plots as op
+
     from .graph import rig_clearance
     comp = out['_comp']
     title = Path(a.input).name + (f' step {a.step}' if a.step is not None else '')

@@ -3,10 +3,9 @@ import json
 
 import numpy as np
 import pytest
+from twostep import two_step_bag
 
 from hgb_core import interfaces as itf
-
-from twostep import two_step_bag
 
 
 @pytest.mark.parametrize('fmt', ['mat', 'csv'])
@@ -19,8 +18,8 @@ def test_campaign_export_writes_each_step_with_its_samples_and_metadata(fmt, tmp
     assert campaign_main(['export', str(tmp_path / 'camp'), '--format', fmt, '--json']) == 0
     res = json.loads(capsys.readouterr().out)
     assert [f['step'] for f in res['files']] == [1, 2]
-    from hgb_core.probe_codec import decode_probe
     from hgb_core.bags import BagReader
+    from hgb_core.probe_codec import decode_probe
     blocks = [decode_probe(m.msg) for m in BagReader(tmp_path / 'camp' / 'bag').messages([itf.PROBE.name])]
     x_all = np.concatenate([b.x for b in blocks])
     for f, (rpm, strat) in zip(res['files'], ((4000.0, 'c'), (8000.0, 'e'))):

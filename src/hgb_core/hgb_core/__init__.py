@@ -16,7 +16,6 @@
 May import: numpy, yaml, and rosbags and mcap (bags are files, not ROS).  Never rclpy:
 :mod:`hgb_ros` is its rclpy side.
 """
-from .errors import (CoreError, HgbError, IdentificationError, InjectionError, ModelError,
-                     SensorError)
+from .errors import CoreError, HgbError, IdentificationError, InjectionError, ModelError, SensorError
 
 __all__ = ['CoreError', 'HgbError', 'IdentificationError', 'InjectionError', 'ModelError', 'SensorError']

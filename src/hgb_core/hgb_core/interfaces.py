@@ -18,10 +18,9 @@ QoS classes
 """
 from __future__ import annotations
 
-from typing import Any
-
 import math
 from dataclasses import dataclass
+from typing import Any
 
 #: Number of injection orifices of the hybrid gas bearing (the paper, section 2.2).
 N_ORIFICES = 4

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from typing import Generic, TypeVar
+
 from .errors import CoreError
 
 K = TypeVar('K')

@@ -29,10 +29,9 @@ view into rosbags, ``np.frombuffer`` out).
 """
 from __future__ import annotations
 
-from typing import Any
-
 from dataclasses import dataclass, field
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 

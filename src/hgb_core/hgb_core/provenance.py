@@ -4,8 +4,8 @@ from (and a stale one can be told from a current one)."""
 from __future__ import annotations
 
 import hashlib
-from pathlib import Path
 from importlib import metadata
+from pathlib import Path
 
 
 def sha256_text(text: str) -> str:

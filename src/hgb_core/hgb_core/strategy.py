@@ -24,10 +24,8 @@ actuators go to their safe state.
 """
 from __future__ import annotations
 
-from typing import Sequence
-
-
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 

@@ -9,7 +9,8 @@ import shutil
 import numpy as np
 import pytest
 from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import CompressionType, Writer as McapWriter
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
@@ -177,6 +178,7 @@ def test_split_bag_is_one_bag_in_several_files(tmp_path):
     """BagFiles splits by size: several .mcap files, one merged metadata.yaml; the
     project's reader and rosbags' AnyReader both read every message once, in order."""
     from rosbags.highlevel import AnyReader
+
     from hgb_core.bags import BagFiles
     types = rosbags_types(STORE)
     bag = BagFiles(tmp_path / 'split', split_bytes=2_000_000)

@@ -96,8 +96,10 @@ def test_json_output_is_strict_json():
     objects go through ``default``; what json.dumps cannot take is still a TypeError."""
     import json
     import math
+
     import numpy as np
     import pytest
+
     from hgb_core.cli_common import json_text
 
     def strict(text):
@@ -116,6 +118,7 @@ def test_a_yaml_error_names_the_line_of_the_problem_whole():
     """A YAML error says the file, line and column of the problem (not of the block it sits
     in), quotes that line, and says where the block began; nothing is cut mid-word."""
     import pytest
+
     from hgb_core.inputs import parse_yaml
     plan = ('steps:\n  - {label: a, speed_rpm: 4000, strategy: b}\n'
             '  - {label: b, speed_rpm: 4000, strategy: [b\n  - {label: c}\n')

@@ -6,10 +6,11 @@ repeated, in samples."""
 from types import SimpleNamespace
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from hgb_core.probe_codec import CodecError, Continuity, ProbeBlock, decode_probe, encode_probe
 from hgb_ros.common import rclpy_types
-from hgb_core.probe_codec import (CodecError, Continuity, ProbeBlock, decode_probe, encode_probe)
 
 TYPES = rclpy_types()
 NAMES = ['t', 'x', 'y', 'angle', 'index', 'z', '']

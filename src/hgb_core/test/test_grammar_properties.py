@@ -4,10 +4,11 @@ never anything else; every well-formed command resolves to exactly the pressures
 it names; what a refusal says is bounded whatever the input's size."""
 import math
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from hgb_core.strategy import AMBIENT_PA, PAPER_STRATEGIES, PATTERNS, StrategyError, resolve
 from hgb_injection.actuator import Injection, PiezoMap
-from hgb_core.strategy import (AMBIENT_PA, PATTERNS, PAPER_STRATEGIES, StrategyError, resolve)
 
 SUPPLY = 851325.0
 pressure = st.floats(min_value=AMBIENT_PA, max_value=SUPPLY, allow_nan=False)

@@ -8,8 +8,17 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from hgb_core import interfaces as itf
+from hgb_core.probe_codec import (
+    CodecError,
+    Continuity,
+    ProbeBlock,
+    decode_probe,
+    encode_probe,
+    rosbags_types,
+    split_blocks,
+    table_columns,
+)
 from hgb_ros.common import rclpy_types
-from hgb_core.probe_codec import (CodecError, Continuity, ProbeBlock, decode_probe, encode_probe, rosbags_types, split_blocks, table_columns)
 
 FS = 10000.0
 # docs/interfaces.md, "Probe block": name -> byte offset; float64 little-endian; point_step 40

@@ -3,7 +3,8 @@ message is refused with the field named (never a crash in the node that reads it
 import json
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from hgb_core.state import InjectionState, SensorReadiness, StateError, decode, encode
 

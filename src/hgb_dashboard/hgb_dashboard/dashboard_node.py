@@ -34,6 +34,7 @@ from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, split_ros_arg
 from hgb_core.probe_codec import CodecError, decode_probe, stamp_ns_of, table_columns
 from hgb_core.state import InjectionState, SensorReadiness, StateError, decode
 from hgb_ros.common import OK, WARN, Param, Status, clip, declare, double_parameters, qos
+
 from .controls import OPERATOR_NODE, Controls, enclave_refusal
 from .server import DEFAULT_HOST, DEFAULT_PORT, LOOPBACK, make_server
 from .state import DashboardState, Limits

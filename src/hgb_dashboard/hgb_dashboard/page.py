@@ -26,11 +26,21 @@ import numpy as np
 from bokeh.layouts import column, row
 from bokeh.models import ColorBar, ColumnDataSource, Div, LinearColorMapper, Range1d, Span, Whisker
 from bokeh.plotting import figure
+
 from hgb_core.orders import lag_deg
 
 from .controls import Controls, operator_panel
-from .render import (LEVEL_COLOUR, SECONDS_BEFORE, TABLE_COLUMNS, UM, db, html_table,
-                     legend_by_whirl, seconds_before_newest, whirl_legend)
+from .render import (
+    LEVEL_COLOUR,
+    SECONDS_BEFORE,
+    TABLE_COLUMNS,
+    UM,
+    db,
+    html_table,
+    legend_by_whirl,
+    seconds_before_newest,
+    whirl_legend,
+)
 from .state import ORDER_REVOLUTIONS, SPECTRUM_MAX_HZ, DashboardState
 
 TRACE_S, ORBIT_S = 1.0, 0.2               # seconds of signal on the traces and the orbit

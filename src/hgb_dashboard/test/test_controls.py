@@ -88,6 +88,7 @@ def test_a_speed_goes_to_a_simulated_rig_only_and_its_answer_is_shown():
 
 def _page(controls=None):
     from bokeh.document import Document
+
     from hgb_dashboard.page import Page, Shared
     st = DashboardState(fs_max=10000.0)
     doc = Document()

@@ -84,6 +84,7 @@ def test_the_page_builds_and_streams_only_new_samples():
     """The Bokeh document of one session, without a browser: after two updates the
     trace holds each sample once (decimated to the page's rate), the orbit 0.2 s."""
     from bokeh.document import Document
+
     from hgb_dashboard.page import Page, Shared
     clock = [0.0]
     st = DashboardState(fs_max=10000.0)
@@ -181,6 +182,7 @@ def test_the_page_draws_the_1x_panel_and_the_full_spectrum():
     """Headless: the page's 1X source holds the state's points (µm, lag), its status line
     the latest 1X, the full spectrum 1001 bins from -1 to 1 kHz."""
     from bokeh.document import Document
+
     from hgb_dashboard.page import Page, Shared
     fs = 10000.0
     clock = [0.0]
@@ -210,6 +212,7 @@ def test_the_page_says_no_none_draws_a_colour_bar_and_the_predicted_modes():
     damping's time axes count seconds before their newest point."""
     from bokeh.document import Document
     from bokeh.models import ColorBar, Div
+
     from hgb_dashboard.page import Page, Shared
     fs = 10000.0
     clock = [0.0]

@@ -23,13 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core import interfaces as itf
-from hgb_core.provenance import path_record, provenance
 from hgb_core.cli_common import EXIT_FAILED, EXIT_OK, Parser, UsageError, finite_type, guarded, interval_type, json_text
+from hgb_core.provenance import path_record, provenance
 
 from .identify import METHODS, identify
 from .records import is_bag, load
 from .selection import bag_context, step_span, window_arg
-
 
 #: ``--band LO:HI`` (Hz).
 band = interval_type('band', 'Hz', lo_open=True)

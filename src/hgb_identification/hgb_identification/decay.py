@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from hgb_core.modal import TWO_PI, EigenvalueMode, whirl, whirl_sense
 
 
@@ -93,7 +94,7 @@ def matrix_pencil(z: np.ndarray, fs: float, order: int) -> list[DecayPole]:
     return out
 
 
-def fit_decay(z: np.ndarray, fs: float, start: int, length_s: float = 0.4, order: int = 8,
+def fit_decay(z: np.ndarray, fs: float, start: int, length_s: float = 0.4, order: int = 8,  # noqa: PLR0913 - keyword options of a public entry point, each documented
               band=(20.0, 400.0), zeta_bounds=(0.002, 0.4), rel_amplitude: float = 0.1, pre_s: float = 0.1,
               ambient_ratio: float = 10.0) -> list[DecayPole]:
     """The physical poles of one free decay starting at sample ``start``: the segment

@@ -32,9 +32,8 @@ from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
-from hgb_ros.common import rclpy_types
 from hgb_core.probe_codec import CodecError, decode_probe, make_cloud
-from hgb_ros.common import OK, WARN, Param, RateMeter, Status, declare, plot_message, qos, run
+from hgb_ros.common import OK, WARN, Param, RateMeter, Status, declare, plot_message, qos, rclpy_types, run
 
 from .identify import IdentificationError, identify
 from .quality import QualityLimits, check

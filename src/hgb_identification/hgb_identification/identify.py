@@ -29,14 +29,22 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from hgb_core.modal import TWO_PI
 
-from hgb_identification import decay as dk
-from .preprocess import (decimate, decimation_factor, detrend, estimate_line, remove_harmonics, running_speed_hz,
-                         shaft_phase)
 from hgb_core.errors import IdentificationError  # noqa: F401  (the layer's error: input that cannot be identified)
-from .ssi import IdentifiedMode, SSIResult, averaged_spectrum, clusters, dominant_lines, ssi_cov
+from hgb_core.modal import TWO_PI
+from hgb_identification import decay as dk
+
 from . import stationarity
+from .preprocess import (
+    decimate,
+    decimation_factor,
+    detrend,
+    estimate_line,
+    remove_harmonics,
+    running_speed_hz,
+    shaft_phase,
+)
+from .ssi import IdentifiedMode, SSIResult, averaged_spectrum, clusters, dominant_lines, ssi_cov
 
 METHODS = ('auto', 'ssi', 'decay')
 
@@ -69,7 +77,7 @@ class Result:
                 'log_decrement_damping': self.log_decrement, 'seconds': self.seconds}
 
 
-def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method: str = 'auto',
+def identify(x, y, fs: float, speed_rpm: float | None = None, angle=None, method: str = 'auto',  # noqa: C901, PLR0913 - the entry point of a run: its options and its cases
              band: tuple[float, float] = (20.0, 400.0), harmonics=(1, 2), max_order: int = 30,
              block_rows: int | None = None) -> Result:
     t0 = time.perf_counter()

@@ -120,7 +120,7 @@ def whirl_track(x, y, fs: float, speed_rpm, angle=None, band_low: float = 20.0, 
     return times, speeds, freq, amp, sense
 
 
-def instability_onset(x, y, fs: float, speed_rpm, angle=None, band_low: float = 20.0, sub_ratio: float = 0.9,
+def instability_onset(x, y, fs: float, speed_rpm, angle=None, band_low: float = 20.0, sub_ratio: float = 0.9,  # noqa: PLR0913 - keyword options of a public entry point, each documented
                       frame_s: float = 0.25, jump: float = 2.0, pre_s: float = 5.0, hold_s: float = 2.0,
                       skip_s: float = 1.0, steady: float = 0.15, growth: float = 10.0, touchdown_times_s=(),
                       touchdown_orbit_m: float | None = None) -> Onset:
@@ -159,7 +159,7 @@ def _monotone(L: np.ndarray, tol: float) -> bool:
     return bool(np.all(np.maximum.accumulate(L) - L <= tol))
 
 
-def _classify(out: Onset, g0: int, i: int, g1: int, plateau: bool, frame_s: float, touchdown_times_s,
+def _classify(out: Onset, g0: int, i: int, g1: int, plateau: bool, frame_s: float, touchdown_times_s,  # noqa: PLR0913 - keyword options of a public entry point, each documented
               touchdown_orbit_m, sense) -> Onset:
     """Fill ``out`` for an event at frame i, its growth from frame g0 to g1, ending in a
     plateau or not."""

@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hgb_core.criticals import half_power, judge, orbit_axes
-from hgb_core.orders import lag_deg, unwrap_angle, window_vectors
 from hgb_core.modal import TWO_PI
+from hgb_core.orders import lag_deg, unwrap_angle, window_vectors
 
 from .identify import IdentificationError
 

@@ -3,9 +3,9 @@ and removal of the synchronous harmonics by order tracking (ROS-free)."""
 from __future__ import annotations
 
 import numpy as np
-from hgb_core.modal import TWO_PI
 from scipy.signal import resample_poly
 
+from hgb_core.modal import TWO_PI
 
 
 def detrend(x: np.ndarray) -> np.ndarray:

@@ -19,8 +19,8 @@ import numpy as np
 from hgb_core import interfaces as itf
 from hgb_core.cli_common import interval_type
 
-from .steps import step_event, windows
 from .identify import IdentificationError
+from .steps import step_event, windows
 
 SPEED_SPLIT_RPM = 100.0
 PRESSURE_SPLIT_PA = 5000.0

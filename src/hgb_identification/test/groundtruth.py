@@ -25,7 +25,7 @@ def true_modes(A):
     return [(abs(l) / (2 * np.pi), -l.real / abs(l), w) for l, w in zip(lam, ('backward', 'forward'))]
 
 
-def record(A, B, fs, seconds, seed, harmonic_rpm=None, harmonic_ratio=3.0, noise_ratio=0.1, impacts=(),
+def record(A, B, fs, seconds, seed, harmonic_rpm=None, harmonic_ratio=3.0, noise_ratio=0.1, impacts=(),  # noqa: PLR0913 - a test case's parameters, each named
            impact_velocity=0.0, ambient=1.0):
     """x, y (m) and the true modes.  Harmonic amplitudes: ratio x the modal response rms at
     1x and a third of that at 2x; noise: noise_ratio x that rms."""

@@ -5,15 +5,14 @@ import json
 
 import numpy as np
 import pytest
+from groundtruth import record, system
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
+from twostep import two_step_bag
 
-from hgb_identification.cli import main
 from hgb_core import interfaces as itf
 from hgb_core.probe_codec import encode_probe, rosbags_types, split_blocks
-
-from groundtruth import record, system
-from twostep import two_step_bag
+from hgb_identification.cli import main
 
 FS = 10000.0
 

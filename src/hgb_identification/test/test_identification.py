@@ -5,10 +5,9 @@ Several seeds; frequency error <= 0.5%, damping-factor error <= 15%, whirl right
 no harmonic reported as a mode."""
 import numpy as np
 import pytest
+from groundtruth import record, system
 
 from hgb_identification.identify import IdentificationError, identify
-
-from groundtruth import record, system
 
 FS = 10000.0
 

@@ -4,8 +4,8 @@ called a limit cycle, down to a damping of 0.005 in 200 records; a whirl of stea
 amplitude with noise and a slow drift is, at its own frequency and whirl; and the
 identification refuses its damped poles, naming the line."""
 import numpy as np
-
 from groundtruth import record, system
+
 from hgb_identification.identify import identify
 from hgb_identification.stationarity import LIMIT_CYCLE_CV, limit_cycle
 

@@ -15,7 +15,7 @@ FS = 2000.0
 RATE = 100.0                      # rpm/s
 
 
-def runup(t_on=11.0, kappa=1.5, f_hz=78.0, seconds=20.0, a_max=25e-6, whirl=+1, sigma_floor=-6.0, seed=0,
+def runup(t_on=11.0, kappa=1.5, f_hz=78.0, seconds=20.0, a_max=25e-6, whirl=+1, sigma_floor=-6.0, seed=0,  # noqa: PLR0913 - a test case's parameters, each named
           unbalance=3e-6, rate=RATE):
     """x, y (m), speed (rpm), angle (rad) of a 10000 rpm + RATE t run-up whose mode's
     real part is ``max(kappa (t - t_on), sigma_floor)`` (1/s): zero at ``t_on``."""

@@ -5,9 +5,9 @@ records and the counts they must."""
 import numpy as np
 import pytest
 
+from hgb_core.probe_codec import ProbeBlock
 from hgb_identification.quality import QualityLimits, check
 from hgb_identification.window import SampleWindow
-from hgb_core.probe_codec import ProbeBlock
 
 FS = 10000.0
 

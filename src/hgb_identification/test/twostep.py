@@ -1,13 +1,12 @@
 """A campaign bag of two operating points, written as the campaign runner and the
 recorder write one (for hgb-identify --step and hgb-campaign export)."""
 import numpy as np
+from groundtruth import record, system
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from hgb_core import interfaces as itf
 from hgb_core.probe_codec import encode_probe, rosbags_types, split_blocks
-
-from groundtruth import record, system
 
 FS = 10000.0
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hgb_core.strategy import AMBIENT_PA, N_ORIFICES, Strategy, StrategyError, check_pressures, resolve
 from hgb_core.errors import InjectionError
+from hgb_core.strategy import AMBIENT_PA, N_ORIFICES, Strategy, StrategyError, check_pressures, resolve
 
 
 class PiezoMap:

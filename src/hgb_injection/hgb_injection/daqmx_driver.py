@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hgb_core.strategy import N_ORIFICES
 from hgb_core.errors import InjectionError
+from hgb_core.strategy import N_ORIFICES
 
 
 class DaqmxDriver:
@@ -21,7 +21,7 @@ class DaqmxDriver:
 
     def __init__(self, channels, min_voltage: float, max_voltage: float, safe_voltage: float, module=None):
         if module is None:
-            import nidaqmx as module                    # the optional extra: pip install nidaqmx
+            import nidaqmx as module  # the optional extra: pip install nidaqmx
         channels = [str(c) for c in channels]
         if len(channels) != N_ORIFICES or not all(channels):
             raise InjectionError(f'daqmx.ao_channels needs {N_ORIFICES} analog outputs (orifices 1..{N_ORIFICES}), '

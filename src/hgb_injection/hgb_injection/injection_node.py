@@ -28,8 +28,8 @@ may do it instead.
 from __future__ import annotations
 
 import numpy as np
-from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from std_msgs.msg import Float64MultiArray, String
 
 from hgb_core import interfaces as itf

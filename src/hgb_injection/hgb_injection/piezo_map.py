@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, split_ros_args, json_text
 from hgb_core import interfaces as itf
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, finite_type, guarded, json_text, split_ros_args
 from hgb_core.provenance import provenance
 from hgb_core.state import InjectionState, StateError, decode
 

@@ -19,8 +19,9 @@ from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
-from hgb_core.schedule import pressures_for
+
 from hgb_core.errors import InjectionError
+from hgb_core.schedule import pressures_for
 
 MODES = ('off', 'schedule', 'guard', 'schedule+guard')
 

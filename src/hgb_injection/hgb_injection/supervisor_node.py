@@ -22,9 +22,9 @@ from std_srvs.srv import Trigger
 
 from hgb_core import interfaces as itf
 from hgb_core.probe_codec import CodecError, decode_probe, table_columns
+from hgb_core.strategy import AMBIENT_PA, StrategyError, resolve
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, qos, run
 
-from hgb_core.strategy import AMBIENT_PA, StrategyError, resolve
 from .supervisor import MODES, GrowthDetector, Supervisor
 
 PARAMS = (

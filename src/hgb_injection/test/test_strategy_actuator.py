@@ -5,9 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from hgb_core.strategy import AMBIENT_PA, ORIFICE_ANGLES_DEG, PAPER_LEVELS, StrategyError, resolve
 from hgb_injection.actuator import Injection, PiezoMap, SimDriver
-from hgb_core.strategy import (AMBIENT_PA, ORIFICE_ANGLES_DEG, PAPER_LEVELS, StrategyError,
-                                    resolve)
 
 SUPPLY = 851325.0
 

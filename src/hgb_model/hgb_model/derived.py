@@ -27,9 +27,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from hgb_core.cli_common import json_text
 from hgb_core.errors import ModelError
 from hgb_core.provenance import path_record
-from hgb_core.cli_common import json_text
 
 DATA = 'src/hgb_model/hgb_model/data'
 BEARING, ROTOR, TABLES = f'{DATA}/rig_bearing.yaml', f'{DATA}/rig_rotor.yaml', f'{DATA}/paper_tables34.csv'
@@ -188,6 +188,7 @@ def _rig_fit(root: Path, workers: int | None) -> None:
     shipped files; "fitted" are the shipped values, std and correlation the fit's,
     refit_value the refit's own optimum."""
     from hgb_core.provenance import path_record
+
     from .studies import DEFAULT_NAMES, calibrate, read_points
     fit = calibrate(read_points(root / TABLES), DEFAULT_NAMES, rotor_file=root / ROTOR, bearing_file=root / BEARING,
                     grid=(48, 16))
@@ -244,7 +245,9 @@ def restarting_cluster(workers: int | None):
     one BLAS thread each as the study engine's own; yields its scheduler's address."""
     import logging
     import os
+
     from distributed import LocalCluster
+
     from .studies import ONE_THREAD
     with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=logging.ERROR, env=dict(ONE_THREAD),

@@ -7,9 +7,17 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from hgb_model.film import OrificeFeed
-from hgb_model.film import (PAPER_LOAD, Bearing, BearingError, BearingModel, Grid, Orifice, Reynolds,
-                               feed_pressures)
+from hgb_model.film import (
+    PAPER_LOAD,
+    Bearing,
+    BearingError,
+    BearingModel,
+    Grid,
+    Orifice,
+    OrificeFeed,
+    Reynolds,
+    feed_pressures,
+)
 
 RIG = Bearing.from_file()
 #: the rig with a feed pipe in each orifice, for the pipe laws (paper, compressible)

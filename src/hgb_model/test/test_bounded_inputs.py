@@ -54,8 +54,9 @@ def test_a_huge_file_and_thousands_of_orifices_or_elements_are_refused(tmp_path,
     big.write_text('orifices:\n' + '  - {angle_deg: 0, axial_position: 0.02, diameter: 0.002}\n' * 30000)
     with pytest.raises(BearingError, match='more than the limit'):
         Bearing.from_file(big)
-    import yaml
     from importlib import resources
+
+    import yaml
     shipped = yaml.safe_load(resources.files('hgb_model').joinpath('data/rig_bearing.yaml').read_text())
     many = tmp_path / 'many.yaml'
     many.write_text(yaml.safe_dump({**shipped, 'orifices': [dict(shipped['orifices'][0]) for _ in range(2000)]}))

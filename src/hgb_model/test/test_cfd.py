@@ -10,10 +10,22 @@ import numpy as np
 import pytest
 
 from hgb_core.paper import TABLE2
-from hgb_model.cfd import cli
-from hgb_model.cfd import T_LIMITS, CaseError, CaseSpec, Counts, read_spec, write_case
-from hgb_model.cfd import cfd_values, mre_values
-from hgb_model.cfd import INSTALL_HINT, available, celik, internal_field, transition_reynolds
+from hgb_model.cfd import (
+    INSTALL_HINT,
+    T_LIMITS,
+    CaseError,
+    CaseSpec,
+    Counts,
+    available,
+    celik,
+    cfd_values,
+    cli,
+    internal_field,
+    mre_values,
+    read_spec,
+    transition_reynolds,
+    write_case,
+)
 from hgb_model.film import Bearing
 
 CONTRACT = {'force_n', 'mass_flow_in', 'mass_flow_out', 'converged', 'iterations', 'mre_force_n', 'mre_mass_flow'}
@@ -25,8 +37,9 @@ def geometry(tmp_path_factory):
     24.38 um gap and a 1.18 mm bore (3.7 mm^3).  On the shipped geometry (23.65 um,
     0.95 mm) these meshes stall at residuals of 1e-5, as the finer ones do on
     both (docs/cfd.md): Table 1's targets are met on some meshes, not all."""
-    import yaml
     from importlib import resources
+
+    import yaml
     data = yaml.safe_load((resources.files('hgb_model') / 'data' / 'rig_bearing.yaml').read_text())
     data['clearance'] = 24.38e-6
     for o in data['orifices']:

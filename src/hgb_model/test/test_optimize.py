@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import yaml
 
-from hgb_model.cli import main
 from hgb_core.schedule import pressures_for
+from hgb_model.cli import main
 from hgb_model.studies import Objective, schedule
 
 ROTOR = 'src/hgb_model/hgb_model/data/rig_rotor.yaml'

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from test_feed_dynamics import _transient_vs_impedance
 
 from hgb_model.film import Bearing, BearingError, BearingModel, feed_pressures
-from test_feed_dynamics import _transient_vs_impedance
 
 RIG = Bearing.from_file()
 GRID = (24, 8)

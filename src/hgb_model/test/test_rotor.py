@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from hgb_model.rotor import BearingSupport, Disc, Element, Rotor, RotorError, constant_bearing
-from hgb_model.rotor import RotorModel, eigen
+from hgb_model.rotor import BearingSupport, Disc, Element, Rotor, RotorError, RotorModel, constant_bearing, eigen
 
 STEEL = dict(E=211e9, G=81.2e9, rho=7810.0)
 PIN = 1e15          # translational penalty stiffness of a pin support (N/m)

@@ -5,8 +5,20 @@ film's full solution."""
 import numpy as np
 import pytest
 
-from hgb_model.rotor import (THRESHOLD_BELOW_HZ, THRESHOLD_MODES, BearingSupport, Disc, Element, Mode, Rotor,
-                             RotorModel, eigen, examined_modes, rig_system, threshold_fast)
+from hgb_model.rotor import (
+    THRESHOLD_BELOW_HZ,
+    THRESHOLD_MODES,
+    BearingSupport,
+    Disc,
+    Element,
+    Mode,
+    Rotor,
+    RotorModel,
+    eigen,
+    examined_modes,
+    rig_system,
+    threshold_fast,
+)
 
 STEEL = dict(E=211e9, G=81.2e9, rho=7810.0)
 

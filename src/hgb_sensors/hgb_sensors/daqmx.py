@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hgb_core.interfaces import N_ORIFICES
 from hgb_core.backend import BackendBase
 from hgb_core.errors import SensorError
+from hgb_core.interfaces import N_ORIFICES
 from hgb_core.modal import TWO_PI
 
 #: The counter register's wrap (32-bit counters of NI's devices).
@@ -178,7 +178,7 @@ class DaqAcquisition:
 
     def __init__(self, config: DaqConfig, module=None):
         if module is None:
-            import nidaqmx as module                    # the optional extra: pip install nidaqmx
+            import nidaqmx as module  # the optional extra: pip install nidaqmx
         self.nd = module
         self.c = config
         self.status = DaqStatus()

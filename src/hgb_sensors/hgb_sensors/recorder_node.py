@@ -32,12 +32,20 @@ from sensor_msgs.msg import PointCloud2
 
 from hgb_core import interfaces as itf
 from hgb_core.bags import BagFiles
-from hgb_core.cli_common import (ROS_ARGS_HELP, Parser, UsageError, end_progress, finite_type, guarded, progress_line,
-                                 split_ros_args)
-from hgb_core.provenance import provenance
+from hgb_core.cli_common import (
+    ROS_ARGS_HELP,
+    Parser,
+    UsageError,
+    end_progress,
+    finite_type,
+    guarded,
+    json_text,
+    progress_line,
+    split_ros_args,
+)
 from hgb_core.probe_codec import CodecError, Continuity, decode_probe
+from hgb_core.provenance import provenance
 from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, own_context, qos, run
-from hgb_core.cli_common import json_text
 
 #: Probe blocks the recorder's subscription may queue (20 s at 10 kHz, 200/block).
 PROBE_QUEUE = 1000

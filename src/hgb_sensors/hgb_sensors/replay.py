@@ -15,8 +15,8 @@ import numpy as np
 from hgb_core import interfaces as itf
 from hgb_core.backend import BackendBase
 from hgb_core.bags import BagReader
-from hgb_core.probe_codec import CodecError, decode_probe
 from hgb_core.errors import SensorError
+from hgb_core.probe_codec import CodecError, decode_probe
 
 
 class ReplaySource(BackendBase):

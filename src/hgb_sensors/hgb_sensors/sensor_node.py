@@ -28,19 +28,18 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from geometry_msgs.msg import PointStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray, Header, String
 
 from hgb_core import interfaces as itf
-from hgb_ros.common import rclpy_types
-from hgb_core.probe_codec import ProbeBlock, encode_probe
-from hgb_ros.common import ERROR, OK, WARN, Param, RateMeter, Status, declare, qos, run
-from hgb_core.setpoints import PressureError, check_pressures
 from hgb_core.backend import ALIASES, backend_names, load_backend
+from hgb_core.probe_codec import ProbeBlock, encode_probe
+from hgb_core.setpoints import PressureError, check_pressures
 from hgb_core.state import encode
+from hgb_ros.common import ERROR, OK, WARN, Param, RateMeter, Status, declare, qos, rclpy_types, run
 
 from .decimate import Decimator
 from .simulator import PressureLag, pace

@@ -6,8 +6,8 @@ and in the driver, with the safe voltage written on close.  The real module's
 import path without NI's driver fails cleanly, in one line."""
 import numpy as np
 import pytest
-
 from fake_nidaqmx import FakeDevice
+
 from hgb_injection.daqmx_driver import DaqmxDriver
 from hgb_sensors.daqmx import COUNTER_WRAP, DaqAcquisition, DaqConfig, DaqConfigError, EncoderUnwrap
 
@@ -127,7 +127,8 @@ def test_actuator_outputs_are_clamped_twice_and_safe_on_close():
 
 def test_real_nidaqmx_without_the_driver_fails_cleanly():
     """The real module (installed from PyPI) on a machine without NI-DAQmx: one clear error."""
-    import nidaqmx                                  # pinned in requirements.txt (and in test-py312)
+    import nidaqmx  # pinned in requirements.txt (and in test-py312)
+
     from hgb_sensors.daqmx import DaqmxSource
     p = {'daqmx.device': 'Dev1', 'sample_rate': FS, 'block_size': N, 'daqmx.probe_channels': ['Dev1/ai0', 'Dev1/ai1'],
          'daqmx.probe_sensitivity': [7874.0, 7874.0], 'daqmx.probe_offset': [-10.0, -10.0],
@@ -151,10 +152,11 @@ def test_rig_yaml_opens_every_channel_on_the_reference_device():
     from dataclasses import replace
 
     import yaml
+    from paths import ROOT
+
+    from hgb_injection.injection_node import PARAMS as INJ_PARAMS
     from hgb_sensors.daqmx import DaqmxSource
     from hgb_sensors.sensor_node import PARAMS
-    from hgb_injection.injection_node import PARAMS as INJ_PARAMS
-    from paths import ROOT
     nce = configparser.ConfigParser()
     nce.read(ROOT / 'src' / 'hgb_bringup' / 'config' / 'rig_daq.nce')
     (section,) = [s for s in nce.sections() if s.startswith('DAQmxDevice ')]

@@ -8,8 +8,8 @@ import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
 from hgb_core import interfaces as itf
-from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
 from hgb_core.bags import BagFiles
+from hgb_core.probe_codec import ProbeBlock, encode_probe, rosbags_types
 from hgb_sensors.replay import ReplaySource
 
 FS, BLOCK = 10000.0, 200

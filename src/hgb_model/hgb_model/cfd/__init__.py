@@ -19,12 +19,13 @@ beside it, :mod:`.turbulence` sets up laminar or RANS flow, :mod:`.gci` the mesh
 study's grid convergence index, :mod:`.cli` is ``hgb-cfd``.
 """
 from .case import DEFAULT_CELLS, T_LIMITS, CaseSpec, from_bearing_file, read_spec, write_case
-from .mesh import CaseError, Counts
-from .run import INSTALL_HINT, RunError, RunResult, available, internal_field, read_run, run_case
-from .results import cfd_values, fitted_discharge_coefficient, force_report, mre_values
 from .gci import celik, mesh_study
-from .turbulence import DEFAULT as DEFAULT_TURBULENCE, MODELS as TURBULENCE_MODELS, gap_eddy_viscosity, \
-    transition_reynolds
+from .mesh import CaseError, Counts
+from .results import cfd_values, fitted_discharge_coefficient, force_report, mre_values
+from .run import INSTALL_HINT, RunError, RunResult, available, internal_field, read_run, run_case
+from .turbulence import DEFAULT as DEFAULT_TURBULENCE
+from .turbulence import MODELS as TURBULENCE_MODELS
+from .turbulence import gap_eddy_viscosity, transition_reynolds
 
 __all__ = ['DEFAULT_CELLS', 'T_LIMITS', 'CaseSpec', 'from_bearing_file', 'read_spec', 'write_case', 'CaseError',
            'Counts', 'INSTALL_HINT', 'RunError', 'RunResult', 'available', 'internal_field', 'read_run', 'run_case',

@@ -19,14 +19,15 @@ and residual targets.
 from __future__ import annotations
 
 import json
-import shutil
 import math
+import shutil
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from hgb_model.film import Bearing, BearingError
+
 from . import turbulence as tm
 from .foam import Raw, dictionary
 from .mesh import CaseError, Counts, block_mesh_dict

@@ -27,17 +27,14 @@ from pathlib import Path
 import numpy as np
 
 from hgb_core.cli_common import Parser, finite_type, guarded, json_text
-
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 from hgb_core.provenance import path_record, provenance
-from hgb_model.film import numbers
-from hgb_model.film import Bearing
+from hgb_model.film import Bearing, numbers
+
 from . import turbulence as tm
 from .case import DEFAULT_CELLS, SEED_TABLE1, CaseSpec, Counts, write_case
 from .results import force_report, solve_cases
 from .run import RunError, run_case
-
-
 
 #: The inlet pressures a case accepts (Pa absolute): above the outlet, at most 20 bar
 #: (the rig's supply is 8.5 bar).

@@ -11,8 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .foam import dictionary
 from hgb_core.errors import ModelError
+
+from .foam import dictionary
 
 
 class CaseError(ModelError):

@@ -25,6 +25,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from hgb_model.film import Bearing, BearingModel
+
 from .case import CaseError, CaseSpec, read_spec
 from .run import function_object_rows, read_run
 
@@ -131,6 +132,7 @@ def solve_cases(cases, processes: int, max_iterations: int, bearing: Bearing, la
     import sys
     import time
     from concurrent.futures import ThreadPoolExecutor
+
     from .run import run_case
     t0 = time.perf_counter()
 
@@ -151,7 +153,7 @@ def film_profile(case: str | Path) -> dict:
     distance from the orifice's axis (m), and the depression past the curtain: the
     lowest pressure within 2 radii of the axis against the highest beyond it, out to
     4 radii (the paper's Fig. 13: the jet's acceleration, then its recovery)."""
-    from .run import _latest_time, foam_env, internal_field, _tool
+    from .run import _latest_time, _tool, foam_env, internal_field
     case = Path(case)
     spec = read_spec(case)
     latest = _latest_time(case)

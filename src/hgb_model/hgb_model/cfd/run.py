@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from hgb_core.errors import ModelError
+
 from . import turbulence as tm
 from .case import T_LIMITS, CaseError, control_dict, decompose_dict, read_spec
-from hgb_core.errors import ModelError
 
 #: Where the Debian package puts OpenFOAM's etc/ (WM_PROJECT_DIR).
 PROJECT_DIRS = ('/usr/share/openfoam', '/usr/lib/openfoam/openfoam1912', '/usr/lib/openfoam')
@@ -129,7 +130,7 @@ def internal_field(path: Path) -> np.ndarray:
     raise RunError(f'{path}: no internalField')
 
 
-def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, progress=None) -> RunResult:
+def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, progress=None) -> RunResult:  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
     """Mesh and solve the case in ``case``; ``progress(iteration, residuals)`` is
     called every iteration.  Writes ``run.json``."""
     case = Path(case)

@@ -1,18 +1,18 @@
 """The film commands of hgb-model: bearing, bearing-plot, table2."""
 from __future__ import annotations
 
-from typing import Any, Sequence
 import argparse
-
 import time
+from typing import Any, Sequence
 
 import numpy as np
-from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line, json_text
+
+from hgb_core.cli_common import UsageError, end_progress, finite_type, json_text, progress_line
 from hgb_core.paper import PAPER_LEVELS, TABLE2
 
 from .args import MAX_RPM, add_bearing_args, inputs, model_from_args, numbers, speed_range
 from .bearing import BearingModel
-from .geometry import Vector, PAPER_LOAD, Bearing, feed_pressures
+from .geometry import PAPER_LOAD, Bearing, Vector, feed_pressures
 
 
 def add_commands(sub: Any) -> None:

@@ -5,8 +5,9 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from hgb_core.cli_common import UsageError, end_progress, finite_type, progress_line, json_text
-from hgb_model.film import MAX_RPM, add_bearing_args, inputs, feed_pressures, model_from_args, numbers, speed_range
+
+from hgb_core.cli_common import UsageError, end_progress, finite_type, json_text, progress_line
+from hgb_model.film import MAX_RPM, add_bearing_args, feed_pressures, inputs, model_from_args, numbers, speed_range
 
 from . import analysis as an
 from . import cli_analysis

@@ -7,6 +7,7 @@ import argparse
 import time
 
 import numpy as np
+
 from hgb_core.cli_common import UsageError, json_text
 from hgb_core.criticals import judge
 from hgb_model.film import feed_pressures, inputs, model_from_args, numbers, speed_range

@@ -200,7 +200,7 @@ class Rotor:
 
     # --- file ------------------------------------------------------------------------------
     @classmethod
-    def from_dict(cls, d: dict, source: str = '', gas_bearing=None) -> 'Rotor':
+    def from_dict(cls, d: dict, source: str = '', gas_bearing=None) -> 'Rotor':  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
         """From the rotor-file mapping (contract in docs/rotor.md).  ``gas_bearing``:
         a callable (speed_rpm, whirl_hz) -> (K, D) for bearings of ``type: gas``; its
         ``approx`` method, if it has one, is the cheap first stage of the eigenvalue

@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hgb_model.plots import _out  # noqa: E402
+
 from .analysis import lateral_shape, log_decrement, peak_instant  # noqa: E402
 
 

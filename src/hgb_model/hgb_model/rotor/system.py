@@ -66,7 +66,7 @@ class GasBearing:
         return self._reduced[key].coefficients(f)
 
 
-def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, pressures=None,
+def rig_system(rotor_file=None, bearing_file=None, strategy: str | None = None, pressures=None,  # noqa: PLR0913 - keyword options of a public entry point, each documented
                grid=None, injection_model: str | None = None, load=None,
                bearing_model: BearingModel | None = None, reduction: int | None = None,
                coefficients: str = 'whirl', rotor_data: dict | None = None) -> tuple[RotorModel, GasBearing | None]:

@@ -17,21 +17,45 @@ modes, optimal injection pressures and their schedule, the paper's report.
 May import: hgb_core, ``hgb_model.film``, ``hgb_model.rotor`` and the helpers
 ``hgb_model.files``, ``hgb_model.plots``.
 """
-from .calibration import (DEFAULT_NAMES, PARAMETERS, PHYSICAL, base_inputs, build, calibrate, format_fit,
-                          bearing_data_with, predict, read_points, rotor_data_with, write_calibrated)
+from .calibration import (
+                          DEFAULT_NAMES,
+                          PARAMETERS,
+                          PHYSICAL,
+                          base_inputs,
+                          bearing_data_with,
+                          build,
+                          calibrate,
+                          format_fit,
+                          predict,
+                          read_points,
+                          rotor_data_with,
+                          write_calibrated,
+)
 from .consistency import SCALE, Sigma, chi_square, consistent, frequency_scatter, limit
 from .design import apply
-from .jacobian import BroydenJacobian
-from .optimize import Objective, Optimum, optimize, schedule
-from .report import conclusions, posterior_section, read_posterior, write_report
-from .margin import default_thresholds, posterior_factor, posterior_ratios
-from .posterior import PRIORS, SIGMA_ZETA, Likelihood, Posterior, Prior
-from .posterior_run import PosteriorError, implausible, predictive_check, read_study_dir, run_posterior, sample as sample_posterior, surrogate_of
-from .surrogate import STABLE_MARGIN, Surrogate, train as train_surrogate
-from .study import Study, StudyError, design_points, evaluate, load_study, observable_columns, row_files
 from .engine import IDENTITY, ONE_THREAD, read_results, results_identity, run_study
-from .verdicts import MEASUREMENTS, Measurement, measurement_effect, probability, small_sample_warning, summarize, tail_warning, wilson
-from .uncertainty import run_uncertainty, samples as parameter_samples, threshold_factor, write_ratios
+from .jacobian import BroydenJacobian
+from .margin import default_thresholds, posterior_factor, posterior_ratios
+from .optimize import Objective, Optimum, optimize, schedule
+from .posterior import PRIORS, SIGMA_ZETA, Likelihood, Posterior, Prior
+from .posterior_run import PosteriorError, implausible, predictive_check, read_study_dir, run_posterior, surrogate_of
+from .posterior_run import sample as sample_posterior
+from .report import conclusions, posterior_section, read_posterior, write_report
+from .study import Study, StudyError, design_points, evaluate, load_study, observable_columns, row_files
+from .surrogate import STABLE_MARGIN, Surrogate
+from .surrogate import train as train_surrogate
+from .uncertainty import run_uncertainty, threshold_factor, write_ratios
+from .uncertainty import samples as parameter_samples
+from .verdicts import (
+                          MEASUREMENTS,
+                          Measurement,
+                          measurement_effect,
+                          probability,
+                          small_sample_warning,
+                          summarize,
+                          tail_warning,
+                          wilson,
+)
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
            'predict', 'read_points', 'write_calibrated', 'Objective', 'Optimum', 'optimize', 'schedule',

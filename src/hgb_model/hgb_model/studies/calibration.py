@@ -113,7 +113,7 @@ def base_inputs(rotor_file, bearing_file):
     return bearing, data, source
 
 
-def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, injection_model: str, feed_spec,
+def build(values: dict, bearing: Bearing, rotor_data: dict, source: str, grid, injection_model: str, feed_spec,  # noqa: PLR0913 - keyword options of a public entry point, each documented
           f_max: float = 600.0, n_freq: int = 3, reduction: int | None = 12, coefficients: str = 'whirl',
           bearing_model: BearingModel | None = None):
     """The rotor-bearing model with parameter values applied; returns (RotorModel, BearingModel)."""
@@ -180,7 +180,7 @@ def initial_values(names, bearing: Bearing, rotor_data: dict) -> dict:
     return v
 
 
-def predict(points, values, bearing, rotor_data, source, grid, injection_model, pattern, count=3,
+def predict(points, values, bearing, rotor_data, source, grid, injection_model, pattern, count=3,  # noqa: PLR0913 - keyword options of a public entry point, each documented
             measured_mode: str = DEFAULT_MEASURED_MODE):
     """The model mode each measured frequency stands for (``measured_mode``, the rule of
     hgb_core.modal.measured_mode: nearest, forward or backward): list of (frequency_hz,
@@ -213,7 +213,7 @@ class _Screened(Exception):
     """A refit given up (``calibrate``'s give_up)."""
 
 
-def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model=None,
+def calibrate(points, names, rotor_file=None, bearing_file=None, grid=(48, 16), injection_model=None,  # noqa: PLR0913 - keyword options of a public entry point, each documented
               pattern='vertical', damping_weight=1.0, progress=None, max_nfev: int = 60,
               bearing: Bearing | None = None, rotor_data: dict | None = None,
               measured_mode: str = DEFAULT_MEASURED_MODE, sigma=None, xtol: float = 1e-6,

@@ -6,9 +6,18 @@ import time
 from pathlib import Path
 
 import yaml
-from hgb_core.cli_common import UsageError, add_measured_mode, end_progress, finite_type, progress_line, writable_dir, json_text
+
+from hgb_core.cli_common import (
+    UsageError,
+    add_measured_mode,
+    end_progress,
+    finite_type,
+    json_text,
+    progress_line,
+    writable_dir,
+)
 from hgb_core.provenance import path_record, provenance
-from hgb_model.film import MAX_RPM, add_bearing_args, inputs, bearing_from_args, parse_grid, speed_range
+from hgb_model.film import MAX_RPM, add_bearing_args, bearing_from_args, inputs, parse_grid, speed_range
 from hgb_model.rotor import THRESHOLD_MODES, THRESHOLD_SPEEDS
 
 from . import calibration as cal

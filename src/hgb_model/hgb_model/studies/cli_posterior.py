@@ -2,8 +2,7 @@
 (:mod:`.posterior_run`; docs/fidelity.md)."""
 from __future__ import annotations
 
-
-from hgb_core.cli_common import UsageError, end_progress, progress_line, writable_dir, json_text
+from hgb_core.cli_common import UsageError, end_progress, json_text, progress_line, writable_dir
 
 from .posterior_run import BURN, CHECK, REFINE, STEPS
 

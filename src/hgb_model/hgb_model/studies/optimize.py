@@ -18,10 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-
+from hgb_core.errors import ModelError
 from hgb_model.film import DEFAULT_GRID, BearingModel, feed_pressures
 from hgb_model.rotor import THRESHOLD_MODES, rig_system, threshold_fast
-from hgb_core.errors import ModelError
 
 PAPER = ('a', 'b', 'c', 'd', 'e')
 

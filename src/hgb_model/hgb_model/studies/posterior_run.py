@@ -133,7 +133,7 @@ def _ess_of(values: np.ndarray) -> float:
         return float(az.ess(np.swapaxes(values, 0, 1), method='bulk'))
 
 
-def run_posterior(folder, out, workers: int | None = None, scheduler: str | None = None, seed: int = 1,
+def run_posterior(folder, out, workers: int | None = None, scheduler: str | None = None, seed: int = 1,  # noqa: PLR0913 - keyword options of a public entry point, each documented
                   burn: int = BURN, steps: int = STEPS, check: int = CHECK, progress=None, points=None,
                   surrogate=None, restarts: int = 1, refine: int = REFINE) -> dict:
     """The posterior of a study's folder into ``out``: draws.parquet, added.parquet (the
@@ -281,7 +281,7 @@ def full_rows(spec: dict, inputs: list[str], X: np.ndarray, workers, scheduler) 
         return read_results(Path(tmp) / 'results.parquet')
 
 
-def refined(sur, rows, spec, points, rng, n, burn, workers, scheduler, top, seed, restarts, say):
+def refined(sur, rows, spec, points, rng, n, burn, workers, scheduler, top, seed, restarts, say):  # noqa: PLR0913 - keyword options of a public entry point, each documented
     """The sequential design: a first posterior on ``sur`` (:data:`FIRST_PASS` steps twice), the full
     model at ``n`` of its draws, and a surrogate retrained on the study's and those points
     inside the region the draws span (their 0.5-99.5 % box in the unit cube, widened by a
@@ -322,7 +322,7 @@ def _edges(U: np.ndarray, inputs) -> dict:
             for j, n in enumerate(inputs)}
 
 
-def _full_check(spec, X, sur, rng, n, workers, scheduler, obs, thr, say) -> dict:
+def _full_check(spec, X, sur, rng, n, workers, scheduler, obs, thr, say) -> dict:  # noqa: PLR0913 - keyword options of a public entry point, each documented
     """The full model at n posterior draws against the surrogate: each observable's and
     threshold's error there, and the share within twice its held-out RMSE and within twice
     the GP's own standard deviation there."""

@@ -179,7 +179,7 @@ def _rel(model, ref):
     return (model - ref) / ref if ref else float('nan')
 
 
-def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_from: dict) -> list[str]:
+def _tables(out: Path, points, results, configs, fit, seconds, pattern, made_from: dict) -> list[str]:  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
     files = []
     path = out / 'table3_4.csv'
     with open(path, 'w', newline='') as f:

@@ -116,7 +116,7 @@ def _check_name(name: str, bearing_data: dict) -> None:
     raise StudyError(f'unknown parameter {name} (a bearing-file key, orifices.KEY, orifices.N.KEY, rotor.KEY)')
 
 
-def load_study(path) -> Study:
+def load_study(path) -> Study:  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
     """A study file, checked whole: unknown keys, empty ranges, n < 1, and every
     value against the bearing and rotor files' own checks (StudyError, one line)."""
     data = load_yaml(path, StudyError)

@@ -140,7 +140,7 @@ def target(rows: list[dict], name: str, top_rpm: float) -> np.ndarray:
     return v
 
 
-def train(rows: list[dict], inputs: list[str], outputs: list[str], log_inputs, top_rpm: float,
+def train(rows: list[dict], inputs: list[str], outputs: list[str], log_inputs, top_rpm: float,  # noqa: PLR0913 - keyword options of a public entry point, each documented
           seed: int = 0, progress=None, restarts: int = 1, excluded=None) -> Surrogate:
     """A surrogate of ``outputs`` trained on the study's ok rows but the ``excluded``
     ones (a predicate of a row); each output's error measured on a held-out fifth first

@@ -123,7 +123,7 @@ def summarise(rows: list[dict], fit: dict, strategies=STRATEGIES) -> dict:
     return out
 
 
-def run_uncertainty(n: int, seed: int, calibration, out, workers=None, scheduler=None, grid=(48, 16),
+def run_uncertainty(n: int, seed: int, calibration, out, workers=None, scheduler=None, grid=(48, 16),  # noqa: PLR0913 - keyword options of a public entry point, each documented
                     speeds=THRESHOLD_RANGE_RPM, progress=None) -> dict:
     if not 1 <= n <= MAX_SAMPLES:
         raise StudyError(f'--samples must be 1..{MAX_SAMPLES}')

@@ -13,13 +13,13 @@ the rotor-bearing model itself (ROS-free).
 
 May import: hgb_core, ``hgb_model.film``, ``hgb_model.rotor``, ``hgb_model.files``.
 """
+from .backend import TwinSource
 from .contact import integrate
-from .point import ModalPoint
 from .model import GMM, SYSTEMS_KEPT, TwinConfig, TwinModel, TwinRig, first_order_response
-from .store import PointStore, default_folder
+from .point import ModalPoint
 from .ramp import interpolate, threshold_along, windows
 from .session import SPEED_STEP, PointWorker, TwinSession
-from .backend import TwinSource
+from .store import PointStore, default_folder
 
 __all__ = ['integrate', 'GMM', 'SYSTEMS_KEPT', 'ModalPoint', 'TwinConfig', 'TwinModel', 'TwinRig', 'first_order_response',
            'PointStore', 'default_folder', 'interpolate', 'threshold_along', 'windows', 'SPEED_STEP', 'PointWorker',

@@ -4,6 +4,7 @@ the node wires it to its topics and /diagnostics)."""
 from __future__ import annotations
 
 import numpy as np
+
 from hgb_core.backend import BackendBase
 from hgb_core.errors import ModelError
 from hgb_core.state import SensorReadiness

@@ -23,14 +23,24 @@ import time
 from pathlib import Path
 
 import numpy as np
-from hgb_core.cli_common import (Parser, UsageError, end_progress, finite_type, guarded, mass_at_angle_type,
-                                 progress_line, writable_dir, writable_file)
+
+from hgb_core.cli_common import (
+    Parser,
+    UsageError,
+    end_progress,
+    finite_type,
+    guarded,
+    json_text,
+    mass_at_angle_type,
+    progress_line,
+    writable_dir,
+    writable_file,
+)
 from hgb_core.errors import ModelError
 from hgb_core.provenance import provenance
 from hgb_model.files import file_record
-
 from hgb_model.film import BearingError, feed_pressures
-from hgb_core.cli_common import json_text
+
 from .model import TwinConfig, TwinModel
 from .ramp import threshold_along
 from .session import IMPULSE_NS, SPEED_STEP, TwinSession

@@ -37,7 +37,7 @@ def _kernel():
     return _KERNEL
 
 
-def integrate(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps):
+def integrate(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps):  # noqa: PLR0913 - a numba kernel takes its scalars one by one
     """Integrate n samples in contact.
 
     eta0 (r,) complex: the modal states at the block's start; amb (n, r) complex: the
@@ -51,7 +51,7 @@ def integrate(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, 
     return _kernel()(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps)
 
 
-def _integrate_loops(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps):
+def _integrate_loops(eta0, amb, a_s, hold_s, lam, phb, gb, e0, u_bear, clearance, k_c, c_c, mu, substeps):  # noqa: PLR0913 - a numba kernel takes its scalars one by one
     """:func:`integrate` in plain loops (what numba compiles)."""
     n, r = amb.shape
     etas = np.empty((n, r), np.complex128)

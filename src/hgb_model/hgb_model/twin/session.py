@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgb_core.modal import TWO_PI
+
 from .model import ModalPoint, TwinConfig, TwinModel, TwinRig
 from .ramp import interpolate
 
@@ -27,7 +28,7 @@ class TwinSession:
     then the nearest point available is used, or the current one.
     """
 
-    def __init__(self, model: TwinModel, config: TwinConfig, speed_rpm: float, pressures=None,
+    def __init__(self, model: TwinModel, config: TwinConfig, speed_rpm: float, pressures=None,  # noqa: PLR0913 - keyword options of a public entry point, each documented
                  ramp_rpm_per_s: float = 0.0, target_rpm: float | None = None, impact_period: float = 0.0,
                  impulse_ns: float = IMPULSE_NS, speed_step: float = SPEED_STEP, points=None):
         self.model, self.config = model, config
