@@ -46,7 +46,7 @@ from .simulator import PressureLag, pace
 
 AMBIENT = 101325.0
 #: Blocks served per probe tick at most while catching up after a stall (0.5 s at 10 kHz,
-#: 200/block), so that the node's other timers run in between.
+#: 200/block; times a replay's rate), so that the node's other timers run in between.
 CATCH_UP_BLOCKS = 25
 PARAMS = (
     Param('backend', 'table', 'signal source: "table" (simulated rig from the measured table; "sim" is its old '
@@ -236,7 +236,8 @@ class SensorNode(Node):
                 self.publish_block(block)
             return
         due = (self.get_clock().now().nanoseconds - self.t0) * self.fs * self.rate / 1e9 - src.served
-        skipped, due = pace(due, bs, self.p['sim.buffer_s'] * self.fs * self.rate, CATCH_UP_BLOCKS)
+        skipped, due = pace(due, bs, self.p['sim.buffer_s'] * self.fs * self.rate,
+                            int(CATCH_UP_BLOCKS * max(self.rate, 1.0)))     # a replay at 100x: 100 blocks a tick
         if skipped:
             src.skip(skipped)
             self.skipped += skipped
