@@ -30,7 +30,7 @@ from hgb_model.film import BearingModel  # noqa: E402
 from hgb_model.rotor import (  # noqa: E402
     BearingSupport,
     Rotor,
-    RotorModel,  # noqa: E402
+    RotorModel,
     constant_bearing,
 )
 

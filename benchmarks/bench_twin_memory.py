@@ -13,16 +13,20 @@ import argparse
 import json
 import subprocess
 import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
 
 CHILD = '''
-import json, sys
+import json, os, sys
 import numpy as np
+from procstat import rss_mb
 from hgb_model import film_work
 from hgb_model.twin import TwinModel
 if sys.argv[2] == 'kept':
     film_work.release_film_work = lambda bm: 0
 def rss():
-    return int(open('/proc/self/statm').read().split()[1]) * 4096 / 1e6
+    return rss_mb(os.getpid())
 m = TwinModel()
 rng = np.random.default_rng(0)
 out = [(0, rss())]
@@ -37,7 +41,7 @@ print(json.dumps(out))
 
 def run(points: int, variant: str) -> dict:
     r = subprocess.run([sys.executable, '-c', CHILD, str(points), variant], stdout=subprocess.PIPE, text=True,
-                       check=True)
+                       check=True, cwd=HERE)                    # -c: procstat from the working folder
     rows = json.loads(r.stdout.strip().splitlines()[-1])
     late = [(n, mb) for n, mb in rows if n >= 40]
     slope = (late[-1][1] - late[0][1]) / (late[-1][0] - late[0][0]) if len(late) > 1 else float('nan')

@@ -6,8 +6,8 @@ refinement at a nearby s starts from it) and its first-order matrices about the 
 equilibrium (``_first_order_of``); a :class:`~hgb_model.film.BearingModel` keeps up to
 32 problems.  At 72x24 that LU is about 4.6 MB of SuperLU's own memory (which
 tracemalloc does not see), so a twin that visited new feed pressures grew about 5 MB a
-point, through the heap's fragmentation past the 32 problems too (80 points: 87 -> 449 MB;
-released after each point: 87 -> 138 MB).  Released, the next call about the same
+point, through the heap's fragmentation past the 32 problems too (80 points: 83 -> 436 MiB;
+released after each point: 83 -> 132 MiB, benchmarks/bench_twin_memory.py).  Released, the next call about the same
 problem factorises again; its result is the direct solve's to round-off either way
 (:meth:`FilmDynamics._solve_near`), and a point computed twice is computed the same way.
 

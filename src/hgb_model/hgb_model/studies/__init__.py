@@ -18,18 +18,18 @@ May import: hgb_core, ``hgb_model.film``, ``hgb_model.rotor`` and the helpers
 ``hgb_model.files``, ``hgb_model.plots``.
 """
 from .calibration import (
-                          DEFAULT_NAMES,
-                          PARAMETERS,
-                          PHYSICAL,
-                          base_inputs,
-                          bearing_data_with,
-                          build,
-                          calibrate,
-                          format_fit,
-                          predict,
-                          read_points,
-                          rotor_data_with,
-                          write_calibrated,
+    DEFAULT_NAMES,
+    PARAMETERS,
+    PHYSICAL,
+    base_inputs,
+    bearing_data_with,
+    build,
+    calibrate,
+    format_fit,
+    predict,
+    read_points,
+    rotor_data_with,
+    write_calibrated,
 )
 from .consistency import SCALE, Sigma, chi_square, consistent, frequency_scatter, limit
 from .design import apply
@@ -47,14 +47,14 @@ from .surrogate import train as train_surrogate
 from .uncertainty import run_uncertainty, threshold_factor, write_ratios
 from .uncertainty import samples as parameter_samples
 from .verdicts import (
-                          MEASUREMENTS,
-                          Measurement,
-                          measurement_effect,
-                          probability,
-                          small_sample_warning,
-                          summarize,
-                          tail_warning,
-                          wilson,
+    MEASUREMENTS,
+    Measurement,
+    measurement_effect,
+    probability,
+    small_sample_warning,
+    summarize,
+    tail_warning,
+    wilson,
 )
 
 __all__ = ['DEFAULT_NAMES', 'PARAMETERS', 'PHYSICAL', 'base_inputs', 'build', 'calibrate', 'format_fit',
