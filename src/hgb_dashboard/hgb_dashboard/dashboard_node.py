@@ -82,7 +82,8 @@ class DashboardNode(Node):
         sub(PointCloud2, itf.IDENTIFIED_MODES.name, lambda m: self.on_table('identified', m),
             qos(itf.IDENTIFIED_MODES, True))
         sub(DiagnosticArray, itf.DIAGNOSTICS.name, self.on_diagnostics, qos(itf.DIAGNOSTICS, True))
-        sub(String, itf.INJECTION_COMMAND.name, lambda m: self._feed(self.state.set_command, m.data),
+        sub(String, itf.INJECTION_COMMAND.name,     # two arguments: rclpy passes the message's info
+            lambda m, info: self._feed(self.state.set_command, m.data, sent_s=info['source_timestamp'] * 1e-9),
             qos(itf.INJECTION_COMMAND, True))
         sub(String, itf.INJECTION_STATE.name, self.on_injection_state, qos(itf.INJECTION_STATE, True))
         sub(String, itf.CAMPAIGN_STEP.name, lambda m: self._feed(self.state.set_campaign, m.data),

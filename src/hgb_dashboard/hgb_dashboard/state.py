@@ -35,6 +35,8 @@ SPECTRUM_RESOLUTION_HZ = 2.0
 #: revolutions of the live 1X/2X window (hgb-runup's default), and the orders shown
 ORDER_REVOLUTIONS = 16
 ORDERS = (1, 2)
+#: the injection state's command time is rounded to the millisecond (s)
+ANSWER_ROUNDING_S = 1e-3
 
 
 class Ring:
@@ -158,6 +160,7 @@ class DashboardState:
         self.health: dict[str, Health] = {}
         self.injection = {'strategy': None, 'held_by': None, 'lifecycle': None, 'safe': None, 'last_command': None,
                           'last_result': None}
+        self.answered_s = 0.0           # the newest command time the injection's state answered (s, epoch)
         self.campaign: dict | None = None
         self.last_stamp: float | None = None
 
@@ -221,10 +224,16 @@ class DashboardState:
             result = st.last_result + (f' ({st.last_reason})' if st.last_reason else '')
             self.injection.update(strategy=st.strategy, held_by=st.held_by or '-', lifecycle=st.lifecycle,
                                   safe=st.safe, last_command=st.last_command or None, last_result=result or None)
+            self.answered_s = max(self.answered_s, float(st.last_command_time))
 
-    def set_command(self, spec: str, now: float) -> None:
-        """A command seen on the injection topic (its result comes with the injection's status)."""
+    def set_command(self, spec: str, now: float, sent_s: float | None = None) -> None:
+        """A command seen on the injection topic, ``sent`` until the injection's state answers
+        it.  ``sent_s``: its source time (s, epoch, the publisher's clock); one the state has
+        answered already (its ``last_command_time`` not older: the two topics' messages come
+        in either order) leaves the answer shown; with no ``sent_s``, not answered yet."""
         with self.lock:
+            if sent_s is not None and self.answered_s + ANSWER_ROUNDING_S >= sent_s:
+                return
             self.injection.update(last_command=str(spec)[:200], last_result='sent')
 
     def set_campaign(self, text: str, now: float) -> None:

@@ -75,6 +75,24 @@ def test_snapshot_contract_levels_and_stale_nodes():
     assert st.margin() == pytest.approx(0.04 - 0.02)
 
 
+def test_a_command_seen_after_its_answer_leaves_the_answer_shown():
+    """The command and the injection's state are two topics: the command (from its
+    publisher) can reach the page after the state that answers it (through injection_node).
+    A late copy must not turn "accepted" back into "sent"; a newer command shows "sent"
+    until its own answer comes."""
+    st = DashboardState()
+    answer = '{"lifecycle": "active", "strategy": "c", "last_command": "c", "last_result": "accepted", '
+    st.set_injection_state(decode(answer + '"last_command_time": 100.015}', InjectionState), 0.0)
+    st.set_command('c', 0.0, sent_s=100.001)                     # the same command, arriving late
+    assert (st.injection['last_command'], st.injection['last_result']) == ('c', 'accepted')
+    st.set_command('e', 0.0, sent_s=105.0)                       # a newer one, not answered yet
+    assert (st.injection['last_command'], st.injection['last_result']) == ('e', 'sent')
+    st.set_injection_state(decode(answer.replace('"c"', '"e"') + '"last_command_time": 105.002}', InjectionState), 0.0)
+    assert (st.injection['strategy'], st.injection['last_result']) == ('e', 'accepted')
+    st.set_command('b', 0.0)                                     # no source time: shown as sent
+    assert st.injection['last_result'] == 'sent'
+
+
 def test_modes_of_drops_rows_without_numbers():
     assert [m.frequency_hz for m in modes_of({'frequency_hz': np.array([1.0, math.inf]),
                                               'damping_factor': np.array([0.1, 0.1])})] == [1.0]
