@@ -16,9 +16,10 @@ Modules: :mod:`.foam` writes OpenFOAM dictionaries, :mod:`.case` the geometry,
 the blockMesh mesh and the case, :mod:`.run` runs it, :mod:`.results` reads the
 function objects' output and puts the MRE's force and flow for the same segment
 beside it, :mod:`.turbulence` sets up laminar or RANS flow, :mod:`.gci` the mesh
-study's grid convergence index, :mod:`.cli` is ``hgb-cfd``.
+study's grid convergence index, :mod:`.cores` how many MPI processes a case runs on, :mod:`.cli` is ``hgb-cfd``.
 """
 from .case import DEFAULT_CELLS, T_LIMITS, CaseSpec, from_bearing_file, read_spec, write_case
+from .cores import choose_processes, free_cores
 from .gci import celik, mesh_study
 from .mesh import CaseError, Counts
 from .results import cfd_values, fitted_discharge_coefficient, force_report, mre_values
@@ -30,4 +31,5 @@ from .turbulence import gap_eddy_viscosity, transition_reynolds
 __all__ = ['DEFAULT_CELLS', 'T_LIMITS', 'CaseSpec', 'from_bearing_file', 'read_spec', 'write_case', 'CaseError',
            'Counts', 'INSTALL_HINT', 'RunError', 'RunResult', 'available', 'internal_field', 'read_run', 'run_case',
            'cfd_values', 'fitted_discharge_coefficient', 'force_report', 'mre_values', 'celik', 'mesh_study',
-           'DEFAULT_TURBULENCE', 'TURBULENCE_MODELS', 'gap_eddy_viscosity', 'transition_reynolds']
+           'DEFAULT_TURBULENCE', 'TURBULENCE_MODELS', 'gap_eddy_viscosity', 'transition_reynolds', 'choose_processes',
+           'free_cores']

@@ -2,7 +2,7 @@
 
   hgb-cfd case  [--bearing FILE] --pressure PA [--speed RPM] [--eccentricity EX,EY] [--cells N]
                 [--turbulence MODEL] --out DIR
-  hgb-cfd run   DIR [--processes N] [--max-iterations N] [--json]
+  hgb-cfd run   DIR [--processes N [--exact-processes]] [--max-iterations N] [--json]
   hgb-cfd force DIR [--bearing FILE] [--json]
   hgb-cfd table2 [--turbulence MODEL[,MODEL...]] [--cells N] [--processes N] [--out DIR] [--json]
   hgb-cfd mesh-study --pressure PA [--speed RPM] [--turbulence MODEL] [--cells N] [--ratio R]
@@ -61,7 +61,10 @@ def _parser() -> Parser:
     c.add_argument('--json', action='store_true')
     r = sub.add_parser('run', help='mesh and solve a case, with progress')
     r.add_argument('case', metavar='DIR')
-    r.add_argument('--processes', type=int, default=1, metavar='N', help='MPI processes (default 1)')
+    r.add_argument('--processes', type=int, default=1, metavar='N',
+                   help='MPI processes (default 1); fewer where the case has under 1500 cells a process or '
+                        'the machine fewer cores free (said; docs/cfd.md)')
+    r.add_argument('--exact-processes', action='store_true', help='run on --processes whatever the load')
     r.add_argument('--max-iterations', type=int, default=20000, metavar='N', help='iteration cap (default 20000)')
     r.add_argument('--json', action='store_true')
     f = sub.add_parser('force', help='film force and mass flows of a solved case, beside the MRE\'s')
@@ -138,6 +141,8 @@ def _run_text(case, res) -> None:
     state = 'converged' if res.converged else ('FAILED: ' + res.failed if res.failed else 'NOT converged')
     print(f'{case}: {state} after {res.iterations} iterations in {res.seconds:.1f} s '
           f'({res.cells} cells, {res.processes} process{"es" if res.processes > 1 else ""})')
+    if res.processes_note:
+        print(f'  {res.processes_note}')
     print('  last initial residuals: ' + '  '.join(f'{k} {v:.2e}' for k, v in res.residuals.items()))
     print(f'  journal force changed by {res.force_change:.1e} (relative) over the last tenth of the iterations')
     print(f'  temperature {res.temperature_range[0]:.1f} .. {res.temperature_range[1]:.1f} K'
@@ -147,7 +152,8 @@ def _run_text(case, res) -> None:
 
 
 def cmd_run(a) -> int:
-    res = run_case(a.case, a.processes, a.max_iterations, progress=None if a.json else _progress())
+    res = run_case(a.case, a.processes, a.max_iterations, progress=None if a.json else _progress(),
+                   exact_processes=a.exact_processes, notice=lambda text: print(f'hgb-cfd run: {text}', file=sys.stderr))
     if a.json:
         print(json_text({**res.to_dict(), 'inputs': _inputs(a)}, indent=2))
     else:

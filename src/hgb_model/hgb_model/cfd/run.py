@@ -22,6 +22,7 @@ from hgb_core.errors import ModelError
 
 from . import turbulence as tm
 from .case import T_LIMITS, CaseError, control_dict, decompose_dict, read_spec
+from .cores import MPI_ENV, choose_processes, free_cores
 
 #: Where the Debian package puts OpenFOAM's etc/ (WM_PROJECT_DIR).
 PROJECT_DIRS = ('/usr/share/openfoam', '/usr/lib/openfoam/openfoam1912', '/usr/lib/openfoam')
@@ -85,6 +86,9 @@ class RunResult:
     #: nu_t / nu in the film, at the curtain and in the bore, {region: {max, mean}}
     #: (RAS runs; turbulence.gap_eddy_viscosity)
     eddy_viscosity_ratio: dict = field(default_factory=dict)
+    #: the MPI processes asked for, and why the run used fewer ('' when it did not)
+    processes_asked: int = 1
+    processes_note: str = ''
 
     # force_change: relative change of the journal force over the last tenth of the
     # iterations (a run stopped at the cap can still be stationary in what it reports)
@@ -130,9 +134,12 @@ def internal_field(path: Path) -> np.ndarray:
     raise RunError(f'{path}: no internalField')
 
 
-def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, progress=None) -> RunResult:  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
+def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, progress=None,  # noqa: C901 - one pass over a file or a run whose branches are its cases, tested case by case
+             exact_processes: bool = False, notice=None) -> RunResult:
     """Mesh and solve the case in ``case``; ``progress(iteration, residuals)`` is
-    called every iteration.  Writes ``run.json``."""
+    called every iteration.  Writes ``run.json``.  More than one process: fewer where the
+    case is small or the machine busy (:func:`.cores.choose_processes`, said in
+    ``processes_note``, and to ``notice(text)`` before the run) unless ``exact_processes``."""
     case = Path(case)
     spec = read_spec(case)
     if not (isinstance(max_iterations, int) and 1 <= max_iterations <= 10_000_000):
@@ -143,6 +150,11 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
     if not available():
         raise RunError(INSTALL_HINT)
     t0 = time.perf_counter()
+    asked, note = processes, ''
+    if processes > 1 and not exact_processes:
+        processes, note = choose_processes(processes, spec.counts.cells, free_cores())
+        if note and notice is not None:
+            notice(note)
     for old in [p for p in case.iterdir() if p.is_dir() and (re.fullmatch(r'\d+(\.\d+)?', p.name) and p.name != '0'
                                                             or p.name.startswith('processor')
                                                             or p.name == 'postProcessing')]:
@@ -158,7 +170,8 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
         if hasattr(os, 'geteuid') and os.geteuid() == 0:
             mpi.append('--allow-run-as-root')
         solver = mpi + ['--oversubscribe', 'rhoSimpleFoam', '-parallel']
-        env.setdefault('OMPI_MCA_btl_vader_single_copy_mechanism', 'none')
+        for k, v in MPI_ENV.items():
+            env.setdefault(k, v)
     turbulent = spec.turbulence != 'laminar'
     first = min(LAMINAR_START, max_iterations) if turbulent else max_iterations
     if turbulent:
@@ -212,7 +225,7 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
                        residuals=residuals, cells=spec.counts.cells, processes=processes, mesh_warnings=warnings,
                        temperature_range=t_range, temperature_limited=limited, failed=failed,
                        turbulence=spec.turbulence, turbulence_range=t_fields, turbulence_bounded=bounded,
-                       y_plus=y_plus, eddy_viscosity_ratio=eddy)
+                       y_plus=y_plus, eddy_viscosity_ratio=eddy, processes_asked=asked, processes_note=note)
     (case / 'run.json').write_text(json.dumps(result.to_dict(), indent=2) + '\n')
     return result
 
