@@ -57,17 +57,16 @@ def argv_of(line: str, optional: bool) -> list[str]:
     return out
 
 
-def accepted_here(argv: list[str], monkeypatch) -> tuple[int, str]:
+def run_here(argv: list[str], monkeypatch, cwd=ROOT) -> tuple[int, str]:
     """(exit code, standard error) of the console script ``argv[0]``'s function called in
-    this process with ``argv`` (a script that takes no arguments, e.g. one that leaves by
-    ``os._exit``, is replaced by its module's ``main``)."""
+    this process with ``argv``, in ``cwd`` (a script that takes no arguments, e.g. one that
+    leaves by ``os._exit``, is replaced by its module's ``main``)."""
     ep = next(e for e in importlib.metadata.entry_points(group='console_scripts') if e.name == argv[0])
     fn = ep.load()
     if not inspect.signature(fn).parameters:
         fn = sys.modules[ep.module].main
-    monkeypatch.setenv(PARSE_ONLY, '1')
     monkeypatch.setattr(sys, 'argv', list(argv))
-    monkeypatch.chdir(ROOT)
+    monkeypatch.chdir(cwd)
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
         try:
@@ -75,6 +74,12 @@ def accepted_here(argv: list[str], monkeypatch) -> tuple[int, str]:
         except SystemExit as exc:
             code = exc.code
     return (0 if code is None else code), err.getvalue()
+
+
+def accepted_here(argv: list[str], monkeypatch) -> tuple[int, str]:
+    """:func:`run_here` with ``HGB_PARSE_ONLY`` set."""
+    monkeypatch.setenv(PARSE_ONLY, '1')
+    return run_here(argv, monkeypatch)
 
 
 def accepted(argv: list[str]) -> subprocess.CompletedProcess:
@@ -97,6 +102,34 @@ def test_every_readme_command_is_accepted_by_its_tool(optional, monkeypatch):
         if code != 0 or 'command line accepted' not in err:
             bad.append((argv, code, err.strip().splitlines()[-1:]))
     assert not bad, bad
+
+
+#: The README's lines that run here as written, in this order (the record the twin's line
+#: writes is the one the identification's line reads): the offline model and twin lines.
+#: The others need the graph, hardware, OpenFOAM for minutes, a campaign's bag or an hour,
+#: and run in their tools' tests: hgb-graph's line as written in tests/test_graph.py.
+RUN_AS_WRITTEN = (('hgb-twin', '--speed'), ('hgb-twin', '--ramp'), ('hgb-identify', 'record.csv'),
+                  *(('hgb-model', c) for c in ('bearing', 'bearing-plot', 'table2', 'modes', 'campbell', 'unbalance',
+                                                'static', 'ucs', 'stability')))
+
+
+def test_the_readmes_offline_lines_run_as_written_and_exit_0(tmp_path, monkeypatch):
+    """Each line of RUN_AS_WRITTEN's kinds, as written without its optional parts, in a
+    fresh folder (a file the line names from the repository: its path there; ROTOR.yaml:
+    the shipped rotor; the identification reads the twin's record)."""
+    lines = [argv_of(line, False) for line in readme_commands()]
+    picked = [argv for kind in RUN_AS_WRITTEN for argv in lines if tuple(argv[:2]) == kind]
+    assert {tuple(a[:2]) for a in picked} == set(RUN_AS_WRITTEN) and len(picked) >= 14, picked
+    rotor = ROOT / 'src' / 'hgb_model' / 'hgb_model' / 'data' / 'rig_rotor.yaml'
+    bad = []
+    for argv in picked:
+        argv = [str(rotor) if a == 'ROTOR.yaml' else 'rec.npz' if a == 'record.csv'
+                else str(ROOT / a) if '/' in a and (ROOT / a).is_file() else a for a in argv]
+        code, err = run_here(argv, monkeypatch, tmp_path)
+        if code != 0:
+            bad.append((argv, code, err.strip().splitlines()[-1:]))
+    assert not bad, bad
+    assert (tmp_path / 'rec.npz').is_file() and any((tmp_path / 'out').glob('*.png'))
 
 
 def test_each_tools_installed_executable_accepts_its_first_readme_command():
