@@ -27,11 +27,6 @@ SAMPLE_S = 0.5
 MPI_ENV = {'OMPI_MCA_mpi_yield_when_idle': '0', 'OMPI_MCA_btl_vader_single_copy_mechanism': 'none'}
 
 
-def cpu_count() -> int:
-    """The cores this process may run on (its affinity mask)."""
-    return len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else (os.cpu_count() or 1)
-
-
 def _cpu_times(stat: Path) -> tuple[float, float]:
     """(idle, total) jiffies of all cores from /proc/stat's first line (idle and iowait are idle)."""
     fields = stat.read_text().split('\n', 1)[0].split()
@@ -40,8 +35,9 @@ def _cpu_times(stat: Path) -> tuple[float, float]:
 
 
 def free_cores(interval: float = SAMPLE_S, stat: Path = Path('/proc/stat')) -> float | None:
-    """Cores idle over the next ``interval`` s (the machine's idle share times its cores;
-    this process sleeps meanwhile); None where /proc/stat cannot be read."""
+    """Cores idle over the next ``interval`` s (the machine's idle share times its cores:
+    /proc/stat's first line sums them all; this process sleeps meanwhile); None where
+    /proc/stat cannot be read."""
     try:
         idle0, total0 = _cpu_times(stat)
         time.sleep(interval)
