@@ -33,7 +33,19 @@ from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
 from hgb_core.probe_codec import CodecError, decode_probe, make_cloud
-from hgb_ros.common import OK, WARN, Param, RateMeter, Status, declare, plot_message, qos, rclpy_types, run
+from hgb_ros.common import (
+    OK,
+    WARN,
+    Param,
+    RateMeter,
+    Status,
+    declare,
+    hold_working_set,
+    plot_message,
+    qos,
+    rclpy_types,
+    run,
+)
 
 from .identify import IdentificationError, identify
 from .quality import QualityLimits, check
@@ -210,6 +222,7 @@ def modes_table(modes, window_s: float) -> dict[str, list[float]]:
 
 
 def main(args=None):
+    hold_working_set()          # an identification's temporaries kept for the next (RSS flat)
     raise SystemExit(run(IdentificationNode, args))
 
 

@@ -6,6 +6,7 @@ Only this module and the ``*_node`` modules import rclpy.
 from __future__ import annotations
 
 import array
+import ctypes
 import signal
 import time
 from dataclasses import dataclass
@@ -171,6 +172,29 @@ def _fmt(v) -> str:
     if isinstance(v, float):
         return f'{v:.6g}'
     return str(v)
+
+
+#: glibc's mallopt parameters (malloc.h)
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+#: Blocks up to this size come from the heap of a node that holds its working set (bytes;
+#: glibc's largest mmap threshold on 64-bit machines)
+HELD_BLOCK_BYTES = 32 << 20
+
+
+def hold_working_set(block_bytes: int = HELD_BLOCK_BYTES) -> bool:
+    """Keep the memory of a node's periodic work resident: glibc serves blocks up to
+    ``block_bytes`` from its heap instead of fresh mappings, and trims the heap only past
+    4x that, so one update's temporaries are the next one's: the resident memory is the
+    working set's high-water mark, flat, with no page faults an update (real-time ROS 2
+    practice).  Without it, an identification's 11 MB of temporaries are mapped and
+    unmapped every second, and a sampled RSS jumps 154 -> 165 MB.  False where the C
+    library has no ``mallopt`` (not glibc) or refuses the values."""
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+    return bool(mallopt(_M_MMAP_THRESHOLD, block_bytes)) and bool(mallopt(_M_TRIM_THRESHOLD, 4 * block_bytes))
 
 
 def own_context(prog: str, ros_args=(), domain_id: int | None = None, **init_kw) -> 'rclpy.Context':
