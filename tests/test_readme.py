@@ -4,8 +4,8 @@ and exits 0 without running; 2 with its message on a bad one), once as written w
 optional ``[...]`` parts and once with all of them, their placeholders filled.  Every line
 goes to the console script's own function in this process (the installed entry point:
 about 40 ms a line where a fresh interpreter takes 1-2 s); one line of each tool, and the
-refusals, also go to the installed executable.  What the commands compute is each tool's
-own tests' business."""
+refusals, also go to the installed executable.  The README's offline lines also run as
+written, to exit 0; what the commands compute is each tool's own tests' business."""
 import contextlib
 import importlib.metadata
 import inspect
