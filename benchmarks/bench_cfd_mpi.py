@@ -15,19 +15,15 @@ import json
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-from commands import executable
+from commands import executable, timed
 
 
 def wall(argv: list[str]) -> tuple[float, dict]:
-    t = time.perf_counter()
-    p = subprocess.run(argv, capture_output=True, text=True)
-    seconds = time.perf_counter() - t
-    if p.returncode not in (0, 1):                  # 1: not converged within the iterations asked
-        raise RuntimeError(f'{" ".join(argv)} exited {p.returncode}: {p.stderr[-500:]}')
-    return seconds, json.loads(p.stdout)
+    """(wall time, JSON) of one run; exit 1 is a run not converged within its iterations."""
+    r = timed(argv, repeat=1, codes=(0, 1))
+    return r['wall_s'], r['result']
 
 
 def main() -> int:

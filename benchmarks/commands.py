@@ -19,16 +19,16 @@ def executable(name: str) -> str:
     return str(here) if here.exists() else (shutil.which(name) or name)
 
 
-def timed(argv: list[str], repeat: int = 5, env: dict | None = None) -> dict:
+def timed(argv: list[str], repeat: int = 5, env: dict | None = None, codes=(0,)) -> dict:
     """``{own_s, wall_s, own_all, wall_all, result}``: the medians of the command's own
     ``seconds`` and of its wall time over ``repeat`` runs, every run's figures, and the
-    last run's JSON."""
+    last run's JSON; an exit code outside ``codes`` is an error."""
     own, wall, result = [], [], None
     for _ in range(repeat):
         t = time.perf_counter()
         p = subprocess.run(argv, capture_output=True, text=True, env={**os.environ, **(env or {})})
         wall.append(time.perf_counter() - t)
-        if p.returncode != 0:
+        if p.returncode not in codes:
             raise RuntimeError(f'{" ".join(argv)} exited {p.returncode}: {p.stderr[-500:]}')
         result = json.loads(p.stdout)
         own.append(float(result['seconds']))

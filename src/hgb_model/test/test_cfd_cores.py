@@ -14,14 +14,16 @@ from hgb_model.cfd import INSTALL_HINT, available, choose_processes, cli, free_c
 
 
 def test_the_choice_keeps_what_was_asked_unless_size_or_load_say_otherwise():
-    assert choose_processes(1, 500, 0.0) == (1, '')
-    assert choose_processes(2, 20000, 1.9) == (2, '')             # 1.9 free rounds to 2
-    assert choose_processes(2, 20000, None) == (2, '')            # unknown load: as asked
-    n, why = choose_processes(2, 1500, 2.0)
+    def unmeasured():
+        raise AssertionError('the idle cores measured where the size had decided')
+    assert choose_processes(1, 500, unmeasured) == (1, '')
+    assert choose_processes(2, 20000, lambda: 1.9) == (2, '')     # 1.9 free rounds to 2
+    assert choose_processes(2, 20000, lambda: None) == (2, '')    # unknown load: as asked
+    n, why = choose_processes(2, 1500, unmeasured)
     assert n == 1 and '1500 cells' in why and '--exact-processes' in why
-    n, why = choose_processes(4, 20000, 1.2)
+    n, why = choose_processes(4, 20000, lambda: 1.2)
     assert n == 1 and 'cores free' in why and '4 processes asked' in why
-    assert choose_processes(4, 3500, 4.0)[0] == 2                 # 1500 cells a process at least
+    assert choose_processes(4, 3500, lambda: 4.0)[0] == 2         # 1500 cells a process at least
 
 
 def test_free_cores_is_the_idle_share_of_the_interval(tmp_path, monkeypatch):

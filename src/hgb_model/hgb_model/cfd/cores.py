@@ -50,16 +50,17 @@ def free_cores(interval: float = SAMPLE_S, stat: Path = Path('/proc/stat')) -> f
     return share * (os.cpu_count() or 1)
 
 
-def choose_processes(asked: int, cells: int, free: float | None) -> tuple[int, str]:
+def choose_processes(asked: int, cells: int, free=free_cores) -> tuple[int, str]:
     """(processes to run on, why it is fewer than ``asked``, or '') for a case of ``cells``
-    cells with ``free`` cores idle (None: unknown, taken as enough)."""
+    cells; ``free()``: the cores idle (None: unknown, taken as enough), measured only when
+    the case's size leaves more than one process."""
     if asked <= 1:
         return asked, ''
     n, why = asked, ''
     by_size = max(1, cells // MIN_CELLS_PER_PROCESS)
     if by_size < n:
         n, why = by_size, f'{cells} cells: fewer than {MIN_CELLS_PER_PROCESS} a process gain nothing from MPI'
-    if free is not None:
+    if n > 1 and (free := free()) is not None:
         by_load = max(1, int(free + 0.5))
         if by_load < n:
             n, why = by_load, (f'{free:.1f} of {os.cpu_count() or 1} cores free: a rank on a busy core makes '

@@ -22,7 +22,7 @@ from hgb_core.errors import ModelError
 
 from . import turbulence as tm
 from .case import T_LIMITS, CaseError, control_dict, decompose_dict, read_spec
-from .cores import MPI_ENV, choose_processes, free_cores
+from .cores import MPI_ENV, choose_processes
 
 #: Where the Debian package puts OpenFOAM's etc/ (WM_PROJECT_DIR).
 PROJECT_DIRS = ('/usr/share/openfoam', '/usr/lib/openfoam/openfoam1912', '/usr/lib/openfoam')
@@ -152,7 +152,7 @@ def run_case(case: str | Path, processes: int = 1, max_iterations: int = 20000, 
     t0 = time.perf_counter()
     asked, note = processes, ''
     if processes > 1 and not exact_processes:
-        processes, note = choose_processes(processes, spec.counts.cells, free_cores())
+        processes, note = choose_processes(processes, spec.counts.cells)
         if note and notice is not None:
             notice(note)
     for old in [p for p in case.iterdir() if p.is_dir() and (re.fullmatch(r'\d+(\.\d+)?', p.name) and p.name != '0'
