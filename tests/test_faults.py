@@ -367,12 +367,14 @@ def test_twin_past_its_threshold_touches_down_and_says_so(graph):
 
 def test_sensor_node_catches_up_a_stall_inside_its_buffer_and_says_a_longer_one(graph):
     """The simulated acquisition as a DAQ with a buffer of sim.buffer_s: the node stopped
-    (SIGSTOP, as a loaded machine stalls it) for 1 s of its 4 s buffer serves every sample
-    it owes, in order, once it runs again; stopped for 7 s, it skips what overflowed, the
-    monitor sees exactly that gap in index, and /diagnostics says it (ERROR)."""
+    (SIGSTOP, as a loaded machine stalls it) for 3 s of its 4 s buffer serves every sample
+    it owes, in order, once it runs again, and a subscriber gets them all (300 blocks of
+    100 at once: more than a probe history of 200 held, which lost 15600 samples of a 6 s
+    stall at 200 a block); stopped for 7 s, it skips what overflowed, the monitor sees
+    exactly that gap in index, and /diagnostics says it (ERROR)."""
     start, mon = graph
     exe = 'sensor_node'
-    proc = start(exe, 'sim.buffer_s:=4.0')
+    proc = start(exe, 'sim.buffer_s:=4.0', 'block_size:=100')
     assert until(mon, lambda: mon.probe_blocks > 20)
 
     def stall(seconds):
@@ -381,7 +383,7 @@ def test_sensor_node_catches_up_a_stall_inside_its_buffer_and_says_a_longer_one(
         proc.send_signal(signal.SIGCONT)
         n = mon.probe_blocks
         assert until(mon, lambda: mon.probe_blocks > n + 100)
-    stall(1.0)
+    stall(3.0)
     assert mon.continuity.lost_samples == 0
     assert until(mon, lambda: status_of(mon, exe)[2].get('skipped_samples') == '0')
     stall(7.0)

@@ -67,7 +67,7 @@ class Stream:
 QOS_CLASSES = ('reliable', 'best_effort', 'latched', 'diagnostics')
 
 PROBE = Stream(
-    '/hgb/probe', 'sensor_msgs/msg/PointCloud2', 'reliable', 200,
+    '/hgb/probe', 'sensor_msgs/msg/PointCloud2', 'reliable', 1000,
     'x, y: m; angle: rad; t: s after header.stamp; index: sample count',
     FRAME_DISC, '5-20 kHz in blocks of >= 100 samples (default 10 kHz, 200/block)',
     ('sensor_node',), ('identification_node', 'supervisor_node', 'recorder_node', 'dashboard_node'))
