@@ -3,7 +3,7 @@ benchmarks/.venv-ross: ``pip install ross-rotordynamics 'plotly<6'``; the projec
 never imports ROSS).
 
     .venv-ross/bin/python benchmarks/ross_cases.py OUT_DIR [--seconds 60] [--fs 10000]
-        [--decimate Q] [--cases 0,1,...]
+        [--decimate Q] [--cases 0,1,...] [--realization R]
 
 Ten cases on two of ROSS's example rotors (``rotor_example``: 7 nodes, two 32.6 kg
 discs; ``rotor_example_with_damping``: 34 nodes, two 2.6 kg discs) with their
@@ -25,7 +25,9 @@ rotor would go unstable: every case is stable), at several speeds.  Per case:
 Written: ``case_K.npz`` with t, x, y, fs, band, truth_f_hz, truth_zeta, truth_whirl
 (ROSS's whirl_direction: +1 forward, -1 backward; arbitrary for a planar mode),
 truth_shape (the mode's complex x and y amplitudes at the probes, from the
-eigenvector of A), visibility_db, name, speed_rpm.  ``--decimate Q`` keeps every Q-th sample
+eigenvector of A), visibility_db, name, speed_rpm.  ``--realization R`` draws the forces
+and the noise again (seed 100 + case + 1000 R; the same rotor, truth and visibility)
+into ``case_K_rR.npz`` (R = 0, the default: ``case_K.npz``).  ``--decimate Q`` keeps every Q-th sample
 after scipy's anti-alias filter, without t (the small records the tests use:
 ``--decimate 5 --cases 4,5,8`` into src/hgb_identification/test/data).
 """
@@ -41,6 +43,7 @@ warnings.filterwarnings('ignore')
 with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
     import ross as rs
 import numpy as np  # noqa: E402
+from ross_records import record_name  # noqa: E402  (benchmarks/ross_records.py)
 from scipy.signal import decimate, lfilter, welch  # noqa: E402
 
 #: (base rotor, k N/m, c N s/m, cross-coupling as a share of its stability limit, speed rpm, band Hz)
@@ -171,19 +174,20 @@ def main() -> int:
     ap.add_argument('--fs', type=float, default=10000.0)
     ap.add_argument('--decimate', type=int, default=1)
     ap.add_argument('--cases', default=','.join(str(i) for i in range(len(CASES))))
+    ap.add_argument('--realization', type=int, default=0)
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     summary = []
     for i in (int(v) for v in a.cases.split(',')):
-        d = case(i, a.seconds, a.fs, seed=100 + i)
+        d = case(i, a.seconds, a.fs, seed=100 + i + 1000 * a.realization)
         if a.decimate > 1:
             d['x'], d['y'] = (decimate(d[c], a.decimate, ftype='fir') for c in ('x', 'y'))
             d['fs'] = a.fs / a.decimate
             del d['t']                               # small records: fs alone (float32 times would lose it)
         d['x'], d['y'] = d['x'].astype(np.float32), d['y'].astype(np.float32)
-        np.savez_compressed(out / f'case_{i}.npz', **d)
-        summary.append({'case': i, 'name': d['name'], 'modes_in_band': int(d['truth_f_hz'].size),
+        np.savez_compressed(out / record_name(i, a.realization), **d)
+        summary.append({'case': i, 'realization': a.realization, 'name': d['name'], 'modes_in_band': int(d['truth_f_hz'].size),
                         'visible': int(np.sum(d['visibility_db'] >= VISIBLE_DB))})
         print(json.dumps(summary[-1]), file=sys.stderr, flush=True)
     print(json.dumps(summary))

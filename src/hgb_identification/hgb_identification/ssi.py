@@ -141,7 +141,7 @@ class SSIResult:
 
 
 def ssi_cov(y: np.ndarray, fs: float, block_rows: int | None = None, max_order: int = 30,  # noqa: C901, PLR0913 - the entry point of a run: its options and its cases
-            band: tuple[float, float] | None = None, zeta_bounds=(0.002, 0.4), min_fraction: float = 0.4,
+            band: tuple[float, float] | None = None, zeta_bounds=(0.001, 0.4), min_fraction: float = 0.4,
             n_blocks: int = 10, excluded=None, min_contribution: float = 0.02, min_share: float = 1e-4,
             max_jackknife: float = 0.8) -> SSIResult:
     """Identify modes from outputs y (N x l, zero-mean) sampled at fs.

@@ -14,8 +14,8 @@ from hgb_core.modal import whirl_sense
 from hgb_identification.identify import identify
 
 DATA = Path(__file__).parent / 'data'
-#: below the SSI's damping bound (|zeta| >= 0.002: an undamped line is a harmonic or pickup, not a mode)
-ZETA_MIN = 0.002
+#: below the SSI's damping bound (|zeta| >= 0.001: an undamped line is a harmonic or pickup, not a mode)
+ZETA_MIN = 0.001
 
 
 @pytest.mark.parametrize('case', [4, 5, 8])
