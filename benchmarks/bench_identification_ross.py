@@ -162,8 +162,8 @@ TOOLS = ('hgb', 'pyoma2', 'koma')
 BOUND_DF, BOUND_DZ = 0.005, 0.20
 
 
-def run(cases: list[int], realizations: int, quiet: bool) -> tuple[Path, list[dict]]:
-    """Each tool on each record (case x draw): a row per record."""
+def run(cases: list[int], realizations: int, quiet: bool) -> list[dict]:
+    """Each tool on each record (case x draw): a row per record, with the record's truth."""
     folder = records(cases, realizations)
     py_pyoma = peer_venv(VENV_PYOMA, ['pyoma-2'], python312())
     py_koma = peer_venv(VENV_KOMA, ['koma-python'], python312())
@@ -181,6 +181,7 @@ def run(cases: list[int], realizations: int, quiet: bool) -> tuple[Path, list[di
                 p.stdin.flush()
                 outs[name] = json.loads(p.stdout.readline())
             rows.append({'case': k, 'realization': r, 'name': str(d['name']), **job,
+                         'truth_f_hz': d['truth_f_hz'].tolist(), 'truth_zeta': d['truth_zeta'].tolist(),
                          **{t: {**o, **score(d, o)} for t, o in outs.items()}})
             if not quiet:
                 print(f'case {k} draw {r}: ' + ', '.join(f'{t} {rows[-1][t]["found"]}/{rows[-1][t]["visible"]}'
@@ -189,10 +190,10 @@ def run(cases: list[int], realizations: int, quiet: bool) -> tuple[Path, list[di
     for p in peers.values():
         p.stdin.close()
         p.wait()
-    return folder, rows
+    return rows
 
 
-def summarise(folder: Path, rows: list[dict]) -> dict:
+def summarise(rows: list[dict]) -> dict:
     """Per tool: visible modes found, spurious, seconds, and the errors on the modes all three found."""
     summary = {t: {'found': sum(r[t]['found'] for r in rows), 'visible': sum(r[t]['visible'] for r in rows),
                    'spurious': sum(r[t]['spurious'] for r in rows),
@@ -200,13 +201,12 @@ def summarise(folder: Path, rows: list[dict]) -> dict:
                    'errors': [r[t]['error'] for r in rows if r[t]['error']]} for t in TOOLS}
     df, dz = {t: [] for t in TOOLS}, {t: [] for t in TOOLS}
     for r in rows:
-        d = np.load(folder / record_name(r['case'], r['realization']))
         common = set.intersection(*(set(r[t]['matches']) for t in TOOLS))
         for k in common:
             for t in TOOLS:
                 f, z = r[t]['matches'][k][:2]
-                df[t].append(abs(f / d['truth_f_hz'][k] - 1))
-                dz[t].append(abs(z / d['truth_zeta'][k] - 1))
+                df[t].append(abs(f / r['truth_f_hz'][k] - 1))
+                dz[t].append(abs(z / r['truth_zeta'][k] - 1))
     for t in TOOLS:
         summary[t].update({'common_modes': len(df[t]), 'median_df': float(np.median(df[t])) if df[t] else None,
                            'max_df': float(np.max(df[t])) if df[t] else None,
@@ -215,7 +215,7 @@ def summarise(folder: Path, rows: list[dict]) -> dict:
     return summary
 
 
-def per_mode(folder: Path, rows: list[dict]) -> dict:
+def per_mode(rows: list[dict]) -> dict:
     """Each truth mode hgb found, over the draws: per tool the draws it was found in and
     its rms |df|/f and |dzeta|/zeta (the error a tool makes on that mode, not one draw's
     luck); hgb's errors in units of its own jackknife deviations (rms near 1: its stated
@@ -224,11 +224,9 @@ def per_mode(folder: Path, rows: list[dict]) -> dict:
     acc: dict[tuple[int, int], dict] = {}
     zf, zz = [], []
     for r in rows:
-        d = np.load(folder / record_name(r['case'], r['realization']))
         for t in TOOLS:
             for k, (f, z, *sd) in r[t]['matches'].items():
-                e = acc.setdefault((r['case'], int(k)), {'f_hz': float(d['truth_f_hz'][k]),
-                                                         'zeta': float(d['truth_zeta'][k]),
+                e = acc.setdefault((r['case'], int(k)), {'f_hz': r['truth_f_hz'][k], 'zeta': r['truth_zeta'][k],
                                                          **{u: {'df': [], 'dz': []} for u in TOOLS}})
                 e[t]['df'].append(f / e['f_hz'] - 1)
                 e[t]['dz'].append(z / e['zeta'] - 1)
@@ -291,8 +289,8 @@ def main() -> int:
     ap.add_argument('--json', action='store_true')
     a = ap.parse_args()
     cases = [int(v) for v in a.cases.split(',')]
-    folder, rows = run(cases, a.realizations, a.json)
-    summary, modes = summarise(folder, rows), per_mode(folder, rows)
+    rows = run(cases, a.realizations, a.json)
+    summary, modes = summarise(rows), per_mode(rows)
     if a.json:
         for r in rows:
             for t in TOOLS:
