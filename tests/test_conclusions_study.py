@@ -1,8 +1,12 @@
-"""The conclusions study of docs/fidelity.md, eight points of the very study file
-(docs/study/conclusions.yaml, its Sobol design cut to its first 8 points): each row
-is what the commands give on files carrying its values (the refitted clearance and
-ball bearing included), its ``consistent`` is its chi-square against the 95 % limit,
-and the rows are those of the committed table (docs/study/conclusions.parquet)."""
+"""The conclusions study of docs/fidelity.md, three of the first eight points of the very
+study file (docs/study/conclusions.yaml, its Sobol design): the first (a refit the screen
+gives up) by the ``study`` command itself, the sixth (a film that cannot carry the rotor)
+and the eighth (the first consistent one) by the function each of the study's tasks runs
+(``evaluate``).  Each row is what the commands give on files carrying its values (the
+refitted clearance and ball bearing included), its ``consistent`` is its chi-square
+against the 95 % limit, and the rows are those of the committed table
+(docs/study/conclusions.parquet).  (Three points, not all eight: 68 s of computing
+against 226 s, and the five left out are rows of the same kinds.)"""
 import json
 import math
 from pathlib import Path
@@ -19,15 +23,24 @@ STUDY = ROOT / 'docs' / 'study' / 'conclusions.yaml'
 TABLE = ROOT / 'docs' / 'study' / 'conclusions.parquet'
 
 
+#: the points of the first eight computed here (the first by the study command, the others by ``evaluate``)
+FIRST, OTHERS = 0, (5, 7)
+
+
 @pytest.fixture(scope='module')
 def cut(tmp_path_factory):
+    from hgb_model.studies import evaluate, load_study
     d = tmp_path_factory.mktemp('conclusions')
     spec = yaml.safe_load(STUDY.read_text())
     assert spec['design']['sobol'] >= 500 and spec['refit'] == ['clearance', 'ball_stiffness', 'ball_damping']
-    spec['design'] = {'sobol': 8, 'seed': spec['design']['seed']}
+    seed = spec['design']['seed']
+    spec['design'] = {'sobol': 1, 'seed': seed}          # a Sobol sequence's first point is that of any length
     (d / 'cut.yaml').write_text(yaml.safe_dump(spec, sort_keys=False))     # the parameters' order is the design's
-    assert model_main(['study', str(d / 'cut.yaml'), '--out', str(d / 'out'), '--workers', '2', '--json']) == 0
-    return d, read_results(d / 'out' / 'results.parquet'), spec
+    assert model_main(['study', str(d / 'cut.yaml'), '--out', str(d / 'out'), '--workers', '1', '--json']) == 0
+    rows = read_results(d / 'out' / 'results.parquet')
+    (d / 'eight.yaml').write_text(yaml.safe_dump(dict(spec, design={'sobol': 8, 'seed': seed}), sort_keys=False))
+    eight = load_study(d / 'eight.yaml')
+    return d, rows + [evaluate(eight, i) for i in OTHERS], spec
 
 
 def _files(d: Path, row: dict, spec: dict):
@@ -42,7 +55,8 @@ def _files(d: Path, row: dict, spec: dict):
 
 def test_rows_carry_chi_square_consistency_and_verdicts(cut):
     d, rows, spec = cut
-    assert len(rows) == 8
+    assert [r['point'] for r in rows] == [FIRST, *OTHERS]
+    assert any(r['status'] != 'ok' for r in rows) and any(r['consistent'] for r in rows)
     from hgb_model.studies import read_points
     points = read_points()
     for r in rows:
@@ -62,7 +76,7 @@ def test_a_consistent_row_is_what_the_commands_give_on_its_files(cut, capsys):
     from hgb_model.studies import base_inputs, predict, read_points
     d, rows, spec = cut
     ok = [r for r in rows if r['status'] == 'ok' and r['consistent']]
-    assert ok, 'the first eight points hold a consistent one (point 7)'
+    assert ok, 'point 7 is consistent'
     r = ok[0]
     fb, fr, point = _files(d, r, spec)
     points = read_points()
@@ -80,7 +94,7 @@ def test_a_consistent_row_is_what_the_commands_give_on_its_files(cut, capsys):
 
 
 def test_the_rows_are_those_of_the_committed_table(cut):
-    """Reproducibility: the first eight rows of the committed 512-point table (computed
+    """Reproducibility: these rows of the committed 512-point table (computed
     on another run, in another order) are these, to 1e-5: a refitted point is defined to
     its fit's tolerance (the study's xtol and ftol are 1e-3), and round-off (the sparse
     LU's, the order of a solve's operations) moves where the fit stops within it: 1.6e-8
@@ -112,7 +126,7 @@ def _stamped(path: Path, table, digest: str, points: int) -> Path:
 
 def test_verdicts_are_drawn_only_from_the_study_that_made_them(cut, tmp_path, capsys):
     """The committed table carries its study's digest and gives verdicts with it; with the
-    8-point cut of the same study, an unstamped copy, a table of 0 rows or a study that
+    1-point cut of the same study, an unstamped copy, a table of 0 rows or a study that
     lacks strategies, verdicts exit 2 naming why (they printed 512-point verdicts, or
     P = nan, with exit 0)."""
     import pyarrow.parquet as pq
@@ -121,7 +135,7 @@ def test_verdicts_are_drawn_only_from_the_study_that_made_them(cut, tmp_path, ca
     d, rows, spec = cut
     study = load_study(STUDY)
     assert results_identity(TABLE) == (study.digest, 512)
-    assert results_identity(d / 'out' / 'results.parquet') == (load_study(d / 'cut.yaml').digest, 8)
+    assert results_identity(d / 'out' / 'results.parquet') == (load_study(d / 'cut.yaml').digest, 1)
     assert model_main(['verdicts', str(STUDY), str(TABLE), '--json']) == 0
     assert json.loads(capsys.readouterr().out)['points'] == 512
     table = pq.read_table(TABLE)
@@ -139,4 +153,4 @@ def test_verdicts_are_drawn_only_from_the_study_that_made_them(cut, tmp_path, ca
     (tmp_path / 'ac.yaml').write_text(yaml.safe_dump(lacking, sort_keys=False))
     ac = load_study(tmp_path / 'ac.yaml')
     refused(tmp_path / 'ac.yaml', _stamped(tmp_path / 'ac.parquet', pq.read_table(d / 'out' / 'results.parquet'),
-                                           ac.digest, 8), 'lacks b, d, e')
+                                           ac.digest, 1), 'lacks b, d, e')

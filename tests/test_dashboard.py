@@ -338,7 +338,11 @@ def test_operator_controls_only_under_the_operator_enclave_and_they_drive_the_tw
         stop_node(proc)
     port = free_port()
     log = logs / 'operator.log'
-    proc = _dashboard(env, port, ['--operator', '--ros-args', '--enclave', '/hgb/operator'], log)
+    # the page at 2 updates a second (its controls' status every 2 s): this test is of the controls, and
+    # a page redrawn 10 times a second starves the browser's main thread under load (each script call
+    # then waited 10-20 s: 180 s in the suite; beside 3 busy processes 104 s at 10 Hz, 42 s at 2 Hz)
+    proc = _dashboard(env, port, ['--operator', '--ros-args', '--enclave', '/hgb/operator', '-p', 'update_rate:=2.0'],
+                      log)
     try:
         wait(lambda: (_state_or_none(port) or {}).get('operator', {}).get('enabled'), EVENT_S, 'controls enabled')
         driver.get(f'http://127.0.0.1:{port}/')

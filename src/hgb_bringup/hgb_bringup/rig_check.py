@@ -107,32 +107,43 @@ def check_interpreters(install: Path, env: dict) -> dict:
     """Each executable's interpreter imports every module its package declares: the
     shebang colcon wrote is the Python that ran it (``python3 -m colcon build`` from
     the venv gives the venv's; apt's ``/usr/bin/colcon`` gives /usr/bin/python3,
-    which cannot see the venv's packages)."""
+    which cannot see the venv's packages).  One probe per interpreter, of every module
+    the packages it runs declare; each executable is told its own package's failures."""
+    shebangs = {f'{pkg}/{exe.name}': (pkg, interpreter(exe)) for pkg, exe in executables(install)}
+    wanted: dict[str, set] = {}
+    for pkg, interp in shebangs.values():
+        if interp is not None:
+            wanted.setdefault(interp, set()).update(declared_modules(install, pkg))
+    failed = {interp: _probe(interp, sorted(mods), env) for interp, mods in wanted.items()}
     out = {}
-    seen: dict = {}
-    for pkg, exe in executables(install):
-        interp = interpreter(exe)
+    for name, (pkg, interp) in shebangs.items():
         if interp is None:
-            out[f'{pkg}/{exe.name}'] = 'no shebang'
+            out[name] = 'no shebang'
             continue
-        key = (interp, pkg)
-        if key not in seen:
-            mods = declared_modules(install, pkg)
-            probe = ('import importlib, json\nbad = []\n'
-                     f'for m in {mods!r}:\n'
-                     '    try:\n        importlib.import_module(m)\n'
-                     '    except Exception as e:\n        bad.append(f"{m} ({type(e).__name__})")\n'
-                     'print(json.dumps(bad))')
-            try:
-                r = subprocess.run(interp.split() + ['-c', probe], env=env, capture_output=True, text=True,
-                                   timeout=300)
-                bad = json.loads(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else \
-                    [f'exit {r.returncode}: {r.stderr.strip()[-200:]}']
-            except (OSError, ValueError, IndexError, subprocess.TimeoutExpired) as exc:
-                bad = [f'{interp}: {exc}']
-            seen[key] = 'ok' if not bad else f'{interp} cannot import ' + ', '.join(bad)
-        out[f'{pkg}/{exe.name}'] = seen[key]
+        bad = failed[interp]
+        if isinstance(bad, str):                        # the interpreter itself did not run
+            out[name] = f'{interp} cannot import ' + bad
+            continue
+        mine = [f'{m} ({bad[m]})' for m in declared_modules(install, pkg) if m in bad]
+        out[name] = 'ok' if not mine else f'{interp} cannot import ' + ', '.join(mine)
     return {'ok': all(v == 'ok' for v in out.values()), 'executables': out}
+
+
+def _probe(interp: str, modules: list[str], env: dict) -> dict | str:
+    """The modules ``interp`` cannot import, each with its exception's type; or why the
+    interpreter did not run at all."""
+    probe = ('import importlib, json\nbad = {}\n'
+             f'for m in {modules!r}:\n'
+             '    try:\n        importlib.import_module(m)\n'
+             '    except Exception as e:\n        bad[m] = type(e).__name__\n'
+             'print(json.dumps(bad))')
+    try:
+        r = subprocess.run(interp.split() + ['-c', probe], env=env, capture_output=True, text=True, timeout=300)
+        if r.returncode != 0:
+            return f'exit {r.returncode}: {r.stderr.strip()[-200:]}'
+        return dict(json.loads(r.stdout.strip().splitlines()[-1]))
+    except (OSError, ValueError, IndexError, subprocess.TimeoutExpired) as exc:
+        return f'{interp}: {exc}'
 
 
 def executables(install: Path) -> list[tuple[str, Path]]:
@@ -140,13 +151,22 @@ def executables(install: Path) -> list[tuple[str, Path]]:
 
 
 def check_help(install: Path, env: dict) -> dict:
+    """Every tool (an executable not a node) answers ``--help`` with its usage: all
+    started at once, each waited for up to 120 s."""
+    tools = [(f'{pkg}/{exe.name}', exe) for pkg, exe in executables(install) if not exe.name.endswith('_node')]
+    procs = {name: subprocess.Popen([str(exe), '--help'], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                    text=True) for name, exe in tools}
     out = {}
-    for pkg, exe in executables(install):
-        if exe.name.endswith('_node'):
+    for name, p in procs.items():
+        try:
+            stdout, stderr = p.communicate(timeout=120)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.communicate()
+            out[name] = 'no answer to --help within 120 s'
             continue
-        r = subprocess.run([str(exe), '--help'], env=env, capture_output=True, text=True, timeout=120)
-        out[f'{pkg}/{exe.name}'] = 'ok' if r.returncode == 0 and 'usage' in r.stdout.lower() else \
-            f'exit {r.returncode}: {(r.stderr or r.stdout).strip()[-200:]}'
+        out[name] = 'ok' if p.returncode == 0 and 'usage' in stdout.lower() else \
+            f'exit {p.returncode}: {(stderr or stdout).strip()[-200:]}'
     return {'ok': all(v == 'ok' for v in out.values()), 'tools': out}
 
 
