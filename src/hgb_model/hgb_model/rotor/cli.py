@@ -170,8 +170,8 @@ def cmd_stability(a) -> int:
         raise UsageError(f'--speeds {a.speeds} gives {speeds.size} speed; a threshold needs at least 2 to bracket it')
     if a.scan < 2:
         raise UsageError(f'--scan {a.scan}: the scan needs at least 2 speeds')
+    t = time.perf_counter()                 # the command's own time: the model's build and the search
     model = _system(a)
-    t = time.perf_counter()
     progress = None if a.json else _progress('speeds')
     if a.exhaustive:
         thr, mode, reals = threshold(model, speeds, a.count, progress=progress)
