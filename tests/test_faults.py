@@ -173,7 +173,19 @@ def test_identification_node_survives_a_hostile_source(graph):
         return g * x, g * y
     src.send(4.5, transform=growing)
     assert until(mon, lambda: 'growing response' in status_of(mon, exe)[1], 4), status_of(mon, exe)
-    assert status_of(mon, exe)[0] == WARN and modes_rows(mon) == 0
+    assert status_of(mon, exe)[0] == WARN
+    # the empty table comes on its own topic (published before the status, but the two topics'
+    # messages reach a subscriber in either order: a loaded CI run saw the status first); until it
+    # has, no row the node offers is a damped mode
+    damped = []
+
+    def withdrawn():
+        t = mon.tables.get(itf.IDENTIFIED_MODES.name) or {}
+        damped.extend(z for z in t.get('damping_factor', []) if z > 0 and t is not last_good)
+        return modes_rows(mon) == 0
+    last_good = mon.tables.get(itf.IDENTIFIED_MODES.name)
+    assert until(mon, withdrawn, 4), (modes_rows(mon), status_of(mon, exe))
+    assert not damped, damped
 
 
 def _set(mon, node, name, value):

@@ -44,6 +44,32 @@ def test_impedance_with_pocket_equals_time_integration(zeta):
     assert err < 0.02, err
 
 
+def test_impedance_at_a_real_s_equals_time_integration():
+    """Z(s) at a real s (growth without oscillation: where a real root, a divergence, would
+    be sought; docs/closed_loop.md) with 0.5 cm^3 closed behind each unfed orifice
+    (strategy a): the nonlinear MRE integrated in time for the journal moving as
+    e0 + a exp(sigma t), sigma = 1000 1/s, gives -Z(sigma) a exp(sigma t) within 2 % over
+    the last quarter of eight time constants (the start's own transient has died out)."""
+    b = RIG.with_orifices(dead_volume=5e-7)
+    m = BearingModel(b, GRID)
+    feed = feed_pressures(b, 'a')
+    op = m.operating_point(2000.0, feed, ())
+    rey = m.reynolds(2000.0, feed)
+    sigma, j = 1000.0, 1
+    t_end = 8.0 / sigma
+    a0 = 2e-3 * np.exp(-8.0)                    # 2e-3 of the clearance at the end
+    u = np.zeros(2)
+    u[j] = a0
+    e0 = op.solution.eps
+    T, F = rey.transient(lambda t: e0 + u * np.exp(sigma * t), t_end, t_end / 800, op.solution)
+    Z = rey.impedance(op.solution, [complex(sigma, 0.0)])[0]
+    assert np.abs(Z.imag).max() < 1e-9 * np.abs(Z).max()                  # real at a real s
+    F_lin = -np.outer(a0 * np.exp(sigma * T), Z[:, j].real * b.clearance)
+    last = T > 0.75 * t_end
+    err = np.max(np.abs(F[last] - op.solution.force - F_lin[last])) / np.max(np.abs(F_lin[last]))
+    assert err < 0.02, err
+
+
 def test_pocket_changes_nothing_at_steady_state():
     feed = feed_pressures(RIG, 'e')
     ops = [BearingModel(RIG.with_orifices(pocket_volume=v), GRID).operating_point(4000.0, feed, (0.0,))
