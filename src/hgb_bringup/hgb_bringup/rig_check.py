@@ -110,10 +110,11 @@ def check_interpreters(install: Path, env: dict) -> dict:
     which cannot see the venv's packages).  One probe per interpreter, of every module
     the packages it runs declare; each executable is told its own package's failures."""
     shebangs = {f'{pkg}/{exe.name}': (pkg, interpreter(exe)) for pkg, exe in executables(install)}
+    declared = {pkg: declared_modules(install, pkg) for pkg, _ in shebangs.values()}     # each package.xml once
     wanted: dict[str, set] = {}
     for pkg, interp in shebangs.values():
         if interp is not None:
-            wanted.setdefault(interp, set()).update(declared_modules(install, pkg))
+            wanted.setdefault(interp, set()).update(declared[pkg])
     failed = {interp: _probe(interp, sorted(mods), env) for interp, mods in wanted.items()}
     out = {}
     for name, (pkg, interp) in shebangs.items():
@@ -124,7 +125,7 @@ def check_interpreters(install: Path, env: dict) -> dict:
         if isinstance(bad, str):                        # the interpreter itself did not run
             out[name] = f'{interp} cannot import ' + bad
             continue
-        mine = [f'{m} ({bad[m]})' for m in declared_modules(install, pkg) if m in bad]
+        mine = [f'{m} ({bad[m]})' for m in declared[pkg] if m in bad]
         out[name] = 'ok' if not mine else f'{interp} cannot import ' + ', '.join(mine)
     return {'ok': all(v == 'ok' for v in out.values()), 'executables': out}
 
