@@ -3,7 +3,7 @@ M s^2 + C s + K + Z(s) = 0 have a root at a real s >= 0 (a static divergence at 
 a growth without oscillation above), which the threshold search, examining the
 oscillating modes, would not see?
 
-    python docs/study/real_roots.py [--points 1,3,4,6,7] [--strategies a,b,c,d,e]
+    python docs/study/real_roots.py [--points -1,1,3,4,6,7] [--strategies a,b,c,d,e]
                                     [--speeds 2000,10000,20000,40000] [--control 2e7] [--json]
 
 At a real s the matrix A(s) = M s^2 + C s + K + Z(s) (the reduced rotor, 12 modes;
