@@ -1,7 +1,9 @@
 """The dashboard's Bokeh document: one per browser session, fed from the shared
 :class:`~hgb_dashboard.state.DashboardState` by periodic callbacks that stream only
-the new probe samples (``ColumnDataSource.stream`` with a rollover) and replace the
-small tables.  Read-only unless given :class:`~hgb_dashboard.controls.Controls` (the
+the new probe samples and history points (``ColumnDataSource.stream`` with a
+rollover) and replace the small tables.  A history's source (Campbell, damping, 1X)
+gains only its new points, up to its ring's capacity: an update's work does not grow
+with the history.  Read-only unless given :class:`~hgb_dashboard.controls.Controls` (the
 operator's, ``--operator``): then a row of widgets whose presses go to them.
 
 Every model a test or another tool reads has a ``name`` (``Bokeh.documents[0]
@@ -41,7 +43,7 @@ from .render import (
     seconds_before_newest,
     whirl_legend,
 )
-from .state import ORDER_REVOLUTIONS, SPECTRUM_MAX_HZ, DashboardState
+from .state import ORDER_REVOLUTIONS, SPECTRUM_MAX_HZ, DashboardState, order_vectors_of
 
 TRACE_S, ORBIT_S = 1.0, 0.2               # seconds of signal on the traces and the orbit
 TRACE_POINTS_PER_S, ORBIT_POINTS_PER_S = 2500, 5000      # shown (decimated from the probe rate)
@@ -51,18 +53,25 @@ STRETCH = {'sizing_mode': 'stretch_width', 'min_width': 280}
 
 class Shared:
     """Work done once for all sessions, at most every ``period`` s: the spectrum and the
-    full spectrum (and with them the waterfall's and the 1X history's new points)."""
+    full spectrum; and the histories' new points (the waterfall's, the 1X history's),
+    which :meth:`advance` adds whether a page is open or not (the server calls it on its
+    own timer, :func:`hgb_dashboard.server.make_server`)."""
 
     def __init__(self, state: DashboardState, clock: Callable[[], float] = time.monotonic, period: float = 0.2):
         self.state, self.clock, self.period = state, clock, period
         self._spectra: tuple[float, tuple] | None = None
 
+    def advance(self, now: float | None = None) -> None:
+        """The waterfall's and the 1X history's next points, when their steps are due."""
+        now = self.clock() if now is None else now
+        self.state.update_waterfall(now)
+        self.state.update_orders(now)
+
     def spectra(self) -> tuple:
         """((f, PSD x + y), (f, full spectrum of x + i y)) of the last second."""
         now = self.clock()
         if self._spectra is None or now - self._spectra[0] >= self.period:
-            self.state.update_waterfall(now)
-            self.state.update_orders(now)
+            self.advance(now)
             self._spectra = (now, (self.state.spectrum(1.0), self.state.full_spectrum(1.0)))
         return self._spectra[1]
 
@@ -86,8 +95,8 @@ class Page:
         self.cursor = state.probe.total
         self.fields = {}
         self._slow = 0
-        self._histories = (-1, -1)
-        self._orders_total = -1
+        self._cursors = {'identified': 0, 'predicted': 0, 'orders': 0}      # the rings' rows streamed so far
+        self._top_speed = 0.0
         ctx = getattr(doc, 'session_context', None)
         self._build(clearance_m, controls, ctx.id if ctx is not None else 'local')
         doc.title = 'hgb rig'
@@ -275,14 +284,9 @@ class Page:
         ident = [] if snap['identified_stale'] else snap['identified']
         self._set('identified', {k: [m[k] for m in ident] for k in self.src['identified'].data})
         self._set('predicted', {k: [m[k] for m in snap['predicted']] for k in self.src['predicted'].data})
-        with st.lock:
-            totals = (st.campbell_identified.total, st.campbell_predicted.total)
-            grew = totals != self._histories               # the histories are resent only when they grew
-            if grew:
-                ci = st.campbell_identified.last(st.campbell_identified.capacity)
-                cp = st.campbell_predicted.last(st.campbell_predicted.capacity)
-        if grew:
-            self._histories = totals
+        ci = self._new_rows('identified', st.campbell_identified)
+        cp = self._new_rows('predicted', st.campbell_predicted)
+        if ci.shape[0] or cp.shape[0]:
             self._history(ci, cp)
         self.guard.location = snap['guard_damping']
         m = st.margin()
@@ -308,16 +312,16 @@ class Page:
                              'colour': [LEVEL_COLOUR[v['level']] for v in h.values()]})
 
     def _orders(self) -> None:
-        """The 1X/2X panel from the history (resent only when it grew); its status line."""
+        """The 1X/2X panel's new points (streamed); its status line."""
         st = self.state
-        total = st.orders.total
-        if total != self._orders_total:
-            self._orders_total = total
-            _, sp, X = st.order_vectors()
-            self.src['order_1x'].data = {'speed_rpm': sp, 'x_um': np.abs(X[:, 0, 0]) * UM,
+        rows = self._new_rows('orders', st.orders)
+        if rows.shape[0]:
+            sp, X = rows[:, 1], order_vectors_of(rows)
+            self.src['order_1x'].stream({'speed_rpm': sp, 'x_um': np.abs(X[:, 0, 0]) * UM,
                                          'y_um': np.abs(X[:, 0, 1]) * UM,
                                          'x_lag_deg': lag_deg(X[:, 0, 0]), 'y_lag_deg': lag_deg(X[:, 0, 1]),
-                                         'x2_um': np.abs(X[:, 1, 0]) * UM, 'y2_um': np.abs(X[:, 1, 1]) * UM}
+                                         'x2_um': np.abs(X[:, 1, 0]) * UM, 'y2_um': np.abs(X[:, 1, 1]) * UM},
+                                        rollover=st.orders.capacity)
         now = self.clock()
         v = st.order_1x(now)
         why = 'probe STALE' if st.stale('probe', now) else st.orders_note or 'no point yet'
@@ -342,16 +346,30 @@ class Page:
         if div.text != text:
             div.text = text
 
+    def _new_rows(self, name: str, ring) -> np.ndarray:
+        """The rows ``ring`` gained since this page last streamed from it."""
+        with self.state.lock:
+            rows, self._cursors[name] = ring.since(self._cursors[name], ring.capacity)
+        return rows
+
     def _history(self, ci: np.ndarray, cp: np.ndarray) -> None:
-        """The Campbell and damping plots from the histories (rows t, speed, f, f_std, zeta, zeta_std, whirl)."""
-        ident, model = whirl_legend(ci[:, 6], 'identified'), whirl_legend(cp[:, 6], 'model')
-        self.src['campbell_identified'].data = {'speed_rpm': ci[:, 1], 'f': ci[:, 2], 'lo': ci[:, 2] - ci[:, 3],
-                                                'hi': ci[:, 2] + ci[:, 3], **ident}
-        self.src['campbell_predicted'].data = {'speed_rpm': cp[:, 1], 'f': cp[:, 2], **model}
-        self.src['damping_identified'].data = {'t_ms': ci[:, 0] * 1e3, 'zeta': ci[:, 4], 'lo': ci[:, 4] - ci[:, 5],
-                                               'hi': ci[:, 4] + ci[:, 5], **ident}
-        self.src['damping_predicted'].data = {'t_ms': cp[:, 0] * 1e3, 'zeta': cp[:, 4], **model}
+        """The Campbell and damping plots' new points (rows t, speed, f, f_std, zeta, zeta_std,
+        whirl), streamed into their sources."""
+        st = self.state
+        if ci.shape[0]:
+            ident, n = whirl_legend(ci[:, 6], 'identified'), st.campbell_identified.capacity
+            self.src['campbell_identified'].stream({'speed_rpm': ci[:, 1], 'f': ci[:, 2], 'lo': ci[:, 2] - ci[:, 3],
+                                                    'hi': ci[:, 2] + ci[:, 3], **ident}, rollover=n)
+            self.src['damping_identified'].stream({'t_ms': ci[:, 0] * 1e3, 'zeta': ci[:, 4], 'lo': ci[:, 4] - ci[:, 5],
+                                                   'hi': ci[:, 4] + ci[:, 5], **ident}, rollover=n)
+        if cp.shape[0]:
+            model, n = whirl_legend(cp[:, 6], 'model'), st.campbell_predicted.capacity
+            self.src['campbell_predicted'].stream({'speed_rpm': cp[:, 1], 'f': cp[:, 2], **model}, rollover=n)
+            self.src['damping_predicted'].stream({'t_ms': cp[:, 0] * 1e3, 'zeta': cp[:, 4], **model}, rollover=n)
         speeds = np.r_[ci[:, 1], cp[:, 1]]
-        if speeds.size:
-            v = np.array([0.0, max(float(np.nanmax(speeds)) * 1.1, 1.0)])
+        top = max(float(np.nanmax(speeds)) * 1.1, 1.0) if np.isfinite(speeds).any() else 0.0
+        if top > self._top_speed:              # the 1X and 2X lines across the fastest point drawn yet
+            self._top_speed = top
+            v = np.array([0.0, top])
             self.src['orders'].data = {'speed_rpm': v, 'f1': v / 60, 'f2': v / 30}
+

@@ -58,8 +58,9 @@ def whirl_legend(whirl, kind: str) -> dict:
     """The ``colour`` and legend ``label`` columns of points of whirl +1/-1: the legend has
     one entry per kind and direction, in that direction's colour."""
     forward = [v >= 0 for v in whirl]
+    label = {True: f'{kind} forward', False: f'{kind} backward'}     # one string each, shared by the points
     return {'colour': [WHIRL_COLOUR[1 if f else -1] for f in forward],
-            'label': [f'{kind} {"forward" if f else "backward"}' for f in forward]}
+            'label': [label[f] for f in forward]}
 
 
 def legend_by_whirl(fig, renderers) -> None:

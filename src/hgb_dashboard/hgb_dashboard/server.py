@@ -17,9 +17,11 @@ import os
 import time
 from typing import Callable
 
+import numpy as np
 from bokeh.application import Application
 from bokeh.application.handlers.function import FunctionHandler
 from bokeh.server.server import Server
+from tornado.ioloop import PeriodicCallback
 from tornado.web import ErrorHandler, RequestHandler
 
 from .controls import Controls
@@ -31,7 +33,10 @@ LOOPBACK = ('127.0.0.1', 'localhost', '::1')
 
 
 def finite(obj):
-    """``obj`` with every non-finite float as None (JSON has no NaN)."""
+    """``obj`` with every non-finite float as None (JSON has no NaN), numpy's scalars as
+    Python's."""
+    if isinstance(obj, np.generic):
+        obj = obj.item()
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None
     if isinstance(obj, dict):
@@ -97,4 +102,8 @@ def make_server(state: DashboardState, host: str = DEFAULT_HOST, port: int = DEF
                     allow_websocket_origin=origins(host, port), num_procs=1,
                     extra_patterns=[(r'/state\.json', StateHandler, {'state': state, 'clock': clock, 'controls': controls})], **kw)
     check_host(server._tornado, allowed_hosts(host, port))       # Bokeh's tornado Application
+    # the histories advance on the server's own timer, page or no page (/state.json's
+    # order_1x, and a page opened later, see no gap)
+    history = PeriodicCallback(shared.advance, int(1000 * shared.period))
+    server.io_loop.add_callback(history.start)
     return server

@@ -339,7 +339,7 @@ class DashboardState:
         """The 1X/2X history: times (s), speeds (rpm), vectors (point, order, probe; complex m pk)."""
         with self.lock:
             h = self.orders.last(self.orders.capacity)
-        return h[:, 0], h[:, 1], _vectors(h)
+        return h[:, 0], h[:, 1], order_vectors_of(h)
 
     def margin(self) -> float | None:
         """The least identified damping factor minus the supervisor's guard level (-)."""
@@ -384,17 +384,17 @@ class DashboardState:
         h = self.orders.last(1)[0]
         if self.last_stamp - h[0] > 3 * self.limits.order_step_s + ORDER_REVOLUTIONS * 60 / max(h[1], 1.0):
             return None
-        v = _vectors(h[None, :])[0, ORDERS.index(1)]          # the 1X, probes x and y
+        v = order_vectors_of(h[None, :])[0, ORDERS.index(1)]          # the 1X, probes x and y
         return {'speed_rpm': float(h[1]), **{q: {'amplitude_m': float(abs(v[i])),
                                                  'lag_deg': float(lag_deg(v[i]))}
                                              for i, q in enumerate('xy')}}
 
 
-def _vectors(rows: np.ndarray) -> np.ndarray:
+def order_vectors_of(rows: np.ndarray) -> np.ndarray:
     """The vectors (row, order, probe; complex m pk) of 1X/2X history rows (t, speed, then per
     order and probe the re and im parts, as :meth:`DashboardState.update_orders` packs them)."""
     v = rows[:, 2:].reshape(-1, len(ORDERS), 2, 2)
     return v[..., 0] + 1j * v[..., 1]
 
 
-__all__ = ['DashboardState', 'LEVELS', 'Limits', 'Mode', 'Ring', 'modes_of']
+__all__ = ['DashboardState', 'LEVELS', 'Limits', 'Mode', 'Ring', 'modes_of', 'order_vectors_of']

@@ -196,6 +196,88 @@ def test_full_spectrum_puts_a_forward_whirl_at_plus_f_and_a_backward_at_minus_f(
     assert np.trapezoid(p, f) == pytest.approx(a ** 2, rel=0.05)
 
 
+def test_the_page_streams_the_histories_and_keeps_their_last_points():
+    """Identifications fed past the histories' capacity (50 points per kind), the page
+    updated now and then: its Campbell and damping sources hold exactly the last 50 points
+    fed, in order, each once, with its whirl's colour; the 1X and 2X lines span the fastest."""
+    from bokeh.document import Document
+
+    from hgb_dashboard.page import Page, Shared
+    from hgb_dashboard.render import WHIRL_COLOUR
+    clock = [0.0]
+    st = DashboardState(fs_max=10000.0, limits=Limits(history_points=50))
+    page = Page(Document(), st, Shared(st, lambda: clock[0]), 1e-5, clock=lambda: clock[0])
+    fed = []
+    for k in range(70):                                   # 140 points: two modes an identification
+        clock[0] = float(k)
+        st.set_speed(3000.0 + 10 * k, now=clock[0])
+        f = np.array([100.0 + k, 200.0 + k])
+        st.set_modes('identified', {'frequency_hz': f, 'damping_factor': np.array([0.01, 0.02]) * (1 + k),
+                                    'whirl': np.array([1.0, -1.0])}, float(k), now=clock[0])
+        fed += [(3000.0 + 10 * k, fv, w) for fv, w in zip(f, (1, -1))]
+        if k % 3 == 0 or k == 69:
+            for _ in range(4):                           # the tables every 4th update
+                page.update()
+    camp, damp = page.src['campbell_identified'].data, page.src['damping_identified'].data
+    last = fed[-50:]
+    assert list(camp['speed_rpm']) == [v for v, _, _ in last] and list(camp['f']) == [f for _, f, _ in last]
+    assert list(camp['colour']) == [WHIRL_COLOUR[w] for _, _, w in last]
+    assert len(damp['t_ms']) == 50 and np.all(np.diff(damp['t_ms']) >= 0)
+    assert page.src['orders'].data['speed_rpm'][-1] == pytest.approx(1.1 * (3000.0 + 690))
+
+
+def test_the_histories_advance_with_no_page_open():
+    """The server alone, no browser and no session: the waterfall and the 1X history gain
+    their points on the server's own timer, and ``/state.json`` gives the 1X the record
+    was made with (5 um lagging 45 deg in x, 135 deg in y), not ``null``."""
+    import asyncio
+    import socket
+    import threading
+    import time
+    import urllib.request
+
+    from tornado.ioloop import IOLoop
+
+    from hgb_dashboard.server import make_server
+    fs = 10000.0
+    st = DashboardState(fs_max=fs)
+    H = lambda rpm: 5e-6 * np.exp(-1j * np.radians(45.0)) + 0 * rpm          # noqa: E731
+    for t0, x, y, a in _runup_blocks(fs, 4.0, 4000.0, 4000.0, H):
+        st.add_probe(t0, fs, x, y, now=t0, angle=a)
+        st.set_speed(4000.0, now=t0)
+    assert st.orders.total == 0 and st.waterfall.total == 0
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        port = s.getsockname()[1]
+    box, ready = {}, threading.Event()
+
+    def serve():
+        asyncio.set_event_loop(asyncio.new_event_loop())
+        box['loop'] = IOLoop.current()
+        box['server'] = make_server(st, port=port, io_loop=box['loop'], clock=lambda: t0)
+        box['server'].start()
+        ready.set()
+        box['loop'].start()
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    assert ready.wait(30)
+    try:
+        deadline = time.monotonic() + 120              # the timer's first calls, on a loaded machine
+        while (st.orders.total == 0 or st.waterfall.total == 0) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert st.orders.total >= 1 and st.waterfall.total >= 1
+        assert box['server'].get_sessions('/') == []
+        with urllib.request.urlopen(f'http://127.0.0.1:{port}/state.json', timeout=30) as r:
+            one = json.loads(r.read())['order_1x']
+        assert one is not None and one['speed_rpm'] == pytest.approx(4000.0, rel=1e-3)
+        assert one['x']['amplitude_m'] == pytest.approx(5e-6, rel=0.02)
+        assert one['x']['lag_deg'] == pytest.approx(45.0, abs=1.0)
+        assert one['y']['lag_deg'] == pytest.approx(135.0, abs=1.0)
+    finally:
+        box['loop'].add_callback(box['loop'].stop)
+        thread.join(10)
+
+
 def test_the_page_draws_the_1x_panel_and_the_full_spectrum():
     """Headless: the page's 1X source holds the state's points (µm, lag), its status line
     the latest 1X, the full spectrum 1001 bins from -1 to 1 kHz."""
