@@ -7,10 +7,12 @@ coefficients (ROS-free).  Functions of a :class:`~hgb_model.rotor.modes.RotorMod
 What is examined, in one place (``hgb-model stability``, ``report``, the study, the
 optimiser and the campaign report use these): every oscillating mode below
 :data:`THRESHOLD_BELOW_HZ`, at least :data:`THRESHOLD_MODES` of them; the speeds of
-:data:`THRESHOLD_SPEEDS`.  Real eigenvalues (a static divergence) are not examined
-yet: on the conclusions study's points with large dead volumes the film's impedance
-at real s gives positive real roots of 1000-1500 1/s that no oscillating mode shows,
-unexplained so far (docs/closed_loop.md).
+:data:`THRESHOLD_SPEEDS`.  Real eigenvalues (a static divergence, a growth without
+oscillation) are not examined by the search: sought on the film's exact impedance at
+real s (``docs/study/real_roots.py``), the shipped files and the conclusions study's
+points 1, 3, 4, 6 and 7 have none (strategies a-e, 2000-40000 rpm) while a negative-
+spring control has them; the approximations' real eigenvalues are those of
+coefficients frozen at whirl 0 (docs/closed_loop.md, "Real eigenvalues").
 """
 from __future__ import annotations
 
