@@ -6,13 +6,9 @@ oscillating modes, would not see?
     python docs/study/real_roots.py [--points -1,1,3,4,6,7] [--strategies a,b,c,d,e]
                                     [--speeds 2000,10000,20000,40000] [--control 2e7] [--json]
 
-At a real s the matrix A(s) = M s^2 + C s + K + Z(s) (the reduced rotor, 12 modes;
-the film's exact impedance at s, ``RotorModel.system_at``) is real; at large s it is
-M s^2 and has no negative eigenvalue, so a real eigenvalue of A(s) below zero at some
-s >= 0 means a real root at or above it (A's eigenvalue passes zero on the way).  The
-count is taken over s = 0 and 60 values from 1 to 3e4 1/s (a time constant down to
-33 us, below the pockets' 0.15 ms).  The determinant's sign alone is not enough: a
-divergence in x and in y together leaves it positive (the control shows it).
+The test is :func:`hgb_model.rotor.divergence.real_roots` on the reduced rotor (12
+modes): the eigenvalues of A(s) = M s^2 + C s + K + Z(s) at s = 0 and 60 values from
+1 to 3e4 1/s.  ``hgb-model stability --real-roots`` runs it on any files.
 ``--control K``: the shipped rotor with its ball bearing a negative spring of K N/m,
 which must diverge.  Points are rows of the conclusions study (its files with the
 row's values and refit, ``hgb_model.studies.row_files``); -1 is the shipped files.
@@ -23,33 +19,17 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from hgb_model.film import Bearing, BearingModel
 from hgb_model.rotor import rig_system
+from hgb_model.rotor.divergence import real_roots
 from hgb_model.studies import load_study, read_results, row_files
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / 'docs' / 'study' / 'conclusions.yaml'
 TABLE = ROOT / 'docs' / 'study' / 'conclusions.parquet'
 ROTOR = ROOT / 'src' / 'hgb_model' / 'hgb_model' / 'data' / 'rig_rotor.yaml'
-SIGMA = np.concatenate([[0.0], np.geomspace(1.0, 3e4, 60)])     # 1/s
-
-
-def negative_real_eigenvalues(model, speed_rpm: float) -> tuple[int, float | None]:
-    """The most real eigenvalues of A(s) below zero over :data:`SIGMA`, and the largest s
-    (1/s) with any (None: none at any s)."""
-    most, where = 0, None
-    for s in SIGMA:
-        M, C, K = model.system_at(speed_rpm, complex(s, 0.0))
-        mu = np.linalg.eigvals((M * s * s + C * s + K).real)
-        real = np.abs(mu.imag) <= 1e-9 * np.abs(mu).max()
-        n = int(np.sum(real & (mu.real < 0)))
-        most = max(most, n)
-        if n:
-            where = float(s)
-    return most, where
 
 
 def models(points, strategy: str, grid, control: float | None, tmp: Path):
@@ -95,12 +75,13 @@ def main(argv=None) -> int:
         for strategy in a.strategies.split(','):
             for label, model in models(points, strategy, grid, a.control, Path(tmp)):
                 for v in speeds:
-                    n, where = negative_real_eigenvalues(model, v)
+                    n, where = real_roots(model, v)
                     out.append({'case': label, 'strategy': strategy, 'speed_rpm': v, 'negative_real': n,
                                 'largest_s': where})
                     if not a.json:
                         print(f'{label}, {strategy} at {v:.0f} rpm: ' +
-                              (f'{n} real eigenvalue(s) of A(s) below 0, up to s = {where:.0f} 1/s: a real root'
+                              (f'{n} real eigenvalue(s) of A(s) below 0, up to s = {where:.0f} 1/s: a divergence (a real root; spinning, '
+                               'perhaps a slow pair)'
                                if n else 'no real root in s = 0-3e4 1/s'), flush=True)
     if a.json:
         print(json.dumps(out, indent=2))

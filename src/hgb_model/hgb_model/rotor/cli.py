@@ -11,6 +11,7 @@ from hgb_model.film import MAX_RPM, add_bearing_args, feed_pressures, inputs, mo
 
 from . import analysis as an
 from . import cli_analysis
+from .divergence import REAL_S, real_roots
 from .stability import THRESHOLD_MODES, THRESHOLD_SPEEDS, threshold, threshold_fast
 from .system import COEFFICIENTS, rig_system
 
@@ -66,6 +67,11 @@ def add_commands(sub) -> None:
     s.add_argument('--scan', type=int, default=9, metavar='N',
                    help='speeds of the coarse scan (default %(default)s; more looks closer for a narrow unstable '
                         'window; the scan halves its step by itself where the largest real part nears zero)')
+    s.add_argument('--real-roots', action='store_true',
+                   help='also look for real roots (a static divergence, a growth without oscillation) at the '
+                        'searched speeds up to the threshold: the eigenvalues of M s^2 + C s + K + Z(s) at '
+                        'real s = 0-3e4 1/s (about 0.5 s a speed); the search itself examines the oscillating '
+                        'modes only')
     s.set_defaults(count=THRESHOLD_MODES)
     s.add_argument('--json', action='store_true')
     cli_analysis.add_commands(sub, add_system_args)
@@ -184,15 +190,40 @@ def cmd_stability(a) -> int:
            'strategy': a.strategy or a.pressures or 'none', 'coefficients': a.coefficients,
            'method': 'exhaustive' if a.exhaustive else 'scan+brent',
            'evaluations': evaluations, 'seconds': time.perf_counter() - t}
+    if a.real_roots:
+        out['real_roots'] = _real_roots(model, speeds, thr, None if a.json else _progress('real roots'))
     if a.json:
         out['inputs'] = inputs(a)
         print(json_text(out, indent=2))
-    elif thr is None:
+        return 0
+    if thr is None:
         print(f'stable from {speeds[0]:.0f} to {speeds[-1]:.0f} rpm (largest real part '
               f'{reals.max():.3f} 1/s)')
     else:
         print(f'threshold speed {thr:.0f} rpm: the {mode.whirl} mode at {mode.frequency_hz:.1f} Hz goes unstable')
+    if a.real_roots:
+        r = out['real_roots']
+        first = r['first_speed_rpm']
+        print(f'real roots (s = 0-{REAL_S[-1]:.0f} 1/s) at the {len(r["speeds_rpm"])} speeds searched up to '
+              + ('the end: ' if thr is None else 'the threshold: ')
+              + ('none' if first is None else
+                 f'from {first:.0f} rpm ({r["count"][r["speeds_rpm"].index(first)]} eigenvalues of A(s) below 0): '
+                 'a static divergence or a growth without oscillation, which the threshold does not include'))
     return 0
+
+
+def _real_roots(model, speeds, thr: float | None, progress) -> dict:
+    """The real-root check (:func:`~hgb_model.rotor.divergence.real_roots`) at the searched
+    ``speeds`` up to the threshold ``thr`` (rpm; None: all) and at ``thr`` itself."""
+    at = sorted({float(v) for v in np.asarray(speeds) if thr is None or v <= thr} | ({float(thr)} if thr else set()))
+    found = []
+    for i, v in enumerate(at, 1):
+        found.append(real_roots(model, v))
+        if progress:
+            progress(i, len(at))
+    first = next((v for v, r in zip(at, found) if r.count), None)
+    return {'speeds_rpm': at, 'count': [r.count for r in found], 'largest_s': [r.largest_s for r in found],
+            's_range': [0.0, float(REAL_S[-1])], 'first_speed_rpm': first}
 
 
 COMMANDS = {'modes': cmd_modes, 'campbell': cmd_campbell, 'stability': cmd_stability, **cli_analysis.COMMANDS}
