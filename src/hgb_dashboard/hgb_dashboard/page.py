@@ -372,4 +372,3 @@ class Page:
             self._top_speed = top
             v = np.array([0.0, top])
             self.src['orders'].data = {'speed_rpm': v, 'f1': v / 60, 'f2': v / 30}
-
