@@ -44,3 +44,10 @@ python3-arviz-pip:
   ubuntu:
     pip:
       packages: [arviz]
+python3-threadpoolctl-pip:
+  debian:
+    pip:
+      packages: [threadpoolctl]
+  ubuntu:
+    pip:
+      packages: [threadpoolctl]

@@ -29,7 +29,7 @@ SRC = ROOT / 'src'
 RANKS = {'hgb_core': 0, 'hgb_ros': 1, 'hgb_sensors': 2, 'hgb_injection': 2, 'hgb_model': 2,
          'hgb_identification': 3, 'hgb_dashboard': 3, 'hgb_bringup': 4}
 #: hgb_model's units (a subpackage, or a top-level module) and their layer
-MODEL_RANKS = {'hgb_model.files': 0, 'hgb_model.plots': 0, 'hgb_model.film': 1, 'hgb_model.film_work': 2, 'hgb_model.rotor': 2,
+MODEL_RANKS = {'hgb_model.files': 0, 'hgb_model.plots': 0, 'hgb_model.divergence': 0, 'hgb_model.film': 1, 'hgb_model.film_work': 2, 'hgb_model.rotor': 2,
                'hgb_model.cfd': 2, 'hgb_model.twin': 3, 'hgb_model.studies': 3, 'hgb_model.derived': 4,
                'hgb_model.cli': 5, 'hgb_model.model_node': 4, 'hgb_model': 4}
 SUBPACKAGES = ('hgb_model.film', 'hgb_model.rotor', 'hgb_model.cfd', 'hgb_model.twin', 'hgb_model.studies')
@@ -39,7 +39,8 @@ ROSDEP = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-y
           'matplotlib': 'python3-matplotlib', 'rosbags': 'python3-rosbags-pip', 'mcap': 'python3-mcap-pip',
           'nidaqmx': 'python3-nidaqmx-pip', 'distributed': 'python3-distributed-pip', 'pyarrow': 'python3-pyarrow-pip',
           'bokeh': 'python3-bokeh-pip', 'tornado': 'python3-tornado', 'numba': 'python3-numba',
-          'sklearn': 'python3-sklearn', 'emcee': 'python3-emcee-pip', 'arviz': 'python3-arviz-pip'}
+          'sklearn': 'python3-sklearn', 'emcee': 'python3-emcee-pip', 'arviz': 'python3-arviz-pip',
+          'threadpoolctl': 'python3-threadpoolctl-pip'}
 ROS_PREFIXES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'launch', 'ament_index')
 #: files outside a package's Python package whose imports its package.xml declares too
 EXTRA_FILES = {'hgb_bringup': ('launch/rig.launch.py',)}

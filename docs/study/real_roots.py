@@ -6,7 +6,7 @@ oscillating modes, would not see?
     python docs/study/real_roots.py [--points -1,1,3,4,6,7] [--strategies a,b,c,d,e]
                                     [--speeds 2000,10000,20000,40000] [--control 2e7] [--json]
 
-The test is :func:`hgb_model.rotor.divergence.real_roots` on the reduced rotor (12
+The test is :func:`hgb_model.divergence.real_roots` on the reduced rotor (12
 modes): the eigenvalues of A(s) = M s^2 + C s + K + Z(s) at s = 0 and 60 values from
 1 to 3e4 1/s.  ``hgb-model stability --real-roots`` runs it on any files.
 ``--control K``: the shipped rotor with its ball bearing a negative spring of K N/m,
@@ -23,7 +23,7 @@ import yaml
 
 from hgb_model.film import Bearing, BearingModel
 from hgb_model.rotor import rig_system
-from hgb_model.rotor.divergence import real_roots
+from hgb_model.divergence import real_roots
 from hgb_model.studies import load_study, read_results, row_files
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -15,6 +15,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend version_gte="1.26">python3-numpy</exec_depend>
+  <exec_depend>python3-threadpoolctl-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -11,5 +11,6 @@ project uses (``tests/test_layout.py`` holds the import order):
 * :mod:`.studies`  calibration, optimal pressures and their schedule, the paper's report (imports film, rotor)
 
 Top level: :mod:`.cli` (``hgb-model``, composing the subpackages' ``cli`` modules),
-:mod:`.model_node`, and the helpers :mod:`.files` and :mod:`.plots` that any layer may use.
+:mod:`.model_node`, and the helpers :mod:`.files`, :mod:`.plots` and :mod:`.divergence` (a
+rotor-bearing model's real roots) that any layer may use.
 """

@@ -39,10 +39,8 @@ MODEL_CODE = ('hgb_model.film', 'hgb_model.rotor', 'hgb_model.studies.calibratio
 #: ... and the studies' engine, design and draws.
 STUDY_CODE = MODEL_CODE + ('hgb_model.studies.engine', 'hgb_model.studies.study', 'hgb_model.studies.design',
                            'hgb_model.studies.uncertainty')
-#: Modules of a package that compute nothing a derived file holds (``divergence``: the
-#: real-root check, which the threshold search does not call; the day it does, it leaves
-#: this list and the derived files are rebuilt).
-NOT_MODEL = ('cli', 'figures', 'plots', 'study_plots', 'divergence')
+#: Modules of a package that compute nothing a derived file holds.
+NOT_MODEL = ('cli', 'figures', 'plots', 'study_plots')
 
 
 class DerivedError(ModelError):

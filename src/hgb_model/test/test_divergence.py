@@ -1,4 +1,4 @@
-"""The real-root check (hgb_model.rotor.divergence): on bearings that are springs, against
+"""The real-root check (hgb_model.divergence): on bearings that are springs, against
 the quadratic eigenproblem's own real eigenvalues (scipy's dense eig of the first-order
 form, a path that shares nothing with the sweep over real s); on the film, the shipped
 rotor has none and a negative ball-bearing spring has them; the command reports them."""
@@ -10,9 +10,8 @@ import pytest
 import scipy.linalg
 
 from hgb_model.cli import main
-from hgb_model.rotor import Rotor, RotorModel, load_yaml, rig_system
-from hgb_model.rotor.divergence import REAL_S, real_roots
-from hgb_model.rotor.stability import max_real_part
+from hgb_model.divergence import REAL_S, real_roots
+from hgb_model.rotor import Rotor, RotorModel, load_yaml, max_real_part, rig_system
 
 
 def _springs(ball: float, journal: float = 1e7):

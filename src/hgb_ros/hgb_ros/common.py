@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import array
 import ctypes
+import os
 import signal
 import time
 from dataclasses import dataclass
@@ -197,6 +198,23 @@ def hold_working_set(block_bytes: int = HELD_BLOCK_BYTES) -> bool:
     return bool(mallopt(_M_MMAP_THRESHOLD, block_bytes)) and bool(mallopt(_M_TRIM_THRESHOLD, 4 * block_bytes))
 
 
+#: Environment variables that set BLAS's threads: where one is set, a node leaves them be.
+BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
+
+
+def one_blas_thread() -> bool:
+    """BLAS on one thread in this process, unless one of :data:`BLAS_THREAD_VARIABLES` is
+    set (then as it says).  A node's matrices are small (a 24 x 24 eigenproblem, an SSI's
+    SVD, the twin's modal blocks) and the nodes of a graph run side by side: BLAS's worker
+    threads only spin beside them.  The twin graph for 30 s on 2 cores: 29.8-33.5 core-s
+    with two threads, 23.5-24.9 with one, the same wall time.  True when it was limited."""
+    if any(v in os.environ for v in BLAS_THREAD_VARIABLES):
+        return False
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1, user_api='blas')
+    return True
+
+
 def own_context(prog: str, ros_args=(), domain_id: int | None = None, **init_kw) -> 'rclpy.Context':
     """A tool's own rclpy context, initialised with the tool's ``--ros-args ...`` (an
     enclave, remaps; :func:`hgb_core.cli_common.split_ros_args`) and, if given, a domain."""
@@ -216,6 +234,7 @@ def run(make_node: Callable[[], Any], args=None, on_exit: Callable[[Any], None] 
     Returns the process exit code (0 on a clean shutdown).
     """
     from rclpy.signals import SignalHandlerOptions
+    one_blas_thread()
     stop = []
 
     def on_signal(signum, frame):

@@ -9,9 +9,9 @@ import numpy as np
 from hgb_core.cli_common import UsageError, end_progress, finite_type, json_text, progress_line
 from hgb_model.film import MAX_RPM, add_bearing_args, feed_pressures, inputs, model_from_args, numbers, speed_range
 
+from ..divergence import REAL_S, real_roots
 from . import analysis as an
 from . import cli_analysis
-from .divergence import REAL_S, real_roots
 from .stability import THRESHOLD_MODES, THRESHOLD_SPEEDS, threshold, threshold_fast
 from .system import COEFFICIENTS, rig_system
 
@@ -213,7 +213,7 @@ def cmd_stability(a) -> int:
 
 
 def _real_roots(model, speeds, thr: float | None, progress) -> dict:
-    """The real-root check (:func:`~hgb_model.rotor.divergence.real_roots`) at the searched
+    """The real-root check (:func:`~hgb_model.divergence.real_roots`) at the searched
     ``speeds`` up to the threshold ``thr`` (rpm; None: all) and at ``thr`` itself."""
     at = sorted({float(v) for v in np.asarray(speeds) if thr is None or v <= thr} | ({float(thr)} if thr else set()))
     found = []

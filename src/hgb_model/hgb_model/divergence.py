@@ -16,9 +16,11 @@ real axis at small s, so it is still flagged (``count``), but ``largest_s`` is t
 where the roots are.  Not spinning, a real root is bracketed by ``largest_s`` and the
 next s examined, and the search sees nothing of it (``src/hgb_model/test/test_divergence.py``).
 
-Nothing a derived file holds is computed here (``hgb_model.derived.NOT_MODEL``): the
-search does not call it; ``hgb-model stability --real-roots`` and
-``docs/study/real_roots.py`` do (docs/closed_loop.md, "Real eigenvalues").
+A helper any layer may use (it needs only the model's ``system_at``), outside the
+code that fingerprints the shipped derived files: the search does not call it;
+``hgb-model stability --real-roots`` and ``docs/study/real_roots.py`` do
+(docs/closed_loop.md, "Real eigenvalues").  The day the search does, it moves into
+:mod:`hgb_model.rotor` and the derived files are rebuilt.
 """
 from __future__ import annotations
 
