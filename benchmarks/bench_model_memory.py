@@ -18,6 +18,7 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
 
+from hgb_model import film_work  # noqa: E402
 from hgb_model.film import BearingModel  # noqa: E402
 from hgb_model.rotor import Predictor  # noqa: E402
 
@@ -45,6 +46,7 @@ def main():
         feed = np.round(rng.uniform(300e3, 800e3, 4), 0)              # measured pressures: each point new
         predictor.bearing(speed, feed, (0.0, 100.0))
         predictor.modes(speed, feed, 4)
+        film_work.release_film_work(model)                            # as model_node does after each point
         if (i + 1) % max(a.points // 10, 1) == 0:
             samples.append({'points': i + 1, 'rss_mb': rss_mb(), 'seconds': time.perf_counter() - t0})
             if not a.json:

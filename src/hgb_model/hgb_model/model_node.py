@@ -3,8 +3,9 @@ and their comparison with the identified modes.
 
 Follows the rotor speed (/hgb/rotor/joint_state) and the feed pressures: the
 measured orifice pressures (/hgb/pressure/orifice_N) where they are published and
-fresh, the injection setpoints (/hgb/injection/setpoint) elsewhere (parameter
-``use_measured_pressures``; /diagnostics' ``pressure_source`` says which); when the
+fresh and settled off their setpoints, the injection setpoints (/hgb/injection/setpoint)
+elsewhere and while a valve is in transit (parameters ``use_measured_pressures``,
+``settle_time``; /diagnostics' ``pressure_source`` says which); when the
 operating point moves by more than the set
 tolerances (or has settled for 1 s anywhere off the last prediction) it publishes
 the gas bearing's K and D (/hgb/model/bearing_coefficients) and the rotor-bearing
@@ -22,6 +23,7 @@ from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
 from hgb_core import interfaces as itf
+from hgb_core.feed import FeedPressures
 from hgb_core.modal import measured_mode
 from hgb_core.probe_codec import CodecError, make_cloud, stamp_ns_of, table_columns
 from hgb_model import film_work
@@ -38,9 +40,12 @@ PARAMS = (
     Param('rotor_file', '', 'rotor YAML (empty: the rig rotor shipped with hgb_model)'),
     Param('mode_count', 4, 'rotor-bearing modes predicted', 1, 20),
     Param('use_measured_pressures', True, 'feed pressures: a measured orifice pressure (fresh: < measured_timeout) '
-                                          'where it differs from its setpoint by more than pressure_tolerance, the '
-                                          'setpoint elsewhere; false: setpoints only'),
+                                          'where it has settled off its setpoint by more than pressure_tolerance, '
+                                          'the setpoint elsewhere and while a valve is in transit; false: setpoints '
+                                          'only'),
     Param('measured_timeout', 1.0, 'a measured orifice pressure older than this is not used (s)', 0.1, 60.0),
+    Param('settle_time', 1.0, 'a measured orifice pressure is used once its readings have stayed within '
+                              'pressure_tolerance for this long (s)', 0.0, 60.0),
 )
 
 
@@ -68,7 +73,8 @@ class ModelNode(Node):
                                  qos(itf.JOINT_STATE, subscriber=True))
         self.create_subscription(Float64MultiArray, itf.INJECTION_SETPOINT.name, self.on_setpoint,
                                  qos(itf.INJECTION_SETPOINT, subscriber=True))
-        self.measured = [None] * itf.N_ORIFICES           # (Pa absolute, monotonic time) per orifice
+        self.feed_pressures = FeedPressures(itf.N_ORIFICES, self.p['pressure_tolerance'], self.p['measured_timeout'],
+                                            self.p['settle_time'], self.p['use_measured_pressures'])
         for k, s in enumerate(itf.ORIFICE_PRESSURE):
             self.create_subscription(FluidPressure, s.name, lambda m, k=k: self.on_measured(k, m), qos(s, True))
         self.model = None
@@ -95,29 +101,13 @@ class ModelNode(Node):
             self.pressures = data
 
     def on_measured(self, k: int, msg: FluidPressure) -> None:
-        v = float(msg.fluid_pressure)
-        if np.isfinite(v) and v > 0:
-            self.measured[k] = (v, time.monotonic())
+        self.feed_pressures.measure(k, msg.fluid_pressure, time.monotonic())
 
     def feed(self) -> tuple[np.ndarray | None, str]:
         """The feed pressures of the prediction (Pa absolute; None: no setpoint yet) and which
-        they are: where a fresh measurement exists (use_measured_pressures), the measured
-        pressure if it is off its setpoint by more than pressure_tolerance (a valve short of its
-        setpoint), else the setpoint (the same operating point, without the measurement's noise)."""
-        if self.pressures is None:
-            return None, 'no setpoints yet'
-        now = time.monotonic()
-        fresh = [m is not None and now - m[1] <= self.p['measured_timeout'] for m in self.measured]
-        if not self.p['use_measured_pressures'] or not any(fresh):
-            return self.pressures, 'setpoints'
-        tol = self.p['pressure_tolerance']
-        off = [ok and abs(m[0] - sp) > tol for m, ok, sp in zip(self.measured, fresh, self.pressures)]
-        out = np.array([m[0] if o else sp for m, o, sp in zip(self.measured, off, self.pressures)])
-        wired = ','.join(str(k + 1) for k, ok in enumerate(fresh) if ok)
-        away = ','.join(str(k + 1) for k, o in enumerate(off) if o)
-        return out, (f'measured at orifice(s) {wired}' + (f'; off the setpoint at {away}, used there' if away else
-                                                          ': on the setpoints') +
-                     ('' if all(fresh) else '; setpoints elsewhere'))
+        they are (hgb_core.feed.FeedPressures: a measured pressure where the valve has settled
+        off its setpoint, the setpoint elsewhere and while it is in transit)."""
+        return self.feed_pressures.choose(self.pressures, time.monotonic())
 
     def on_timer(self) -> None:
         if self.model is None or self.speed_rpm is None:
