@@ -27,7 +27,19 @@ from hgb_core.feed import FeedPressures
 from hgb_core.modal import measured_mode
 from hgb_core.probe_codec import CodecError, make_cloud, stamp_ns_of, table_columns
 from hgb_model import film_work
-from hgb_ros.common import ERROR, OK, WARN, Param, Status, declare, plot_message, qos, rclpy_types, run
+from hgb_ros.common import (
+    ERROR,
+    OK,
+    WARN,
+    Param,
+    Status,
+    declare,
+    plot_message,
+    qos,
+    rclpy_types,
+    run,
+    trim_heap_periodically,
+)
 
 PARAMS = (
     Param('bearing_file', '', 'bearing YAML (empty: the rig bearing shipped with hgb_model)'),
@@ -89,6 +101,7 @@ class ModelNode(Node):
         else:
             self.status.update(OK, 'waiting for speed and setpoints')
         self.create_timer(1.0 / self.p['update_rate'], self.on_timer)
+        trim_heap_periodically(self)             # the resident memory shows what the node holds
 
     def on_joint(self, msg: JointState) -> None:
         speed = itf.rotor_speed_rpm(msg)

@@ -198,6 +198,36 @@ def hold_working_set(block_bytes: int = HELD_BLOCK_BYTES) -> bool:
     return bool(mallopt(_M_MMAP_THRESHOLD, block_bytes)) and bool(mallopt(_M_TRIM_THRESHOLD, 4 * block_bytes))
 
 
+def trim_heap() -> bool:
+    """Give the C library's free memory back to the system (glibc's ``malloc_trim``: the
+    free pages inside every arena, not only the heap's top).  A node that allocates and
+    frees in several threads (its own, DDS's) leaves free memory scattered in the arenas,
+    which its resident size counts: sensor_node on the twin for 20 min grew 285 -> 300 MiB,
+    of which one trim gave back 5.4 MB.  About 4 ms.  False where there is no
+    ``malloc_trim`` (not glibc)."""
+    try:
+        malloc_trim = ctypes.CDLL(None).malloc_trim
+    except (OSError, AttributeError):
+        return False
+    malloc_trim.argtypes = [ctypes.c_size_t]
+    malloc_trim(0)
+    return True
+
+
+#: How often a node that trims its heap does it (s)
+TRIM_PERIOD_S = 30.0
+
+
+def trim_heap_periodically(node, period_s: float = TRIM_PERIOD_S) -> bool:
+    """A timer on ``node`` that calls :func:`trim_heap` every ``period_s``, for a node
+    whose resident memory should show what it holds (not for one that holds its working
+    set, :func:`hold_working_set`).  False where the C library cannot trim."""
+    if not trim_heap():
+        return False
+    node.create_timer(float(period_s), trim_heap)
+    return True
+
+
 #: Environment variables that set BLAS's threads: where one is set, a node leaves them be.
 BLAS_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
 

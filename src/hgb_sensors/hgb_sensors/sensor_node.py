@@ -39,7 +39,19 @@ from hgb_core.backend import ALIASES, backend_names, load_backend
 from hgb_core.probe_codec import ProbeBlock, encode_probe
 from hgb_core.setpoints import PressureError, check_pressures
 from hgb_core.state import encode
-from hgb_ros.common import ERROR, OK, WARN, Param, RateMeter, Status, declare, qos, rclpy_types, run
+from hgb_ros.common import (
+    ERROR,
+    OK,
+    WARN,
+    Param,
+    RateMeter,
+    Status,
+    declare,
+    qos,
+    rclpy_types,
+    run,
+    trim_heap_periodically,
+)
 
 from .decimate import Decimator
 from .simulator import PressureLag, pace
@@ -184,6 +196,7 @@ class SensorNode(Node):
         self.create_timer(0.1, self.on_pressure_timer)
         self.create_timer(0.1, self.on_readiness_timer)
         self.create_timer(1.0, self.on_status_timer)
+        trim_heap_periodically(self)             # the resident memory shows what the node holds
         self.add_on_set_parameters_callback(self.on_parameters)
         what = 'rig acquisition running' if backend == 'daqmx' else 'simulated rig running'
         self.status.update(OK, f'{what} ({backend})', backend=backend, sample_rate_hz=self.fs,
