@@ -87,9 +87,21 @@ def check_host(app, hosts: frozenset[str]) -> None:
     app.find_handler = find_handler
 
 
+class DashboardServer(Server):
+    """Bokeh's server with the dashboard's own timer (the histories' advance), stopped
+    with it."""
+
+    history: PeriodicCallback | None = None
+
+    def stop(self, wait: bool = True) -> None:
+        if self.history is not None:
+            self.history.stop()
+        super().stop(wait)
+
+
 def make_server(state: DashboardState, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
                 clearance_m: float | None = None, update_hz: float = 10.0, io_loop=None,
-                clock: Callable[[], float] = time.monotonic, controls: Controls | None = None) -> Server:
+                clock: Callable[[], float] = time.monotonic, controls: Controls | None = None) -> DashboardServer:
     """The Bokeh server (not started): one :class:`~hgb_dashboard.page.Page` per session, with
     the operator's controls when ``controls`` is given."""
     os.environ['BOKEH_RESOURCES'] = 'server'          # BokehJS from this server, never a CDN
@@ -98,12 +110,12 @@ def make_server(state: DashboardState, host: str = DEFAULT_HOST, port: int = DEF
     def session(doc):
         Page(doc, state, shared, clearance_m, update_hz, clock, controls)
     kw = {} if io_loop is None else {'io_loop': io_loop}
-    server = Server({'/': Application(FunctionHandler(session))}, address=host, port=port,
+    server = DashboardServer({'/': Application(FunctionHandler(session))}, address=host, port=port,
                     allow_websocket_origin=origins(host, port), num_procs=1,
                     extra_patterns=[(r'/state\.json', StateHandler, {'state': state, 'clock': clock, 'controls': controls})], **kw)
     check_host(server._tornado, allowed_hosts(host, port))       # Bokeh's tornado Application
     # the histories advance on the server's own timer, page or no page (/state.json's
     # order_1x, and a page opened later, see no gap)
-    history = PeriodicCallback(shared.advance, int(1000 * shared.period))
-    server.io_loop.add_callback(history.start)
+    server.history = PeriodicCallback(shared.advance, int(1000 * shared.period))
+    server.io_loop.add_callback(server.history.start)
     return server

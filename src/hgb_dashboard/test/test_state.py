@@ -273,6 +273,11 @@ def test_the_histories_advance_with_no_page_open():
         assert one['x']['amplitude_m'] == pytest.approx(5e-6, rel=0.02)
         assert one['x']['lag_deg'] == pytest.approx(45.0, abs=1.0)
         assert one['y']['lag_deg'] == pytest.approx(135.0, abs=1.0)
+        # stopped, the server stops its timer too (its loop may run on: a test's, a node's)
+        assert box['server'].history.is_running()
+        stopped = threading.Event()
+        box['loop'].add_callback(lambda: (box['server'].stop(), stopped.set()))
+        assert stopped.wait(30) and not box['server'].history.is_running()
     finally:
         box['loop'].add_callback(box['loop'].stop)
         thread.join(10)
