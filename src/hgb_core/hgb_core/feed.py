@@ -58,13 +58,14 @@ class FeedPressures:
         if setpoints is None:
             return None, 'no setpoints yet'
         sp = np.asarray(setpoints, float)
-        fresh = [b is not None and now - b.at <= self.timeout_s for b in self._bands]
+        bands = [b if b is not None and now - b.at <= self.timeout_s else None for b in self._bands]
+        fresh = [b is not None for b in bands]
         if not self.use_measured or not any(fresh):
             return sp, 'setpoints'
         tol = self.tolerance_pa
-        off = [ok and abs(b.latest - s) > tol for b, ok, s in zip(self._bands, fresh, sp)]
-        settled = [o and now - b.since >= self.settle_s for b, o in zip(self._bands, off)]
-        out = np.array([b.latest if s else p for b, s, p in zip(self._bands, settled, sp)])
+        off = [b is not None and abs(b.latest - s) > tol for b, s in zip(bands, sp)]
+        settled = [b is not None and o and now - b.since >= self.settle_s for b, o in zip(bands, off)]
+        out = np.array([b.latest if b is not None and s else p for b, s, p in zip(bands, settled, sp)])
         wired = _orifices(fresh)
         used, moving = _orifices(settled), _orifices([o and not s for o, s in zip(off, settled)])
         words = f'measured at orifice(s) {wired}'
