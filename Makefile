@@ -117,7 +117,7 @@ $(STAMPS)/py312: ros2_ws/ubuntu-noble.txt requirements.txt $(SETUP_FILES)
 test-py312: $(STAMPS)/py312
 	$(VENV312)/bin/python -c 'import sys, numpy, scipy, matplotlib; print("Python", sys.version.split()[0], \
 	  "numpy", numpy.__version__, "scipy", scipy.__version__, "matplotlib", matplotlib.__version__)'
-	MPLBACKEND=Agg $(VENV312)/bin/python -m pytest -p no:cacheprovider -n $(TEST_WORKERS) $(PY312_TESTS)
+	MPLBACKEND=Agg $(VENV312)/bin/python -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --durations=15 $(PY312_TESTS)
 
 demo: setup
 	source $(BIN)/activate && hgb-graph --params src/hgb_bringup/config/twin.yaml --duration 24 --command 10:d --dashboard
