@@ -33,7 +33,7 @@ from hgb_core import interfaces as itf
 from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, split_ros_args
 from hgb_core.probe_codec import CodecError, decode_probe, stamp_ns_of, table_columns
 from hgb_core.state import InjectionState, SensorReadiness, StateError, decode
-from hgb_ros.common import OK, WARN, Param, Status, clip, declare, double_parameters, qos
+from hgb_ros.common import OK, WARN, Param, Status, clip, declare, double_parameters, hold_working_set, qos
 
 from .controls import OPERATOR_NODE, Controls, enclave_refusal
 from .server import DEFAULT_HOST, DEFAULT_PORT, LOOPBACK, make_server
@@ -278,6 +278,7 @@ def main(argv=None) -> int:
     state = node.state
     url = f'http://[{host}]:{port}/' if ':' in host else f'http://{host}:{port}/'
     loop = IOLoop.current()
+    hold_working_set()          # a page update's temporaries kept for the next: the RSS flat, not +-2 MB
     try:
         server = make_server(state, host, port, node.clearance_m, node.p['update_rate'], io_loop=loop,
                              controls=node.controls)

@@ -76,8 +76,9 @@ def first_order_response(log_a: np.ndarray, drive: np.ndarray, eta0: np.ndarray)
 #: Rotor-bearing systems kept (each about 7.5 MB: the FE rotor, its reduction, the film's
 #: state at one set of feed pressures).  A system is needed only while a point at its
 #: pressures is computed (the points themselves are kept, 256 of them, and stored on disk),
-#: so a few suffice, where 16 could hold 120 MB.  (sensor_node still grows by 3-30 MB at
-#: each strategy switch of benchmarks/bench_soak.py with 4: that growth is not these.)
+#: so a few suffice, where 16 could hold 120 MB.  (A strategy switch of the soak,
+#: benchmarks/bench_soak.py, passes two points each way on the 20 kPa grid of the lag:
+#: computed once, kept with the others; docs/benchmarks.md.)
 SYSTEMS_KEPT = 4
 
 
