@@ -2,9 +2,11 @@
 or a measured orifice pressure where the valve has settled off its setpoint.
 
 A measured pressure is used only when it is fresh (newer than ``timeout_s``), has
-settled (its readings have stayed within ``tolerance_pa`` of one another for
-``settle_s``) and differs from the setpoint by more than ``tolerance_pa``: a valve
-that stopped short of its setpoint.  While a valve is in transit after a setpoint
+settled (its readings over the last ``settle_s`` span at most ``tolerance_pa``, and
+unsettled only past twice that: a sliding window with hysteresis, so that a transducer's
+noise over hours never counts as a move) and
+differs from the setpoint by more than ``tolerance_pa``: a valve that stopped short of
+its setpoint.  While a valve is in transit after a setpoint
 change, the prediction is the setpoint's, the point the feed is going to: a
 prediction at a pressure passed on the way is never compared with an identified
 mode (the identification's window is seconds long) and, at a new point each time,
@@ -13,19 +15,45 @@ Pressures in Pa absolute, times in s on one monotonic clock.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import deque
 
 import numpy as np
 
 
-@dataclass
-class _Band:
-    """The readings of one transducer since they last moved by more than the tolerance."""
-    low: float
-    high: float
-    since: float      # s: the first reading of the band
-    latest: float
-    at: float         # s: the latest reading's time
+class _Readings:
+    """One transducer's readings over the last ``settle_s`` (and the one before, which
+    tells whether they cover it)."""
+
+    def __init__(self, settle_s: float):
+        self.settle_s = settle_s
+        self.kept: deque[tuple[float, float]] = deque()
+        self.steady = False
+
+    def add(self, t: float, v: float) -> None:
+        self.kept.append((t, v))
+        while len(self.kept) > 1 and self.kept[1][0] <= t - self.settle_s:
+            self.kept.popleft()
+
+    @property
+    def latest(self) -> float:
+        return self.kept[-1][1]
+
+    @property
+    def at(self) -> float:
+        return self.kept[-1][0]
+
+    def settled(self, now: float, tolerance: float) -> bool:
+        """Settled once the readings cover the last ``settle_s`` and span at most
+        ``tolerance``; unsettled again only when they span more than twice that (a move, not
+        the noise's rare extremes: a window of 150 Pa noise spans over 1 kPa about once in
+        10^4, and a change of setpoint moves tens of kPa)."""
+        values = [v for _, v in self.kept]
+        spread = max(values) - min(values)
+        if self.steady:
+            self.steady = spread <= 2 * tolerance
+        else:
+            self.steady = self.kept[0][0] <= now - self.settle_s and spread <= tolerance
+        return self.steady
 
 
 class FeedPressures:
@@ -37,7 +65,7 @@ class FeedPressures:
         self.timeout_s = float(timeout_s)
         self.settle_s = float(settle_s)
         self.use_measured = bool(use_measured)
-        self._bands: list[_Band | None] = [None] * int(orifices)
+        self._readings = [_Readings(self.settle_s) for _ in range(int(orifices))]
 
     def measure(self, k: int, pressure_pa: float, t: float) -> bool:
         """Take orifice ``k``'s (0-based) reading at time ``t``; False (ignored) when it is
@@ -45,11 +73,7 @@ class FeedPressures:
         v = float(pressure_pa)
         if not (np.isfinite(v) and v > 0):
             return False
-        b = self._bands[k]
-        if b is None or max(b.high, v) - min(b.low, v) > self.tolerance_pa:
-            self._bands[k] = _Band(v, v, t, v, t)
-        else:
-            b.low, b.high, b.latest, b.at = min(b.low, v), max(b.high, v), v, t
+        self._readings[k].add(t, v)
         return True
 
     def choose(self, setpoints: np.ndarray | None, now: float) -> tuple[np.ndarray | None, str]:
@@ -58,14 +82,14 @@ class FeedPressures:
         if setpoints is None:
             return None, 'no setpoints yet'
         sp = np.asarray(setpoints, float)
-        bands = [b if b is not None and now - b.at <= self.timeout_s else None for b in self._bands]
-        fresh = [b is not None for b in bands]
+        last = [r if r.kept and now - r.at <= self.timeout_s else None for r in self._readings]
+        fresh = [r is not None for r in last]
         if not self.use_measured or not any(fresh):
             return sp, 'setpoints'
         tol = self.tolerance_pa
-        off = [b is not None and abs(b.latest - s) > tol for b, s in zip(bands, sp)]
-        settled = [b is not None and o and now - b.since >= self.settle_s for b, o in zip(bands, off)]
-        out = np.array([b.latest if b is not None and s else p for b, s, p in zip(bands, settled, sp)])
+        off = [r is not None and abs(r.latest - s) > tol for r, s in zip(last, sp)]
+        settled = [r is not None and o and r.settled(now, tol) for r, o in zip(last, off)]
+        out = np.array([r.latest if r is not None and s else p for r, s, p in zip(last, settled, sp)])
         wired = _orifices(fresh)
         used, moving = _orifices(settled), _orifices([o and not s for o, s in zip(off, settled)])
         words = f'measured at orifice(s) {wired}'

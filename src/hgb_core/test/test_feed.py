@@ -52,6 +52,32 @@ def test_a_valve_that_stops_short_is_used_once_it_has_settled():
     assert chosen[-1][2] == 'measured at orifice(s) 1,2,3,4; off the setpoint at 1,2,3,4, used there'
 
 
+def test_a_valve_short_of_its_setpoint_stays_measured_through_its_noise():
+    """Ten minutes of a valve settled 200 kPa short with 150 Pa of noise, read at 10 Hz and
+    asked at 2 Hz: every ask after the first settle gives the measured pressure.  (A band
+    that grew with every reading since the last move came to span the noise's extremes,
+    about 7.5 sigma over 6000 readings, more than the tolerance, and fell back to the
+    setpoint there: a new prediction each way.)"""
+    chosen = run_valves(FeedPressures(4, 1000.0, 1.0), [(0.0, B)], 600.0, short_pa=200e3, rate_hz=10.0)
+    late = [f for t, f, _ in chosen if t > 2.0]
+    assert len(late) > 1190 and not any(np.any(np.abs(f - 600e3) > 1000.0) for f in late)
+
+
+def test_a_settled_valve_leaves_only_on_a_move_twice_the_tolerance():
+    """Settled at 600 kPa: a reading 1.5 kPa off (a noise extreme past the 1 kPa tolerance)
+    keeps it settled; a step of 5 kPa puts it in transit until it has held 1 s."""
+    rule = FeedPressures(1, 1000.0, timeout_s=1.0, settle_s=1.0)
+    for t in np.arange(0.0, 2.0, 0.1):
+        rule.measure(0, 600e3, t)
+    assert rule.choose(np.array([400e3]), 2.0)[0][0] == 600e3
+    rule.measure(0, 601.5e3, 2.05)
+    assert rule.choose(np.array([400e3]), 2.05)[0][0] == 601.5e3
+    for t in np.arange(2.1, 4.2, 0.1):
+        rule.measure(0, 605e3, t)
+        f, words = rule.choose(np.array([400e3]), t)
+        assert (f[0], 'in transit' in words) == ((400e3, True) if t < 3.1 else (605e3, False)), (t, f, words)
+
+
 def test_stale_silent_and_bad_readings_leave_the_setpoints():
     rule = FeedPressures(4, 1000.0, timeout_s=1.0, settle_s=0.5)
     assert rule.choose(None, 0.0) == (None, 'no setpoints yet')
