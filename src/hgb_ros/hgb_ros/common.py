@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import array
 import ctypes
+import functools
 import os
 import signal
 import time
@@ -182,6 +183,18 @@ _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 HELD_BLOCK_BYTES = 32 << 20
 
 
+@functools.lru_cache(maxsize=None)
+def _libc(name: str, *argtypes):
+    """The C library's function ``name`` with its argument types, looked up once; None
+    where the C library has none (not glibc)."""
+    try:
+        fn = getattr(ctypes.CDLL(None), name)
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = list(argtypes)
+    return fn
+
+
 def hold_working_set(block_bytes: int = HELD_BLOCK_BYTES) -> bool:
     """Keep the memory of a node's periodic work resident: glibc serves blocks up to
     ``block_bytes`` from its heap instead of fresh mappings, and trims the heap only past
@@ -190,11 +203,9 @@ def hold_working_set(block_bytes: int = HELD_BLOCK_BYTES) -> bool:
     practice).  Without it, an identification's 11 MB of temporaries are mapped and
     unmapped every second, and a sampled RSS jumps 154 -> 165 MB.  False where the C
     library has no ``mallopt`` (not glibc) or refuses the values."""
-    try:
-        mallopt = ctypes.CDLL(None).mallopt
-    except (OSError, AttributeError):
+    mallopt = _libc('mallopt', ctypes.c_int, ctypes.c_int)
+    if mallopt is None:
         return False
-    mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
     return bool(mallopt(_M_MMAP_THRESHOLD, block_bytes)) and bool(mallopt(_M_TRIM_THRESHOLD, 4 * block_bytes))
 
 
@@ -205,11 +216,9 @@ def trim_heap() -> bool:
     which its resident size counts: sensor_node on the twin for 20 min grew 285 -> 300 MiB,
     of which one trim gave back 5.4 MB.  About 4 ms.  False where there is no
     ``malloc_trim`` (not glibc)."""
-    try:
-        malloc_trim = ctypes.CDLL(None).malloc_trim
-    except (OSError, AttributeError):
+    malloc_trim = _libc('malloc_trim', ctypes.c_size_t)
+    if malloc_trim is None:
         return False
-    malloc_trim.argtypes = [ctypes.c_size_t]
     malloc_trim(0)
     return True
 
