@@ -22,17 +22,30 @@ import numpy as np
 
 class _Readings:
     """One transducer's readings over the last ``settle_s`` (and the one before, which
-    tells whether they cover it)."""
+    tells whether they cover it), and whether they have settled: updated with each
+    reading, read by :attr:`steady`."""
 
-    def __init__(self, settle_s: float):
+    def __init__(self, settle_s: float, tolerance: float):
         self.settle_s = settle_s
+        self.tolerance = tolerance
         self.kept: deque[tuple[float, float]] = deque()
         self.steady = False
 
     def add(self, t: float, v: float) -> None:
+        """Keep the reading ``v`` at ``t``.  Settled once the readings cover the last
+        ``settle_s`` and span at most the tolerance; unsettled again only when they span
+        more than twice that (a move, not the noise's rare extremes: a window of 150 Pa
+        noise spans over 1 kPa about once in 10^4, and a change of setpoint moves tens of
+        kPa)."""
         self.kept.append((t, v))
         while len(self.kept) > 1 and self.kept[1][0] <= t - self.settle_s:
             self.kept.popleft()
+        values = [x for _, x in self.kept]
+        spread = max(values) - min(values)
+        if self.steady:
+            self.steady = spread <= 2 * self.tolerance
+        else:
+            self.steady = self.kept[0][0] <= t - self.settle_s and spread <= self.tolerance
 
     @property
     def latest(self) -> float:
@@ -41,19 +54,6 @@ class _Readings:
     @property
     def at(self) -> float:
         return self.kept[-1][0]
-
-    def settled(self, now: float, tolerance: float) -> bool:
-        """Settled once the readings cover the last ``settle_s`` and span at most
-        ``tolerance``; unsettled again only when they span more than twice that (a move, not
-        the noise's rare extremes: a window of 150 Pa noise spans over 1 kPa about once in
-        10^4, and a change of setpoint moves tens of kPa)."""
-        values = [v for _, v in self.kept]
-        spread = max(values) - min(values)
-        if self.steady:
-            self.steady = spread <= 2 * tolerance
-        else:
-            self.steady = self.kept[0][0] <= now - self.settle_s and spread <= tolerance
-        return self.steady
 
 
 class FeedPressures:
@@ -65,7 +65,7 @@ class FeedPressures:
         self.timeout_s = float(timeout_s)
         self.settle_s = float(settle_s)
         self.use_measured = bool(use_measured)
-        self._readings = [_Readings(self.settle_s) for _ in range(int(orifices))]
+        self._readings = [_Readings(self.settle_s, self.tolerance_pa) for _ in range(int(orifices))]
 
     def measure(self, k: int, pressure_pa: float, t: float) -> bool:
         """Take orifice ``k``'s (0-based) reading at time ``t``; False (ignored) when it is
@@ -88,7 +88,7 @@ class FeedPressures:
             return sp, 'setpoints'
         tol = self.tolerance_pa
         off = [r is not None and abs(r.latest - s) > tol for r, s in zip(last, sp)]
-        settled = [r is not None and o and r.settled(now, tol) for r, o in zip(last, off)]
+        settled = [r is not None and o and r.steady for r, o in zip(last, off)]
         out = np.array([r.latest if r is not None and s else p for r, s, p in zip(last, settled, sp)])
         wired = _orifices(fresh)
         used, moving = _orifices(settled), _orifices([o and not s for o, s in zip(off, settled)])
