@@ -335,7 +335,13 @@ def test_operator_controls_only_under_the_operator_enclave_and_they_drive_the_tw
         assert s['operator']['enabled'] is False and '/hgb/operator' in s['operator']['refusal']
         assert 'the controls stay off' in (logs / 'operator_off.log').read_text()
     finally:
-        stop_node(proc)
+        proc.send_signal(signal.SIGHUP)             # its terminal closed: it stops as on Ctrl-C, after its cleanup
+        try:
+            code = proc.wait(EVENT_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            code = proc.wait()
+    assert code == 0 and 'Traceback' not in (logs / 'operator_off.log').read_text(), code
     port = free_port()
     log = logs / 'operator.log'
     # the page at 2 updates a second (its controls' status every 2 s): this test is of the controls, and
