@@ -335,12 +335,7 @@ def test_operator_controls_only_under_the_operator_enclave_and_they_drive_the_tw
         assert s['operator']['enabled'] is False and '/hgb/operator' in s['operator']['refusal']
         assert 'the controls stay off' in (logs / 'operator_off.log').read_text()
     finally:
-        proc.send_signal(signal.SIGHUP)             # its terminal closed: it stops as on Ctrl-C, after its cleanup
-        try:
-            code = proc.wait(EVENT_S)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            code = proc.wait()
+        code = stop_node(proc, EVENT_S, signal.SIGHUP)[0]     # its terminal closed: it stops as on Ctrl-C, cleaned up
     assert code == 0 and 'Traceback' not in (logs / 'operator_off.log').read_text(), code
     port = free_port()
     log = logs / 'operator.log'

@@ -40,13 +40,13 @@ from hgb_core.cli_common import (
     EXIT_INTERRUPTED,
     EXIT_OK,
     ROS_ARGS_HELP,
-    STOP_SIGNALS,
     Parser,
     UsageError,
     add_measured_mode,
     guarded,
     json_text,
     split_ros_args,
+    stop_signals,
 )
 from hgb_core.inputs import load_yaml, quote
 from hgb_core.provenance import path_record, provenance
@@ -225,8 +225,7 @@ def run_campaign(plan_path, out, attach: bool = False, params=None, progress=Tru
     drv = Driver(domain, ros_args=ros_args)
     done, aborted = 0, None
     # Ctrl-C, SIGTERM and SIGHUP stop the campaign between callbacks (Driver.spin raises it)
-    stops = (signal.SIGINT, *(getattr(signal, name) for name in STOP_SIGNALS if hasattr(signal, name)))
-    old = {sig: signal.signal(sig, lambda *_: setattr(drv, 'interrupted', True)) for sig in stops}
+    old = {sig: signal.signal(sig, lambda *_: setattr(drv, 'interrupted', True)) for sig in stop_signals()}
     t0 = time.monotonic()
     try:
         drv.wait(lambda: drv.speed_rpm is not None and drv.mon.setpoint is not None, 30,

@@ -110,11 +110,12 @@ def stop_nodes(procs: dict, timeout: float = 10.0) -> dict:
             for name, proc in procs.items()}
 
 
-def stop_node(proc: subprocess.Popen, timeout: float = 5.0) -> tuple[int | None, float]:
-    """SIGINT, then wait; returns (exit code or None if it had to be killed, seconds taken)."""
+def stop_node(proc: subprocess.Popen, timeout: float = 5.0, sig: int = signal.SIGINT) -> tuple[int | None, float]:
+    """``sig`` (SIGINT: Ctrl-C), then wait; returns (exit code or None if it had to be killed,
+    seconds taken)."""
     t = time.monotonic()
     if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
     return _wait(proc, timeout), time.monotonic() - t
 
 

@@ -148,6 +148,12 @@ def guarded(prog: str, main: Callable[[], int], expected: Sequence[type[BaseExce
 STOP_SIGNALS = ('SIGTERM', 'SIGHUP')
 
 
+def stop_signals() -> tuple[signal.Signals, ...]:
+    """SIGINT (Ctrl-C) and those of :data:`STOP_SIGNALS` this platform has: every signal a
+    tool or node with its own handler stops on, after its cleanup."""
+    return (signal.SIGINT, *(getattr(signal, name) for name in STOP_SIGNALS if hasattr(signal, name)))
+
+
 @contextlib.contextmanager
 def stops_as_interrupt():
     """While a tool runs (in the main thread), SIGTERM and SIGHUP raise KeyboardInterrupt as

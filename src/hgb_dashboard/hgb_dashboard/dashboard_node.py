@@ -30,7 +30,7 @@ from sensor_msgs.msg import FluidPressure, JointState, PointCloud2
 from std_msgs.msg import Float64MultiArray, String
 
 from hgb_core import interfaces as itf
-from hgb_core.cli_common import ROS_ARGS_HELP, STOP_SIGNALS, Parser, UsageError, split_ros_args
+from hgb_core.cli_common import ROS_ARGS_HELP, Parser, UsageError, split_ros_args, stop_signals
 from hgb_core.probe_codec import CodecError, decode_probe, stamp_ns_of, table_columns
 from hgb_core.state import InjectionState, SensorReadiness, StateError, decode
 from hgb_ros.common import OK, WARN, Param, Status, clip, declare, double_parameters, hold_working_set, qos
@@ -297,8 +297,7 @@ def main(argv=None) -> int:
         loop.add_callback_from_signal(loop.stop)
     # Ctrl-C, SIGTERM and SIGHUP (its terminal closed) stop it alike, after its cleanup (exit 0, as every node),
     # from before the address is printed: whoever read it may stop it at once
-    stops = (signal.SIGINT, *(getattr(signal, name) for name in STOP_SIGNALS if hasattr(signal, name)))
-    previous = {s: signal.signal(s, on_signal) for s in stops}
+    previous = {s: signal.signal(s, on_signal) for s in stop_signals()}
     node.serving(url, server)
     print(f'dashboard at {url}', flush=True)
     executor = SingleThreadedExecutor()
